@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.25)
+project(aben VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ABEN_WERROR "Treat compiler warnings as errors" OFF)
+option(ABEN_NATIVE "Compile for the building CPU (-march=native)" ON)
+option(ABEN_EIGEN_USE_BLAS "Route Eigen's large products through OpenBLAS (EIGEN_USE_BLAS)" ON)
+option(ABEN_BUILD_BENCHMARKS "Build the benchmarks in benchmarks/" ON)
+set(ABEN_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
+    "The shared/ folder beside the checkout (golden metric cases, BERT vocab for tests)")
+
+add_compile_options(-Wall -Wextra)
+if(ABEN_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(ABEN_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+set(THREADS_PREFER_PTHREAD_FLAG ON)
+find_package(Threads REQUIRED)
+find_package(CycloneDDS REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs highgui videoio dnn)
+set(BLA_VENDOR OpenBLAS)
+find_package(BLAS REQUIRED)
+find_package(GTest REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(benchmark REQUIRED)
+
+if(ABEN_EIGEN_USE_BLAS)
+  # Must hold for every translation unit that includes Eigen, or the ODR breaks.
+  add_compile_definitions(EIGEN_USE_BLAS)
+endif()
+
+# The loopback-only Cyclone DDS config every test and script uses.
+set(ABEN_CYCLONEDDS_URI "file://${CMAKE_SOURCE_DIR}/launch_scripts/cyclonedds-loopback.xml")
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/cmake")
+include(AbenHelpers)
+
+enable_testing()
+
+add_subdirectory(idl)
+add_subdirectory(common)
+aben_add_child_directories(components)
+aben_add_child_directories(tools)
+add_subdirectory(tests)
+if(ABEN_BUILD_BENCHMARKS)
+  aben_add_child_directories(benchmarks)
+endif()

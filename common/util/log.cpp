@@ -1,0 +1,54 @@
+#include "util/log.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <mutex>
+#include <stdexcept>
+
+namespace aben::log {
+namespace {
+std::atomic<Level> g_level{Level::kInfo};
+std::mutex g_mutex;
+std::string g_tag;
+const char* name_of(Level l) {
+  switch (l) {
+    case Level::kDebug: return "debug";
+    case Level::kInfo: return "info";
+    case Level::kWarn: return "warn";
+    case Level::kError: return "error";
+    default: return "off";
+  }
+}
+}  // namespace
+
+void set_level(Level l) { g_level = l; }
+Level level() { return g_level; }
+
+Level parse_level(std::string_view name) {
+  for (Level l : {Level::kDebug, Level::kInfo, Level::kWarn, Level::kError, Level::kOff})
+    if (name == name_of(l)) return l;
+  throw std::invalid_argument("unknown log level '" + std::string(name) +
+                              "' (expected debug, info, warn, error or off)");
+}
+
+void set_tag(std::string tag) {
+  std::lock_guard lock(g_mutex);
+  g_tag = std::move(tag);
+}
+
+void write(Level l, std::string_view message) {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t t = std::chrono::system_clock::to_time_t(now);
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%H:%M:%S", &tm);
+  std::lock_guard lock(g_mutex);
+  std::fprintf(stderr, "%s.%03lld %-5s %s%s%.*s\n", stamp, static_cast<long long>(ms), name_of(l),
+               g_tag.c_str(), g_tag.empty() ? "" : ": ", static_cast<int>(message.size()), message.data());
+}
+
+}  // namespace aben::log

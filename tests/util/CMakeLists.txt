@@ -1,0 +1,1 @@
+aben_add_test(util_test SOURCES progress_test.cpp log_test.cpp LIBS aben_util)

@@ -1,0 +1,6 @@
+# ICU (libicu-dev) gives the Unicode data BERT's tokenizer needs: categories, lowercasing, NFD.
+find_package(ICU 70 REQUIRED COMPONENTS uc)
+
+aben_add_library(aben_text
+  SOURCES unicode.cpp vocab.cpp tokenizer.cpp
+  LIBS aben_util ICU::uc)

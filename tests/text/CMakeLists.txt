@@ -1,0 +1,3 @@
+aben_add_test(text_tokenizer_test
+  SOURCES unicode_test.cpp vocab_test.cpp tokenizer_test.cpp wordpiece_golden_test.cpp
+  LIBS aben_text nlohmann_json::nlohmann_json)

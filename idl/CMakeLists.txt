@@ -1,7 +1,14 @@
-# The only generated target: every IDL file of idl/ compiled by idlc into one C library.
+# The only generated target: every IDL file of idl/ compiled by idlc into one static C
+# library, aben_idl. (idlc_generate makes an INTERFACE target whose sources would be
+# recompiled into every consumer; we compile them once here instead.)
 file(GLOB ABEN_IDL_FILES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.idl")
-if(ABEN_IDL_FILES)
-  idlc_generate(TARGET aben_idl FILES ${ABEN_IDL_FILES} WARNINGS no-implicit-extensibility)
-else()
-  add_library(aben_idl INTERFACE)
-endif()
+idlc_generate(TARGET aben_idl_generated FILES ${ABEN_IDL_FILES}
+              INCLUDES "${CMAKE_CURRENT_SOURCE_DIR}"
+              WARNINGS no-implicit-extensibility)
+get_target_property(ABEN_IDL_SOURCES aben_idl_generated INTERFACE_SOURCES)
+list(FILTER ABEN_IDL_SOURCES INCLUDE REGEX "\\.c$")
+add_library(aben_idl STATIC ${ABEN_IDL_SOURCES})
+add_dependencies(aben_idl aben_idl_generated_generate)
+target_include_directories(aben_idl PUBLIC "${CMAKE_CURRENT_BINARY_DIR}")
+target_link_libraries(aben_idl PUBLIC CycloneDDS::ddsc)
+set_target_properties(aben_idl PROPERTIES POSITION_INDEPENDENT_CODE ON LINKER_LANGUAGE C)

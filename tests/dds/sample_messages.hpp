@@ -1,0 +1,249 @@
+#pragma once
+// Filled-in domain messages with pseudo-random content, and field-by-field comparisons,
+// shared by the converter and the pub/sub tests.
+#include <cstdint>
+#include <random>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+#include "msg/messages.hpp"
+
+namespace aben::test {
+
+inline msg::GridMaps random_grids(std::mt19937& rng, int maps, int h, int w) {
+  std::uniform_real_distribution<float> u(-3.f, 3.f);
+  msg::GridMaps g;
+  g.height = h;
+  g.width = w;
+  g.values.resize(maps, h * w);
+  for (Eigen::Index i = 0; i < g.values.size(); ++i) g.values.data()[i] = u(rng);
+  return g;
+}
+
+inline Eigen::VectorXf random_vector(std::mt19937& rng, int n) {
+  std::uniform_real_distribution<float> u(-1e3f, 1e3f);
+  Eigen::VectorXf v(n);
+  for (int i = 0; i < n; ++i) v(i) = u(rng);
+  return v;
+}
+
+inline msg::FetchQuery make_query(std::uint64_t seq, int width = 64, int height = 48) {
+  std::mt19937 rng(static_cast<unsigned>(seq) + 1);
+  msg::FetchQuery q;
+  q.request_id = "run-a/" + std::to_string(seq);
+  q.run_id = "run-a";
+  q.seq = seq;
+  q.sample_id = "scene_" + std::to_string(seq);
+  q.image.create(height, width, CV_8UC3);
+  cv::randu(q.image, cv::Scalar::all(0), cv::Scalar::all(256));
+  q.encoding = seq % 2 ? msg::PixelEncoding::kBgr8 : msg::PixelEncoding::kRgb8;
+  q.target = {1.25f, 2.5f, 10.125f, 7.75f};
+  q.source = {0, 0, static_cast<float>(width), static_cast<float>(height)};  // exactly the image
+  q.references = {"bring me the blue glass", "", "the cup next to the teddy bear on the wagon"};
+  q.scene_graph_json = R"({"objects":[{"id":1,"name":"glass"}]})";
+  q.capture_time_ns = 1'700'000'000'123'456'789LL + static_cast<std::int64_t>(seq);
+  return q;
+}
+
+inline msg::EncodedFeatures make_features(std::uint64_t seq) {
+  std::mt19937 rng(static_cast<unsigned>(seq) + 100);
+  msg::EncodedFeatures f;
+  f.request_id = "run-a/" + std::to_string(seq);
+  f.run_id = "run-a";
+  f.seq = seq;
+  f.image_width = 640;
+  f.image_height = 480;
+  f.target = {100.5f, 200.25f, 30, 40};
+  f.source = {50, 150, 300, 200};
+  f.target_feature = random_vector(rng, 512);
+  f.source_feature = random_vector(rng, 256);
+  f.x_rel = random_vector(rng, msg::kRelationFeatureCount);
+  f.scene = random_grids(rng, 8, 7, 5);
+  f.backbone_id = "resnet-tiny@3";
+  f.worker_id = "encoder#2";
+  f.encode_ms = 12.5;
+  f.capture_time_ns = 42;
+  return f;
+}
+
+inline msg::Instruction make_instruction(std::uint64_t seq) {
+  std::mt19937 rng(static_cast<unsigned>(seq) + 200);
+  msg::Instruction i;
+  i.request_id = "run-a/" + std::to_string(seq);
+  i.run_id = "run-a";
+  i.seq = seq;
+  i.text = "bring me the blue glass next to the teddy bear";
+  i.tokens = {"bring", "me", "the", "blue", "glass", "next", "to", "the", "teddy", "bear"};
+  i.linguistic_attention.resize(10, 3);
+  for (Eigen::Index k = 0; k < i.linguistic_attention.size(); ++k)
+    i.linguistic_attention.data()[k] = static_cast<float>(k) * 0.01f + 0.001f;
+  i.visual_attention = random_grids(rng, 10, 4, 6);
+  i.log_prob = -12.75f;
+  i.model_id = "aben@7";
+  i.worker_id = "decoder#1";
+  i.encode_ms = 3.25;
+  i.decode_ms = 8.5;
+  i.capture_time_ns = -5;
+  return i;
+}
+
+inline msg::MetricReport make_report(bool referential) {
+  msg::MetricReport r;
+  r.run_id = "run-a";
+  r.sample_count = 900;
+  r.expected_count = 1000;
+  r.rejected_count = 3;
+  r.bleu = {0.71, 0.52, 0.38, 0.27};
+  r.rouge_l = 0.55;
+  r.meteor = 0.24;
+  r.cider = 1.35;
+  if (referential) r.referential_success = 0.625;
+  r.final_report = referential;
+  r.model_id = "aben@7";
+  r.report_time_ns = 99;
+  return r;
+}
+
+inline msg::ComponentStatus make_status() {
+  msg::ComponentStatus s;
+  s.kind = msg::ComponentKind::kDecoder;
+  s.instance_id = "decoder#3";
+  s.host = "localhost";
+  s.pid = 4242;
+  s.state = msg::ComponentState::kDraining;
+  s.processed_count = 123456789012ULL;
+  s.rejected_count = 7;
+  s.queue_length = 11;
+  s.mean_latency_ms = 4.5;
+  s.last_error = "Instruction.text: too long";
+  s.status_time_ns = 77;
+  return s;
+}
+
+inline msg::RunControl make_run_control(msg::RunControlKind kind) {
+  msg::RunControl r;
+  r.run_id = "run-a";
+  r.kind = kind;
+  r.query_count = 1000;
+  r.description = "sim test split";
+  r.time_ns = 1234;
+  return r;
+}
+
+inline bool same_bytes(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.type() != b.type()) return false;
+  for (int y = 0; y < a.rows; ++y)
+    if (std::memcmp(a.ptr(y), b.ptr(y), static_cast<std::size_t>(a.cols) * a.elemSize()) != 0) return false;
+  return true;
+}
+
+inline void expect_same_grids(const msg::GridMaps& a, const msg::GridMaps& b) {
+  EXPECT_EQ(a.height, b.height);
+  EXPECT_EQ(a.width, b.width);
+  ASSERT_EQ(a.values.rows(), b.values.rows());
+  if (a.values.rows() > 0) {
+    EXPECT_EQ(a.values, b.values);  // exact floats
+  }
+}
+
+inline void expect_same(const msg::FetchQuery& a, const msg::FetchQuery& b) {
+  EXPECT_EQ(a.request_id, b.request_id);
+  EXPECT_EQ(a.run_id, b.run_id);
+  EXPECT_EQ(a.seq, b.seq);
+  EXPECT_EQ(a.sample_id, b.sample_id);
+  EXPECT_TRUE(same_bytes(a.image, b.image));
+  EXPECT_EQ(a.encoding, b.encoding);
+  EXPECT_EQ(a.target, b.target);
+  EXPECT_EQ(a.source, b.source);
+  EXPECT_EQ(a.references, b.references);
+  EXPECT_EQ(a.scene_graph_json, b.scene_graph_json);
+  EXPECT_EQ(a.capture_time_ns, b.capture_time_ns);
+}
+
+inline void expect_same(const msg::EncodedFeatures& a, const msg::EncodedFeatures& b) {
+  EXPECT_EQ(a.request_id, b.request_id);
+  EXPECT_EQ(a.run_id, b.run_id);
+  EXPECT_EQ(a.seq, b.seq);
+  EXPECT_EQ(a.image_width, b.image_width);
+  EXPECT_EQ(a.image_height, b.image_height);
+  EXPECT_EQ(a.target, b.target);
+  EXPECT_EQ(a.source, b.source);
+  EXPECT_EQ(a.target_feature, b.target_feature);
+  EXPECT_EQ(a.source_feature, b.source_feature);
+  EXPECT_EQ(a.x_rel, b.x_rel);
+  expect_same_grids(a.scene, b.scene);
+  EXPECT_EQ(a.backbone_id, b.backbone_id);
+  EXPECT_EQ(a.worker_id, b.worker_id);
+  EXPECT_EQ(a.encode_ms, b.encode_ms);
+  EXPECT_EQ(a.capture_time_ns, b.capture_time_ns);
+}
+
+inline void expect_same(const msg::Instruction& a, const msg::Instruction& b) {
+  EXPECT_EQ(a.request_id, b.request_id);
+  EXPECT_EQ(a.run_id, b.run_id);
+  EXPECT_EQ(a.seq, b.seq);
+  EXPECT_EQ(a.text, b.text);
+  EXPECT_EQ(a.tokens, b.tokens);
+  ASSERT_EQ(a.linguistic_attention.rows(), b.linguistic_attention.rows());
+  ASSERT_EQ(a.linguistic_attention.cols(), b.linguistic_attention.cols());
+  EXPECT_EQ(a.linguistic_attention, b.linguistic_attention);
+  expect_same_grids(a.visual_attention, b.visual_attention);
+  EXPECT_EQ(a.log_prob, b.log_prob);
+  EXPECT_EQ(a.model_id, b.model_id);
+  EXPECT_EQ(a.worker_id, b.worker_id);
+  EXPECT_EQ(a.encode_ms, b.encode_ms);
+  EXPECT_EQ(a.decode_ms, b.decode_ms);
+  EXPECT_EQ(a.capture_time_ns, b.capture_time_ns);
+}
+
+inline void expect_same(const msg::MetricReport& a, const msg::MetricReport& b) {
+  EXPECT_EQ(a.run_id, b.run_id);
+  EXPECT_EQ(a.sample_count, b.sample_count);
+  EXPECT_EQ(a.expected_count, b.expected_count);
+  EXPECT_EQ(a.rejected_count, b.rejected_count);
+  EXPECT_EQ(a.bleu, b.bleu);
+  EXPECT_EQ(a.rouge_l, b.rouge_l);
+  EXPECT_EQ(a.meteor, b.meteor);
+  EXPECT_EQ(a.cider, b.cider);
+  EXPECT_EQ(a.referential_success, b.referential_success);
+  EXPECT_EQ(a.final_report, b.final_report);
+  EXPECT_EQ(a.model_id, b.model_id);
+  EXPECT_EQ(a.report_time_ns, b.report_time_ns);
+}
+
+inline void expect_same(const msg::ComponentStatus& a, const msg::ComponentStatus& b) {
+  EXPECT_EQ(a.kind, b.kind);
+  EXPECT_EQ(a.instance_id, b.instance_id);
+  EXPECT_EQ(a.host, b.host);
+  EXPECT_EQ(a.pid, b.pid);
+  EXPECT_EQ(a.state, b.state);
+  EXPECT_EQ(a.processed_count, b.processed_count);
+  EXPECT_EQ(a.rejected_count, b.rejected_count);
+  EXPECT_EQ(a.queue_length, b.queue_length);
+  EXPECT_EQ(a.mean_latency_ms, b.mean_latency_ms);
+  EXPECT_EQ(a.last_error, b.last_error);
+  EXPECT_EQ(a.status_time_ns, b.status_time_ns);
+}
+
+inline void expect_same(const msg::RunControl& a, const msg::RunControl& b) {
+  EXPECT_EQ(a.run_id, b.run_id);
+  EXPECT_EQ(a.kind, b.kind);
+  EXPECT_EQ(a.query_count, b.query_count);
+  EXPECT_EQ(a.description, b.description);
+  EXPECT_EQ(a.time_ns, b.time_ns);
+}
+
+// Expects `fn` to throw std::invalid_argument whose message starts with `field`.
+template <typename Fn>
+void expect_rejected(Fn fn, const std::string& field) {
+  try {
+    fn();
+    ADD_FAILURE() << "expected std::invalid_argument naming " << field;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(field, 0), 0u) << "message was: " << e.what();
+  }
+}
+
+}  // namespace aben::test

@@ -11,6 +11,19 @@
 namespace aben::text {
 namespace {
 
+constexpr int kUnicodeMajor = 14, kUnicodeMinor = 0;
+
+
+// The general category as Unicode 14.0 (Python 3.11's unicodedata, which made the reference
+// files) sees it: characters that ICU knows but that were first assigned later are unassigned.
+int8_t char_type(char32_t c) {
+  const auto cp = static_cast<UChar32>(c);
+  UVersionInfo age;
+  u_charAge(cp, age);
+  if (age[0] > kUnicodeMajor || (age[0] == kUnicodeMajor && age[1] > kUnicodeMinor)) return U_UNASSIGNED;
+  return u_charType(cp);
+}
+
 bool all_ascii(std::u32string_view s) {
   for (char32_t c : s)
     if (c >= 0x80) return false;
@@ -118,21 +131,21 @@ std::string utf8_encode(std::u32string_view text) {
 bool is_bert_whitespace(char32_t c) {
   if (c == U' ' || c == U'\t' || c == U'\n' || c == U'\r') return true;
   if (c < 0x80) return false;
-  return u_charType(static_cast<UChar32>(c)) == U_SPACE_SEPARATOR;
+  return char_type(c) == U_SPACE_SEPARATOR;
 }
 
 bool is_bert_control(char32_t c) {
   if (c == U'\t' || c == U'\n' || c == U'\r') return false;
   if (c < 0x20 || c == 0x7F) return true;
   if (c < 0x80) return false;
-  const auto t = u_charType(static_cast<UChar32>(c));
+  const auto t = char_type(c);
   return t == U_CONTROL_CHAR || t == U_FORMAT_CHAR;
 }
 
 bool is_bert_punctuation(char32_t c) {
   if ((c >= 33 && c <= 47) || (c >= 58 && c <= 64) || (c >= 91 && c <= 96) || (c >= 123 && c <= 126)) return true;
   if (c < 0x80) return false;
-  switch (u_charType(static_cast<UChar32>(c))) {
+  switch (char_type(c)) {
     case U_DASH_PUNCTUATION:
     case U_START_PUNCTUATION:
     case U_END_PUNCTUATION:
@@ -155,14 +168,14 @@ bool is_cjk_char(char32_t c) {
 bool is_python_space(char32_t c) {
   if (c < 0x80) return (c >= 0x09 && c <= 0x0D) || (c >= 0x1C && c <= 0x20);
   if (c == 0x85) return true;
-  const auto t = u_charType(static_cast<UChar32>(c));
+  const auto t = char_type(c);
   if (t == U_SPACE_SEPARATOR || t == U_LINE_SEPARATOR || t == U_PARAGRAPH_SEPARATOR) return true;
   const auto bidi = u_charDirection(static_cast<UChar32>(c));
   return bidi == U_WHITE_SPACE_NEUTRAL || bidi == U_BLOCK_SEPARATOR || bidi == U_SEGMENT_SEPARATOR;
 }
 
 bool is_nonspacing_mark(char32_t c) {
-  return c >= 0x300 && u_charType(static_cast<UChar32>(c)) == U_NON_SPACING_MARK;
+  return c >= 0x300 && char_type(c) == U_NON_SPACING_MARK;
 }
 
 std::u32string to_lower(std::u32string_view text) {

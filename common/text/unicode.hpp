@@ -1,7 +1,9 @@
 #pragma once
 // UTF-8 conversion and the Unicode character classes of google-research/bert's tokenization.py,
-// on ICU (libicu-dev). ICU 72 implements Unicode 15.0; the reference golden file was made with
-// Python's unicodedata 14.0, so only characters first assigned in Unicode 15 can differ.
+// on ICU (libicu-dev). ICU 72 implements Unicode 15.0 but the reference files were made with
+// Python 3.11 (unicodedata 14.0), so the character classes below treat code points first
+// assigned after Unicode 14.0 (u_charAge) as unassigned, as Python 3.11 does. Lowercasing and NFD
+// come from ICU as they are (Unicode 15 added no case pairs or decompositions to older text).
 #include <string>
 #include <string_view>
 

@@ -1,3 +1,8 @@
 aben_add_test(text_tokenizer_test
   SOURCES unicode_test.cpp vocab_test.cpp tokenizer_test.cpp wordpiece_golden_test.cpp
   LIBS aben_text nlohmann_json::nlohmann_json)
+
+aben_add_test(text_tokenize_tool_test
+  SOURCES tokenize_tool_test.cpp
+  LIBS aben_tokenize_tool)
+add_dependencies(text_tokenize_tool_test aben-tokenize)

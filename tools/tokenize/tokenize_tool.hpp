@@ -1,0 +1,34 @@
+#pragma once
+// The logic of `aben-tokenize`: one JSON object per input line.
+//   tokenize:   {"text": "...", "tokens": [...], "ids": [...]}
+//   detokenize: {"text": "...", "tokens": [...], "ids": [...]} from a line that is a JSON array of
+//               ids or tokens, a JSON object with "ids" or "tokens" (the tokenize output), or
+//               whitespace-separated ids or tokens.
+// A line that fails gives {"line": n, "error": "..."} and the run goes on; run() returns the
+// number of failed lines.
+#include <iosfwd>
+#include <optional>
+#include <string>
+
+#include "text/tokenizer.hpp"
+
+namespace aben::tools {
+
+struct TokenizeConfig {
+  std::string vocab_path;
+  std::optional<std::string> text;  // a single input instead of stdin lines
+  bool detokenize = false;
+  bool lower_case = true;
+  bool rejoin_punctuation = true;
+  bool keep_special_tokens = false;
+};
+
+// One input line -> one compact JSON line (no newline). Throws on a malformed line.
+std::string tokenize_line(const text::FullTokenizer& tok, const std::string& line);
+std::string detokenize_line(const text::FullTokenizer& tok, const std::string& line,
+                            const text::DetokenizeOptions& options);
+
+// Reads the vocabulary (throws if it cannot), then processes config.text or every line of `in`.
+int run_tokenize(const TokenizeConfig& config, std::istream& in, std::ostream& out);
+
+}  // namespace aben::tools

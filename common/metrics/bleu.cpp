@@ -1,0 +1,96 @@
+#include "metrics/bleu.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+
+#include "metrics/parallel.hpp"
+
+namespace aben::metrics {
+
+BleuStats& BleuStats::operator+=(const BleuStats& o) {
+  testlen += o.testlen;
+  reflen += o.reflen;
+  for (std::size_t k = 0; k < 4; ++k) {
+    guess[k] += o.guess[k];
+    correct[k] += o.correct[k];
+  }
+  return *this;
+}
+
+BleuStats bleu_item_stats(std::span<const std::uint32_t> candidate,
+                          const std::vector<std::vector<std::uint32_t>>& references) {
+  BleuStats s;
+  const auto testlen = static_cast<std::int64_t>(candidate.size());
+  s.testlen = testlen;
+  // Closest reference length, ties -> shorter: min over (|l - testlen|, l).
+  bool first = true;
+  std::int64_t best_diff = 0;
+  for (const auto& ref : references) {
+    const auto l = static_cast<std::int64_t>(ref.size());
+    const std::int64_t d = std::llabs(l - testlen);
+    if (first || d < best_diff || (d == best_diff && l < s.reflen)) {
+      best_diff = d;
+      s.reflen = l;
+      first = false;
+    }
+  }
+  for (std::size_t k = 0; k < 4; ++k) s.guess[k] = std::max<std::int64_t>(0, testlen - static_cast<std::int64_t>(k));
+
+  // Max count of every n-gram over the references.
+  std::vector<NGramCounts::Entry> maxcounts;
+  for (const auto& ref : references) {
+    NGramCounts rc(ref);
+    maxcounts.insert(maxcounts.end(), rc.entries().begin(), rc.entries().end());
+  }
+  std::sort(maxcounts.begin(), maxcounts.end(), [](const auto& a, const auto& b) {
+    return a.gram != b.gram ? a.gram < b.gram : a.count > b.count;
+  });
+  maxcounts.erase(std::unique(maxcounts.begin(), maxcounts.end(),
+                              [](const auto& a, const auto& b) { return a.gram == b.gram; }),
+                  maxcounts.end());
+  NGramCounts cc(candidate);
+  for (const auto& e : cc.entries()) {
+    auto it = std::lower_bound(maxcounts.begin(), maxcounts.end(), e.gram,
+                               [](const NGramCounts::Entry& m, const NGram& g) { return m.gram < g; });
+    const int ref_count = (it != maxcounts.end() && it->gram == e.gram) ? it->count : 0;
+    s.correct[static_cast<std::size_t>(e.gram.n - 1)] += std::min(ref_count, e.count);
+  }
+  return s;
+}
+
+std::array<double, 4> bleu_from_stats(const BleuStats& s) {
+  constexpr double kSmall = 1e-9;
+  constexpr double kTiny = 1e-15;
+  std::array<double, 4> out{};
+  double bleu = 1.0;
+  for (std::size_t k = 0; k < 4; ++k) {
+    bleu *= (static_cast<double>(s.correct[k]) + kTiny) / (static_cast<double>(s.guess[k]) + kSmall);
+    out[k] = std::pow(bleu, 1.0 / static_cast<double>(k + 1));
+  }
+  const double ratio = (static_cast<double>(s.testlen) + kTiny) / (static_cast<double>(s.reflen) + kSmall);
+  if (ratio < 1.0) {
+    for (auto& v : out) v *= std::exp(1.0 - 1.0 / ratio);
+  }
+  return out;
+}
+
+BleuResult bleu_score(const EncodedCorpus& corpus, int threads) {
+  const std::size_t n = corpus.candidates.size();
+  BleuResult r;
+  r.item_stats.resize(n);
+  r.per_item.resize(n);
+  parallel_for(n, threads, [&](std::size_t i) {
+    r.item_stats[i] = bleu_item_stats(corpus.candidates[i], corpus.references[i]);
+    r.per_item[i] = bleu_from_stats(r.item_stats[i]);
+  });
+  for (const auto& s : r.item_stats) r.stats += s;
+  r.corpus = bleu_from_stats(r.stats);
+  return r;
+}
+
+BleuResult bleu_score(const std::vector<TokenizedItem>& items, int threads) {
+  return bleu_score(encode_corpus(items), threads);
+}
+
+}  // namespace aben::metrics

@@ -1,0 +1,76 @@
+#include "metrics/corpus.hpp"
+
+#include <stdexcept>
+
+#include "metrics/cider.hpp"
+#include "metrics/parallel.hpp"
+#include "metrics/rouge.hpp"
+#include "metrics/tokenizer.hpp"
+
+namespace aben::metrics {
+
+TokenizedItem tokenize_item(const CaptionItem& item) {
+  TokenizedItem t;
+  t.candidate = tokenize(item.candidate);
+  t.references.reserve(item.references.size());
+  for (const auto& r : item.references) t.references.push_back(tokenize(r));
+  return t;
+}
+
+double CorpusScores::get(std::string_view metric) const {
+  if (metric == "Bleu_1") return bleu[0];
+  if (metric == "Bleu_2") return bleu[1];
+  if (metric == "Bleu_3") return bleu[2];
+  if (metric == "Bleu_4") return bleu[3];
+  if (metric == "METEOR") return meteor;
+  if (metric == "ROUGE_L") return rouge_l;
+  if (metric == "CIDEr") return cider;
+  throw std::invalid_argument("CorpusScores::get: unknown metric '" + std::string(metric) +
+                              "' (expected Bleu_1..Bleu_4, METEOR, ROUGE_L, CIDEr)");
+}
+
+CorpusScores score_corpus(const std::vector<CaptionItem>& items, const ScoreOptions& options) {
+  const std::size_t n = items.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (items[i].references.empty())
+      throw std::invalid_argument("score_corpus: item " + std::to_string(i) + " (id '" + items[i].id +
+                                  "') has no references");
+  }
+  std::vector<TokenizedItem> tokenized(n);
+  parallel_for(n, options.threads, [&](std::size_t i) { tokenized[i] = tokenize_item(items[i]); });
+  const EncodedCorpus corpus = encode_corpus(tokenized);
+
+  CorpusScores out;
+  out.n_items = n;
+  const BleuResult bleu = bleu_score(corpus, options.threads);
+  out.bleu = bleu.corpus;
+  out.bleu_stats = bleu.stats;
+  const RougeResult rouge = rouge_l_score(corpus, options.threads);
+  out.rouge_l = rouge.corpus;
+  const CiderResult cider = cider_d_score(corpus, options.threads);
+  out.cider = cider.corpus;
+
+  MeteorResult meteor;
+  if (options.compute_meteor) {
+    MeteorScorer scorer(options.meteor);
+    meteor = scorer.score(corpus, options.threads, options.show_progress);
+    out.meteor = meteor.corpus;
+    out.meteor_stats = meteor.stats;
+    out.meteor_variant = options.meteor.name;
+  }
+
+  if (options.per_item) {
+    out.items.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      auto& s = out.items[i];
+      s.id = items[i].id;
+      s.bleu = bleu.per_item[i];
+      s.rouge_l = rouge.per_item[i];
+      s.cider = cider.per_item[i];
+      if (options.compute_meteor) s.meteor = meteor.per_item[i];
+    }
+  }
+  return out;
+}
+
+}  // namespace aben::metrics

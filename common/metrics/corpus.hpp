@@ -1,0 +1,68 @@
+#pragma once
+// score_corpus: every captioning metric of aben on one set of items, with the names
+// pycocoevalcap gives them (Bleu_1..Bleu_4, METEOR, ROUGE_L, CIDEr).
+//
+//   std::vector<aben::metrics::CaptionItem> items = ...;
+//   aben::metrics::ScoreOptions opt;            // METEOR 1.5 semantics by default
+//   opt.per_item = true;
+//   auto scores = aben::metrics::score_corpus(items, opt);
+//   scores.bleu[3], scores.meteor, scores.cider, scores.items[i].rouge_l ...
+//
+// Candidates and references are tokenised with tokenizer.hpp first. Items must have at
+// least one reference (std::invalid_argument naming the item otherwise); an empty
+// candidate scores 0 on every metric.
+#include <array>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "metrics/bleu.hpp"
+#include "metrics/meteor.hpp"
+#include "metrics/types.hpp"
+
+namespace aben::metrics {
+
+// pycocoevalcap's metric names, in its print order.
+inline constexpr std::array<std::string_view, 7> kMetricNames = {"Bleu_1", "Bleu_2", "Bleu_3", "Bleu_4",
+                                                                 "METEOR", "ROUGE_L", "CIDEr"};
+
+struct ItemScores {
+  std::string id;
+  std::array<double, 4> bleu{};
+  double meteor = 0.0;
+  double rouge_l = 0.0;
+  double cider = 0.0;
+  // Extension point: the simulator's referential check (common/sim) fills this when a
+  // scene file is given; absent otherwise.
+  std::optional<double> referential_success;
+};
+
+struct CorpusScores {
+  std::size_t n_items = 0;
+  std::array<double, 4> bleu{};  // Bleu_1..Bleu_4
+  double meteor = 0.0;
+  double rouge_l = 0.0;
+  double cider = 0.0;
+  std::optional<double> referential_success;  // see ItemScores
+  BleuStats bleu_stats;
+  MeteorStats meteor_stats;     // summed statistics (meaningful for the 1.5 variant)
+  std::string meteor_variant;   // MeteorOptions::name
+  std::vector<ItemScores> items;  // filled when ScoreOptions::per_item
+
+  // Value by pycocoevalcap name ("Bleu_1", ..., "CIDEr"); throws std::invalid_argument otherwise.
+  double get(std::string_view metric) const;
+};
+
+struct ScoreOptions {
+  bool per_item = false;
+  bool compute_meteor = true;
+  MeteorOptions meteor = MeteorOptions::meteor15();
+  int threads = 0;            // 0: one per hardware thread
+  bool show_progress = false;  // progress bar on stderr for the METEOR stage
+};
+
+CorpusScores score_corpus(const std::vector<CaptionItem>& items, const ScoreOptions& options = {});
+
+}  // namespace aben::metrics

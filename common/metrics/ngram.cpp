@@ -1,0 +1,86 @@
+#include "metrics/ngram.hpp"
+
+#include <algorithm>
+
+#include "metrics/types.hpp"
+
+namespace aben::metrics {
+
+NGramCounts::NGramCounts(std::span<const std::uint32_t> tokens, int max_n) {
+  const auto len = tokens.size();
+  struct Occurrence {
+    NGram gram;
+    std::uint32_t order;  // insertion order of this occurrence
+  };
+  std::vector<Occurrence> all;
+  all.reserve(len * static_cast<std::size_t>(max_n));
+  std::uint32_t order = 0;
+  for (int k = 1; k <= max_n; ++k) {
+    const auto uk = static_cast<std::size_t>(k);
+    if (len < uk) break;
+    for (std::size_t i = 0; i + uk <= len; ++i) {
+      NGram g;
+      g.n = static_cast<std::uint8_t>(k);
+      for (std::size_t j = 0; j < uk; ++j) g.words[j] = tokens[i + j];
+      all.push_back({g, order++});
+    }
+  }
+  std::sort(all.begin(), all.end(), [](const Occurrence& a, const Occurrence& b) {
+    return a.gram != b.gram ? a.gram < b.gram : a.order < b.order;
+  });
+  // One entry per distinct gram, remembering its first insertion.
+  struct Distinct {
+    Entry entry;
+    std::uint32_t first;
+  };
+  std::vector<Distinct> distinct;
+  for (std::size_t i = 0; i < all.size();) {
+    std::size_t j = i;
+    while (j < all.size() && all[j].gram == all[i].gram) ++j;
+    distinct.push_back({{all[i].gram, static_cast<int>(j - i)}, all[i].order});
+    i = j;
+  }
+  // distinct is sorted by gram; entries_ is in insertion order.
+  std::vector<std::uint32_t> by_first(distinct.size());
+  for (std::uint32_t i = 0; i < by_first.size(); ++i) by_first[i] = i;
+  std::sort(by_first.begin(), by_first.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return distinct[a].first < distinct[b].first; });
+  entries_.resize(distinct.size());
+  sorted_.resize(distinct.size());
+  for (std::uint32_t pos = 0; pos < by_first.size(); ++pos) {
+    entries_[pos] = distinct[by_first[pos]].entry;
+    sorted_[by_first[pos]] = pos;
+  }
+}
+
+int NGramCounts::count(const NGram& gram) const {
+  auto it = std::lower_bound(sorted_.begin(), sorted_.end(), gram,
+                             [&](std::uint32_t idx, const NGram& g) { return entries_[idx].gram < g; });
+  if (it == sorted_.end() || entries_[*it].gram != gram) return 0;
+  return entries_[*it].count;
+}
+
+EncodedCorpus encode_corpus(const std::vector<TokenizedItem>& items) {
+  EncodedCorpus out;
+  std::unordered_map<std::string, std::uint32_t> ids;
+  auto encode = [&](const std::vector<std::string>& tokens) {
+    std::vector<std::uint32_t> v;
+    v.reserve(tokens.size());
+    for (const auto& t : tokens) {
+      auto [it, inserted] = ids.try_emplace(t, static_cast<std::uint32_t>(out.vocabulary.size()));
+      if (inserted) out.vocabulary.push_back(t);
+      v.push_back(it->second);
+    }
+    return v;
+  };
+  out.candidates.reserve(items.size());
+  out.references.reserve(items.size());
+  for (const auto& item : items) {
+    out.candidates.push_back(encode(item.candidate));
+    auto& refs = out.references.emplace_back();
+    for (const auto& r : item.references) refs.push_back(encode(r));
+  }
+  return out;
+}
+
+}  // namespace aben::metrics

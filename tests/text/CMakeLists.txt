@@ -6,3 +6,7 @@ aben_add_test(text_tokenize_tool_test
   SOURCES tokenize_tool_test.cpp
   LIBS aben_tokenize_tool)
 add_dependencies(text_tokenize_tool_test aben-tokenize)
+
+aben_add_test(text_trainer_test
+  SOURCES wordpiece_trainer_test.cpp
+  LIBS aben_text)

@@ -1,10 +1,15 @@
 aben_add_library(aben_nn
   SOURCES
     activations.cpp
+    batchnorm.cpp
+    conv.cpp
+    dropout.cpp
+    embedding.cpp
     gemm.cpp
     gradcheck.cpp
     linear.cpp
-    lstm.cpp
     loss.cpp
+    lstm.cpp
     params.cpp
+    pooling.cpp
   LIBS Eigen3::Eigen BLAS::BLAS Threads::Threads)

@@ -2,3 +2,4 @@ aben_add_test(nn_core_test
   SOURCES gemm_test.cpp params_test.cpp linear_test.cpp activations_test.cpp loss_test.cpp
   LIBS aben_nn)
 aben_add_test(nn_lstm_test SOURCES lstm_test.cpp LIBS aben_nn)
+aben_add_test(nn_layers_test SOURCES conv_test.cpp norm_pool_test.cpp LIBS aben_nn)

@@ -1,6 +1,7 @@
 aben_add_library(aben_nn
   SOURCES
     activations.cpp
+    adam.cpp
     batchnorm.cpp
     conv.cpp
     dropout.cpp

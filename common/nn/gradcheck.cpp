@@ -12,7 +12,7 @@ namespace aben::nn {
 
 std::string GradCheckResult::describe() const {
   std::ostringstream s;
-  s << "relative error " << relative_error << " over " << checked << " entries (" << skipped
+  s << "relative error " << relative_error << " (absolute " << abs_error << ") over " << checked << " entries (" << skipped
     << " kinks skipped), max abs error " << max_abs_error << " at index " << worst_index;
   return s.str();
 }
@@ -57,6 +57,7 @@ GradCheckResult check_gradient(const std::function<double()>& loss, double* valu
     }
     ++r.checked;
   }
+  r.abs_error = std::sqrt(diff2);
   r.relative_error = sum2 > 0 ? std::sqrt(diff2) / std::sqrt(sum2) : (diff2 > 0 ? 1.0 : 0.0);
   return r;
 }

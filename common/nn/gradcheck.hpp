@@ -27,10 +27,16 @@ struct GradCheckOptions {
 struct GradCheckResult {
   double relative_error = 0.0;  // over checked entries; 0 when both gradients are 0
   double max_abs_error = 0.0;
+  double abs_error = 0.0;       // ||analytic - numeric|| over checked entries
   Index worst_index = -1;       // linear (column-major) index with the largest absolute error
   Index checked = 0;
   Index skipped = 0;            // kinks
-  bool ok(double tolerance = 1e-5) const { return checked > 0 && relative_error <= tolerance; }
+  // Passes on the relative error, or when the two gradients differ by no more than `floor` in
+  // absolute terms (a gradient that is exactly zero, e.g. a bias in front of a BatchNorm, has
+  // a numeric estimate of pure rounding noise and no meaningful relative error).
+  bool ok(double tolerance = 1e-5, double floor = 1e-10) const {
+    return checked > 0 && (relative_error <= tolerance || abs_error <= floor);
+  }
   std::string describe() const;
 };
 

@@ -10,3 +10,7 @@ add_dependencies(text_tokenize_tool_test aben-tokenize)
 aben_add_test(text_trainer_test
   SOURCES wordpiece_trainer_test.cpp
   LIBS aben_text)
+
+aben_add_test(text_embedding_io_test
+  SOURCES embedding_io_test.cpp
+  LIBS aben_text)

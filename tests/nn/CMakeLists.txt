@@ -4,3 +4,4 @@ aben_add_test(nn_core_test
 aben_add_test(nn_lstm_test SOURCES lstm_test.cpp LIBS aben_nn)
 aben_add_test(nn_layers_test SOURCES conv_test.cpp norm_pool_test.cpp LIBS aben_nn)
 aben_add_test(nn_training_test SOURCES training_test.cpp LIBS aben_nn)
+aben_add_test(nn_checkpoint_test SOURCES checkpoint_test.cpp LIBS aben_nn)

@@ -1,0 +1,332 @@
+#include "nn/checkpoint.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <bit>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <unordered_set>
+
+namespace aben::nn {
+
+static_assert(std::endian::native == std::endian::little, "checkpoints are written little-endian");
+
+namespace {
+
+constexpr char kMagic[8] = {'A', 'B', 'E', 'N', 'C', 'K', 'P', 'T'};
+constexpr std::size_t kHeaderSize = 8 + 4 + 4 + 8 + 8;
+constexpr std::uint32_t kFlagOptimizer = 1;
+
+class Writer {
+ public:
+  void bytes(const void* p, std::size_t n) {
+    const auto* c = static_cast<const char*>(p);
+    buf_.insert(buf_.end(), c, c + n);
+  }
+  template <typename U>
+  void pod(U v) {
+    bytes(&v, sizeof v);
+  }
+  void str(const std::string& s) {
+    pod<std::uint64_t>(s.size());
+    bytes(s.data(), s.size());
+  }
+  void floats(const std::vector<float>& v) { bytes(v.data(), v.size() * sizeof(float)); }
+  std::vector<char>& buffer() { return buf_; }
+
+ private:
+  std::vector<char> buf_;
+};
+
+// Reads from a byte range; every read is checked against what is left.
+class Reader {
+ public:
+  Reader(const char* p, std::size_t n, std::string path) : p_(p), end_(p + n), path_(std::move(path)) {}
+  std::size_t left() const { return static_cast<std::size_t>(end_ - p_); }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw CheckpointError("checkpoint '" + path_ + "': " + what);
+  }
+  void need(std::uint64_t n, const std::string& what) const {
+    if (n > left())
+      fail(what + " needs " + std::to_string(n) + " bytes but only " + std::to_string(left()) + " remain");
+  }
+  template <typename U>
+  U pod(const std::string& what) {
+    need(sizeof(U), what);
+    U v;
+    std::memcpy(&v, p_, sizeof v);
+    p_ += sizeof v;
+    return v;
+  }
+  std::string str(const std::string& what) {
+    const auto n = pod<std::uint64_t>(what + " length");
+    need(n, what);
+    std::string s(p_, static_cast<std::size_t>(n));
+    p_ += n;
+    return s;
+  }
+  std::vector<float> floats(std::uint64_t count, const std::string& what) {
+    if (count > left() / sizeof(float))
+      fail(what + " needs " + std::to_string(count) + " floats but only " + std::to_string(left()) +
+           " bytes remain");
+    std::vector<float> v(static_cast<std::size_t>(count));
+    std::memcpy(v.data(), p_, static_cast<std::size_t>(count) * sizeof(float));
+    p_ += count * sizeof(float);
+    return v;
+  }
+
+ private:
+  const char* p_;
+  const char* end_;
+  std::string path_;
+};
+
+[[noreturn]] void io_fail(const std::string& path, const std::string& what) {
+  throw CheckpointError("checkpoint '" + path + "': " + what + ": " + std::strerror(errno));
+}
+
+void write_all(int fd, const char* p, std::size_t n, const std::string& path) {
+  while (n > 0) {
+    const ssize_t w = ::write(fd, p, n);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      io_fail(path, "write failed");
+    }
+    p += w;
+    n -= static_cast<std::size_t>(w);
+  }
+}
+
+}  // namespace
+
+std::uint64_t fnv1a64(const void* data, std::size_t size) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < size; ++i) {
+    h ^= p[i];
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+const CheckpointTensor* Checkpoint::find(const std::string& name) const {
+  for (const auto& t : tensors)
+    if (t.name == name) return &t;
+  return nullptr;
+}
+
+void write_checkpoint(const std::string& path, const Checkpoint& ck) {
+  Writer payload;
+  payload.str(ck.config);
+  payload.pod<std::uint64_t>(ck.vocab.size());
+  for (const auto& w : ck.vocab) payload.str(w);
+  payload.pod<std::uint64_t>(ck.tensors.size());
+  for (const auto& t : ck.tensors) {
+    const auto n = static_cast<std::size_t>(t.rows * t.cols);
+    if (t.rows < 0 || t.cols < 0 || t.value.size() != n)
+      throw CheckpointError("checkpoint '" + path + "': tensor '" + t.name + "' has " +
+                            std::to_string(t.value.size()) + " values for shape (" + std::to_string(t.rows) + ", " +
+                            std::to_string(t.cols) + ")");
+    payload.str(t.name);
+    payload.pod<std::uint8_t>(t.trainable ? 1 : 0);
+    payload.pod<std::uint64_t>(static_cast<std::uint64_t>(t.rows));
+    payload.pod<std::uint64_t>(static_cast<std::uint64_t>(t.cols));
+    payload.floats(t.value);
+    if (ck.has_optimizer && t.trainable) {
+      if (t.adam_m.size() != n || t.adam_v.size() != n)
+        throw CheckpointError("checkpoint '" + path + "': tensor '" + t.name + "' lacks its optimiser state");
+      payload.floats(t.adam_m);
+      payload.floats(t.adam_v);
+    }
+  }
+  if (ck.has_optimizer) payload.pod<std::int64_t>(ck.adam_steps);
+  const std::vector<char>& body = payload.buffer();
+
+  Writer header;
+  header.bytes(kMagic, sizeof kMagic);
+  header.pod<std::uint32_t>(kCheckpointVersion);
+  header.pod<std::uint32_t>(ck.has_optimizer ? kFlagOptimizer : 0);
+  header.pod<std::uint64_t>(body.size());
+  header.pod<std::uint64_t>(fnv1a64(body.data(), body.size()));
+
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) io_fail(path, "cannot create temporary file '" + tmp + "'");
+  try {
+    write_all(fd, header.buffer().data(), header.buffer().size(), path);
+    write_all(fd, body.data(), body.size(), path);
+    if (::fsync(fd) != 0) io_fail(path, "fsync failed");
+  } catch (...) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw;
+  }
+  if (::close(fd) != 0) {
+    ::unlink(tmp.c_str());
+    io_fail(path, "close failed");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    ::unlink(tmp.c_str());
+    io_fail(path, "rename from '" + tmp + "' failed");
+  }
+  const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+Checkpoint read_checkpoint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CheckpointError("checkpoint '" + path + "': cannot open: " + std::strerror(errno));
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  if (size < 0) throw CheckpointError("checkpoint '" + path + "': cannot determine the file size");
+  std::vector<char> data(static_cast<std::size_t>(size));
+  if (size > 0 && !in.read(data.data(), size))
+    throw CheckpointError("checkpoint '" + path + "': read failed");
+
+  Reader hdr(data.data(), data.size(), path);
+  if (data.size() < kHeaderSize)
+    hdr.fail("file is truncated: " + std::to_string(data.size()) + " bytes, the header alone needs " +
+             std::to_string(kHeaderSize));
+  if (std::memcmp(data.data(), kMagic, sizeof kMagic) != 0) hdr.fail("not an aben checkpoint (wrong magic bytes)");
+  Reader h(data.data() + 8, kHeaderSize - 8, path);
+  const auto version = h.pod<std::uint32_t>("version");
+  const auto flags = h.pod<std::uint32_t>("flags");
+  const auto payload_size = h.pod<std::uint64_t>("payload size");
+  const auto checksum = h.pod<std::uint64_t>("checksum");
+  if (version != kCheckpointVersion)
+    hdr.fail("unsupported format version " + std::to_string(version) + " (this build reads version " +
+             std::to_string(kCheckpointVersion) + ")");
+  if ((flags & ~kFlagOptimizer) != 0) hdr.fail("unknown flags " + std::to_string(flags));
+  const std::size_t present = data.size() - kHeaderSize;
+  if (payload_size > present)
+    hdr.fail("file is truncated: the header announces a " + std::to_string(payload_size) +
+             "-byte payload but only " + std::to_string(present) + " bytes follow");
+  if (payload_size < present)
+    hdr.fail("file has " + std::to_string(present - payload_size) + " unexpected trailing bytes");
+  const char* body = data.data() + kHeaderSize;
+  if (fnv1a64(body, static_cast<std::size_t>(payload_size)) != checksum)
+    hdr.fail("checksum mismatch: the file is corrupted");
+
+  Checkpoint ck;
+  ck.source = path;
+  ck.has_optimizer = (flags & kFlagOptimizer) != 0;
+  Reader r(body, static_cast<std::size_t>(payload_size), path);
+  ck.config = r.str("configuration");
+  const auto n_vocab = r.pod<std::uint64_t>("vocabulary size");
+  if (n_vocab > r.left() / 8)
+    r.fail("vocabulary claims " + std::to_string(n_vocab) + " entries but only " + std::to_string(r.left()) +
+           " bytes remain");
+  ck.vocab.reserve(static_cast<std::size_t>(n_vocab));
+  for (std::uint64_t i = 0; i < n_vocab; ++i) ck.vocab.push_back(r.str("vocabulary entry " + std::to_string(i)));
+  const auto n_tensors = r.pod<std::uint64_t>("tensor count");
+  if (n_tensors > r.left() / 25)
+    r.fail("tensor count " + std::to_string(n_tensors) + " cannot fit in the " + std::to_string(r.left()) +
+           " bytes that remain");
+  ck.tensors.reserve(static_cast<std::size_t>(n_tensors));
+  std::unordered_set<std::string> names;
+  for (std::uint64_t i = 0; i < n_tensors; ++i) {
+    CheckpointTensor t;
+    t.name = r.str("name of tensor " + std::to_string(i));
+    if (!names.insert(t.name).second) r.fail("tensor '" + t.name + "' appears twice");
+    t.trainable = r.pod<std::uint8_t>("tensor '" + t.name + "' flags") != 0;
+    const auto rows = r.pod<std::uint64_t>("tensor '" + t.name + "' rows");
+    const auto cols = r.pod<std::uint64_t>("tensor '" + t.name + "' cols");
+    const std::uint64_t floats_left = r.left() / sizeof(float);
+    if (rows > floats_left || cols > floats_left || (rows != 0 && cols > floats_left / rows))
+      r.fail("tensor '" + t.name + "' claims shape (" + std::to_string(rows) + ", " + std::to_string(cols) +
+             ") but only " + std::to_string(r.left()) + " bytes remain");
+    t.rows = static_cast<Index>(rows);
+    t.cols = static_cast<Index>(cols);
+    const std::uint64_t n = rows * cols;
+    t.value = r.floats(n, "values of tensor '" + t.name + "'");
+    if (ck.has_optimizer && t.trainable) {
+      t.adam_m = r.floats(n, "Adam m of tensor '" + t.name + "'");
+      t.adam_v = r.floats(n, "Adam v of tensor '" + t.name + "'");
+    }
+    ck.tensors.push_back(std::move(t));
+  }
+  if (ck.has_optimizer) ck.adam_steps = r.pod<std::int64_t>("Adam step count");
+  if (r.left() != 0) r.fail(std::to_string(r.left()) + " unparsed bytes at the end of the payload");
+  return ck;
+}
+
+template <typename T>
+Checkpoint checkpoint_from_store(const ParamStore<T>& store, std::string config, std::vector<std::string> vocab,
+                                 const Adam<T>* adam) {
+  Checkpoint ck;
+  ck.config = std::move(config);
+  ck.vocab = std::move(vocab);
+  ck.has_optimizer = adam != nullptr;
+  ck.adam_steps = adam ? adam->steps() : 0;
+  for (Index id = 0; id < static_cast<Index>(store.entries().size()); ++id) {
+    const auto& e = store.entry(id);
+    CheckpointTensor t;
+    t.name = e.name;
+    t.rows = e.rows;
+    t.cols = e.cols;
+    t.trainable = e.trainable;
+    auto to_floats = [](const auto& m) {
+      std::vector<float> v(static_cast<std::size_t>(m.size()));
+      for (Index i = 0; i < m.size(); ++i) v[static_cast<std::size_t>(i)] = static_cast<float>(m.data()[i]);
+      return v;
+    };
+    t.value = to_floats(store.value(id));
+    if (adam && e.trainable) {
+      t.adam_m = to_floats(store.adam_m(id));
+      t.adam_v = to_floats(store.adam_v(id));
+    }
+    ck.tensors.push_back(std::move(t));
+  }
+  return ck;
+}
+
+template <typename T>
+void load_store_from_checkpoint(const Checkpoint& ck, ParamStore<T>& store, Adam<T>* adam, bool allow_extra) {
+  const std::string where = "checkpoint '" + (ck.source.empty() ? std::string("<memory>") : ck.source) + "': ";
+  if (adam && !ck.has_optimizer) throw CheckpointError(where + "has no optimiser state to restore");
+  std::unordered_set<std::string> used;
+  for (Index id = 0; id < static_cast<Index>(store.entries().size()); ++id) {
+    const auto& e = store.entry(id);
+    const CheckpointTensor* t = ck.find(e.name);
+    if (!t) throw CheckpointError(where + "has no tensor '" + e.name + "'");
+    if (t->rows != e.rows || t->cols != e.cols)
+      throw CheckpointError(where + "tensor '" + e.name + "' has shape (" + std::to_string(t->rows) + ", " +
+                            std::to_string(t->cols) + "), the model expects (" + std::to_string(e.rows) + ", " +
+                            std::to_string(e.cols) + ")");
+    used.insert(e.name);
+    auto dst = store.value(id);
+    for (Index i = 0; i < dst.size(); ++i) dst.data()[i] = static_cast<T>(t->value[static_cast<std::size_t>(i)]);
+    if (adam && e.trainable) {
+      if (t->adam_m.size() != t->value.size())
+        throw CheckpointError(where + "tensor '" + e.name + "' has no optimiser state");
+      auto m = store.adam_m(id);
+      auto v = store.adam_v(id);
+      for (Index i = 0; i < m.size(); ++i) {
+        m.data()[i] = static_cast<T>(t->adam_m[static_cast<std::size_t>(i)]);
+        v.data()[i] = static_cast<T>(t->adam_v[static_cast<std::size_t>(i)]);
+      }
+    }
+  }
+  if (!allow_extra && used.size() != ck.tensors.size()) {
+    for (const auto& t : ck.tensors)
+      if (!used.count(t.name)) throw CheckpointError(where + "tensor '" + t.name + "' is not part of the model");
+  }
+  if (adam) adam->set_steps(ck.adam_steps);
+}
+
+template Checkpoint checkpoint_from_store<float>(const ParamStore<float>&, std::string, std::vector<std::string>,
+                                                 const Adam<float>*);
+template Checkpoint checkpoint_from_store<double>(const ParamStore<double>&, std::string, std::vector<std::string>,
+                                                  const Adam<double>*);
+template void load_store_from_checkpoint<float>(const Checkpoint&, ParamStore<float>&, Adam<float>*, bool);
+template void load_store_from_checkpoint<double>(const Checkpoint&, ParamStore<double>&, Adam<double>*, bool);
+
+}  // namespace aben::nn

@@ -14,3 +14,7 @@ aben_add_test(text_trainer_test
 aben_add_test(text_embedding_io_test
   SOURCES embedding_io_test.cpp
   LIBS aben_text)
+
+aben_add_test(text_skipgram_test
+  SOURCES skipgram_test.cpp
+  LIBS aben_text)

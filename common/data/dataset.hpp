@@ -96,9 +96,6 @@ class Dataset {
 
  private:
   friend Dataset load_dataset(const std::filesystem::path& dir);
-  friend Dataset make_dataset(std::filesystem::path, std::vector<ImageEntry>, std::vector<Sample>,
-                              std::vector<std::string>, std::vector<std::string>,
-                              std::vector<std::string>, RelationStats);
   std::filesystem::path root_;
   std::vector<ImageEntry> images_;
   std::vector<Sample> samples_;

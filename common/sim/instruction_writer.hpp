@@ -33,5 +33,8 @@ std::string render_sentence(const Description& d, int style, Rng& rng);
 // none) only if the target has no unique description.
 std::vector<std::string> write_references(const SceneGraph& g, int target_id, int count, Rng& rng,
                                           const WriterConfig& config = {});
+// The same with the unique descriptions already computed (unique_descriptions(g, target_id)).
+std::vector<std::string> write_references(const SceneGraph& g, int target_id, int count, Rng& rng,
+                                          const WriterConfig& config, const std::vector<Description>& unique);
 
 }  // namespace aben::sim

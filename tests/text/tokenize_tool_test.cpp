@@ -106,3 +106,28 @@ TEST(TokenizeTool, BinaryPipesIntoItsOwnDetokenize) {
 
 }  // namespace
 }  // namespace aben::tools
+
+namespace aben::tools {
+namespace {
+
+TEST(TokenizeTool, TrainVocabWritesAVocabularyTheTokenizerLoads) {
+  const std::string path = testing::TempDir() + "aben_tokenize_tool_trained.txt";
+  TokenizeConfig config;
+  config.vocab_path = path;
+  config.train_vocab_size = 60;
+  std::istringstream in("Bring me the gray cup.\nPut the bluish glass on the shelf.\nthe pinkish doll\n");
+  std::ostringstream out;
+  run_train_vocab(config, in, out);
+  const nlohmann::json summary = nlohmann::json::parse(out.str());
+  EXPECT_EQ(summary["sentences"], 3);
+  const text::FullTokenizer tok(path);
+  EXPECT_EQ(summary["size"], tok.vocab().size());
+  EXPECT_LE(tok.vocab().size(), 60);
+  EXPECT_EQ(tok.vocab().token(0), "[PAD]");
+  const auto ids = tok.encode("bring the grayis cup");
+  EXPECT_EQ(std::count(ids.begin(), ids.end(), tok.vocab().id("[UNK]")), 0);
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace aben::tools

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "text/wordpiece_trainer.hpp"
+
 namespace aben::tools {
 namespace {
 
@@ -126,6 +128,28 @@ int run_tokenize(const TokenizeConfig& config, std::istream& in, std::ostream& o
   }
   out.flush();
   return failures;
+}
+
+void run_train_vocab(const TokenizeConfig& config, std::istream& in, std::ostream& out) {
+  std::vector<std::string> sentences;
+  if (config.text) {
+    sentences.push_back(*config.text);
+  } else {
+    for (std::string line; std::getline(in, line);) sentences.push_back(std::move(line));
+  }
+  text::WordpieceTrainerOptions options;
+  options.vocab_size = config.train_vocab_size;
+  options.min_word_count = config.min_word_count;
+  options.do_lower_case = config.lower_case;
+  options.show_progress = true;
+  const auto counts = text::count_words(sentences, config.lower_case);
+  const text::Vocabulary vocab = text::train_wordpiece_from_counts(counts, options);
+  vocab.save(config.vocab_path);
+  out << dump(json{{"vocab", config.vocab_path},
+                   {"size", vocab.size()},
+                   {"sentences", sentences.size()},
+                   {"distinct_words", counts.size()}})
+      << '\n';
 }
 
 }  // namespace aben::tools

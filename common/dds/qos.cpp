@@ -106,9 +106,10 @@ std::vector<std::string> Qos::partitions() const {
   return out;
 }
 
-Qos qos_reliable_keep_all(std::chrono::nanoseconds max_blocking_time) {
+Qos qos_reliable_keep_all(std::chrono::nanoseconds max_blocking_time, std::int32_t max_samples) {
   Qos q;
   q.reliable(max_blocking_time).keep_all().volatile_durability();
+  if (max_samples != DDS_LENGTH_UNLIMITED) q.resource_limits({max_samples, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED});
   return q;
 }
 

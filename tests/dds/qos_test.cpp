@@ -20,7 +20,11 @@ TEST(QosProfiles, ReliableKeepAll) {
   EXPECT_EQ(q.history_depth(), DDS_LENGTH_UNLIMITED);
   EXPECT_FALSE(q.is_transient_local());
   EXPECT_EQ(q.max_blocking_time(), kDefaultMaxBlockingTime);
-  EXPECT_EQ(qos_reliable_keep_all(250ms).max_blocking_time(), 250ms);
+  EXPECT_EQ(q.resource_limits(), ResourceLimits{});
+  const Qos bounded = qos_reliable_keep_all(250ms, kLargeSampleReaderLimit);
+  EXPECT_EQ(bounded.max_blocking_time(), 250ms);
+  EXPECT_EQ(bounded.resource_limits().max_samples, kLargeSampleReaderLimit);
+  EXPECT_TRUE(bounded.is_keep_all());
 }
 
 TEST(QosProfiles, ReliableKeepLast) {

@@ -1,0 +1,37 @@
+#pragma once
+// The per-epoch record of a training run: the CSV log (one row per epoch) and what the loss
+// plot (the paper's Fig. 4) is drawn from. The CSV is rewritten in full after every epoch, so
+// after a resume it still holds the whole run.
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <vector>
+
+namespace aben::train {
+
+struct EpochRecord {
+  int epoch = 0;                // 1-based
+  std::int64_t step = 0;        // optimiser steps so far
+  double train_visual = 0, train_linguistic = 0, train_generation = 0;  // token means over the epoch
+  double val_visual = 0, val_linguistic = 0, val_generation = 0;        // teacher forced, inference mode
+  double val_meteor = 0, val_bleu4 = 0, val_cider = 0;                 // greedy decoding of val
+  double teacher_forcing = 1.0;  // epsilon used in this epoch
+  double seconds = 0;            // wall time of the epoch (training + validation)
+
+  double train_total() const { return train_visual + train_linguistic + train_generation; }
+  double val_total() const { return val_visual + val_linguistic + val_generation; }
+};
+
+nlohmann::json to_json(const EpochRecord& r);
+EpochRecord epoch_record_from_json(const nlohmann::json& j);  // throws naming the missing key
+
+// The CSV header, in column order.
+const std::vector<std::string>& csv_columns();
+// Writes header + one row per record (atomically: a temporary file renamed over `path`).
+// Throws std::runtime_error naming the path if it cannot be written.
+void write_csv(const std::filesystem::path& path, const std::vector<EpochRecord>& records);
+// Reads a file written by write_csv. Throws std::runtime_error naming the path and line on a
+// bad header, a wrong column count or a value that is not a number.
+std::vector<EpochRecord> read_csv(const std::filesystem::path& path);
+
+}  // namespace aben::train

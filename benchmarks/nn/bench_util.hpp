@@ -1,0 +1,95 @@
+#pragma once
+// Timing helpers shared by the nn benchmarks: median wall time of repeated calls, and the
+// machine's measured FMA peak (independent FMA chains, per thread), so figures can be given as
+// a share of what the cores can do.
+#include <immintrin.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <thread>
+#include <vector>
+
+namespace aben::bench {
+
+struct Timing {
+  double best = 0, median = 0;  // seconds per call
+};
+
+// Runs fn once to warm up, then repeats it until `min_seconds` have passed (at least
+// `min_reps` times). The machine is shared, so the BEST time is the figure to compare (the one
+// least disturbed by other processes); the median is kept to show the spread.
+inline Timing time_call(const std::function<void()>& fn, double min_seconds = 0.4, int min_reps = 3) {
+  fn();
+  std::vector<double> t;
+  const auto start = std::chrono::steady_clock::now();
+  while (static_cast<int>(t.size()) < min_reps ||
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < min_seconds) {
+    const auto a = std::chrono::steady_clock::now();
+    fn();
+    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
+    if (t.size() >= 200) break;
+  }
+  std::sort(t.begin(), t.end());
+  return {t.front(), t[t.size() / 2]};
+}
+
+// The 1-minute load average, recorded beside every run.
+inline double load_average() {
+  double l = -1;
+  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf", &l) != 1) l = -1;
+    std::fclose(f);
+  }
+  return l;
+}
+
+// FP32 FMA throughput of one thread: 12 independent accumulators of `Width` floats.
+template <int Width>
+inline double fma_gflops_one_thread(long iters) {
+  const auto a = std::chrono::steady_clock::now();
+  float sink = 0;
+  if constexpr (Width == 16) {
+    __m512 acc[12];
+    for (auto& v : acc) v = _mm512_set1_ps(1.0f);
+    const __m512 m = _mm512_set1_ps(0.999999f), c = _mm512_set1_ps(1e-7f);
+    for (long i = 0; i < iters; ++i)
+      for (auto& v : acc) v = _mm512_fmadd_ps(v, m, c);
+    for (auto& v : acc) sink += _mm512_reduce_add_ps(v);
+  } else {
+    __m256 acc[12];
+    for (auto& v : acc) v = _mm256_set1_ps(1.0f);
+    const __m256 m = _mm256_set1_ps(0.999999f), c = _mm256_set1_ps(1e-7f);
+    for (long i = 0; i < iters; ++i)
+      for (auto& v : acc) v = _mm256_fmadd_ps(v, m, c);
+    alignas(32) float out[8];
+    for (auto& v : acc) {
+      _mm256_store_ps(out, v);
+      for (float f : out) sink += f;
+    }
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+  volatile float keep = sink;
+  (void)keep;
+  return 12.0 * Width * 2.0 * static_cast<double>(iters) / s * 1e-9;
+}
+
+// Sum over `threads` threads running the FMA loop at once.
+template <int Width>
+inline double fma_peak_gflops(int threads, long iters = 100'000'000) {
+  std::vector<double> g(static_cast<std::size_t>(threads));  // best of 3 runs per thread count
+  double best = 0;
+  for (int rep = 0; rep < 3; ++rep) {
+  std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t)
+    pool.emplace_back([&, t] { g[static_cast<std::size_t>(t)] = fma_gflops_one_thread<Width>(iters); });
+  for (auto& th : pool) th.join();
+  double sum = 0;
+  for (double v : g) sum += v;
+  best = std::max(best, sum);
+  }
+  return best;
+}
+
+}  // namespace aben::bench

@@ -1,4 +1,4 @@
 aben_add_library(aben_metrics
   SOURCES tokenizer.cpp ngram.cpp bleu.cpp rouge.cpp cider.cpp corpus.cpp
-          porter_stemmer.cpp wordnet.cpp meteor.cpp caption_io.cpp
+          porter_stemmer.cpp wordnet.cpp meteor.cpp caption_io.cpp report.cpp
   LIBS aben_util stemmer Threads::Threads nlohmann_json::nlohmann_json)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "metrics/numeric.hpp"
 #include "metrics/parallel.hpp"
 
 namespace aben::metrics {
@@ -99,9 +100,7 @@ CiderResult cider_d_score(const EncodedCorpus& corpus, int threads, double sigma
     mean *= 10.0;
     r.per_item[i] = mean;
   });
-  double sum = 0.0;
-  for (double v : r.per_item) sum += v;
-  r.corpus = sum / static_cast<double>(n_items);
+  r.corpus = numpy_mean(r.per_item);
   return r;
 }
 

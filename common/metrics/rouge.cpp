@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "metrics/numeric.hpp"
 #include "metrics/parallel.hpp"
 
 namespace aben::metrics {
@@ -39,9 +40,7 @@ RougeResult rouge_l_score(const EncodedCorpus& corpus, int threads) {
   r.per_item.resize(n);
   parallel_for(n, threads,
                [&](std::size_t i) { r.per_item[i] = rouge_l_item(corpus.candidates[i], corpus.references[i]); });
-  double sum = 0.0;
-  for (double v : r.per_item) sum += v;
-  r.corpus = n ? sum / static_cast<double>(n) : 0.0;
+  r.corpus = numpy_mean(r.per_item);
   return r;
 }
 

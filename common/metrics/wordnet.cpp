@@ -1,5 +1,13 @@
 #include "metrics/wordnet.hpp"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -18,6 +26,13 @@ std::string read_file(const std::string& path) {
   ss << in.rdbuf();
   return ss.str();
 }
+
+struct Fd {
+  int fd;
+  ~Fd() {
+    if (fd >= 0) ::close(fd);
+  }
+};
 
 std::vector<std::string_view> split_ws(std::string_view line) {
   std::vector<std::string_view> out;
@@ -74,24 +89,41 @@ const std::array<std::vector<Substitution>, 4>& substitutions() {
 
 }  // namespace
 
+WordNet::MappedFile WordNet::map_file(const std::string& path) {
+  Fd f{::open(path.c_str(), O_RDONLY | O_CLOEXEC)};
+  if (f.fd < 0)
+    throw std::runtime_error("WordNet: cannot open " + path + " (" + std::strerror(errno) +
+                             "; is Debian's wordnet-base installed?)");
+  struct stat st {};
+  if (::fstat(f.fd, &st) != 0 || st.st_size <= 0) throw std::runtime_error("WordNet: " + path + " is empty or unreadable");
+  void* p = ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ, MAP_PRIVATE, f.fd, 0);
+  if (p == MAP_FAILED) throw std::runtime_error("WordNet: cannot map " + path + " (" + std::strerror(errno) + ")");
+  return {static_cast<const char*>(p), static_cast<std::size_t>(st.st_size)};
+}
+
 WordNet::WordNet(const std::string& dir) : dir_(dir) {
   for (std::size_t p = 0; p < 4; ++p) {
     const std::string index_path = dir + "/index." + kPosFile[p];
-    const std::string text = read_file(index_path);
-    for_each_line(text, [&](std::string_view line, std::size_t line_no) {
-      if (line.empty() || line[0] == ' ') return;  // licence header
-      const auto tok = split_ws(line);
-      const std::string where = index_path + ":" + std::to_string(line_no);
-      if (tok.size() < 6) throw std::runtime_error(where + ": malformed index line");
-      const auto n_synsets = parse_uint(tok[2], 10, where);
-      const auto n_pointers = parse_uint(tok[3], 10, where);
-      const std::size_t first_offset = 4 + n_pointers + 2;
-      if (tok.size() < first_offset + n_synsets) throw std::runtime_error(where + ": truncated index line");
-      auto& offsets = index_[std::string(tok[0])][p];
-      offsets.clear();
-      for (std::size_t k = 0; k < n_synsets; ++k)
-        offsets.push_back(static_cast<std::uint32_t>(parse_uint(tok[first_offset + k], 10, where)));
-    });
+    index_files_[p] = map_file(index_path);
+    const std::string_view text = index_files_[p].view();
+    auto& lines = index_lines_[p];
+    std::size_t start = 0;
+    std::string_view prev;
+    while (start < text.size()) {
+      std::size_t end = text.find('\n', start);
+      if (end == std::string_view::npos) end = text.size();
+      const std::string_view line = text.substr(start, end - start);
+      if (!line.empty() && line[0] != ' ') {  // the licence header lines start with spaces
+        const std::string_view lemma = line.substr(0, line.find(' '));
+        if (!prev.empty() && !(prev < lemma))
+          throw std::runtime_error(index_path + ": entries are not sorted at '" + std::string(lemma) +
+                                   "' (a WordNet 3.0 index file is needed)");
+        prev = lemma;
+        lines.push_back(static_cast<std::uint32_t>(start));
+      }
+      start = end + 1;
+    }
+    if (lines.empty()) throw std::runtime_error(index_path + ": no entries");
     const std::string exc_path = dir + "/" + kPosFile[p] + ".exc";
     const std::string exc = read_file(exc_path);
     for_each_line(exc, [&](std::string_view line, std::size_t) {
@@ -101,9 +133,51 @@ WordNet::WordNet(const std::string& dir) : dir_(dir) {
       bases.clear();
       for (std::size_t k = 1; k < tok.size(); ++k) bases.emplace_back(tok[k]);
     });
-    data_[p] = read_file(dir + "/data." + kPosFile[p]);
+    data_files_[p] = map_file(dir + "/data." + kPosFile[p]);
   }
-  if (index_.empty()) throw std::runtime_error("WordNet: no lemma found in " + dir + "/index.*");
+}
+
+WordNet::~WordNet() {
+  for (auto* files : {&index_files_, &data_files_})
+    for (auto& f : *files)
+      if (f.data) ::munmap(const_cast<char*>(f.data), f.size);
+}
+
+std::size_t WordNet::lemma_count() const {
+  std::size_t n = 0;
+  for (const auto& l : index_lines_) n += l.size();
+  return n;
+}
+
+std::string_view WordNet::find_line(std::string_view lemma, Pos pos) const {
+  const auto& lines = index_lines_[pos];
+  const std::string_view text = index_files_[pos].view();
+  auto lemma_at = [&](std::uint32_t start) {
+    const std::string_view rest = text.substr(start);
+    return rest.substr(0, rest.find(' '));
+  };
+  auto it = std::lower_bound(lines.begin(), lines.end(), lemma,
+                             [&](std::uint32_t start, std::string_view key) { return lemma_at(start) < key; });
+  if (it == lines.end() || lemma_at(*it) != lemma) return {};
+  const std::string_view rest = text.substr(*it);
+  return rest.substr(0, rest.find('\n'));
+}
+
+std::vector<std::uint32_t> WordNet::offsets(std::string_view lemma, Pos pos) const {
+  const std::string_view line = find_line(lemma, pos);
+  if (line.empty()) return {};
+  const auto tok = split_ws(line);
+  const std::string where = dir_ + "/index." + kPosFile[pos] + " entry '" + std::string(lemma) + "'";
+  if (tok.size() < 6) throw std::runtime_error(where + ": malformed index line");
+  const auto n_synsets = parse_uint(tok[2], 10, where);
+  const auto n_pointers = parse_uint(tok[3], 10, where);
+  const std::size_t first = 4 + n_pointers + 2;
+  if (tok.size() < first + n_synsets) throw std::runtime_error(where + ": truncated index line");
+  std::vector<std::uint32_t> out;
+  out.reserve(n_synsets);
+  for (std::size_t k = 0; k < n_synsets; ++k)
+    out.push_back(static_cast<std::uint32_t>(parse_uint(tok[first + k], 10, where)));
+  return out;
 }
 
 std::shared_ptr<const WordNet> WordNet::shared(const std::string& dir) {
@@ -113,11 +187,6 @@ std::shared_ptr<const WordNet> WordNet::shared(const std::string& dir) {
   auto& slot = cache[dir];
   if (!slot) slot = std::make_shared<const WordNet>(dir);
   return slot;
-}
-
-bool WordNet::in_index(const std::string& form, Pos pos) const {
-  auto it = index_.find(form);
-  return it != index_.end() && !it->second[pos].empty();
 }
 
 std::vector<std::string> WordNet::morphy(std::string_view form_in, Pos pos) const {
@@ -167,9 +236,7 @@ std::vector<WordNet::SynsetId> WordNet::synsets(std::string_view word) const {
   std::vector<SynsetId> out;
   for (std::uint8_t p = 0; p < 4; ++p) {
     for (const auto& form : morphy(lemma, static_cast<Pos>(p))) {
-      auto it = index_.find(form);
-      if (it == index_.end()) continue;
-      for (auto off : it->second[p]) out.push_back((static_cast<SynsetId>(p) << 32) | off);
+      for (auto off : offsets(form, static_cast<Pos>(p))) out.push_back((static_cast<SynsetId>(p) << 32) | off);
     }
   }
   return out;
@@ -178,13 +245,13 @@ std::vector<WordNet::SynsetId> WordNet::synsets(std::string_view word) const {
 std::vector<std::string> WordNet::lemma_names(SynsetId id) const {
   const auto p = static_cast<std::size_t>(id >> 32);
   const auto offset = static_cast<std::size_t>(id & 0xffffffffu);
-  if (p >= 4 || offset >= data_[p].size())
+  if (p >= 4 || offset >= data_files_[p].size)
     throw std::out_of_range("WordNet::lemma_names: no synset at offset " + std::to_string(offset) + " of data." +
                             kPosFile[p < 4 ? p : 0]);
-  const std::string& data = data_[p];
+  const std::string_view data = data_files_[p].view();
   std::size_t end = data.find('\n', offset);
-  if (end == std::string::npos) end = data.size();
-  const auto tok = split_ws(std::string_view(data).substr(offset, end - offset));
+  if (end == std::string_view::npos) end = data.size();
+  const auto tok = split_ws(data.substr(offset, end - offset));
   const std::string where = dir_ + "/data." + kPosFile[p] + " offset " + std::to_string(offset);
   if (tok.size() < 4) throw std::runtime_error(where + ": malformed synset line");
   const auto n_words = parse_uint(tok[3], 16, where);

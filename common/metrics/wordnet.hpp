@@ -1,8 +1,10 @@
 #pragma once
 // WordNet 3.0 read natively from the Prolog-free database files of Debian's wordnet-base
 // (/usr/share/wordnet: index.{noun,verb,adj,adv}, data.*, *.exc), with NLTK-compatible
-// lemmatisation (`morphy`) and synset look-up. Loading takes a fraction of a second; use
-// WordNet::shared() to load each folder once per process. All const members are thread-safe.
+// lemmatisation (`morphy`) and synset look-up. The index and data files are memory-mapped
+// and searched in place (index files are sorted, as WordNet's own binary search needs), so
+// loading costs a few milliseconds; WordNet::shared() keeps one instance per folder.
+// All const members are thread-safe.
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -34,15 +36,30 @@ class WordNet {
   std::vector<std::string> lemma_names(SynsetId id) const;
 
   const std::string& dir() const { return dir_; }
-  std::size_t lemma_count() const { return index_.size(); }
+  // Number of (lemma, pos) entries of the four index files.
+  std::size_t lemma_count() const;
+  // Synset offsets of `lemma` for `pos` (empty when absent).
+  std::vector<std::uint32_t> offsets(std::string_view lemma, Pos pos) const;
+
+  ~WordNet();
+  WordNet(const WordNet&) = delete;
+  WordNet& operator=(const WordNet&) = delete;
 
  private:
-  bool in_index(const std::string& form, Pos pos) const;
+  struct MappedFile {
+    const char* data = nullptr;
+    std::size_t size = 0;
+    std::string_view view() const { return {data, size}; }
+  };
+  static MappedFile map_file(const std::string& path);
+  // The index line of `lemma` for `pos`, empty when absent.
+  std::string_view find_line(std::string_view lemma, Pos pos) const;
+  bool in_index(const std::string& form, Pos pos) const { return !find_line(form, pos).empty(); }
 
   std::string dir_;
-  std::unordered_map<std::string, std::array<std::vector<std::uint32_t>, 4>> index_;  // lemma -> pos -> offsets
+  std::array<MappedFile, 4> index_files_{}, data_files_{};
+  std::array<std::vector<std::uint32_t>, 4> index_lines_;  // start of every entry line, in file (= lemma) order
   std::array<std::unordered_map<std::string, std::vector<std::string>>, 4> exceptions_;
-  std::array<std::string, 4> data_;  // whole data.<pos> files
 };
 
 }  // namespace aben::metrics

@@ -1,0 +1,118 @@
+#include "metrics/report.hpp"
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <stdexcept>
+
+#include "metrics/meteor.hpp"
+#include "metrics/tokenizer.hpp"
+
+namespace aben::metrics {
+namespace {
+
+std::string number(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+double item_metric(const ItemScores& s, std::string_view name) {
+  if (name == "Bleu_1") return s.bleu[0];
+  if (name == "Bleu_2") return s.bleu[1];
+  if (name == "Bleu_3") return s.bleu[2];
+  if (name == "Bleu_4") return s.bleu[3];
+  if (name == "METEOR") return s.meteor;
+  if (name == "ROUGE_L") return s.rouge_l;
+  return s.cider;
+}
+
+}  // namespace
+
+ReportFormat parse_report_format(std::string_view name) {
+  if (name == "text") return ReportFormat::kText;
+  if (name == "json") return ReportFormat::kJson;
+  if (name == "csv") return ReportFormat::kCsv;
+  throw std::invalid_argument("unknown format '" + std::string(name) + "' (expected text, json or csv)");
+}
+
+void write_corpus_report(std::ostream& out, const CorpusScores& s, ReportFormat format) {
+  const bool has_meteor = !s.meteor_variant.empty();
+  switch (format) {
+    case ReportFormat::kJson: {
+      nlohmann::ordered_json j;
+      for (auto name : kMetricNames) {
+        if (name == "METEOR" && !has_meteor) continue;
+        j[std::string(name)] = s.get(name);
+      }
+      if (s.referential_success) j["referential_success"] = *s.referential_success;
+      out << j.dump(1) << "\n";
+      break;
+    }
+    case ReportFormat::kCsv:
+      out << "metric,score\n";
+      for (auto name : kMetricNames) {
+        if (name == "METEOR" && !has_meteor) continue;
+        out << name << "," << number(s.get(name)) << "\n";
+      }
+      if (s.referential_success) out << "referential_success," << number(*s.referential_success) << "\n";
+      break;
+    case ReportFormat::kText: {
+      out << s.n_items << " items, tokenizer " << kTokenizerName;
+      if (has_meteor) out << ", METEOR setting \"" << s.meteor_variant << "\"";
+      out << "\n";
+      char line[80];
+      std::snprintf(line, sizeof line, "%-10s %10s\n", "metric", "score");
+      out << line;
+      for (auto name : kMetricNames) {
+        if (name == "METEOR" && !has_meteor) continue;
+        std::snprintf(line, sizeof line, "%-10s %10.6f\n", std::string(name).c_str(), s.get(name));
+        out << line;
+      }
+      if (s.referential_success) {
+        std::snprintf(line, sizeof line, "%-10s %10.6f\n", "RefSucc", *s.referential_success);
+        out << line;
+      }
+      if (has_meteor && s.meteor_variant == "1.5") out << "note: " << kParaphraseNote << "\n";
+      break;
+    }
+  }
+}
+
+void write_per_item(std::ostream& out, const CorpusScores& s, bool csv) {
+  const bool has_meteor = !s.meteor_variant.empty();
+  if (csv) {
+    out << "id";
+    for (auto name : kMetricNames)
+      if (name != "METEOR" || has_meteor) out << "," << name;
+    out << "\n";
+  }
+  for (const auto& item : s.items) {
+    if (csv) {
+      out << csv_field(item.id);
+      for (auto name : kMetricNames)
+        if (name != "METEOR" || has_meteor) out << "," << number(item_metric(item, name));
+      if (item.referential_success) out << "," << number(*item.referential_success);
+      out << "\n";
+    } else {
+      nlohmann::ordered_json j;
+      j["id"] = item.id;
+      for (auto name : kMetricNames)
+        if (name != "METEOR" || has_meteor) j[std::string(name)] = item_metric(item, name);
+      if (item.referential_success) j["referential_success"] = *item.referential_success;
+      out << j.dump() << "\n";
+    }
+  }
+}
+
+}  // namespace aben::metrics

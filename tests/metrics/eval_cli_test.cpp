@@ -1,0 +1,204 @@
+// aben-eval run as a real process: golden output, file formats, and its error messages.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const std::string kEval = ABEN_BIN_DIR "/aben-eval";
+const std::string kCases = ABEN_SHARED_DIR "/metrics-golden/cases_public.json";
+const std::string kExpected = ABEN_SHARED_DIR "/metrics-golden/cases_public.expected.json";
+
+struct CliResult {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class EvalCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("aben_eval_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+
+  CliResult run(const std::string& args) {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = kEval + " " + args + " > " + out.string() + " 2> " + err.string();
+    const int status = std::system(cmd.c_str());
+    CliResult r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+  }
+
+  fs::path dir_;
+};
+
+json golden_items() {
+  std::ifstream in(kCases);
+  return json::parse(in)["items"];
+}
+
+TEST_F(EvalCli, GoldenJsonMatchesTheReferenceImplementations) {
+  const CliResult r = run("--golden " + kCases + " --format json --meteor nltk");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json got = json::parse(r.out);
+  std::ifstream in(kExpected);
+  const json expected = json::parse(in)["corpus"];
+  for (const char* name : {"Bleu_1", "Bleu_2", "Bleu_3", "Bleu_4", "ROUGE_L", "CIDEr"})
+    EXPECT_NEAR(got.at(name).get<double>(), expected.at(name).get<double>(), 1e-9) << name;
+  EXPECT_NEAR(got.at("METEOR").get<double>(), expected.at("METEOR").get<double>(), 0.01);
+  EXPECT_EQ(got.size(), 7u);  // exactly pycocoevalcap's names
+}
+
+TEST_F(EvalCli, PredictionsAndReferencesInJsonAndJsonLinesGiveTheGoldenScores) {
+  const json items = golden_items();
+  json preds = json::array(), refs = json::array();
+  std::string preds_l, refs_l;
+  for (const auto& it : items) {
+    preds.push_back({{"id", it["id"]}, {"text", it["candidate"]}});
+    refs.push_back({{"id", it["id"]}, {"references", it["references"]}});
+    preds_l += json{{"id", it["id"]}, {"candidate", it["candidate"]}}.dump() + "\n";
+    refs_l += json{{"id", it["id"]}, {"references", it["references"]}}.dump() + "\n";
+  }
+  const auto pj = write("preds.json", preds.dump()), rj = write("refs.json", json{{"items", refs}}.dump());
+  const auto pl = write("preds.jsonl", preds_l), rl = write("refs.jsonl", refs_l);
+  const CliResult golden = run("--golden " + kCases + " --format json");
+  const CliResult a = run("--predictions " + pj.string() + " --references " + rj.string() + " --format json");
+  const CliResult b = run("-p " + pl.string() + " -r " + rl.string() + " --format json");
+  ASSERT_EQ(golden.code, 0) << golden.err;
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_EQ(json::parse(a.out), json::parse(golden.out));
+  EXPECT_EQ(json::parse(b.out), json::parse(golden.out));
+}
+
+TEST_F(EvalCli, TextAndCsvTables) {
+  const CliResult t = run("--golden " + kCases);
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("200 items"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("CIDEr"), std::string::npos);
+  EXPECT_NE(t.out.find("paraphrase"), std::string::npos);  // METEOR 1.5 says what it lacks
+  const CliResult c = run("--golden " + kCases + " --format csv --meteor nltk");
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_EQ(c.out.rfind("metric,score\nBleu_1,", 0), 0u) << c.out;
+  EXPECT_NE(c.out.find("\nMETEOR,0.678094"), std::string::npos) << c.out;
+}
+
+TEST_F(EvalCli, PerItemFileCsvAndJsonLines) {
+  const fs::path csv = dir_ / "items.csv", jl = dir_ / "items.jsonl";
+  ASSERT_EQ(run("--golden " + kCases + " --meteor nltk --per-item " + csv.string()).code, 0);
+  ASSERT_EQ(run("--golden " + kCases + " --meteor nltk --per-item " + jl.string()).code, 0);
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "id,Bleu_1,Bleu_2,Bleu_3,Bleu_4,METEOR,ROUGE_L,CIDEr");
+  int rows = 0;
+  while (std::getline(in, line)) ++rows;
+  EXPECT_EQ(rows, 200);
+  std::ifstream jin(jl);
+  std::getline(jin, line);
+  const json first = json::parse(line);
+  EXPECT_EQ(first.at("id"), "s1-000");
+  EXPECT_NEAR(first.at("CIDEr").get<double>(), 0.972119158987898, 1e-9);
+  EXPECT_NEAR(first.at("METEOR").get<double>(), 0.9084673899488714, 1e-9);
+}
+
+TEST_F(EvalCli, MissingIdInReferencesIsNamed) {
+  const auto p = write("p.jsonl", "{\"id\": \"a\", \"candidate\": \"take the cup\"}\n{\"id\": \"b\", \"candidate\": \"x\"}\n");
+  const auto r = write("r.jsonl", "{\"id\": \"a\", \"references\": [\"take the cup\"]}\n");
+  const CliResult run_ = run("-p " + p.string() + " -r " + r.string());
+  EXPECT_NE(run_.code, 0);
+  EXPECT_NE(run_.err.find("p.jsonl:2"), std::string::npos) << run_.err;
+  EXPECT_NE(run_.err.find("\"b\" has no references in"), std::string::npos) << run_.err;
+  EXPECT_NE(run_.err.find("r.jsonl"), std::string::npos) << run_.err;
+}
+
+TEST_F(EvalCli, ItemWithoutReferencesIsNamed) {
+  const auto p = write("p.json", R"([{"id": "a", "candidate": "take the cup"}])");
+  const auto r = write("r.json", R"([{"id": "a", "references": []}])");
+  const CliResult x = run("-p " + p.string() + " -r " + r.string());
+  EXPECT_NE(x.code, 0);
+  EXPECT_NE(x.err.find("r.json: item 0 (id \"a\"): field \"references\" is empty"), std::string::npos) << x.err;
+  const auto g = write("g.json", R"({"items": [{"id": "q", "candidate": "take"}]})");
+  const CliResult y = run("--golden " + g.string());
+  EXPECT_NE(y.code, 0);
+  EXPECT_NE(y.err.find("g.json: item 0 (id \"q\"): missing field \"references\""), std::string::npos) << y.err;
+}
+
+TEST_F(EvalCli, MissingFieldsAreNamed) {
+  const auto p = write("p.jsonl", "{\"id\": \"a\", \"candidate\": \"x\"}\n{\"id\": \"b\"}\n");
+  const auto r = write("r.jsonl", "{\"id\": \"a\", \"references\": [\"x\"]}\n{\"id\": \"b\", \"references\": [\"x\"]}\n");
+  const CliResult x = run("-p " + p.string() + " -r " + r.string());
+  EXPECT_NE(x.code, 0);
+  EXPECT_NE(x.err.find("p.jsonl:2 (id \"b\"): missing field \"candidate\""), std::string::npos) << x.err;
+  const auto q = write("q.jsonl", "{\"candidate\": \"x\"}\n");
+  const CliResult y = run("-p " + q.string() + " -r " + r.string());
+  EXPECT_NE(y.err.find("q.jsonl:1: missing field \"id\""), std::string::npos) << y.err;
+  const auto ok = write("ok.jsonl", "{\"id\": \"a\", \"candidate\": \"x\"}\n");
+  const auto s = write("s.jsonl", "{\"id\": \"a\", \"references\": [\"x\", 3]}\n");
+  const CliResult z = run("-p " + ok.string() + " -r " + s.string());
+  EXPECT_NE(z.code, 0);
+  EXPECT_NE(z.err.find("references[1] must be a string"), std::string::npos) << z.err;
+}
+
+TEST_F(EvalCli, MalformedJsonNamesFileLineAndColumn) {
+  const auto p = write("bad.json", "[\n  {\"id\": \"a\", \"candidate\": \"x\"},\n  {\"id\": \"b\" \"candidate\": \"y\"}\n]\n");
+  const auto r = write("r.jsonl", "{\"id\": \"a\", \"references\": [\"x\"]}\n");
+  const CliResult x = run("-p " + p.string() + " -r " + r.string());
+  EXPECT_NE(x.code, 0);
+  EXPECT_NE(x.err.find("bad.json:3:"), std::string::npos) << x.err;
+  EXPECT_NE(x.err.find("malformed JSON"), std::string::npos) << x.err;
+  const auto l = write("bad.jsonl", "{\"id\": \"a\", \"candidate\": \"x\"}\n{\"id\": \"b\", \n");
+  const CliResult y = run("-p " + l.string() + " -r " + r.string());
+  EXPECT_NE(y.code, 0);
+  EXPECT_NE(y.err.find("bad.jsonl:2: malformed JSON"), std::string::npos) << y.err;
+}
+
+TEST_F(EvalCli, DuplicateIdsAndEmptyFiles) {
+  const auto p = write("p.jsonl", "{\"id\": \"a\", \"candidate\": \"x\"}\n{\"id\": \"a\", \"candidate\": \"y\"}\n");
+  const auto r = write("r.jsonl", "{\"id\": \"a\", \"references\": [\"x\"]}\n");
+  const CliResult x = run("-p " + p.string() + " -r " + r.string());
+  EXPECT_NE(x.code, 0);
+  EXPECT_NE(x.err.find("duplicate id \"a\""), std::string::npos) << x.err;
+  const auto e = write("empty.json", "  \n");
+  const CliResult y = run("-p " + e.string() + " -r " + r.string());
+  EXPECT_NE(y.code, 0);
+  EXPECT_NE(y.err.find("empty.json: no items"), std::string::npos) << y.err;
+}
+
+TEST_F(EvalCli, UsageErrors) {
+  EXPECT_NE(run("").code, 0);
+  EXPECT_NE(run("--golden " + kCases + " --format xml").code, 0);
+  EXPECT_NE(run("--golden " + kCases + " --meteor 2.0").code, 0);
+  EXPECT_NE(run("--golden /nonexistent.json").code, 0);
+  const CliResult only_p = run("-p " + kCases);
+  EXPECT_NE(only_p.code, 0);
+}
+
+}  // namespace

@@ -1,0 +1,2 @@
+aben_add_test(sim_referential_test SOURCES referential_test.cpp LIBS aben_sim)
+aben_add_test(sim_generator_test SOURCES generator_test.cpp LIBS aben_sim)

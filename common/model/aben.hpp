@@ -1,0 +1,172 @@
+#pragma once
+// The Attention Branch Encoder-Decoder Network (ABEN, paper Section IV) on aben::nn.
+//
+//   encoder:    x_e = tanh(FC([target; source; x_rel]))                         (H, B)
+//               x_e initialises h_0 of every LSTM layer (c_0 = 0) and pads the LAB context.
+//   VAB, step k: z = v_f + P(h_{k-1}) (broadcast over the map), 4 x (conv3x3 + ReLU) (C channels),
+//               P_v = FC(GAP(conv4)), att_k = sigmoid(conv1x1(conv3)) (1, pixels),
+//               v_k = FC(GAP(att_k .* v_f))                                      (H, B)
+//   decoder:    3-layer LSTM, input [embedding(y_{k-1}); v_k], output h_k (top layer)
+//   LAB:        c_k = [h_{k-N} .. h_{k-1}] (padded with x_e), 3 x (Conv1d k3 p1 + BN + ReLU),
+//               P_l = FC(flatten(conv3)), a_k = sigmoid(BN(conv1x1(conv2))) (1, N),
+//               l_k = flatten((1 + a_k) .* c_k)                                   (N*H, B)
+//   generation: P_g = FC(ReLU(FC(ReLU(FC([h_k; l_k])))))                          (V, B)
+//   loss:       L_v + L_l + L_g, token means over the batch's non-padding targets.
+// Storage follows common/nn/README.md: one column per sample. Every parameter is registered in
+// the caller's ParamStore under "aben.*". Aben<float> trains and decodes; Aben<double> exists for
+// the whole-model gradient check.
+#include "nn/params.hpp"
+#include "nn/rng.hpp"
+#include "nn/tensor.hpp"
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace aben::model {
+
+namespace nn = aben::nn;
+
+// Width of the relation feature x_rel (paper Eq. 2: three 5-d relations).
+inline constexpr nn::Index kRelationDim = 15;
+
+struct AbenConfig {                 // every size of the network; JSON round trip
+  // NOTE: the agreed draft named this field `preset`, which C++ forbids beside the static function
+  // preset(name) below; the field is `preset_name` (JSON key "preset").
+  std::string preset_name = "cpu";  // "paper" | "cpu" | "tiny" (tests)
+  nn::Index target_dim = 0;         // pooled target crop feature (backbone channels)
+  nn::Index source_dim = 0;         // pooled source crop feature
+  nn::Index map_channels = 0;       // channels of the scene map v_f
+  nn::Index map_h = 7, map_w = 7;   // spatial size of v_f as it enters the VAB
+  bool vab_avg_pool = false;        // the paper's 2x2 average pooling of v_f (a flag)
+  nn::Index hidden = 768;           // H: LSTM cells, x_e, v_k
+  nn::Index embed = 768;            // E: subword embedding width (the LSTM sees E)
+  nn::Index gen_hidden = 768;       // G: generation-branch FC width
+  nn::Index vab_channels = 512;     // C: VAB convolution channels
+  nn::Index lstm_layers = 3;
+  nn::Index context = 10;           // N: LAB context length
+  nn::Index vocab_size = 0;
+  nn::Index max_length = 40;        // decoding limit in subwords (without BOS/EOS)
+  int pad_id = 0, bos_id = 2, eos_id = 3;   // from text/special_tokens.hpp
+  std::string embedding = "subword";        // "subword" | "bert" | "word-skipgram"
+  bool freeze_embedding = false;
+  // Added beyond the agreed minimum:
+  nn::Index embedding_dim = 0;      // E': width of the embedding TABLE; 0 = embed. When it differs
+                                    // from embed, a Linear E' -> E projects the looked-up vectors
+                                    // (a given BERT matrix of another width). set_embedding needs
+                                    // the matrix to be (E' or embed, vocab_size).
+  double dropout = 0.0;             // dropout on the generation branch's hidden layers (training)
+
+  nlohmann::json to_json() const;
+  static AbenConfig from_json(const nlohmann::json&);   // throws naming the missing/bad key
+  // "paper" (H=E=G=768, C=512, 3 layers, N=10), "cpu" (sized so the full default training takes
+  // about 30 minutes on 2 cores), "tiny" (tests). Feature sizes are filled in by the caller.
+  static AbenConfig preset(std::string_view name);
+  // Throws std::invalid_argument naming the first bad field (sizes, ids, embedding kind).
+  void validate() const;
+  nn::Index table_dim() const { return embedding_dim > 0 ? embedding_dim : embed; }
+  // Spatial size of the map the VAB convolves (after the optional 2x2 pooling).
+  nn::Index vab_map_h() const;
+  nn::Index vab_map_w() const;
+};
+
+template <typename T> struct AbenBatch {   // B samples, nn layout (one column per sample)
+  nn::Mat<T> target;    // (target_dim, B)
+  nn::Mat<T> source;    // (source_dim, B)
+  nn::Mat<T> relation;  // (15, B) standardised x_rel
+  nn::Mat<T> scene;     // (map_channels, map_h*map_w*B) scene map v_f (before optional pooling)
+  std::vector<std::vector<int>> tokens;   // per sample: subword ids WITHOUT BOS/EOS (the model
+                                          // feeds BOS first and predicts ... EOS); empty for decoding
+  nn::Index size() const { return target.cols(); }   // B
+};
+
+struct Losses {            // token means over the batch's non-padding targets
+  double visual = 0, linguistic = 0, generation = 0;  // L_v, L_l, L_g
+  nn::Index tokens = 0;
+  double total() const { return visual + linguistic + generation; }
+};
+
+struct TrainStepOptions {
+  double teacher_forcing = 1.0;  // probability of feeding the label at each step (scheduled
+                                 // sampling epsilon); otherwise feed the generation branch's argmax
+  bool training = true;          // BatchNorm batch statistics + dropout
+};
+
+struct DecodeOptions {
+  int beam_width = 1;            // 1 = greedy
+  double length_alpha = 0.0;     // length normalisation: score / len^alpha (0 = none)
+  nn::Index max_length = 0;      // 0 = config.max_length
+};
+
+struct Generation {                       // one decoded sample
+  std::vector<int> ids;                   // subword ids, without BOS/EOS
+  bool ended = false;                     // false when cut at max_length
+  double log_prob = 0;                    // sum of log P_g over the emitted ids (and EOS if ended)
+  Eigen::MatrixXf linguistic_attention;   // (N, steps): a_k of the LAB at each emitted step
+  Eigen::MatrixXf visual_attention;       // (map_h*map_w, steps): the VAB map at each step
+  nn::Index map_h = 0, map_w = 0;         // shape of one visual map (after optional pooling)
+};
+// "steps" above = ids.size() + (ended ? 1 : 0): one column per emitted token, EOS included.
+// linguistic_attention row n is context slot n: row N-1 is h_{k-1}, row 0 is h_{k-N}.
+
+template <typename T> class Aben {
+ public:
+  // Registers every parameter in `store` under "aben.*" names; initialisation from the store's seed.
+  // Throws std::invalid_argument when config.validate() fails.
+  Aben(const AbenConfig& config, nn::ParamStore<T>& store);
+  ~Aben();
+  Aben(const Aben&) = delete;
+  Aben& operator=(const Aben&) = delete;
+
+  const AbenConfig& config() const;
+  nn::ParamStore<T>& store();
+  // Forward + backward over a batch (step by step, BPTT): ACCUMULATES gradients into the store
+  // (the caller zero_grad()s, clips and steps Adam) and returns the losses. Loss = L_v + L_l + L_g.
+  // `rng` draws the scheduled-sampling coin (one per step, shared by the batch) and dropout masks.
+  Losses forward_backward(const AbenBatch<T>& batch, const TrainStepOptions& options, nn::Rng& rng);
+  // Forward only, teacher forced, inference mode: the validation loss. No gradients.
+  Losses evaluate(const AbenBatch<T>& batch) const;
+  // Forward only with explicit options (no gradients, training = BatchNorm batch statistics but the
+  // running statistics are NOT updated). Used by the gradient check to evaluate the same loss that
+  // forward_backward differentiates.
+  Losses loss(const AbenBatch<T>& batch, const TrainStepOptions& options, nn::Rng& rng) const;
+  // Greedy (beam_width 1) or beam search with the generation branch's P_g; never crashes on a
+  // sequence that never emits EOS (cut at max_length, ended = false). An empty batch returns {}.
+  std::vector<Generation> generate(const AbenBatch<T>& batch, const DecodeOptions& options) const;
+  // Optional pre-trained embedding matrix (E' x V), projected when E' != embed. The model must have
+  // been built with config.embedding_dim = E' (0 when E' == embed) and freeze_embedding = frozen:
+  // the layout of the store follows the config so that a saved model reloads; a mismatch throws
+  // std::invalid_argument saying which config field to set.
+  void set_embedding(const Eigen::MatrixXf& matrix, bool frozen);
+
+  // Input gradients of the last forward_backward call (for the gradient check): dL/dtarget,
+  // dL/dsource, dL/drelation, dL/dscene, shaped like the batch's matrices.
+  const AbenBatch<T>& input_gradients() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+// A model file: nn checkpoint with config JSON, vocabulary, tensors (and optimiser state if asked).
+void save_model(const std::filesystem::path& path, const AbenConfig& config,
+                const std::vector<std::string>& vocabulary, const nn::ParamStore<float>& store,
+                const nlohmann::json& extra = {},   // extra: e.g. backbone id, relation stats, epoch
+                bool with_optimizer_state = false);  // Adam moments, for resuming training
+struct LoadedModel {
+  AbenConfig config;
+  std::vector<std::string> vocabulary;
+  nlohmann::json extra;
+  std::unique_ptr<nn::ParamStore<float>> store;
+  std::unique_ptr<Aben<float>> model;
+  bool has_optimizer_state = false;   // Adam moments were in the file and are now in the store
+};
+LoadedModel load_model(const std::filesystem::path& path);   // clear error on a bad file
+
+}  // namespace aben::model

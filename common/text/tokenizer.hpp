@@ -7,7 +7,8 @@
 //                      a word that cannot be split or is longer than 100 code points.
 //   FullTokenizer      the two in sequence, plus token <-> id conversion.
 // Special tokens written in the text ("[CLS]") get no special handling: they are split like
-// any text ("[", "cl", "##s", "]"), as in BERT.
+// any text ("[", "cl", "##s", "]"), as in BERT. All three are immutable after construction, so
+// one instance may be shared by threads.
 #include <string>
 #include <string_view>
 #include <vector>

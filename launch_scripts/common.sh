@@ -10,7 +10,7 @@ ABEN_DEBIAN_PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   libeigen3-dev libopenblas-dev libopencv-dev
   libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
-  libstemmer-dev wordnet-base
+  libstemmer-dev wordnet-base libicu-dev
   iproute2 procps
 )
 

@@ -326,7 +326,9 @@ std::vector<Surface> draw_furniture(Item& it, const Furniture& f, const Geometry
     std::vector<float> hy(static_cast<std::size_t>(f.levels));
     for (int k = 0; k < f.levels; ++k)
       hy[static_cast<std::size_t>(k)] = top_y + (H - 8 * s) * static_cast<float>(k) / static_cast<float>(f.levels - 1);
-    it.fill(paint::rect_part(x + t, top_y + th, W - 2 * t, H - th - 2), paint::scale(col, 0.62f), Shade::kMatte);
+    // the back panel: darker than the frame, but never black on black
+    it.fill(paint::rect_part(x + t, top_y + th, W - 2 * t, H - th - 2),
+            paint::mix(paint::scale(col, 0.62f), V3{120, 118, 115}, f.finish == "black" ? 0.45f : 0.15f), Shade::kMatte);
     it.fill(paint::rect_part(x, top_y, t, H), paint::scale(col, 0.9f), Shade::kFlat);
     it.fill(paint::rect_part(x + W - t, top_y, t, H), paint::scale(col, 0.85f), Shade::kFlat);
     it.fill(paint::rect_part(x + t, base - 8 * s + th, W - 2 * t, 8 * s - th), paint::scale(col, 0.75f), Shade::kFlat);
@@ -519,7 +521,7 @@ std::optional<Scene> try_scene(Rng& rng, const SceneConfig& cfg) {
   draw_background(c, floor_y, rng);
 
   // furniture line-up
-  const int n = static_cast<int>(rng.weighted({0.18, 0.55, 0.27})) + 1;
+  const int n = static_cast<int>(rng.weighted({0.3, 0.55, 0.15})) + 1;
   std::vector<const FurnitureSpec*> specs;
   std::vector<double> weights = {0.24, 0.2, 0.2, 0.13, 0.13, 0.1};
   for (int k = 0; k < n; ++k) {
@@ -593,7 +595,12 @@ std::optional<Scene> try_scene(Rng& rng, const SceneConfig& cfg) {
       for (int tries = 0; tries < 12 && static_cast<int>(row.size()) < std::min(quota + 1, 5); ++tries) {
         std::string kind = rng.bernoulli(0.85) ? rng.pick(palette) : rng.pick(object_kinds());
         const KindSpec ks = kind_specs().at(kind);
-        const std::string size = rng.bernoulli(0.5) ? "small" : "big";
+        std::string size = rng.bernoulli(0.5) ? "small" : "big";
+        // twins: the same kind in the same size (and often colour), told apart only by place
+        for (const auto& p : planned)
+          if (p.obj.kind == kind && rng.bernoulli(0.35)) size = p.obj.size;
+        for (const auto& p : row)
+          if (p.obj.kind == kind && rng.bernoulli(0.35)) size = p.obj.size;
         const float f_size = (size == "small" ? 0.8f : 1.2f) * static_cast<float>(rng.uniform(0.95, 1.05));
         const float ow = kObjectScale * ks.w_cm * g.s * f_size, oh = kObjectScale * ks.h_cm * g.s * f_size;
         if (oh > sf.max_h) continue;
@@ -604,7 +611,9 @@ std::optional<Scene> try_scene(Rng& rng, const SceneConfig& cfg) {
         // repeat a colour of the same kind sometimes, so colour alone is not enough
         std::string colour = rng.pick(colours_of(kind));
         for (const auto& p : planned)
-          if (p.obj.kind == kind && rng.bernoulli(0.3)) colour = p.obj.colour;
+          if (p.obj.kind == kind && p.obj.size == size && rng.bernoulli(0.45)) colour = p.obj.colour;
+        for (const auto& p : row)
+          if (p.obj.kind == kind && p.obj.size == size && rng.bernoulli(0.45)) colour = p.obj.colour;
         o.colour = colour;
         o.size = size;
         o.furniture = f.id;

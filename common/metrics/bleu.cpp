@@ -37,23 +37,14 @@ BleuStats bleu_item_stats(std::span<const std::uint32_t> candidate,
   }
   for (std::size_t k = 0; k < 4; ++k) s.guess[k] = std::max<std::int64_t>(0, testlen - static_cast<std::int64_t>(k));
 
-  // Max count of every n-gram over the references.
-  std::vector<NGramCounts::Entry> maxcounts;
-  for (const auto& ref : references) {
-    NGramCounts rc(ref);
-    maxcounts.insert(maxcounts.end(), rc.entries().begin(), rc.entries().end());
-  }
-  std::sort(maxcounts.begin(), maxcounts.end(), [](const auto& a, const auto& b) {
-    return a.gram != b.gram ? a.gram < b.gram : a.count > b.count;
-  });
-  maxcounts.erase(std::unique(maxcounts.begin(), maxcounts.end(),
-                              [](const auto& a, const auto& b) { return a.gram == b.gram; }),
-                  maxcounts.end());
+  // Clipped counts: min(candidate count, max count over the references).
+  std::vector<NGramCounts> ref_counts;
+  ref_counts.reserve(references.size());
+  for (const auto& ref : references) ref_counts.emplace_back(ref);
   NGramCounts cc(candidate);
   for (const auto& e : cc.entries()) {
-    auto it = std::lower_bound(maxcounts.begin(), maxcounts.end(), e.gram,
-                               [](const NGramCounts::Entry& m, const NGram& g) { return m.gram < g; });
-    const int ref_count = (it != maxcounts.end() && it->gram == e.gram) ? it->count : 0;
+    int ref_count = 0;
+    for (const auto& rc : ref_counts) ref_count = std::max(ref_count, rc.count(e.gram));
     s.correct[static_cast<std::size_t>(e.gram.n - 1)] += std::min(ref_count, e.count);
   }
   return s;

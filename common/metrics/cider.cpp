@@ -80,11 +80,9 @@ CiderResult cider_d_score(const EncodedCorpus& corpus, int threads, double sigma
       std::array<double, kMaxNGram> val{};
       for (std::size_t e = 0; e < hyp_entries.size(); ++e) {
         const auto& gram = hyp_entries[e].gram;
-        const int rcount = rc.count(gram);
-        if (rcount == 0) continue;  // the reference's value is 0: adds min(g, 0) * 0 = 0
-        const auto it = df.find(gram);
-        const double d = std::log(std::max(1.0, it == df.end() ? 0.0 : static_cast<double>(it->second)));
-        const double g_ref = static_cast<double>(rcount) * (ref_len - d);
+        const int at = rc.find(gram);
+        if (at < 0) continue;  // the reference's value is 0: adds min(g, 0) * 0 = 0
+        const double g_ref = ref.value[static_cast<std::size_t>(at)];
         val[static_cast<std::size_t>(gram.n - 1)] += std::min(hyp.value[e], g_ref) * g_ref;
       }
       for (std::size_t n = 0; n < kMaxNGram; ++n) {

@@ -8,22 +8,40 @@ namespace aben::metrics {
 
 NGramCounts::NGramCounts(std::span<const std::uint32_t> tokens, int max_n) {
   const auto len = tokens.size();
+  const bool linear = len <= kLinearLimit;
   struct Occurrence {
     NGram gram;
     std::uint32_t order;  // insertion order of this occurrence
   };
-  std::vector<Occurrence> all;
-  all.reserve(len * static_cast<std::size_t>(max_n));
+  std::vector<Occurrence> all;  // long sentences only
   std::uint32_t order = 0;
-  for (int k = 1; k <= max_n; ++k) {
+  entries_.reserve(len * static_cast<std::size_t>(max_n));
+  for (int k = 1; k <= kMaxNGram; ++k) {
     const auto uk = static_cast<std::size_t>(k);
-    if (len < uk) break;
+    n_begin_[uk - 1] = static_cast<std::uint32_t>(linear ? entries_.size() : all.size());
+    if (k > max_n || len < uk) continue;
     for (std::size_t i = 0; i + uk <= len; ++i) {
       NGram g;
       g.n = static_cast<std::uint8_t>(k);
       for (std::size_t j = 0; j < uk; ++j) g.words[j] = tokens[i + j];
-      all.push_back({g, order++});
+      if (linear) {
+        bool found = false;
+        for (std::size_t e = n_begin_[uk - 1]; e < entries_.size(); ++e) {
+          if (entries_[e].gram == g) {
+            ++entries_[e].count;
+            found = true;
+            break;
+          }
+        }
+        if (!found) entries_.push_back({g, 1});
+      } else {
+        all.push_back({g, order++});
+      }
     }
+  }
+  if (linear) {
+    n_begin_[kMaxNGram] = static_cast<std::uint32_t>(entries_.size());
+    return;
   }
   std::sort(all.begin(), all.end(), [](const Occurrence& a, const Occurrence& b) {
     return a.gram != b.gram ? a.gram < b.gram : a.order < b.order;
@@ -40,7 +58,7 @@ NGramCounts::NGramCounts(std::span<const std::uint32_t> tokens, int max_n) {
     distinct.push_back({{all[i].gram, static_cast<int>(j - i)}, all[i].order});
     i = j;
   }
-  // distinct is sorted by gram; entries_ is in insertion order.
+  // distinct is sorted by gram; entries_ is in insertion order (which is grouped by n).
   std::vector<std::uint32_t> by_first(distinct.size());
   for (std::uint32_t i = 0; i < by_first.size(); ++i) by_first[i] = i;
   std::sort(by_first.begin(), by_first.end(),
@@ -51,13 +69,22 @@ NGramCounts::NGramCounts(std::span<const std::uint32_t> tokens, int max_n) {
     entries_[pos] = distinct[by_first[pos]].entry;
     sorted_[by_first[pos]] = pos;
   }
+  n_begin_.fill(static_cast<std::uint32_t>(entries_.size()));
+  for (std::size_t e = entries_.size(); e-- > 0;) n_begin_[static_cast<std::size_t>(entries_[e].gram.n - 1)] = static_cast<std::uint32_t>(e);
+  for (std::size_t k = kMaxNGram; k-- > 0;) n_begin_[k] = std::min(n_begin_[k], n_begin_[k + 1]);
 }
 
-int NGramCounts::count(const NGram& gram) const {
+int NGramCounts::find(const NGram& gram) const {
+  if (gram.n < 1 || gram.n > kMaxNGram) return -1;
+  if (sorted_.empty()) {
+    for (std::size_t e = n_begin_[gram.n - 1]; e < n_begin_[gram.n]; ++e)
+      if (entries_[e].gram == gram) return static_cast<int>(e);
+    return -1;
+  }
   auto it = std::lower_bound(sorted_.begin(), sorted_.end(), gram,
                              [&](std::uint32_t idx, const NGram& g) { return entries_[idx].gram < g; });
-  if (it == sorted_.end() || entries_[*it].gram != gram) return 0;
-  return entries_[*it].count;
+  if (it == sorted_.end() || entries_[*it].gram != gram) return -1;
+  return static_cast<int>(*it);
 }
 
 EncodedCorpus encode_corpus(const std::vector<TokenizedItem>& items) {

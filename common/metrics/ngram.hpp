@@ -43,12 +43,21 @@ class NGramCounts {
 
   // Distinct n-grams in first-insertion order (by n, then by first position).
   const std::vector<Entry>& entries() const { return entries_; }
+  // Index of `gram` in entries(), -1 when absent.
+  int find(const NGram& gram) const;
   // Count of `gram` in the sentence, 0 when absent.
-  int count(const NGram& gram) const;
+  int count(const NGram& gram) const {
+    const int i = find(gram);
+    return i < 0 ? 0 : entries_[static_cast<std::size_t>(i)].count;
+  }
 
  private:
+  // Short sentences (the usual case) are searched linearly within one n; longer ones
+  // through an index sorted by gram.
+  static constexpr std::size_t kLinearLimit = 48;  // tokens
   std::vector<Entry> entries_;
-  std::vector<std::uint32_t> sorted_;  // indices into entries_, sorted by gram
+  std::array<std::uint32_t, kMaxNGram + 1> n_begin_{};  // entries of n-grams of order k: [n_begin_[k-1], n_begin_[k])
+  std::vector<std::uint32_t> sorted_;  // indices into entries_, sorted by gram (long sentences only)
 };
 
 // A corpus with every token replaced by an id into one vocabulary.

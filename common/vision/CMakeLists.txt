@@ -1,0 +1,8 @@
+aben_add_library(aben_vision
+  SOURCES
+    backbone.cpp
+    native_backbone.cpp
+    native_cnn.cpp
+    preprocess.cpp
+  LIBS aben_nn aben_util opencv_core opencv_imgproc opencv_imgcodecs opencv_dnn
+       nlohmann_json::nlohmann_json Threads::Threads)

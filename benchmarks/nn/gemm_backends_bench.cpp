@@ -22,6 +22,7 @@
 #include <string>
 
 #include "bench_util.hpp"
+#include "nn/parallel.hpp"
 
 namespace {
 
@@ -65,6 +66,7 @@ int main(int argc, char** argv) {
   out["peak_gflops_2threads_avx512_fma"] = peak512;
   out["peak_gflops_2threads_avx2_fma"] = peak256;
 
+  aben::nn::WorkerPair pair;
   for (const Shape& s : shapes) {
     const double flops = 2.0 * s.m * s.n * s.k;
     MatF a = MatF::Random(s.ta ? s.k : s.m, s.ta ? s.m : s.k);
@@ -81,13 +83,36 @@ int main(int argc, char** argv) {
       else if (!s.ta && s.tb) c.noalias() = a * b.transpose();
       else c.noalias() = a.transpose() * b.transpose();
     };
+    // Eigen's single-threaded kernel on both cores: C split in two halves (columns when n is the
+    // larger side, else rows), one on a persistent helper thread (nn/parallel.hpp).
+    auto eigen_split = [&] {
+      if (s.n >= s.m) {
+        const int n0 = s.n / 2;
+        auto half = [&](int c0, int nc) {
+          if (!s.tb) c.middleCols(c0, nc).noalias() = (s.ta ? MatF(a.transpose()) : a) * b.middleCols(c0, nc);
+          else c.middleCols(c0, nc).noalias() = a * b.middleRows(c0, nc).transpose();
+        };
+        pair.run([&] { half(0, n0); }, [&] { half(n0, s.n - n0); });
+      } else {
+        const int m0 = s.m / 2;
+        auto half = [&](int r0, int nr) {
+          if (!s.ta) {
+            if (!s.tb) c.middleRows(r0, nr).noalias() = a.middleRows(r0, nr) * b;
+            else c.middleRows(r0, nr).noalias() = a.middleRows(r0, nr) * b.transpose();
+          } else {
+            c.middleRows(r0, nr).noalias() = a.middleCols(r0, nr).transpose() * b;
+          }
+        };
+        pair.run([&] { half(0, m0); }, [&] { half(m0, s.m - m0); });
+      }
+    };
     nlohmann::json row;
     row["shape"] = s.name;
     row["m"] = s.m;
     row["n"] = s.n;
     row["k"] = s.k;
     // Rounds alternate the four variants so slow phases of the shared machine hit all of them.
-    double t_blas2 = 1e30, t_blas1 = 1e30, t_eig1 = 1e30, t_eig2 = 1e30;
+    double t_blas2 = 1e30, t_blas1 = 1e30, t_eig1 = 1e30, t_eig2 = 1e30, t_split = 1e30;
     for (int round = 0; round < 3; ++round) {
       openblas_set_num_threads(2);
       t_blas2 = std::min(t_blas2, aben::bench::time_call(blas, min_s / 3).best);
@@ -98,6 +123,8 @@ int main(int argc, char** argv) {
       t_eig1 = std::min(t_eig1, aben::bench::time_call(eigen, min_s / 3).best);
       Eigen::setNbThreads(2);
       t_eig2 = std::min(t_eig2, aben::bench::time_call(eigen, min_s / 3).best);
+      Eigen::setNbThreads(1);
+      t_split = std::min(t_split, aben::bench::time_call(eigen_split, min_s / 3).best);
     }
     auto entry = [&](double t) {
       return nlohmann::json{{"best_ms", t * 1e3},
@@ -109,9 +136,11 @@ int main(int argc, char** argv) {
     row["openblas_1t"] = entry(t_blas1);
     row["eigen_1t"] = entry(t_eig1);
     row["eigen_2t_openmp"] = entry(t_eig2);
+    row["eigen_2t_split"] = entry(t_split);
     out["shapes"].push_back(row);
-    std::fprintf(stderr, "%-48s blas2 %7.1f  blas1 %7.1f  eigen1 %7.1f  eigen2 %7.1f GFLOP/s\n", s.name,
-                 flops / t_blas2 * 1e-9, flops / t_blas1 * 1e-9, flops / t_eig1 * 1e-9, flops / t_eig2 * 1e-9);
+    std::fprintf(stderr, "%-46s blas2 %6.1f blas1 %6.1f eigen1 %6.1f eigen2omp %6.1f eigen2split %6.1f GFLOP/s\n",
+                 s.name, flops / t_blas2 * 1e-9, flops / t_blas1 * 1e-9, flops / t_eig1 * 1e-9,
+                 flops / t_eig2 * 1e-9, flops / t_split * 1e-9);
   }
   out["load_average_1min_at_end"] = aben::bench::load_average();
   std::cout << out.dump(2) << std::endl;

@@ -2,6 +2,8 @@
 
 #include <cblas.h>
 
+#include "nn/parallel.hpp"
+
 #include <atomic>
 #include <string>
 
@@ -10,10 +12,19 @@ namespace {
 
 std::atomic<GemmBackend> g_backend{GemmBackend::kAuto};
 
-// Measured in benchmarks/nn (docs/performance.md): OpenBLAS's 2-thread kernels win at every
-// shape the model uses, so kAuto means BLAS. Kept as one function so a measured crossover can
-// be added in one place.
-bool use_blas(Index /*m*/, Index /*n*/, Index /*k*/) { return true; }
+#ifdef EIGEN_USE_BLAS
+constexpr bool kEigenNative = false;
+#else
+constexpr bool kEigenNative = true;
+#endif
+
+// Products below this many flops are not worth waking the helper thread for.
+constexpr double kSplitMinFlops = 4e6;
+
+WorkerPair& worker_pair() {
+  static WorkerPair pair;
+  return pair;
+}
 
 void blas_gemm(bool ta, bool tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b,
                int ldb, float beta, float* c, int ldc) {
@@ -24,6 +35,39 @@ void blas_gemm(bool ta, bool tb, int m, int n, int k, double alpha, const double
                int ldb, double beta, double* c, int ldc) {
   cblas_dgemm(CblasColMajor, ta ? CblasTrans : CblasNoTrans, tb ? CblasTrans : CblasNoTrans, m, n, k, alpha, a, lda,
               b, ldb, beta, c, ldc);
+}
+
+template <typename T>
+void eigen_gemm(const ConstMatRef<T>& a, bool ta, const ConstMatRef<T>& b, bool tb, MatRef<T>& c, T alpha, T beta);
+
+template <typename T>
+void eigen_gemm_split(const ConstMatRef<T>& a, bool ta, const ConstMatRef<T>& b, bool tb, MatRef<T>& c, T alpha,
+                      T beta) {
+  const Index m = c.rows(), n = c.cols();
+  std::function<void()> first, second;
+  if (n >= m) {  // split the columns of C: columns of op(B)
+    const Index n0 = n / 2;
+    auto half = [&](Index c0, Index nc) {
+      const ConstMatRef<T> bh = tb ? ConstMatRef<T>(b.middleRows(c0, nc)) : ConstMatRef<T>(b.middleCols(c0, nc));
+      MatRef<T> ch = c.middleCols(c0, nc);
+      eigen_gemm<T>(a, ta, bh, tb, ch, alpha, beta);
+    };
+    first = [half, n0] { half(0, n0); };  // `half` by value: it goes out of scope below
+    second = [half, n0, n] { half(n0, n - n0); };
+  } else {  // split the rows of C: rows of op(A)
+    const Index m0 = m / 2;
+    auto half = [&](Index r0, Index nr) {
+      const ConstMatRef<T> ah = ta ? ConstMatRef<T>(a.middleCols(r0, nr)) : ConstMatRef<T>(a.middleRows(r0, nr));
+      MatRef<T> ch = c.middleRows(r0, nr);
+      eigen_gemm<T>(ah, ta, b, tb, ch, alpha, beta);
+    };
+    first = [half, m0] { half(0, m0); };
+    second = [half, m0, m] { half(m0, m - m0); };
+  }
+  if (!worker_pair().try_run(first, second)) {  // helper busy (another thread's gemm): run here
+    first();
+    second();
+  }
 }
 
 template <typename T>
@@ -43,6 +87,26 @@ void eigen_gemm(const ConstMatRef<T>& a, bool ta, const ConstMatRef<T>& b, bool 
 }
 
 }  // namespace
+
+bool eigen_kernels_are_native() { return kEigenNative; }
+
+const char* gemm_backend_name(GemmBackend backend) {
+  switch (backend) {
+    case GemmBackend::kAuto: return "auto";
+    case GemmBackend::kBlas: return "openblas";
+    case GemmBackend::kEigen: return kEigenNative ? "eigen" : "eigen(openblas)";
+    case GemmBackend::kEigenSplit: return kEigenNative ? "eigen-split" : "eigen-split(openblas)";
+  }
+  return "?";
+}
+
+// Measured in benchmarks/nn (docs/performance.md, "Neural-network core"). With Eigen's own
+// kernels available (ABEN_EIGEN_USE_BLAS=OFF) they win; otherwise everything is OpenBLAS.
+GemmBackend choose_backend(Index m, Index n, Index k) {
+  if (!kEigenNative) return GemmBackend::kBlas;
+  const double flops = 2.0 * static_cast<double>(m) * static_cast<double>(n) * static_cast<double>(k);
+  return flops >= kSplitMinFlops ? GemmBackend::kEigenSplit : GemmBackend::kEigen;
+}
 
 void set_gemm_backend(GemmBackend backend) { g_backend.store(backend); }
 GemmBackend gemm_backend() { return g_backend.load(); }
@@ -66,13 +130,16 @@ void gemm(const ConstMatRef<T>& a, bool trans_a, const ConstMatRef<T>& b, bool t
     else c *= beta;
     return;
   }
-  const GemmBackend backend = g_backend.load();
-  const bool blas = backend == GemmBackend::kBlas || (backend == GemmBackend::kAuto && use_blas(m, n, k));
-  if (blas) {
+  GemmBackend backend = g_backend.load();
+  if (backend == GemmBackend::kAuto) backend = choose_backend(m, n, k);
+  if (backend == GemmBackend::kEigenSplit && (m < 2 && n < 2)) backend = GemmBackend::kEigen;
+  if (backend == GemmBackend::kBlas) {
     blas_gemm(trans_a, trans_b, static_cast<int>(m), static_cast<int>(n), static_cast<int>(k), alpha, a.data(),
               static_cast<int>(std::max<Index>(1, a.outerStride())), b.data(),
               static_cast<int>(std::max<Index>(1, b.outerStride())), beta, c.data(),
               static_cast<int>(std::max<Index>(1, c.outerStride())));
+  } else if (backend == GemmBackend::kEigenSplit) {
+    eigen_gemm_split<T>(a, trans_a, b, trans_b, c, alpha, beta);
   } else {
     eigen_gemm<T>(a, trans_a, b, trans_b, c, alpha, beta);
   }

@@ -9,7 +9,19 @@
 
 namespace aben::nn {
 
-enum class GemmBackend { kAuto, kBlas, kEigen };
+enum class GemmBackend {
+  kAuto,        // the measured per-shape choice (see gemm.cpp, choose_backend)
+  kBlas,        // cblas_sgemm / cblas_dgemm, OpenBLAS's own threads
+  kEigen,       // Eigen's product, one thread
+  kEigenSplit,  // Eigen's product on both cores: C cut in two halves, one on a helper thread
+};
+
+// True when this build's Eigen products use Eigen's own kernels (EIGEN_USE_BLAS not defined,
+// CMake option ABEN_EIGEN_USE_BLAS=OFF); otherwise kEigen / kEigenSplit are OpenBLAS too.
+bool eigen_kernels_are_native();
+const char* gemm_backend_name(GemmBackend backend);
+// The backend kAuto picks for C (m x n) = op(A) (m x k) op(B) (k x n).
+GemmBackend choose_backend(Index m, Index n, Index k);
 
 // Process-wide backend choice (benchmarks and tests switch it; layers use kAuto by default).
 void set_gemm_backend(GemmBackend backend);

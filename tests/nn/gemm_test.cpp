@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <thread>
+#include <tuple>
+#include <vector>
+
 #include "test_util.hpp"
 
 namespace aben::nn {
@@ -17,7 +22,7 @@ class GemmTest : public ::testing::TestWithParam<GemmBackend> {
 TEST_P(GemmTest, MatchesNaiveProductForEveryTransposeCombination) {
   set_gemm_backend(GetParam());
   Rng rng(3);
-  const Index m = 7, n = 5, k = 9;
+  for (auto [m, n, k] : {std::tuple<Index, Index, Index>{7, 5, 9}, {4, 11, 6}, {1, 1, 3}})
   for (bool ta : {false, true}) {
     for (bool tb : {false, true}) {
       Mat<double> a = ta ? random_mat(k, m, rng) : random_mat(m, k, rng);
@@ -29,7 +34,7 @@ TEST_P(GemmTest, MatchesNaiveProductForEveryTransposeCombination) {
           for (Index p = 0; p < k; ++p)
             expect(i, j) += 2.0 * (ta ? a(p, i) : a(i, p)) * (tb ? b(j, p) : b(p, j));
       gemm<double>(a, ta, b, tb, c, 2.0, 0.5);
-      EXPECT_LT((c - expect).cwiseAbs().maxCoeff(), 1e-12) << "ta=" << ta << " tb=" << tb;
+      EXPECT_LT((c - expect).cwiseAbs().maxCoeff(), 1e-12) << m << "x" << n << "x" << k << " ta=" << ta << " tb=" << tb;
     }
   }
 }
@@ -47,7 +52,40 @@ TEST_P(GemmTest, WorksOnBlocksWithAnOuterStride) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, GemmTest,
-                         ::testing::Values(GemmBackend::kAuto, GemmBackend::kBlas, GemmBackend::kEigen));
+                         ::testing::Values(GemmBackend::kAuto, GemmBackend::kBlas, GemmBackend::kEigen,
+                                           GemmBackend::kEigenSplit));
+
+TEST(Gemm, AutoPicksABackendForEveryShape) {
+  const GemmBackend small = choose_backend(8, 8, 8), big = choose_backend(3072, 32, 1536);
+  if (eigen_kernels_are_native()) {
+    EXPECT_EQ(small, GemmBackend::kEigen);
+    EXPECT_EQ(big, GemmBackend::kEigenSplit);
+  } else {
+    EXPECT_EQ(small, GemmBackend::kBlas);
+    EXPECT_EQ(big, GemmBackend::kBlas);
+  }
+  EXPECT_STREQ(gemm_backend_name(GemmBackend::kBlas), "openblas");
+}
+
+TEST(Gemm, SplitBackendIsSafeFromSeveralThreads) {
+  set_gemm_backend(GemmBackend::kEigenSplit);
+  Rng rng(9);
+  const Mat<float> a = random_mat(64, 48, rng).cast<float>(), b = random_mat(48, 80, rng).cast<float>();
+  const Mat<float> expect = a * b;
+  std::vector<std::thread> threads;
+  std::atomic<int> bad{0};
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&] {
+      for (int i = 0; i < 20; ++i) {
+        Mat<float> c(64, 80);
+        gemm<float>(a, false, b, false, c);
+        if ((c - expect).cwiseAbs().maxCoeff() > 1e-4f) ++bad;
+      }
+    });
+  for (auto& th : threads) th.join();
+  set_gemm_backend(GemmBackend::kAuto);
+  EXPECT_EQ(bad.load(), 0);
+}
 
 TEST(Gemm, RejectsMismatchedShapesWithTheShapesInTheMessage) {
   Mat<float> a(3, 4), b(5, 2), c(3, 2);

@@ -1,6 +1,7 @@
 aben_add_library(aben_vision
   SOURCES
     backbone.cpp
+    backbone_trainer.cpp
     native_backbone.cpp
     native_cnn.cpp
     preprocess.cpp

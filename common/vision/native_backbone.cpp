@@ -88,8 +88,12 @@ Features NativeBackbone::forward_tensor(const nn::Mat<float>& x, InputKind kind)
   Features f;
   f.size = out;
   f.map.resize(channels(), out.pixels() * batch);
-  for (nn::Index b0 = 0; b0 < batch; b0 += max_batch_) {
-    const nn::Index nb = std::min<nn::Index>(max_batch_, batch - b0);
+  // Chunks of at most max_batch_ samples and kChunkPixels input pixels: larger im2col matrices
+  // fall out of the caches (a batch of 32 scenes in one call runs at a fifth of the speed).
+  constexpr nn::Index kChunkPixels = 64 * 64 * 32;
+  const nn::Index chunk = std::max<nn::Index>(1, std::min<nn::Index>(max_batch_, kChunkPixels / in.pixels()));
+  for (nn::Index b0 = 0; b0 < batch; b0 += chunk) {
+    const nn::Index nb = std::min<nn::Index>(chunk, batch - b0);
     const nn::Mat<float> xb = x.middleCols(b0 * in.pixels(), nb * in.pixels());
     f.map.middleCols(b0 * out.pixels(), nb * out.pixels()) = cnn_->forward(xb, in, /*training=*/false);
   }

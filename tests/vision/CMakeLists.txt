@@ -1,2 +1,3 @@
 aben_add_test(vision_preprocess_test SOURCES preprocess_test.cpp LIBS aben_vision)
 aben_add_test(vision_native_cnn_test SOURCES native_cnn_test.cpp LIBS aben_vision)
+aben_add_test(vision_backbone_trainer_test SOURCES backbone_trainer_test.cpp LIBS aben_vision)

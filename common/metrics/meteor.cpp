@@ -233,54 +233,61 @@ std::unique_ptr<MeteorScorer::Lexicon> MeteorScorer::build_lexicon(const std::ve
 
 namespace {
 
-struct SearchState {
-  const std::vector<std::vector<MeteorMatch>>* edges;  // per test position, candidate matches
-  const std::array<double, kModules>* weights;
-  std::vector<char> used;
-  std::vector<int> matched_ref;  // per test position, -1 if unmatched
-  std::vector<MeteorMatch> current;
-  std::size_t nodes = 0, node_limit = 0;
-  // best
-  int best_count = -1, best_chunks = 0;
-  long best_dist = 0;
-  double best_weight = 0;
-  std::vector<MeteorMatch> best;
+using Edges = std::vector<std::vector<MeteorMatch>>;  // per test position, candidate matches
+
+// The alignment objective, best first: most matches, fewest chunks, smallest sum of
+// |test - ref| distances, highest module weight.
+struct Objective {
+  int count = -1, chunks = 0;
+  long dist = 0;
+  double weight = 0;
+  bool better_than(const Objective& o) const {
+    if (count != o.count) return count > o.count;
+    if (chunks != o.chunks) return chunks < o.chunks;
+    if (dist != o.dist) return dist < o.dist;
+    return weight > o.weight + 1e-12;
+  }
 };
 
-bool better(int count, int chunks, long dist, double weight, const SearchState& s) {
-  if (count != s.best_count) return count > s.best_count;
-  if (chunks != s.best_chunks) return chunks < s.best_chunks;
-  if (dist != s.best_dist) return dist < s.best_dist;
-  return weight > s.best_weight + 1e-12;
-}
+struct SearchState {
+  const Edges* edges;
+  const std::array<double, kModules>* weights;
+  std::vector<char> used;          // per reference position
+  std::vector<int> free_edges;     // per test position: edges to unused reference positions
+  std::vector<std::vector<int>> ref_to_test;  // per reference position: test positions with an edge to it
+  std::vector<int> matched_ref;    // per test position, -1 if unmatched
+  std::vector<MeteorMatch> current;
+  std::size_t nodes = 0, node_limit = 0;
+  bool exhausted = false;          // the node limit stopped the search
+  Objective best;
+  std::vector<MeteorMatch> best_matches;
 
-void search(SearchState& s, int i, int count, int chunks, long dist, double weight) {
+  void take(int ref, bool on) {
+    used[static_cast<std::size_t>(ref)] = on ? 1 : 0;
+    for (int t : ref_to_test[static_cast<std::size_t>(ref)]) free_edges[static_cast<std::size_t>(t)] += on ? -1 : 1;
+  }
+};
+
+// Exact branch and bound over the test positions in order.
+void search(SearchState& s, int i, const Objective& cur) {
   const auto& edges = *s.edges;
   const int n = static_cast<int>(edges.size());
-  if (++s.nodes > s.node_limit && s.best_count >= 0) return;
-  // Upper bound on the matches still possible.
-  int possible = 0;
-  for (int k = i; k < n; ++k) {
-    for (const auto& e : edges[static_cast<std::size_t>(k)]) {
-      if (!s.used[static_cast<std::size_t>(e.ref)]) {
-        ++possible;
-        break;
-      }
-    }
+  if (++s.nodes > s.node_limit && s.best.count >= 0) {
+    s.exhausted = true;
+    return;
   }
-  const int ub = count + possible;
-  if (ub < s.best_count) return;
-  if (ub == s.best_count) {
-    if (chunks > s.best_chunks) return;
-    if (chunks == s.best_chunks && dist > s.best_dist) return;
+  int possible = 0;  // test positions from i on that can still be matched
+  for (int k = i; k < n; ++k) possible += s.free_edges[static_cast<std::size_t>(k)] > 0 ? 1 : 0;
+  const int ub = cur.count + possible;
+  if (ub < s.best.count) return;
+  if (ub == s.best.count) {
+    if (cur.chunks > s.best.chunks) return;
+    if (cur.chunks == s.best.chunks && cur.dist > s.best.dist) return;
   }
   if (i == n || possible == 0) {
-    if (better(count, chunks, dist, weight, s)) {
-      s.best_count = count;
-      s.best_chunks = chunks;
-      s.best_dist = dist;
-      s.best_weight = weight;
-      s.best = s.current;
+    if (cur.better_than(s.best)) {
+      s.best = cur;
+      s.best_matches = s.current;
     }
     return;
   }
@@ -298,16 +305,84 @@ void search(SearchState& s, int i, int count, int chunks, long dist, double weig
   });
   for (const MeteorMatch* e : order) {
     const bool continues = prev >= 0 && e->ref == prev + 1;
-    s.used[static_cast<std::size_t>(e->ref)] = 1;
+    s.take(e->ref, true);
     s.matched_ref[ui] = e->ref;
     s.current.push_back(*e);
-    search(s, i + 1, count + 1, chunks + (continues ? 0 : 1), dist + std::abs(e->ref - i),
-           weight + (*s.weights)[e->module]);
+    search(s, i + 1,
+           {cur.count + 1, cur.chunks + (continues ? 0 : 1), cur.dist + std::abs(e->ref - i),
+            cur.weight + (*s.weights)[e->module]});
     s.current.pop_back();
     s.matched_ref[ui] = -1;
-    s.used[static_cast<std::size_t>(e->ref)] = 0;
+    s.take(e->ref, false);
   }
-  search(s, i + 1, count, chunks, dist, weight);
+  search(s, i + 1, cur);
+}
+
+// Beam search over the test positions in order (for pairs where the exact search ran
+// out of nodes): keeps the `width` best partial alignments by the same objective.
+std::vector<MeteorMatch> beam_search(const Edges& edges, int m, const std::array<double, kModules>& weights,
+                                     std::size_t width, Objective* result) {
+  struct Partial {
+    Objective obj{0, 0, 0, 0.0};
+    std::vector<char> used;
+    int last_ref = -1;  // reference position matched at the previous test position, -1 if none
+    int potential = 0;
+    std::vector<MeteorMatch> matches;
+  };
+  std::vector<Partial> beam(1);
+  beam[0].used.assign(static_cast<std::size_t>(m), 0);
+  const int n = static_cast<int>(edges.size());
+  for (int i = 0; i < n; ++i) {
+    std::vector<Partial> next;
+    for (const auto& p : beam) {
+      Partial skip = p;
+      skip.last_ref = -1;
+      next.push_back(std::move(skip));
+      for (const auto& e : edges[static_cast<std::size_t>(i)]) {
+        if (p.used[static_cast<std::size_t>(e.ref)]) continue;
+        Partial q = p;
+        const bool continues = p.last_ref >= 0 && e.ref == p.last_ref + 1;
+        q.obj = {p.obj.count + 1, p.obj.chunks + (continues ? 0 : 1), p.obj.dist + std::abs(e.ref - i),
+                 p.obj.weight + weights[e.module]};
+        q.used[static_cast<std::size_t>(e.ref)] = 1;
+        q.last_ref = e.ref;
+        q.matches.push_back(e);
+        next.push_back(std::move(q));
+      }
+    }
+    // Rank by what each partial alignment can still reach: its matches plus the later test
+    // positions that still have a free candidate, then chunks, distance, weight.
+    for (auto& p : next) {
+      int possible = 0;
+      for (int k = i + 1; k < n; ++k) {
+        for (const auto& e : edges[static_cast<std::size_t>(k)]) {
+          if (!p.used[static_cast<std::size_t>(e.ref)]) {
+            ++possible;
+            break;
+          }
+        }
+      }
+      p.potential = p.obj.count + possible;
+    }
+    std::stable_sort(next.begin(), next.end(), [](const Partial& a, const Partial& b) {
+      if (a.potential != b.potential) return a.potential > b.potential;
+      return a.obj.better_than(b.obj);
+    });
+    // Drop duplicates (same used set and chunk state), keeping the best.
+    std::vector<Partial> kept;
+    for (auto& p : next) {
+      bool dup = false;
+      for (const auto& k : kept) dup = dup || (k.last_ref == p.last_ref && k.used == p.used);
+      if (!dup) kept.push_back(std::move(p));
+      if (kept.size() >= width) break;
+    }
+    beam = std::move(kept);
+  }
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < beam.size(); ++k)
+    if (beam[k].obj.better_than(beam[best].obj)) best = k;
+  *result = beam[best].obj;
+  return beam[best].matches;
 }
 
 }  // namespace
@@ -367,10 +442,23 @@ MeteorStats MeteorScorer::align_encoded(const Lexicon& lex, std::span<const std:
       s.edges = &edges;
       s.weights = &options_.weights;
       s.used.assign(static_cast<std::size_t>(m), 0);
+      s.free_edges.assign(static_cast<std::size_t>(n), 0);
+      s.ref_to_test.resize(static_cast<std::size_t>(m));
+      for (int i = 0; i < n; ++i) {
+        for (const auto& e : edges[static_cast<std::size_t>(i)]) {
+          ++s.free_edges[static_cast<std::size_t>(i)];
+          s.ref_to_test[static_cast<std::size_t>(e.ref)].push_back(i);
+        }
+      }
       s.matched_ref.assign(static_cast<std::size_t>(n), -1);
       s.node_limit = options_.search_node_limit;
-      search(s, 0, 0, 0, 0, 0.0);
-      matches = std::move(s.best);
+      search(s, 0, Objective{0, 0, 0, 0.0});
+      matches = std::move(s.best_matches);
+      if (s.exhausted) {
+        Objective beam_obj;
+        auto beam = beam_search(edges, m, options_.weights, options_.beam_width, &beam_obj);
+        if (beam_obj.better_than(s.best)) matches = std::move(beam);
+      }
     }
   }
   std::sort(matches.begin(), matches.end(), [](const MeteorMatch& a, const MeteorMatch& b) { return a.test < b.test; });

@@ -7,7 +7,8 @@
 //   WordNet 3.0 synonyms (two words match when their morphy base forms share a synset).
 //   The alignment is found by an exact branch-and-bound search over all candidate matches:
 //   most matched words, then fewest chunks, then the smallest sum of |i - j|, then the
-//   highest module weight. Function words (kFunctionWords, written for aben) weigh
+//   highest module weight (long sentences with many repeated words fall back to the best of
+//   the bounded exact search and a beam search of width 40, METEOR's own beam size). Function words (kFunctionWords, written for aben) weigh
 //   (1 - delta), content words delta, in precision and recall. Per item the best reference
 //   wins; the corpus score comes from the summed statistics. The paraphrase module of
 //   METEOR 1.5 needs its paraphrase table, which cannot be had here: it is NOT applied
@@ -56,7 +57,10 @@ struct MeteorOptions {
   MeteorAggregation aggregation = MeteorAggregation::kSummedStats;
   bool function_words = true;                  // delta weighting of function words
   bool zero_fragmentation_when_identical = true;  // METEOR: no penalty when all words match in one chunk
-  std::size_t search_node_limit = 200000;     // per candidate/reference pair, then best found so far
+  // Alignment search (kMinChunks): exact branch and bound up to this many nodes per
+  // candidate/reference pair; past it, also a beam search of `beam_width`, and the better wins.
+  std::size_t search_node_limit = 20000;
+  std::size_t beam_width = 40;
   std::string wordnet_dir = kDefaultWordNetDir;
 
   static MeteorOptions meteor15();

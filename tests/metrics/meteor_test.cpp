@@ -103,6 +103,32 @@ TEST(Meteor15, AlignmentMinimisesChunks) {
   EXPECT_EQ(so.chunks, 1);
 }
 
+TEST(Meteor15, BeamFallbackWhenTheExactSearchRunsOutOfNodes) {
+  MeteorOptions o = MeteorOptions::meteor15();
+  o.search_node_limit = 2;
+  MeteorScorer tiny(o);
+  std::vector<MeteorMatch> matches;
+  const auto st = tiny.align({"red", "cup", "lid"}, {"lid", "red", "cup", "lid"}, &matches);
+  EXPECT_EQ(matches.size(), 3u);
+  EXPECT_EQ(st.chunks, 1);
+  // A long sentence with many repeated words: a valid one-to-one alignment of every word.
+  std::vector<std::string> a, b;
+  for (int k = 0; k < 15; ++k) {
+    a.insert(a.end(), {"the", "cup"});
+    b.insert(b.end(), {k % 2 ? "the" : "cup", k % 3 ? "cup" : "the"});
+  }
+  const auto ls = m15().align(a, b, &matches);
+  std::vector<char> used(b.size(), 0);
+  for (const auto& mt : matches) {
+    EXPECT_EQ(a[static_cast<std::size_t>(mt.test)], b[static_cast<std::size_t>(mt.ref)]);
+    EXPECT_FALSE(used[static_cast<std::size_t>(mt.ref)]);
+    used[static_cast<std::size_t>(mt.ref)] = 1;
+  }
+  const auto n_the = std::count(b.begin(), b.end(), "the");
+  EXPECT_EQ(ls.test_matched, std::min<double>(15, static_cast<double>(n_the)) +
+                                 std::min<double>(15, static_cast<double>(b.size()) - static_cast<double>(n_the)));
+}
+
 TEST(Meteor15, TiesGoToTheSmallestDistance) {
   std::vector<MeteorMatch> matches;
   m15().align({"cup"}, {"cup", "x", "cup"}, &matches);

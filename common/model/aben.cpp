@@ -1,47 +1,73 @@
 #include "model/aben.hpp"
 
+#include "model/aben_impl.hpp"
+
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace aben::model {
 
 template <typename T>
-struct Aben<T>::Impl {
-  AbenConfig config;
-  nn::ParamStore<T>* store = nullptr;
-  AbenBatch<T> input_grads;
-};
-
-template <typename T>
-Aben<T>::Aben(const AbenConfig& config, nn::ParamStore<T>& store) : impl_(std::make_unique<Impl>()) {
-  impl_->config = config;
-  impl_->store = &store;
-}
+Aben<T>::Aben(const AbenConfig& config, nn::ParamStore<T>& store)
+    : impl_(std::make_unique<Impl>(config, store)) {}
 template <typename T>
 Aben<T>::~Aben() = default;
 template <typename T>
-const AbenConfig& Aben<T>::config() const { return impl_->config; }
-template <typename T>
-nn::ParamStore<T>& Aben<T>::store() { return *impl_->store; }
-template <typename T>
-Losses Aben<T>::forward_backward(const AbenBatch<T>&, const TrainStepOptions&, nn::Rng&) {
-  throw std::logic_error("Aben::forward_backward: not implemented yet");
+const AbenConfig& Aben<T>::config() const {
+  return impl_->config;
 }
 template <typename T>
-Losses Aben<T>::evaluate(const AbenBatch<T>&) const { throw std::logic_error("Aben::evaluate: not implemented yet"); }
-template <typename T>
-Losses Aben<T>::loss(const AbenBatch<T>&, const TrainStepOptions&, nn::Rng&) const {
-  throw std::logic_error("Aben::loss: not implemented yet");
+nn::ParamStore<T>& Aben<T>::store() {
+  return impl_->store;
 }
+
 template <typename T>
-std::vector<Generation> Aben<T>::generate(const AbenBatch<T>&, const DecodeOptions&) const {
-  throw std::logic_error("Aben::generate: not implemented yet");
+Losses Aben<T>::forward_backward(const AbenBatch<T>& batch, const TrainStepOptions& options, nn::Rng& rng) {
+  return impl_->run(batch, options, rng, /*backward=*/true);
 }
+
 template <typename T>
-void Aben<T>::set_embedding(const Eigen::MatrixXf&, bool) {
-  throw std::logic_error("Aben::set_embedding: not implemented yet");
+Losses Aben<T>::evaluate(const AbenBatch<T>& batch) const {
+  nn::Rng rng(0);
+  return impl_->run(batch, TrainStepOptions{1.0, false}, rng, /*backward=*/false);
 }
+
 template <typename T>
-const AbenBatch<T>& Aben<T>::input_gradients() const { return impl_->input_grads; }
+Losses Aben<T>::loss(const AbenBatch<T>& batch, const TrainStepOptions& options, nn::Rng& rng) const {
+  const auto saved = impl_->save_running_stats();
+  Losses l = impl_->run(batch, options, rng, /*backward=*/false);
+  impl_->restore_running_stats(saved);
+  return l;
+}
+
+template <typename T>
+std::vector<Generation> Aben<T>::generate(const AbenBatch<T>& batch, const DecodeOptions& options) const {
+  return impl_->generate(batch, options);
+}
+
+template <typename T>
+void Aben<T>::set_embedding(const Eigen::MatrixXf& matrix, bool frozen) {
+  const AbenConfig& c = impl_->config;
+  const std::string where = "Aben::set_embedding";
+  if (frozen != c.freeze_embedding)
+    throw std::invalid_argument(where + ": frozen = " + (frozen ? "true" : "false") +
+                                " but the model was built with freeze_embedding = " +
+                                (c.freeze_embedding ? "true" : "false") +
+                                "; set AbenConfig::freeze_embedding before constructing the model");
+  if (matrix.cols() != c.vocab_size || matrix.rows() != c.table_dim())
+    throw std::invalid_argument(where + ": matrix is " + nn::shape_of(matrix) + ", the model's table is (" +
+                                std::to_string(c.table_dim()) + ", " + std::to_string(c.vocab_size) +
+                                "); set AbenConfig::embedding_dim to the matrix's row count (and vocab_size to its "
+                                "column count) before constructing the model");
+  if (!matrix.allFinite()) throw std::invalid_argument(where + ": matrix has non-finite values");
+  impl_->embedding.set_weights(matrix.cast<T>());
+}
+
+template <typename T>
+const AbenBatch<T>& Aben<T>::input_gradients() const {
+  return impl_->input_grads;
+}
 
 template class Aben<float>;
 template class Aben<double>;

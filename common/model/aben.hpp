@@ -101,6 +101,8 @@ struct DecodeOptions {
   int beam_width = 1;            // 1 = greedy
   double length_alpha = 0.0;     // length normalisation: score / len^alpha (0 = none)
   nn::Index max_length = 0;      // 0 = config.max_length
+  bool force_beam = false;       // run the beam-search code even at width 1 (tests compare it
+                                 // with the greedy code)
 };
 
 struct Generation {                       // one decoded sample
@@ -127,7 +129,7 @@ template <typename T> class Aben {
   nn::ParamStore<T>& store();
   // Forward + backward over a batch (step by step, BPTT): ACCUMULATES gradients into the store
   // (the caller zero_grad()s, clips and steps Adam) and returns the losses. Loss = L_v + L_l + L_g.
-  // `rng` draws the scheduled-sampling coin (one per step, shared by the batch) and dropout masks.
+  // `rng` draws the scheduled-sampling coins (one per sample and step) and the dropout seeds.
   Losses forward_backward(const AbenBatch<T>& batch, const TrainStepOptions& options, nn::Rng& rng);
   // Forward only, teacher forced, inference mode: the validation loss. No gradients.
   Losses evaluate(const AbenBatch<T>& batch) const;

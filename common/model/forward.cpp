@@ -1,0 +1,363 @@
+// Aben<T>::Impl: construction, one step forward / backward, and a whole teacher-forced (or
+// scheduled-sampling) pass over a batch with back-propagation through time.
+#include "model/aben_impl.hpp"
+#include "nn/activations.hpp"
+#include "nn/loss.hpp"
+#include "nn/pooling.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace aben::model {
+
+namespace {
+const AbenConfig& validated(const AbenConfig& c) {
+  c.validate();
+  return c;
+}
+// (rows*n, cols) view <-> (rows, n*cols) with the same memory: flatten / unflatten of the
+// (H, N*B) context layout into (N*H, B) and back.
+// acc += x, where an empty acc means zero.
+template <typename T>
+void accumulate(nn::Mat<T>& acc, nn::Mat<T>&& x) {
+  if (acc.size() == 0) acc = std::move(x);
+  else acc += x;
+}
+template <typename T>
+nn::Mat<T> reshaped(const nn::Mat<T>& x, nn::Index rows, nn::Index cols) {
+  return nn::ConstMatMap<T>(x.data(), rows, cols);
+}
+}  // namespace
+
+template <typename T>
+Aben<T>::Impl::Impl(const AbenConfig& c, nn::ParamStore<T>& s)
+    : config(validated(c)),
+      store(s),
+      pixels(c.vab_map_h() * c.vab_map_w()),
+      enc(s, "aben.encoder.fc", c.target_dim + c.source_dim + kRelationDim, c.hidden),
+      embedding(s, "aben.embedding", c.vocab_size, c.table_dim(), !c.freeze_embedding),
+      vab_proj(s, "aben.vab.proj", c.hidden, c.map_channels),
+      vab_att(s, "aben.vab.att", c.vab_channels, 1, 1),
+      vab_cls(s, "aben.vab.cls", c.vab_channels, c.vocab_size),
+      vab_out(s, "aben.vab.out", c.map_channels, c.hidden),
+      lstm(s, "aben.decoder.lstm", c.embed + c.hidden, c.hidden, c.lstm_layers),
+      lab_att(s, "aben.lab.att", c.hidden, 1, 1, 0, /*bias=*/false),
+      lab_att_bn(s, "aben.lab.att_bn", 1),
+      lab_cls(s, "aben.lab.cls", c.context * c.hidden, c.vocab_size),
+      gen1(s, "aben.gen.fc1", c.hidden + c.context * c.hidden, c.gen_hidden),
+      gen2(s, "aben.gen.fc2", c.gen_hidden, c.gen_hidden),
+      gen_out(s, "aben.gen.out", c.gen_hidden, c.vocab_size),
+      gen_drop{nn::Dropout<T>(c.dropout, 1), nn::Dropout<T>(c.dropout, 2)} {
+  if (c.table_dim() != c.embed) emb_proj.emplace(s, "aben.embedding.projection", c.table_dim(), c.embed);
+  for (int i = 0; i < 4; ++i)
+    vab_conv[static_cast<std::size_t>(i)].emplace(s, "aben.vab.conv" + std::to_string(i + 1),
+                                                  i == 0 ? c.map_channels : c.vab_channels, c.vab_channels, 3, 1, 1);
+  for (int i = 0; i < 3; ++i) {
+    lab_conv[static_cast<std::size_t>(i)].emplace(s, "aben.lab.conv" + std::to_string(i + 1), c.hidden, c.hidden, 3,
+                                                  1, /*bias=*/false);
+    lab_bn[static_cast<std::size_t>(i)].emplace(s, "aben.lab.bn" + std::to_string(i + 1), c.hidden);
+  }
+}
+
+template <typename T>
+void Aben<T>::Impl::check_batch(const AbenBatch<T>& b, bool need_tokens) const {
+  const nn::Index n = b.size();
+  const std::string w = "Aben batch";
+  nn::require_shape(b.target, config.target_dim, n, w + " target");
+  nn::require_shape(b.source, config.source_dim, n, w + " source");
+  nn::require_shape(b.relation, kRelationDim, n, w + " relation");
+  nn::require_shape(b.scene, config.map_channels, config.map_h * config.map_w * n, w + " scene");
+  if (need_tokens) {
+    nn::require(static_cast<nn::Index>(b.tokens.size()) == n, w,
+                std::to_string(b.tokens.size()) + " token lists for " + std::to_string(n) + " samples");
+    for (std::size_t i = 0; i < b.tokens.size(); ++i)
+      for (std::size_t t = 0; t < b.tokens[i].size(); ++t) {
+        const int id = b.tokens[i][t];
+        nn::require(id >= 0 && id < config.vocab_size && id != config.pad_id && id != config.bos_id &&
+                        id != config.eos_id,
+                    w, "sample " + std::to_string(i) + " token " + std::to_string(t) + " has id " + std::to_string(id) +
+                           " (outside the vocabulary, or [PAD]/BOS/EOS, which the model adds itself)");
+      }
+  }
+}
+
+template <typename T>
+nn::Mat<T> Aben<T>::Impl::encode_input(const AbenBatch<T>& b) const {
+  Mat xf(config.target_dim + config.source_dim + kRelationDim, b.size());
+  xf.topRows(config.target_dim) = b.target;
+  xf.middleRows(config.target_dim, config.source_dim) = b.source;
+  xf.bottomRows(kRelationDim) = b.relation;
+  return xf;
+}
+
+template <typename T>
+nn::Mat<T> Aben<T>::Impl::pooled_scene(const Mat& scene) const {
+  if (!config.vab_avg_pool) return scene;
+  return nn::avg_pool2d_forward<T>(scene, nn::Spatial{config.map_h, config.map_w}, 2, 2);
+}
+
+template <typename T>
+void Aben<T>::Impl::build_context(const std::vector<Mat>& hist, nn::Index s, Mat& context) const {
+  const nn::Index n = config.context, hid = config.hidden, batch = hist[0].cols();
+  context.resize(hid, n * batch);
+  for (nn::Index t = 0; t < n; ++t) {
+    const Mat& h = hist[static_cast<std::size_t>(std::max<nn::Index>(0, s + 1 - n + t))];
+    for (nn::Index b = 0; b < batch; ++b) context.col(b * n + t) = h.col(b);
+  }
+}
+
+template <typename T>
+void Aben<T>::Impl::step(const std::vector<int>& ids, const Mat& vf, const Mat& h_prev, const nn::LstmState<T>& prev,
+                         nn::LstmState<T>& next, const Mat& context, bool training, StepCache<T>* cache,
+                         StepOutput<T>& out) {
+  const nn::Index batch = h_prev.cols(), n = config.context, hid = config.hidden;
+  const nn::Spatial map{config.vab_map_h(), config.vab_map_w()};
+  // ---- VAB: z = v_f + P(h_{k-1}); four 3x3 ReLU convolutions; two heads.
+  Mat z = nn::add_per_sample<T>(vf, vab_proj.forward(h_prev, cache ? &cache->vab_proj : nullptr), pixels);
+  Mat a = std::move(z);
+  std::array<Mat, 4> local_relu;
+  std::array<Mat, 4>& relu = cache ? cache->relu : local_relu;
+  for (std::size_t i = 0; i < 4; ++i) {
+    relu[i] = nn::relu_forward<T>(vab_conv[i]->forward(i == 0 ? a : relu[i - 1], map, cache ? &cache->conv[i] : nullptr));
+  }
+  out.vis_att = nn::sigmoid_forward<T>(vab_att.forward(relu[2], map, cache ? &cache->att_conv : nullptr));
+  out.logit_v = vab_cls.forward(nn::global_avg_pool_forward<T>(relu[3], pixels), cache ? &cache->vab_cls : nullptr);
+  const Mat v = vab_out.forward(nn::global_avg_pool_forward<T>(nn::scale_columns<T>(vf, out.vis_att), pixels),
+                                cache ? &cache->vab_out : nullptr);
+  // ---- decoder: [embedding(y_{k-1}); v_k] -> LSTM.
+  Mat emb = embedding.forward(ids);
+  if (emb_proj) emb = emb_proj->forward(emb, cache ? &cache->emb_proj : nullptr);
+  Mat x(config.embed + hid, batch);
+  x.topRows(config.embed) = emb;
+  x.bottomRows(hid) = v;
+  out.h = lstm.step_forward(x, prev, next, cache ? &cache->lstm : nullptr);
+  // ---- LAB over the context c_k (H, N*B).
+  std::array<Mat, 3> local_lrelu;
+  std::array<Mat, 3>& lrelu = cache ? cache->lrelu : local_lrelu;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const Mat conv = lab_conv[i]->forward(i == 0 ? context : lrelu[i - 1], n, cache ? &cache->lconv[i] : nullptr);
+    lrelu[i] = nn::relu_forward<T>(lab_bn[i]->forward(conv, training, cache ? &cache->lbn[i] : nullptr));
+  }
+  out.lin_att = nn::sigmoid_forward<T>(lab_att_bn.forward(
+      lab_att.forward(lrelu[1], n, cache ? &cache->latt_conv : nullptr), training, cache ? &cache->latt_bn : nullptr));
+  out.logit_l = lab_cls.forward(reshaped<T>(lrelu[2], n * hid, batch), cache ? &cache->lab_cls : nullptr);
+  const Mat one_plus_a = out.lin_att.array() + T(1);
+  const Mat l = reshaped<T>(nn::scale_columns<T>(context, one_plus_a), n * hid, batch);
+  // ---- generation branch on [h_k; l_k].
+  Mat g(hid + n * hid, batch);
+  g.topRows(hid) = out.h;
+  g.bottomRows(n * hid) = l;
+  std::array<Mat, 2> local_gr;
+  std::array<Mat, 2>& gr = cache ? cache->gen_relu : local_gr;
+  gr[0] = nn::relu_forward<T>(gen1.forward(g, cache ? &cache->gen[0] : nullptr));
+  Mat d0 = gen_drop[0].forward(gr[0], training, cache ? &cache->gen_drop[0] : nullptr);
+  gr[1] = nn::relu_forward<T>(gen2.forward(d0, cache ? &cache->gen[1] : nullptr));
+  Mat d1 = gen_drop[1].forward(gr[1], training, cache ? &cache->gen_drop[1] : nullptr);
+  out.logit_g = gen_out.forward(d1, cache ? &cache->gen[2] : nullptr);
+  if (cache) {
+    cache->in_ids = ids;
+    cache->vis_att = out.vis_att;
+    cache->lin_att = out.lin_att;
+    cache->context = context;
+  }
+}
+
+template <typename T>
+void Aben<T>::Impl::step_backward_heads(StepCache<T>& c, Mat& dh, Mat& dcontext) {
+  const nn::Index n = config.context, hid = config.hidden;
+  const nn::Index batch = c.dlogit_g.cols();
+  // ---- generation branch.
+  Mat dg = gen_out.backward(c.dlogit_g, c.gen[2]);
+  dg = gen2.backward(nn::relu_backward<T>(gen_drop[1].backward(dg, c.gen_drop[1]), c.gen_relu[1]), c.gen[1]);
+  dg = gen1.backward(nn::relu_backward<T>(gen_drop[0].backward(dg, c.gen_drop[0]), c.gen_relu[0]), c.gen[0]);
+  dh += dg.topRows(hid);
+  const Mat dl = reshaped<T>(Mat(dg.bottomRows(n * hid)), hid, n * batch);
+  // l = (1 + a) .* c
+  const Mat one_plus_a = c.lin_att.array() + T(1);
+  Mat da;
+  nn::scale_columns_backward<T>(dl, c.context, one_plus_a, &dcontext, &da);
+  // ---- LAB: P_l head, attention head, three conv blocks.
+  std::array<Mat, 3> dr;
+  dr[2] = reshaped<T>(lab_cls.backward(c.dlogit_l, c.lab_cls), hid, n * batch);
+  Mat datt = lab_att_bn.backward(nn::sigmoid_backward<T>(da, c.lin_att), c.latt_bn);
+  dr[1] = lab_att.backward(datt, c.latt_conv);
+  for (int i = 2; i >= 0; --i) {
+    const auto si = static_cast<std::size_t>(i);
+    Mat dx = lab_conv[si]->backward(lab_bn[si]->backward(nn::relu_backward<T>(dr[si], c.lrelu[si]), c.lbn[si]),
+                                    c.lconv[si]);
+    if (i > 0) accumulate<T>(dr[si - 1], std::move(dx));
+    else dcontext += dx;
+  }
+}
+
+template <typename T>
+void Aben<T>::Impl::step_backward_core(StepCache<T>& c, const Mat& dh, nn::LstmState<T>& dstate, const Mat& vf,
+                                       Mat& dvf, Mat& dh_prev) {
+  const nn::Index hid = config.hidden;
+  // ---- decoder.
+  const Mat dx = lstm.step_backward(dh, dstate, c.lstm);
+  Mat demb = dx.topRows(config.embed);
+  if (emb_proj) demb = emb_proj->backward(demb, c.emb_proj);
+  embedding.backward(demb, c.in_ids);
+  // ---- VAB: v_k = FC(GAP(att .* v_f)).
+  const Mat dpooled = nn::global_avg_pool_backward<T>(vab_out.backward(dx.bottomRows(hid), c.vab_out), pixels);
+  Mat dvf_att, datt;
+  nn::scale_columns_backward<T>(dpooled, vf, c.vis_att, &dvf_att, &datt);
+  dvf += dvf_att;
+  std::array<Mat, 4> dr;
+  dr[3] = nn::global_avg_pool_backward<T>(vab_cls.backward(c.dlogit_v, c.vab_cls), pixels);
+  dr[2] = vab_att.backward(nn::sigmoid_backward<T>(datt, c.vis_att), c.att_conv);
+  for (int i = 3; i >= 0; --i) {
+    const auto si = static_cast<std::size_t>(i);
+    Mat dxi = vab_conv[si]->backward(nn::relu_backward<T>(dr[si], c.relu[si]), c.conv[si]);
+    if (i > 0) {
+      accumulate<T>(dr[si - 1], std::move(dxi));
+    } else {
+      // z = v_f + P(h_{k-1})
+      dvf += dxi;
+      dh_prev += vab_proj.backward(nn::sum_pixels<T>(dxi, pixels), c.vab_proj);
+    }
+  }
+}
+
+template <typename T>
+Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& options, nn::Rng& rng, bool backward) {
+  check_batch(batch, true);
+  nn::require(options.teacher_forcing >= 0.0 && options.teacher_forcing <= 1.0, "Aben::forward_backward",
+              "teacher_forcing must be in [0, 1], got " + std::to_string(options.teacher_forcing));
+  const nn::Index b = batch.size();
+  Losses losses;
+  if (backward) {
+    input_grads.target = Mat::Zero(config.target_dim, b);
+    input_grads.source = Mat::Zero(config.source_dim, b);
+    input_grads.relation = Mat::Zero(kRelationDim, b);
+    input_grads.scene = Mat::Zero(config.map_channels, config.map_h * config.map_w * b);
+  }
+  if (b == 0) return losses;
+  // Targets: tokens then EOS, padded. Step s predicts targets[s] from input y_s (y_0 = BOS).
+  std::size_t longest = 0;
+  for (const auto& t : batch.tokens) longest = std::max(longest, t.size());
+  const nn::Index steps = static_cast<nn::Index>(longest) + 1;
+  std::vector<std::vector<int>> targets(static_cast<std::size_t>(steps), std::vector<int>(b, config.pad_id));
+  for (nn::Index i = 0; i < b; ++i) {
+    const auto& t = batch.tokens[static_cast<std::size_t>(i)];
+    for (std::size_t s = 0; s < t.size(); ++s) targets[s][static_cast<std::size_t>(i)] = t[s];
+    targets[t.size()][static_cast<std::size_t>(i)] = config.eos_id;
+  }
+  nn::Index count = 0;
+  for (const auto& t : targets) count += nn::count_tokens(t, config.pad_id);
+  losses.tokens = count;
+  const T scale = T(1) / static_cast<T>(count);
+  const bool training = options.training;
+  if (training) {
+    gen_drop[0].reseed(rng.next_u64());
+    gen_drop[1].reseed(rng.next_u64());
+  }
+
+  // ---- encoder.
+  typename nn::Linear<T>::Cache enc_cache;
+  const Mat xe = nn::tanh_forward<T>(enc.forward(encode_input(batch), backward ? &enc_cache : nullptr));
+  const Mat vf = pooled_scene(batch.scene);
+  std::vector<Mat> hist(static_cast<std::size_t>(steps) + 1);
+  hist[0] = xe;
+  nn::LstmState<T> state;
+  for (nn::Index l = 0; l < config.lstm_layers; ++l) {
+    state.h.push_back(xe);
+    state.c.push_back(Mat::Zero(config.hidden, b));
+  }
+  if (backward && static_cast<nn::Index>(caches.size()) < steps) caches.resize(static_cast<std::size_t>(steps));
+  StepOutput<T> out;
+  Mat context;
+  std::vector<int> ids(static_cast<std::size_t>(b), config.bos_id);
+  std::vector<int> argmax(static_cast<std::size_t>(b), config.bos_id);
+  double sum_v = 0, sum_l = 0, sum_g = 0;
+  for (nn::Index s = 0; s < steps; ++s) {
+    if (s > 0) {
+      const auto& label = targets[static_cast<std::size_t>(s - 1)];
+      for (nn::Index i = 0; i < b; ++i) {
+        const auto si = static_cast<std::size_t>(i);
+        const bool teacher = options.teacher_forcing >= 1.0 || rng.uniform() < options.teacher_forcing;
+        ids[si] = teacher ? label[si] : argmax[si];
+      }
+    }
+    build_context(hist, s, context);
+    StepCache<T>* cache = backward ? &caches[static_cast<std::size_t>(s)] : nullptr;
+    nn::LstmState<T> next;
+    step(ids, vf, hist[static_cast<std::size_t>(s)], state, next, context, training, cache, out);
+    state = std::move(next);
+    hist[static_cast<std::size_t>(s) + 1] = out.h;
+    const auto& tgt = targets[static_cast<std::size_t>(s)];
+    sum_v += nn::softmax_cross_entropy<T>(out.logit_v, tgt, config.pad_id, scale, cache ? &cache->dlogit_v : nullptr)
+                 .loss_sum;
+    sum_l += nn::softmax_cross_entropy<T>(out.logit_l, tgt, config.pad_id, scale, cache ? &cache->dlogit_l : nullptr)
+                 .loss_sum;
+    sum_g += nn::softmax_cross_entropy<T>(out.logit_g, tgt, config.pad_id, scale, cache ? &cache->dlogit_g : nullptr)
+                 .loss_sum;
+    if (options.teacher_forcing < 1.0)
+      for (nn::Index i = 0; i < b; ++i) {
+        nn::Index best = 0;
+        out.logit_g.col(i).maxCoeff(&best);
+        argmax[static_cast<std::size_t>(i)] = static_cast<int>(best);
+      }
+  }
+  losses.visual = sum_v / static_cast<double>(count);
+  losses.linguistic = sum_l / static_cast<double>(count);
+  losses.generation = sum_g / static_cast<double>(count);
+  if (!backward) return losses;
+
+  // ---- back-propagation through time.
+  const nn::Index n = config.context;
+  std::vector<Mat> dhist(static_cast<std::size_t>(steps) + 1, Mat::Zero(config.hidden, b));
+  nn::LstmState<T> dstate;  // dL/d(state after step s); empty = zeros
+  Mat dvf = Mat::Zero(vf.rows(), vf.cols());
+  Mat dcontext;
+  for (nn::Index s = steps - 1; s >= 0; --s) {
+    auto& c = caches[static_cast<std::size_t>(s)];
+    Mat& dh = dhist[static_cast<std::size_t>(s) + 1];
+    step_backward_heads(c, dh, dcontext);
+    for (nn::Index t = 0; t < n; ++t) {
+      Mat& target = dhist[static_cast<std::size_t>(std::max<nn::Index>(0, s + 1 - n + t))];
+      for (nn::Index i = 0; i < b; ++i) target.col(i) += dcontext.col(i * n + t);
+    }
+    step_backward_core(c, dh, dstate, vf, dvf, dhist[static_cast<std::size_t>(s)]);
+  }
+  Mat dxe = dhist[0];
+  for (const auto& dh0 : dstate.h) dxe += dh0;  // x_e is h_0 of every layer
+  const Mat dxf = enc.backward(nn::tanh_backward<T>(dxe, xe), enc_cache);
+  input_grads.target = dxf.topRows(config.target_dim);
+  input_grads.source = dxf.middleRows(config.target_dim, config.source_dim);
+  input_grads.relation = dxf.bottomRows(kRelationDim);
+  input_grads.scene = config.vab_avg_pool
+                          ? nn::avg_pool2d_backward<T>(dvf, nn::Spatial{config.map_h, config.map_w}, 2, 2)
+                          : dvf;
+  return losses;
+}
+
+template <typename T>
+std::vector<nn::Mat<T>> Aben<T>::Impl::save_running_stats() const {
+  std::vector<Mat> saved;
+  auto keep = [&](const nn::BatchNorm<T>& bn) {
+    saved.push_back(bn.running_mean().value());
+    saved.push_back(bn.running_var().value());
+  };
+  for (const auto& bn : lab_bn) keep(*bn);
+  keep(lab_att_bn);
+  return saved;
+}
+
+template <typename T>
+void Aben<T>::Impl::restore_running_stats(const std::vector<Mat>& saved) {
+  std::size_t i = 0;
+  auto put = [&](const nn::BatchNorm<T>& bn) {
+    bn.running_mean().value() = saved[i++];
+    bn.running_var().value() = saved[i++];
+  };
+  for (const auto& bn : lab_bn) put(*bn);
+  put(lab_att_bn);
+}
+
+template struct Aben<float>::Impl;
+template struct Aben<double>::Impl;
+
+}  // namespace aben::model

@@ -1,0 +1,236 @@
+// The ABEN network: whole-model gradient check (double), training lowers the loss, scheduled
+// sampling, empty inputs, input validation.
+#include "model/aben.hpp"
+
+#include "nn/adam.hpp"
+#include "nn/gradcheck.hpp"
+#include "test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace aben::model {
+namespace {
+
+using testing::random_batch;
+using testing::tiny_config;
+
+// Sequences longer than N = 3 (the context window slides), shorter ones (padding), an empty one.
+const std::vector<std::vector<int>> kTokens = {{5, 6, 7, 8, 9}, {10, 5}, {}};
+
+struct GradCase {
+  const char* name;
+  bool pool;
+  nn::Index embedding_dim;  // 0 = embed; otherwise a projected table
+  double dropout_unused;
+};
+
+class WholeModelGradient : public ::testing::TestWithParam<GradCase> {};
+
+TEST_P(WholeModelGradient, EveryParameterAndInputMatchesCentralDifferences) {
+  const GradCase gc = GetParam();
+  AbenConfig c = tiny_config();
+  c.vab_avg_pool = gc.pool;
+  c.embedding_dim = gc.embedding_dim;
+  nn::ParamStore<double> store(11);
+  Aben<double> model(c, store);
+  AbenBatch<double> batch = random_batch<double>(c, kTokens, 3);
+  const TrainStepOptions opt{1.0, true};
+  nn::Rng rng(5);
+  store.zero_grad();
+  const Losses l = model.forward_backward(batch, opt, rng);
+  ASSERT_TRUE(std::isfinite(l.total()));
+  EXPECT_EQ(l.tokens, 5 + 2 + 0 + 3);
+  auto loss = [&] {
+    nn::Rng r(5);
+    return model.loss(batch, opt, r).total();
+  };
+  EXPECT_NEAR(loss(), l.total(), 1e-12) << "loss() must evaluate the loss forward_backward differentiates";
+  nn::GradCheckOptions go;
+  go.max_entries = 24;
+  go.step = 1e-5;  // the loss is ~7: h = 1e-6 leaves ~4e-10 of rounding noise per entry, more than the
+                   // smallest gradients here (the VAB attention), h = 1e-5 keeps truncation below it
+  int checked_tensors = 0;
+  for (nn::Index id = 0; id < static_cast<nn::Index>(store.entries().size()); ++id) {
+    const auto& e = store.entry(id);
+    if (!e.trainable) continue;
+    const nn::Mat<double> analytic = store.grad(id);
+    auto r = nn::check_gradient(loss, store.value(id), analytic, go);
+    EXPECT_TRUE(r.ok()) << e.name << ": " << r.describe();
+    ++checked_tensors;
+  }
+  EXPECT_GE(checked_tensors, 30);
+  const AbenBatch<double> grads = model.input_gradients();
+  auto check_input = [&](nn::Mat<double>& x, const nn::Mat<double>& g, const char* what) {
+    auto r = nn::check_gradient(loss, x, g, go);
+    EXPECT_TRUE(r.ok()) << what << ": " << r.describe();
+  };
+  check_input(batch.target, grads.target, "target");
+  check_input(batch.source, grads.source, "source");
+  check_input(batch.relation, grads.relation, "relation");
+  check_input(batch.scene, grads.scene, "scene");
+}
+
+INSTANTIATE_TEST_SUITE_P(Model, WholeModelGradient,
+                         ::testing::Values(GradCase{"pooled", true, 0, 0}, GradCase{"unpooled_projected", false, 4, 0}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(Aben, GradientsAccumulateAcrossCalls) {
+  const AbenConfig c = tiny_config();
+  nn::ParamStore<double> store(2);
+  Aben<double> model(c, store);
+  const auto batch = random_batch<double>(c, kTokens, 4);
+  nn::Rng rng(1);
+  store.zero_grad();
+  model.forward_backward(batch, {}, rng);
+  const std::vector<double> once(store.grads(), store.grads() + store.size());
+  model.forward_backward(batch, {}, rng);
+  double max_err = 0;
+  for (nn::Index i = 0; i < store.size(); ++i)
+    max_err = std::max(max_err, std::abs(store.grads()[i] - 2 * once[static_cast<std::size_t>(i)]));
+  EXPECT_LT(max_err, 1e-9);
+}
+
+TEST(Aben, AdamStepsLowerTheLoss) {
+  const AbenConfig c = tiny_config();
+  nn::ParamStore<float> store(3);
+  Aben<float> model(c, store);
+  const auto batch = random_batch<float>(c, kTokens, 9);
+  nn::AdamOptions ao;
+  ao.lr = 1e-2;
+  nn::Adam<float> adam(store, ao);
+  nn::Rng rng(1);
+  const double before = model.evaluate(batch).total();
+  double first = 0, last = 0;
+  for (int i = 0; i < 30; ++i) {
+    store.zero_grad();
+    const Losses l = model.forward_backward(batch, {}, rng);
+    if (i == 0) first = l.total();
+    last = l.total();
+    adam.step();
+  }
+  EXPECT_LT(last, 0.5 * first) << "first " << first << " last " << last;
+  EXPECT_LT(model.evaluate(batch).total(), before);
+}
+
+TEST(Aben, ScheduledSamplingWithTeacherForcingOneIsTeacherForcing) {
+  const AbenConfig c = tiny_config();
+  nn::ParamStore<double> store(3);
+  Aben<double> model(c, store);
+  const auto batch = random_batch<double>(c, kTokens, 9);
+  nn::Rng r1(1), r2(77);
+  const Losses a = model.loss(batch, {1.0, true}, r1);
+  const Losses b = model.loss(batch, {1.0, true}, r2);
+  EXPECT_DOUBLE_EQ(a.total(), b.total());  // no randomness used at epsilon = 1 (dropout 0)
+}
+
+TEST(Aben, ScheduledSamplingWithTeacherForcingZeroFeedsTheModelsOwnArgmax) {
+  const AbenConfig c = tiny_config();
+  nn::ParamStore<double> store(3);
+  Aben<double> model(c, store);
+  const auto batch = random_batch<double>(c, kTokens, 9);
+  nn::Rng r1(1), r2(2);
+  const Losses tf = model.loss(batch, {1.0, false}, r1);
+  const Losses ss1 = model.loss(batch, {0.0, false}, r1);
+  const Losses ss2 = model.loss(batch, {0.0, false}, r2);
+  // epsilon = 0 is deterministic (always the argmax) and differs from teacher forcing.
+  EXPECT_DOUBLE_EQ(ss1.total(), ss2.total());
+  EXPECT_NE(ss1.total(), tf.total());
+  // Feeding the argmax at every step is greedy decoding: on a batch whose labels ARE the greedy
+  // output, epsilon = 0 and teacher forcing see the same inputs, hence the same loss (inference
+  // mode, so the columns do not interact through BatchNorm).
+  const auto gen = model.generate(batch, {});
+  AbenBatch<double> own = batch;
+  for (std::size_t i = 0; i < gen.size(); ++i) own.tokens[i] = gen[i].ids;
+  nn::Rng r4(4);
+  EXPECT_NEAR(model.loss(own, {0.0, false}, r4).total(), model.evaluate(own).total(), 1e-12);
+  nn::Rng r3(3);
+  store.zero_grad();
+  const Losses with_grad = model.forward_backward(batch, {0.0, false}, r3);
+  EXPECT_NEAR(with_grad.total(), ss1.total(), 1e-12);
+  EXPECT_GT(store.grad_norm(), 0.0);
+}
+
+TEST(Aben, EmptyBatchAndEmptyTokenLists) {
+  const AbenConfig c = tiny_config();
+  nn::ParamStore<float> store(3);
+  Aben<float> model(c, store);
+  nn::Rng rng(1);
+  const auto empty = random_batch<float>(c, {}, 1, 0);
+  const Losses l = model.forward_backward(empty, {}, rng);
+  EXPECT_EQ(l.tokens, 0);
+  EXPECT_EQ(l.total(), 0.0);
+  EXPECT_TRUE(model.generate(empty, {}).empty());
+  const auto no_tokens = random_batch<float>(c, {{}, {}}, 1);
+  const Losses l2 = model.forward_backward(no_tokens, {}, rng);
+  EXPECT_EQ(l2.tokens, 2);  // EOS only
+  EXPECT_TRUE(std::isfinite(l2.total()));
+  EXPECT_GT(l2.total(), 0.0);
+}
+
+TEST(Aben, BadBatchesThrowNamingTheField) {
+  const AbenConfig c = tiny_config();
+  nn::ParamStore<float> store(3);
+  Aben<float> model(c, store);
+  nn::Rng rng(1);
+  auto batch = random_batch<float>(c, {{5}, {6}}, 1);
+  auto bad = batch;
+  bad.scene.resize(c.map_channels, 3);
+  EXPECT_THROW(
+      {
+        try {
+          model.forward_backward(bad, {}, rng);
+        } catch (const std::invalid_argument& e) {
+          EXPECT_NE(std::string(e.what()).find("scene"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      std::invalid_argument);
+  bad = batch;
+  bad.tokens = {{5}, {99}};
+  EXPECT_THROW(model.forward_backward(bad, {}, rng), std::invalid_argument);
+  bad.tokens = {{5}, {c.eos_id}};
+  EXPECT_THROW(model.forward_backward(bad, {}, rng), std::invalid_argument);
+  bad.tokens = {{5}};
+  EXPECT_THROW(model.evaluate(bad), std::invalid_argument);
+  EXPECT_THROW(model.forward_backward(batch, {1.5, true}, rng), std::invalid_argument);
+}
+
+TEST(Aben, EvaluateLeavesRunningStatisticsAlone) {
+  const AbenConfig c = tiny_config();
+  nn::ParamStore<float> store(3);
+  Aben<float> model(c, store);
+  const auto batch = random_batch<float>(c, kTokens, 2);
+  nn::Rng rng(1);
+  const double a = model.evaluate(batch).total();
+  model.loss(batch, {1.0, true}, rng);
+  EXPECT_DOUBLE_EQ(model.evaluate(batch).total(), a);
+  model.forward_backward(batch, {1.0, true}, rng);  // training mode updates them
+  EXPECT_NE(model.evaluate(batch).total(), a);
+}
+
+TEST(Aben, SetEmbeddingChecksTheConfiguredLayout) {
+  AbenConfig c = tiny_config();
+  c.embedding_dim = 9;
+  c.freeze_embedding = true;
+  nn::ParamStore<float> store(3);
+  Aben<float> model(c, store);
+  EXPECT_THROW(model.set_embedding(Eigen::MatrixXf::Ones(9, c.vocab_size), false), std::invalid_argument);
+  EXPECT_THROW(model.set_embedding(Eigen::MatrixXf::Ones(5, c.vocab_size), true), std::invalid_argument);
+  model.set_embedding(Eigen::MatrixXf::Constant(9, c.vocab_size, 0.25f), true);
+  EXPECT_FLOAT_EQ(store.find("aben.embedding.weight").value()(3, 4), 0.25f);
+  EXPECT_FALSE(store.find("aben.embedding.weight").trainable());
+  EXPECT_TRUE(store.contains("aben.embedding.projection.weight"));
+  // A frozen table gets no gradient and Adam leaves it alone.
+  const auto batch = random_batch<float>(c, kTokens, 2);
+  nn::Rng rng(1);
+  nn::Adam<float> adam(store);
+  store.zero_grad();
+  model.forward_backward(batch, {}, rng);
+  adam.step();
+  EXPECT_FLOAT_EQ(store.find("aben.embedding.weight").value()(3, 4), 0.25f);
+}
+
+}  // namespace
+}  // namespace aben::model

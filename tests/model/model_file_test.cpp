@@ -1,0 +1,2 @@
+#include "model/aben.hpp"
+#include <gtest/gtest.h>

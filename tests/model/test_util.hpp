@@ -1,0 +1,42 @@
+#pragma once
+// Shared by the model tests: a tiny configuration and random batches for it.
+#include "model/aben.hpp"
+#include "nn/rng.hpp"
+
+#include <vector>
+
+namespace aben::model::testing {
+
+// The tiny preset with small feature sizes filled in (vocabulary 11: ids 0..4 are special).
+inline AbenConfig tiny_config() {
+  AbenConfig c = AbenConfig::preset("tiny");
+  c.target_dim = 4;
+  c.source_dim = 3;
+  c.map_channels = 5;
+  c.vocab_size = 11;
+  return c;
+}
+
+template <typename T>
+nn::Mat<T> random_mat(nn::Index rows, nn::Index cols, nn::Rng& rng, double scale = 1.0) {
+  nn::Mat<T> m(rows, cols);
+  for (nn::Index i = 0; i < m.size(); ++i) m.data()[i] = static_cast<T>(rng.uniform(-scale, scale));
+  return m;
+}
+
+// Random features for B samples and the given token lists (ids in [5, vocab)).
+template <typename T>
+AbenBatch<T> random_batch(const AbenConfig& c, const std::vector<std::vector<int>>& tokens, std::uint64_t seed,
+                          nn::Index batch = -1) {
+  nn::Rng rng(seed);
+  const nn::Index b = batch >= 0 ? batch : static_cast<nn::Index>(tokens.size());
+  AbenBatch<T> out;
+  out.target = random_mat<T>(c.target_dim, b, rng);
+  out.source = random_mat<T>(c.source_dim, b, rng);
+  out.relation = random_mat<T>(kRelationDim, b, rng);
+  out.scene = random_mat<T>(c.map_channels, c.map_h * c.map_w * b, rng);
+  out.tokens = tokens;
+  return out;
+}
+
+}  // namespace aben::model::testing

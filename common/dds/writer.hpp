@@ -38,6 +38,16 @@ class Writer {
     write_raw(*sample);
   }
 
+  // Writes, then unregisters the sample's instance. For topics keyed by a per-request id
+  // (fetch queries, features, instructions): without it, writer and readers keep one
+  // instance record per request ever written. Readers see the data sample as usual (the
+  // unregister notification carries no data and Reader::take skips it).
+  void write_and_unregister(const T& value) {
+    auto sample = to_msg(value);
+    write_raw(*sample);
+    check(dds_unregister_instance(writer_.handle(), sample.get()), "dds_unregister_instance '" + topic_name_ + "'");
+  }
+
   // Writes a generated sample as is, without validation (tests, replay tools).
   void write_raw(const Raw& raw) { check(dds_write(writer_.handle(), &raw), "dds_write '" + topic_name_ + "'"); }
 

@@ -91,6 +91,20 @@ TEST(PubSub, MalformedRawSampleIsRejectedAndTheNextOneArrives) {
   EXPECT_EQ(got.samples[0].seq, 3u);
 }
 
+TEST(PubSub, WriteAndUnregisterDeliversEverySample) {
+  Participant p;
+  Topic<msg::Instruction> topic(p);
+  const std::vector<std::string> part{own_partition("unregister")};
+  Writer<msg::Instruction> writer(p, topic, qos_reliable_keep_all(), part);
+  Reader<msg::Instruction> reader(p, topic, qos_reliable_keep_all(), part);
+  ASSERT_TRUE(writer.wait_for_readers(1, 5s));
+  for (std::uint64_t i = 0; i < 5; ++i) writer.write_and_unregister(test::make_instruction(i));
+  auto got = take_n(p, reader, 5, 10s);
+  ASSERT_EQ(got.samples.size(), 5u);
+  for (std::uint64_t i = 0; i < 5; ++i) EXPECT_EQ(got.samples[i].seq, i);
+  EXPECT_TRUE(reader.take().samples.empty());  // only the unregister notifications were left
+}
+
 TEST(PubSub, WriterRefusesMalformedDomainValue) {
   Participant p;
   Topic<msg::EncodedFeatures> topic(p);

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -157,7 +158,9 @@ PublisherSummary run_publisher(const PublisherConfig& c) {
     if (c.rate_hz > 0)
       std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(period * static_cast<double>(seq)));
     const auto q = make_demo_query(c.run_id, seq, c.width, c.height);
-    queries.write(q);
+    s.readers = std::max(s.readers, queries.matched_readers());  // before the write: the reader needs it
+    if (c.unregister) queries.write_and_unregister(q);
+    else queries.write(q);
     ++s.sent;
     s.bytes += q.image.total() * q.image.elemSize();
     if (seq == 0) {
@@ -184,7 +187,6 @@ PublisherSummary run_publisher(const PublisherConfig& c) {
   rc.time_ns = now_ns();
   control.write(rc);
   s.acked = queries.wait_for_acks(wait) && control.wait_for_acks(wait);
-  s.readers = queries.matched_readers();
   s.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return s;
 }

@@ -39,6 +39,7 @@ struct PublisherConfig {
   double wait_seconds = 10;
   std::vector<Malformed> malformed;  // injected after the first good sample
   bool progress = true;
+  bool unregister = false;     // unregister each query's instance after writing it
   bool handle_signals = true;  // SIGINT / SIGTERM stop the run cleanly
 };
 
@@ -47,7 +48,7 @@ struct PublisherSummary {
   std::uint64_t malformed_sent = 0;
   std::uint64_t bytes = 0;
   double seconds = 0;
-  std::uint32_t readers = 0;  // readers matched at the end of the run
+  std::uint32_t readers = 0;  // most readers matched during the run
   bool acked = false;
   bool interrupted = false;
 };

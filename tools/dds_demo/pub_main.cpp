@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   app.add_option("--inject-malformed", malformed, "raw malformed samples to send after the first query")
       ->check(CLI::IsMember({"length", "box", "nan"}));
   app.add_flag("--no-progress", no_progress, "no progress bar");
+  app.add_flag("--unregister", c.unregister, "unregister each query's instance after writing it (long runs)");
   app.add_option("--log-level", level, "debug, info, warn, error or off");
   CLI11_PARSE(app, argc, argv);
   try {

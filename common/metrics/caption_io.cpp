@@ -105,6 +105,7 @@ std::vector<Record> read_records(const std::string& path) {
   if (doc.is_array()) {
     array = &doc;
   } else if (doc.is_object()) {
+    if (doc.contains("id")) return {{doc, path + ":1"}};  // JSON Lines with one line
     for (const char* key : {"items", "predictions", "references"}) {
       auto it = doc.find(key);
       if (it != doc.end() && it->is_array()) {
@@ -112,7 +113,6 @@ std::vector<Record> read_records(const std::string& path) {
         break;
       }
     }
-    if (!array && doc.contains("id")) return {{doc, path + ":1"}};  // JSON Lines with one line
   }
   if (!array)
     throw CaptionInputError(path + ": expected a JSON array of items, an object with an \"items\" array, or JSON Lines");

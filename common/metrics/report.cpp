@@ -91,10 +91,13 @@ void write_corpus_report(std::ostream& out, const CorpusScores& s, ReportFormat 
 
 void write_per_item(std::ostream& out, const CorpusScores& s, bool csv) {
   const bool has_meteor = !s.meteor_variant.empty();
+  bool has_referential = false;
+  for (const auto& item : s.items) has_referential = has_referential || item.referential_success.has_value();
   if (csv) {
     out << "id";
     for (auto name : kMetricNames)
       if (name != "METEOR" || has_meteor) out << "," << name;
+    if (has_referential) out << ",referential_success";
     out << "\n";
   }
   for (const auto& item : s.items) {
@@ -102,7 +105,7 @@ void write_per_item(std::ostream& out, const CorpusScores& s, bool csv) {
       out << csv_field(item.id);
       for (auto name : kMetricNames)
         if (name != "METEOR" || has_meteor) out << "," << number(item_metric(item, name));
-      if (item.referential_success) out << "," << number(*item.referential_success);
+      if (has_referential) out << "," << (item.referential_success ? number(*item.referential_success) : "");
       out << "\n";
     } else {
       nlohmann::ordered_json j;

@@ -15,6 +15,7 @@
 // Storage follows common/nn/README.md: one column per sample. Every parameter is registered in
 // the caller's ParamStore under "aben.*". Aben<float> trains and decodes; Aben<double> exists for
 // the whole-model gradient check.
+#include "nn/adam.hpp"
 #include "nn/params.hpp"
 #include "nn/rng.hpp"
 #include "nn/tensor.hpp"
@@ -156,19 +157,30 @@ template <typename T> class Aben {
   std::unique_ptr<Impl> impl_;
 };
 
-// A model file: nn checkpoint with config JSON, vocabulary, tensors (and optimiser state if asked).
+// A model file: nn checkpoint (common/nn/checkpoint.hpp) whose config string is the JSON
+//   {"format": "aben-model", "version": 1, "config": AbenConfig::to_json(), "extra": extra}
+// plus the vocabulary and every tensor of the store (parameters and BatchNorm running statistics).
+// With `adam`, Adam's moments and step count are saved too (to resume training bit-exactly).
+// Written atomically (temporary file + fsync + rename). Throws std::invalid_argument when the
+// vocabulary size differs from config.vocab_size, nn::CheckpointError on an I/O failure.
 void save_model(const std::filesystem::path& path, const AbenConfig& config,
                 const std::vector<std::string>& vocabulary, const nn::ParamStore<float>& store,
                 const nlohmann::json& extra = {},   // extra: e.g. backbone id, relation stats, epoch
-                bool with_optimizer_state = false);  // Adam moments, for resuming training
+                const nn::Adam<float>* adam = nullptr);
 struct LoadedModel {
   AbenConfig config;
   std::vector<std::string> vocabulary;
   nlohmann::json extra;
   std::unique_ptr<nn::ParamStore<float>> store;
   std::unique_ptr<Aben<float>> model;
-  bool has_optimizer_state = false;   // Adam moments were in the file and are now in the store
+  // When the file holds optimiser state, Adam's moments are already in `store` (adam_m/adam_v):
+  // make `nn::Adam<float> adam(*loaded.store, options)` and call adam.set_steps(adam_steps).
+  bool has_optimizer_state = false;
+  std::int64_t adam_steps = 0;
 };
-LoadedModel load_model(const std::filesystem::path& path);   // clear error on a bad file
+// Throws nn::CheckpointError (a std::runtime_error) naming the file and what is wrong: missing,
+// truncated, corrupted (checksum), wrong magic/version, not an aben model, bad config, a tensor
+// missing or of the wrong shape.
+LoadedModel load_model(const std::filesystem::path& path);
 
 }  // namespace aben::model

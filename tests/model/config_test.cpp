@@ -1,2 +1,115 @@
+// AbenConfig: presets, JSON round trip, errors that name the key.
 #include "model/aben.hpp"
+
 #include <gtest/gtest.h>
+
+namespace aben::model {
+namespace {
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "(no exception)";
+}
+
+TEST(AbenConfig, PaperPresetIsTableOne) {
+  const AbenConfig c = AbenConfig::preset("paper");
+  EXPECT_EQ(c.preset_name, "paper");
+  EXPECT_EQ(c.hidden, 768);
+  EXPECT_EQ(c.embed, 768);
+  EXPECT_EQ(c.gen_hidden, 768);
+  EXPECT_EQ(c.vab_channels, 512);
+  EXPECT_EQ(c.lstm_layers, 3);
+  EXPECT_EQ(c.context, 10);
+  EXPECT_TRUE(c.vab_avg_pool);
+  EXPECT_EQ(c.vab_map_h(), 3);  // 2x2 average pooling of 7x7, floor
+  EXPECT_THROW(AbenConfig::preset("huge"), std::invalid_argument);
+}
+
+TEST(AbenConfig, JsonRoundTripKeepsEveryField) {
+  AbenConfig c = AbenConfig::preset("cpu");
+  c.target_dim = 11;
+  c.source_dim = 12;
+  c.map_channels = 13;
+  c.map_h = 5;
+  c.map_w = 6;
+  c.vab_avg_pool = false;
+  c.hidden = 14;
+  c.embed = 15;
+  c.gen_hidden = 16;
+  c.vab_channels = 17;
+  c.lstm_layers = 2;
+  c.context = 4;
+  c.vocab_size = 99;
+  c.max_length = 21;
+  c.pad_id = 0;
+  c.bos_id = 7;
+  c.eos_id = 8;
+  c.embedding = "bert";
+  c.freeze_embedding = true;
+  c.embedding_dim = 33;
+  c.dropout = 0.25;
+  const AbenConfig d = AbenConfig::from_json(nlohmann::json::parse(c.to_json().dump()));
+  EXPECT_EQ(d.to_json(), c.to_json());
+  EXPECT_EQ(d.bos_id, 7);
+  EXPECT_EQ(d.embedding_dim, 33);
+  EXPECT_DOUBLE_EQ(d.dropout, 0.25);
+  EXPECT_EQ(d.preset_name, "cpu");
+}
+
+TEST(AbenConfig, FromJsonNamesTheBadKey) {
+  AbenConfig c = AbenConfig::preset("tiny");
+  c.target_dim = c.source_dim = c.map_channels = 3;
+  c.vocab_size = 9;
+  nlohmann::json j = c.to_json();
+  auto missing = j;
+  missing.erase("hidden");
+  EXPECT_NE(error_of([&] { AbenConfig::from_json(missing); }).find("\"hidden\" is missing"), std::string::npos);
+  auto wrong_type = j;
+  wrong_type["context"] = "ten";
+  EXPECT_NE(error_of([&] { AbenConfig::from_json(wrong_type); }).find("\"context\" must be an integer"),
+            std::string::npos);
+  auto wrong_bool = j;
+  wrong_bool["vab_avg_pool"] = 1;
+  EXPECT_NE(error_of([&] { AbenConfig::from_json(wrong_bool); }).find("vab_avg_pool"), std::string::npos);
+  auto unknown = j;
+  unknown["hiden"] = 5;
+  EXPECT_NE(error_of([&] { AbenConfig::from_json(unknown); }).find("\"hiden\" is not a configuration key"),
+            std::string::npos);
+  EXPECT_THROW(AbenConfig::from_json(nlohmann::json::array()), std::invalid_argument);
+  // Keys added later are optional.
+  auto old = j;
+  old.erase("dropout");
+  old.erase("embedding_dim");
+  EXPECT_EQ(AbenConfig::from_json(old).embedding_dim, 0);
+}
+
+TEST(AbenConfig, ValidateNamesTheBadField) {
+  AbenConfig c = AbenConfig::preset("tiny");
+  c.target_dim = c.source_dim = c.map_channels = 3;
+  c.vocab_size = 9;
+  EXPECT_NO_THROW(c.validate());
+  auto with = [&](auto change) {
+    AbenConfig d = c;
+    change(d);
+    return error_of([&] { d.validate(); });
+  };
+  EXPECT_NE(with([](AbenConfig& d) { d.target_dim = 0; }).find("target_dim"), std::string::npos);
+  EXPECT_NE(with([](AbenConfig& d) { d.vocab_size = 0; }).find("vocab_size"), std::string::npos);
+  EXPECT_NE(with([](AbenConfig& d) { d.eos_id = 9; }).find("eos_id"), std::string::npos);
+  EXPECT_NE(with([](AbenConfig& d) { d.pad_id = d.eos_id; }).find("pad_id"), std::string::npos);
+  EXPECT_NE(with([](AbenConfig& d) { d.embedding = "glove"; }).find("embedding"), std::string::npos);
+  EXPECT_NE(with([](AbenConfig& d) { d.dropout = 1.0; }).find("dropout"), std::string::npos);
+  EXPECT_NE(with([](AbenConfig& d) { d.map_h = 1; }).find("vab_avg_pool"), std::string::npos);
+  // The model refuses an invalid configuration.
+  AbenConfig bad = c;
+  bad.hidden = -1;
+  nn::ParamStore<float> store;
+  EXPECT_THROW(Aben<float>(bad, store), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace aben::model

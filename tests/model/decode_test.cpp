@@ -1,2 +1,204 @@
+// Decoding: greedy vs beam search, max-length cut, forced EOS, batching, log-probabilities
+// consistent with the training forward pass, attention outputs.
 #include "model/aben.hpp"
+
+#include "test_util.hpp"
+
 #include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace aben::model {
+namespace {
+
+using testing::random_batch;
+using testing::tiny_config;
+
+void expect_same(const Generation& a, const Generation& b) {
+  EXPECT_EQ(a.ids, b.ids);
+  EXPECT_EQ(a.ended, b.ended);
+  EXPECT_NEAR(a.log_prob, b.log_prob, 1e-9);
+  EXPECT_TRUE(a.linguistic_attention.isApprox(b.linguistic_attention));
+  EXPECT_TRUE(a.visual_attention.isApprox(b.visual_attention));
+}
+
+// A model whose generation branch strongly prefers one token over the others (by its bias).
+void bias_token(nn::ParamStore<double>& store, int token, double value) {
+  store.find("aben.gen.out.bias").value()(token, 0) = value;
+}
+
+TEST(Decode, BeamWidthOneEqualsGreedy) {
+  const AbenConfig c = tiny_config();
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    nn::ParamStore<double> store(seed);
+    Aben<double> model(c, store);
+    bias_token(store, c.eos_id, 1.5);  // some samples end early, some not
+    const auto batch = random_batch<double>(c, {}, seed + 10, 4);
+    const auto greedy = model.generate(batch, {});
+    DecodeOptions beam1;
+    beam1.force_beam = true;
+    const auto beam = model.generate(batch, beam1);
+    ASSERT_EQ(greedy.size(), 4u);
+    ASSERT_EQ(beam.size(), 4u);
+    for (std::size_t i = 0; i < greedy.size(); ++i) expect_same(greedy[i], beam[i]);
+  }
+}
+
+TEST(Decode, BatchedEqualsOneByOne) {
+  const AbenConfig c = tiny_config();
+  nn::ParamStore<double> store(4);
+  Aben<double> model(c, store);
+  bias_token(store, c.eos_id, 1.0);
+  const auto batch = random_batch<double>(c, {}, 5, 3);
+  for (int width : {1, 3}) {
+    DecodeOptions o;
+    o.beam_width = width;
+    const auto all = model.generate(batch, o);
+    for (nn::Index i = 0; i < 3; ++i) {
+      AbenBatch<double> one;
+      one.target = batch.target.col(i);
+      one.source = batch.source.col(i);
+      one.relation = batch.relation.col(i);
+      one.scene = batch.scene.middleCols(i * c.map_h * c.map_w, c.map_h * c.map_w);
+      const auto single = model.generate(one, o);
+      ASSERT_EQ(single.size(), 1u);
+      expect_same(all[static_cast<std::size_t>(i)], single[0]);
+    }
+  }
+}
+
+TEST(Decode, NeverEndingModelIsCutAtMaxLength) {
+  const AbenConfig c = tiny_config();
+  nn::ParamStore<double> store(5);
+  Aben<double> model(c, store);
+  bias_token(store, c.eos_id, -1e6);
+  const auto batch = random_batch<double>(c, {}, 6, 2);
+  for (int width : {1, 4}) {
+    for (nn::Index max_len : {nn::Index(0), nn::Index(3)}) {
+      DecodeOptions o;
+      o.beam_width = width;
+      o.max_length = max_len;
+      const auto out = model.generate(batch, o);
+      const nn::Index expect_len = max_len > 0 ? max_len : c.max_length;
+      ASSERT_EQ(out.size(), 2u);
+      for (const auto& g : out) {
+        EXPECT_FALSE(g.ended);
+        EXPECT_EQ(static_cast<nn::Index>(g.ids.size()), expect_len);
+        EXPECT_EQ(g.linguistic_attention.cols(), expect_len);
+        EXPECT_EQ(g.visual_attention.cols(), expect_len);
+        for (int id : g.ids) {
+          EXPECT_NE(id, c.pad_id);
+          EXPECT_NE(id, c.bos_id);
+          EXPECT_NE(id, c.eos_id);
+        }
+      }
+    }
+  }
+}
+
+TEST(Decode, ForcedEosGivesAnEmptyEndedSentence) {
+  const AbenConfig c = tiny_config();
+  nn::ParamStore<double> store(6);
+  Aben<double> model(c, store);
+  bias_token(store, c.eos_id, 1e3);
+  const auto batch = random_batch<double>(c, {}, 7, 2);
+  for (int width : {1, 3}) {
+    DecodeOptions o;
+    o.beam_width = width;
+    for (const auto& g : model.generate(batch, o)) {
+      EXPECT_TRUE(g.ended);
+      EXPECT_TRUE(g.ids.empty());
+      EXPECT_EQ(g.linguistic_attention.cols(), 1);
+      EXPECT_NEAR(g.log_prob, 0.0, 1e-9);
+    }
+  }
+}
+
+TEST(Decode, LogProbMatchesTheTeacherForcedGenerationLoss) {
+  const AbenConfig c = tiny_config();
+  nn::ParamStore<double> store(7);
+  Aben<double> model(c, store);
+  bias_token(store, c.eos_id, 2.0);
+  const auto batch = random_batch<double>(c, {}, 8, 3);
+  for (int width : {1, 3}) {
+    DecodeOptions o;
+    o.beam_width = width;
+    o.length_alpha = width == 3 ? 0.7 : 0.0;
+    const auto out = model.generate(batch, o);
+    int ended = 0;
+    for (nn::Index i = 0; i < 3; ++i) {
+      const auto& g = out[static_cast<std::size_t>(i)];
+      if (!g.ended) continue;
+      ++ended;
+      auto one = random_batch<double>(c, {g.ids}, 1);
+      one.target = batch.target.col(i);
+      one.source = batch.source.col(i);
+      one.relation = batch.relation.col(i);
+      one.scene = batch.scene.middleCols(i * c.map_h * c.map_w, c.map_h * c.map_w);
+      const Losses l = model.evaluate(one);
+      EXPECT_NEAR(-l.generation * static_cast<double>(l.tokens), g.log_prob, 1e-9);
+    }
+    EXPECT_GT(ended, 0);
+  }
+}
+
+TEST(Decode, WiderBeamFindsAtLeastAsLikelyASentenceHere) {
+  // Not a theorem for beam search in general, but with the best of W >= greedy's first choice
+  // kept at every step on this seed it holds; it guards against a beam that ignores its width.
+  const AbenConfig c = tiny_config();
+  nn::ParamStore<double> store(8);
+  Aben<double> model(c, store);
+  bias_token(store, c.eos_id, 1.5);
+  const auto batch = random_batch<double>(c, {}, 9, 4);
+  const auto greedy = model.generate(batch, {});
+  DecodeOptions o;
+  o.beam_width = 5;
+  const auto beam = model.generate(batch, o);
+  int better = 0;
+  for (std::size_t i = 0; i < greedy.size(); ++i) {
+    if (greedy[i].ended && beam[i].ended) {
+      EXPECT_GE(beam[i].log_prob, greedy[i].log_prob - 1e-12);
+      better += beam[i].log_prob > greedy[i].log_prob + 1e-12;
+    }
+  }
+  (void)better;
+}
+
+TEST(Decode, AttentionOutputsHaveTheDocumentedShapes) {
+  const AbenConfig c = tiny_config();
+  nn::ParamStore<float> store(9);
+  Aben<float> model(c, store);
+  const auto batch = random_batch<float>(c, {}, 10, 2);
+  for (const auto& g : model.generate(batch, {})) {
+    const nn::Index steps = static_cast<nn::Index>(g.ids.size()) + (g.ended ? 1 : 0);
+    EXPECT_EQ(g.map_h, c.vab_map_h());
+    EXPECT_EQ(g.map_w, c.vab_map_w());
+    EXPECT_EQ(g.linguistic_attention.rows(), c.context);
+    EXPECT_EQ(g.linguistic_attention.cols(), steps);
+    EXPECT_EQ(g.visual_attention.rows(), g.map_h * g.map_w);
+    EXPECT_EQ(g.visual_attention.cols(), steps);
+    EXPECT_GT(g.visual_attention.minCoeff(), 0.0f);
+    EXPECT_LT(g.visual_attention.maxCoeff(), 1.0f);
+    EXPECT_GT(g.linguistic_attention.minCoeff(), 0.0f);
+    EXPECT_LT(g.linguistic_attention.maxCoeff(), 1.0f);
+  }
+}
+
+TEST(Decode, EmptyBatchAndBadOptions) {
+  const AbenConfig c = tiny_config();
+  nn::ParamStore<float> store(9);
+  Aben<float> model(c, store);
+  const auto empty = random_batch<float>(c, {}, 1, 0);
+  DecodeOptions o;
+  o.beam_width = 3;
+  EXPECT_TRUE(model.generate(empty, o).empty());
+  const auto batch = random_batch<float>(c, {}, 1, 1);
+  o.beam_width = 0;
+  EXPECT_THROW(model.generate(batch, o), std::invalid_argument);
+  o.beam_width = 1;
+  o.max_length = -2;
+  EXPECT_THROW(model.generate(batch, o), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace aben::model

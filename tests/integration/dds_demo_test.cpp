@@ -91,7 +91,8 @@ TEST(DdsDemo, OtherPartitionAndOtherDomainReceiveNothing) {
 
 TEST(DdsDemo, SigtermStopsBothProcessesWithinOneSecond) {
   const auto part = partition("sigterm");
-  Process sub(sub_args(part, {}), log_prefix("term-sub"));
+  // A count it never reaches, so neither the publisher's RUN_END nor the count ends it.
+  Process sub(sub_args(part, {"--count", "1000000"}), log_prefix("term-sub"));
   ASSERT_TRUE(sub.wait_for_log("listening", 10s)) << sub.err();
   // A publisher in the middle of a long paced run.
   Process pub(pub_args(part, {"--count", "100000", "--rate", "100"}), log_prefix("term-pub"));

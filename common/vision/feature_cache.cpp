@@ -1,0 +1,382 @@
+#include "vision/feature_cache.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <condition_variable>
+#include <cstring>
+#include <deque>
+#include <exception>
+#include <fstream>
+#include <iterator>
+#include <mutex>
+#include <thread>
+#include <unordered_map>
+
+#include "nn/checkpoint.hpp"
+#include "util/log.hpp"
+#include "util/progress.hpp"
+
+namespace aben::vision {
+
+namespace fs = std::filesystem;
+using nn::Index;
+
+std::optional<std::size_t> FeatureCache::index_of(const std::string& sample_id) const {
+  for (std::size_t i = 0; i < sample_ids.size(); ++i)
+    if (sample_ids[i] == sample_id) return i;
+  return std::nullopt;
+}
+
+std::uint64_t dataset_hash(const data::Dataset& dataset) {
+  const fs::path p = dataset.root() / data::kAnnotationFile;
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw FeatureCacheError("feature cache: cannot read the annotation file " + p.string());
+  const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  return nn::fnv1a64(bytes.data(), bytes.size());
+}
+
+namespace {
+
+// One image's inputs, prepared by the loader thread.
+struct Job {
+  std::size_t image = 0;
+  nn::Mat<float> scene_x;             // (3, H*W)
+  nn::Mat<float> crop_x;              // (3, h*w*K) unique boxes of the image's samples
+  std::vector<std::size_t> samples;   // dataset sample indices
+  std::vector<int> target_crop, source_crop;  // per sample: column block of crop_x
+  std::exception_ptr error;
+};
+
+class JobQueue {
+ public:
+  explicit JobQueue(std::size_t capacity) : capacity_(capacity) {}
+  void push(Job job) {
+    std::unique_lock lock(mu_);
+    not_full_.wait(lock, [&] { return jobs_.size() < capacity_ || closed_; });
+    if (closed_) return;
+    jobs_.push_back(std::move(job));
+    not_empty_.notify_one();
+  }
+  // False when the queue is finished and empty.
+  bool pop(Job* job) {
+    std::unique_lock lock(mu_);
+    not_empty_.wait(lock, [&] { return !jobs_.empty() || done_ || closed_; });
+    if (jobs_.empty()) return false;
+    *job = std::move(jobs_.front());
+    jobs_.pop_front();
+    not_full_.notify_one();
+    return true;
+  }
+  bool try_pop(Job* job) {
+    std::lock_guard lock(mu_);
+    if (jobs_.empty()) return false;
+    *job = std::move(jobs_.front());
+    jobs_.pop_front();
+    not_full_.notify_one();
+    return true;
+  }
+  void finish() {
+    std::lock_guard lock(mu_);
+    done_ = true;
+    not_empty_.notify_all();
+  }
+  void close() {  // consumer gives up (error): unblock the producer
+    std::lock_guard lock(mu_);
+    closed_ = true;
+    not_full_.notify_all();
+    not_empty_.notify_all();
+  }
+
+ private:
+  std::mutex mu_;
+  std::condition_variable not_full_, not_empty_;
+  std::deque<Job> jobs_;
+  std::size_t capacity_;
+  bool done_ = false, closed_ = false;
+};
+
+Job prepare(const data::Dataset& ds, std::size_t image, const std::vector<std::size_t>& samples,
+            const InputSpec& scene_spec, const InputSpec& crop_spec) {
+  Job job;
+  job.image = image;
+  job.samples = samples;
+  try {
+    const cv::Mat rgb = bgr_to_rgb(ds.load_image(ds.images()[image]));
+    job.scene_x = images_to_tensor(std::span<const cv::Mat>(&rgb, 1), scene_spec);
+    std::vector<Box> boxes;
+    auto crop_index = [&](const Box& b) {
+      for (std::size_t k = 0; k < boxes.size(); ++k)
+        if (boxes[k] == b) return static_cast<int>(k);
+      boxes.push_back(b);
+      return static_cast<int>(boxes.size() - 1);
+    };
+    for (std::size_t s : samples) {
+      const auto& sample = ds.samples()[s];
+      job.target_crop.push_back(crop_index(sample.target_box));
+      job.source_crop.push_back(crop_index(sample.source_box));
+    }
+    const Index pixels = static_cast<Index>(crop_spec.width) * crop_spec.height;
+    job.crop_x.resize(3, pixels * static_cast<Index>(boxes.size()));
+    for (std::size_t s = 0; s < samples.size(); ++s) {
+      const auto& sample = ds.samples()[samples[s]];
+      for (auto [k, box, field] : {std::tuple{job.target_crop[s], sample.target_box, "target_box"},
+                                   std::tuple{job.source_crop[s], sample.source_box, "source_box"}}) {
+        const cv::Mat crop = crop_box(rgb, box, "sample " + sample.id + " " + field);
+        pack_image(resize_to(crop, crop_spec.width, crop_spec.height), crop_spec.norm,
+                   job.crop_x.middleCols(static_cast<Index>(k) * pixels, pixels));
+      }
+    }
+  } catch (...) {
+    job.error = std::current_exception();
+  }
+  return job;
+}
+
+}  // namespace
+
+FeatureCache build_feature_cache(const data::Dataset& ds, Backbone& backbone, const FeatureCacheOptions& options) {
+  FeatureCache cache;
+  cache.backbone_id = backbone.id();
+  cache.data_hash = dataset_hash(ds);
+  cache.channels = backbone.channels();
+  cache.scene_size = backbone.map_size(InputKind::kScene);
+  const std::size_t n = ds.samples().size(), n_images = ds.images().size();
+  std::vector<std::vector<std::size_t>> by_image(n_images);
+  for (std::size_t i = 0; i < n; ++i) {
+    cache.sample_ids.push_back(ds.samples()[i].id);
+    cache.sample_image.push_back(static_cast<std::int32_t>(ds.samples()[i].image_index));
+    by_image.at(ds.samples()[i].image_index).push_back(i);
+  }
+  for (const auto& im : ds.images()) cache.image_ids.push_back(im.id);
+  const Index c = cache.channels, hw = cache.scene_size.pixels();
+  cache.target.setZero(c, static_cast<Index>(n));
+  cache.source.setZero(c, static_cast<Index>(n));
+  cache.scenes.setZero(c, hw * static_cast<Index>(n_images));
+
+  const InputSpec scene_spec = backbone.input_spec(InputKind::kScene);
+  const InputSpec crop_spec = backbone.input_spec(InputKind::kCrop);
+  const Index scene_px = static_cast<Index>(scene_spec.width) * scene_spec.height;
+  const Index crop_px = static_cast<Index>(crop_spec.width) * crop_spec.height;
+
+  JobQueue queue(16);
+  std::thread loader([&] {
+    for (std::size_t i = 0; i < n_images; ++i) queue.push(prepare(ds, i, by_image[i], scene_spec, crop_spec));
+    queue.finish();
+  });
+  std::unique_ptr<ProgressBar> bar;
+  if (options.progress) bar = std::make_unique<ProgressBar>("features", static_cast<std::int64_t>(n_images));
+  try {
+    Job first;
+    while (queue.pop(&first)) {
+      // Group images until `batch` crops, so the backbone runs on batches.
+      std::vector<Job> group;
+      group.push_back(std::move(first));
+      Index crops = group.back().crop_x.cols() / crop_px;
+      Job more;
+      while (crops < options.batch && queue.try_pop(&more)) {
+        crops += more.crop_x.cols() / crop_px;
+        group.push_back(std::move(more));
+      }
+      for (const auto& j : group)
+        if (j.error) std::rethrow_exception(j.error);
+      nn::Mat<float> sx(3, scene_px * static_cast<Index>(group.size()));
+      nn::Mat<float> cx(3, crops * crop_px);
+      Index col = 0;
+      for (std::size_t g = 0; g < group.size(); ++g) {
+        sx.middleCols(static_cast<Index>(g) * scene_px, scene_px) = group[g].scene_x;
+        cx.middleCols(col, group[g].crop_x.cols()) = group[g].crop_x;
+        col += group[g].crop_x.cols();
+      }
+      const Features sf = backbone.forward_tensor(sx, InputKind::kScene);
+      const Features cf = crops > 0 ? backbone.forward_tensor(cx, InputKind::kCrop) : Features{};
+      Index first_crop = 0;
+      for (std::size_t g = 0; g < group.size(); ++g) {
+        const Job& j = group[g];
+        cache.scenes.middleCols(static_cast<Index>(j.image) * hw, hw) = sf.map_of(static_cast<Index>(g));
+        for (std::size_t s = 0; s < j.samples.size(); ++s) {
+          cache.target.col(static_cast<Index>(j.samples[s])) = cf.pooled.col(first_crop + j.target_crop[s]);
+          cache.source.col(static_cast<Index>(j.samples[s])) = cf.pooled.col(first_crop + j.source_crop[s]);
+        }
+        first_crop += j.crop_x.cols() / crop_px;
+      }
+      if (bar) bar->advance(static_cast<std::int64_t>(group.size()));
+    }
+  } catch (...) {
+    queue.close();
+    loader.join();
+    throw;
+  }
+  loader.join();
+  if (bar) bar->finish();
+  return cache;
+}
+
+namespace {
+
+constexpr char kMagic[8] = {'A', 'B', 'E', 'N', 'F', 'E', 'A', 'T'};
+constexpr std::size_t kPrefix = 8 + 4 + 4 + 8;
+
+nlohmann::json header_json(const FeatureCache& c) {
+  return {{"backbone_id", c.backbone_id}, {"data_hash", hex64(c.data_hash)}, {"channels", c.channels},
+          {"scene_h", c.scene_size.h},    {"scene_w", c.scene_size.w},       {"sample_ids", c.sample_ids},
+          {"image_ids", c.image_ids},     {"sample_image", c.sample_image}};
+}
+
+template <typename T>
+void put(std::string& out, T v) {
+  out.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+void put_floats(std::string& out, const nn::Mat<float>& m) {
+  out.append(reinterpret_cast<const char*>(m.data()), static_cast<std::size_t>(m.size()) * sizeof(float));
+}
+
+struct Parsed {
+  FeatureCache cache;
+  std::size_t body_offset = 0;  // first float
+};
+
+// Parses the prefix and header of `bytes` (the whole file or its beginning).
+Parsed parse_header(const std::string& bytes, std::size_t file_size, const std::string& name) {
+  auto fail = [&](const std::string& what) -> FeatureCacheError {
+    return FeatureCacheError("feature cache " + name + ": " + what);
+  };
+  if (file_size < kPrefix + 8) throw fail("truncated (" + std::to_string(file_size) + " bytes)");
+  if (bytes.size() < kPrefix || std::memcmp(bytes.data(), kMagic, 8) != 0)
+    throw fail("not an aben feature cache (bad magic)");
+  std::uint32_t version = 0;
+  std::uint64_t header_len = 0;
+  std::memcpy(&version, bytes.data() + 8, 4);
+  std::memcpy(&header_len, bytes.data() + 16, 8);
+  if (version != kFeatureCacheVersion)
+    throw fail("version " + std::to_string(version) + ", this build reads version " +
+               std::to_string(kFeatureCacheVersion));
+  if (header_len > file_size - kPrefix - 8) throw fail("truncated or corrupt header length");
+  if (bytes.size() < kPrefix + header_len) throw fail("truncated header");
+  Parsed p;
+  try {
+    const auto j = nlohmann::json::parse(bytes.begin() + static_cast<std::ptrdiff_t>(kPrefix),
+                                         bytes.begin() + static_cast<std::ptrdiff_t>(kPrefix + header_len));
+    auto& c = p.cache;
+    c.backbone_id = j.at("backbone_id").get<std::string>();
+    c.data_hash = std::stoull(j.at("data_hash").get<std::string>(), nullptr, 16);
+    c.channels = j.at("channels").get<Index>();
+    c.scene_size = {j.at("scene_h").get<Index>(), j.at("scene_w").get<Index>()};
+    c.sample_ids = j.at("sample_ids").get<std::vector<std::string>>();
+    c.image_ids = j.at("image_ids").get<std::vector<std::string>>();
+    c.sample_image = j.at("sample_image").get<std::vector<std::int32_t>>();
+  } catch (const std::exception& e) {
+    throw fail(std::string("corrupt header: ") + e.what());
+  }
+  const auto& c = p.cache;
+  if (c.channels <= 0 || c.scene_size.h <= 0 || c.scene_size.w <= 0 || c.sample_image.size() != c.sample_ids.size())
+    throw fail("corrupt header: inconsistent sizes");
+  for (auto im : c.sample_image)
+    if (im < 0 || static_cast<std::size_t>(im) >= c.image_ids.size()) throw fail("corrupt header: image index");
+  p.body_offset = kPrefix + header_len;
+  return p;
+}
+
+std::string read_all(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FeatureCacheError("feature cache " + path.string() + ": cannot open");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+}  // namespace
+
+void write_feature_cache(const FeatureCache& c, const fs::path& path) {
+  const std::string header = header_json(c).dump();
+  std::string out(kMagic, 8);
+  put<std::uint32_t>(out, kFeatureCacheVersion);
+  put<std::uint32_t>(out, 0);
+  put<std::uint64_t>(out, header.size());
+  out += header;
+  put_floats(out, c.target);
+  put_floats(out, c.source);
+  put_floats(out, c.scenes);
+  put<std::uint64_t>(out, nn::fnv1a64(out.data(), out.size()));
+  if (path.has_parent_path()) fs::create_directories(path.parent_path());
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw FeatureCacheError("feature cache " + path.string() + ": cannot write " + tmp.string());
+    f.write(out.data(), static_cast<std::streamsize>(out.size()));
+    if (!f) throw FeatureCacheError("feature cache " + path.string() + ": write failed (disk full?)");
+  }
+  fs::rename(tmp, path);
+}
+
+FeatureCache read_feature_cache_header(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FeatureCacheError("feature cache " + path.string() + ": cannot open");
+  const auto size = static_cast<std::size_t>(fs::file_size(path));
+  std::string prefix(std::min(size, kPrefix), '\0');
+  in.read(prefix.data(), static_cast<std::streamsize>(prefix.size()));
+  std::uint64_t header_len = 0;
+  if (prefix.size() == kPrefix) std::memcpy(&header_len, prefix.data() + 16, 8);
+  if (prefix.size() == kPrefix && header_len <= size - std::min(size, kPrefix)) {
+    std::string rest(header_len, '\0');
+    in.read(rest.data(), static_cast<std::streamsize>(header_len));
+    prefix += rest;
+  }
+  return parse_header(prefix, size, path.string()).cache;
+}
+
+FeatureCache read_feature_cache(const fs::path& path) {
+  const std::string bytes = read_all(path);
+  Parsed p = parse_header(bytes, bytes.size(), path.string());
+  FeatureCache& c = p.cache;
+  const std::size_t n = c.sample_ids.size(), images = c.image_ids.size();
+  const std::size_t floats = static_cast<std::size_t>(c.channels) *
+                             (2 * n + images * static_cast<std::size_t>(c.scene_size.pixels()));
+  const std::size_t expected = p.body_offset + floats * sizeof(float) + 8;
+  if (bytes.size() != expected)
+    throw FeatureCacheError("feature cache " + path.string() + ": truncated or corrupt (" +
+                            std::to_string(bytes.size()) + " bytes, the header implies " + std::to_string(expected) +
+                            ")");
+  std::uint64_t stored = 0;
+  std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
+  if (stored != nn::fnv1a64(bytes.data(), bytes.size() - 8))
+    throw FeatureCacheError("feature cache " + path.string() + ": corrupt (checksum mismatch)");
+  const float* f = reinterpret_cast<const float*>(bytes.data() + p.body_offset);
+  auto take = [&](nn::Mat<float>& m, Index rows, Index cols) {
+    m.resize(rows, cols);
+    std::memcpy(m.data(), f, static_cast<std::size_t>(m.size()) * sizeof(float));
+    f += m.size();
+  };
+  take(c.target, c.channels, static_cast<Index>(n));
+  take(c.source, c.channels, static_cast<Index>(n));
+  take(c.scenes, c.channels, c.scene_size.pixels() * static_cast<Index>(images));
+  return c;
+}
+
+FeatureCache load_or_build(const data::Dataset& ds, Backbone& backbone, const fs::path& path,
+                           const FeatureCacheOptions& options) {
+  std::string why;
+  if (options.rebuild) {
+    why = "rebuild requested";
+  } else if (!fs::exists(path)) {
+    why = "no cache file yet";
+  } else {
+    const FeatureCache head = read_feature_cache_header(path);  // throws on a corrupt file
+    const std::uint64_t hash = dataset_hash(ds);
+    if (head.backbone_id != backbone.id()) {
+      why = "it was built with backbone " + head.backbone_id + ", now " + backbone.id();
+    } else if (head.data_hash != hash) {
+      why = "the data set changed (annotation hash " + hex64(head.data_hash) + ", now " + hex64(hash) + ")";
+    } else {
+      FeatureCache c = read_feature_cache(path);
+      if (c.sample_ids.size() != ds.samples().size())
+        throw FeatureCacheError("feature cache " + path.string() + ": " + std::to_string(c.sample_ids.size()) +
+                                " samples but the data set has " + std::to_string(ds.samples().size()));
+      log::info("feature cache ", path.string(), ": reusing (", c.size(), " samples, backbone ", c.backbone_id, ")");
+      return c;
+    }
+  }
+  log::info("feature cache ", path.string(), ": computing features (", why, ")");
+  FeatureCache c = build_feature_cache(ds, backbone, options);
+  write_feature_cache(c, path);
+  return c;
+}
+
+}  // namespace aben::vision

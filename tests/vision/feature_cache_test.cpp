@@ -1,0 +1,162 @@
+#include "vision/feature_cache.hpp"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "data/simulated_dataset.hpp"
+#include "vision/native_backbone.hpp"
+
+namespace aben::vision {
+namespace {
+
+namespace fs = std::filesystem;
+
+NativeCnnConfig small_cnn() {
+  NativeCnnConfig cfg;
+  cfg.stem_channels = 8;
+  cfg.blocks = {{16, 2}, {16, 2}, {16, 2}};
+  cfg.scene_size = 64;
+  cfg.crop_size = 32;
+  return cfg;
+}
+
+class FeatureCacheTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = new fs::path(fs::temp_directory_path() / ("aben_feature_cache_" + std::to_string(::getpid())));
+    data::SimulationConfig sim;
+    sim.images = 4;
+    sim.threads = 1;
+    data::simulate_dataset(sim, *root_ / "data");
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*root_);
+    delete root_;
+  }
+  void SetUp() override {
+    ds_ = data::load_dataset(*root_ / "data");
+    path_ = *root_ / (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".feat");
+  }
+  static fs::path* root_;
+  data::Dataset ds_;
+  fs::path path_;
+};
+fs::path* FeatureCacheTest::root_ = nullptr;
+
+FeatureCacheOptions quiet() {
+  FeatureCacheOptions o;
+  o.progress = false;
+  o.batch = 5;  // several backbone calls per data set
+  return o;
+}
+
+TEST_F(FeatureCacheTest, BuildMatchesDirectBackboneCallsAndRoundTrips) {
+  NativeBackbone bb(small_cnn());
+  const FeatureCache c = build_feature_cache(ds_, bb, quiet());
+  ASSERT_EQ(c.size(), ds_.samples().size());
+  ASSERT_GE(c.size(), 4u);
+  EXPECT_EQ(c.image_ids.size(), 4u);
+  EXPECT_EQ(c.scenes.cols(), 4 * bb.map_size(InputKind::kScene).pixels());
+  for (std::size_t i = 0; i < c.size(); i += 3) {
+    const auto& s = ds_.samples()[i];
+    const cv::Mat rgb = bgr_to_rgb(ds_.load_image(s));
+    const std::vector<Box> boxes{s.target_box, s.source_box};
+    const Features f = bb.forward_crops(rgb, boxes);
+    EXPECT_LT((c.target_of(i) - f.pooled.col(0)).norm(), 1e-4 * (1 + f.pooled.col(0).norm())) << s.id;
+    EXPECT_LT((c.source_of(i) - f.pooled.col(1)).norm(), 1e-4 * (1 + f.pooled.col(1).norm())) << s.id;
+    const Features sc = bb.forward(rgb, InputKind::kScene);
+    EXPECT_LT((c.scene_of(i) - sc.map).norm(), 1e-4 * (1 + sc.map.norm())) << s.id;
+  }
+  write_feature_cache(c, path_);
+  const FeatureCache r = read_feature_cache(path_);
+  EXPECT_EQ(r.backbone_id, bb.id());
+  EXPECT_EQ(r.data_hash, dataset_hash(ds_));
+  EXPECT_EQ(r.sample_ids, c.sample_ids);
+  EXPECT_EQ(r.sample_image, c.sample_image);
+  EXPECT_EQ(r.target, c.target);
+  EXPECT_EQ(r.source, c.source);
+  EXPECT_EQ(r.scenes, c.scenes);
+  EXPECT_EQ(r.index_of(c.sample_ids[2]), std::optional<std::size_t>(2));
+  // Scene maps are stored once per image: samples of one image share it.
+  std::size_t a = 0, b = 1;
+  while (b < c.size() && c.sample_image[b] != c.sample_image[a]) ++b;
+  ASSERT_LT(b, c.size());
+  EXPECT_EQ(c.scene_of(a), c.scene_of(b));
+}
+
+TEST_F(FeatureCacheTest, ReusedWhenUnchangedRebuiltWhenBackboneOrDataChange) {
+  NativeBackbone bb(small_cnn());
+  const FeatureCache first = load_or_build(ds_, bb, path_, quiet());
+  ASSERT_TRUE(fs::exists(path_));
+  const auto stamp = fs::last_write_time(path_);
+  const FeatureCache again = load_or_build(ds_, bb, path_, quiet());
+  EXPECT_EQ(fs::last_write_time(path_), stamp);  // read, not rewritten
+  EXPECT_EQ(again.target, first.target);
+
+  // Another backbone (changed weights): recomputed, new id in the header, other features.
+  bb.store().values()[3] += 1.0f;
+  bb.refresh_id();
+  const FeatureCache other = load_or_build(ds_, bb, path_, quiet());
+  EXPECT_EQ(read_feature_cache_header(path_).backbone_id, bb.id());
+  EXPECT_NE(other.target, first.target);
+
+  // Changed data (an edit of the annotation file): recomputed with the new hash.
+  const fs::path copy = path_.parent_path() / "data_copy";
+  fs::copy(path_.parent_path() / "data", copy, fs::copy_options::recursive);
+  { std::ofstream(copy / data::kAnnotationFile, std::ios::app) << "\n"; }
+  const data::Dataset edited = data::load_dataset(copy);
+  EXPECT_NE(dataset_hash(edited), dataset_hash(ds_));
+  load_or_build(edited, bb, path_, quiet());
+  EXPECT_EQ(read_feature_cache_header(path_).data_hash, dataset_hash(edited));
+  fs::remove_all(copy);
+}
+
+std::string error_of(const fs::path& p) {
+  try {
+    read_feature_cache(p);
+  } catch (const FeatureCacheError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST_F(FeatureCacheTest, CorruptFilesGiveClearErrors) {
+  NativeBackbone bb(small_cnn());
+  write_feature_cache(build_feature_cache(ds_, bb, quiet()), path_);
+  const auto size = fs::file_size(path_);
+  const fs::path good = path_.string() + ".good";
+  fs::copy_file(path_, good);
+
+  {  // one flipped byte in the features
+    std::fstream io(path_, std::ios::in | std::ios::out | std::ios::binary);
+    io.seekp(static_cast<std::streamoff>(size - 100));
+    io.put('\x7f');
+  }
+  EXPECT_NE(error_of(path_).find("checksum"), std::string::npos) << error_of(path_);
+  EXPECT_NE(error_of(path_).find(path_.filename().string()), std::string::npos);
+  // load_or_build refuses it (no silent overwrite) ...
+  EXPECT_THROW(load_or_build(ds_, bb, path_, quiet()), FeatureCacheError);
+  // ... unless asked to rebuild.
+  FeatureCacheOptions rebuild = quiet();
+  rebuild.rebuild = true;
+  load_or_build(ds_, bb, path_, rebuild);
+  EXPECT_EQ(error_of(path_), "no error");
+
+  fs::resize_file(path_, size / 2);
+  EXPECT_NE(error_of(path_).find("truncated"), std::string::npos) << error_of(path_);
+  EXPECT_THROW(load_or_build(ds_, bb, path_, quiet()), FeatureCacheError);  // header still readable
+  fs::resize_file(path_, 10);
+  EXPECT_NE(error_of(path_).find("truncated"), std::string::npos) << error_of(path_);
+  EXPECT_THROW(load_or_build(ds_, bb, path_, quiet()), FeatureCacheError);
+  std::ofstream(path_, std::ios::trunc) << "this is not a feature cache, just some text to fill it up";
+  EXPECT_NE(error_of(path_).find("not an aben feature cache"), std::string::npos) << error_of(path_);
+  EXPECT_THROW(load_or_build(ds_, bb, path_, quiet()), FeatureCacheError);
+  fs::remove(good);
+}
+
+}  // namespace
+}  // namespace aben::vision

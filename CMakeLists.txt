@@ -11,7 +11,7 @@ endif()
 
 option(ABEN_WERROR "Treat compiler warnings as errors" OFF)
 option(ABEN_NATIVE "Compile for the building CPU (-march=native)" ON)
-option(ABEN_EIGEN_USE_BLAS "Route Eigen's large products through OpenBLAS (EIGEN_USE_BLAS)" ON)
+option(ABEN_EIGEN_USE_BLAS "Route Eigen's large products through OpenBLAS (EIGEN_USE_BLAS); off: Eigen's own AVX-512 kernels, faster here (docs/performance.md)" OFF)
 option(ABEN_BUILD_BENCHMARKS "Build the benchmarks in benchmarks/" ON)
 set(ABEN_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
     "The shared/ folder beside the checkout (golden metric cases, BERT vocab for tests)")

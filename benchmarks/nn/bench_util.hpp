@@ -77,10 +77,10 @@ inline double fma_gflops_one_thread(long iters) {
 
 // Sum over `threads` threads running the FMA loop at once.
 template <int Width>
-inline double fma_peak_gflops(int threads, long iters = 100'000'000) {
-  std::vector<double> g(static_cast<std::size_t>(threads));  // best of 3 runs per thread count
+inline double fma_peak_gflops(int threads, long iters = 10'000'000, int reps = 15) {
+  std::vector<double> g(static_cast<std::size_t>(threads));  // best of `reps` short runs
   double best = 0;
-  for (int rep = 0; rep < 3; ++rep) {
+  for (int rep = 0; rep < reps; ++rep) {
   std::vector<std::thread> pool;
     for (int t = 0; t < threads; ++t)
     pool.emplace_back([&, t] { g[static_cast<std::size_t>(t)] = fma_gflops_one_thread<Width>(iters); });

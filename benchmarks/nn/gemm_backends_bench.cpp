@@ -60,9 +60,10 @@ int main(int argc, char** argv) {
   out["eigen_simd"] = Eigen::SimdInstructionSetsInUse();
   out["eigen_openmp_max_threads"] = omp_get_max_threads();
   out["load_average_1min_at_start"] = aben::bench::load_average();
-  const long peak_iters = quick ? 20'000'000 : 100'000'000;
-  const double peak512 = aben::bench::fma_peak_gflops<16>(2, peak_iters);
-  const double peak256 = aben::bench::fma_peak_gflops<8>(2, peak_iters);
+  const int peak_reps = quick ? 3 : 15;
+  const double peak512 = aben::bench::fma_peak_gflops<16>(2, 10'000'000, peak_reps);
+  const double peak256 = aben::bench::fma_peak_gflops<8>(2, 10'000'000, peak_reps);
+  out["peak_gflops_1thread_avx512_fma"] = aben::bench::fma_peak_gflops<16>(1, 10'000'000, peak_reps);
   out["peak_gflops_2threads_avx512_fma"] = peak512;
   out["peak_gflops_2threads_avx2_fma"] = peak256;
 
@@ -113,18 +114,18 @@ int main(int argc, char** argv) {
     row["k"] = s.k;
     // Rounds alternate the four variants so slow phases of the shared machine hit all of them.
     double t_blas2 = 1e30, t_blas1 = 1e30, t_eig1 = 1e30, t_eig2 = 1e30, t_split = 1e30;
-    for (int round = 0; round < 3; ++round) {
+    for (int round = 0; round < 5; ++round) {
       openblas_set_num_threads(2);
-      t_blas2 = std::min(t_blas2, aben::bench::time_call(blas, min_s / 3).best);
+      t_blas2 = std::min(t_blas2, aben::bench::time_call(blas, min_s / 5).best);
       openblas_set_num_threads(1);
-      t_blas1 = std::min(t_blas1, aben::bench::time_call(blas, min_s / 3).best);
+      t_blas1 = std::min(t_blas1, aben::bench::time_call(blas, min_s / 5).best);
       openblas_set_num_threads(2);
       Eigen::setNbThreads(1);
-      t_eig1 = std::min(t_eig1, aben::bench::time_call(eigen, min_s / 3).best);
+      t_eig1 = std::min(t_eig1, aben::bench::time_call(eigen, min_s / 5).best);
       Eigen::setNbThreads(2);
-      t_eig2 = std::min(t_eig2, aben::bench::time_call(eigen, min_s / 3).best);
+      t_eig2 = std::min(t_eig2, aben::bench::time_call(eigen, min_s / 5).best);
       Eigen::setNbThreads(1);
-      t_split = std::min(t_split, aben::bench::time_call(eigen_split, min_s / 3).best);
+      t_split = std::min(t_split, aben::bench::time_call(eigen_split, min_s / 5).best);
     }
     auto entry = [&](double t) {
       return nlohmann::json{{"best_ms", t * 1e3},

@@ -1,12 +1,14 @@
-// aben_nn's layers at ABEN's sizes, each against the bare GEMM of its main shape measured in the
-// same run through the same nn::gemm (so the ratio is the layer's own overhead: gate maths,
-// im2col / col2im, bias, copies). Prints one JSON document.
+// aben_nn's layers at ABEN's sizes with each gemm() backend, in one run: OpenBLAS (the
+// baseline), Eigen on one thread, Eigen split over both cores. Eigen's backends are its own
+// kernels only when built with ABEN_EIGEN_USE_BLAS=OFF (see "eigen_native" in the output).
+// Prints one JSON document; time is the best of repeated calls (the machine is shared).
 //
 //   OPENBLAS_CORETYPE=Haswell build-nn/bin/nn_layers_bench [--quick]
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <iostream>
 
 #include "bench_util.hpp"
@@ -18,7 +20,6 @@
 namespace {
 
 using namespace aben::nn;
-using aben::bench::time_call;
 
 Mat<float> random(Index r, Index c, Rng& rng) {
   Mat<float> m(r, c);
@@ -26,33 +27,41 @@ Mat<float> random(Index r, Index c, Rng& rng) {
   return m;
 }
 
-double gemm_seconds(Index m, Index n, Index k, double min_s) {
-  Rng rng(1);
-  const Mat<float> a = random(m, k, rng), b = random(k, n, rng);
-  Mat<float> c(m, n);
-  return time_call([&] { gemm<float>(a, false, b, false, c); }, min_s).best;
-}
+const GemmBackend kBackends[] = {GemmBackend::kBlas, GemmBackend::kEigen, GemmBackend::kEigenSplit,
+                                 GemmBackend::kAuto};
 
-nlohmann::json row(const std::string& name, double flops, double t, double t_gemm_equiv) {
-  std::fprintf(stderr, "%-44s %9.3f ms  %7.1f GFLOP/s  (%.2f of bare GEMM)\n", name.c_str(), t * 1e3,
-               flops / t * 1e-9, t_gemm_equiv / t);
-  return {{"name", name},
-          {"best_ms", t * 1e3},
-          {"gflops", flops / t * 1e-9},
-          {"bare_gemm_gflops", flops / t_gemm_equiv * 1e-9},
-          {"vs_bare_gemm", t_gemm_equiv / t}};
+// Times fn under every backend, alternating backends over rounds; the first is the baseline.
+nlohmann::json measure(const std::string& name, double flops, const std::function<void()>& fn, double min_s) {
+  double best[4] = {1e30, 1e30, 1e30, 1e30};
+  for (int round = 0; round < 4; ++round)
+    for (int b = 0; b < 4; ++b) {
+      set_gemm_backend(kBackends[b]);
+      best[b] = std::min(best[b], aben::bench::time_call(fn, min_s / 4).best);
+    }
+  set_gemm_backend(GemmBackend::kAuto);
+  nlohmann::json row{{"name", name}, {"gflop_per_call", flops * 1e-9}};
+  std::fprintf(stderr, "%-42s", name.c_str());
+  for (int b = 0; b < 4; ++b) {
+    row[gemm_backend_name(kBackends[b])] = {
+        {"best_ms", best[b] * 1e3}, {"gflops", flops / best[b] * 1e-9}, {"vs_openblas", best[0] / best[b]}};
+    std::fprintf(stderr, "  %s %8.3f ms %6.1f GF/s", gemm_backend_name(kBackends[b]), best[b] * 1e3,
+                 flops / best[b] * 1e-9);
+  }
+  std::fprintf(stderr, "\n");
+  return row;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
-  const double min_s = quick ? 0.05 : 0.5;
+  const double min_s = quick ? 0.05 : 0.6;
   const Index B = 32, E = 768;
   nlohmann::json out;
   out["benchmark"] = "nn_layers";
+  out["eigen_native"] = eigen_kernels_are_native();
   out["load_average_1min_at_start"] = aben::bench::load_average();
-  out["gemm_threads"] = gemm_threads();
+  out["openblas_threads"] = gemm_threads();
   Rng rng(7);
 
   for (Index H : {Index{256}, Index{768}}) {
@@ -62,25 +71,18 @@ int main(int argc, char** argv) {
     LstmState<float> s = lstm.zero_state(B), next;
     LstmStepCache<float> cache;
     double flops = 0;
-    double t_bare = 0;
-    for (Index l = 0; l < 3; ++l) {
-      const Index in = l == 0 ? E : H;
-      flops += 2.0 * 4 * H * (in + H) * B;
-      t_bare += gemm_seconds(4 * H, B, in + H, min_s / 3);
-    }
-    const std::string tag = "H" + std::to_string(H);
-    const double t_f = time_call([&] { lstm.step_forward(x, s, next, &cache); }, min_s).best;
-    out["layers"].push_back(row("lstm3_step_forward_" + tag + "_B32", flops, t_f, t_bare));
+    for (Index l = 0; l < 3; ++l) flops += 2.0 * 4 * H * ((l == 0 ? E : H) + H) * B;
+    const std::string tag = "H" + std::to_string(H) + "_E768_B32";
+    out["layers"].push_back(
+        measure("lstm3_step_forward_" + tag, flops, [&] { lstm.step_forward(x, s, next, &cache); }, min_s));
     const Mat<float> dh = random(H, B, rng);
-    const double t_fb = time_call(
-                            [&] {
-                              lstm.step_forward(x, s, next, &cache);
-                              LstmState<float> d;
-                              lstm.step_backward(dh, d, cache);
-                            },
-                            min_s)
-                            .best;
-    out["layers"].push_back(row("lstm3_step_forward_backward_" + tag + "_B32", 3 * flops, t_fb, 3 * t_bare));
+    out["layers"].push_back(measure("lstm3_step_forward_backward_" + tag, 3 * flops,
+                                    [&] {
+                                      lstm.step_forward(x, s, next, &cache);
+                                      LstmState<float> d;
+                                      lstm.step_backward(dh, d, cache);
+                                    },
+                                    min_s));
   }
 
   for (Index C : {Index{128}, Index{512}}) {
@@ -90,17 +92,15 @@ int main(int argc, char** argv) {
     const Mat<float> x = random(C, 49 * B, rng);
     Conv2d<float>::Cache cache;
     const double flops = 2.0 * C * 9 * C * 49 * B;
-    const double t_bare = gemm_seconds(C, 49 * B, 9 * C, min_s);
-    const std::string tag = "C" + std::to_string(C);
-    const double t_f = time_call([&] { conv.forward(x, in, &cache); }, min_s).best;
-    out["layers"].push_back(row("conv3x3_forward_" + tag + "_7x7_B32", flops, t_f, t_bare));
+    const std::string tag = "C" + std::to_string(C) + "_7x7_B32";
+    out["layers"].push_back(measure("conv3x3_forward_" + tag, flops, [&] { conv.forward(x, in, &cache); }, min_s));
     const Mat<float> dy = random(C, 49 * B, rng);
     conv.forward(x, in, &cache);
-    const double t_b = time_call([&] { conv.backward(dy, cache); }, min_s).best;
-    out["layers"].push_back(row("conv3x3_backward_" + tag + "_7x7_B32", 2 * flops, t_b, 2 * t_bare));
+    out["layers"].push_back(
+        measure("conv3x3_backward_" + tag, 2 * flops, [&] { conv.backward(dy, cache); }, min_s));
     Mat<float> cols;
-    const double t_im2col = time_call([&] { im2col(x, C, in, 3, 3, 1, 1, 1, in, cols); }, min_s).best;
-    out["im2col_ms"][tag] = t_im2col * 1e3;
+    out["im2col_best_ms"][tag] =
+        aben::bench::time_call([&] { im2col(x, C, in, 3, 3, 1, 1, 1, in, cols); }, min_s).best * 1e3;
   }
 
   {
@@ -109,12 +109,11 @@ int main(int argc, char** argv) {
     const Mat<float> x = random(768, B, rng);
     Linear<float>::Cache cache;
     const double flops = 2.0 * 1000 * 768 * B;
-    const double t_bare = gemm_seconds(1000, B, 768, min_s);
-    const double t_f = time_call([&] { fc.forward(x, &cache); }, min_s).best;
-    out["layers"].push_back(row("linear_vocab_forward_V1000_H768_B32", flops, t_f, t_bare));
+    out["layers"].push_back(
+        measure("linear_vocab_forward_V1000_H768_B32", flops, [&] { fc.forward(x, &cache); }, min_s));
     const Mat<float> dy = random(1000, B, rng);
-    const double t_b = time_call([&] { fc.backward(dy, cache); }, min_s).best;
-    out["layers"].push_back(row("linear_vocab_backward_V1000_H768_B32", 2 * flops, t_b, 2 * t_bare));
+    out["layers"].push_back(
+        measure("linear_vocab_backward_V1000_H768_B32", 2 * flops, [&] { fc.backward(dy, cache); }, min_s));
   }
   out["load_average_1min_at_end"] = aben::bench::load_average();
   std::cout << out.dump(2) << std::endl;

@@ -1,0 +1,467 @@
+#include "capture/capture.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "common/node.hpp"
+#include "data/dataset.hpp"
+#include "util/log.hpp"
+#include "util/progress.hpp"
+
+namespace aben::capture {
+namespace {
+
+using json = nlohmann::json;
+
+class DatasetSource : public CaptureSource {
+ public:
+  DatasetSource(const std::filesystem::path& dir, const std::string& split, std::size_t limit, std::size_t offset)
+      : ds_(data::load_dataset(dir)), split_(split) {
+    samples_ = ds_.samples(data::parse_split(split));
+    if (offset >= samples_.size()) samples_.clear();
+    else samples_.erase(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(offset));
+    if (limit > 0 && samples_.size() > limit) samples_.resize(limit);
+  }
+  std::optional<CaptureItem> next() override {
+    if (next_ >= samples_.size()) return std::nullopt;
+    const data::Sample& s = *samples_[next_++];
+    const data::ImageEntry& im = ds_.image_of(s);
+    CaptureItem item;
+    item.sample_id = s.id;
+    item.image_bgr = cached_image(im);
+    item.target = s.target_box;
+    item.source = s.source_box;
+    item.references = s.references;
+    if (im.scene) {
+      auto it = scene_json_.find(im.id);
+      if (it == scene_json_.end()) it = scene_json_.emplace(im.id, json(*im.scene).dump()).first;
+      item.scene_graph_json = it->second;
+    }
+    return item;
+  }
+  std::int64_t size() const override { return static_cast<std::int64_t>(samples_.size()); }
+  std::string describe() const override {
+    return "data set " + ds_.root().string() + " split " + split_ + " (" + std::to_string(samples_.size()) +
+           " samples)";
+  }
+
+ private:
+  // Consecutive samples often share an image: keep the last one decoded.
+  const cv::Mat& cached_image(const data::ImageEntry& im) {
+    if (im.id != cached_id_) {
+      cached_ = ds_.load_image(im);
+      cached_id_ = im.id;
+    }
+    return cached_;
+  }
+  data::Dataset ds_;
+  std::string split_;
+  std::vector<const data::Sample*> samples_;
+  std::size_t next_ = 0;
+  std::map<std::string, std::string> scene_json_;
+  std::string cached_id_;
+  cv::Mat cached_;
+};
+
+Box box_from_json(const json& j, const std::string& field) {
+  if (!j.is_array() || j.size() != 4 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number() ||
+      !j[3].is_number())
+    throw std::invalid_argument(field + ": expected [x, y, w, h]");
+  return Box{j[0].get<float>(), j[1].get<float>(), j[2].get<float>(), j[3].get<float>()};
+}
+
+class FolderSource : public CaptureSource {
+ public:
+  FolderSource(const std::filesystem::path& dir, const std::filesystem::path& box_file) : dir_(dir), file_(box_file) {
+    std::ifstream in(box_file);
+    if (!in) throw std::runtime_error(box_file.string() + ": cannot open the box file");
+    std::string line;
+    int n = 0;
+    while (std::getline(in, line)) {
+      ++n;
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      const std::string where = box_file.string() + ":" + std::to_string(n);
+      try {
+        const json j = json::parse(line);
+        Entry e;
+        e.image = j.at("image").get<std::string>();
+        e.target = box_from_json(j.at("target"), where + ": target");
+        e.source = box_from_json(j.at("source"), where + ": source");
+        e.id = j.value("id", std::filesystem::path(e.image).stem().string() + "_" + std::to_string(entries_.size()));
+        if (j.contains("references")) e.references = j.at("references").get<std::vector<std::string>>();
+        entries_.push_back(std::move(e));
+      } catch (const json::exception& ex) {
+        throw std::runtime_error(where + ": " + ex.what());
+      } catch (const std::invalid_argument& ex) {
+        throw std::runtime_error(ex.what());
+      }
+    }
+  }
+  std::optional<CaptureItem> next() override {
+    if (next_ >= entries_.size()) return std::nullopt;
+    const Entry& e = entries_[next_++];
+    CaptureItem item;
+    item.sample_id = e.id;
+    const auto path = dir_ / e.image;
+    item.image_bgr = cv::imread(path.string(), cv::IMREAD_COLOR);
+    if (item.image_bgr.empty()) log::warn(path.string(), ": cannot read the image (", file_.string(), ")");
+    item.target = e.target;
+    item.source = e.source;
+    item.references = e.references;
+    return item;
+  }
+  std::int64_t size() const override { return static_cast<std::int64_t>(entries_.size()); }
+  std::string describe() const override {
+    return "folder " + dir_.string() + " with boxes " + file_.string() + " (" + std::to_string(entries_.size()) +
+           " queries)";
+  }
+
+ private:
+  struct Entry {
+    std::string image, id;
+    Box target, source;
+    std::vector<std::string> references;
+  };
+  std::filesystem::path dir_, file_;
+  std::vector<Entry> entries_;
+  std::size_t next_ = 0;
+};
+
+class VideoSource : public CaptureSource {
+ public:
+  VideoSource(const std::string& what, const Box& target, const Box& source, std::size_t limit, int every)
+      : what_(what), target_(target), source_(source), limit_(limit), every_(every < 1 ? 1 : every) {
+    const bool is_index = !what.empty() && what.find_first_not_of("0123456789") == std::string::npos;
+    const bool ok = is_index ? cap_.open(std::stoi(what)) : cap_.open(what);
+    if (!ok || !cap_.isOpened()) throw std::runtime_error(what + ": cannot open the video file or camera");
+    const double frames = cap_.get(cv::CAP_PROP_FRAME_COUNT);
+    if (!is_index && frames > 0) {
+      known_ = static_cast<std::int64_t>((frames + every_ - 1) / every_);
+      if (limit_ > 0 && known_ > static_cast<std::int64_t>(limit_)) known_ = static_cast<std::int64_t>(limit_);
+    }
+  }
+  std::optional<CaptureItem> next() override {
+    if (limit_ > 0 && produced_ >= limit_) return std::nullopt;
+    cv::Mat frame;
+    for (int k = 0; k < every_; ++k) {
+      if (!cap_.read(frame) || frame.empty()) return std::nullopt;
+      ++frame_index_;
+    }
+    CaptureItem item;
+    item.sample_id = "frame" + std::to_string(frame_index_ - 1);
+    if (frame.type() == CV_8UC1) cv::cvtColor(frame, frame, cv::COLOR_GRAY2BGR);
+    else if (frame.type() == CV_8UC4) cv::cvtColor(frame, frame, cv::COLOR_BGRA2BGR);
+    item.image_bgr = frame;
+    item.target = target_;
+    item.source = source_;
+    ++produced_;
+    return item;
+  }
+  std::int64_t size() const override { return known_; }
+  std::string describe() const override { return "video " + what_; }
+
+ private:
+  std::string what_;
+  cv::VideoCapture cap_;
+  Box target_, source_;
+  std::size_t limit_, produced_ = 0;
+  int every_;
+  std::int64_t frame_index_ = 0, known_ = -1;
+};
+
+class ImageSource : public CaptureSource {
+ public:
+  ImageSource(const std::filesystem::path& path, const Box& target, const Box& source, std::size_t repeat)
+      : path_(path), target_(target), source_(source), repeat_(repeat) {
+    image_ = cv::imread(path.string(), cv::IMREAD_COLOR);
+    if (image_.empty()) throw std::runtime_error(path.string() + ": cannot read the image");
+  }
+  std::optional<CaptureItem> next() override {
+    if (done_ >= repeat_) return std::nullopt;
+    CaptureItem item;
+    item.sample_id = path_.stem().string() + (repeat_ > 1 ? "_" + std::to_string(done_) : "");
+    item.image_bgr = image_;
+    item.target = target_;
+    item.source = source_;
+    ++done_;
+    return item;
+  }
+  std::int64_t size() const override { return static_cast<std::int64_t>(repeat_); }
+  std::string describe() const override { return "image " + path_.string(); }
+
+ private:
+  std::filesystem::path path_;
+  cv::Mat image_;
+  Box target_, source_;
+  std::size_t repeat_, done_ = 0;
+};
+
+msg::ComponentKind kind_from_name(const std::string& name) {
+  for (auto k : {msg::ComponentKind::kCapture, msg::ComponentKind::kEncoder, msg::ComponentKind::kDecoder,
+                 msg::ComponentKind::kMetrics, msg::ComponentKind::kInspect, msg::ComponentKind::kDemo})
+    if (msg::to_string(k) == name) return k;
+  throw std::invalid_argument("--wait-for: unknown component kind '" + name +
+                              "' (expected capture, encoder, decoder, metrics)");
+}
+
+bool alive_state(msg::ComponentState s) {
+  return s == msg::ComponentState::kRunning || s == msg::ComponentState::kIdle;
+}
+
+}  // namespace
+
+std::unique_ptr<CaptureSource> make_dataset_source(const std::filesystem::path& dir, const std::string& split,
+                                                   std::size_t limit, std::size_t offset) {
+  return std::make_unique<DatasetSource>(dir, split, limit, offset);
+}
+std::unique_ptr<CaptureSource> make_folder_source(const std::filesystem::path& dir,
+                                                  const std::filesystem::path& box_file) {
+  return std::make_unique<FolderSource>(dir, box_file);
+}
+std::unique_ptr<CaptureSource> make_video_source(const std::string& path_or_device, const Box& target,
+                                                 const Box& source, std::size_t limit, int every) {
+  return std::make_unique<VideoSource>(path_or_device, target, source, limit, every);
+}
+std::unique_ptr<CaptureSource> make_image_source(const std::filesystem::path& image, const Box& target,
+                                                 const Box& source, std::size_t repeat) {
+  return std::make_unique<ImageSource>(image, target, source, repeat);
+}
+
+msg::FetchQuery make_query(const CaptureItem& item, const std::string& run_id, std::uint64_t seq,
+                           std::int64_t time_ns, const QueryLimits& limits) {
+  if (item.image_bgr.empty())
+    throw std::invalid_argument("FetchQuery.image: sample '" + item.sample_id + "' has no image (unreadable file?)");
+  if (item.image_bgr.type() != CV_8UC3)
+    throw std::invalid_argument("FetchQuery.image: sample '" + item.sample_id + "' is not an 8-bit 3-channel image");
+  if (item.image_bgr.cols > limits.max_side || item.image_bgr.rows > limits.max_side)
+    throw std::invalid_argument("FetchQuery.image: sample '" + item.sample_id + "' is oversized (" +
+                                std::to_string(item.image_bgr.cols) + "x" + std::to_string(item.image_bgr.rows) +
+                                ", limit " + std::to_string(limits.max_side) + " per side)");
+  msg::FetchQuery q;
+  q.request_id = run_id + "/" + std::to_string(seq);
+  q.run_id = run_id;
+  q.seq = seq;
+  q.sample_id = item.sample_id;
+  cv::cvtColor(item.image_bgr, q.image, cv::COLOR_BGR2RGB);
+  q.encoding = msg::PixelEncoding::kRgb8;
+  q.target = item.target;
+  q.source = item.source;
+  q.references = item.references;
+  q.scene_graph_json = item.scene_graph_json;
+  q.capture_time_ns = time_ns;
+  msg::validate(q);
+  return q;
+}
+
+Box parse_box(const std::string& text, const std::string& field) {
+  std::stringstream ss(text);
+  float v[4];
+  char sep = 0;
+  for (int i = 0; i < 4; ++i) {
+    if (!(ss >> v[i])) throw std::invalid_argument(field + ": expected x,y,w,h, got '" + text + "'");
+    if (i < 3 && (!(ss >> sep) || sep != ',')) throw std::invalid_argument(field + ": expected x,y,w,h, got '" + text + "'");
+  }
+  std::string rest;
+  if (ss >> rest) throw std::invalid_argument(field + ": trailing text in '" + text + "'");
+  return Box{v[0], v[1], v[2], v[3]};
+}
+
+std::vector<WaitFor> parse_wait_for(const std::string& text) {
+  std::vector<WaitFor> out;
+  std::stringstream ss(text);
+  std::string part;
+  while (std::getline(ss, part, ',')) {
+    if (part.empty()) continue;
+    WaitFor w;
+    const auto eq = part.find('=');
+    w.kind = part.substr(0, eq);
+    (void)kind_from_name(w.kind);
+    if (eq != std::string::npos) {
+      try {
+        w.count = std::stoi(part.substr(eq + 1));
+      } catch (const std::exception&) {
+        throw std::invalid_argument("--wait-for: bad count in '" + part + "'");
+      }
+      if (w.count < 1) throw std::invalid_argument("--wait-for: count must be >= 1 in '" + part + "'");
+    }
+    out.push_back(w);
+  }
+  return out;
+}
+
+std::vector<Fault> parse_faults(const std::string& text) {
+  std::vector<Fault> out;
+  std::stringstream ss(text);
+  std::string part;
+  while (std::getline(ss, part, ',')) {
+    if (part.empty()) continue;
+    if (part == "image") out.push_back(Fault::kCorruptImage);
+    else if (part == "box") out.push_back(Fault::kBoxOutside);
+    else if (part == "features") out.push_back(Fault::kWrongSizeFeatures);
+    else throw std::invalid_argument("--inject-faults: unknown fault '" + part + "' (expected image, box, features)");
+  }
+  return out;
+}
+
+CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
+  using Clock = std::chrono::steady_clock;
+  component::Node node(msg::ComponentKind::kCapture, c.common, c.handle_signals);
+  auto& part = node.participant();
+  const auto& parts = node.partitions();
+  dds::Topic<msg::FetchQuery> query_topic(part);
+  dds::Topic<msg::RunControl> control_topic(part);
+  dds::Topic<msg::EncodedFeatures> features_topic(part);
+  dds::Writer<msg::FetchQuery> queries(part, query_topic, component::qos_pipeline_writer(), parts);
+  dds::Writer<msg::RunControl> control(part, control_topic, component::qos_pipeline_writer(), parts);
+  std::optional<dds::Writer<msg::EncodedFeatures>> bad_features;
+  if (!c.faults.empty()) bad_features.emplace(part, features_topic, component::qos_pipeline_writer(), parts);
+
+  CaptureSummary s;
+  s.run_id = c.run_id.empty() ? "run-" + std::to_string(component::now_ns() / 1000000000) + "-" +
+                                    std::to_string(::getpid())
+                              : c.run_id;
+  node.set_state(msg::ComponentState::kStarting);
+  const auto wait = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(c.wait_timeout_s));
+  const auto deadline = Clock::now() + wait;
+
+  if (!c.wait_for.empty()) {
+    dds::Topic<msg::ComponentStatus> status_topic(part);
+    dds::Reader<msg::ComponentStatus> status(part, status_topic, dds::qos_transient_local(1), parts);
+    dds::WaitSet ws(part);
+    ws.attach(status.data_condition(), 1);
+    node.attach_stop(ws, 2);
+    std::map<std::string, msg::ComponentStatus> seen;
+    auto satisfied = [&] {
+      for (const auto& w : c.wait_for) {
+        int n = 0;
+        for (const auto& [id, st] : seen)
+          if (msg::to_string(st.kind) == w.kind && alive_state(st.state)) ++n;
+        if (n < w.count) return false;
+      }
+      return true;
+    };
+    log::info("waiting for components: ", [&] {
+      std::string t;
+      for (const auto& w : c.wait_for) t += w.kind + "=" + std::to_string(w.count) + " ";
+      return t;
+    }());
+    while (!satisfied()) {
+      if (node.stop_requested()) {
+        s.interrupted = true;
+        return s;
+      }
+      if (Clock::now() >= deadline)
+        throw std::runtime_error("the components asked for with --wait-for did not report running within " +
+                                 std::to_string(c.wait_timeout_s) + " s (partition '" + c.common.partition + "')");
+      ws.wait(std::min(node.heartbeat(), std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now())));
+      for (auto& st : status.take().samples) seen[st.instance_id] = st;
+    }
+  }
+  if (c.wait_readers > 0) {
+    log::info("waiting for ", c.wait_readers, " reader(s) on '", query_topic.name(), "'");
+    const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now());
+    if (!queries.wait_for_readers(static_cast<std::uint32_t>(c.wait_readers), left) ||
+        !control.wait_for_readers(static_cast<std::uint32_t>(c.wait_readers), left))
+      throw std::runtime_error("no " + std::to_string(c.wait_readers) + " reader(s) matched on aben/fetch_query within " +
+                               std::to_string(c.wait_timeout_s) + " s");
+  }
+
+  node.set_state(msg::ComponentState::kRunning);
+  msg::RunControl rc;
+  rc.run_id = s.run_id;
+  rc.kind = msg::RunControlKind::kStart;
+  rc.query_count = source.size() > 0 ? static_cast<std::uint32_t>(source.size()) : 0;
+  rc.description = source.describe();
+  rc.time_ns = component::now_ns();
+  node.write_blocking(control, rc, false);
+  log::info("run '", s.run_id, "': ", source.describe());
+
+  std::unique_ptr<ProgressBar> bar;
+  if (c.progress) bar = std::make_unique<ProgressBar>("capture", source.size() > 0 ? source.size() : 0);
+  const auto start = Clock::now();
+  const auto period = c.rate_hz > 0 ? std::chrono::duration<double>(1.0 / c.rate_hz) : std::chrono::duration<double>(0);
+  std::uint64_t seq = 0, index = 0;
+  while (!node.stop_requested()) {
+    std::optional<CaptureItem> item = source.next();
+    if (!item) break;
+    if (c.rate_hz > 0)
+      std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(period * static_cast<double>(index)));
+    ++index;
+    const auto t0 = Clock::now();
+    msg::FetchQuery q;
+    try {
+      q = make_query(*item, s.run_id, seq, component::now_ns(), c.limits);
+    } catch (const std::invalid_argument& e) {
+      ++s.rejected;
+      node.status().rejected(e.what());
+      log::warn("sample '", item->sample_id, "' rejected: ", e.what());
+      if (bar) bar->advance(1);
+      continue;
+    }
+    if (!node.write_blocking(queries, q)) break;
+    ++seq;
+    ++s.published;
+    node.status().processed(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    node.heartbeat();
+    if (s.published == 1 && !c.faults.empty()) {
+      for (Fault f : c.faults) {
+        if (f == Fault::kWrongSizeFeatures) {
+          msg::EncodedFeatures bad;
+          bad.request_id = s.run_id + "-fault/features";
+          bad.run_id = s.run_id + "-fault";
+          bad.image_width = q.image.cols;
+          bad.image_height = q.image.rows;
+          bad.target = q.target;
+          bad.source = q.source;
+          bad.target_feature = Eigen::VectorXf::Ones(3);
+          bad.source_feature = Eigen::VectorXf::Ones(3);
+          bad.x_rel = Eigen::VectorXf::Zero(15);
+          bad.backbone_id = "fault-injection";
+          bad.worker_id = node.status().instance_id();
+          bad.capture_time_ns = component::now_ns();
+          node.write_blocking(*bad_features, bad);
+        } else {
+          msg::FetchQuery bq = q;
+          bq.request_id = s.run_id + "-fault/" + (f == Fault::kCorruptImage ? "image" : "box");
+          bq.run_id = s.run_id + "-fault";
+          auto raw = dds::to_msg(bq);
+          if (f == Fault::kCorruptImage) {
+            std::vector<unsigned char> bytes(q.image.total() * 3 - 7, 0x5a);
+            dds::set_bytes(raw->image.data, bytes.data(), bytes.size());
+          } else {
+            raw->target.x = static_cast<float>(q.image.cols);  // starts at the right edge: outside
+          }
+          queries.write_raw(*raw);
+        }
+        ++s.faults_injected;
+      }
+      log::info("injected ", s.faults_injected, " malformed sample(s)");
+    }
+    if (bar) bar->advance(1);
+  }
+  if (bar) bar->finish();
+  s.interrupted = node.stop_requested();
+  rc.kind = msg::RunControlKind::kEnd;
+  rc.query_count = static_cast<std::uint32_t>(s.published);
+  rc.time_ns = component::now_ns();
+  node.write_blocking(control, rc, false);
+  s.acked = queries.wait_for_acks(wait) && control.wait_for_acks(wait);
+  s.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  node.set_state(msg::ComponentState::kStopped);
+  log::info("run '", s.run_id, "': published ", s.published, " queries (", s.rejected, " rejected) in ", s.seconds,
+            " s", s.interrupted ? " (interrupted)" : "");
+  return s;
+}
+
+}  // namespace aben::capture

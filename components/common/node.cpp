@@ -1,0 +1,62 @@
+#include "common/node.hpp"
+
+#include <unistd.h>
+
+namespace aben::component {
+
+Node::Node(msg::ComponentKind kind, const CommonOptions& options, bool handle_signals)
+    : options_(options),
+      participant_(options.dds_domain()),
+      partitions_(options.partitions()),
+      stop_(participant_),
+      status_(kind, options.instance_id.empty() ? std::string(msg::to_string(kind)) + "#" + std::to_string(::getpid())
+                                                : options.instance_id,
+              host_name(), static_cast<std::int32_t>(::getpid())),
+      status_topic_(participant_),
+      status_writer_(participant_, status_topic_, dds::qos_transient_local(1), partitions_) {
+  if (handle_signals) shutdown_.emplace(participant_);
+}
+
+Node::~Node() {
+  try {
+    status_.set_state(status_.state() == msg::ComponentState::kFailed ? msg::ComponentState::kFailed
+                                                                      : msg::ComponentState::kStopped);
+    status_writer_.write(status_.snapshot(now_ns()));
+    (void)status_writer_.wait_for_acks(std::chrono::milliseconds(200));
+  } catch (...) {
+    // Best effort: the process is going away.
+  }
+}
+
+void Node::attach_stop(dds::WaitSet& ws, dds_attach_t token) const {
+  ws.attach(stop_.handle(), token);
+  if (shutdown_) ws.attach(shutdown_->condition(), token);
+}
+
+bool Node::stop_requested() const { return (shutdown_ && shutdown_->requested()) || stop_.triggered(); }
+
+void Node::request_stop() { stop_.set(true); }
+
+std::chrono::nanoseconds Node::heartbeat(bool force) {
+  const auto now = Clock::now();
+  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.status_period_s));
+  if (force || now >= next_heartbeat_) {
+    status_writer_.write(status_.snapshot(now_ns()));
+    next_heartbeat_ = now + period;
+  }
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(next_heartbeat_ - now);
+}
+
+void Node::set_state(msg::ComponentState s) {
+  status_.set_state(s);
+  heartbeat(true);
+}
+
+dds::Qos qos_pipeline_writer(std::chrono::nanoseconds max_blocking) { return dds::qos_reliable_keep_all(max_blocking); }
+
+dds::Qos qos_pipeline_reader(bool large_samples) {
+  return dds::qos_reliable_keep_all(dds::kDefaultMaxBlockingTime,
+                                    large_samples ? dds::kLargeSampleReaderLimit : DDS_LENGTH_UNLIMITED);
+}
+
+}  // namespace aben::component

@@ -1,0 +1,44 @@
+#pragma once
+// What a component reports in its heartbeat (aben/component_status): counts, queue length,
+// mean latency, state, the last error. Pure bookkeeping, no DDS.
+#include <cstdint>
+#include <string>
+
+#include "msg/component_status.hpp"
+
+namespace aben::component {
+
+class StatusTracker {
+ public:
+  StatusTracker(msg::ComponentKind kind, std::string instance_id, std::string host, std::int32_t pid);
+
+  void processed(double latency_ms);            // one sample handled successfully
+  void rejected(const std::string& reason);     // one sample dropped (reason becomes last_error)
+  void set_queue_length(std::uint32_t n) { queue_length_ = n; }
+  void set_state(msg::ComponentState s) { state_ = s; }
+
+  std::uint64_t processed_count() const { return processed_; }
+  std::uint64_t rejected_count() const { return rejected_; }
+  double mean_latency_ms() const { return processed_ ? latency_sum_ms_ / static_cast<double>(processed_) : 0.0; }
+  msg::ComponentState state() const { return state_; }
+  const std::string& instance_id() const { return instance_id_; }
+  msg::ComponentKind kind() const { return kind_; }
+
+  // The heartbeat sample, stamped with `time_ns` (CLOCK_REALTIME).
+  msg::ComponentStatus snapshot(std::int64_t time_ns) const;
+
+ private:
+  msg::ComponentKind kind_;
+  std::string instance_id_, host_;
+  std::int32_t pid_;
+  msg::ComponentState state_ = msg::ComponentState::kStarting;
+  std::uint64_t processed_ = 0, rejected_ = 0;
+  std::uint32_t queue_length_ = 0;
+  double latency_sum_ms_ = 0;
+  std::string last_error_;
+};
+
+// CLOCK_REALTIME nanoseconds (the wire's timestamps).
+std::int64_t now_ns();
+
+}  // namespace aben::component

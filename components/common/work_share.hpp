@@ -1,0 +1,132 @@
+#pragma once
+// Load sharing among the workers of one kind (encoders, decoders) without a coordinator.
+//
+// Protocol (docs/components.md, "Distributed evaluation"):
+//   * Every worker receives every input sample (DDS fan-out) and sees the heartbeats of its
+//     peers. The live set is {self} plus every peer of the same kind whose last heartbeat
+//     (state starting/running/idle) arrived less than `dead_after` ago.
+//   * The owner of a request is live[fnv1a64(request_id) % live.size()] (live sorted by
+//     instance id): a deterministic assignment, so in normal operation each query is
+//     handled once.
+//   * A worker processes what it owns and PARKS the rest until it sees the output of that
+//     request (EncodedFeatures for encoders, Instruction for decoders) and forgets it.
+//   * When a peer dies (its heartbeats stop, or it says stopped/failed), the owners are
+//     recomputed over the new live set and every parked request that is now ours is
+//     claimed and processed: the dead worker's unfinished requests are redone. A request
+//     parked longer than `stale_after` is claimed too (a safety net for views that
+//     disagreed at start-up). Duplicates are possible only around a view change; the
+//     metrics component keeps the first result per request id.
+// Pure logic, no DDS: the component feeds it heartbeats, inputs and outputs.
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <string>
+#include <string_view>
+#include <unordered_set>
+#include <vector>
+
+namespace aben::component {
+
+std::uint64_t fnv1a64(std::string_view s);
+
+struct WorkShareOptions {
+  std::chrono::milliseconds dead_after{3000};   // a peer without heartbeat this long is dead
+  std::chrono::milliseconds stale_after{60000}; // a parked request this old is claimed (0 = never)
+  std::size_t remember_done = 100000;           // request ids remembered as done
+};
+
+template <typename T>
+class WorkShare {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  WorkShare(std::string self, WorkShareOptions options = {}) : self_(std::move(self)), options_(options) {}
+
+  // A heartbeat of a peer of the same kind; alive = false when it says stopped/failed.
+  // Returns true when the live set changed.
+  bool observe(const std::string& instance, bool alive, Clock::time_point now) {
+    if (instance == self_) return false;
+    if (!alive) return peers_.erase(instance) > 0;
+    const bool added = peers_.find(instance) == peers_.end();
+    peers_[instance] = now;
+    return added;
+  }
+  // Drops peers silent for dead_after. Returns true when the live set changed.
+  bool expire(Clock::time_point now) {
+    bool changed = false;
+    for (auto it = peers_.begin(); it != peers_.end();) {
+      if (now - it->second > options_.dead_after) {
+        it = peers_.erase(it);
+        changed = true;
+      } else {
+        ++it;
+      }
+    }
+    return changed;
+  }
+
+  std::vector<std::string> live() const {
+    std::vector<std::string> v{self_};
+    for (const auto& [id, t] : peers_) v.push_back(id);
+    std::sort(v.begin(), v.end());
+    return v;
+  }
+  static const std::string& owner_of(std::string_view request_id, const std::vector<std::string>& live) {
+    return live[fnv1a64(request_id) % live.size()];
+  }
+  bool owns(std::string_view request_id) const { return owner_of(request_id, live()) == self_; }
+
+  // Keeps an input owned by another worker until its output is seen.
+  void park(const std::string& request_id, T item, Clock::time_point now) {
+    if (is_done(request_id)) return;
+    parked_.insert_or_assign(request_id, Parked{std::move(item), now});
+  }
+  // The output of a request was seen (from any worker, including this one).
+  void done(const std::string& request_id) {
+    parked_.erase(request_id);
+    if (done_set_.insert(request_id).second) {
+      done_order_.push_back(request_id);
+      if (done_order_.size() > options_.remember_done) {
+        done_set_.erase(done_order_.front());
+        done_order_.pop_front();
+      }
+    }
+  }
+  bool is_done(const std::string& request_id) const { return done_set_.count(request_id) > 0; }
+
+  // Removes and returns the parked items that are now ours (owner recomputed over the
+  // current live set) or stale, in request-id order.
+  std::vector<T> claim(Clock::time_point now) {
+    std::vector<T> out;
+    const auto l = live();
+    for (auto it = parked_.begin(); it != parked_.end();) {
+      const bool stale = options_.stale_after.count() > 0 && now - it->second.since > options_.stale_after;
+      if (owner_of(it->first, l) == self_ || stale) {
+        out.push_back(std::move(it->second.item));
+        it = parked_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    return out;
+  }
+
+  std::size_t parked() const { return parked_.size(); }
+  const std::string& self() const { return self_; }
+
+ private:
+  struct Parked {
+    T item;
+    Clock::time_point since;
+  };
+  std::string self_;
+  WorkShareOptions options_;
+  std::map<std::string, Clock::time_point> peers_;
+  std::map<std::string, Parked> parked_;
+  std::unordered_set<std::string> done_set_;
+  std::deque<std::string> done_order_;
+};
+
+}  // namespace aben::component

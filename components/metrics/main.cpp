@@ -1,0 +1,49 @@
+// aben-metrics: scores the instructions of each run against the references of its queries
+// (see metrics.hpp, docs/components.md).
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "common/options.hpp"
+#include "metrics/metrics_component.hpp"
+#include "metrics/meteor.hpp"
+#include "metrics/wordnet.hpp"
+
+int main(int argc, char** argv) {
+  using namespace aben::metrics_component;
+  MetricsConfig cfg;
+  std::string meteor = "1.5", wordnet = aben::metrics::kDefaultWordNetDir;
+  bool no_meteor = false, no_referential = false, no_table = false;
+  CLI::App app{"aben-metrics: joins instructions with the references of their queries and scores every run"};
+  aben::component::add_common_options(app, cfg.common);
+  app.add_option("--out", cfg.out_dir, "Write <out>/<run_id>/results.jsonl, report.json, report.csv");
+  app.add_option("--runs", cfg.runs, "Exit after N complete runs (0: run until stopped)")->capture_default_str();
+  app.add_option("--report-period", cfg.report_period_s, "Seconds between running reports")->capture_default_str();
+  app.add_option("--final-timeout", cfg.final_timeout_s,
+                 "After RUN_END, publish the final report when no result came for S seconds (0: wait forever)")
+      ->capture_default_str();
+  app.add_option("--meteor", meteor, "METEOR setting: 1.5 or nltk (as aben-eval)")
+      ->check(CLI::IsMember({"1.5", "nltk"}))
+      ->capture_default_str();
+  app.add_flag("--no-meteor", no_meteor, "Skip METEOR");
+  app.add_option("--wordnet", wordnet, "WordNet 3.0 database folder")->capture_default_str();
+  app.add_option("--threads", cfg.options.score.threads, "Scoring threads (0: one per core)")->capture_default_str();
+  app.add_flag("--no-referential", no_referential, "Skip the referential check");
+  app.add_flag("--no-table", no_table, "Do not print the metric table when a run completes");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    aben::component::apply_common_options(cfg.common, "metrics");
+    cfg.options.score.compute_meteor = !no_meteor;
+    cfg.options.score.meteor = aben::metrics::MeteorOptions::by_name(meteor);
+    cfg.options.score.meteor.wordnet_dir = wordnet;
+    cfg.options.referential = !no_referential;
+    cfg.print_table = !no_table;
+    const MetricsSummary s = run_metrics(cfg);
+    std::cerr << "aben-metrics: final_reports=" << s.final_reports << " scored=" << s.scored
+              << " duplicates=" << s.duplicates << " rejected=" << s.rejected << std::endl;
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "aben-metrics: error: " << e.what() << std::endl;
+    return 1;
+  }
+}

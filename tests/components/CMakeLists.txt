@@ -1,0 +1,5 @@
+# Unit tests of the components' pure steps (process(), make_query, MetricsCore, WorkShare).
+aben_add_test(component_common_test SOURCES common_test.cpp work_share_test.cpp LIBS aben_component)
+aben_add_test(capture_test SOURCES capture_test.cpp LIBS aben_capture aben_data aben_sim opencv_videoio)
+aben_add_test(metrics_component_test SOURCES metrics_component_test.cpp
+  LIBS aben_metrics_component aben_capture aben_data aben_metrics)

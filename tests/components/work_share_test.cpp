@@ -1,0 +1,104 @@
+#include "common/work_share.hpp"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+namespace aben::component {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+std::string rid(int i) { return "run/" + std::to_string(i); }
+
+TEST(WorkShare, AloneItOwnsEverything) {
+  WorkShare<int> w("decoder#1");
+  for (int i = 0; i < 100; ++i) EXPECT_TRUE(w.owns(rid(i)));
+  EXPECT_EQ(w.live(), std::vector<std::string>{"decoder#1"});
+}
+
+TEST(WorkShare, TwoWorkersSplitTheRequestsDisjointlyAndCompletely) {
+  const auto now = Clock::now();
+  WorkShare<int> a("decoder#a"), b("decoder#b");
+  a.observe("decoder#b", true, now);
+  b.observe("decoder#a", true, now);
+  int owned_a = 0, owned_b = 0;
+  for (int i = 0; i < 1000; ++i) {
+    const bool oa = a.owns(rid(i)), ob = b.owns(rid(i));
+    EXPECT_NE(oa, ob) << rid(i);  // exactly one owner
+    owned_a += oa;
+    owned_b += ob;
+  }
+  EXPECT_GT(owned_a, 400);  // a fair split
+  EXPECT_GT(owned_b, 400);
+}
+
+TEST(WorkShare, ADeadPeersParkedRequestsAreClaimedOnce) {
+  auto now = Clock::now();
+  WorkShareOptions opt;
+  opt.dead_after = 1000ms;
+  opt.stale_after = 0ms;
+  WorkShare<int> a("a", opt);
+  a.observe("b", true, now);
+  std::set<int> theirs;
+  for (int i = 0; i < 50; ++i)
+    if (!a.owns(rid(i))) {
+      a.park(rid(i), i, now);
+      theirs.insert(i);
+    }
+  ASSERT_FALSE(theirs.empty());
+  // b finishes two of them, then dies.
+  const int done1 = *theirs.begin(), done2 = *std::next(theirs.begin());
+  a.done(rid(done1));
+  a.done(rid(done2));
+  EXPECT_TRUE(a.claim(now + 500ms).empty());  // b still alive
+  EXPECT_FALSE(a.expire(now + 900ms));
+  EXPECT_TRUE(a.expire(now + 1500ms));
+  const auto claimed = a.claim(now + 1500ms);
+  std::set<int> got(claimed.begin(), claimed.end());
+  theirs.erase(done1);
+  theirs.erase(done2);
+  EXPECT_EQ(got, theirs);
+  EXPECT_EQ(a.parked(), 0u);
+  EXPECT_TRUE(a.claim(now + 2000ms).empty());
+}
+
+TEST(WorkShare, AStoppedPeerLeavesAtOnceAndDoneRequestsAreNotParked) {
+  const auto now = Clock::now();
+  WorkShare<int> a("a");
+  EXPECT_TRUE(a.observe("b", true, now));
+  EXPECT_FALSE(a.observe("b", true, now));  // no change
+  a.done(rid(7));
+  a.park(rid(7), 7, now);  // its output was seen first
+  EXPECT_EQ(a.parked(), 0u);
+  EXPECT_TRUE(a.observe("b", false, now));  // says stopped
+  EXPECT_EQ(a.live().size(), 1u);
+}
+
+TEST(WorkShare, StaleParkedRequestsAreClaimedEvenWhenTheOwnerLives) {
+  auto now = Clock::now();
+  WorkShareOptions opt;
+  opt.dead_after = 100000ms;
+  opt.stale_after = 2000ms;
+  WorkShare<int> a("a", opt);
+  a.observe("b", true, now);
+  int theirs = -1;
+  for (int i = 0; i < 20 && theirs < 0; ++i)
+    if (!a.owns(rid(i))) theirs = i;
+  ASSERT_GE(theirs, 0);
+  a.park(rid(theirs), theirs, now);
+  EXPECT_TRUE(a.claim(now + 1000ms).empty());
+  EXPECT_EQ(a.claim(now + 3000ms), std::vector<int>{theirs});
+}
+
+TEST(WorkShare, OwnerIsStableAcrossViewsOfTheSameSet) {
+  const std::vector<std::string> live{"a", "b", "c"};
+  for (int i = 0; i < 100; ++i)
+    EXPECT_EQ(WorkShare<int>::owner_of(rid(i), live), WorkShare<int>::owner_of(rid(i), live));
+  EXPECT_EQ(fnv1a64(""), 14695981039346656037ULL);
+  EXPECT_EQ(fnv1a64("a"), 0xaf63dc4c8601ec8cULL);  // FNV-1a 64 test vector
+}
+
+}  // namespace
+}  // namespace aben::component

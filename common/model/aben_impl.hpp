@@ -23,7 +23,9 @@ struct StepCache {
   typename nn::Linear<T>::Cache emb_proj;               // embedding projection (E' -> E)
   // VAB
   typename nn::Linear<T>::Cache vab_proj;               // input h_{k-1} (H, B)
-  std::array<typename nn::Conv2d<T>::Cache, 4> conv;    // inputs of conv1..4
+  Mat vab_u;                                            // (Cm, B) u = P(h_{k-1})
+  Mat vab_dpre1;                                        // (C, P*B) dL/d(conv1 pre-activation), backward
+  std::array<typename nn::Conv2d<T>::Cache, 4> conv;    // inputs of conv2..4 (conv[0] unused)
   std::array<Mat, 4> relu;                              // (C, P*B) outputs of ReLU 1..4
   typename nn::Conv2d<T>::Cache att_conv;               // input relu[2]
   Mat vis_att;                                          // (1, P*B) sigmoid attention map
@@ -33,7 +35,7 @@ struct StepCache {
   nn::LstmStepCache<T> lstm;
   // LAB
   Mat context;                                          // (H, N*B) c_k
-  std::array<typename nn::Conv1d<T>::Cache, 3> lconv;
+  std::array<typename nn::Conv1d<T>::Cache, 3> lconv;   // lconv[0] only without shared products
   std::array<typename nn::BatchNorm<T>::Cache, 3> lbn;
   std::array<Mat, 3> lrelu;                             // (H, N*B)
   typename nn::Conv1d<T>::Cache latt_conv;              // input lrelu[1]
@@ -63,17 +65,40 @@ struct Aben<T>::Impl {
 
   Impl(const AbenConfig& c, nn::ParamStore<T>& s);
 
-  // One decoding step. `vf` (Cm, P*B) is the (pooled) scene map, `h_prev` = h_{k-1} (top layer,
-  // x_e at the first step), `context` (H, N*B) = c_k, `ids` = y_{k-1}. Fills `out` and, with a
+  // The VAB's first convolution of z = v_f + P(h) splits (it is linear) into conv1(v_f), the same
+  // at every step (`a0`, bias included, computed once per batch), and the convolution of the
+  // per-sample constant map P(h), which at pixel p is Weff_p P(h) with Weff_p the sum of the
+  // kernel taps that fall inside the map at p: one (P*C, Cm) x (Cm, B) product per step.
+  Mat vab_weff() const;  // (P*C, Cm) rows p*C..p*C+C-1 = Weff_p
+  void vab_weff_backward(const Mat& dweff);  // accumulates dWeff into conv1's weight gradient
+  // The LAB's first Conv1d over the sliding context: its output at slot t is
+  // sum_m W_m c(t - 1 + m), so the products W_m h_j (stacked: Wst h_j, Wst (3H, H)) are computed
+  // once per h_j and shared by the N steps whose window holds h_j.
+  Mat lab_wst() const;  // (3H, H) block m = W_m = conv1 weight columns [m*H, (m+1)*H)
+  void lab_wst_backward(const Mat& dwst);
+  // conv1 output (H, N*B) at step s from the products q[j] = Wst hist[j] (slot t holds index
+  // max(0, s + 1 - N + t)); and its adjoint, accumulating into dq.
+  void lab_pre1_from_products(const std::vector<Mat>& q, nn::Index s, Mat& pre1) const;
+  void lab_pre1_backward(const Mat& dpre1, nn::Index s, std::vector<Mat>& dq) const;
+
+  // One decoding step. `vf` (Cm, P*B) is the (pooled) scene map, `a0` (C, P*B) = conv1(vf) and
+  // `weff` = vab_weff(); `h_prev` = h_{k-1} (top layer, x_e at the first step), `context`
+  // (H, N*B) = c_k, `ids` = y_{k-1}. `lab_pre1` (H, N*B), when given, is the LAB's first
+  // convolution of the context already computed from shared products. Fills `out` and, with a
   // cache, everything backward needs.
-  void step(const std::vector<int>& ids, const Mat& vf, const Mat& h_prev, const nn::LstmState<T>& prev,
-            nn::LstmState<T>& next, const Mat& context, bool training, StepCache<T>* cache, StepOutput<T>& out);
-  // Backward of one step: takes dL/dh_k (complete) and the LSTM dstate (dL/d state after the
-  // step), returns through `dh_prev` (+=) the gradient w.r.t. h_{k-1}, through dcontext the
-  // gradient w.r.t. c_k, accumulates dvf (+=); updates dstate to dL/d state before the step.
-  void step_backward_heads(StepCache<T>& cache, Mat& dh, Mat& dcontext);
-  void step_backward_core(StepCache<T>& cache, const Mat& dh, nn::LstmState<T>& dstate, const Mat& vf, Mat& dvf,
-                          Mat& dh_prev);
+  void step(const std::vector<int>& ids, const Mat& vf, const Mat& a0, const Mat& weff, const Mat& h_prev,
+            const nn::LstmState<T>& prev, nn::LstmState<T>& next, const Mat& context, const Mat* lab_pre1,
+            bool training, StepCache<T>* cache, StepOutput<T>& out);
+  // Backward of the two heads of one step (generation branch, LAB): adds dL/dh_k into dh, sets
+  // dcontext = dL/dc_k except the path through the first LAB convolution when `dlab_pre1` is
+  // given (then it receives dL/d(conv1 output) instead).
+  void step_backward_heads(StepCache<T>& cache, Mat& dh, Mat& dcontext, Mat* dlab_pre1);
+  // Backward of the decoder and the VAB: takes the complete dL/dh_k and the LSTM dstate (dL/d
+  // state after the step; on return before it), adds dL/dh_{k-1} into dh_prev, the attention
+  // path's dL/dv_f into dvf and conv1's pre-activation gradient into da0 (the caller turns the
+  // sum over steps into conv1's v_f-part gradients once).
+  void step_backward_core(StepCache<T>& cache, const Mat& dh, nn::LstmState<T>& dstate, const Mat& vf,
+                          const Mat& weff, Mat& dvf, Mat& da0, Mat& dh_prev);
 
   Losses run(const AbenBatch<T>& batch, const TrainStepOptions& options, nn::Rng& rng, bool backward);
   std::vector<Generation> generate(const AbenBatch<T>& batch, const DecodeOptions& options);

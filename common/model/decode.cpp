@@ -61,6 +61,8 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
 
   const Mat xe = nn::tanh_forward<T>(enc.forward(encode_input(batch)));
   const Mat vf_all = pooled_scene(batch.scene);
+  const Mat a0_all = vab_conv[0]->forward(vf_all, nn::Spatial{config.vab_map_h(), config.vab_map_w()});
+  const Mat weff = vab_weff();
 
   Columns<T> cols;
   cols.h_prev = xe;
@@ -82,8 +84,9 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
     for (nn::Index t = 0; t < n; ++t)
       for (nn::Index j = 0; j < cols_n; ++j) context.col(j * n + t) = cols.window[static_cast<std::size_t>(t)].col(j);
     const Mat vf = gather<T>(vf_all, cols.sample, pixels);
+    const Mat a0 = gather<T>(a0_all, cols.sample, pixels);
     nn::LstmState<T> next;
-    step(ids, vf, cols.h_prev, cols.state, next, context, false, nullptr, out);
+    step(ids, vf, a0, weff, cols.h_prev, cols.state, next, context, nullptr, false, nullptr, out);
     Mat logp = nn::log_softmax<T>(out.logit_g);
     // [PAD] and BOS are never targets: never emit them.
     logp.row(config.pad_id).setConstant(-std::numeric_limits<T>::infinity());

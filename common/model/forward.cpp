@@ -2,6 +2,7 @@
 // scheduled-sampling) pass over a batch with back-propagation through time.
 #include "model/aben_impl.hpp"
 #include "nn/activations.hpp"
+#include "nn/gemm.hpp"
 #include "nn/loss.hpp"
 #include "nn/pooling.hpp"
 
@@ -108,19 +109,93 @@ void Aben<T>::Impl::build_context(const std::vector<Mat>& hist, nn::Index s, Mat
 }
 
 template <typename T>
-void Aben<T>::Impl::step(const std::vector<int>& ids, const Mat& vf, const Mat& h_prev, const nn::LstmState<T>& prev,
-                         nn::LstmState<T>& next, const Mat& context, bool training, StepCache<T>* cache,
-                         StepOutput<T>& out) {
+nn::Mat<T> Aben<T>::Impl::vab_weff() const {
+  const nn::Index c = config.vab_channels, cm = config.map_channels;
+  const nn::Index mh = config.vab_map_h(), mw = config.vab_map_w();
+  const auto w = vab_conv[0]->weight().value();  // (C, 9*Cm), column (ky*3 + kx)*Cm + c_in
+  Mat weff = Mat::Zero(pixels * c, cm);
+  for (nn::Index y = 0; y < mh; ++y)
+    for (nn::Index x = 0; x < mw; ++x)
+      for (nn::Index ky = 0; ky < 3; ++ky)
+        for (nn::Index kx = 0; kx < 3; ++kx) {
+          const nn::Index iy = y - 1 + ky, ix = x - 1 + kx;
+          if (iy < 0 || iy >= mh || ix < 0 || ix >= mw) continue;
+          weff.middleRows((y * mw + x) * c, c) += w.middleCols((ky * 3 + kx) * cm, cm);
+        }
+  return weff;
+}
+
+template <typename T>
+void Aben<T>::Impl::vab_weff_backward(const Mat& dweff) {
+  const nn::Index c = config.vab_channels, cm = config.map_channels;
+  const nn::Index mh = config.vab_map_h(), mw = config.vab_map_w();
+  auto g = vab_conv[0]->weight().grad();
+  for (nn::Index y = 0; y < mh; ++y)
+    for (nn::Index x = 0; x < mw; ++x)
+      for (nn::Index ky = 0; ky < 3; ++ky)
+        for (nn::Index kx = 0; kx < 3; ++kx) {
+          const nn::Index iy = y - 1 + ky, ix = x - 1 + kx;
+          if (iy < 0 || iy >= mh || ix < 0 || ix >= mw) continue;
+          g.middleCols((ky * 3 + kx) * cm, cm) += dweff.middleRows((y * mw + x) * c, c);
+        }
+}
+
+template <typename T>
+nn::Mat<T> Aben<T>::Impl::lab_wst() const {
+  const nn::Index h = config.hidden;
+  const auto w = lab_conv[0]->weight().value();  // (H, 3H), column kx*H + c_in
+  Mat wst(3 * h, h);
+  for (nn::Index m = 0; m < 3; ++m) wst.middleRows(m * h, h) = w.middleCols(m * h, h);
+  return wst;
+}
+
+template <typename T>
+void Aben<T>::Impl::lab_wst_backward(const Mat& dwst) {
+  const nn::Index h = config.hidden;
+  auto g = lab_conv[0]->weight().grad();
+  for (nn::Index m = 0; m < 3; ++m) g.middleCols(m * h, h) += dwst.middleRows(m * h, h);
+}
+
+template <typename T>
+void Aben<T>::Impl::lab_pre1_from_products(const std::vector<Mat>& q, nn::Index s, Mat& pre1) const {
+  const nn::Index n = config.context, h = config.hidden, batch = q[0].cols();
+  pre1.setZero(h, n * batch);
+  for (nn::Index t = 0; t < n; ++t)
+    for (nn::Index m = 0; m < 3; ++m) {
+      const nn::Index slot = t - 1 + m;
+      if (slot < 0 || slot >= n) continue;
+      const Mat& qj = q[static_cast<std::size_t>(std::max<nn::Index>(0, s + 1 - n + slot))];
+      for (nn::Index b = 0; b < batch; ++b) pre1.col(b * n + t) += qj.block(m * h, b, h, 1);
+    }
+}
+
+template <typename T>
+void Aben<T>::Impl::lab_pre1_backward(const Mat& dpre1, nn::Index s, std::vector<Mat>& dq) const {
+  const nn::Index n = config.context, h = config.hidden, batch = dpre1.cols() / n;
+  for (nn::Index t = 0; t < n; ++t)
+    for (nn::Index m = 0; m < 3; ++m) {
+      const nn::Index slot = t - 1 + m;
+      if (slot < 0 || slot >= n) continue;
+      Mat& dqj = dq[static_cast<std::size_t>(std::max<nn::Index>(0, s + 1 - n + slot))];
+      for (nn::Index b = 0; b < batch; ++b) dqj.block(m * h, b, h, 1) += dpre1.col(b * n + t);
+    }
+}
+
+template <typename T>
+void Aben<T>::Impl::step(const std::vector<int>& ids, const Mat& vf, const Mat& a0, const Mat& weff,
+                         const Mat& h_prev, const nn::LstmState<T>& prev, nn::LstmState<T>& next, const Mat& context,
+                         const Mat* lab_pre1, bool training, StepCache<T>* cache, StepOutput<T>& out) {
   const nn::Index batch = h_prev.cols(), n = config.context, hid = config.hidden;
   const nn::Spatial map{config.vab_map_h(), config.vab_map_w()};
-  // ---- VAB: z = v_f + P(h_{k-1}); four 3x3 ReLU convolutions; two heads.
-  Mat z = nn::add_per_sample<T>(vf, vab_proj.forward(h_prev, cache ? &cache->vab_proj : nullptr), pixels);
-  Mat a = std::move(z);
+  // ---- VAB: conv1(v_f + P(h_{k-1})) = a0 + Weff P(h_{k-1}); three more 3x3 ReLU convolutions.
+  Mat u = vab_proj.forward(h_prev, cache ? &cache->vab_proj : nullptr);  // (Cm, B)
+  Mat pre1 = a0;                                                           // (C, P*B)
+  nn::gemm<T>(weff, false, u, false, nn::MatMap<T>(pre1.data(), pixels * config.vab_channels, batch), T(1), T(1));
   std::array<Mat, 4> local_relu;
   std::array<Mat, 4>& relu = cache ? cache->relu : local_relu;
-  for (std::size_t i = 0; i < 4; ++i) {
-    relu[i] = nn::relu_forward<T>(vab_conv[i]->forward(i == 0 ? a : relu[i - 1], map, cache ? &cache->conv[i] : nullptr));
-  }
+  relu[0] = nn::relu_forward<T>(pre1);
+  for (std::size_t i = 1; i < 4; ++i)
+    relu[i] = nn::relu_forward<T>(vab_conv[i]->forward(relu[i - 1], map, cache ? &cache->conv[i] : nullptr));
   out.vis_att = nn::sigmoid_forward<T>(vab_att.forward(relu[2], map, cache ? &cache->att_conv : nullptr));
   out.logit_v = vab_cls.forward(nn::global_avg_pool_forward<T>(relu[3], pixels), cache ? &cache->vab_cls : nullptr);
   const Mat v = vab_out.forward(nn::global_avg_pool_forward<T>(nn::scale_columns<T>(vf, out.vis_att), pixels),
@@ -136,7 +211,8 @@ void Aben<T>::Impl::step(const std::vector<int>& ids, const Mat& vf, const Mat& 
   std::array<Mat, 3> local_lrelu;
   std::array<Mat, 3>& lrelu = cache ? cache->lrelu : local_lrelu;
   for (std::size_t i = 0; i < 3; ++i) {
-    const Mat conv = lab_conv[i]->forward(i == 0 ? context : lrelu[i - 1], n, cache ? &cache->lconv[i] : nullptr);
+    const Mat conv = i == 0 ? (lab_pre1 ? *lab_pre1 : lab_conv[0]->forward(context, n, cache ? &cache->lconv[0] : nullptr))
+                            : lab_conv[i]->forward(lrelu[i - 1], n, cache ? &cache->lconv[i] : nullptr);
     lrelu[i] = nn::relu_forward<T>(lab_bn[i]->forward(conv, training, cache ? &cache->lbn[i] : nullptr));
   }
   out.lin_att = nn::sigmoid_forward<T>(lab_att_bn.forward(
@@ -157,6 +233,7 @@ void Aben<T>::Impl::step(const std::vector<int>& ids, const Mat& vf, const Mat& 
   out.logit_g = gen_out.forward(d1, cache ? &cache->gen[2] : nullptr);
   if (cache) {
     cache->in_ids = ids;
+    cache->vab_u = std::move(u);
     cache->vis_att = out.vis_att;
     cache->lin_att = out.lin_att;
     cache->context = context;
@@ -164,7 +241,7 @@ void Aben<T>::Impl::step(const std::vector<int>& ids, const Mat& vf, const Mat& 
 }
 
 template <typename T>
-void Aben<T>::Impl::step_backward_heads(StepCache<T>& c, Mat& dh, Mat& dcontext) {
+void Aben<T>::Impl::step_backward_heads(StepCache<T>& c, Mat& dh, Mat& dcontext, Mat* dlab_pre1) {
   const nn::Index n = config.context, hid = config.hidden;
   const nn::Index batch = c.dlogit_g.cols();
   // ---- generation branch.
@@ -184,17 +261,17 @@ void Aben<T>::Impl::step_backward_heads(StepCache<T>& c, Mat& dh, Mat& dcontext)
   dr[1] = lab_att.backward(datt, c.latt_conv);
   for (int i = 2; i >= 0; --i) {
     const auto si = static_cast<std::size_t>(i);
-    Mat dx = lab_conv[si]->backward(lab_bn[si]->backward(nn::relu_backward<T>(dr[si], c.lrelu[si]), c.lbn[si]),
-                                    c.lconv[si]);
-    if (i > 0) accumulate<T>(dr[si - 1], std::move(dx));
-    else dcontext += dx;
+    Mat dconv = lab_bn[si]->backward(nn::relu_backward<T>(dr[si], c.lrelu[si]), c.lbn[si]);
+    if (i > 0) accumulate<T>(dr[si - 1], lab_conv[si]->backward(dconv, c.lconv[si]));
+    else if (dlab_pre1) *dlab_pre1 = std::move(dconv);
+    else dcontext += lab_conv[0]->backward(dconv, c.lconv[0]);
   }
 }
 
 template <typename T>
 void Aben<T>::Impl::step_backward_core(StepCache<T>& c, const Mat& dh, nn::LstmState<T>& dstate, const Mat& vf,
-                                       Mat& dvf, Mat& dh_prev) {
-  const nn::Index hid = config.hidden;
+                                       const Mat& weff, Mat& dvf, Mat& da0, Mat& dh_prev) {
+  const nn::Index hid = config.hidden, batch = dh.cols();
   // ---- decoder.
   const Mat dx = lstm.step_backward(dh, dstate, c.lstm);
   Mat demb = dx.topRows(config.embed);
@@ -208,17 +285,16 @@ void Aben<T>::Impl::step_backward_core(StepCache<T>& c, const Mat& dh, nn::LstmS
   std::array<Mat, 4> dr;
   dr[3] = nn::global_avg_pool_backward<T>(vab_cls.backward(c.dlogit_v, c.vab_cls), pixels);
   dr[2] = vab_att.backward(nn::sigmoid_backward<T>(datt, c.vis_att), c.att_conv);
-  for (int i = 3; i >= 0; --i) {
+  for (int i = 3; i >= 1; --i) {
     const auto si = static_cast<std::size_t>(i);
-    Mat dxi = vab_conv[si]->backward(nn::relu_backward<T>(dr[si], c.relu[si]), c.conv[si]);
-    if (i > 0) {
-      accumulate<T>(dr[si - 1], std::move(dxi));
-    } else {
-      // z = v_f + P(h_{k-1})
-      dvf += dxi;
-      dh_prev += vab_proj.backward(nn::sum_pixels<T>(dxi, pixels), c.vab_proj);
-    }
+    accumulate<T>(dr[si - 1], vab_conv[si]->backward(nn::relu_backward<T>(dr[si], c.relu[si]), c.conv[si]));
   }
+  // conv1: pre1 = a0 + Weff u, u = P(h_{k-1}).
+  c.vab_dpre1 = nn::relu_backward<T>(dr[0], c.relu[0]);
+  da0 += c.vab_dpre1;
+  Mat du(config.map_channels, batch);
+  nn::gemm<T>(weff, true, nn::ConstMatMap<T>(c.vab_dpre1.data(), pixels * config.vab_channels, batch), false, du);
+  dh_prev += vab_proj.backward(du, c.vab_proj);
 }
 
 template <typename T>
@@ -259,8 +335,16 @@ Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& opt
   typename nn::Linear<T>::Cache enc_cache;
   const Mat xe = nn::tanh_forward<T>(enc.forward(encode_input(batch), backward ? &enc_cache : nullptr));
   const Mat vf = pooled_scene(batch.scene);
+  const nn::Spatial map{config.vab_map_h(), config.vab_map_w()};
+  typename nn::Conv2d<T>::Cache a0_cache;
+  const Mat a0 = vab_conv[0]->forward(vf, map, backward ? &a0_cache : nullptr);
+  const Mat weff = vab_weff();
+  const Mat wst = lab_wst();
   std::vector<Mat> hist(static_cast<std::size_t>(steps) + 1);
+  std::vector<Mat> q(static_cast<std::size_t>(steps) + 1);  // q[j] = Wst hist[j] (3H, B)
   hist[0] = xe;
+  q[0] = nn::matmul<T>(wst, false, xe, false);
+  Mat lab_pre1;
   nn::LstmState<T> state;
   for (nn::Index l = 0; l < config.lstm_layers; ++l) {
     state.h.push_back(xe);
@@ -282,11 +366,14 @@ Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& opt
       }
     }
     build_context(hist, s, context);
+    lab_pre1_from_products(q, s, lab_pre1);
     StepCache<T>* cache = backward ? &caches[static_cast<std::size_t>(s)] : nullptr;
     nn::LstmState<T> next;
-    step(ids, vf, hist[static_cast<std::size_t>(s)], state, next, context, training, cache, out);
+    step(ids, vf, a0, weff, hist[static_cast<std::size_t>(s)], state, next, context, &lab_pre1, training, cache,
+         out);
     state = std::move(next);
     hist[static_cast<std::size_t>(s) + 1] = out.h;
+    q[static_cast<std::size_t>(s) + 1] = nn::matmul<T>(wst, false, out.h, false);
     const auto& tgt = targets[static_cast<std::size_t>(s)];
     sum_v += nn::softmax_cross_entropy<T>(out.logit_v, tgt, config.pad_id, scale, cache ? &cache->dlogit_v : nullptr)
                  .loss_sum;
@@ -310,17 +397,41 @@ Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& opt
   const nn::Index n = config.context;
   std::vector<Mat> dhist(static_cast<std::size_t>(steps) + 1, Mat::Zero(config.hidden, b));
   nn::LstmState<T> dstate;  // dL/d(state after step s); empty = zeros
+  std::vector<Mat> dq(static_cast<std::size_t>(steps) + 1, Mat::Zero(3 * config.hidden, b));
   Mat dvf = Mat::Zero(vf.rows(), vf.cols());
-  Mat dcontext;
+  Mat da0 = Mat::Zero(a0.rows(), a0.cols());
+  Mat dcontext, dlab_pre1;
   for (nn::Index s = steps - 1; s >= 0; --s) {
     auto& c = caches[static_cast<std::size_t>(s)];
     Mat& dh = dhist[static_cast<std::size_t>(s) + 1];
-    step_backward_heads(c, dh, dcontext);
+    step_backward_heads(c, dh, dcontext, &dlab_pre1);
     for (nn::Index t = 0; t < n; ++t) {
       Mat& target = dhist[static_cast<std::size_t>(std::max<nn::Index>(0, s + 1 - n + t))];
       for (nn::Index i = 0; i < b; ++i) target.col(i) += dcontext.col(i * n + t);
     }
-    step_backward_core(c, dh, dstate, vf, dvf, dhist[static_cast<std::size_t>(s)]);
+    lab_pre1_backward(dlab_pre1, s, dq);
+    // Every step that reads h_{s+1} is done: add the shared LAB products' gradient.
+    nn::gemm<T>(wst, true, dq[static_cast<std::size_t>(s) + 1], false, dh, T(1), T(1));
+    step_backward_core(c, dh, dstate, vf, weff, dvf, da0, dhist[static_cast<std::size_t>(s)]);
+  }
+  nn::gemm<T>(wst, true, dq[0], false, dhist[0], T(1), T(1));
+  // Weight gradients of the shared products, one GEMM each over all steps.
+  {
+    Mat dq_all(3 * config.hidden, (steps + 1) * b), h_all(config.hidden, (steps + 1) * b);
+    for (nn::Index j = 0; j <= steps; ++j) {
+      dq_all.middleCols(j * b, b) = dq[static_cast<std::size_t>(j)];
+      h_all.middleCols(j * b, b) = hist[static_cast<std::size_t>(j)];
+    }
+    lab_wst_backward(nn::matmul<T>(dq_all, false, h_all, true));
+    const nn::Index pc = pixels * config.vab_channels;
+    Mat dp_all(pc, steps * b), u_all(config.map_channels, steps * b);
+    for (nn::Index j = 0; j < steps; ++j) {
+      const auto& c = caches[static_cast<std::size_t>(j)];
+      dp_all.middleCols(j * b, b) = nn::ConstMatMap<T>(c.vab_dpre1.data(), pc, b);
+      u_all.middleCols(j * b, b) = c.vab_u;
+    }
+    vab_weff_backward(nn::matmul<T>(dp_all, false, u_all, true));
+    dvf += vab_conv[0]->backward(da0, a0_cache);  // conv1's v_f part: weight, bias, dL/dv_f
   }
   Mat dxe = dhist[0];
   for (const auto& dh0 : dstate.h) dxe += dh0;  // x_e is h_0 of every layer

@@ -1,0 +1,4 @@
+# The ABEN network at the sizes of the PyTorch reference figures (docs/performance.md, "Model").
+aben_add_executable(model_bench
+  SOURCES model_bench.cpp
+  LIBS aben_model nlohmann_json::nlohmann_json)

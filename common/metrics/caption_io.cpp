@@ -11,10 +11,7 @@ namespace {
 
 using nlohmann::json;
 
-struct Record {
-  json value;
-  std::string where;  // "path:12" or "path: item 4"
-};
+using Record = JsonRecord;
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -182,6 +179,9 @@ void check_unique(const std::vector<T>& items, const std::string& path) {
 }
 
 }  // namespace
+
+std::vector<JsonRecord> read_json_records(const std::string& path) { return read_records(path); }
+std::string json_record_id(const JsonRecord& record) { return get_id(record); }
 
 std::vector<Prediction> read_predictions(const std::string& path) {
   std::vector<Prediction> out;

@@ -10,6 +10,8 @@
 // Ids may be strings or integers (integers are used in their decimal form).
 // Errors throw CaptionInputError with a message naming the file, the line (JSON Lines) or
 // item index (and id when known), and the field.
+#include <nlohmann/json.hpp>
+
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -34,6 +36,19 @@ struct ReferenceSet {
   std::vector<std::string> references;
   std::string where;
 };
+
+// One object of an input file with where it came from ("path:12" for JSON Lines,
+// "path: item 4" for an array), for readers of other item files (scene_targets.hpp).
+struct JsonRecord {
+  nlohmann::json value;  // always an object
+  std::string where;
+};
+
+// The objects of a file in any of the layouts above. Throws CaptionInputError on an
+// unreadable, empty or malformed file, or an element that is not an object.
+std::vector<JsonRecord> read_json_records(const std::string& path);
+// The record's "id" (a non-empty string, or an integer in decimal); throws CaptionInputError.
+std::string json_record_id(const JsonRecord& record);
 
 std::vector<Prediction> read_predictions(const std::string& path);
 std::vector<ReferenceSet> read_references(const std::string& path);

@@ -34,9 +34,10 @@ struct ItemScores {
   double meteor = 0.0;
   double rouge_l = 0.0;
   double cider = 0.0;
-  // Extension point: the simulator's referential check (common/sim) fills this when a
-  // scene file is given; absent otherwise.
+  // The simulator's referential check (referential_success.hpp): 1 when the candidate
+  // picks out the target and only it, 0 otherwise; absent for an item without a scene.
   std::optional<double> referential_success;
+  std::string referential_reason;  // check_reference's reason ("unique", "ambiguous: 3 candidates", ...)
 };
 
 struct CorpusScores {
@@ -45,7 +46,11 @@ struct CorpusScores {
   double meteor = 0.0;
   double rouge_l = 0.0;
   double cider = 0.0;
-  std::optional<double> referential_success;  // see ItemScores
+  // Share of the scored items (those with a scene) whose candidate passes the referential
+  // check; absent when no item was checked. Output name "Referential_success".
+  std::optional<double> referential_success;
+  std::size_t referential_scored = 0;  // items checked (the share's denominator)
+  std::size_t referential_passed = 0;
   BleuStats bleu_stats;
   MeteorStats meteor_stats;     // summed statistics (meaningful for the 1.5 variant)
   std::string meteor_variant;   // MeteorOptions::name

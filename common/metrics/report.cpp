@@ -55,7 +55,10 @@ void write_corpus_report(std::ostream& out, const CorpusScores& s, ReportFormat 
         if (name == "METEOR" && !has_meteor) continue;
         j[std::string(name)] = s.get(name);
       }
-      if (s.referential_success) j["referential_success"] = *s.referential_success;
+      if (s.referential_success) {
+        j[std::string(kReferentialName)] = *s.referential_success;
+        if (s.referential_scored) j[std::string(kReferentialItemsName)] = s.referential_scored;
+      }
       out << j.dump(1) << "\n";
       break;
     }
@@ -65,23 +68,32 @@ void write_corpus_report(std::ostream& out, const CorpusScores& s, ReportFormat 
         if (name == "METEOR" && !has_meteor) continue;
         out << name << "," << number(s.get(name)) << "\n";
       }
-      if (s.referential_success) out << "referential_success," << number(*s.referential_success) << "\n";
+      if (s.referential_success) {
+        out << kReferentialName << "," << number(*s.referential_success) << "\n";
+        if (s.referential_scored) out << kReferentialItemsName << "," << s.referential_scored << "\n";
+      }
       break;
     case ReportFormat::kText: {
       out << s.n_items << " items, tokenizer " << kTokenizerName;
       if (has_meteor) out << ", METEOR setting \"" << s.meteor_variant << "\"";
       out << "\n";
-      char line[80];
-      std::snprintf(line, sizeof line, "%-10s %10s\n", "metric", "score");
+      char line[160];
+      std::snprintf(line, sizeof line, "%-11s %10s\n", "metric", "score");
       out << line;
       for (auto name : kMetricNames) {
         if (name == "METEOR" && !has_meteor) continue;
-        std::snprintf(line, sizeof line, "%-10s %10.6f\n", std::string(name).c_str(), s.get(name));
+        std::snprintf(line, sizeof line, "%-11s %10.6f\n", std::string(name).c_str(), s.get(name));
         out << line;
       }
       if (s.referential_success) {
-        std::snprintf(line, sizeof line, "%-10s %10.6f\n", "RefSucc", *s.referential_success);
+        std::snprintf(line, sizeof line, "%-11s %10.6f", "Referential", *s.referential_success);
         out << line;
+        if (s.referential_scored) {
+          out << "  (" << s.referential_passed << " of " << s.referential_scored << " items with a scene pass";
+          if (s.referential_scored < s.n_items) out << "; " << s.n_items - s.referential_scored << " without a scene not scored";
+          out << ")";
+        }
+        out << "\n";
       }
       if (has_meteor && s.meteor_variant == "1.5") out << "note: " << kParaphraseNote << "\n";
       break;
@@ -97,7 +109,7 @@ void write_per_item(std::ostream& out, const CorpusScores& s, bool csv) {
     out << "id";
     for (auto name : kMetricNames)
       if (name != "METEOR" || has_meteor) out << "," << name;
-    if (has_referential) out << ",referential_success";
+    if (has_referential) out << "," << kReferentialName << ",referential_reason";
     out << "\n";
   }
   for (const auto& item : s.items) {
@@ -105,14 +117,19 @@ void write_per_item(std::ostream& out, const CorpusScores& s, bool csv) {
       out << csv_field(item.id);
       for (auto name : kMetricNames)
         if (name != "METEOR" || has_meteor) out << "," << number(item_metric(item, name));
-      if (has_referential) out << "," << (item.referential_success ? number(*item.referential_success) : "");
+      if (has_referential)
+        out << "," << (item.referential_success ? number(*item.referential_success) : "") << ","
+            << (item.referential_success ? csv_field(item.referential_reason) : "");
       out << "\n";
     } else {
       nlohmann::ordered_json j;
       j["id"] = item.id;
       for (auto name : kMetricNames)
         if (name != "METEOR" || has_meteor) j[std::string(name)] = item_metric(item, name);
-      if (item.referential_success) j["referential_success"] = *item.referential_success;
+      if (item.referential_success) {
+        j[std::string(kReferentialName)] = *item.referential_success;
+        j["referential_reason"] = item.referential_reason;
+      }
       out << j.dump() << "\n";
     }
   }

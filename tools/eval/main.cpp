@@ -2,7 +2,8 @@
 // against references, or of a golden-format file.
 //   aben-eval --predictions P --references R [--format text|json|csv] [--per-item FILE]
 //   aben-eval --golden cases_public.json --format json --meteor nltk
-// (A --scenes FILE option for the simulator's referential success will come with common/sim.)
+//   aben-eval -p P -r R --scenes scenes.jsonl    # + referential success (common/sim's check)
+//   aben-eval -p P -r R --data data/aben-sim     # scenes of a data set, by sample id
 #include <CLI/CLI.hpp>
 
 #include <fstream>
@@ -11,12 +12,14 @@
 #include "metrics/caption_io.hpp"
 #include "metrics/corpus.hpp"
 #include "metrics/report.hpp"
+#include "metrics/scene_targets.hpp"
 #include "util/log.hpp"
 
 namespace {
 
 struct EvalConfig {
   std::string predictions, references, golden, per_item, format = "text", meteor = "1.5";
+  std::string scenes, data_dir;
   std::string wordnet_dir = aben::metrics::kDefaultWordNetDir;
   int threads = 0;
   bool no_meteor = false, quiet = false, progress = false;
@@ -37,6 +40,30 @@ int run(const EvalConfig& cfg) {
       aben::log::warn("aben-eval: ", unused.size(), " reference id(s) without a prediction are not scored (first: \"",
                       unused.front(), "\"); CIDEr's document frequencies use the scored items only");
   }
+  // Scenes for the referential check, read before scoring so a bad file fails fast.
+  SceneTable scenes;
+  const bool referential = !cfg.scenes.empty() || !cfg.data_dir.empty();
+  if (referential) {
+    const std::string source = cfg.scenes.empty() ? cfg.data_dir + " (--data)" : cfg.scenes;
+    scenes = cfg.scenes.empty() ? scene_targets_from_dataset(aben::data::load_dataset(cfg.data_dir))
+                                : read_scene_targets(cfg.scenes);
+    std::size_t with_scene = 0;
+    std::string first_missing;
+    for (const auto& item : items) {
+      if (scenes.count(item.id))
+        ++with_scene;
+      else if (first_missing.empty())
+        first_missing = item.id;
+    }
+    if (with_scene == 0)
+      throw std::runtime_error(source + ": none of the " + std::to_string(items.size()) +
+                               " prediction ids has a scene (first id: \"" + items.front().id + "\")");
+    if (with_scene < items.size() && !cfg.quiet)
+      aben::log::warn("aben-eval: ", items.size() - with_scene, " of ", items.size(),
+                      " item(s) have no scene in ", source, " and are left out of Referential (first: \"",
+                      first_missing, "\")");
+  }
+
   ScoreOptions opt;
   opt.per_item = !cfg.per_item.empty();
   opt.compute_meteor = !cfg.no_meteor;
@@ -44,7 +71,8 @@ int run(const EvalConfig& cfg) {
   opt.meteor.wordnet_dir = cfg.wordnet_dir;
   opt.threads = cfg.threads;
   opt.show_progress = !cfg.quiet && (cfg.progress || items.size() >= 2000);
-  const CorpusScores scores = score_corpus(items, opt);
+  CorpusScores scores = score_corpus(items, opt);
+  if (referential) add_referential_success(scores, items, scenes, cfg.threads);
   if (opt.compute_meteor && opt.meteor.name == "1.5" && format != ReportFormat::kText && !cfg.quiet)
     aben::log::info("aben-eval: ", kParaphraseNote);
   write_corpus_report(std::cout, scores, format);
@@ -79,6 +107,15 @@ int main(int argc, char** argv) {
   preds->needs(refs);
   refs->needs(preds);
   golden->excludes(preds)->excludes(refs);
+  auto* scenes = app.add_option("--scenes", cfg.scenes,
+                                 "Scenes for the referential success: JSON array or JSON Lines of {id, target_id, "
+                                 "scene} (scene: the simulator's scene-graph object)")
+                      ->check(CLI::ExistingFile);
+  auto* data = app.add_option("--data", cfg.data_dir,
+                              "Data set folder (annotations.json): referential success with its scene graphs, "
+                              "looked up by sample id")
+                   ->check(CLI::ExistingDirectory);
+  scenes->excludes(data);
   app.add_option("--format,-f", cfg.format, "Output: text, json or csv")
       ->check(CLI::IsMember({"text", "json", "csv"}))
       ->capture_default_str();

@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstring>
 #include <functional>
@@ -32,26 +33,33 @@ using nn::Index;
 using nn::Mat;
 
 struct Timing {
-  double best = 0, median = 0;
+  double best = 0, median = 0;  // wall seconds per call
+  double cpu_best = 0;          // process CPU seconds of the call with the best CPU time: with
+                                // OPENBLAS_NUM_THREADS=1 the load-independent work figure
   int reps = 0;
 };
 
 Timing time_call(const std::function<void()>& fn, double min_seconds, int min_reps) {
   fn();  // warm-up (allocations, OpenBLAS threads)
   std::vector<double> t;
+  double cpu_best = 1e300;
   const auto start = std::chrono::steady_clock::now();
   while (static_cast<int>(t.size()) < min_reps ||
          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < min_seconds) {
     const auto a = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     fn();
+    cpu_best = std::min(cpu_best, static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
     t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
     if (t.size() >= 100) break;
   }
   std::sort(t.begin(), t.end());
-  return {t.front(), t[t.size() / 2], static_cast<int>(t.size())};
+  return {t.front(), t[t.size() / 2], cpu_best, static_cast<int>(t.size())};
 }
 
-nlohmann::json to_json(const Timing& t) { return {{"best_s", t.best}, {"median_s", t.median}, {"reps", t.reps}}; }
+nlohmann::json to_json(const Timing& t) {
+  return {{"best_s", t.best}, {"median_s", t.median}, {"cpu_best_s", t.cpu_best}, {"reps", t.reps}};
+}
 
 Mat<float> random(Index r, Index c, nn::Rng& rng) {
   Mat<float> m(r, c);
@@ -186,12 +194,17 @@ nlohmann::json bench_config(const std::string& name, AbenConfig c, double pytorc
 int main(int argc, char** argv) {
   bool quick = false, pool = true;
   std::string only;
+  int custom_h = 0, custom_c = 0;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) quick = true;
     else if (std::strcmp(argv[i], "--no-pool") == 0) pool = false;
     else if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) only = argv[++i];
+    else if (std::strcmp(argv[i], "--custom") == 0 && i + 2 < argc) {
+      custom_h = std::stoi(argv[++i]);
+      custom_c = std::stoi(argv[++i]);
+    }
     else {
-      std::cerr << "usage: model_bench [--quick] [--no-pool] [--only paper|H256_C128]\n";
+      std::cerr << "usage: model_bench [--quick] [--no-pool] [--only paper|H256_C128|cpu] [--custom H C]\n";
       return 2;
     }
   }
@@ -209,6 +222,17 @@ int main(int argc, char** argv) {
   if (only.empty() || only == "paper") out["results"].push_back(bench_config("paper", paper, 7.06, 0.446, quick));
   if (only.empty() || only == "H256_C128")
     out["results"].push_back(bench_config("H256_C128", small, 1.05, 0.074, quick));
+  if (only == "cpu") {
+    AbenConfig cpu = AbenConfig::preset("cpu");  // the preset as shipped (no PyTorch figure)
+    out["results"].push_back(bench_config("cpu", cpu, 0, 0, quick));
+  }
+  if (custom_h > 0) {
+    AbenConfig c = AbenConfig::preset("cpu");
+    c.hidden = c.embed = c.gen_hidden = custom_h;
+    c.vab_channels = custom_c;
+    c.vab_avg_pool = pool;
+    out["results"].push_back(bench_config("custom", c, 0, 0, quick));
+  }
   out["load_average_1min_after"] = load_average();
   std::cout << out.dump(2) << std::endl;
   return 0;

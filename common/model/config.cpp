@@ -106,10 +106,11 @@ AbenConfig AbenConfig::preset(std::string_view name) {
     c.context = 10;
     c.vab_avg_pool = true;
   } else if (name == "cpu") {
-    // Sized for the full default training (2,295 pairs, many epochs) in about 30 minutes on 2
-    // cores; see docs/performance.md ("Model").
-    c.hidden = c.embed = c.gen_hidden = 256;
-    c.vab_channels = 128;
+    // Sized for the full default training (2,295 pairs = 72 batches of 32, ~100 epochs) in about
+    // 30 minutes on 2 cores: a 16-step training step costs ~0.23 s of one core (model_bench
+    // --custom 128 64 with OPENBLAS_NUM_THREADS=1); see docs/performance.md ("Model").
+    c.hidden = c.embed = c.gen_hidden = 128;
+    c.vab_channels = 64;
     c.lstm_layers = 3;
     c.context = 10;
     c.vab_avg_pool = true;

@@ -171,6 +171,18 @@ TEST(Lstm, StepByStepEqualsTheSequenceVersion) {
   }
 }
 
+TEST(Lstm, StepForwardMayUpdateTheStateInPlace) {
+  LstmFixture fx;
+  LstmState<double> a = fx.init, next, b = fx.init;
+  for (std::size_t t = 0; t < fx.xs.size(); ++t) {
+    const Mat<double> h1 = fx.lstm.step_forward(fx.xs[t], a, next);
+    a = next;
+    const Mat<double> h2 = fx.lstm.step_forward(fx.xs[t], b, b);  // prev and next are one object
+    EXPECT_EQ(h1, h2) << "step " << t;
+  }
+  for (std::size_t l = 0; l < 2; ++l) EXPECT_EQ(a.c[l], b.c[l]);
+}
+
 TEST(Lstm, FloatAndDoubleAgree) {
   ParamStore<float> sf(3);
   ParamStore<double> sd(3);

@@ -8,6 +8,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "data/dataset.hpp"
+#include "data/simulated_dataset.hpp"
+#include "hand_scene.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -199,6 +203,131 @@ TEST_F(EvalCli, UsageErrors) {
   EXPECT_NE(run("--golden /nonexistent.json").code, 0);
   const CliResult only_p = run("-p " + kCases);
   EXPECT_NE(only_p.code, 0);
+}
+
+// Four predictions, three with a scene: "the cup" of a scene with three cups fails, the
+// cup named by its relation to the apple and the blue glass pass; the bear has no scene.
+class EvalCliScenes : public EvalCli {
+ protected:
+  void SetUp() override {
+    EvalCli::SetUp();
+    preds_ = write("p.jsonl",
+                   "{\"id\": \"type-only\", \"candidate\": \"bring me the cup\"}\n"
+                   "{\"id\": \"relation\", \"candidate\": \"bring me the red cup to the left of the apple\"}\n"
+                   "{\"id\": \"no-scene\", \"candidate\": \"bring me the teddy bear\"}\n"
+                   "{\"id\": \"colour\", \"candidate\": \"take the blue glass\"}\n")
+                 .string();
+    refs_ = write("r.jsonl",
+                  "{\"id\": \"type-only\", \"references\": [\"bring me the red cup to the left of the apple\"]}\n"
+                  "{\"id\": \"relation\", \"references\": [\"bring me the red cup left of the apple\"]}\n"
+                  "{\"id\": \"no-scene\", \"references\": [\"bring me the teddy bear\"]}\n"
+                  "{\"id\": \"colour\", \"references\": [\"take the glass on the wagon\"]}\n")
+                .string();
+    scene_ = aben::metrics::test::hand_scene();
+    scenes_ = write("scenes.jsonl", line("type-only", 0) + line("relation", 0) + line("colour", 3)).string();
+  }
+  std::string line(const std::string& id, int target) const {
+    return json{{"id", id}, {"target_id", target}, {"scene", scene_}}.dump() + "\n";
+  }
+  std::string base() const { return "-p " + preds_ + " -r " + refs_ + " --no-meteor "; }
+
+  std::string preds_, refs_, scenes_;
+  json scene_;
+};
+
+TEST_F(EvalCliScenes, ReferentialInJsonCsvTextAndPerItem) {
+  const CliResult plain = run(base() + "--format json");
+  const CliResult r = run(base() + "--scenes " + scenes_ + " --format json --per-item " + (dir_ / "items.jsonl").string());
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  ASSERT_EQ(r.code, 0) << r.err;
+  json got = json::parse(r.out);
+  EXPECT_DOUBLE_EQ(got.at("Referential_success").get<double>(), 2.0 / 3.0);  // over the 3 items with a scene
+  EXPECT_EQ(got.at("Referential_items").get<int>(), 3);
+  got.erase("Referential_success");
+  got.erase("Referential_items");
+  EXPECT_EQ(got, json::parse(plain.out));  // the n-gram metrics are unchanged
+  EXPECT_NE(r.err.find("1 of 4 item(s) have no scene"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("\"no-scene\""), std::string::npos) << r.err;
+
+  std::ifstream in(dir_ / "items.jsonl");
+  std::string text;
+  std::vector<json> rows;
+  while (std::getline(in, text)) rows.push_back(json::parse(text));
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[0].at("id"), "type-only");
+  EXPECT_EQ(rows[0].at("Referential_success").get<double>(), 0.0);
+  EXPECT_NE(rows[0].at("referential_reason").get<std::string>().find("ambiguous"), std::string::npos) << rows[0];
+  EXPECT_EQ(rows[1].at("Referential_success").get<double>(), 1.0);
+  EXPECT_FALSE(rows[2].contains("Referential_success"));
+  EXPECT_EQ(rows[3].at("Referential_success").get<double>(), 1.0);
+
+  const CliResult t = run(base() + "--scenes " + scenes_ + " -q");
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("Referential   0.666667  (2 of 3 items with a scene pass; 1 without a scene not scored)"),
+            std::string::npos)
+      << t.out;
+  EXPECT_TRUE(t.err.empty()) << t.err;  // --quiet
+  const CliResult c = run(base() + "--scenes " + scenes_ + " --format csv -q --per-item " + (dir_ / "i.csv").string());
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_NE(c.out.find("\nReferential_success,0.6666666666666"), std::string::npos) << c.out;
+  std::ifstream cin(dir_ / "i.csv");
+  std::getline(cin, text);
+  EXPECT_EQ(text, "id,Bleu_1,Bleu_2,Bleu_3,Bleu_4,ROUGE_L,CIDEr,Referential_success,referential_reason");
+  std::getline(cin, text);
+  EXPECT_EQ(text.rfind("type-only,", 0), 0u);
+  EXPECT_NE(text.find(",0,ambiguous"), std::string::npos) << text;
+}
+
+TEST_F(EvalCliScenes, BadScenesFilesAreNamed) {
+  const auto missing = write("m.jsonl", line("type-only", 0) + json{{"id", "relation"}, {"scene", scene_}}.dump() + "\n");
+  const CliResult a = run(base() + "--scenes " + missing.string());
+  EXPECT_EQ(a.code, 1);
+  EXPECT_NE(a.err.find("m.jsonl:2 (id \"relation\"): missing field \"target_id\""), std::string::npos) << a.err;
+  const auto absent = write("t.jsonl", line("type-only", 0) + line("relation", 42));
+  const CliResult b = run(base() + "--scenes " + absent.string());
+  EXPECT_EQ(b.code, 1);
+  EXPECT_NE(b.err.find("t.jsonl:2 (id \"relation\"): field \"target_id\": target_id 42 is not an object of scene"),
+            std::string::npos)
+      << b.err;
+  json broken = scene_;
+  broken["objects"][1]["box"] = {1, 2, 3};
+  const auto bad_scene = write("b.json", json::array({{{"id", "colour"}, {"target_id", 3}, {"scene", broken}}}).dump());
+  const CliResult c = run(base() + "--scenes " + bad_scene.string());
+  EXPECT_EQ(c.code, 1);
+  EXPECT_NE(c.err.find("b.json: item 0 (id \"colour\"): field \"scene\": object 1 box"), std::string::npos) << c.err;
+  const auto other = write("o.jsonl", line("someone-else", 0));
+  const CliResult d = run(base() + "--scenes " + other.string());
+  EXPECT_EQ(d.code, 1);
+  EXPECT_NE(d.err.find("o.jsonl: none of the 4 prediction ids has a scene"), std::string::npos) << d.err;
+  const auto malformed = write("x.jsonl", line("type-only", 0) + "{\"id\": \"relation\",\n");
+  const CliResult e = run(base() + "--scenes " + malformed.string());
+  EXPECT_EQ(e.code, 1);
+  EXPECT_NE(e.err.find("x.jsonl:2: malformed JSON"), std::string::npos) << e.err;
+  EXPECT_NE(run(base() + "--scenes " + scenes_ + " --data " + dir_.string()).code, 0);  // one or the other
+  EXPECT_NE(run(base() + "--scenes " + (dir_ / "none.jsonl").string()).code, 0);
+}
+
+TEST_F(EvalCli, DataSetScenesBySampleId) {
+  aben::data::SimulationConfig cfg;
+  cfg.seed = 11;
+  cfg.images = 6;
+  const fs::path data = dir_ / "data";
+  aben::data::simulate_dataset(cfg, data);
+  const auto ds = aben::data::load_dataset(data);
+  std::string preds, refs;
+  for (std::size_t i = 0; i < ds.samples().size(); ++i) {
+    const auto& s = ds.samples()[i];
+    const std::string cand = i == 0 ? "bring me it" : s.references.front();
+    preds += json{{"id", s.id}, {"candidate", cand}}.dump() + "\n";
+    refs += json{{"id", s.id}, {"references", s.references}}.dump() + "\n";
+  }
+  const auto p = write("p.jsonl", preds), r = write("r.jsonl", refs);
+  const CliResult x = run("-p " + p.string() + " -r " + r.string() + " --no-meteor --format json --data " + data.string());
+  ASSERT_EQ(x.code, 0) << x.err;
+  const json got = json::parse(x.out);
+  const double n = static_cast<double>(ds.samples().size());
+  EXPECT_EQ(got.at("Referential_items").get<std::size_t>(), ds.samples().size());
+  EXPECT_DOUBLE_EQ(got.at("Referential_success").get<double>(), (n - 1) / n);
 }
 
 }  // namespace

@@ -1,3 +1,9 @@
 aben_add_test(train_history_test
   SOURCES history_test.cpp attention_figure_test.cpp
   LIBS aben_train opencv_imgcodecs)
+
+aben_add_test(train_trainer_test
+  SOURCES trainer_test.cpp evaluate_test.cpp
+  LIBS aben_train aben_vision aben_data opencv_imgcodecs
+  TIMEOUT 200)
+add_dependencies(train_trainer_test aben-viz)

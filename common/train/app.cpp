@@ -1,0 +1,164 @@
+#include "train/app.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <fstream>
+#include <map>
+
+#include "sim/referential.hpp"
+#include "train/io.hpp"
+#include "util/log.hpp"
+#include "util/progress.hpp"
+
+namespace aben::train {
+
+namespace fs = std::filesystem;
+
+TrainSummary run_train_command(const TrainCommand& command) {
+  const data::Dataset ds = data::load_dataset(command.data_dir);
+  FeatureSourceOptions fo = command.features;
+  if (fo.cache.empty()) fo.cache = command.train.out_dir / "features.bin";
+  const FeatureTable features = load_feature_table(ds, fo);
+  Trainer trainer(ds, features, command.train);
+  const TrainSummary s = trainer.run();
+  log::info("training: done, ", s.last_epoch, " epochs; best validation METEOR ", s.best_meteor, " at epoch ",
+            s.best_epoch, " -> ", s.best_checkpoint.string());
+  return s;
+}
+
+ModelBundle load_model_bundle(const fs::path& path) {
+  ModelBundle b;
+  b.loaded = model::load_model(path);
+  const auto& extra = b.loaded.extra;
+  const auto need = [&](const char* key) -> const nlohmann::json& {
+    if (!extra.is_object() || !extra.contains(key) || !extra.at(key).is_string())
+      throw std::runtime_error("model file " + path.string() + ": extra[\"" + key + "\"] is missing");
+    return extra.at(key);
+  };
+  b.codec = std::make_unique<SentenceCodec>(
+      SentenceCodec::from_model(need("tokenizer").get<std::string>(), b.loaded.vocabulary));
+  b.backbone_id = need("backbone_id").get<std::string>();
+  return b;
+}
+
+namespace {
+
+void check_backbone(const ModelBundle& m, const FeatureTable& f, const fs::path& model_path) {
+  if (m.backbone_id != f.backbone_id)
+    throw std::runtime_error("model " + model_path.string() + " was trained on features of backbone " +
+                             m.backbone_id + ", but --backbone gives " + f.backbone_id);
+}
+
+fs::path default_cache(const fs::path& model) {
+  return (model.has_parent_path() ? model.parent_path() : fs::path(".")) / "features.bin";
+}
+
+}  // namespace
+
+EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
+  ModelBundle m = load_model_bundle(c.model);
+  const data::Dataset ds = data::load_dataset(c.data_dir);
+  FeatureSourceOptions fo = c.features;
+  if (fo.cache.empty()) fo.cache = default_cache(c.model);
+  const FeatureTable features = load_feature_table(ds, fo);
+  check_backbone(m, features, c.model);
+  BatchMaker batches(ds, features);
+  const auto samples = split_samples(ds, c.split);
+  if (samples.empty())
+    throw std::invalid_argument(std::string("evaluate: the data set has no ") + data::split_name(c.split) + " samples");
+  DecodeRun run;
+  run.decode = c.decode;
+  run.batch_size = c.batch_size;
+  run.progress = c.progress;
+  run.label = std::string("decode ") + data::split_name(c.split);
+  auto preds = decode_samples(*m.loaded.model, batches, *m.codec, ds, samples, run);
+  metrics::ScoreOptions so;
+  so.threads = 2;
+  so.show_progress = c.progress;
+  EvaluateResult r;
+  r.report = evaluate_predictions(ds, preds, so);
+  const std::string stem = c.model.stem().string() + "_" + data::split_name(c.split);
+  const fs::path dir = c.model.has_parent_path() ? c.model.parent_path() : fs::path(".");
+  r.predictions = c.predictions.empty() ? dir / (stem + "_predictions.jsonl") : c.predictions;
+  r.scores = c.scores.empty() ? dir / (stem + "_scores.json") : c.scores;
+  write_predictions_jsonl(r.predictions, ds, preds, *m.codec);
+  nlohmann::json j = r.report.to_json();
+  j["model"] = c.model.string();
+  j["split"] = data::split_name(c.split);
+  j["beam_width"] = c.decode.beam_width;
+  j["unended"] = std::count_if(preds.begin(), preds.end(), [](const Prediction& p) { return !p.generation.ended; });
+  write_file_atomically(r.scores, j.dump(2) + "\n");
+  return r;
+}
+
+AttentionFigureInput figure_input(const data::Dataset& ds, const Prediction& p, const SentenceCodec& codec) {
+  const auto& s = ds.samples()[p.sample];
+  AttentionFigureInput in;
+  cv::Mat bgr = ds.load_image(s);
+  in.scene_bgr = bgr;
+  in.target = s.target_box;
+  in.source = s.source_box;
+  in.step_tokens = codec.tokens(p.generation.ids);
+  const auto steps = p.generation.linguistic_attention.cols() > 0 ? p.generation.linguistic_attention.cols()
+                                                                  : p.generation.visual_attention.cols();
+  while (static_cast<Eigen::Index>(in.step_tokens.size()) < steps) in.step_tokens.emplace_back("[SEP]");
+  in.generated = p.text;
+  in.references = s.references;
+  in.visual_attention = p.generation.visual_attention;
+  in.map_h = static_cast<int>(p.generation.map_h);
+  in.map_w = static_cast<int>(p.generation.map_w);
+  in.linguistic_attention = p.generation.linguistic_attention;
+  in.title = s.id + " (" + data::split_name(s.split) + ")  target: " + s.target_colour + " " + s.target_kind +
+             ", source: " + s.source_finish + " " + s.source_kind +
+             (p.referential ? (*p.referential ? "  [referential check: pass]" : "  [referential check: fail]") : "");
+  return in;
+}
+
+std::vector<fs::path> run_viz_command(const VizCommand& c) {
+  if (c.out.empty()) throw std::invalid_argument("aben-viz: no output given (--out)");
+  ModelBundle m = load_model_bundle(c.model);
+  const data::Dataset ds = data::load_dataset(c.data_dir);
+  FeatureSourceOptions fo = c.features;
+  if (fo.cache.empty()) fo.cache = default_cache(c.model);
+  const FeatureTable features = load_feature_table(ds, fo);
+  check_backbone(m, features, c.model);
+  BatchMaker batches(ds, features);
+
+  std::vector<std::size_t> samples;
+  if (!c.sample_ids.empty()) {
+    std::map<std::string, std::size_t> by_id;
+    for (std::size_t i = 0; i < ds.samples().size(); ++i) by_id[ds.samples()[i].id] = i;
+    for (const auto& id : c.sample_ids) {
+      const auto it = by_id.find(id);
+      if (it == by_id.end()) throw std::invalid_argument("aben-viz: no sample \"" + id + "\" in " + c.data_dir.string());
+      samples.push_back(it->second);
+    }
+  } else {
+    samples = split_samples(ds, c.split);
+    if (samples.size() > static_cast<std::size_t>(std::max(c.count, 1)))
+      samples.resize(static_cast<std::size_t>(std::max(c.count, 1)));
+    if (samples.empty())
+      throw std::invalid_argument(std::string("aben-viz: the data set has no ") + data::split_name(c.split) + " samples");
+  }
+  DecodeRun run;
+  auto preds = decode_samples(*m.loaded.model, batches, *m.codec, ds, samples, run);
+  for (auto& p : preds) {
+    const auto& s = ds.samples()[p.sample];
+    const auto& image = ds.image_of(s);
+    if (image.scene && s.target_id >= 0) {
+      const auto r = sim::check_reference(*image.scene, s.target_id, p.text);
+      p.referential = r.passes;
+      p.referential_reason = r.reason;
+    }
+  }
+  const bool single = preds.size() == 1 && c.out.extension() == ".png";
+  std::vector<fs::path> written;
+  for (const auto& p : preds) {
+    const fs::path path = single ? c.out : c.out / (p.id + ".png");
+    save_png(path, draw_attention_figure(figure_input(ds, p, *m.codec), c.figure));
+    written.push_back(path);
+  }
+  return written;
+}
+
+}  // namespace aben::train

@@ -1,0 +1,78 @@
+#pragma once
+// What the command lines aben-train and aben-viz do, as library functions (main.cpp only parses
+// options into these structs).
+//
+//   train:     data set + backbone -> feature cache -> Trainer::run() (trainer.hpp)
+//   evaluate:  model file + data set -> decode a split -> predictions JSONL + scores JSON
+//   visualise: model file + data set + sample -> attention picture PNG (attention_figure.hpp)
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "data/dataset.hpp"
+#include "model/aben.hpp"
+#include "train/attention_figure.hpp"
+#include "train/batching.hpp"
+#include "train/evaluate.hpp"
+#include "train/trainer.hpp"
+
+namespace aben::train {
+
+// Where the backbone features come from: a backbone checkpoint and the feature cache file.
+struct FeatureSourceOptions {
+  std::filesystem::path backbone;  // native backbone checkpoint (common/vision)
+  std::filesystem::path cache;     // feature cache file (built when missing or stale)
+};
+
+// Loads the backbone and the feature cache (building / rebuilding it when needed) and returns
+// the table of every sample's features. Throws naming the file on errors.
+FeatureTable load_feature_table(const data::Dataset& ds, const FeatureSourceOptions& options);
+
+struct TrainCommand {
+  std::filesystem::path data_dir;
+  FeatureSourceOptions features;  // cache defaults to <out>/features.bin
+  TrainOptions train;
+};
+TrainSummary run_train_command(const TrainCommand& command);
+
+struct EvaluateCommand {
+  std::filesystem::path model;     // a model file (best.ckpt, models/aben-cpu.ckpt)
+  std::filesystem::path data_dir;
+  FeatureSourceOptions features;   // cache defaults to <model folder>/features.bin
+  data::Split split = data::Split::kTest;
+  model::DecodeOptions decode;
+  int batch_size = 64;
+  std::filesystem::path predictions;  // JSONL; default <model stem>_<split>_predictions.jsonl beside the model
+  std::filesystem::path scores;       // JSON;  default <model stem>_<split>_scores.json
+  bool progress = true;
+};
+struct EvaluateResult {
+  EvaluationReport report;
+  std::filesystem::path predictions, scores;
+};
+EvaluateResult run_evaluate_command(const EvaluateCommand& command);
+
+// A model file with what decoding needs beside it: tokenizer, backbone id, relation statistics.
+struct ModelBundle {
+  model::LoadedModel loaded;
+  std::unique_ptr<SentenceCodec> codec;
+  std::string backbone_id;
+};
+ModelBundle load_model_bundle(const std::filesystem::path& path);
+
+struct VizCommand {
+  std::filesystem::path model, data_dir, out;
+  FeatureSourceOptions features;
+  std::vector<std::string> sample_ids;   // empty: the first `count` samples of `split`
+  data::Split split = data::Split::kTest;
+  int count = 1;
+  AttentionFigureOptions figure;
+};
+// Writes one PNG per sample (out is a file for one sample, else a folder of <id>.png). Returns
+// the paths written.
+std::vector<std::filesystem::path> run_viz_command(const VizCommand& command);
+
+// The figure input of one decoded sample (scene, boxes, tokens, attention).
+AttentionFigureInput figure_input(const data::Dataset& ds, const Prediction& p, const SentenceCodec& codec);
+
+}  // namespace aben::train

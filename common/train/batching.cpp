@@ -1,0 +1,101 @@
+#include "train/batching.hpp"
+
+#include <stdexcept>
+
+namespace aben::train {
+
+void FeatureTable::validate(std::size_t sample_count) const {
+  const auto fail = [](const std::string& what) { throw std::invalid_argument("feature table: " + what); };
+  if (samples() != sample_count)
+    fail("has " + std::to_string(samples()) + " samples, the data set has " + std::to_string(sample_count));
+  if (source.cols() != target.cols())
+    fail("source has " + std::to_string(source.cols()) + " columns, target " + std::to_string(target.cols()));
+  if (scene_index.size() != sample_count)
+    fail("scene_index has " + std::to_string(scene_index.size()) + " entries for " + std::to_string(sample_count) +
+         " samples");
+  if (map.pixels() <= 0 || scene.cols() % map.pixels() != 0)
+    fail("scene has " + std::to_string(scene.cols()) + " columns, not a multiple of the map size " +
+         std::to_string(map.h) + "x" + std::to_string(map.w));
+  const auto images = static_cast<std::size_t>(scene.cols() / map.pixels());
+  for (std::size_t i = 0; i < scene_index.size(); ++i)
+    if (scene_index[i] >= images)
+      fail("scene_index[" + std::to_string(i) + "] = " + std::to_string(scene_index[i]) + " but there are " +
+           std::to_string(images) + " scene maps");
+}
+
+std::vector<std::size_t> split_samples(const data::Dataset& ds, data::Split split) {
+  std::vector<std::size_t> out;
+  for (std::size_t i = 0; i < ds.samples().size(); ++i)
+    if (ds.samples()[i].split == split) out.push_back(i);
+  return out;
+}
+
+std::vector<Pair> make_pairs(const data::Dataset& ds, data::Split split, const SentenceCodec& codec,
+                             nn::Index max_length, std::size_t* truncated) {
+  std::vector<Pair> pairs;
+  std::size_t cut = 0;
+  for (std::size_t i : split_samples(ds, split)) {
+    const auto& s = ds.samples()[i];
+    for (std::size_t r = 0; r < s.references.size(); ++r) {
+      Pair p;
+      p.sample = i;
+      p.reference = static_cast<int>(r);
+      p.tokens = codec.encode(s.references[r]);
+      if (static_cast<nn::Index>(p.tokens.size()) > max_length) {
+        p.tokens.resize(static_cast<std::size_t>(max_length));
+        ++cut;
+      }
+      if (p.tokens.empty()) continue;  // nothing to learn from (cannot happen for valid data)
+      pairs.push_back(std::move(p));
+    }
+  }
+  if (truncated) *truncated = cut;
+  return pairs;
+}
+
+BatchMaker::BatchMaker(const data::Dataset& ds, const FeatureTable& features) : ds_(ds), features_(features) {
+  features_.validate(ds.samples().size());
+  relation_.reserve(ds.samples().size());
+  for (const auto& s : ds.samples()) relation_.push_back(ds.standardised_relation_features(s));
+}
+
+void BatchMaker::fill(model::AbenBatch<float>& b, nn::Index col, std::size_t sample) const {
+  if (sample >= ds_.samples().size())
+    throw std::out_of_range("batch: sample index " + std::to_string(sample) + " outside the data set (" +
+                            std::to_string(ds_.samples().size()) + " samples)");
+  const auto si = static_cast<nn::Index>(sample);
+  b.target.col(col) = features_.target.col(si);
+  b.source.col(col) = features_.source.col(si);
+  const auto& rel = relation_[sample];
+  for (int d = 0; d < data::kRelationDim; ++d) b.relation(d, col) = rel[static_cast<std::size_t>(d)];
+  const nn::Index px = features_.map.pixels();
+  b.scene.middleCols(col * px, px) =
+      features_.scene.middleCols(static_cast<nn::Index>(features_.scene_index[sample]) * px, px);
+}
+
+model::AbenBatch<float> BatchMaker::samples(std::span<const std::size_t> idx) const {
+  model::AbenBatch<float> b;
+  const auto n = static_cast<nn::Index>(idx.size());
+  b.target.resize(features_.target.rows(), n);
+  b.source.resize(features_.source.rows(), n);
+  b.relation.resize(data::kRelationDim, n);
+  b.scene.resize(features_.scene.rows(), features_.map.pixels() * n);
+  for (nn::Index c = 0; c < n; ++c) fill(b, c, idx[static_cast<std::size_t>(c)]);
+  return b;
+}
+
+model::AbenBatch<float> BatchMaker::pairs(const std::vector<Pair>& pairs, std::span<const std::size_t> order) const {
+  std::vector<std::size_t> idx;
+  idx.reserve(order.size());
+  for (std::size_t o : order) {
+    if (o >= pairs.size())
+      throw std::out_of_range("batch: pair index " + std::to_string(o) + " outside " + std::to_string(pairs.size()));
+    idx.push_back(pairs[o].sample);
+  }
+  model::AbenBatch<float> b = samples(idx);
+  b.tokens.reserve(order.size());
+  for (std::size_t o : order) b.tokens.push_back(pairs[o].tokens);
+  return b;
+}
+
+}  // namespace aben::train

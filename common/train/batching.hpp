@@ -1,0 +1,63 @@
+#pragma once
+// From a data set, its backbone features and a tokenizer to model::AbenBatch<float>.
+//
+// Training and the validation loss work on image-sentence PAIRS (one sample x one of its
+// references: the paper's 2,295 / 264 / 306); decoding and scoring work on SAMPLES (one target,
+// all its references). Both are addressed by indices into these lists.
+#include <cstddef>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "data/dataset.hpp"
+#include "model/aben.hpp"
+#include "nn/tensor.hpp"
+#include "train/codec.hpp"
+
+namespace aben::train {
+
+// The backbone features the trainer needs, for every sample of a data set (index = the sample's
+// position in Dataset::samples()). Filled from common/vision's feature cache (features.hpp).
+struct FeatureTable {
+  std::string backbone_id;
+  nn::Mat<float> target;                 // (target_dim, samples) pooled target crop features
+  nn::Mat<float> source;                 // (source_dim, samples) pooled source crop features
+  nn::Mat<float> scene;                  // (map_channels, map.pixels() * images) one map per image
+  nn::Spatial map;                       // (h, w) of one scene map
+  std::vector<std::size_t> scene_index;  // (samples) sample -> its image's block in `scene`
+  std::size_t samples() const { return static_cast<std::size_t>(target.cols()); }
+  // Throws std::invalid_argument naming the field when the shapes disagree or the table does
+  // not cover `sample_count` samples.
+  void validate(std::size_t sample_count) const;
+};
+
+struct Pair {
+  std::size_t sample = 0;   // into Dataset::samples()
+  int reference = 0;        // into Sample::references
+  std::vector<int> tokens;  // target ids without BOS/EOS, at most max_length
+};
+
+// Every (sample, reference) of `split`, in data-set order. References longer than `max_length`
+// subwords are cut (counted in `truncated` when given).
+std::vector<Pair> make_pairs(const data::Dataset& ds, data::Split split, const SentenceCodec& codec,
+                             nn::Index max_length, std::size_t* truncated = nullptr);
+// Indices (into Dataset::samples()) of the samples of `split`, in data-set order.
+std::vector<std::size_t> split_samples(const data::Dataset& ds, data::Split split);
+
+class BatchMaker {
+ public:
+  // Keeps references: `ds` and `features` must outlive the maker.
+  BatchMaker(const data::Dataset& ds, const FeatureTable& features);
+  // A batch of the given samples, without tokens (for decoding).
+  model::AbenBatch<float> samples(std::span<const std::size_t> sample_indices) const;
+  // A batch of pairs[order[first .. first+count)] with their tokens (for training / loss).
+  model::AbenBatch<float> pairs(const std::vector<Pair>& pairs, std::span<const std::size_t> order) const;
+
+ private:
+  void fill(model::AbenBatch<float>& b, nn::Index col, std::size_t sample) const;
+  const data::Dataset& ds_;
+  const FeatureTable& features_;
+  std::vector<data::RelationFeatures> relation_;  // (samples) standardised x_rel
+};
+
+}  // namespace aben::train

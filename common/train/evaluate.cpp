@@ -1,0 +1,130 @@
+#include "train/evaluate.hpp"
+
+#include <algorithm>
+#include <map>
+#include <sstream>
+
+#include "sim/referential.hpp"
+#include "train/io.hpp"
+#include "util/progress.hpp"
+
+namespace aben::train {
+
+std::vector<Prediction> decode_samples(const model::Aben<float>& model, const BatchMaker& batches,
+                                       const SentenceCodec& codec, const data::Dataset& ds,
+                                       const std::vector<std::size_t>& samples, const DecodeRun& run) {
+  std::vector<Prediction> out;
+  out.reserve(samples.size());
+  const std::size_t bs = static_cast<std::size_t>(std::max(1, run.batch_size));
+  std::unique_ptr<ProgressBar> bar;
+  if (run.progress) bar = std::make_unique<ProgressBar>(run.label, static_cast<std::int64_t>(samples.size()));
+  for (std::size_t first = 0; first < samples.size(); first += bs) {
+    const std::size_t n = std::min(bs, samples.size() - first);
+    const std::span<const std::size_t> chunk(samples.data() + first, n);
+    auto gens = model.generate(batches.samples(chunk), run.decode);
+    if (gens.size() != n)
+      throw std::logic_error("decode: the model returned " + std::to_string(gens.size()) + " generations for " +
+                             std::to_string(n) + " samples");
+    for (std::size_t i = 0; i < n; ++i) {
+      Prediction p;
+      p.sample = chunk[i];
+      p.id = ds.samples()[chunk[i]].id;
+      p.text = codec.decode(gens[i].ids);
+      p.generation = std::move(gens[i]);
+      out.push_back(std::move(p));
+    }
+    if (bar) bar->advance(static_cast<std::int64_t>(n));
+  }
+  return out;
+}
+
+DistinctStats distinct_sentences(const data::Dataset& ds, const std::vector<Prediction>& predictions) {
+  std::map<std::size_t, std::vector<const Prediction*>> by_image;
+  for (const auto& p : predictions) by_image[ds.samples()[p.sample].image_index].push_back(&p);
+  DistinctStats st;
+  for (const auto& [image, preds] : by_image) {
+    if (preds.size() < 2) continue;
+    ++st.images;
+    bool all = true;
+    for (std::size_t a = 0; a < preds.size(); ++a)
+      for (std::size_t b = a + 1; b < preds.size(); ++b) {
+        ++st.pairs;
+        if (preds[a]->text != preds[b]->text)
+          ++st.pairs_distinct;
+        else
+          all = false;
+      }
+    if (all) ++st.images_distinct;
+  }
+  return st;
+}
+
+EvaluationReport evaluate_predictions(const data::Dataset& ds, std::vector<Prediction>& predictions,
+                                      const metrics::ScoreOptions& options) {
+  EvaluationReport report;
+  std::vector<metrics::CaptionItem> items;
+  items.reserve(predictions.size());
+  for (auto& p : predictions) {
+    const auto& s = ds.samples()[p.sample];
+    items.push_back({p.id, p.text, s.references});
+    const auto& image = ds.image_of(s);
+    if (image.scene && s.target_id >= 0) {
+      const auto r = sim::check_reference(*image.scene, s.target_id, p.text);
+      p.referential = r.passes;
+      p.referential_reason = r.reason;
+      ++report.referential_checked;
+      if (r.passes) ++report.referential_passed;
+    }
+  }
+  if (!items.empty()) report.scores = metrics::score_corpus(items, options);
+  if (report.referential_checked) report.scores.referential_success = report.referential_share();
+  report.distinct = distinct_sentences(ds, predictions);
+  return report;
+}
+
+nlohmann::json EvaluationReport::to_json() const {
+  nlohmann::json j;
+  j["items"] = scores.n_items;
+  for (std::size_t i = 0; i < 4; ++i) j["Bleu_" + std::to_string(i + 1)] = scores.bleu[i];
+  j["METEOR"] = scores.meteor;
+  j["ROUGE_L"] = scores.rouge_l;
+  j["CIDEr"] = scores.cider;
+  j["meteor_variant"] = scores.meteor_variant;
+  j["referential"] = {{"checked", referential_checked},
+                      {"passed", referential_passed},
+                      {"share", referential_share()}};
+  j["distinct"] = {{"images", distinct.images},
+                   {"images_all_distinct", distinct.images_distinct},
+                   {"image_share", distinct.image_share()},
+                   {"target_pairs", distinct.pairs},
+                   {"target_pairs_distinct", distinct.pairs_distinct},
+                   {"pair_share", distinct.pair_share()}};
+  return j;
+}
+
+void write_predictions_jsonl(const std::filesystem::path& path, const data::Dataset& ds,
+                             const std::vector<Prediction>& predictions, const SentenceCodec& codec) {
+  std::ostringstream out;
+  for (const auto& p : predictions) {
+    const auto& s = ds.samples()[p.sample];
+    nlohmann::json j;
+    j["id"] = p.id;
+    j["image"] = ds.image_of(s).id;
+    j["split"] = data::split_name(s.split);
+    j["candidate"] = p.text;
+    j["references"] = s.references;
+    j["tokens"] = codec.tokens(p.generation.ids);
+    j["ended"] = p.generation.ended;
+    j["log_prob"] = p.generation.log_prob;
+    if (p.referential) {
+      j["referential"] = *p.referential;
+      j["referential_reason"] = p.referential_reason;
+    } else {
+      j["referential"] = nullptr;
+    }
+    out << j.dump() << '\n';
+  }
+  write_file_atomically(path, out.str());
+}
+
+}  // namespace aben::train

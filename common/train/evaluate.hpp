@@ -1,0 +1,71 @@
+#pragma once
+// Decoding a split and scoring it: predictions (JSON lines), BLEU-1..4, ROUGE-L, METEOR, CIDEr
+// (common/metrics, coco-caption scale), the share of instructions that pass the simulator's
+// referential check (common/sim), and whether targets of the same image get different sentences.
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "data/dataset.hpp"
+#include "metrics/corpus.hpp"
+#include "model/aben.hpp"
+#include "train/batching.hpp"
+#include "train/codec.hpp"
+
+namespace aben::train {
+
+struct Prediction {
+  std::size_t sample = 0;          // into Dataset::samples()
+  std::string id;                  // sample id
+  std::string text;                // decoded sentence
+  model::Generation generation;    // ids, attention maps
+  std::optional<bool> referential; // the referential check (absent without a scene graph)
+  std::string referential_reason;
+};
+
+struct DecodeRun {
+  model::DecodeOptions decode;
+  int batch_size = 64;
+  bool progress = false;
+  std::string label = "decode";
+};
+
+// Greedy / beam decoding of `samples` (indices into Dataset::samples()).
+std::vector<Prediction> decode_samples(const model::Aben<float>& model, const BatchMaker& batches,
+                                       const SentenceCodec& codec, const data::Dataset& ds,
+                                       const std::vector<std::size_t>& samples, const DecodeRun& run);
+
+struct DistinctStats {
+  std::size_t images = 0;          // images with >= 2 decoded targets
+  std::size_t images_distinct = 0; // ... whose targets all got different sentences
+  std::size_t pairs = 0;           // pairs of targets of the same image
+  std::size_t pairs_distinct = 0;  // ... with different sentences
+  double image_share() const { return images ? static_cast<double>(images_distinct) / images : 0.0; }
+  double pair_share() const { return pairs ? static_cast<double>(pairs_distinct) / pairs : 0.0; }
+};
+
+struct EvaluationReport {
+  metrics::CorpusScores scores;
+  std::size_t referential_checked = 0, referential_passed = 0;
+  DistinctStats distinct;
+  double referential_share() const {
+    return referential_checked ? static_cast<double>(referential_passed) / referential_checked : 0.0;
+  }
+  nlohmann::json to_json() const;
+};
+
+// Fills Prediction::referential (for images with a scene graph) and scores the predictions
+// against the samples' references.
+EvaluationReport evaluate_predictions(const data::Dataset& ds, std::vector<Prediction>& predictions,
+                                      const metrics::ScoreOptions& options = {});
+DistinctStats distinct_sentences(const data::Dataset& ds, const std::vector<Prediction>& predictions);
+
+// One JSON object per line: id, image, split, candidate, references, ended, referential, reason,
+// tokens (the subwords).
+void write_predictions_jsonl(const std::filesystem::path& path, const data::Dataset& ds,
+                             const std::vector<Prediction>& predictions, const SentenceCodec& codec);
+
+}  // namespace aben::train

@@ -1,0 +1,41 @@
+// FeatureTable from common/vision's feature cache.
+#include <stdexcept>
+
+#include "train/app.hpp"
+#include "train/features.hpp"
+#include "util/log.hpp"
+#include "vision/feature_cache.hpp"
+#include "vision/native_backbone.hpp"
+
+namespace aben::train {
+
+FeatureTable load_feature_table(const data::Dataset& ds, const FeatureSourceOptions& options) {
+  if (options.backbone.empty()) throw std::invalid_argument("features: no backbone checkpoint given (--backbone)");
+  if (!std::filesystem::exists(options.backbone))
+    throw std::invalid_argument("features: backbone checkpoint " + options.backbone.string() + " does not exist");
+  auto backbone = vision::NativeBackbone::load(options.backbone);
+  vision::FeatureCache cache = vision::load_or_build(ds, *backbone, options.cache);
+  return feature_table_from_cache(std::move(cache), ds, "feature cache " + options.cache.string());
+}
+
+FeatureTable feature_table_from_cache(vision::FeatureCache&& cache, const data::Dataset& ds, const std::string& source) {
+  if (cache.size() != ds.samples().size())
+    throw std::runtime_error(source + ": " + std::to_string(cache.size()) +
+                             " samples, the data set has " + std::to_string(ds.samples().size()));
+  for (std::size_t i = 0; i < cache.size(); ++i)
+    if (cache.sample_ids[i] != ds.samples()[i].id)
+      throw std::runtime_error(source + ": sample " + std::to_string(i) + " is " +
+                               cache.sample_ids[i] + ", the data set has " + ds.samples()[i].id);
+  FeatureTable t;
+  t.backbone_id = cache.backbone_id;
+  t.target = std::move(cache.target);
+  t.source = std::move(cache.source);
+  t.scene = std::move(cache.scenes);
+  t.map = cache.scene_size;
+  t.scene_index.reserve(cache.sample_image.size());
+  for (auto i : cache.sample_image) t.scene_index.push_back(static_cast<std::size_t>(i));
+  t.validate(ds.samples().size());
+  return t;
+}
+
+}  // namespace aben::train

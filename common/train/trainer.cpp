@@ -1,0 +1,418 @@
+#include "train/trainer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+
+#include "nn/checkpoint.hpp"
+#include "text/embedding_io.hpp"
+#include "text/skipgram.hpp"
+#include "text/wordpiece_trainer.hpp"
+#include "train/evaluate.hpp"
+#include "train/loss_plot.hpp"
+#include "util/log.hpp"
+#include "util/progress.hpp"
+
+namespace aben::train {
+
+namespace fs = std::filesystem;
+
+Schedule parse_schedule(const std::string& name) {
+  if (name == "tf") return Schedule::kTeacherForcing;
+  if (name == "ss") return Schedule::kScheduledSampling;
+  throw std::invalid_argument("schedule \"" + name + "\": expected \"tf\" (teacher forcing) or \"ss\" (scheduled sampling)");
+}
+
+const char* schedule_name(Schedule s) { return s == Schedule::kTeacherForcing ? "tf" : "ss"; }
+
+double teacher_forcing_probability(Schedule s, int epoch, int max_epoch) {
+  if (s == Schedule::kTeacherForcing || max_epoch <= 0) return 1.0;
+  return static_cast<double>(max_epoch - epoch) / static_cast<double>(max_epoch);
+}
+
+PresetTraining preset_training(const std::string& preset) {
+  if (preset == "paper") return {100, 1e-4};
+  if (preset == "cpu") return {40, 1e-3};
+  if (preset == "tiny") return {2, 3e-3};
+  throw std::invalid_argument("preset \"" + preset + "\": expected \"paper\", \"cpu\" or \"tiny\"");
+}
+
+std::uint64_t epoch_seed(std::uint64_t seed, int epoch, int stream) {
+  nn::Rng r(seed ^ (0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(epoch + 1)) ^
+            (0xd1b54a32d192ed03ULL * static_cast<std::uint64_t>(stream + 1)));
+  r.next_u64();
+  return r.next_u64();
+}
+
+namespace {
+
+nlohmann::json options_to_json(const TrainOptions& o) {
+  return {{"preset", o.preset},
+          {"epochs", o.epochs},
+          {"batch_size", o.batch_size},
+          {"lr", o.lr},
+          {"beta1", o.beta1},
+          {"beta2", o.beta2},
+          {"clip_norm", o.clip_norm},
+          {"schedule", schedule_name(o.schedule)},
+          {"embedding", o.embedding},
+          {"freeze_embedding", o.freeze_embedding},
+          {"vocab_size", o.vocab_size},
+          {"seed", o.seed},
+          {"max_val_samples", o.max_val_samples}};
+}
+
+template <typename T>
+T get_key(const nlohmann::json& j, const std::string& key, const std::string& where) {
+  if (!j.contains(key)) throw std::runtime_error(where + ": missing key \"" + key + "\"");
+  try {
+    return j.at(key).get<T>();
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(where + ": key \"" + key + "\" has the wrong type: " + e.what());
+  }
+}
+
+std::vector<std::string> training_references(const data::Dataset& ds) {
+  std::vector<std::string> refs;
+  for (const auto* s : ds.samples(data::Split::kTrain))
+    for (const auto& r : s->references) refs.push_back(r);
+  if (refs.empty()) throw std::invalid_argument("training: the data set has no training references");
+  return refs;
+}
+
+// First non-finite parameter or buffer, or "" when all are finite.
+std::string first_non_finite(const nn::ParamStore<float>& store) {
+  for (nn::Index id = 0; id < static_cast<nn::Index>(store.entries().size()); ++id) {
+    const auto v = store.value(id);
+    if (!v.allFinite()) return store.entry(id).name;
+  }
+  return {};
+}
+
+std::string format_losses(const model::Losses& l) {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "L_v %.3f L_l %.3f L_g %.3f", l.visual, l.linguistic, l.generation);
+  return buf;
+}
+
+struct LossSum {
+  double v = 0, l = 0, g = 0;
+  double tokens = 0;
+  void add(const model::Losses& x) {
+    const double t = static_cast<double>(std::max<nn::Index>(x.tokens, 1));
+    v += x.visual * t;
+    l += x.linguistic * t;
+    g += x.generation * t;
+    tokens += t;
+  }
+  model::Losses mean() const {
+    model::Losses m;
+    if (tokens > 0) {
+      m.visual = v / tokens;
+      m.linguistic = l / tokens;
+      m.generation = g / tokens;
+    }
+    m.tokens = static_cast<nn::Index>(tokens);
+    return m;
+  }
+};
+
+}  // namespace
+
+Trainer::Trainer(const data::Dataset& ds, const FeatureTable& features, TrainOptions options)
+    : ds_(ds), features_(features), options_(std::move(options)), batches_(ds, features) {
+  if (options_.out_dir.empty()) throw std::invalid_argument("training: no output folder given (--out)");
+  if (options_.batch_size < 1)
+    throw std::invalid_argument("training: batch size must be >= 1, got " + std::to_string(options_.batch_size));
+  if (options_.eval_batch_size < 1) options_.eval_batch_size = 64;
+  if (!(options_.beta1 >= 0 && options_.beta1 < 1) || !(options_.beta2 >= 0 && options_.beta2 < 1))
+    throw std::invalid_argument("training: Adam betas must be in [0, 1)");
+  fs::create_directories(options_.out_dir);
+  if (!options_.resume.empty())
+    restore(options_.resume);
+  else
+    build_fresh();
+  const nn::Index max_len = model_->config().max_length;
+  std::size_t cut_train = 0, cut_val = 0;
+  train_pairs_ = make_pairs(ds_, data::Split::kTrain, *codec_, max_len, &cut_train);
+  val_pairs_ = make_pairs(ds_, data::Split::kVal, *codec_, max_len, &cut_val);
+  if (train_pairs_.empty()) throw std::invalid_argument("training: the data set has no training pairs");
+  if (cut_train + cut_val > 0)
+    log::warn("training: ", cut_train + cut_val, " references longer than ", max_len, " subwords were cut");
+  val_samples_ = split_samples(ds_, data::Split::kVal);
+  if (options_.max_val_samples > 0 && val_samples_.size() > static_cast<std::size_t>(options_.max_val_samples))
+    val_samples_.resize(static_cast<std::size_t>(options_.max_val_samples));
+  codec_->vocab().save((options_.out_dir / "vocab.txt").string());
+  log::info("training: ", train_pairs_.size(), " training pairs, ", val_pairs_.size(), " validation pairs, ",
+            val_samples_.size(), " validation samples decoded per epoch; vocabulary ", codec_->vocab_size(),
+            " tokens (", options_.embedding, "); ", store_->trainable_count(), " trainable parameters; epochs ",
+            epoch_, " -> ", max_epoch_);
+}
+
+Trainer::~Trainer() = default;
+
+void Trainer::build_fresh() {
+  const PresetTraining pt = preset_training(options_.preset);
+  if (options_.epochs <= 0) options_.epochs = pt.epochs;
+  if (options_.lr <= 0) options_.lr = pt.lr;
+  max_epoch_ = options_.epochs;
+
+  model::AbenConfig config = model::AbenConfig::preset(options_.preset);
+  if (options_.hidden > 0) config.hidden = options_.hidden;
+  if (options_.embed > 0) config.embed = options_.embed;
+  if (options_.gen_hidden > 0) config.gen_hidden = options_.gen_hidden;
+  if (options_.vab_channels > 0) config.vab_channels = options_.vab_channels;
+  if (options_.lstm_layers > 0) config.lstm_layers = options_.lstm_layers;
+  if (options_.context > 0) config.context = options_.context;
+  if (options_.dropout >= 0) config.dropout = options_.dropout;
+  config.target_dim = features_.target.rows();
+  config.source_dim = features_.source.rows();
+  config.map_channels = features_.scene.rows();
+  config.map_h = features_.map.h;
+  config.map_w = features_.map.w;
+  config.embedding = options_.embedding;
+  config.freeze_embedding = options_.freeze_embedding;
+
+  std::optional<Eigen::MatrixXf> embedding;
+  const auto refs = training_references(ds_);
+  if (options_.embedding == "subword") {
+    text::WordpieceTrainerOptions wo;
+    wo.vocab_size = options_.vocab_size;
+    codec_ = std::make_unique<SentenceCodec>(SentenceCodec::Kind::kWordPiece, text::train_wordpiece(refs, wo));
+    config.freeze_embedding = false;
+  } else if (options_.embedding == "bert") {
+    if (options_.bert_vocab.empty() || options_.bert_embeddings.empty())
+      throw std::invalid_argument("--embedding bert needs --bert-vocab vocab.txt and --bert-embeddings FILE");
+    auto vocab = text::Vocabulary::load(options_.bert_vocab.string());
+    embedding = text::load_embeddings(options_.bert_embeddings.string(), vocab);
+    codec_ = std::make_unique<SentenceCodec>(SentenceCodec::Kind::kWordPiece, std::move(vocab));
+  } else if (options_.embedding == "word-skipgram") {
+    auto vocab = text::build_word_vocab(refs);
+    codec_ = std::make_unique<SentenceCodec>(SentenceCodec::Kind::kWord, vocab);
+    text::SkipGramOptions so;
+    so.dim = static_cast<int>(config.embed);
+    so.epochs = options_.skipgram_epochs;
+    so.seed = options_.seed;
+    embedding = text::train_skipgram(text::WordTokenizer(vocab), refs, so);
+  } else {
+    throw std::invalid_argument("--embedding \"" + options_.embedding +
+                                "\": expected \"subword\", \"bert\" or \"word-skipgram\"");
+  }
+  config.vocab_size = codec_->vocab_size();
+  config.pad_id = codec_->special().pad;
+  config.bos_id = codec_->special().bos();
+  config.eos_id = codec_->special().eos();
+  if (embedding && embedding->rows() != config.embed) config.embedding_dim = embedding->rows();
+  config.validate();
+
+  store_ = std::make_unique<nn::ParamStore<float>>(options_.seed);
+  model_ = std::make_unique<model::Aben<float>>(config, *store_);
+  if (embedding) model_->set_embedding(*embedding, config.freeze_embedding);
+  nn::AdamOptions ao;
+  ao.lr = options_.lr;
+  ao.beta1 = options_.beta1;
+  ao.beta2 = options_.beta2;
+  adam_ = std::make_unique<nn::Adam<float>>(*store_, ao);
+}
+
+void Trainer::restore(const fs::path& path) {
+  model::LoadedModel lm = model::load_model(path);
+  const std::string where = "resume checkpoint " + path.string();
+  if (!lm.has_optimizer_state)
+    throw std::runtime_error(where + ": has no optimiser state (resume from last.ckpt, not best.ckpt)");
+  if (!lm.extra.contains("trainer")) throw std::runtime_error(where + ": has no trainer state (extra[\"trainer\"])");
+  const nlohmann::json& t = lm.extra.at("trainer");
+  const nlohmann::json& o = get_key<nlohmann::json>(t, "options", where);
+  const std::string backbone = get_key<std::string>(lm.extra, "backbone_id", where);
+  if (backbone != features_.backbone_id)
+    throw std::runtime_error(where + ": was trained on features of backbone " + backbone +
+                             ", the feature table is from " + features_.backbone_id);
+  // The run's settings come from the checkpoint; --epochs may extend it, --lr may change it.
+  const int requested_epochs = options_.epochs;
+  const double requested_lr = options_.lr;
+  options_.preset = get_key<std::string>(o, "preset", where);
+  options_.epochs = get_key<int>(o, "epochs", where);
+  options_.batch_size = get_key<int>(o, "batch_size", where);
+  options_.lr = get_key<double>(o, "lr", where);
+  options_.beta1 = get_key<double>(o, "beta1", where);
+  options_.beta2 = get_key<double>(o, "beta2", where);
+  options_.clip_norm = get_key<double>(o, "clip_norm", where);
+  options_.schedule = parse_schedule(get_key<std::string>(o, "schedule", where));
+  options_.embedding = get_key<std::string>(o, "embedding", where);
+  options_.freeze_embedding = get_key<bool>(o, "freeze_embedding", where);
+  options_.vocab_size = get_key<int>(o, "vocab_size", where);
+  options_.seed = get_key<std::uint64_t>(o, "seed", where);
+  options_.max_val_samples = get_key<int>(o, "max_val_samples", where);
+  if (requested_epochs > 0) options_.epochs = requested_epochs;
+  if (requested_lr > 0) options_.lr = requested_lr;
+  max_epoch_ = options_.epochs;
+
+  codec_ = std::make_unique<SentenceCodec>(
+      SentenceCodec::from_model(get_key<std::string>(lm.extra, "tokenizer", where), lm.vocabulary));
+  store_ = std::move(lm.store);
+  model_ = std::move(lm.model);
+  nn::AdamOptions ao;
+  ao.lr = options_.lr;
+  ao.beta1 = options_.beta1;
+  ao.beta2 = options_.beta2;
+  adam_ = std::make_unique<nn::Adam<float>>(*store_, ao);
+  adam_->set_steps(lm.adam_steps);
+  epoch_ = get_key<int>(t, "epoch", where);
+  step_ = get_key<std::int64_t>(t, "step", where);
+  best_epoch_ = get_key<int>(t, "best_epoch", where);
+  best_meteor_ = get_key<double>(t, "best_meteor", where);
+  history_.clear();
+  for (const auto& r : get_key<nlohmann::json>(t, "history", where)) history_.push_back(epoch_record_from_json(r));
+  if (static_cast<int>(history_.size()) != epoch_)
+    throw std::runtime_error(where + ": history has " + std::to_string(history_.size()) + " epochs, state says " +
+                             std::to_string(epoch_));
+  log::info("training: resumed ", path.string(), " at epoch ", epoch_, ", step ", step_);
+}
+
+nlohmann::json Trainer::checkpoint_extra() const {
+  nlohmann::json extra;
+  extra["backbone_id"] = features_.backbone_id;
+  extra["tokenizer"] = codec_->kind_name();
+  const auto& st = ds_.relation_stats();
+  extra["relation_stats"] = {{"mean", st.mean}, {"std", st.std}};
+  nlohmann::json hist = nlohmann::json::array();
+  for (const auto& r : history_) hist.push_back(to_json(r));
+  extra["trainer"] = {{"options", options_to_json(options_)},
+                      {"epoch", epoch_},
+                      {"step", step_},
+                      {"adam_steps", adam_->steps()},
+                      {"best_epoch", best_epoch_},
+                      {"best_meteor", best_meteor_},
+                      {"history", hist}};
+  return extra;
+}
+
+model::Losses Trainer::loss_of(const std::vector<Pair>& pairs) const {
+  LossSum sum;
+  const std::size_t bs = static_cast<std::size_t>(options_.eval_batch_size);
+  std::vector<std::size_t> order(pairs.size());
+  std::iota(order.begin(), order.end(), 0);
+  for (std::size_t first = 0; first < pairs.size(); first += bs) {
+    const std::size_t n = std::min(bs, pairs.size() - first);
+    sum.add(model_->evaluate(batches_.pairs(pairs, std::span<const std::size_t>(order.data() + first, n))));
+  }
+  return sum.mean();
+}
+
+EpochRecord Trainer::run_epoch() {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int e = epoch_;  // 0-based index of this epoch
+  EpochRecord rec;
+  rec.epoch = e + 1;
+  rec.teacher_forcing = teacher_forcing_probability(options_.schedule, e, max_epoch_);
+
+  std::vector<std::size_t> order(train_pairs_.size());
+  std::iota(order.begin(), order.end(), 0);
+  nn::Rng shuffle(epoch_seed(options_.seed, e, 0));
+  for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[shuffle.below(i)]);
+  nn::Rng rng(epoch_seed(options_.seed, e, 1));
+
+  const std::string last_good = history_.empty() ? std::string("none (no epoch completed)")
+                                                 : (options_.out_dir / "last.ckpt").string() + " (epoch " +
+                                                       std::to_string(history_.back().epoch) + ")";
+  const auto fail = [&](const std::string& what) {
+    throw TrainingError("training stopped at epoch " + std::to_string(rec.epoch) + ", step " +
+                        std::to_string(step_ + 1) + ": " + what + "; the last good checkpoint is " + last_good);
+  };
+
+  LossSum sum;
+  {
+    std::unique_ptr<ProgressBar> bar;
+    if (options_.progress)
+      bar = std::make_unique<ProgressBar>("epoch " + std::to_string(rec.epoch) + "/" + std::to_string(max_epoch_),
+                                          static_cast<std::int64_t>(order.size()));
+    model::TrainStepOptions so;
+    so.teacher_forcing = rec.teacher_forcing;
+    so.training = true;
+    const std::size_t bs = static_cast<std::size_t>(options_.batch_size);
+    for (std::size_t first = 0; first < order.size(); first += bs) {
+      const std::size_t n = std::min(bs, order.size() - first);
+      const auto batch = batches_.pairs(train_pairs_, std::span<const std::size_t>(order.data() + first, n));
+      store_->zero_grad();
+      const model::Losses l = model_->forward_backward(batch, so, rng);
+      if (!std::isfinite(l.visual) || !std::isfinite(l.linguistic) || !std::isfinite(l.generation))
+        fail("non-finite loss (" + format_losses(l) + ")");
+      const double norm = options_.clip_norm > 0 ? nn::clip_grad_norm(*store_, options_.clip_norm) : store_->grad_norm();
+      if (!std::isfinite(norm)) fail("non-finite gradient norm");
+      adam_->step();
+      ++step_;
+      if (const std::string bad = first_non_finite(*store_); !bad.empty())
+        fail("parameter " + bad + " became non-finite after the optimiser step (learning rate " +
+             std::to_string(options_.lr) + ")");
+      sum.add(l);
+      if (bar) bar->advance(static_cast<std::int64_t>(n), format_losses(sum.mean()));
+    }
+  }
+  const model::Losses train_mean = sum.mean();
+  rec.train_visual = train_mean.visual;
+  rec.train_linguistic = train_mean.linguistic;
+  rec.train_generation = train_mean.generation;
+
+  // Validation: loss (teacher forced) and greedy decoding scored with METEOR, BLEU-4, CIDEr.
+  if (!val_pairs_.empty()) {
+    const model::Losses v = loss_of(val_pairs_);
+    rec.val_visual = v.visual;
+    rec.val_linguistic = v.linguistic;
+    rec.val_generation = v.generation;
+  }
+  if (!val_samples_.empty()) {
+    DecodeRun run;
+    run.batch_size = options_.eval_batch_size;
+    auto preds = decode_samples(*model_, batches_, *codec_, ds_, val_samples_, run);
+    metrics::ScoreOptions so;
+    so.threads = 2;
+    const EvaluationReport report = evaluate_predictions(ds_, preds, so);
+    rec.val_meteor = report.scores.meteor;
+    rec.val_bleu4 = report.scores.bleu[3];
+    rec.val_cider = report.scores.cider;
+  }
+  rec.step = step_;
+  rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  ++epoch_;
+  history_.push_back(rec);
+  save_checkpoints(rec);
+  write_csv(options_.out_dir / "train_log.csv", history_);
+  save_loss_plot(options_.out_dir / "loss.png", history_);
+  log::info("epoch ", rec.epoch, "/", max_epoch_, ": train ", rec.train_total(), " (", format_losses(train_mean),
+            "), val ", rec.val_total(), ", val METEOR ", rec.val_meteor, ", BLEU-4 ", rec.val_bleu4, ", CIDEr ",
+            rec.val_cider, ", eps ", rec.teacher_forcing, ", ", rec.seconds, " s");
+  return rec;
+}
+
+void Trainer::save_checkpoints(const EpochRecord& r) {
+  const bool best = r.val_meteor > best_meteor_ || best_epoch_ == 0;
+  if (best) {
+    best_meteor_ = r.val_meteor;
+    best_epoch_ = r.epoch;
+  }
+  const nlohmann::json extra = checkpoint_extra();
+  const auto& vocab = codec_->vocab().tokens();
+  if (best) model::save_model(options_.out_dir / "best.ckpt", model_->config(), vocab, *store_, extra, nullptr);
+  model::save_model(options_.out_dir / "last.ckpt", model_->config(), vocab, *store_, extra, adam_.get());
+}
+
+TrainSummary Trainer::run() {
+  const auto t0 = std::chrono::steady_clock::now();
+  TrainSummary s;
+  while (epoch_ < max_epoch_) {
+    run_epoch();
+    ++s.epochs_run;
+  }
+  s.last_epoch = epoch_;
+  s.best_epoch = best_epoch_;
+  s.best_meteor = best_meteor_;
+  s.best_checkpoint = options_.out_dir / "best.ckpt";
+  s.last_checkpoint = options_.out_dir / "last.ckpt";
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return s;
+}
+
+}  // namespace aben::train

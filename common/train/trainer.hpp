@@ -1,0 +1,142 @@
+#pragma once
+// Training of ABEN (paper Section V-B): Adam (lr 1e-4, beta1 0.7, beta2 0.99999), batch 32,
+// 100 epochs, teacher forcing or scheduled sampling, the loss L_v + L_l + L_g.
+//
+// Every epoch: one pass over the training pairs in a shuffled order, then the validation loss
+// (teacher forced, inference mode) and the validation METEOR / BLEU-4 / CIDEr of greedy decoding
+// of the validation samples (common/metrics). Writes into the output folder:
+//   last.ckpt   the model after the latest epoch, with Adam's state (for --resume)
+//   best.ckpt   the model of the epoch with the best validation METEOR (no optimiser state)
+//   train_log.csv, loss.png (the paper's Fig. 4), vocab.txt (the vocabulary used)
+//
+// Determinism: the order of the pairs and the random numbers of an epoch (scheduled-sampling
+// coins, dropout) come from generators seeded by (seed, epoch) alone, so a run resumed from
+// last.ckpt continues bit-exactly: the same parameters as an uninterrupted run.
+//
+// A non-finite loss, gradient norm or parameter stops the run with TrainingError; the
+// checkpoints written before (the last good epoch) are left untouched.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "data/dataset.hpp"
+#include "model/aben.hpp"
+#include "nn/adam.hpp"
+#include "nn/params.hpp"
+#include "train/batching.hpp"
+#include "train/codec.hpp"
+#include "train/history.hpp"
+
+namespace aben::train {
+
+class TrainingError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Schedule { kTeacherForcing, kScheduledSampling };
+Schedule parse_schedule(const std::string& name);  // "tf" | "ss"; throws std::invalid_argument
+const char* schedule_name(Schedule s);
+// The probability of feeding the label in epoch `epoch` (0-based) of `max_epoch`:
+// 1 for teacher forcing; the paper's linear decay (max_epoch - epoch) / max_epoch for SS.
+double teacher_forcing_probability(Schedule s, int epoch, int max_epoch);
+
+struct TrainOptions {
+  std::filesystem::path out_dir;        // required
+  std::string preset = "cpu";           // model::AbenConfig::preset
+  int epochs = 0;                       // 0: the preset's default (paper 100, see preset_epochs)
+  int batch_size = 32;
+  double lr = 0;                        // 0: the preset's default (paper 1e-4)
+  double beta1 = 0.7, beta2 = 0.99999;  // the paper's Adam
+  double clip_norm = 5.0;               // global gradient-norm clipping (<= 0: off)
+  Schedule schedule = Schedule::kTeacherForcing;
+  std::string embedding = "subword";    // "subword" | "bert" | "word-skipgram"
+  std::filesystem::path bert_vocab;     // --embedding bert: vocab.txt
+  std::filesystem::path bert_embeddings;  // --embedding bert: (V, E') .npy or word2vec text
+  bool freeze_embedding = false;
+  int vocab_size = 1000;                // learned WordPiece vocabulary size (subword)
+  int skipgram_epochs = 20;             // word-skipgram: skip-gram training epochs
+  std::uint64_t seed = 1;
+  std::filesystem::path resume;         // last.ckpt of an earlier run: continue it
+  int eval_batch_size = 64;             // validation loss and decoding
+  int max_val_samples = 0;              // 0: every validation sample is decoded for METEOR
+  bool progress = true;                 // progress bars on stderr
+  // Model overrides on top of the preset (0 / negative: keep the preset's value).
+  nn::Index hidden = 0, embed = 0, gen_hidden = 0, vab_channels = 0, lstm_layers = 0, context = 0;
+  double dropout = -1;
+};
+
+// Defaults of a preset: {epochs, lr}. "paper": 100 epochs, 1e-4.
+struct PresetTraining {
+  int epochs = 100;
+  double lr = 1e-4;
+};
+PresetTraining preset_training(const std::string& preset);
+
+struct TrainSummary {
+  int epochs_run = 0;           // in this call
+  int last_epoch = 0;           // 1-based epoch reached
+  int best_epoch = 0;
+  double best_meteor = 0;
+  std::filesystem::path best_checkpoint, last_checkpoint;
+  double seconds = 0;
+};
+
+class Trainer {
+ public:
+  // Builds the vocabulary, the model and the optimiser (or restores them from options.resume).
+  // `ds` and `features` must outlive the trainer. Throws std::invalid_argument on bad options,
+  // nn::CheckpointError / std::runtime_error on an unreadable resume checkpoint.
+  Trainer(const data::Dataset& ds, const FeatureTable& features, TrainOptions options);
+  ~Trainer();
+
+  // Runs the remaining epochs up to options.epochs. Throws TrainingError on a non-finite loss.
+  TrainSummary run();
+  // One epoch (training pass, validation, log, plot, checkpoints). Returns its record.
+  EpochRecord run_epoch();
+
+  int epoch() const { return epoch_; }      // epochs completed
+  int max_epoch() const { return max_epoch_; }
+  std::int64_t step() const { return step_; }
+  const std::vector<EpochRecord>& history() const { return history_; }
+  const model::AbenConfig& config() const { return model_->config(); }
+  const model::Aben<float>& model() const { return *model_; }
+  const nn::ParamStore<float>& store() const { return *store_; }
+  const SentenceCodec& codec() const { return *codec_; }
+  const TrainOptions& options() const { return options_; }
+  // Token-mean losses of `pairs` (teacher forced, inference mode).
+  model::Losses loss_of(const std::vector<Pair>& pairs) const;
+  const std::vector<Pair>& train_pairs() const { return train_pairs_; }
+  const std::vector<Pair>& val_pairs() const { return val_pairs_; }
+  // The checkpoint extras (backbone id, tokenizer, relation statistics, trainer state).
+  nlohmann::json checkpoint_extra() const;
+
+ private:
+  void build_fresh();
+  void restore(const std::filesystem::path& path);
+  void save_checkpoints(const EpochRecord& r);
+
+  const data::Dataset& ds_;
+  const FeatureTable& features_;
+  TrainOptions options_;
+  BatchMaker batches_;
+  std::unique_ptr<SentenceCodec> codec_;
+  std::unique_ptr<nn::ParamStore<float>> store_;
+  std::unique_ptr<model::Aben<float>> model_;
+  std::unique_ptr<nn::Adam<float>> adam_;
+  std::vector<Pair> train_pairs_, val_pairs_;
+  std::vector<std::size_t> val_samples_;
+  std::vector<EpochRecord> history_;
+  int epoch_ = 0, max_epoch_ = 0, best_epoch_ = 0;
+  double best_meteor_ = -1;
+  std::int64_t step_ = 0;
+};
+
+// Seeds of epoch `epoch`'s generators (splitmix64 of seed, epoch and a stream number).
+std::uint64_t epoch_seed(std::uint64_t seed, int epoch, int stream);
+
+}  // namespace aben::train

@@ -1,0 +1,122 @@
+#include "train/evaluate.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "train/trainer.hpp"
+#include "train_fixture.hpp"
+
+using aben::train::testing::TinyWorld;
+namespace fs = std::filesystem;
+
+TEST(Evaluate, DecodesASplitAndWritesPredictionsAndScores) {
+  TinyWorld w("evaluate");
+  auto opt = w.options("run");
+  opt.epochs = 1;
+  {
+    aben::train::Trainer t(w.ds, w.features, opt);
+    t.run();
+  }
+  aben::train::EvaluateCommand c;
+  c.model = opt.out_dir / "best.ckpt";
+  c.data_dir = w.data_dir;
+  c.features.backbone = w.backbone;
+  c.features.cache = w.root / "features.bin";
+  c.split = aben::data::Split::kTest;
+  c.progress = false;
+  const auto r = aben::train::run_evaluate_command(c);
+  const auto test = aben::train::split_samples(w.ds, aben::data::Split::kTest);
+  ASSERT_FALSE(test.empty());
+  EXPECT_EQ(r.report.scores.n_items, test.size());
+  EXPECT_EQ(r.report.referential_checked, test.size());  // simulated images carry scene graphs
+  for (double b : r.report.scores.bleu) {
+    EXPECT_GE(b, 0.0);
+    EXPECT_LE(b, 1.0);
+  }
+  // One JSON line per test sample with the candidate and the references.
+  std::ifstream in(r.predictions);
+  std::string line;
+  std::size_t lines = 0;
+  while (std::getline(in, line)) {
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_TRUE(j.contains("candidate"));
+    EXPECT_FALSE(j.at("references").empty());
+    EXPECT_TRUE(j.at("referential").is_boolean());
+    ++lines;
+  }
+  EXPECT_EQ(lines, test.size());
+  const auto scores = nlohmann::json::parse(std::ifstream(r.scores));
+  EXPECT_TRUE(scores.contains("METEOR"));
+  EXPECT_TRUE(scores.at("distinct").contains("pair_share"));
+
+  // A model evaluated with another backbone's features is refused.
+  aben::train::EvaluateCommand other = c;
+  aben::vision::NativeCnnConfig cnn;
+  cnn.stem_channels = 4;
+  cnn.blocks = {{8, 2}, {8, 2}};
+  cnn.scene_size = 32;
+  cnn.crop_size = 16;
+  aben::vision::CropClassifier different(cnn, w.ds.object_kinds(), w.ds.colours(),
+                                         aben::vision::Normalization::centred(), 99);
+  other.features.backbone = w.root / "other.ckpt";
+  other.features.cache = w.root / "other_features.bin";
+  different.save(other.features.backbone);
+  EXPECT_THROW(aben::train::run_evaluate_command(other), std::runtime_error);
+}
+
+TEST(Evaluate, DistinctSentencesCountsTargetsOfTheSameImage) {
+  TinyWorld w("distinct", 6);
+  std::vector<aben::train::Prediction> preds;
+  std::map<std::size_t, int> per_image;
+  for (std::size_t i = 0; i < w.ds.samples().size(); ++i) {
+    aben::train::Prediction p;
+    p.sample = i;
+    const auto img = w.ds.samples()[i].image_index;
+    // The first two targets of each image get the same sentence, later ones differ.
+    const int k = per_image[img]++;
+    p.text = k < 2 ? "same" : "other " + std::to_string(k);
+    preds.push_back(p);
+  }
+  const auto st = aben::train::distinct_sentences(w.ds, preds);
+  std::size_t images = 0, pairs = 0, same = 0;
+  for (const auto& [img, n] : per_image)
+    if (n >= 2) {
+      ++images;
+      pairs += static_cast<std::size_t>(n * (n - 1) / 2);
+      ++same;
+    }
+  EXPECT_EQ(st.images, images);
+  EXPECT_EQ(st.pairs, pairs);
+  EXPECT_EQ(st.pairs_distinct, pairs - same);
+  EXPECT_EQ(st.images_distinct, 0u);
+}
+
+TEST(Viz, WritesAPngOfTheExpectedSize) {
+  TinyWorld w("viz");
+  auto opt = w.options("run");
+  opt.epochs = 1;
+  {
+    aben::train::Trainer t(w.ds, w.features, opt);
+    t.run();
+  }
+  const auto test = aben::train::split_samples(w.ds, aben::data::Split::kTest);
+  ASSERT_FALSE(test.empty());
+  const fs::path out = w.root / "viz.png";
+  const std::string cmd = std::string(ABEN_BIN_DIR) + "/aben-viz --model " + (opt.out_dir / "best.ckpt").string() +
+                          " --data " + w.data_dir.string() + " --backbone " + w.backbone.string() + " --features " +
+                          (w.root / "features.bin").string() + " --sample " + w.ds.samples()[test[0]].id +
+                          " --width 1000 --height 760 --out " + out.string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const cv::Mat img = cv::imread(out.string());
+  ASSERT_FALSE(img.empty());
+  EXPECT_EQ(img.cols, 1000);
+  EXPECT_EQ(img.rows, 760);
+  // An unknown sample is a clear error (non-zero exit).
+  const std::string bad = std::string(ABEN_BIN_DIR) + "/aben-viz --model " + (opt.out_dir / "best.ckpt").string() +
+                          " --data " + w.data_dir.string() + " --backbone " + w.backbone.string() +
+                          " --sample no_such_sample --out " + out.string() + " 2>/dev/null";
+  EXPECT_NE(std::system(bad.c_str()), 0);
+}

@@ -1,0 +1,44 @@
+// aben-viz: attention pictures of decoded samples: the scene with target and source, the VAB map
+// at chosen steps over the scene, the generated and reference sentences, and the LAB weights over
+// the preceding subwords (the paper's Fig. 6).
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "train/app.hpp"
+#include "util/log.hpp"
+
+int main(int argc, char** argv) {
+  namespace tr = aben::train;
+  tr::VizCommand c;
+  std::string split = "test";
+  std::vector<int> visual_steps, linguistic_steps;
+  CLI::App app{"Draw ABEN's visual and linguistic attention for decoded samples as PNG."};
+  app.add_option("--model", c.model, "model file (e.g. models/aben-cpu.ckpt)")->required()->check(CLI::ExistingFile);
+  app.add_option("--data", c.data_dir, "data set folder")->required()->check(CLI::ExistingDirectory);
+  app.add_option("--out", c.out, "PNG file (one sample) or folder (<sample id>.png)")->required();
+  app.add_option("--backbone", c.features.backbone, "backbone checkpoint the model was trained with")
+      ->default_str("models/backbone.ckpt");
+  c.features.backbone = "models/backbone.ckpt";
+  app.add_option("--features", c.features.cache, "feature cache file (default: beside the model)");
+  app.add_option("--sample", c.sample_ids, "sample id(s), e.g. img0012_t1 (default: the first of --split)");
+  app.add_option("--split", split, "train | val | test")->capture_default_str();
+  app.add_option("--count", c.count, "without --sample: how many samples of the split")->capture_default_str();
+  app.add_option("--visual-steps", visual_steps, "1-based steps for the four VAB panels");
+  app.add_option("--linguistic-steps", linguistic_steps, "1-based steps for the LAB rows");
+  app.add_option("--alpha", c.figure.alpha, "opacity of the attention colours")->capture_default_str();
+  app.add_option("--width", c.figure.width, "picture width")->capture_default_str();
+  app.add_option("--height", c.figure.height, "picture height")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    aben::log::set_tag("aben-viz");
+    c.split = aben::data::parse_split(split);
+    for (int s : visual_steps) c.figure.visual_steps.push_back(s - 1);
+    for (int s : linguistic_steps) c.figure.linguistic_steps.push_back(s - 1);
+    for (const auto& p : tr::run_viz_command(c)) std::cout << p.string() << "\n";
+    return 0;
+  } catch (const std::exception& e) {
+    aben::log::error("aben-viz: ", e.what());
+    return 2;
+  }
+}

@@ -2,10 +2,12 @@ aben_add_library(aben_vision
   SOURCES
     backbone.cpp
     backbone_trainer.cpp
+    dataset_crops.cpp
     dnn_backbone.cpp
     feature_cache.cpp
     native_backbone.cpp
     native_cnn.cpp
+    open_backbone.cpp
     preprocess.cpp
   LIBS aben_nn aben_util aben_data opencv_core opencv_imgproc opencv_imgcodecs opencv_dnn
        nlohmann_json::nlohmann_json Threads::Threads)

@@ -85,10 +85,11 @@ struct Aben<T>::Impl {
   // `weff` = vab_weff(); `h_prev` = h_{k-1} (top layer, x_e at the first step), `context`
   // (H, N*B) = c_k, `ids` = y_{k-1}. `lab_pre1` (H, N*B), when given, is the LAB's first
   // convolution of the context already computed from shared products. Fills `out` and, with a
-  // cache, everything backward needs.
+  // cache, everything backward needs. Without `side_heads` (decoding) the VAB's conv4 + P_v and the
+  // LAB's conv3 + P_l are skipped: P_g and both attention maps do not depend on them.
   void step(const std::vector<int>& ids, const Mat& vf, const Mat& a0, const Mat& weff, const Mat& h_prev,
             const nn::LstmState<T>& prev, nn::LstmState<T>& next, const Mat& context, const Mat* lab_pre1,
-            bool training, StepCache<T>* cache, StepOutput<T>& out);
+            bool training, StepCache<T>* cache, StepOutput<T>& out, bool side_heads = true);
   // Backward of the two heads of one step (generation branch, LAB): adds dL/dh_k into dh, sets
   // dcontext = dL/dc_k except the path through the first LAB convolution when `dlab_pre1` is
   // given (then it receives dL/d(conv1 output) instead).

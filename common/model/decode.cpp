@@ -86,7 +86,8 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
     const Mat vf = gather<T>(vf_all, cols.sample, pixels);
     const Mat a0 = gather<T>(a0_all, cols.sample, pixels);
     nn::LstmState<T> next;
-    step(ids, vf, a0, weff, cols.h_prev, cols.state, next, context, nullptr, false, nullptr, out);
+    step(ids, vf, a0, weff, cols.h_prev, cols.state, next, context, nullptr, false, nullptr, out,
+         /*side_heads=*/false);
     Mat logp = nn::log_softmax<T>(out.logit_g);
     // [PAD] and BOS are never targets: never emit them.
     logp.row(config.pad_id).setConstant(-std::numeric_limits<T>::infinity());

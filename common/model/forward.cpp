@@ -184,7 +184,8 @@ void Aben<T>::Impl::lab_pre1_backward(const Mat& dpre1, nn::Index s, std::vector
 template <typename T>
 void Aben<T>::Impl::step(const std::vector<int>& ids, const Mat& vf, const Mat& a0, const Mat& weff,
                          const Mat& h_prev, const nn::LstmState<T>& prev, nn::LstmState<T>& next, const Mat& context,
-                         const Mat* lab_pre1, bool training, StepCache<T>* cache, StepOutput<T>& out) {
+                         const Mat* lab_pre1, bool training, StepCache<T>* cache, StepOutput<T>& out,
+                         bool side_heads) {
   const nn::Index batch = h_prev.cols(), n = config.context, hid = config.hidden;
   const nn::Spatial map{config.vab_map_h(), config.vab_map_w()};
   // ---- VAB: conv1(v_f + P(h_{k-1})) = a0 + Weff P(h_{k-1}); three more 3x3 ReLU convolutions.
@@ -194,10 +195,11 @@ void Aben<T>::Impl::step(const std::vector<int>& ids, const Mat& vf, const Mat& 
   std::array<Mat, 4> local_relu;
   std::array<Mat, 4>& relu = cache ? cache->relu : local_relu;
   relu[0] = nn::relu_forward<T>(pre1);
-  for (std::size_t i = 1; i < 4; ++i)
+  for (std::size_t i = 1; i < (side_heads ? 4u : 3u); ++i)
     relu[i] = nn::relu_forward<T>(vab_conv[i]->forward(relu[i - 1], map, cache ? &cache->conv[i] : nullptr));
   out.vis_att = nn::sigmoid_forward<T>(vab_att.forward(relu[2], map, cache ? &cache->att_conv : nullptr));
-  out.logit_v = vab_cls.forward(nn::global_avg_pool_forward<T>(relu[3], pixels), cache ? &cache->vab_cls : nullptr);
+  if (side_heads)
+    out.logit_v = vab_cls.forward(nn::global_avg_pool_forward<T>(relu[3], pixels), cache ? &cache->vab_cls : nullptr);
   const Mat v = vab_out.forward(nn::global_avg_pool_forward<T>(nn::scale_columns<T>(vf, out.vis_att), pixels),
                                 cache ? &cache->vab_out : nullptr);
   // ---- decoder: [embedding(y_{k-1}); v_k] -> LSTM.
@@ -210,14 +212,15 @@ void Aben<T>::Impl::step(const std::vector<int>& ids, const Mat& vf, const Mat& 
   // ---- LAB over the context c_k (H, N*B).
   std::array<Mat, 3> local_lrelu;
   std::array<Mat, 3>& lrelu = cache ? cache->lrelu : local_lrelu;
-  for (std::size_t i = 0; i < 3; ++i) {
+  for (std::size_t i = 0; i < (side_heads ? 3u : 2u); ++i) {
     const Mat conv = i == 0 ? (lab_pre1 ? *lab_pre1 : lab_conv[0]->forward(context, n, cache ? &cache->lconv[0] : nullptr))
                             : lab_conv[i]->forward(lrelu[i - 1], n, cache ? &cache->lconv[i] : nullptr);
     lrelu[i] = nn::relu_forward<T>(lab_bn[i]->forward(conv, training, cache ? &cache->lbn[i] : nullptr));
   }
   out.lin_att = nn::sigmoid_forward<T>(lab_att_bn.forward(
       lab_att.forward(lrelu[1], n, cache ? &cache->latt_conv : nullptr), training, cache ? &cache->latt_bn : nullptr));
-  out.logit_l = lab_cls.forward(reshaped<T>(lrelu[2], n * hid, batch), cache ? &cache->lab_cls : nullptr);
+  if (side_heads)
+    out.logit_l = lab_cls.forward(reshaped<T>(lrelu[2], n * hid, batch), cache ? &cache->lab_cls : nullptr);
   const Mat one_plus_a = out.lin_att.array() + T(1);
   const Mat l = reshaped<T>(nn::scale_columns<T>(context, one_plus_a), n * hid, batch);
   // ---- generation branch on [h_k; l_k].

@@ -44,7 +44,7 @@ struct CropSet {
 };
 
 struct TrainConfig {
-  int epochs = 10;
+  int epochs = 8;
   int batch = 32;
   double lr = 2e-3;
   double lr_final = 0.05;    // cosine decay to lr * lr_final at the last step

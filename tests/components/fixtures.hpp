@@ -1,12 +1,21 @@
 #pragma once
-// Shared fixtures of the component unit tests: a tiny simulated data set made once per test
-// binary in a temporary folder.
+// Shared fixtures of the component tests (unit tests here, integration tests in
+// tests/pipeline): a tiny simulated data set, a tiny native backbone checkpoint (random
+// weights, the real file format) and a tiny ABEN model file trained on nothing (random
+// weights, the real file format, the extras a trained model carries).
 #include <unistd.h>
 
 #include <filesystem>
 #include <string>
 
+#include "data/dataset.hpp"
 #include "data/simulated_dataset.hpp"
+#include "model/aben.hpp"
+#include "nn/params.hpp"
+#include "text/vocab.hpp"
+#include "text/wordpiece_trainer.hpp"
+#include "vision/backbone_trainer.hpp"
+#include "vision/native_backbone.hpp"
 
 namespace aben::testing {
 
@@ -16,17 +25,84 @@ inline std::filesystem::path temp_dir(const std::string& name) {
   return p;
 }
 
+inline void make_dataset(const std::filesystem::path& dir, int images) {
+  data::SimulationConfig cfg;
+  cfg.images = images;
+  cfg.threads = 1;
+  data::simulate_dataset(cfg, dir);
+}
+
 // 6 images (about 20 samples, 2 in the test split), made on first use.
 inline const std::filesystem::path& tiny_dataset() {
   static const std::filesystem::path dir = [] {
     auto d = temp_dir("components-data");
-    data::SimulationConfig cfg;
-    cfg.images = 6;
-    cfg.threads = 1;
-    data::simulate_dataset(cfg, d);
+    make_dataset(d, 6);
     return d;
   }();
   return dir;
+}
+
+// 8 channels, a 4x4 scene map from 64x64 scenes, 32x32 crops.
+inline vision::NativeCnnConfig tiny_cnn() {
+  vision::NativeCnnConfig c;
+  c.stem_channels = 4;
+  c.blocks = {{8, 2}, {8, 2}, {8, 2}};
+  c.scene_size = 64;
+  c.crop_size = 32;
+  return c;
+}
+
+inline std::filesystem::path make_tiny_backbone(const std::filesystem::path& path, const data::Dataset& ds,
+                                                std::uint64_t seed = 7) {
+  vision::CropClassifier net(tiny_cnn(), ds.object_kinds(), ds.colours(), vision::Normalization::centred(), seed);
+  net.save(path);
+  return path;
+}
+
+// A tiny-preset ABEN for the backbone at `backbone_path`, with a WordPiece vocabulary learned
+// on the data set's references and its relation statistics.
+inline std::filesystem::path make_tiny_model(const std::filesystem::path& path, const std::filesystem::path& backbone_path,
+                                             const data::Dataset& ds, std::uint64_t seed = 3) {
+  const auto bb = vision::NativeBackbone::load(backbone_path);
+  std::vector<std::string> refs;
+  for (const auto& s : ds.samples()) refs.insert(refs.end(), s.references.begin(), s.references.end());
+  text::WordpieceTrainerOptions vo;
+  vo.vocab_size = 300;
+  const text::Vocabulary vocab = text::train_wordpiece(refs, vo);
+  const text::SpecialIds sp = text::special_ids(vocab);
+  model::AbenConfig cfg = model::AbenConfig::preset("tiny");
+  cfg.target_dim = cfg.source_dim = cfg.map_channels = bb->channels();
+  const auto map = bb->map_size(vision::InputKind::kScene);
+  cfg.map_h = map.h;
+  cfg.map_w = map.w;
+  cfg.vocab_size = vocab.size();
+  cfg.pad_id = sp.pad;
+  cfg.bos_id = sp.bos();
+  cfg.eos_id = sp.eos();
+  nn::ParamStore<float> store(seed);
+  model::Aben<float> net(cfg, store);
+  const auto& st = ds.relation_stats();
+  nlohmann::json extra{{"backbone_id", bb->id()},
+                       {"tokenizer", "wordpiece"},
+                       {"relation_stats", {{"mean", st.mean}, {"std", st.std}}}};
+  model::save_model(path, cfg, vocab.tokens(), store, extra);
+  return path;
+}
+
+// Backbone and model beside the tiny data set, made on first use.
+struct TinyModel {
+  std::filesystem::path backbone, model;
+};
+inline const TinyModel& tiny_model() {
+  static const TinyModel m = [] {
+    const auto ds = data::load_dataset(tiny_dataset());
+    const auto dir = temp_dir("components-model");
+    TinyModel t;
+    t.backbone = make_tiny_backbone(dir / "backbone.ckpt", ds);
+    t.model = make_tiny_model(dir / "model.ckpt", t.backbone, ds);
+    return t;
+  }();
+  return m;
 }
 
 }  // namespace aben::testing

@@ -1,0 +1,105 @@
+#include "decoder/decoder.hpp"
+
+#include <gtest/gtest.h>
+
+#include "capture/capture.hpp"
+#include "encoder/encoder.hpp"
+#include "fixtures.hpp"
+#include "vision/native_backbone.hpp"
+
+namespace aben::decoder {
+namespace {
+
+std::vector<msg::EncodedFeatures> features(std::size_t n) {
+  encoder::EncoderCore enc(vision::NativeBackbone::load(testing::tiny_model().backbone), "encoder#t");
+  auto src = capture::make_dataset_source(testing::tiny_dataset(), "train", n);
+  std::vector<msg::EncodedFeatures> out;
+  while (auto it = src->next()) out.push_back(enc.process(capture::make_query(*it, "dec", out.size(), 77)));
+  return out;
+}
+
+TEST(DecoderCore, DecodesWithAttentionShapedByStep) {
+  auto core = DecoderCore::from_file(testing::tiny_model().model, "decoder#t");
+  EXPECT_NE(core->model_id().find("model.ckpt@"), std::string::npos);
+  const auto fs = features(3);
+  for (const auto& f : fs) {
+    const auto ins = core->process(f);
+    msg::validate(ins);
+    EXPECT_EQ(ins.request_id, f.request_id);
+    EXPECT_EQ(ins.capture_time_ns, 77);
+    EXPECT_EQ(ins.worker_id, "decoder#t");
+    EXPECT_EQ(ins.model_id, core->model_id());
+    const auto steps = static_cast<Eigen::Index>(ins.tokens.size());
+    ASSERT_GT(steps, 0);
+    EXPECT_LE(steps, core->config().max_length + 1);
+    EXPECT_EQ(ins.linguistic_attention.rows(), steps);
+    EXPECT_EQ(ins.linguistic_attention.cols(), core->config().context);
+    EXPECT_EQ(ins.visual_attention.maps(), steps);
+    EXPECT_EQ(ins.visual_attention.height * ins.visual_attention.width, ins.visual_attention.values.cols());
+    // Attention weights are sigmoids.
+    EXPECT_GE(ins.linguistic_attention.minCoeff(), 0.f);
+    EXPECT_LE(ins.visual_attention.values.maxCoeff(), 1.f);
+    // The text is the detokenised subwords (the final [SEP], when present, is not text).
+    std::vector<int> ids;
+    for (const auto& t : ins.tokens)
+      if (t != "[SEP]") ids.push_back(core->codec().vocab().id(t));
+    EXPECT_EQ(ins.text, core->codec().decode(ids));
+    EXPECT_LE(ins.log_prob, 0.f);
+  }
+}
+
+TEST(DecoderCore, BatchesDecodeLikeSingleSamples) {
+  auto core = DecoderCore::from_file(testing::tiny_model().model, "d");
+  const auto fs = features(3);
+  const auto batch = core->process_batch(fs);
+  for (std::size_t i = 0; i < fs.size(); ++i) {
+    ASSERT_TRUE(batch[i].output) << batch[i].error;
+    EXPECT_EQ(batch[i].output->tokens, core->process(fs[i]).tokens);
+  }
+}
+
+TEST(DecoderCore, FeaturesThatDoNotFitTheModelAreRejectedNamingTheField) {
+  auto core = DecoderCore::from_file(testing::tiny_model().model, "d");
+  auto fs = features(3);
+  fs[0].target_feature = Eigen::VectorXf::Ones(3);  // the wrong-size feature message
+  fs[1].backbone_id = "other-cnn@0000000000000000";
+  const auto r = core->process_batch(fs);
+  ASSERT_FALSE(r[0].output);
+  EXPECT_NE(r[0].error.find("EncodedFeatures.target_feature"), std::string::npos) << r[0].error;
+  ASSERT_FALSE(r[1].output);
+  EXPECT_NE(r[1].error.find("EncodedFeatures.backbone_id"), std::string::npos) << r[1].error;
+  EXPECT_TRUE(r[2].output);  // the batch goes on
+
+  DecoderOptions lax;
+  lax.check_backbone = false;
+  auto any = DecoderCore::from_file(testing::tiny_model().model, "d", lax);
+  EXPECT_NO_THROW(any->process(fs[1]));
+  auto scene = features(1)[0];
+  scene.scene.values.conservativeResize(scene.scene.values.rows() - 1, Eigen::NoChange);
+  EXPECT_THROW(any->process(scene), std::invalid_argument);
+}
+
+TEST(DecoderCore, RelationFeaturesAreStandardisedWithTheModelsStatistics) {
+  // The raw x_rel through a model with statistics decodes exactly like x_rel standardised by
+  // hand through the same model without them.
+  auto with_stats = DecoderCore::from_file(testing::tiny_model().model, "d");
+  auto m = model::load_model(testing::tiny_model().model);
+  ASSERT_TRUE(m.extra.contains("relation_stats"));
+  m.extra.erase("relation_stats");
+  DecoderCore without(std::move(m), "m", "d");
+  const auto ds = data::load_dataset(testing::tiny_dataset());
+  for (auto f : features(2)) {
+    const auto a = with_stats->process(f);
+    data::RelationFeatures rel;
+    for (int d = 0; d < 15; ++d) rel[static_cast<std::size_t>(d)] = f.x_rel[d];
+    rel = data::standardise(rel, ds.relation_stats());
+    for (int d = 0; d < 15; ++d) f.x_rel[d] = rel[static_cast<std::size_t>(d)];
+    const auto b = without.process(f);
+    EXPECT_EQ(a.tokens, b.tokens);
+    EXPECT_EQ(a.log_prob, b.log_prob);
+    EXPECT_EQ(a.linguistic_attention, b.linguistic_attention);
+  }
+}
+
+}  // namespace
+}  // namespace aben::decoder

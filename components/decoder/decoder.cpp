@@ -60,8 +60,6 @@ std::unique_ptr<DecoderCore> DecoderCore::from_file(const std::filesystem::path&
 void DecoderCore::check(const msg::EncodedFeatures& f) const {
   msg::validate(f);
   const auto& c = model_.config;
-  if (options_.check_backbone && !backbone_id_.empty() && f.backbone_id != backbone_id_)
-    fail("EncodedFeatures.backbone_id", "'" + f.backbone_id + "', but the model was trained on '" + backbone_id_ + "'");
   if (f.target_feature.size() != c.target_dim)
     fail("EncodedFeatures.target_feature", std::to_string(f.target_feature.size()) + " values, the model expects " +
                                                std::to_string(c.target_dim));
@@ -73,6 +71,8 @@ void DecoderCore::check(const msg::EncodedFeatures& f) const {
                                       std::to_string(f.scene.width) + ", the model expects " +
                                       std::to_string(c.map_channels) + "x" + std::to_string(c.map_h) + "x" +
                                       std::to_string(c.map_w));
+  if (options_.check_backbone && !backbone_id_.empty() && f.backbone_id != backbone_id_)
+    fail("EncodedFeatures.backbone_id", "'" + f.backbone_id + "', but the model was trained on '" + backbone_id_ + "'");
 }
 
 msg::Instruction DecoderCore::process(const msg::EncodedFeatures& f) {

@@ -109,8 +109,9 @@ AttentionFigureInput figure_input(const data::Dataset& ds, const Prediction& p, 
   in.map_w = static_cast<int>(p.generation.map_w);
   in.linguistic_attention = p.generation.linguistic_attention;
   in.title = s.id + " (" + data::split_name(s.split) + ")  target: " + s.target_colour + " " + s.target_kind +
-             ", source: " + s.source_finish + " " + s.source_kind +
-             (p.referential ? (*p.referential ? "  [referential check: pass]" : "  [referential check: fail]") : "");
+             ", source: " + s.source_finish + " " + s.source_kind;
+  if (p.referential)
+    in.note = std::string("referential check: ") + (*p.referential ? "pass" : "fail") + " (" + p.referential_reason + ")";
   return in;
 }
 

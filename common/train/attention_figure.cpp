@@ -228,6 +228,10 @@ cv::Mat draw_attention_figure(const AttentionFigureInput& in, const AttentionFig
     text(img, fit("reference " + std::to_string(r + 1) + ": " + in.references[r], W - 20, ts), {10, y}, ts, kBlack);
     y += 22;
   }
+  if (!in.note.empty()) {
+    text(img, fit(in.note, W - 20, 0.5), {10, y}, 0.5, kGray);
+    y += 22;
+  }
 
   // LAB rows.
   if (in.linguistic_attention.size() > 0) {

@@ -29,6 +29,7 @@ struct AttentionFigureInput {
   int map_h = 0, map_w = 0;
   Eigen::MatrixXf linguistic_attention;    // (N, steps): LAB weights per step, row N-1 = the most recent
   std::string title;                       // e.g. the sample id
+  std::string note;                        // one gray line under the references (e.g. the referential check)
 };
 
 struct AttentionFigureOptions {

@@ -34,7 +34,7 @@ double teacher_forcing_probability(Schedule s, int epoch, int max_epoch) {
 
 PresetTraining preset_training(const std::string& preset) {
   if (preset == "paper") return {100, 1e-4};
-  if (preset == "cpu") return {40, 1e-3};
+  if (preset == "cpu") return {50, 1e-3};
   if (preset == "tiny") return {2, 3e-3};
   throw std::invalid_argument("preset \"" + preset + "\": expected \"paper\", \"cpu\" or \"tiny\"");
 }

@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
   app.add_option("--wordnet", wordnet, "WordNet 3.0 database folder")->capture_default_str();
   app.add_option("--threads", cfg.options.score.threads, "Scoring threads (0: one per core)")->capture_default_str();
   app.add_flag("--no-referential", no_referential, "Skip the referential check");
+  app.add_option("--examples", cfg.examples, "Print N example instructions beside their references at the end")
+      ->capture_default_str();
   app.add_flag("--no-table", no_table, "Do not print the metric table when a run completes");
   CLI11_PARSE(app, argc, argv);
   try {

@@ -282,6 +282,17 @@ MetricsSummary run_metrics(const MetricsConfig& c) {
     }
     log::info("run '", run_id, "' complete: ", rep.sample_count, " scored, ", r->duplicates, " duplicate(s), ",
               r->rejected, " rejected");
+    if (c.examples > 0 && r && !r->items.empty()) {
+      std::cout << "== examples (generated | references)\n";
+      const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(c.examples), r->items.size());
+      for (std::size_t k = 0; k < n; ++k) {
+        const ScoredItem& it = r->items[k * r->items.size() / n];  // spread over the run
+        std::cout << "[" << it.sample_id << "] " << it.candidate;
+        if (it.referential) std::cout << "   (referential: " << (*it.referential ? "pass" : "fail") << ")";
+        std::cout << "\n";
+        for (const auto& ref : it.references) std::cout << "      ref: " << ref << "\n";
+      }
+    }
     if (c.print_table) {
       std::cout << "== aben-metrics: run " << run_id << " (" << rep.sample_count << " of " << rep.expected_count
                 << " queries, model " << (rep.model_id.empty() ? "?" : rep.model_id) << ")\n";

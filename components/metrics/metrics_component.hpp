@@ -122,6 +122,7 @@ struct MetricsConfig {
   double report_period_s = 5.0;    // running reports
   double final_timeout_s = 120.0;  // after RUN_END, publish a final report when nothing came for this long
   bool print_table = true;
+  int examples = 0;                // example instructions printed beside their references
   bool handle_signals = true;
 };
 

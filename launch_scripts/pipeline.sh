@@ -1,0 +1,108 @@
+#!/usr/bin/env bash
+# The main job of aben: the four DDS processes on this host evaluate a split of the simulated
+# data set with the shipped model.
+#   1. installs the Debian packages and builds (launch_scripts/common.sh), unless
+#      ABEN_SKIP_BUILD=1;
+#   2. makes the default data set if it is missing (aben-sim --out data/sim);
+#   3. starts aben-metrics, aben-encoder and aben-decoder, then aben-capture on the split;
+#   4. prints five example instructions beside their references and the metric table
+#      (BLEU-1..4, METEOR, ROUGE-L, CIDEr, referential success);
+#   5. writes attention pictures of a few samples with aben-viz;
+#   6. stops every process it started, by pid, also on Ctrl-C or failure.
+# Environment (all optional):
+#   DATA=data/sim  MODEL=models/aben-cpu.ckpt  BACKBONE=models/backbone.ckpt  SPLIT=test
+#   LIMIT=0 (all queries)  BEAM=1  OUT=runs/pipeline-<time>  VIZ_COUNT=3  RATE=0 (as fast as possible)
+#   DECODERS=1  ENCODERS=1
+# Extra arguments go to aben-capture.
+set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+if [ "${ABEN_SKIP_BUILD:-0}" != "1" ]; then
+  aben_install_packages
+  aben_build
+fi
+
+DATA="${DATA:-$ABEN_ROOT/data/sim}"
+MODEL="${MODEL:-$ABEN_ROOT/models/aben-cpu.ckpt}"
+BACKBONE="${BACKBONE:-$ABEN_ROOT/models/backbone.ckpt}"
+SPLIT="${SPLIT:-test}"
+LIMIT="${LIMIT:-0}"
+BEAM="${BEAM:-1}"
+RATE="${RATE:-0}"
+VIZ_COUNT="${VIZ_COUNT:-3}"
+ENCODERS="${ENCODERS:-1}"
+DECODERS="${DECODERS:-1}"
+OUT="${OUT:-$ABEN_ROOT/runs/pipeline-$(date +%Y%m%d-%H%M%S)}"
+RUN_ID="${RUN_ID:-pipeline-$(date +%s)-$$}"
+PARTITION="aben-pipeline-$$"
+
+for tool in aben-capture aben-encoder aben-decoder aben-metrics; do
+  [ -x "$ABEN_BIN/$tool" ] || { echo "pipeline.sh: $ABEN_BIN/$tool is missing (build first)" >&2; exit 1; }
+done
+[ -f "$MODEL" ] || { echo "pipeline.sh: model file $MODEL not found (set MODEL=...)" >&2; exit 1; }
+[ -f "$BACKBONE" ] || { echo "pipeline.sh: backbone $BACKBONE not found (set BACKBONE=...)" >&2; exit 1; }
+if [ ! -f "$DATA/annotations.json" ]; then
+  echo "pipeline.sh: making the default data set in $DATA"
+  "$ABEN_BIN/aben-sim" --out "$DATA"
+fi
+mkdir -p "$OUT"
+
+PIDS=()
+cleanup() {  # stop every process this script started, by pid; SIGKILL after 10 s
+  local pid
+  for pid in "${PIDS[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+  for _ in $(seq 100); do
+    local alive=0
+    for pid in "${PIDS[@]}"; do kill -0 "$pid" 2>/dev/null && alive=1; done
+    [ "$alive" -eq 0 ] && break
+    sleep 0.1
+  done
+  for pid in "${PIDS[@]}"; do kill -KILL "$pid" 2>/dev/null || true; done
+  for pid in "${PIDS[@]}"; do wait "$pid" 2>/dev/null || true; done
+  PIDS=()
+}
+trap cleanup EXIT
+trap 'exit 130' INT
+trap 'exit 143' TERM
+
+common=(--partition "$PARTITION")
+echo "pipeline.sh: run $RUN_ID, split $SPLIT of $DATA, model $MODEL; logs in $OUT"
+"$ABEN_BIN/aben-metrics" "${common[@]}" --instance metrics#1 --out "$OUT" --runs 1 --examples 5 \
+  >"$OUT/metrics.out" 2>"$OUT/metrics.log" &
+METRICS_PID=$!
+PIDS+=("$METRICS_PID")
+for i in $(seq "$ENCODERS"); do
+  "$ABEN_BIN/aben-encoder" "${common[@]}" --instance "encoder#$i" --backbone "$BACKBONE" 2>"$OUT/encoder$i.log" &
+  PIDS+=($!)
+done
+for i in $(seq "$DECODERS"); do
+  "$ABEN_BIN/aben-decoder" "${common[@]}" --instance "decoder#$i" --model "$MODEL" --beam "$BEAM" \
+    2>"$OUT/decoder$i.log" &
+  PIDS+=($!)
+done
+
+# The capture waits for the others' heartbeats, publishes the split, then RUN_END.
+"$ABEN_BIN/aben-capture" "${common[@]}" --instance capture#1 --dataset "$DATA" --split "$SPLIT" \
+  --limit "$LIMIT" --rate "$RATE" --run-id "$RUN_ID" \
+  --wait-for "encoder=$ENCODERS,decoder=$DECODERS,metrics" "$@" 2> >(tee "$OUT/capture.log" >&2) >"$OUT/capture.out" &
+CAPTURE_PID=$!
+PIDS+=("$CAPTURE_PID")
+wait "$CAPTURE_PID" || { echo "pipeline.sh: aben-capture failed (see $OUT/capture.log)" >&2; exit 1; }
+cat "$OUT/capture.out"
+wait "$METRICS_PID" || { echo "pipeline.sh: aben-metrics failed (see $OUT/metrics.log)" >&2; tail -5 "$OUT/metrics.log" >&2; exit 1; }
+echo
+cat "$OUT/metrics.out"
+cleanup
+
+RESULTS="$OUT/$RUN_ID/results.jsonl"
+echo
+echo "pipeline.sh: per-query results: $RESULTS"
+echo "pipeline.sh: report: $OUT/$RUN_ID/report.json, $OUT/$RUN_ID/report.csv"
+if [ "$VIZ_COUNT" -gt 0 ] && [ -x "$ABEN_BIN/aben-viz" ]; then
+  if "$ABEN_BIN/aben-viz" --model "$MODEL" --backbone "$BACKBONE" --data "$DATA" --split "$SPLIT" \
+       --count "$VIZ_COUNT" --out "$OUT/attention" >"$OUT/viz.out" 2>"$OUT/viz.log"; then
+    echo "pipeline.sh: attention pictures:"
+    sed 's/^/  /' "$OUT/viz.out"
+  else
+    echo "pipeline.sh: aben-viz failed (see $OUT/viz.log); no attention pictures" >&2
+  fi
+fi

@@ -1,0 +1,85 @@
+// launch_scripts/pipeline.sh end to end with the tiny fixtures (no build, no shipped model),
+// and its trap: on Ctrl-C every process it started is gone.
+#include <gtest/gtest.h>
+
+#include <dirent.h>
+
+#include <chrono>
+#include <set>
+
+#include "pipeline_fixture.hpp"
+
+namespace aben::pipeline_test {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::map<std::string, std::string> script_env(const PipelineTest& t, const std::filesystem::path& data,
+                                              const std::filesystem::path& model, const std::filesystem::path& backbone,
+                                              const std::filesystem::path& out) {
+  (void)t;
+  return {{"ABEN_SKIP_BUILD", "1"},   {"ABEN_BUILD", ABEN_BINARY_DIR}, {"DATA", data.string()},
+          {"MODEL", model.string()},  {"BACKBONE", backbone.string()}, {"SPLIT", "train"},
+          {"OUT", out.string()},      {"VIZ_COUNT", "1"}};
+}
+
+// Children of `pid` (from /proc/<n>/stat).
+std::set<int> children_of(int pid) {
+  std::set<int> out;
+  DIR* d = ::opendir("/proc");
+  if (!d) return out;
+  while (dirent* e = ::readdir(d)) {
+    const int n = std::atoi(e->d_name);
+    if (n <= 0) continue;
+    const std::string stat = read_file("/proc/" + std::string(e->d_name) + "/stat");
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(stat.substr(close + 2));
+    char state;
+    int ppid;
+    if (rest >> state >> ppid && ppid == pid) out.insert(n);
+  }
+  ::closedir(d);
+  return out;
+}
+
+bool alive(int pid) { return ::kill(pid, 0) == 0 && read_file("/proc/" + std::to_string(pid) + "/stat").find(") Z") == std::string::npos; }
+
+TEST_F(PipelineTest, PipelineScriptPrintsExamplesTableAndPictures) {
+  auto env = script_env(*this, data_, model_, backbone_, dir_ / "run");
+  env["LIMIT"] = "6";
+  Child script({"bash", std::string(ABEN_SOURCE_DIR) + "/launch_scripts/pipeline.sh", "--no-progress"},
+               (dir_ / "script").string(), env);
+  ASSERT_EQ(script.wait_for(240s), 0) << script.describe() << script.out();
+  const std::string out = script.out();
+  EXPECT_NE(out.find("== examples (generated | references)"), std::string::npos) << out;
+  EXPECT_NE(out.find("ref: "), std::string::npos);
+  EXPECT_NE(out.find("CIDEr"), std::string::npos);
+  EXPECT_NE(out.find("(6 of 6 queries"), std::string::npos) << out;
+  EXPECT_NE(out.find("attention pictures:"), std::string::npos) << out << script.err();
+  EXPECT_NE(out.find(".png"), std::string::npos);
+}
+
+TEST_F(PipelineTest, PipelineScriptStopsEveryProcessOnCtrlC) {
+  auto env = script_env(*this, data_, model_, backbone_, dir_ / "run");
+  env["RATE"] = "2";  // slow: the run is still going when we interrupt it
+  Child script({"bash", std::string(ABEN_SOURCE_DIR) + "/launch_scripts/pipeline.sh", "--no-progress"},
+               (dir_ / "script").string(), env);
+  std::set<int> kids;
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    kids = children_of(script.pid());
+    if (kids.size() >= 4 && script.err().find("waiting for components") != std::string::npos) break;
+    std::this_thread::sleep_for(100ms);
+  }
+  ASSERT_GE(kids.size(), 4u) << script.describe();
+  std::this_thread::sleep_for(2s);
+  script.signal(SIGINT);
+  const auto rc = script.wait_for(30s);
+  ASSERT_TRUE(rc.has_value()) << script.describe();
+  EXPECT_NE(*rc, 0);
+  for (int k : kids) EXPECT_FALSE(alive(k)) << "child " << k << " still runs";
+}
+
+}  // namespace
+}  // namespace aben::pipeline_test

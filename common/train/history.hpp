@@ -15,6 +15,7 @@ struct EpochRecord {
   double train_visual = 0, train_linguistic = 0, train_generation = 0;  // token means over the epoch
   double val_visual = 0, val_linguistic = 0, val_generation = 0;        // teacher forced, inference mode
   double val_meteor = 0, val_bleu4 = 0, val_cider = 0;                 // greedy decoding of val
+  double val_referential = 0;    // share of decoded val instructions passing the referential check
   double teacher_forcing = 1.0;  // epsilon used in this epoch
   double seconds = 0;            // wall time of the epoch (training + validation)
 

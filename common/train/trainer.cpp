@@ -33,10 +33,20 @@ double teacher_forcing_probability(Schedule s, int epoch, int max_epoch) {
 }
 
 PresetTraining preset_training(const std::string& preset) {
-  if (preset == "paper") return {100, 1e-4};
-  if (preset == "cpu") return {50, 1e-3};
-  if (preset == "tiny") return {2, 3e-3};
+  if (preset == "paper") return {100, 1e-4, "constant"};
+  if (preset == "cpu") return {30, 1e-3, "cosine"};
+  if (preset == "tiny") return {2, 3e-3, "constant"};
   throw std::invalid_argument("preset \"" + preset + "\": expected \"paper\", \"cpu\" or \"tiny\"");
+}
+
+double learning_rate(const std::string& schedule, double lr, int epoch, int max_epoch) {
+  if (schedule == "constant") return lr;
+  if (schedule == "cosine") {
+    constexpr double kPi = 3.14159265358979323846;
+    const double t = max_epoch > 0 ? static_cast<double>(epoch) / max_epoch : 0.0;
+    return lr * (0.02 + 0.98 * 0.5 * (1.0 + std::cos(kPi * t)));
+  }
+  throw std::invalid_argument("learning-rate schedule \"" + schedule + "\": expected \"constant\" or \"cosine\"");
 }
 
 std::uint64_t epoch_seed(std::uint64_t seed, int epoch, int stream) {
@@ -56,6 +66,7 @@ nlohmann::json options_to_json(const TrainOptions& o) {
           {"beta1", o.beta1},
           {"beta2", o.beta2},
           {"clip_norm", o.clip_norm},
+          {"lr_schedule", o.lr_schedule},
           {"schedule", schedule_name(o.schedule)},
           {"embedding", o.embedding},
           {"freeze_embedding", o.freeze_embedding},
@@ -157,6 +168,8 @@ void Trainer::build_fresh() {
   const PresetTraining pt = preset_training(options_.preset);
   if (options_.epochs <= 0) options_.epochs = pt.epochs;
   if (options_.lr <= 0) options_.lr = pt.lr;
+  if (options_.lr_schedule.empty()) options_.lr_schedule = pt.lr_schedule;
+  (void)learning_rate(options_.lr_schedule, 1.0, 0, 1);  // validates the name
   max_epoch_ = options_.epochs;
 
   model::AbenConfig config = model::AbenConfig::preset(options_.preset);
@@ -239,6 +252,7 @@ void Trainer::restore(const fs::path& path) {
   options_.beta1 = get_key<double>(o, "beta1", where);
   options_.beta2 = get_key<double>(o, "beta2", where);
   options_.clip_norm = get_key<double>(o, "clip_norm", where);
+  options_.lr_schedule = o.contains("lr_schedule") ? get_key<std::string>(o, "lr_schedule", where) : "constant";
   options_.schedule = parse_schedule(get_key<std::string>(o, "schedule", where));
   options_.embedding = get_key<std::string>(o, "embedding", where);
   options_.freeze_embedding = get_key<bool>(o, "freeze_embedding", where);
@@ -313,6 +327,8 @@ EpochRecord Trainer::run_epoch() {
   nn::Rng shuffle(epoch_seed(options_.seed, e, 0));
   for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[shuffle.below(i)]);
   nn::Rng rng(epoch_seed(options_.seed, e, 1));
+  const double lr = learning_rate(options_.lr_schedule, options_.lr, e, max_epoch_);
+  adam_->set_lr(lr);
 
   const std::string last_good = history_.empty() ? std::string("none (no epoch completed)")
                                                  : (options_.out_dir / "last.ckpt").string() + " (epoch " +
@@ -345,7 +361,7 @@ EpochRecord Trainer::run_epoch() {
       ++step_;
       if (const std::string bad = first_non_finite(*store_); !bad.empty())
         fail("parameter " + bad + " became non-finite after the optimiser step (learning rate " +
-             std::to_string(options_.lr) + ")");
+             std::to_string(lr) + ")");
       sum.add(l);
       if (bar) bar->advance(static_cast<std::int64_t>(n), format_losses(sum.mean()));
     }
@@ -372,6 +388,7 @@ EpochRecord Trainer::run_epoch() {
     rec.val_meteor = report.scores.meteor;
     rec.val_bleu4 = report.scores.bleu[3];
     rec.val_cider = report.scores.cider;
+    rec.val_referential = report.referential_share();
   }
   rec.step = step_;
   rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -383,7 +400,7 @@ EpochRecord Trainer::run_epoch() {
   save_loss_plot(options_.out_dir / "loss.png", history_);
   log::info("epoch ", rec.epoch, "/", max_epoch_, ": train ", rec.train_total(), " (", format_losses(train_mean),
             "), val ", rec.val_total(), ", val METEOR ", rec.val_meteor, ", BLEU-4 ", rec.val_bleu4, ", CIDEr ",
-            rec.val_cider, ", eps ", rec.teacher_forcing, ", ", rec.seconds, " s");
+            rec.val_cider, ", referential ", rec.val_referential, ", eps ", rec.teacher_forcing, ", ", rec.seconds, " s");
   return rec;
 }
 

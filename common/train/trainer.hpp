@@ -53,6 +53,7 @@ struct TrainOptions {
   double lr = 0;                        // 0: the preset's default (paper 1e-4)
   double beta1 = 0.7, beta2 = 0.99999;  // the paper's Adam
   double clip_norm = 5.0;               // global gradient-norm clipping (<= 0: off)
+  std::string lr_schedule;              // "constant" (paper) | "cosine" (per epoch, to lr/50); "": the preset's
   Schedule schedule = Schedule::kTeacherForcing;
   std::string embedding = "subword";    // "subword" | "bert" | "word-skipgram"
   std::filesystem::path bert_vocab;     // --embedding bert: vocab.txt
@@ -74,7 +75,11 @@ struct TrainOptions {
 struct PresetTraining {
   int epochs = 100;
   double lr = 1e-4;
+  std::string lr_schedule = "constant";
 };
+// The learning rate of epoch `epoch` (0-based): `lr` for "constant"; for "cosine"
+// lr * (0.02 + 0.98 * 0.5 * (1 + cos(pi * epoch / max_epoch))). Throws on another name.
+double learning_rate(const std::string& schedule, double lr, int epoch, int max_epoch);
 PresetTraining preset_training(const std::string& preset);
 
 struct TrainSummary {

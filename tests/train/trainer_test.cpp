@@ -36,6 +36,11 @@ TEST(Trainer, ScheduleFollowsThePaper) {
   EXPECT_DOUBLE_EQ(aben::train::teacher_forcing_probability(Schedule::kScheduledSampling, 0, 100), 1.0);
   EXPECT_DOUBLE_EQ(aben::train::teacher_forcing_probability(Schedule::kScheduledSampling, 25, 100), 0.75);
   EXPECT_THROW(aben::train::parse_schedule("sometimes"), std::invalid_argument);
+  EXPECT_DOUBLE_EQ(aben::train::learning_rate("constant", 1e-4, 50, 100), 1e-4);
+  EXPECT_DOUBLE_EQ(aben::train::learning_rate("cosine", 1e-3, 0, 30), 1e-3);
+  EXPECT_NEAR(aben::train::learning_rate("cosine", 1e-3, 15, 30), 1e-3 * (0.02 + 0.49), 1e-12);
+  EXPECT_GT(aben::train::learning_rate("cosine", 1e-3, 29, 30), 1e-3 * 0.02);
+  EXPECT_THROW(aben::train::learning_rate("step", 1e-3, 0, 30), std::invalid_argument);
 }
 
 TEST(Trainer, OneEpochLowersTheLossAndWritesLogPlotCheckpoints) {

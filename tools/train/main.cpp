@@ -35,6 +35,9 @@ int main(int argc, char** argv) {
   app.add_option("--beta2", train.train.beta2, "Adam beta2")->capture_default_str();
   app.add_option("--clip", train.train.clip_norm, "global gradient-norm clipping, <= 0 turns it off")
       ->capture_default_str();
+  app.add_option("--lr-schedule", train.train.lr_schedule,
+                 "constant (paper) | cosine (per epoch down to lr/50; the cpu preset's default)")
+      ->check(CLI::IsMember({"constant", "cosine"}));
   app.add_option("--schedule", schedule, "tf (teacher forcing) | ss (scheduled sampling, linear decay)")
       ->check(CLI::IsMember({"tf", "ss"}))
       ->capture_default_str();

@@ -368,6 +368,20 @@ CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
       for (auto& st : status.take().samples) seen[st.instance_id] = st;
     }
   }
+  if (!c.wait_for.empty()) {
+    // Heartbeats say the components run; their readers must also have matched our writers,
+    // or the first samples (volatile durability) would miss them.
+    int query_readers = 0, control_readers = 0;
+    for (const auto& w : c.wait_for) {
+      if (w.kind == "encoder" || w.kind == "metrics") query_readers += w.count;
+      if (w.kind == "metrics") control_readers += w.count;
+    }
+    const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now());
+    if (!queries.wait_for_readers(static_cast<std::uint32_t>(query_readers), left) ||
+        !control.wait_for_readers(static_cast<std::uint32_t>(control_readers), left))
+      throw std::runtime_error("the readers of the components asked for with --wait-for did not match within " +
+                               std::to_string(c.wait_timeout_s) + " s");
+  }
   if (c.wait_readers > 0) {
     log::info("waiting for ", c.wait_readers, " reader(s) on '", query_topic.name(), "'");
     const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now());

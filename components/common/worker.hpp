@@ -138,6 +138,8 @@ WorkerSummary run_worker(Node& node, const WorkerOptions& options, bool large_in
         share.done(work[i].request_id);
         continue;
       }
+      if (writer.matched_readers() == 0 && !writer.wait_for_readers(1, std::chrono::seconds(10)))
+        log::warn("no reader on '", writer.topic_name(), "' yet; writing anyway");
       try {
         if (!node.write_blocking(writer, *r.output)) break;
       } catch (const std::invalid_argument& e) {  // the output failed its own validation

@@ -7,6 +7,10 @@ add_dependencies(pipeline_test ${ABEN_PIPELINE_TOOLS})
 aben_add_test(launch_script_test SOURCES launch_script_test.cpp
   LIBS aben_data aben_vision aben_model aben_text nlohmann_json::nlohmann_json
   TIMEOUT 300 LABELS integration)
+aben_add_test(inspect_test SOURCES inspect_test.cpp
+  LIBS aben_data aben_vision aben_model aben_text nlohmann_json::nlohmann_json
+  TIMEOUT 300 LABELS integration)
+add_dependencies(inspect_test ${ABEN_PIPELINE_TOOLS} aben-inspect)
 add_dependencies(launch_script_test ${ABEN_PIPELINE_TOOLS} aben-viz aben-sim)
 
 aben_add_executable(aben-test-fixtures SOURCES make_fixtures_main.cpp

@@ -1,0 +1,86 @@
+#pragma once
+// aben-inspect, in the spirit of `ros2 topic`:
+//   list           every topic on the domain with its type, writers, readers, hosts and QoS,
+//                  from the DDS built-in topics (DCPSPublication / DCPSSubscription, hosts
+//                  from DCPSParticipant's __Hostname property)
+//   echo TOPIC     samples as JSON lines (images and maps summarised; --full for everything)
+//   hz TOPIC       message rate and latency (now - the sample's time stamp)
+//   record FILE    aben topics to a JSON Lines file ({"topic", "t_ns", "sample"} per line)
+//   play FILE      a recorded file back onto the topics, with the recorded timing
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace aben::inspect {
+
+struct InspectOptions {
+  int domain = -1;
+  std::string partition;     // for echo / hz / record / play
+};
+
+struct TopicInfo {
+  std::string name, type;
+  int writers = 0, readers = 0;
+  std::set<std::string> hosts;        // "host (process pid)" of every endpoint's participant
+  std::set<std::string> qos;          // "reliable keep_all volatile" of every endpoint
+  std::set<std::string> partitions;   // partitions of every endpoint ("" = default)
+  nlohmann::json to_json() const;
+};
+
+// Discovers for `wait` (endpoints arrive asynchronously), then returns every topic seen,
+// sorted by name; the built-in topics and this tool's own participant are left out.
+std::vector<TopicInfo> list_topics(const InspectOptions& options, std::chrono::milliseconds wait);
+void print_topics(std::ostream& out, const std::vector<TopicInfo>& topics);
+
+// The aben topic names (common/dds/topics.hpp); throws std::invalid_argument naming the
+// known ones for any other name.
+const std::vector<std::string>& aben_topics();
+void require_aben_topic(const std::string& name);
+
+struct EchoOptions {
+  std::size_t count = 0;       // stop after N samples (0: until stopped)
+  double timeout_s = 0;        // stop after S seconds (0: never)
+  bool full = false;           // every value, images base64
+};
+// Prints one JSON object per sample; returns how many were printed.
+std::size_t echo(const InspectOptions& options, const std::string& topic, const EchoOptions& echo, std::ostream& out);
+
+struct HzOptions {
+  double period_s = 1.0;       // one line per period
+  double duration_s = 0;       // 0: until stopped
+  std::size_t window = 100;    // samples the rate is computed over
+};
+struct HzStats {
+  std::size_t samples = 0;
+  double rate_hz = 0;                 // over the last `window` samples
+  double latency_mean_ms = 0, latency_max_ms = 0;  // now - time stamp of the sample
+};
+// Prints "rate 12.3 Hz  latency mean 4.5 ms max 9.1 ms  (n samples)" per period; returns the
+// totals of the whole run.
+HzStats hz(const InspectOptions& options, const std::string& topic, const HzOptions& hz, std::ostream& out);
+
+struct RecordOptions {
+  std::vector<std::string> topics;  // empty: every aben topic
+  std::size_t count = 0;            // stop after N samples in all (0: until stopped)
+  double duration_s = 0;            // 0: until stopped
+};
+// Returns the number of samples recorded.
+std::size_t record(const InspectOptions& options, const std::filesystem::path& file, const RecordOptions& record);
+
+struct PlayOptions {
+  double speed = 1.0;                 // 2 = twice as fast; 0 = as fast as the readers take them
+  // Matched readers before playing: "N" for every topic, or per topic
+  // "aben/fetch_query=2,aben/run_control=1" (topics not named: 0).
+  std::string wait_readers;
+  double wait_timeout_s = 30;
+};
+std::size_t play(const InspectOptions& options, const std::filesystem::path& file, const PlayOptions& play);
+
+}  // namespace aben::inspect

@@ -1,0 +1,87 @@
+// aben-inspect: list / echo / hz / record / play of the aben topics (see inspect.hpp).
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "inspect/inspect.hpp"
+#include "util/log.hpp"
+
+int main(int argc, char** argv) {
+  using namespace aben::inspect;
+  InspectOptions o;
+  std::string level = "warn";
+  CLI::App app{"aben-inspect: the aben topics on a DDS domain, in the spirit of `ros2 topic`"};
+  app.set_config("--config", "", "Read options from a TOML/INI file");
+  app.add_option("--domain", o.domain, "DDS domain id (-1: the domain of CYCLONEDDS_URI)")->capture_default_str();
+  app.add_option("--partition", o.partition, "Partition (echo, hz, record, play)");
+  app.add_option("--log-level", level, "debug, info, warn, error, off")->capture_default_str();
+  app.require_subcommand(1);
+  app.fallthrough();  // --partition etc. also after the subcommand
+
+  double wait = 1.5;
+  bool as_json = false;
+  auto* list = app.add_subcommand("list", "Every topic with its type, writers, readers, hosts, partitions and QoS");
+  list->add_option("--wait", wait, "Seconds of discovery before printing")->capture_default_str();
+  list->add_flag("--json", as_json, "One JSON array instead of the table");
+
+  std::string topic;
+  EchoOptions eo;
+  auto* echo_cmd = app.add_subcommand("echo", "Print the samples of TOPIC as JSON lines");
+  echo_cmd->add_option("topic", topic, "Topic, e.g. aben/instruction")->required();
+  echo_cmd->add_option("--count,-n", eo.count, "Stop after N samples")->capture_default_str();
+  echo_cmd->add_option("--timeout", eo.timeout_s, "Stop after S seconds (0: never)")->capture_default_str();
+  echo_cmd->add_flag("--full", eo.full, "Every value (images base64) instead of summaries");
+
+  HzOptions ho;
+  auto* hz_cmd = app.add_subcommand("hz", "Rate and latency of TOPIC");
+  hz_cmd->add_option("topic", topic, "Topic")->required();
+  hz_cmd->add_option("--period", ho.period_s, "Seconds between lines")->capture_default_str();
+  hz_cmd->add_option("--duration", ho.duration_s, "Stop after S seconds (0: never)")->capture_default_str();
+  hz_cmd->add_option("--window", ho.window, "Samples the rate is computed over")->capture_default_str();
+
+  std::string file;
+  RecordOptions ro;
+  auto* rec = app.add_subcommand("record", "Record aben topics to a JSON Lines file");
+  rec->add_option("file", file, "Output file")->required();
+  rec->add_option("--topics", ro.topics, "Topics (default: every aben topic)")->delimiter(',');
+  rec->add_option("--count,-n", ro.count, "Stop after N samples")->capture_default_str();
+  rec->add_option("--duration", ro.duration_s, "Stop after S seconds (0: never)")->capture_default_str();
+
+  PlayOptions po;
+  auto* play_cmd = app.add_subcommand("play", "Publish a recorded file with its timing");
+  play_cmd->add_option("file", file, "Recorded file")->required()->check(CLI::ExistingFile);
+  play_cmd->add_option("--speed", po.speed, "Speed factor (0: as fast as the readers take them)")->capture_default_str();
+  play_cmd->add_option("--wait-readers", po.wait_readers,
+                       "Matched readers before playing: N (every topic) or TOPIC=N,TOPIC=N");
+  play_cmd->add_option("--wait-timeout", po.wait_timeout_s, "Seconds to wait for readers and acks")
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    aben::log::set_level(aben::log::parse_level(level));
+    aben::log::set_tag("inspect");
+    if (*list) {
+      const auto topics = list_topics(o, std::chrono::milliseconds(static_cast<long>(wait * 1000)));
+      if (as_json) {
+        nlohmann::json j = nlohmann::json::array();
+        for (const auto& t : topics) j.push_back(t.to_json());
+        std::cout << j.dump(2) << "\n";
+      } else {
+        print_topics(std::cout, topics);
+      }
+    } else if (*echo_cmd) {
+      echo(o, topic, eo, std::cout);
+    } else if (*hz_cmd) {
+      const auto s = hz(o, topic, ho, std::cout);
+      std::cout << "samples=" << s.samples << " rate_hz=" << s.rate_hz << " latency_mean_ms=" << s.latency_mean_ms
+                << " latency_max_ms=" << s.latency_max_ms << "\n";
+    } else if (*rec) {
+      std::cout << "recorded=" << record(o, file, ro) << "\n";
+    } else if (*play_cmd) {
+      std::cout << "played=" << play(o, file, po) << "\n";
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "aben-inspect: error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -108,8 +108,12 @@ WorkerSummary run_worker(Node& node, const WorkerOptions& options, bool large_in
       }
       for (auto& in : got.samples) {
         if (share.is_done(in.request_id)) continue;
-        if (share.owns(in.request_id)) queue.push_back(std::move(in));
-        else share.park(in.request_id, std::move(in), Clock::now());
+        if (share.owns(in.request_id)) {
+          queue.push_back(std::move(in));
+        } else {
+          const std::string id = in.request_id;  // not in.request_id: `in` is moved from below
+          share.park(id, std::move(in), Clock::now());
+        }
       }
     }
     for (auto& in : share.claim(Clock::now())) {

@@ -15,6 +15,10 @@ aben_add_test(distributed_test SOURCES distributed_test.cpp
   LIBS aben_data aben_vision aben_model aben_text nlohmann_json::nlohmann_json
   TIMEOUT 300 LABELS integration)
 add_dependencies(distributed_test ${ABEN_PIPELINE_TOOLS})
+aben_add_test(namespaces_test SOURCES namespaces_test.cpp
+  LIBS aben_data aben_vision aben_model aben_text nlohmann_json::nlohmann_json
+  TIMEOUT 300 LABELS integration)
+add_dependencies(namespaces_test ${ABEN_PIPELINE_TOOLS})
 add_dependencies(launch_script_test ${ABEN_PIPELINE_TOOLS} aben-viz aben-sim)
 
 aben_add_executable(aben-test-fixtures SOURCES make_fixtures_main.cpp

@@ -1,0 +1,166 @@
+// pipeline_bench: end-to-end latency (capture publish -> instruction received here) and
+// throughput of the real processes (aben-encoder, 1 or 2 aben-decoder, aben-capture) over the
+// loopback config, next to the per-stage compute times measured in the same run
+// (EncodedFeatures.encode_ms + Instruction.decode_ms). Prints JSON.
+//
+//   pipeline_bench [--model M] [--backbone B] [--data DIR] [--count N] [--rate HZ]
+// Defaults: models/backbone.ckpt; models/aben-cpu.ckpt when shipped, otherwise a random-weight
+// "cpu"-preset ABEN for that backbone (same compute as a trained one, but it seldom emits EOS
+// early, so it decodes to max_length: an upper bound of the decoding time); a 12-image
+// simulated data set in a temporary folder.
+//   latency mode:    queries at --rate (default 2 Hz, no queueing): median / p99 of capture ->
+//                    instruction, against encode + decode compute of the same queries;
+//   throughput mode: as fast as the readers take them, instructions per second.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <numeric>
+
+#include <nlohmann/json.hpp>
+
+#include "../../tests/components/fixtures.hpp"
+#include "../../tests/pipeline/child.hpp"
+#include "common/status.hpp"
+#include "dds/dds.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using aben::pipeline_test::Child;
+using json = nlohmann::json;
+
+std::string bin(const std::string& t) { return std::string(ABEN_BENCH_BIN_DIR) + "/" + t; }
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double idx = p * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(idx);
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (v[hi] - v[lo]) * (idx - static_cast<double>(lo));
+}
+
+json run_case(const std::filesystem::path& work, const std::string& model, const std::string& backbone,
+              const std::string& data, int decoders, int count, double rate, const std::string& tag) {
+  const std::string part = "bench-" + std::to_string(::getpid()) + "-" + tag;
+  aben::dds::Participant p;
+  aben::dds::Topic<aben::msg::Instruction> topic(p);
+  aben::dds::Reader<aben::msg::Instruction> reader(p, topic, aben::dds::qos_reliable_keep_all(), {part});
+  std::vector<std::unique_ptr<Child>> kids;
+  auto start = [&](std::vector<std::string> argv, const std::string& log) -> Child& {
+    argv.insert(argv.begin() + 1, {"--partition", part, "--log-level", "warn"});
+    kids.push_back(std::make_unique<Child>(argv, (work / (tag + "-" + log)).string()));
+    return *kids.back();
+  };
+  start({bin("aben-encoder"), "--backbone", backbone}, "encoder");
+  for (int d = 0; d < decoders; ++d) start({bin("aben-decoder"), "--model", model, "--instance", "decoder#" + std::to_string(d + 1)}, "decoder" + std::to_string(d));
+  // The benchmark is the metrics stand-in: it reads the instructions.
+  Child& capture = start({bin("aben-capture"), "--dataset", data, "--split", "train", "--limit", std::to_string(count),
+                          "--rate", std::to_string(rate), "--run-id", tag, "--wait-for",
+                          "encoder,decoder=" + std::to_string(decoders), "--no-progress"},
+                         "capture");
+  aben::dds::WaitSet ws(p);
+  ws.attach(reader.data_condition(), 1);
+  std::vector<double> latency, compute, encode, decode;
+  std::chrono::steady_clock::time_point first{}, last{};
+  const auto deadline = std::chrono::steady_clock::now() + 600s;
+  while (static_cast<int>(latency.size()) < count && std::chrono::steady_clock::now() < deadline) {
+    ws.wait(1s);
+    for (const auto& ins : reader.take().samples) {
+      const auto now = std::chrono::steady_clock::now();
+      if (latency.empty()) first = now;
+      last = now;
+      latency.push_back(static_cast<double>(aben::component::now_ns() - ins.capture_time_ns) / 1e6);
+      encode.push_back(ins.encode_ms);
+      decode.push_back(ins.decode_ms);
+      compute.push_back(ins.encode_ms + ins.decode_ms);
+    }
+  }
+  (void)capture.wait_for(30s);
+  for (auto& k : kids) k->stop();
+  const double secs = std::chrono::duration<double>(last - first).count();
+  const double med_lat = percentile(latency, 0.5), med_cmp = percentile(compute, 0.5);
+  json j{{"case", tag},
+         {"decoders", decoders},
+         {"rate_hz", rate},
+         {"received", latency.size()},
+         {"latency_ms", {{"median", med_lat}, {"p99", percentile(latency, 0.99)}}},
+         {"compute_ms", {{"median", med_cmp}, {"encode_median", percentile(encode, 0.5)},
+                         {"decode_median", percentile(decode, 0.5)}}},
+         {"transport_overhead_ratio", med_cmp > 0 ? med_lat / med_cmp : 0.0},
+         {"throughput_per_s", secs > 0 ? static_cast<double>(latency.size() - 1) / secs : 0.0}};
+  std::cerr << j.dump() << std::endl;
+  return j;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string model, backbone = std::string(ABEN_BENCH_SOURCE_DIR) + "/models/backbone.ckpt", data;
+  int count = 40;
+  double rate = 2;
+  CLI::App app{"pipeline_bench: end-to-end latency and throughput of the DDS pipeline (JSON)"};
+  app.add_option("--model", model, "ABEN model (default: models/aben-cpu.ckpt, else a random cpu-preset model)");
+  app.add_option("--backbone", backbone, "Backbone checkpoint")->capture_default_str();
+  app.add_option("--data", data, "Data set (default: a 12-image simulated set in a temporary folder)");
+  app.add_option("--count", count, "Queries per case")->capture_default_str();
+  app.add_option("--rate", rate, "Query rate of the latency cases")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const auto work = aben::testing::temp_dir("pipeline-bench");
+    if (data.empty()) {
+      data = (work / "data").string();
+      if (!std::filesystem::exists(work / "data" / "annotations.json")) aben::testing::make_dataset(work / "data", 12);
+    }
+    const auto ds = aben::data::load_dataset(data);
+    count = std::min<int>(count, static_cast<int>(ds.samples(aben::data::Split::kTrain).size()));
+    std::string model_kind = "given";
+    if (model.empty()) {
+      const auto shipped = std::filesystem::path(ABEN_BENCH_SOURCE_DIR) / "models" / "aben-cpu.ckpt";
+      if (std::filesystem::exists(shipped)) {
+        model = shipped.string();
+        model_kind = "shipped";
+      } else {
+        // A cpu-preset network for the backbone, random weights.
+        const auto bb = aben::vision::NativeBackbone::load(backbone);
+        std::vector<std::string> refs;
+        for (const auto& s : ds.samples()) refs.insert(refs.end(), s.references.begin(), s.references.end());
+        aben::text::WordpieceTrainerOptions vo;
+        vo.vocab_size = 1000;
+        const auto vocab = aben::text::train_wordpiece(refs, vo);
+        const auto sp = aben::text::special_ids(vocab);
+        auto cfg = aben::model::AbenConfig::preset("cpu");
+        cfg.target_dim = cfg.source_dim = cfg.map_channels = bb->channels();
+        const auto map = bb->map_size(aben::vision::InputKind::kScene);
+        cfg.map_h = map.h;
+        cfg.map_w = map.w;
+        cfg.vocab_size = vocab.size();
+        cfg.pad_id = sp.pad;
+        cfg.bos_id = sp.bos();
+        cfg.eos_id = sp.eos();
+        aben::nn::ParamStore<float> store(5);
+        aben::model::Aben<float> net(cfg, store);
+        const auto& st = ds.relation_stats();
+        model = (work / "random-cpu.ckpt").string();
+        aben::model::save_model(model, cfg, vocab.tokens(), store,
+                                {{"backbone_id", bb->id()},
+                                 {"tokenizer", "wordpiece"},
+                                 {"relation_stats", {{"mean", st.mean}, {"std", st.std}}}});
+        model_kind = "random cpu preset";
+      }
+    }
+    json out{{"model", model}, {"model_kind", model_kind}, {"backbone", backbone}, {"count", count}, {"cases", json::array()}};
+    for (int d : {1, 2}) {
+      out["cases"].push_back(run_case(work, model, backbone, data, d, count, rate, "latency-" + std::to_string(d)));
+      out["cases"].push_back(run_case(work, model, backbone, data, d, count, 0, "throughput-" + std::to_string(d)));
+    }
+    std::cout << out.dump(2) << std::endl;
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "pipeline_bench: error: " << e.what() << std::endl;
+    return 1;
+  }
+}

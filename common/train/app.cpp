@@ -156,7 +156,7 @@ std::vector<fs::path> run_viz_command(const VizCommand& c) {
   std::vector<fs::path> written;
   for (const auto& p : preds) {
     const fs::path path = single ? c.out : c.out / (p.id + ".png");
-    save_png(path, draw_attention_figure(figure_input(ds, p, *m.codec), c.figure));
+    save_png(path, posterize(draw_attention_figure(figure_input(ds, p, *m.codec), c.figure), c.posterize_bits));
     written.push_back(path);
   }
   return written;

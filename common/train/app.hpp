@@ -67,6 +67,7 @@ struct VizCommand {
   data::Split split = data::Split::kTest;
   int count = 1;
   AttentionFigureOptions figure;
+  int posterize_bits = 8;                // < 8: posterize() before writing (small PNGs for docs)
 };
 // Writes one PNG per sample (out is a file for one sample, else a folder of <id>.png). Returns
 // the paths written.

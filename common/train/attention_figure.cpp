@@ -276,6 +276,17 @@ cv::Mat draw_attention_figure(const AttentionFigureInput& in, const AttentionFig
   return img;
 }
 
+cv::Mat posterize(const cv::Mat& bgr, int bits) {
+  if (bits < 1 || bits > 8) throw std::invalid_argument("posterize: bits must be in [1, 8], got " + std::to_string(bits));
+  if (bits == 8) return bgr.clone();
+  cv::Mat lut(1, 256, CV_8U);
+  const int mask = (0xFF << (8 - bits)) & 0xFF, half = 1 << (7 - bits);
+  for (int v = 0; v < 256; ++v) lut.at<uchar>(v) = static_cast<uchar>((v & mask) | half);
+  cv::Mat out;
+  cv::LUT(bgr, lut, out);
+  return out;
+}
+
 void save_png(const std::filesystem::path& path, const cv::Mat& image) {
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
   bool ok = false;

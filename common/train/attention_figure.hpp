@@ -51,5 +51,8 @@ std::vector<int> default_linguistic_steps(const Eigen::MatrixXf& linguistic_atte
 // steps, map size vs rows, a step out of range, an empty scene).
 cv::Mat draw_attention_figure(const AttentionFigureInput& input, const AttentionFigureOptions& options = {});
 void save_png(const std::filesystem::path& path, const cv::Mat& image);  // throws naming the path
+// Keeps the top `bits` bits of every channel (bin centres): a picture of a noisy scene compresses
+// about 5x better as PNG (for docs). Throws std::invalid_argument unless 1 <= bits <= 8.
+cv::Mat posterize(const cv::Mat& bgr, int bits);
 
 }  // namespace aben::train

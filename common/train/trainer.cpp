@@ -180,6 +180,7 @@ void Trainer::build_fresh() {
   if (options_.lstm_layers > 0) config.lstm_layers = options_.lstm_layers;
   if (options_.context > 0) config.context = options_.context;
   if (options_.dropout >= 0) config.dropout = options_.dropout;
+  if (options_.vab_avg_pool >= 0) config.vab_avg_pool = options_.vab_avg_pool != 0;
   config.target_dim = features_.target.rows();
   config.source_dim = features_.source.rows();
   config.map_channels = features_.scene.rows();

@@ -67,3 +67,10 @@ TEST(AttentionFigure, RejectsInconsistentInputs) {
   in.scene_bgr = cv::Mat();
   EXPECT_THROW((void)aben::train::draw_attention_figure(in), std::invalid_argument);
 }
+
+TEST(AttentionFigure, PosterizeKeepsTheTopBits) {
+  cv::Mat img(2, 2, CV_8UC3, cv::Scalar(0, 130, 255));
+  const cv::Mat p = aben::train::posterize(img, 4);
+  EXPECT_EQ(p.at<cv::Vec3b>(0, 0), cv::Vec3b(8, 136, 248));
+  EXPECT_THROW((void)aben::train::posterize(img, 0), std::invalid_argument);
+}

@@ -27,6 +27,9 @@ int main(int argc, char** argv) {
   app.add_option("--visual-steps", visual_steps, "1-based steps for the four VAB panels");
   app.add_option("--linguistic-steps", linguistic_steps, "1-based steps for the LAB rows");
   app.add_option("--alpha", c.figure.alpha, "opacity of the attention colours")->capture_default_str();
+  app.add_option("--posterize", c.posterize_bits, "keep this many bits per channel (4: ~5x smaller PNG)")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
   app.add_option("--width", c.figure.width, "picture width")->capture_default_str();
   app.add_option("--height", c.figure.height, "picture height")->capture_default_str();
   CLI11_PARSE(app, argc, argv);

@@ -291,7 +291,7 @@ void save_png(const std::filesystem::path& path, const cv::Mat& image) {
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
   bool ok = false;
   try {
-    ok = cv::imwrite(path.string(), image);
+    ok = cv::imwrite(path.string(), image, {cv::IMWRITE_PNG_COMPRESSION, 9});
   } catch (const cv::Exception& e) {
     throw std::runtime_error(path.string() + ": cannot write PNG: " + e.what());
   }

@@ -41,6 +41,14 @@ TEST_F(PipelineTest, InspectListShowsEveryAbenTopicWithItsType) {
   Child table({bin("aben-inspect"), "list", "--wait", "1.5"}, (dir_ / "table").string());
   ASSERT_EQ(table.wait_for(60s), 0);
   EXPECT_NE(table.out().find("aben/fetch_query  [aben::FetchQuery]"), std::string::npos) << table.out();
+  // hz: the heartbeats of the five processes, about 5 Hz in all.
+  Child hz({bin("aben-inspect"), "--partition", partition_, "hz", "aben/component_status", "--duration", "3"},
+           (dir_ / "hz").string());
+  ASSERT_EQ(hz.wait_for(60s), 0) << hz.describe();
+  const auto f = summary_fields(hz.out(), "samples");
+  EXPECT_GE(std::stoi(f.at("samples")), 5) << hz.out();
+  EXPECT_GT(std::stod(f.at("rate_hz")), 1.0) << hz.out();
+  EXPECT_NE(hz.out().find("aben/component_status: rate"), std::string::npos);
   capture.stop();
 }
 

@@ -16,9 +16,7 @@ namespace fs = std::filesystem;
 
 TrainSummary run_train_command(const TrainCommand& command) {
   const data::Dataset ds = data::load_dataset(command.data_dir);
-  FeatureSourceOptions fo = command.features;
-  if (fo.cache.empty()) fo.cache = command.train.out_dir / "features.bin";
-  const FeatureTable features = load_feature_table(ds, fo);
+  const FeatureTable features = load_feature_table(ds, command.features);
   Trainer trainer(ds, features, command.train);
   const TrainSummary s = trainer.run();
   log::info("training: done, ", s.last_epoch, " epochs; best validation METEOR ", s.best_meteor, " at epoch ",
@@ -49,18 +47,13 @@ void check_backbone(const ModelBundle& m, const FeatureTable& f, const fs::path&
                              m.backbone_id + ", but --backbone gives " + f.backbone_id);
 }
 
-fs::path default_cache(const fs::path& model) {
-  return (model.has_parent_path() ? model.parent_path() : fs::path(".")) / "features.bin";
-}
 
 }  // namespace
 
 EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   ModelBundle m = load_model_bundle(c.model);
   const data::Dataset ds = data::load_dataset(c.data_dir);
-  FeatureSourceOptions fo = c.features;
-  if (fo.cache.empty()) fo.cache = default_cache(c.model);
-  const FeatureTable features = load_feature_table(ds, fo);
+  const FeatureTable features = load_feature_table(ds, c.features);
   check_backbone(m, features, c.model);
   BatchMaker batches(ds, features);
   const auto samples = split_samples(ds, c.split);
@@ -119,9 +112,7 @@ std::vector<fs::path> run_viz_command(const VizCommand& c) {
   if (c.out.empty()) throw std::invalid_argument("aben-viz: no output given (--out)");
   ModelBundle m = load_model_bundle(c.model);
   const data::Dataset ds = data::load_dataset(c.data_dir);
-  FeatureSourceOptions fo = c.features;
-  if (fo.cache.empty()) fo.cache = default_cache(c.model);
-  const FeatureTable features = load_feature_table(ds, fo);
+  const FeatureTable features = load_feature_table(ds, c.features);
   check_backbone(m, features, c.model);
   BatchMaker batches(ds, features);
 

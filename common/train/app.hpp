@@ -21,7 +21,8 @@ namespace aben::train {
 // Where the backbone features come from: a backbone checkpoint and the feature cache file.
 struct FeatureSourceOptions {
   std::filesystem::path backbone;  // native backbone checkpoint (common/vision)
-  std::filesystem::path cache;     // feature cache file (built when missing or stale)
+  std::filesystem::path cache;     // feature cache file (built when missing or stale); empty:
+                                   // <data dir>/features_<backbone id>.bin
 };
 
 // Loads the backbone and the feature cache (building / rebuilding it when needed) and returns
@@ -30,7 +31,7 @@ FeatureTable load_feature_table(const data::Dataset& ds, const FeatureSourceOpti
 
 struct TrainCommand {
   std::filesystem::path data_dir;
-  FeatureSourceOptions features;  // cache defaults to <out>/features.bin
+  FeatureSourceOptions features;
   TrainOptions train;
 };
 TrainSummary run_train_command(const TrainCommand& command);
@@ -38,7 +39,7 @@ TrainSummary run_train_command(const TrainCommand& command);
 struct EvaluateCommand {
   std::filesystem::path model;     // a model file (best.ckpt, models/aben-cpu.ckpt)
   std::filesystem::path data_dir;
-  FeatureSourceOptions features;   // cache defaults to <model folder>/features.bin
+  FeatureSourceOptions features;
   data::Split split = data::Split::kTest;
   model::DecodeOptions decode;
   int batch_size = 64;

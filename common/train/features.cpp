@@ -14,8 +14,10 @@ FeatureTable load_feature_table(const data::Dataset& ds, const FeatureSourceOpti
   if (!std::filesystem::exists(options.backbone))
     throw std::invalid_argument("features: backbone checkpoint " + options.backbone.string() + " does not exist");
   auto backbone = vision::NativeBackbone::load(options.backbone);
-  vision::FeatureCache cache = vision::load_or_build(ds, *backbone, options.cache);
-  return feature_table_from_cache(std::move(cache), ds, "feature cache " + options.cache.string());
+  const std::filesystem::path path =
+      options.cache.empty() ? ds.root() / ("features_" + backbone->id() + ".bin") : options.cache;
+  vision::FeatureCache cache = vision::load_or_build(ds, *backbone, path);
+  return feature_table_from_cache(std::move(cache), ds, "feature cache " + path.string());
 }
 
 FeatureTable feature_table_from_cache(vision::FeatureCache&& cache, const data::Dataset& ds, const std::string& source) {

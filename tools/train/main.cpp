@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
       ->default_str("models/backbone.ckpt");
   train.features.backbone = "models/backbone.ckpt";
   app.add_option("--features", train.features.cache,
-                 "feature cache file (default: <out>/features.bin, or beside the model for --evaluate)");
+                 "feature cache file (default: <data>/features_<backbone id>.bin)");
   app.add_option("--preset", train.train.preset, "model size: paper | cpu | tiny")
       ->check(CLI::IsMember({"paper", "cpu", "tiny"}))
       ->capture_default_str();

@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   app.add_option("--backbone", c.features.backbone, "backbone checkpoint the model was trained with")
       ->default_str("models/backbone.ckpt");
   c.features.backbone = "models/backbone.ckpt";
-  app.add_option("--features", c.features.cache, "feature cache file (default: beside the model)");
+  app.add_option("--features", c.features.cache, "feature cache file (default: <data>/features_<backbone id>.bin)");
   app.add_option("--sample", c.sample_ids, "sample id(s), e.g. img0012_t1 (default: the first of --split)");
   app.add_option("--split", split, "train | val | test")->capture_default_str();
   app.add_option("--count", c.count, "without --sample: how many samples of the split")->capture_default_str();

@@ -32,3 +32,25 @@ aben_build() {
   cmake -S "$ABEN_ROOT" -B "$ABEN_BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build "$ABEN_BUILD" -j2
 }
+
+# Processes a launch script starts go into PIDS; cleanup stops them all, by pid (SIGTERM, then
+# SIGKILL after 10 s). aben_trap_cleanup runs it on exit, Ctrl-C and SIGTERM.
+PIDS=()
+cleanup() {
+  local pid
+  for pid in "${PIDS[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+  for _ in $(seq 100); do
+    local alive=0
+    for pid in "${PIDS[@]}"; do kill -0 "$pid" 2>/dev/null && alive=1; done
+    [ "$alive" -eq 0 ] && break
+    sleep 0.1
+  done
+  for pid in "${PIDS[@]}"; do kill -KILL "$pid" 2>/dev/null || true; done
+  for pid in "${PIDS[@]}"; do wait "$pid" 2>/dev/null || true; done
+  PIDS=()
+}
+aben_trap_cleanup() {
+  trap cleanup EXIT
+  trap 'exit 130' INT
+  trap 'exit 143' TERM
+}

@@ -62,23 +62,7 @@ if [ "$ROLE" != "workers" ] && [ ! -f "$DATA/annotations.json" ]; then
 fi
 mkdir -p "$OUT"
 
-PIDS=()
-cleanup() {  # stop every process this script started, by pid; SIGKILL after 10 s
-  local pid
-  for pid in "${PIDS[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
-  for _ in $(seq 100); do
-    local alive=0
-    for pid in "${PIDS[@]}"; do kill -0 "$pid" 2>/dev/null && alive=1; done
-    [ "$alive" -eq 0 ] && break
-    sleep 0.1
-  done
-  for pid in "${PIDS[@]}"; do kill -KILL "$pid" 2>/dev/null || true; done
-  for pid in "${PIDS[@]}"; do wait "$pid" 2>/dev/null || true; done
-  PIDS=()
-}
-trap cleanup EXIT
-trap 'exit 130' INT
-trap 'exit 143' TERM
+aben_trap_cleanup  # common.sh: stops every process in PIDS on exit, Ctrl-C or failure
 
 common=(--partition "$PARTITION")
 share=(--dead-after "$DEAD_AFTER")

@@ -46,6 +46,11 @@ Qos& Qos::transient_local() {
   dds_qset_durability(qos_, DDS_DURABILITY_TRANSIENT_LOCAL);
   return *this;
 }
+Qos& Qos::durability_service_keep_all() {
+  dds_qset_durability_service(qos_, 0, DDS_HISTORY_KEEP_ALL, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED,
+                              DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  return *this;
+}
 Qos& Qos::resource_limits(const ResourceLimits& l) {
   dds_qset_resource_limits(qos_, l.max_samples, l.max_instances, l.max_samples_per_instance);
   return *this;

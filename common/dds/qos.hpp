@@ -43,6 +43,9 @@ class Qos {
   Qos& keep_last(std::int32_t depth);
   Qos& volatile_durability();
   Qos& transient_local();
+  // What a transient-local writer keeps for late joiners (DDS default: the last sample per
+  // instance): every sample, up to the writer's own history.
+  Qos& durability_service_keep_all();
   Qos& resource_limits(const ResourceLimits& limits);
   // Publisher / subscriber partitions; an empty list means the default partition "".
   Qos& partitions(const std::vector<std::string>& names);

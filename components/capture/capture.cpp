@@ -323,7 +323,7 @@ CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
   dds::Topic<msg::RunControl> control_topic(part);
   dds::Topic<msg::EncodedFeatures> features_topic(part);
   dds::Writer<msg::FetchQuery> queries(part, query_topic, component::qos_pipeline_writer(), parts);
-  dds::Writer<msg::RunControl> control(part, control_topic, component::qos_pipeline_writer(), parts);
+  dds::Writer<msg::RunControl> control(part, control_topic, component::qos_run_control(), parts);
   std::optional<dds::Writer<msg::EncodedFeatures>> bad_features;
   if (!c.faults.empty()) bad_features.emplace(part, features_topic, component::qos_pipeline_writer(), parts);
 

@@ -54,6 +54,10 @@ void Node::set_state(msg::ComponentState s) {
 
 dds::Qos qos_pipeline_writer(std::chrono::nanoseconds max_blocking) { return dds::qos_reliable_keep_all(max_blocking); }
 
+dds::Qos qos_run_control() {
+  return dds::qos_reliable_keep_all().transient_local().durability_service_keep_all();
+}
+
 dds::Qos qos_pipeline_reader(bool large_samples) {
   return dds::qos_reliable_keep_all(dds::kDefaultMaxBlockingTime,
                                     large_samples ? dds::kLargeSampleReaderLimit : DDS_LENGTH_UNLIMITED);

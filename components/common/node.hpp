@@ -77,5 +77,10 @@ class Node {
 // dds::kLargeSampleReaderLimit samples, so a slow reader throttles its writers.
 dds::Qos qos_pipeline_writer(std::chrono::nanoseconds max_blocking = std::chrono::seconds(2));
 dds::Qos qos_pipeline_reader(bool large_samples);
+// aben/run_control, writers and readers: reliable keep-all and transient-local. A writer's
+// "matched" status can come before the remote reader has matched the writer in turn; a
+// volatile reader then skips what was written in that gap (a lost RUN_START). Transient-local
+// readers get those markers from the writer's history, as do readers that start late.
+dds::Qos qos_run_control();
 
 }  // namespace aben::component

@@ -232,7 +232,7 @@ MetricsSummary run_metrics(const MetricsConfig& c) {
   dds::Topic<msg::MetricReport> report_topic(part);
   dds::Reader<msg::FetchQuery> queries(part, query_topic, component::qos_pipeline_reader(true), parts);
   dds::Reader<msg::Instruction> instructions(part, instruction_topic, component::qos_pipeline_reader(false), parts);
-  dds::Reader<msg::RunControl> control(part, control_topic, component::qos_pipeline_reader(false), parts);
+  dds::Reader<msg::RunControl> control(part, control_topic, component::qos_run_control(), parts);
   dds::Writer<msg::MetricReport> reports(part, report_topic, dds::qos_transient_local(1), parts);
 
   enum : dds_attach_t { kQueries = 1, kInstructions, kControl, kStop };

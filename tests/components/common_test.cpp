@@ -3,11 +3,44 @@
 
 #include <cmath>
 
+#include <chrono>
+#include <unistd.h>
+
 #include "common/msg_json.hpp"
+#include "common/node.hpp"
 #include "common/status.hpp"
+#include "dds/dds.hpp"
 
 namespace aben::component {
 namespace {
+
+// Both markers of a run reach a reader that joins after they were written (the capture's
+// writer can see a reader before that reader sees the writer; see qos_run_control).
+TEST(RunControlQos, ALateReaderGetsBothMarkersOfARun) {
+  dds::Participant p;
+  dds::Topic<msg::RunControl> topic(p);
+  const std::vector<std::string> part{"run-control-qos-" + std::to_string(::getpid())};
+  dds::Writer<msg::RunControl> writer(p, topic, qos_run_control(), part);
+  msg::RunControl rc;
+  rc.run_id = "late";
+  rc.kind = msg::RunControlKind::kStart;
+  rc.query_count = 3;
+  writer.write(rc);
+  rc.kind = msg::RunControlKind::kEnd;
+  writer.write(rc);  // the same instance (key run_id) as RUN_START
+  dds::Reader<msg::RunControl> late(p, topic, qos_run_control(), part);
+  dds::WaitSet ws(p);
+  ws.attach(late.data_condition(), 1);
+  std::vector<msg::RunControl> got;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (got.size() < 2 && std::chrono::steady_clock::now() < deadline) {
+    ws.wait(std::chrono::milliseconds(200));
+    for (auto& s : late.take().samples) got.push_back(std::move(s));
+  }
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[0].kind, msg::RunControlKind::kStart);
+  EXPECT_EQ(got[1].kind, msg::RunControlKind::kEnd);
+}
 
 TEST(StatusTracker, CountsAndMeanLatency) {
   StatusTracker t(msg::ComponentKind::kEncoder, "encoder#1", "host", 42);

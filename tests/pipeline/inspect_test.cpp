@@ -52,9 +52,9 @@ TEST_F(PipelineTest, InspectListShowsEveryAbenTopicWithItsType) {
   capture.stop();
 }
 
-// Disabled: flaky (about 1 run in 4 records 6 of the 7 samples, RUN_START or RUN_END missing,
-// even with the capture waiting for both run_control readers). To be fixed, then re-enabled.
-TEST_F(PipelineTest, DISABLED_InspectEchoRecordAndPlayCarryARunToAnotherPartition) {
+// Once lost a run marker about 1 run in 4, while aben/run_control was volatile (see
+// component::qos_run_control).
+TEST_F(PipelineTest, InspectEchoRecordAndPlayCarryARunToAnotherPartition) {
   // Record the queries and run markers of a run that has no pipeline behind it ...
   const auto file = (dir_ / "run.jsonl").string();
   Child rec({bin("aben-inspect"), "--partition", partition_, "record", file, "--topics",

@@ -13,6 +13,7 @@
 #include <type_traits>
 
 #include "common/msg_json.hpp"
+#include "common/node.hpp"
 #include "common/status.hpp"
 #include "dds/dds.hpp"
 #include "util/log.hpp"
@@ -119,6 +120,7 @@ constexpr bool kPerRequest =
 template <typename T>
 dds::Qos reader_qos(bool lossless) {
   if constexpr (kLatched<T>) return dds::qos_transient_local(1);
+  if constexpr (std::is_same_v<T, msg::RunControl>) return component::qos_run_control();
   return lossless ? dds::qos_reliable_keep_all() : dds::qos_reliable_keep_last(64);
 }
 
@@ -178,7 +180,12 @@ template <typename T>
 struct TypedWriter : AnyWriter {
   TypedWriter(dds::Participant& p, const std::string& name, const std::vector<std::string>& parts)
       : topic_(p, name),
-        writer_(p, topic_, kLatched<T> ? dds::qos_transient_local(1) : dds::qos_reliable_keep_all(), parts) {}
+        writer_(p, topic_, writer_qos(), parts) {}
+  static dds::Qos writer_qos() {
+    if constexpr (kLatched<T>) return dds::qos_transient_local(1);
+    if constexpr (std::is_same_v<T, msg::RunControl>) return component::qos_run_control();
+    return dds::qos_reliable_keep_all();
+  }
   void write(const json& sample) override {
     const T m = component::from_json<T>(sample);
     for (;;) {

@@ -118,6 +118,12 @@ Qos qos_reliable_keep_all(std::chrono::nanoseconds max_blocking_time, std::int32
   return q;
 }
 
+Qos qos_reliable_keep_all_transient_local() {
+  Qos q = qos_reliable_keep_all();
+  q.transient_local().durability_service_keep_all();
+  return q;
+}
+
 Qos qos_reliable_keep_last(std::int32_t depth) {
   Qos q;
   q.reliable(std::chrono::milliseconds(100)).keep_last(depth).volatile_durability();

@@ -11,6 +11,10 @@
 //   qos_reliable_keep_last(depth) live streams where only the newest samples matter.
 //   qos_transient_local(depth)    late joiners get the last `depth` samples per instance
 //                                 (model descriptions, component status).
+//   qos_reliable_keep_all_transient_local()
+//                                 as qos_reliable_keep_all(), and readers matched after a
+//                                 write still get every sample the writer has written
+//                                 (run markers: few, and none may be lost).
 //   qos_best_effort_sensor(depth) raw sensor streams: newest wins, no retransmission.
 #include <chrono>
 #include <cstdint>
@@ -74,6 +78,7 @@ inline constexpr std::int32_t kLargeSampleReaderLimit = 16;
 
 Qos qos_reliable_keep_all(std::chrono::nanoseconds max_blocking_time = kDefaultMaxBlockingTime,
                           std::int32_t max_samples = DDS_LENGTH_UNLIMITED);
+Qos qos_reliable_keep_all_transient_local();
 Qos qos_reliable_keep_last(std::int32_t depth);
 Qos qos_transient_local(std::int32_t depth = 1);
 Qos qos_best_effort_sensor(std::int32_t depth = 1);

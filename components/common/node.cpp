@@ -55,7 +55,7 @@ void Node::set_state(msg::ComponentState s) {
 dds::Qos qos_pipeline_writer(std::chrono::nanoseconds max_blocking) { return dds::qos_reliable_keep_all(max_blocking); }
 
 dds::Qos qos_run_control() {
-  return dds::qos_reliable_keep_all().transient_local().durability_service_keep_all();
+  return dds::qos_reliable_keep_all_transient_local();
 }
 
 dds::Qos qos_pipeline_reader(bool large_samples) {

@@ -42,6 +42,19 @@ TEST(QosProfiles, TransientLocal) {
   EXPECT_EQ(q.history_depth(), 3);
 }
 
+TEST(QosProfiles, ReliableKeepAllTransientLocal) {
+  const Qos q = qos_reliable_keep_all_transient_local();
+  EXPECT_TRUE(q.is_reliable());
+  EXPECT_TRUE(q.is_keep_all());
+  EXPECT_TRUE(q.is_transient_local());
+  dds_history_kind_t kind = DDS_HISTORY_KEEP_LAST;
+  int32_t depth = 0, max_samples = 0, max_instances = 0, max_per_instance = 0;
+  dds_duration_t cleanup = -1;
+  ASSERT_TRUE(dds_qget_durability_service(q.get(), &cleanup, &kind, &depth, &max_samples, &max_instances,
+                                          &max_per_instance));
+  EXPECT_EQ(kind, DDS_HISTORY_KEEP_ALL);  // late joiners get every sample, not the last per instance
+}
+
 TEST(QosProfiles, BestEffortSensor) {
   const Qos q = qos_best_effort_sensor();
   EXPECT_FALSE(q.is_reliable());

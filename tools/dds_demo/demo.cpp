@@ -130,7 +130,7 @@ PublisherSummary run_publisher(const PublisherConfig& c) {
   dds::Topic<msg::FetchQuery> query_topic(participant);
   dds::Topic<msg::RunControl> control_topic(participant);
   dds::Writer<msg::FetchQuery> queries(participant, query_topic, dds::qos_reliable_keep_all(), parts);
-  dds::Writer<msg::RunControl> control(participant, control_topic, dds::qos_reliable_keep_all(), parts);
+  dds::Writer<msg::RunControl> control(participant, control_topic, dds::qos_reliable_keep_all_transient_local(), parts);
   PublisherSummary s;
   auto stop = [&] { return shutdown && shutdown->requested(); };
 
@@ -201,7 +201,7 @@ SubscriberSummary run_subscriber(const SubscriberConfig& c) {
   const dds::Qos query_qos =
       dds::qos_reliable_keep_all(dds::kDefaultMaxBlockingTime, c.max_samples > 0 ? c.max_samples : DDS_LENGTH_UNLIMITED);
   dds::Reader<msg::FetchQuery> queries(participant, query_topic, query_qos, parts);
-  dds::Reader<msg::RunControl> control(participant, control_topic, dds::qos_reliable_keep_all(), parts);
+  dds::Reader<msg::RunControl> control(participant, control_topic, dds::qos_reliable_keep_all_transient_local(), parts);
   enum : dds_attach_t { kQueries = 1, kControl = 2, kShutdown = 3 };
   dds::WaitSet ws(participant);
   ws.attach(queries.data_condition(), kQueries);

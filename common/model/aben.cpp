@@ -47,6 +47,25 @@ std::vector<Generation> Aben<T>::generate(const AbenBatch<T>& batch, const Decod
 }
 
 template <typename T>
+void Aben<T>::set_feature_statistics(const Eigen::VectorXf& mean, const Eigen::VectorXf& std) {
+  const std::string where = "Aben::set_feature_statistics";
+  const AbenConfig& c = impl_->config;
+  if (!c.standardise_features)
+    throw std::invalid_argument(where + ": the model was built with standardise_features = false");
+  const nn::Index n = c.target_dim + c.source_dim;
+  if (mean.size() != n || std.size() != n)
+    throw std::invalid_argument(where + ": " + std::to_string(mean.size()) + " means and " +
+                                std::to_string(std.size()) + " stds for " + std::to_string(n) +
+                                " feature rows (target_dim + source_dim)");
+  for (nn::Index i = 0; i < n; ++i)
+    if (!(std(i) > 0) || !std::isfinite(std(i)) || !std::isfinite(mean(i)))
+      throw std::invalid_argument(where + ": row " + std::to_string(i) + " has mean " + std::to_string(mean(i)) +
+                                  " and std " + std::to_string(std(i)) + " (std must be positive, both finite)");
+  impl_->feature_mean->value().col(0) = mean.cast<T>();
+  impl_->feature_std->value().col(0) = std.cast<T>();
+}
+
+template <typename T>
 void Aben<T>::set_embedding(const Eigen::MatrixXf& matrix, bool frozen) {
   const AbenConfig& c = impl_->config;
   const std::string where = "Aben::set_embedding";

@@ -62,6 +62,13 @@ struct AbenConfig {                 // every size of the network; JSON round tri
                                     // (a given BERT matrix of another width). set_embedding needs
                                     // the matrix to be (E' or embed, vocab_size).
   double dropout = 0.0;             // dropout on the generation branch's hidden layers (training)
+  bool standardise_features = false;  // x_f's target and source rows enter as (x - mean) / std with
+                                    // the training split's statistics (set_feature_statistics),
+                                    // as x_rel does: raw backbone features (mean ~1, up to ~10)
+                                    // saturate tanh(FC(x_f)) and drown the 15 x_rel values
+  double feature_dropout = 0.0;     // dropout on the pooled target and source features of x_f
+                                    // (training): keeps the model from memorising samples by
+                                    // their crops, so it learns the geometry x_rel carries
 
   nlohmann::json to_json() const;
   static AbenConfig from_json(const nlohmann::json&);   // throws naming the missing/bad key
@@ -146,6 +153,11 @@ template <typename T> class Aben {
   // the layout of the store follows the config so that a saved model reloads; a mismatch throws
   // std::invalid_argument saying which config field to set.
   void set_embedding(const Eigen::MatrixXf& matrix, bool frozen);
+  // The per-row statistics of [target; source] features that standardise them (config
+  // standardise_features); stored in the model's buffers, so saved with it. Throws
+  // std::invalid_argument when the flag is off, a size differs from target_dim + source_dim, or
+  // a std is not positive and finite.
+  void set_feature_statistics(const Eigen::VectorXf& mean, const Eigen::VectorXf& std);
 
   // Input gradients of the last forward_backward call (for the gradient check): dL/dtarget,
   // dL/dsource, dL/drelation, dL/dscene, shaped like the batch's matrices.

@@ -118,6 +118,7 @@ struct Aben<T>::Impl {
   nn::Index pixels = 0;  // P: pixels of the map the VAB convolves
   // encoder
   nn::Linear<T> enc;                        // (Dt+Ds+15) -> H
+  std::optional<nn::Param<T>> feature_mean, feature_std;  // (Dt+Ds, 1) buffers (standardise_features)
   // embedding
   nn::Embedding<T> embedding;               // (E', V)
   std::optional<nn::Linear<T>> emb_proj;    // E' -> E when E' != E
@@ -138,6 +139,7 @@ struct Aben<T>::Impl {
   // generation branch
   nn::Linear<T> gen1, gen2, gen_out;        // H + N*H -> G -> G -> V
   std::array<nn::Dropout<T>, 2> gen_drop;
+  nn::Dropout<T> feature_drop;              // on the target and source rows of x_f
 
   AbenBatch<T> input_grads;
   std::vector<StepCache<T>> caches;         // reused between calls (one per step)

@@ -54,7 +54,8 @@ nlohmann::json AbenConfig::to_json() const {
                         {"embedding", embedding},
                         {"freeze_embedding", freeze_embedding},
                         {"embedding_dim", embedding_dim},
-                        {"dropout", dropout}};
+                        {"dropout", dropout}, {"feature_dropout", feature_dropout},
+                        {"standardise_features", standardise_features}};
 }
 
 AbenConfig AbenConfig::from_json(const nlohmann::json& j) {
@@ -83,11 +84,14 @@ AbenConfig AbenConfig::from_json(const nlohmann::json& j) {
   // Keys added after the first model files: optional, defaulted.
   if (j.contains("embedding_dim")) read(j, "embedding_dim", c.embedding_dim);
   if (j.contains("dropout")) read(j, "dropout", c.dropout);
+  if (j.contains("feature_dropout")) read(j, "feature_dropout", c.feature_dropout);
+  if (j.contains("standardise_features")) read(j, "standardise_features", c.standardise_features);
   for (const auto& [key, value] : j.items()) {
     static const char* known[] = {"preset", "target_dim", "source_dim", "map_channels", "map_h", "map_w",
                                   "vab_avg_pool", "hidden", "embed", "gen_hidden", "vab_channels", "lstm_layers",
                                   "context", "vocab_size", "max_length", "pad_id", "bos_id", "eos_id", "embedding",
-                                  "freeze_embedding", "embedding_dim", "dropout"};
+                                  "freeze_embedding", "embedding_dim", "dropout", "feature_dropout",
+                                  "standardise_features"};
     bool found = false;
     for (const char* k : known) found = found || key == k;
     if (!found) bad(key, "is not a configuration key (typo?)");
@@ -114,6 +118,7 @@ AbenConfig AbenConfig::preset(std::string_view name) {
     c.lstm_layers = 3;
     c.context = 10;
     c.vab_avg_pool = true;
+    c.standardise_features = true;  // docs/architecture.md, "Deviations from the paper"
   } else if (name == "tiny") {
     // Tests: every code path (3 layers, pooling, N > sequence length) at toy sizes.
     c.hidden = 6;
@@ -124,6 +129,7 @@ AbenConfig AbenConfig::preset(std::string_view name) {
     c.context = 3;
     c.map_h = c.map_w = 4;
     c.vab_avg_pool = true;
+    c.standardise_features = true;
     c.max_length = 8;
   } else {
     throw std::invalid_argument("AbenConfig::preset: unknown preset '" + std::string(name) +
@@ -159,6 +165,8 @@ void AbenConfig::validate() const {
   if (embedding != "subword" && embedding != "bert" && embedding != "word-skipgram")
     bad("embedding", "must be subword, bert or word-skipgram, got '" + embedding + "'");
   if (!(dropout >= 0.0 && dropout < 1.0)) bad("dropout", "must be in [0, 1), got " + std::to_string(dropout));
+  if (!(feature_dropout >= 0.0 && feature_dropout < 1.0))
+    bad("feature_dropout", "must be in [0, 1), got " + std::to_string(feature_dropout));
 }
 
 nn::Index AbenConfig::vab_map_h() const { return vab_avg_pool ? (map_h - 2) / 2 + 1 : map_h; }

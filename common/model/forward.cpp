@@ -49,7 +49,8 @@ Aben<T>::Impl::Impl(const AbenConfig& c, nn::ParamStore<T>& s)
       gen1(s, "aben.gen.fc1", c.hidden + c.context * c.hidden, c.gen_hidden),
       gen2(s, "aben.gen.fc2", c.gen_hidden, c.gen_hidden),
       gen_out(s, "aben.gen.out", c.gen_hidden, c.vocab_size),
-      gen_drop{nn::Dropout<T>(c.dropout, 1), nn::Dropout<T>(c.dropout, 2)} {
+      gen_drop{nn::Dropout<T>(c.dropout, 1), nn::Dropout<T>(c.dropout, 2)},
+      feature_drop(c.feature_dropout, 3) {
   if (c.table_dim() != c.embed) emb_proj.emplace(s, "aben.embedding.projection", c.table_dim(), c.embed);
   for (int i = 0; i < 4; ++i)
     vab_conv[static_cast<std::size_t>(i)].emplace(s, "aben.vab.conv" + std::to_string(i + 1),
@@ -58,6 +59,10 @@ Aben<T>::Impl::Impl(const AbenConfig& c, nn::ParamStore<T>& s)
     lab_conv[static_cast<std::size_t>(i)].emplace(s, "aben.lab.conv" + std::to_string(i + 1), c.hidden, c.hidden, 3,
                                                   1, /*bias=*/false);
     lab_bn[static_cast<std::size_t>(i)].emplace(s, "aben.lab.bn" + std::to_string(i + 1), c.hidden);
+  }
+  if (c.standardise_features) {
+    feature_mean = s.add_buffer("aben.encoder.feature_mean", c.target_dim + c.source_dim, 1, nn::Init::zeros());
+    feature_std = s.add_buffer("aben.encoder.feature_std", c.target_dim + c.source_dim, 1, nn::Init::ones());
   }
 }
 
@@ -89,6 +94,10 @@ nn::Mat<T> Aben<T>::Impl::encode_input(const AbenBatch<T>& b) const {
   xf.topRows(config.target_dim) = b.target;
   xf.middleRows(config.target_dim, config.source_dim) = b.source;
   xf.bottomRows(kRelationDim) = b.relation;
+  if (config.standardise_features) {
+    auto visual = xf.topRows(config.target_dim + config.source_dim);
+    visual = (visual.colwise() - feature_mean->value().col(0)).array().colwise() / feature_std->value().col(0).array();
+  }
   return xf;
 }
 
@@ -333,10 +342,17 @@ Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& opt
     gen_drop[0].reseed(rng.next_u64());
     gen_drop[1].reseed(rng.next_u64());
   }
+  // Drawn only when used, so runs without it keep their random streams.
+  const bool drop_features = training && config.feature_dropout > 0;
+  if (drop_features) feature_drop.reseed(rng.next_u64());
 
   // ---- encoder.
+  const nn::Index visual_rows = config.target_dim + config.source_dim;
+  Mat xf = encode_input(batch);
+  typename nn::Dropout<T>::Cache feature_drop_cache;
+  if (drop_features) xf.topRows(visual_rows) = feature_drop.forward(xf.topRows(visual_rows), true, &feature_drop_cache);
   typename nn::Linear<T>::Cache enc_cache;
-  const Mat xe = nn::tanh_forward<T>(enc.forward(encode_input(batch), backward ? &enc_cache : nullptr));
+  const Mat xe = nn::tanh_forward<T>(enc.forward(xf, backward ? &enc_cache : nullptr));
   const Mat vf = pooled_scene(batch.scene);
   const nn::Spatial map{config.vab_map_h(), config.vab_map_w()};
   typename nn::Conv2d<T>::Cache a0_cache;
@@ -438,7 +454,10 @@ Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& opt
   }
   Mat dxe = dhist[0];
   for (const auto& dh0 : dstate.h) dxe += dh0;  // x_e is h_0 of every layer
-  const Mat dxf = enc.backward(nn::tanh_backward<T>(dxe, xe), enc_cache);
+  Mat dxf = enc.backward(nn::tanh_backward<T>(dxe, xe), enc_cache);
+  if (drop_features) dxf.topRows(visual_rows) = feature_drop.backward(dxf.topRows(visual_rows), feature_drop_cache);
+  if (config.standardise_features)
+    dxf.topRows(visual_rows) = dxf.topRows(visual_rows).array().colwise() / feature_std->value().col(0).array();
   input_grads.target = dxf.topRows(config.target_dim);
   input_grads.source = dxf.middleRows(config.target_dim, config.source_dim);
   input_grads.relation = dxf.bottomRows(kRelationDim);

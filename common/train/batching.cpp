@@ -23,6 +23,26 @@ void FeatureTable::validate(std::size_t sample_count) const {
            std::to_string(images) + " scene maps");
 }
 
+FeatureStatistics feature_statistics(const FeatureTable& f, const std::vector<std::size_t>& samples) {
+  if (samples.empty()) throw std::invalid_argument("feature statistics: no samples (empty training split?)");
+  const nn::Index dt = f.target.rows(), rows = dt + f.source.rows();
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(rows), sq = Eigen::VectorXd::Zero(rows);
+  for (std::size_t i : samples) {
+    const auto c = static_cast<nn::Index>(i);
+    Eigen::VectorXd x(rows);
+    x << f.target.col(c).cast<double>(), f.source.col(c).cast<double>();
+    sum += x;
+    sq += x.cwiseProduct(x);
+  }
+  const double n = static_cast<double>(samples.size());
+  const Eigen::VectorXd mean = sum / n;
+  const Eigen::VectorXd var = (sq / n - mean.cwiseProduct(mean)).cwiseMax(0.0);
+  FeatureStatistics st;
+  st.mean = mean.cast<float>();
+  st.std = var.cwiseSqrt().unaryExpr([](double s) { return s < 1e-6 ? 1.0 : s; }).cast<float>();
+  return st;
+}
+
 std::vector<std::size_t> split_samples(const data::Dataset& ds, data::Split split) {
   std::vector<std::size_t> out;
   for (std::size_t i = 0; i < ds.samples().size(); ++i)

@@ -31,6 +31,15 @@ struct FeatureTable {
   void validate(std::size_t sample_count) const;
 };
 
+// Per-row mean and standard deviation (population) of [target; source] features over the given
+// samples: what AbenConfig::standardise_features divides by. A row whose std is below 1e-6
+// (a channel that never fires) gets std 1, so it stays centred and never divides by 0.
+// Throws std::invalid_argument on an empty list.
+struct FeatureStatistics {
+  Eigen::VectorXf mean, std;
+};
+FeatureStatistics feature_statistics(const FeatureTable& features, const std::vector<std::size_t>& samples);
+
 struct Pair {
   std::size_t sample = 0;   // into Dataset::samples()
   int reference = 0;        // into Sample::references

@@ -180,6 +180,8 @@ void Trainer::build_fresh() {
   if (options_.lstm_layers > 0) config.lstm_layers = options_.lstm_layers;
   if (options_.context > 0) config.context = options_.context;
   if (options_.dropout >= 0) config.dropout = options_.dropout;
+  if (options_.feature_dropout >= 0) config.feature_dropout = options_.feature_dropout;
+  if (options_.standardise_features >= 0) config.standardise_features = options_.standardise_features != 0;
   if (options_.vab_avg_pool >= 0) config.vab_avg_pool = options_.vab_avg_pool != 0;
   config.target_dim = features_.target.rows();
   config.source_dim = features_.source.rows();
@@ -224,6 +226,10 @@ void Trainer::build_fresh() {
   store_ = std::make_unique<nn::ParamStore<float>>(options_.seed);
   model_ = std::make_unique<model::Aben<float>>(config, *store_);
   if (embedding) model_->set_embedding(*embedding, config.freeze_embedding);
+  if (config.standardise_features) {
+    const FeatureStatistics st = feature_statistics(features_, split_samples(ds_, data::Split::kTrain));
+    model_->set_feature_statistics(st.mean, st.std);
+  }
   nn::AdamOptions ao;
   ao.lr = options_.lr;
   ao.beta1 = options_.beta1;

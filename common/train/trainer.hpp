@@ -69,6 +69,8 @@ struct TrainOptions {
   // Model overrides on top of the preset (0 / negative: keep the preset's value).
   nn::Index hidden = 0, embed = 0, gen_hidden = 0, vab_channels = 0, lstm_layers = 0, context = 0;
   double dropout = -1;
+  double feature_dropout = -1;
+  int standardise_features = -1;        // 0 / 1: off / on; -1: the preset's
   int vab_avg_pool = -1;                // 0 / 1: turn the VAB's 2x2 pooling of v_f off / on; -1: the preset's
 };
 

@@ -23,7 +23,8 @@ struct GradCase {
   const char* name;
   bool pool;
   nn::Index embedding_dim;  // 0 = embed; otherwise a projected table
-  double dropout_unused;
+  bool standardise;         // standardise_features, with non-trivial statistics
+  double feature_dropout;
 };
 
 class WholeModelGradient : public ::testing::TestWithParam<GradCase> {};
@@ -33,8 +34,14 @@ TEST_P(WholeModelGradient, EveryParameterAndInputMatchesCentralDifferences) {
   AbenConfig c = tiny_config();
   c.vab_avg_pool = gc.pool;
   c.embedding_dim = gc.embedding_dim;
+  c.standardise_features = gc.standardise;
+  c.feature_dropout = gc.feature_dropout;
   nn::ParamStore<double> store(11);
   Aben<double> model(c, store);
+  if (gc.standardise) {
+    const nn::Index n = c.target_dim + c.source_dim;
+    model.set_feature_statistics(Eigen::VectorXf::LinSpaced(n, -0.5f, 0.7f), Eigen::VectorXf::LinSpaced(n, 0.4f, 2.5f));
+  }
   AbenBatch<double> batch = random_batch<double>(c, kTokens, 3);
   const TrainStepOptions opt{1.0, true};
   nn::Rng rng(5);
@@ -73,8 +80,34 @@ TEST_P(WholeModelGradient, EveryParameterAndInputMatchesCentralDifferences) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Model, WholeModelGradient,
-                         ::testing::Values(GradCase{"pooled", true, 0, 0}, GradCase{"unpooled_projected", false, 4, 0}),
+                         ::testing::Values(GradCase{"pooled_standardised", true, 0, true, 0},
+                                           GradCase{"unpooled_projected", false, 4, false, 0},
+                                           GradCase{"feature_dropout", true, 0, true, 0.5}),
                          [](const auto& info) { return std::string(info.param.name); });
+
+TEST(Aben, FeatureStatisticsStandardiseTheCropFeatures) {
+  AbenConfig c = tiny_config();
+  nn::ParamStore<double> store(3);
+  Aben<double> model(c, store);
+  const nn::Index n = c.target_dim + c.source_dim;
+  AbenBatch<double> batch = random_batch<double>(c, kTokens, 4);
+  const double before = model.evaluate(batch).total();
+  // Shifting every feature by its mean and scaling it by its std leaves the standardised input,
+  // and so the loss, unchanged.
+  const Eigen::VectorXf mean = Eigen::VectorXf::LinSpaced(n, 1.0f, 3.0f), sd = Eigen::VectorXf::Constant(n, 4.0f);
+  model.set_feature_statistics(mean, sd);
+  AbenBatch<double> moved = batch;
+  moved.target = (batch.target * 4.0).colwise() + mean.head(c.target_dim).cast<double>();
+  moved.source = (batch.source * 4.0).colwise() + mean.tail(c.source_dim).cast<double>();
+  EXPECT_NEAR(model.evaluate(moved).total(), before, 1e-9);
+  EXPECT_GT(std::abs(model.evaluate(batch).total() - before), 1e-6);  // and they are used
+  EXPECT_THROW(model.set_feature_statistics(mean.head(3), sd.head(3)), std::invalid_argument);
+  EXPECT_THROW(model.set_feature_statistics(mean, Eigen::VectorXf::Zero(n)), std::invalid_argument);
+  c.standardise_features = false;
+  nn::ParamStore<double> plain_store(3);
+  Aben<double> plain(c, plain_store);
+  EXPECT_THROW(plain.set_feature_statistics(mean, sd), std::invalid_argument);
+}
 
 TEST(Aben, GradientsAccumulateAcrossCalls) {
   const AbenConfig c = tiny_config();

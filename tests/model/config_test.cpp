@@ -52,11 +52,15 @@ TEST(AbenConfig, JsonRoundTripKeepsEveryField) {
   c.freeze_embedding = true;
   c.embedding_dim = 33;
   c.dropout = 0.25;
+  c.feature_dropout = 0.125;
+  c.standardise_features = false;
   const AbenConfig d = AbenConfig::from_json(nlohmann::json::parse(c.to_json().dump()));
   EXPECT_EQ(d.to_json(), c.to_json());
   EXPECT_EQ(d.bos_id, 7);
   EXPECT_EQ(d.embedding_dim, 33);
   EXPECT_DOUBLE_EQ(d.dropout, 0.25);
+  EXPECT_DOUBLE_EQ(d.feature_dropout, 0.125);
+  EXPECT_FALSE(d.standardise_features);
   EXPECT_EQ(d.preset_name, "cpu");
 }
 

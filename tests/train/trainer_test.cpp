@@ -184,3 +184,21 @@ TEST(Trainer, CorruptedCheckpointGivesAClearError) {
   res.resume = broken;
   EXPECT_THROW(Trainer(w.ds, w.features, res), std::runtime_error);
 }
+
+TEST(FeatureStatistics, MeanAndPopulationStdPerRowOverTheGivenSamples) {
+  aben::train::FeatureTable t;
+  t.target.resize(2, 3);
+  t.target << 1, 3, 100,   // row 0 over samples {0, 1}: mean 2, std 1
+      5, 5, 100;           // row 1: a constant row gets std 1, never 0
+  t.source.resize(1, 3);
+  t.source << 0, 4, -7;    // mean 2, std 2
+  const auto st = aben::train::feature_statistics(t, {0, 1});
+  ASSERT_EQ(st.mean.size(), 3);
+  EXPECT_FLOAT_EQ(st.mean(0), 2.0f);
+  EXPECT_FLOAT_EQ(st.std(0), 1.0f);
+  EXPECT_FLOAT_EQ(st.mean(1), 5.0f);
+  EXPECT_FLOAT_EQ(st.std(1), 1.0f);
+  EXPECT_FLOAT_EQ(st.mean(2), 2.0f);
+  EXPECT_FLOAT_EQ(st.std(2), 2.0f);
+  EXPECT_THROW(aben::train::feature_statistics(t, {}), std::invalid_argument);
+}

@@ -65,6 +65,11 @@ int main(int argc, char** argv) {
   app.add_option("--lstm-layers", train.train.lstm_layers, "override the preset's LSTM depth");
   app.add_option("--context", train.train.context, "override the preset's N (LAB context)");
   app.add_option("--dropout", train.train.dropout, "override the preset's dropout");
+  app.add_option("--feature-dropout", train.train.feature_dropout,
+                 "override the preset's dropout on the target and source features");
+  app.add_option("--standardise-features", train.train.standardise_features,
+                 "override the preset's standardisation of the target and source features (0 off, 1 on)")
+      ->check(CLI::Range(0, 1));
   app.add_option("--vab-pool", train.train.vab_avg_pool, "override the preset's 2x2 pooling of v_f (0 off, 1 on)")
       ->check(CLI::Range(0, 1));
   app.add_option("--evaluate", evaluate_model, "evaluate this model file instead of training")

@@ -43,6 +43,7 @@ function(aben_add_test name)
   endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main Threads::Threads)
+  target_include_directories(${name} PRIVATE "${CMAKE_SOURCE_DIR}/tests")  # support/ helpers
   target_compile_definitions(${name} PRIVATE
     ABEN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     ABEN_BINARY_DIR="${CMAKE_BINARY_DIR}"

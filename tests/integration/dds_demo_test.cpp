@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-#include "process.hpp"
+#include "support/child_process.hpp"
 
 namespace aben::test {
 namespace {
@@ -40,10 +40,10 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 
 TEST(DdsDemo, ThousandLargeImagesArriveIntactAndInOrder) {
   const auto part = partition("thousand");
-  Process sub(sub_args(part, {"--count", "1000", "--idle-timeout", "30"}), log_prefix("thousand-sub"));
+  Child sub(sub_args(part, {"--count", "1000", "--idle-timeout", "30"}), log_prefix("thousand-sub"));
   ASSERT_TRUE(sub.wait_for_log("listening", 10s)) << sub.err();
   const auto t0 = Clock::now();
-  Process pub(pub_args(part, {"--count", "1000", "--width", "640", "--height", "480"}), log_prefix("thousand-pub"));
+  Child pub(pub_args(part, {"--count", "1000", "--width", "640", "--height", "480"}), log_prefix("thousand-pub"));
   const auto pub_rc = pub.wait_for(120s);
   const auto sub_rc = sub.wait_for(60s);
   const double elapsed = seconds_since(t0);
@@ -51,8 +51,8 @@ TEST(DdsDemo, ThousandLargeImagesArriveIntactAndInOrder) {
   ASSERT_TRUE(sub_rc.has_value()) << "subscriber did not finish\n" << sub.err();
   EXPECT_EQ(*pub_rc, 0) << pub.err();
   EXPECT_EQ(*sub_rc, 0) << sub.err();
-  auto s = parse_summary(sub.out(), "aben-demo-sub:");
-  auto p = parse_summary(pub.out(), "aben-demo-pub:");
+  auto s = summary_fields(sub.out(), "received");
+  auto p = summary_fields(pub.out(), "sent");
   EXPECT_EQ(p["sent"], "1000");
   EXPECT_EQ(p["acked"], "1");
   EXPECT_EQ(s["received"], "1000") << sub.out() << sub.err();
@@ -67,21 +67,21 @@ TEST(DdsDemo, ThousandLargeImagesArriveIntactAndInOrder) {
 
 TEST(DdsDemo, OtherPartitionAndOtherDomainReceiveNothing) {
   const auto part = partition("isolation");
-  Process same(sub_args(part, {"--count", "50", "--idle-timeout", "30"}), log_prefix("iso-same"));
-  Process other_part(sub_args(part + "-other", {}), log_prefix("iso-part"));
-  Process other_domain(sub_args(part, {"--domain", "7"}), log_prefix("iso-domain"));
-  for (Process* p : {&same, &other_part, &other_domain}) ASSERT_TRUE(p->wait_for_log("listening", 10s)) << p->err();
-  Process pub(pub_args(part, {"--count", "50", "--wait-readers", "1"}), log_prefix("iso-pub"));
+  Child same(sub_args(part, {"--count", "50", "--idle-timeout", "30"}), log_prefix("iso-same"));
+  Child other_part(sub_args(part + "-other", {}), log_prefix("iso-part"));
+  Child other_domain(sub_args(part, {"--domain", "7"}), log_prefix("iso-domain"));
+  for (Child* p : {&same, &other_part, &other_domain}) ASSERT_TRUE(p->wait_for_log("listening", 10s)) << p->err();
+  Child pub(pub_args(part, {"--count", "50", "--wait-readers", "1"}), log_prefix("iso-pub"));
   ASSERT_TRUE(pub.wait_for(60s).has_value()) << pub.err();
   ASSERT_TRUE(same.wait_for(30s).has_value()) << same.err();
-  auto p = parse_summary(pub.out(), "aben-demo-pub:");
+  auto p = summary_fields(pub.out(), "sent");
   EXPECT_EQ(p["readers"], "1") << "only the reader on the same partition and domain may match";
-  EXPECT_EQ(parse_summary(same.out(), "aben-demo-sub:")["received"], "50");
+  EXPECT_EQ(summary_fields(same.out(), "received")["received"], "50");
   std::this_thread::sleep_for(300ms);  // anything misrouted would be in flight by now
-  for (Process* p : {&other_part, &other_domain}) {
+  for (Child* p : {&other_part, &other_domain}) {
     p->signal(SIGTERM);
     ASSERT_TRUE(p->wait_for(5s).has_value());
-    auto s = parse_summary(p->out(), "aben-demo-sub:");
+    auto s = summary_fields(p->out(), "received");
     EXPECT_EQ(s["received"], "0") << p->out();
     EXPECT_EQ(s["rejected"], "0");
     EXPECT_EQ(s["end_of_run"], "0");
@@ -89,13 +89,13 @@ TEST(DdsDemo, OtherPartitionAndOtherDomainReceiveNothing) {
   }
 }
 
-TEST(DdsDemo, SigtermStopsBothProcessesWithinOneSecond) {
+TEST(DdsDemo, SigtermStopsBothChildesWithinOneSecond) {
   const auto part = partition("sigterm");
   // A count it never reaches, so neither the publisher's RUN_END nor the count ends it.
-  Process sub(sub_args(part, {"--count", "1000000"}), log_prefix("term-sub"));
+  Child sub(sub_args(part, {"--count", "1000000"}), log_prefix("term-sub"));
   ASSERT_TRUE(sub.wait_for_log("listening", 10s)) << sub.err();
   // A publisher in the middle of a long paced run.
-  Process pub(pub_args(part, {"--count", "100000", "--rate", "100"}), log_prefix("term-pub"));
+  Child pub(pub_args(part, {"--count", "100000", "--rate", "100"}), log_prefix("term-pub"));
   ASSERT_TRUE(pub.wait_for_log("waiting for", 10s)) << pub.err();
   std::this_thread::sleep_for(700ms);
   auto t0 = Clock::now();
@@ -105,7 +105,7 @@ TEST(DdsDemo, SigtermStopsBothProcessesWithinOneSecond) {
   ASSERT_TRUE(pub_rc.has_value()) << "publisher ignored SIGTERM\n" << pub.err();
   EXPECT_EQ(*pub_rc, 0) << pub.err();
   EXPECT_LT(pub_s, 1.0);
-  EXPECT_EQ(parse_summary(pub.out(), "aben-demo-pub:")["interrupted"], "1") << pub.out();
+  EXPECT_EQ(summary_fields(pub.out(), "sent")["interrupted"], "1") << pub.out();
 
   t0 = Clock::now();
   sub.signal(SIGTERM);
@@ -114,7 +114,7 @@ TEST(DdsDemo, SigtermStopsBothProcessesWithinOneSecond) {
   ASSERT_TRUE(sub_rc.has_value()) << "subscriber ignored SIGTERM\n" << sub.err();
   EXPECT_EQ(*sub_rc, 0) << sub.err();
   EXPECT_LT(sub_s, 1.0);
-  auto s = parse_summary(sub.out(), "aben-demo-sub:");
+  auto s = summary_fields(sub.out(), "received");
   EXPECT_EQ(s["interrupted"], "1");
   EXPECT_GT(std::stoull(s["received"]), 0u) << "the paced run should have delivered some queries";
   EXPECT_EQ(s["in_order"], s["received"]);
@@ -123,15 +123,15 @@ TEST(DdsDemo, SigtermStopsBothProcessesWithinOneSecond) {
 
 TEST(DdsDemo, MalformedSamplesAreRejectedLoggedAndCounted) {
   const auto part = partition("malformed");
-  Process sub(sub_args(part, {"--count", "6", "--idle-timeout", "30"}), log_prefix("bad-sub"));
+  Child sub(sub_args(part, {"--count", "6", "--idle-timeout", "30"}), log_prefix("bad-sub"));
   ASSERT_TRUE(sub.wait_for_log("listening", 10s)) << sub.err();
-  Process pub(pub_args(part, {"--count", "6", "--inject-malformed", "length", "box", "nan"}), log_prefix("bad-pub"));
+  Child pub(pub_args(part, {"--count", "6", "--inject-malformed", "length", "box", "nan"}), log_prefix("bad-pub"));
   ASSERT_TRUE(pub.wait_for(60s).has_value()) << pub.err();
   const auto rc = sub.wait_for(30s);
   ASSERT_TRUE(rc.has_value()) << sub.err();
   EXPECT_EQ(*rc, 0) << sub.err();
-  EXPECT_EQ(parse_summary(pub.out(), "aben-demo-pub:")["malformed_sent"], "3");
-  auto s = parse_summary(sub.out(), "aben-demo-sub:");
+  EXPECT_EQ(summary_fields(pub.out(), "sent")["malformed_sent"], "3");
+  auto s = summary_fields(sub.out(), "received");
   EXPECT_EQ(s["rejected"], "3") << sub.err();
   EXPECT_EQ(s["received"], "6");  // the good samples after the bad ones still arrive
   EXPECT_EQ(s["in_order"], "6");

@@ -13,9 +13,13 @@
 #include <nlohmann/json.hpp>
 
 #include "../components/fixtures.hpp"
-#include "child.hpp"
+#include "support/child_process.hpp"
 
 namespace aben::pipeline_test {
+
+using test::Child;
+using test::read_file;
+using test::summary_fields;
 
 inline std::string bin(const std::string& name) { return std::string(ABEN_BIN_DIR) + "/" + name; }
 

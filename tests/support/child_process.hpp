@@ -1,6 +1,7 @@
 #pragma once
-// A child process of the pipeline integration tests: fork/exec with stdout and stderr to
-// files, extra environment variables, signals by pid, wait with a timeout.
+// A child process of the integration tests: fork/exec with stdout and stderr to files, extra
+// environment variables, signals by pid, wait with a timeout; and the "key=value ..." summary
+// lines the aben tools print.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -16,7 +17,7 @@
 #include <thread>
 #include <vector>
 
-namespace aben::pipeline_test {
+namespace aben::test {
 
 inline std::string read_file(const std::string& path) {
   std::ifstream in(path);
@@ -119,4 +120,4 @@ inline std::map<std::string, std::string> summary_fields(const std::string& text
   return out;
 }
 
-}  // namespace aben::pipeline_test
+}  // namespace aben::test

@@ -22,14 +22,14 @@
 #include <nlohmann/json.hpp>
 
 #include "../../tests/components/fixtures.hpp"
-#include "../../tests/pipeline/child.hpp"
+#include "../../tests/support/child_process.hpp"
 #include "common/status.hpp"
 #include "dds/dds.hpp"
 
 namespace {
 
 using namespace std::chrono_literals;
-using aben::pipeline_test::Child;
+using aben::test::Child;
 using json = nlohmann::json;
 
 std::string bin(const std::string& t) { return std::string(ABEN_BENCH_BIN_DIR) + "/" + t; }

@@ -11,7 +11,7 @@
 #   6. stops every process it started, by pid, also on Ctrl-C or failure.
 # Environment (all optional):
 #   DATA=data/sim  MODEL=models/aben-cpu.ckpt  BACKBONE=models/backbone.ckpt  SPLIT=test
-#   LIMIT=0 (all queries)  BEAM=1  OUT=runs/pipeline-<time>  VIZ_COUNT=3  RATE=0 (as fast as possible)
+#   LIMIT=0 (all queries)  BEAM=3  OUT=runs/pipeline-<time>  VIZ_COUNT=3  RATE=0 (as fast as possible)
 #   DECODERS=1  ENCODERS=1
 # Extra arguments go to aben-capture.
 set -euo pipefail
@@ -26,7 +26,7 @@ MODEL="${MODEL:-$ABEN_ROOT/models/aben-cpu.ckpt}"
 BACKBONE="${BACKBONE:-$ABEN_ROOT/models/backbone.ckpt}"
 SPLIT="${SPLIT:-test}"
 LIMIT="${LIMIT:-0}"
-BEAM="${BEAM:-1}"
+BEAM="${BEAM:-3}"
 RATE="${RATE:-0}"
 VIZ_COUNT="${VIZ_COUNT:-3}"
 ENCODERS="${ENCODERS:-1}"

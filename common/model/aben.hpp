@@ -105,6 +105,12 @@ struct TrainStepOptions {
   bool training = true;          // BatchNorm batch statistics + dropout
 };
 
+// The beam width aben's tools decode with unless told otherwise (aben-decoder, aben-train
+// --evaluate, aben-viz, the launch scripts): on the validation split of the default data set,
+// beam 3 names the target uniquely 5-10 points more often than greedy decoding
+// (docs/results.md). DecodeOptions itself defaults to greedy.
+inline constexpr int kDefaultToolBeamWidth = 3;
+
 struct DecodeOptions {
   int beam_width = 1;            // 1 = greedy
   double length_alpha = 0.0;     // length normalisation: score / len^alpha (0 = none)

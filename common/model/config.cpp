@@ -119,6 +119,8 @@ AbenConfig AbenConfig::preset(std::string_view name) {
     c.context = 10;
     c.vab_avg_pool = true;
     c.standardise_features = true;  // docs/architecture.md, "Deviations from the paper"
+    c.dropout = 0.2;                // regularisation of 1.6 M parameters on 2,295 pairs
+    c.feature_dropout = 0.3;
   } else if (name == "tiny") {
     // Tests: every code path (3 layers, pooling, N > sequence length) at toy sizes.
     c.hidden = 6;

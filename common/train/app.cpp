@@ -133,6 +133,7 @@ std::vector<fs::path> run_viz_command(const VizCommand& c) {
       throw std::invalid_argument(std::string("aben-viz: the data set has no ") + data::split_name(c.split) + " samples");
   }
   DecodeRun run;
+  run.decode = c.decode;
   auto preds = decode_samples(*m.loaded.model, batches, *m.codec, ds, samples, run);
   for (auto& p : preds) {
     const auto& s = ds.samples()[p.sample];

@@ -41,7 +41,7 @@ struct EvaluateCommand {
   std::filesystem::path data_dir;
   FeatureSourceOptions features;
   data::Split split = data::Split::kTest;
-  model::DecodeOptions decode;
+  model::DecodeOptions decode{model::kDefaultToolBeamWidth};
   int batch_size = 64;
   std::filesystem::path predictions;  // JSONL; default <model stem>_<split>_predictions.jsonl beside the model
   std::filesystem::path scores;       // JSON;  default <model stem>_<split>_scores.json
@@ -67,6 +67,7 @@ struct VizCommand {
   std::vector<std::string> sample_ids;   // empty: the first `count` samples of `split`
   data::Split split = data::Split::kTest;
   int count = 1;
+  model::DecodeOptions decode{model::kDefaultToolBeamWidth};
   AttentionFigureOptions figure;
   int posterize_bits = 8;                // < 8: posterize() before writing (small PNGs for docs)
 };

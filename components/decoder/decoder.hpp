@@ -25,7 +25,7 @@
 namespace aben::decoder {
 
 struct DecoderOptions {
-  model::DecodeOptions decode;   // beam_width 1 = greedy
+  model::DecodeOptions decode{model::kDefaultToolBeamWidth};  // beam_width 1 = greedy
   bool check_backbone = true;    // reject features of another backbone than the model's
 };
 

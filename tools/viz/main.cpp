@@ -24,6 +24,9 @@ int main(int argc, char** argv) {
   app.add_option("--sample", c.sample_ids, "sample id(s), e.g. img0012_t1 (default: the first of --split)");
   app.add_option("--split", split, "train | val | test")->capture_default_str();
   app.add_option("--count", c.count, "without --sample: how many samples of the split")->capture_default_str();
+  app.add_option("--beam", c.decode.beam_width, "beam width (1 = greedy)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--visual-steps", visual_steps, "1-based steps for the four VAB panels");
   app.add_option("--linguistic-steps", linguistic_steps, "1-based steps for the LAB rows");
   app.add_option("--alpha", c.figure.alpha, "opacity of the attention colours")->capture_default_str();

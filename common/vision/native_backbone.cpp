@@ -36,6 +36,21 @@ std::string native_backbone_id(const NativeCnnConfig& config, const Normalizatio
   return "native-cnn@" + hex64(nn::fnv1a64(bytes.data(), bytes.size()));
 }
 
+void write_backbone_with_scene_size(const std::filesystem::path& in, const std::filesystem::path& out,
+                                    int scene_size) {
+  (void)NativeBackbone::load(in);  // a readable native backbone, or a clear error
+  nn::Checkpoint ckpt = nn::read_checkpoint(in.string());
+  nlohmann::json cfg = nlohmann::json::parse(ckpt.config);
+  NativeCnnConfig cnn = NativeCnnConfig::from_json(cfg.at("cnn"));
+  const int was = cnn.scene_size;
+  cnn.scene_size = scene_size;
+  cnn.validate();
+  cfg["cnn"] = cnn.to_json();
+  cfg["scene_size_changed"] = {{"from", was}, {"to", scene_size}, {"source", in.filename().string()}};
+  ckpt.config = cfg.dump();
+  nn::write_checkpoint(out.string(), ckpt);
+}
+
 NativeBackbone::NativeBackbone(const NativeCnnConfig& config, const Normalization& norm, std::uint64_t seed)
     : config_(config),
       scene_spec_{config.scene_size, config.scene_size, norm},

@@ -64,6 +64,13 @@ class NativeBackbone : public Backbone {
   int max_batch_ = 32;
 };
 
+// Writes a copy of the backbone checkpoint `in` to `out` whose scenes enter at scene_size^2:
+// the CNN is fully convolutional, so the same weights give a (scene_size / stride)^2 map (and a
+// new backbone id). Throws nn::CheckpointError naming the file, std::invalid_argument for a
+// size below the CNN's stride.
+void write_backbone_with_scene_size(const std::filesystem::path& in, const std::filesystem::path& out,
+                                    int scene_size);
+
 // id of a CNN's features: "native-cnn@" + hex of FNV-1a over the config JSON, the
 // normalisation and every tensor (names, values) of the store whose name starts with prefix.
 std::string native_backbone_id(const NativeCnnConfig& config, const Normalization& norm,

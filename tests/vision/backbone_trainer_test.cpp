@@ -96,6 +96,18 @@ TEST(BackboneTrainer, CheckpointLoadsAsFrozenBackbone) {
   NativeBackbone fresh(testing::tiny_cnn());
   EXPECT_NE(fresh.id(), bb->id());
 
+  // The same weights at twice the scene size: a map of twice the side, a new id, same crops.
+  const fs::path wide = dir / "backbone-wide.ckpt";
+  const int scene = bb->config().scene_size;
+  write_backbone_with_scene_size(path, wide, 2 * scene);
+  auto bw = NativeBackbone::load(wide);
+  EXPECT_EQ(bw->config().scene_size, 2 * scene);
+  EXPECT_EQ(bw->map_size(InputKind::kScene).h, 2 * bb->map_size(InputKind::kScene).h);
+  EXPECT_NE(bw->id(), bb->id());
+  EXPECT_TRUE(bw->forward_crops(set.images[0], std::vector<Box>{e.box}).pooled.isApprox(f.pooled));
+  EXPECT_THROW(write_backbone_with_scene_size(path, wide, 1), std::invalid_argument);
+  EXPECT_THROW(write_backbone_with_scene_size(dir / "missing.ckpt", wide, scene), nn::CheckpointError);
+
   // Corrupt file: a clear error naming the file.
   {
     std::fstream io(path, std::ios::in | std::ios::out | std::ios::binary);

@@ -12,6 +12,7 @@
 #include "nn/gemm.hpp"
 #include "util/log.hpp"
 #include "vision/backbone_trainer.hpp"
+#include "vision/native_backbone.hpp"
 #include "vision/dataset_crops.hpp"
 #include "vision/feature_cache.hpp"
 
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
   NativeCnnConfig cnn;
   bool no_furniture = false;
   int threads = 2;
-  app.add_option("--data", data_dir, "data set folder (annotations.json + images/)")->required();
+  app.add_option("--data", data_dir, "data set folder (annotations.json + images/); required to train");
   app.add_option("--out", out, "checkpoint to write")->capture_default_str();
   app.add_option("--epochs", cfg.epochs, "training epochs")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--batch", cfg.batch, "crops per step")->check(CLI::Range(2, 4096))->capture_default_str();
@@ -58,11 +59,21 @@ int main(int argc, char** argv) {
   app.add_option("--crop-size", cnn.crop_size, "crop input size")->capture_default_str();
   app.add_option("--scene-size", cnn.scene_size, "scene input size")->capture_default_str();
   app.add_flag("--no-furniture", no_furniture, "train on object crops only");
+  std::string rescale_from;
+  app.add_option("--copy-with-scene-size", rescale_from,
+                 "no training: copy this trained checkpoint to --out with scenes at --scene-size")
+      ->check(CLI::ExistingFile);
   app.add_option("--threads", threads, "BLAS threads")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--log-level", level, "debug, info, warn, error")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
     log::set_level(log::parse_level(level));
+    if (!rescale_from.empty()) {
+      write_backbone_with_scene_size(rescale_from, out, cnn.scene_size);
+      std::cout << "{\"out\": \"" << out << "\", \"scene_size\": " << cnn.scene_size
+                << ", \"id\": \"" << NativeBackbone::load(out)->id() << "\"}\n";
+      return 0;
+    }
     nn::set_gemm_threads(threads);
     cnn.blocks.clear();
     std::stringstream ss(channels);
@@ -73,6 +84,7 @@ int main(int argc, char** argv) {
     cnn.validate();
 
     const auto t0 = std::chrono::steady_clock::now();
+    if (data_dir.empty()) throw std::invalid_argument("--data is required to train (see --help)");
     const data::Dataset ds = data::load_dataset(data_dir);
     const CropLabels labels = crop_labels(ds);
     DatasetCropOptions opt;

@@ -64,7 +64,10 @@ TEST_P(WholeModelGradient, EveryParameterAndInputMatchesCentralDifferences) {
     if (!e.trainable) continue;
     const nn::Mat<double> analytic = store.grad(id);
     auto r = nn::check_gradient(loss, store.value(id), analytic, go);
-    EXPECT_TRUE(r.ok()) << e.name << ": " << r.describe();
+    // Absolute floor: at h = 1e-5 a central difference of a loss ~7 carries ~1.5e-10 of rounding
+    // noise per entry, which is the whole error of the smallest gradients (the VAB attention's,
+    // norm ~1e-5) on some GEMM backends; 1e-9 still catches a 0.01% error there.
+    EXPECT_TRUE(r.ok(1e-5, 1e-9)) << e.name << ": " << r.describe();
     ++checked_tensors;
   }
   EXPECT_GE(checked_tensors, 30);

@@ -114,11 +114,12 @@ template <typename T>
 constexpr bool kPerRequest =
     std::is_same_v<T, msg::FetchQuery> || std::is_same_v<T, msg::EncodedFeatures> || std::is_same_v<T, msg::Instruction>;
 
-// QoS of a tool's reader: the latched topics transient-local (late joiners see the last
-// sample per instance); the rest reliable keep-all (record: nothing lost) or keep-last
-// (echo / hz: never throttles the pipeline).
+// QoS of a tool's readers and of play's writers: the latched topics transient-local (late
+// joiners see the last sample per instance), run markers as the pipeline has them; the rest
+// reliable keep-all (record, play: nothing lost) or keep-last (echo / hz: never throttles
+// the pipeline).
 template <typename T>
-dds::Qos reader_qos(bool lossless) {
+dds::Qos topic_qos(bool lossless) {
   if constexpr (kLatched<T>) return dds::qos_transient_local(1);
   if constexpr (std::is_same_v<T, msg::RunControl>) return component::qos_run_control();
   return lossless ? dds::qos_reliable_keep_all() : dds::qos_reliable_keep_last(64);
@@ -143,7 +144,7 @@ struct AnyReader {
 template <typename T>
 struct TypedReader : AnyReader {
   TypedReader(dds::Participant& p, const std::string& name, const std::vector<std::string>& parts, bool lossless)
-      : topic_(p, name), reader_(p, topic_, reader_qos<T>(lossless), parts) {}
+      : topic_(p, name), reader_(p, topic_, topic_qos<T>(lossless), parts) {}
   dds_entity_t condition() const override { return reader_.data_condition(); }
   const std::string& topic() const override { return topic_.name(); }
   std::vector<json> take_json(JsonDetail detail, std::size_t* rejected) override {
@@ -180,12 +181,7 @@ template <typename T>
 struct TypedWriter : AnyWriter {
   TypedWriter(dds::Participant& p, const std::string& name, const std::vector<std::string>& parts)
       : topic_(p, name),
-        writer_(p, topic_, writer_qos(), parts) {}
-  static dds::Qos writer_qos() {
-    if constexpr (kLatched<T>) return dds::qos_transient_local(1);
-    if constexpr (std::is_same_v<T, msg::RunControl>) return component::qos_run_control();
-    return dds::qos_reliable_keep_all();
-  }
+        writer_(p, topic_, topic_qos<T>(/*lossless=*/true), parts) {}
   void write(const json& sample) override {
     const T m = component::from_json<T>(sample);
     for (;;) {
@@ -339,7 +335,7 @@ HzStats hz(const InspectOptions& o, const std::string& topic, const HzOptions& h
   with_type(topic, [&](auto tag) {
     using T = typename decltype(tag)::type;
     dds::Topic<T> t(part, topic);
-    dds::Reader<T> reader(part, t, reader_qos<T>(false), parts_of(o.partition));
+    dds::Reader<T> reader(part, t, topic_qos<T>(false), parts_of(o.partition));
     dds::WaitSet ws(part);
     ws.attach(reader.data_condition(), 1);
     ws.attach(stop.condition(), 2);

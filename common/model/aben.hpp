@@ -90,10 +90,13 @@ template <typename T> struct AbenBatch {   // B samples, nn layout (one column p
   nn::Mat<T> scene;     // (map_channels, map_h*map_w*B) scene map v_f (before optional pooling)
   std::vector<std::vector<int>> tokens;   // per sample: subword ids WITHOUT BOS/EOS (the model
                                           // feeds BOS first and predicts ... EOS); empty for decoding
+  std::vector<T> weights;   // per sample: the weight of its tokens in all three losses (empty: 1
+                            // each). Self-critical training passes rewards minus baselines.
   nn::Index size() const { return target.cols(); }   // B
 };
 
-struct Losses {            // token means over the batch's non-padding targets
+struct Losses {            // token means over the batch's non-padding targets (weighted by
+                           // AbenBatch::weights when given)
   double visual = 0, linguistic = 0, generation = 0;  // L_v, L_l, L_g
   nn::Index tokens = 0;
   double total() const { return visual + linguistic + generation; }
@@ -117,6 +120,11 @@ struct DecodeOptions {
   nn::Index max_length = 0;      // 0 = config.max_length
   bool force_beam = false;       // run the beam-search code even at width 1 (tests compare it
                                  // with the greedy code)
+  bool sample = false;           // draw each token from softmax(log P_g / temperature) instead of
+                                 // taking the argmax (beam_width must be 1): the exploration of
+                                 // self-critical training. log_prob stays the model's own log P_g.
+  double temperature = 1.0;
+  std::uint64_t seed = 0;        // the sampling stream: the same seed draws the same tokens
 };
 
 struct Generation {                       // one decoded sample

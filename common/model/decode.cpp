@@ -53,6 +53,11 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
               "max_length must be non-negative, got " + std::to_string(options.max_length));
   nn::require(std::isfinite(options.length_alpha) && options.length_alpha >= 0.0, "Aben::generate",
               "length_alpha must be finite and non-negative");
+  nn::require(!options.sample || (options.beam_width == 1 && !options.force_beam), "Aben::generate",
+              "sampling draws one sequence per sample: beam_width must be 1");
+  nn::require(!options.sample || (std::isfinite(options.temperature) && options.temperature > 0.0),
+              "Aben::generate", "the sampling temperature must be positive and finite");
+  nn::Rng draws(options.seed);
   const nn::Index b = batch.size();
   if (b == 0) return {};
   const nn::Index max_len = options.max_length > 0 ? options.max_length : config.max_length;
@@ -100,7 +105,19 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
       double score;
     };
     std::vector<Choice> chosen;
-    if (beam == 1 && !options.force_beam) {
+    if (options.sample) {
+      for (nn::Index j = 0; j < cols_n; ++j) {
+        const auto p = ((logp.col(j).array() - logp.col(j).maxCoeff()) / static_cast<T>(options.temperature)).exp();
+        double u = draws.uniform() * static_cast<double>(p.sum());
+        nn::Index tok = 0;
+        for (; tok + 1 < v; ++tok) {
+          u -= static_cast<double>(p(tok));
+          if (u < 0) break;
+        }
+        while (!std::isfinite(static_cast<double>(logp(tok, j)))) --tok;  // rounding ran past the end
+        chosen.push_back({j, static_cast<int>(tok), live[static_cast<std::size_t>(j)].log_prob + logp(tok, j)});
+      }
+    } else if (beam == 1 && !options.force_beam) {
       for (nn::Index j = 0; j < cols_n; ++j) {
         nn::Index best = 0;
         logp.col(j).maxCoeff(&best);

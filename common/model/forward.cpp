@@ -7,6 +7,8 @@
 #include "nn/pooling.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <span>
 #include <stdexcept>
 #include <string>
 
@@ -85,6 +87,11 @@ void Aben<T>::Impl::check_batch(const AbenBatch<T>& b, bool need_tokens) const {
                     w, "sample " + std::to_string(i) + " token " + std::to_string(t) + " has id " + std::to_string(id) +
                            " (outside the vocabulary, or [PAD]/BOS/EOS, which the model adds itself)");
       }
+    nn::require(b.weights.empty() || static_cast<nn::Index>(b.weights.size()) == n, w,
+                std::to_string(b.weights.size()) + " weights for " + std::to_string(n) + " samples");
+    for (std::size_t i = 0; i < b.weights.size(); ++i)
+      nn::require(std::isfinite(static_cast<double>(b.weights[i])), w,
+                  "sample " + std::to_string(i) + " has a non-finite weight");
   }
 }
 
@@ -394,11 +401,15 @@ Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& opt
     hist[static_cast<std::size_t>(s) + 1] = out.h;
     q[static_cast<std::size_t>(s) + 1] = nn::matmul<T>(wst, false, out.h, false);
     const auto& tgt = targets[static_cast<std::size_t>(s)];
-    sum_v += nn::softmax_cross_entropy<T>(out.logit_v, tgt, config.pad_id, scale, cache ? &cache->dlogit_v : nullptr)
+    const std::span<const T> wts(batch.weights);
+    sum_v += nn::softmax_cross_entropy<T>(out.logit_v, tgt, config.pad_id, scale, cache ? &cache->dlogit_v : nullptr,
+                                          wts)
                  .loss_sum;
-    sum_l += nn::softmax_cross_entropy<T>(out.logit_l, tgt, config.pad_id, scale, cache ? &cache->dlogit_l : nullptr)
+    sum_l += nn::softmax_cross_entropy<T>(out.logit_l, tgt, config.pad_id, scale, cache ? &cache->dlogit_l : nullptr,
+                                          wts)
                  .loss_sum;
-    sum_g += nn::softmax_cross_entropy<T>(out.logit_g, tgt, config.pad_id, scale, cache ? &cache->dlogit_g : nullptr)
+    sum_g += nn::softmax_cross_entropy<T>(out.logit_g, tgt, config.pad_id, scale, cache ? &cache->dlogit_g : nullptr,
+                                          wts)
                  .loss_sum;
     if (options.teacher_forcing < 1.0)
       for (nn::Index i = 0; i < b; ++i) {

@@ -13,11 +13,14 @@ Index count_tokens(std::span<const int> targets, int pad_id) {
 
 template <typename T>
 CrossEntropyResult softmax_cross_entropy(const Mat<T>& logits, std::span<const int> targets, int pad_id,
-                                         T grad_scale, Mat<T>* dlogits) {
+                                         T grad_scale, Mat<T>* dlogits, std::span<const T> column_weights) {
   const Index v = logits.rows(), b = logits.cols();
   if (static_cast<Index>(targets.size()) != b)
     throw std::invalid_argument("softmax_cross_entropy: " + std::to_string(targets.size()) + " targets for " +
                                 std::to_string(b) + " logit columns");
+  if (!column_weights.empty() && static_cast<Index>(column_weights.size()) != b)
+    throw std::invalid_argument("softmax_cross_entropy: " + std::to_string(column_weights.size()) +
+                                " column weights for " + std::to_string(b) + " logit columns");
   if (dlogits) dlogits->resize(v, b);
   CrossEntropyResult r;
   for (Index j = 0; j < b; ++j) {
@@ -33,11 +36,13 @@ CrossEntropyResult softmax_cross_entropy(const Mat<T>& logits, std::span<const i
     const T mx = col.maxCoeff();
     const T sum = (col.array() - mx).exp().sum();
     const T lse = mx + std::log(sum);
-    r.loss_sum += static_cast<double>(lse - col(t));
+    const T w = column_weights.empty() ? T(1) : column_weights[static_cast<std::size_t>(j)];
+    r.loss_sum += static_cast<double>(w * (lse - col(t)));
     ++r.count;
     if (dlogits) {
-      dlogits->col(j) = ((col.array() - lse).exp() * grad_scale).matrix();
-      (*dlogits)(t, j) -= grad_scale;
+      const T scale = w * grad_scale;
+      dlogits->col(j) = ((col.array() - lse).exp() * scale).matrix();
+      (*dlogits)(t, j) -= scale;
     }
   }
   return r;
@@ -51,9 +56,9 @@ double softmax_cross_entropy_mean(const Mat<T>& logits, std::span<const int> tar
 }
 
 template CrossEntropyResult softmax_cross_entropy<float>(const Mat<float>&, std::span<const int>, int, float,
-                                                         Mat<float>*);
+                                                         Mat<float>*, std::span<const float>);
 template CrossEntropyResult softmax_cross_entropy<double>(const Mat<double>&, std::span<const int>, int, double,
-                                                          Mat<double>*);
+                                                          Mat<double>*, std::span<const double>);
 template double softmax_cross_entropy_mean<float>(const Mat<float>&, std::span<const int>, int, Mat<float>*);
 template double softmax_cross_entropy_mean<double>(const Mat<double>&, std::span<const int>, int, Mat<double>*);
 

@@ -21,9 +21,14 @@ struct CrossEntropyResult {
 // When dlogits is given it is resized to (V, B) and set to grad_scale * (softmax - onehot) for
 // non-padding columns, zero for padding ones. Throws std::invalid_argument naming the column
 // when targets.size() != B or a target is outside [0, V) (and is not pad_id).
+//
+// `column_weights` (empty, or one per column) weighs each column's loss and gradient: loss_sum
+// becomes sum_j w_j * -log p(target_j), the gradient w_j * grad_scale * (softmax - onehot).
+// Weights may be negative (a policy gradient pushes unrewarded samples down); count still counts
+// the non-padding columns.
 template <typename T>
 CrossEntropyResult softmax_cross_entropy(const Mat<T>& logits, std::span<const int> targets, int pad_id,
-                                         T grad_scale, Mat<T>* dlogits);
+                                         T grad_scale, Mat<T>* dlogits, std::span<const T> column_weights = {});
 
 // Token mean over the non-padding columns of this one call (gradient scaled by 1 / count).
 template <typename T>

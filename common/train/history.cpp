@@ -32,7 +32,7 @@ const std::vector<Column>& columns() {
       Column{"val_total", [](const EpochRecord& r) { return r.val_total(); }, [](EpochRecord&, double) {}},
       ABEN_COLUMN(val_meteor),     ABEN_COLUMN(val_bleu4),      ABEN_COLUMN(val_cider),
       ABEN_COLUMN(val_referential),
-      ABEN_COLUMN(teacher_forcing), ABEN_COLUMN(seconds),
+      ABEN_COLUMN(teacher_forcing), ABEN_COLUMN(seconds),     ABEN_COLUMN(train_reward),
   };
   return kColumns;
 }
@@ -62,7 +62,7 @@ EpochRecord epoch_record_from_json(const nlohmann::json& j) {
   for (const auto& c : columns()) {
     const std::string name = c.name;
     if (name == "train_total" || name == "val_total") continue;
-    if (name == "val_referential" && !j.contains(name)) continue;  // optional (older files)
+    if ((name == "val_referential" || name == "train_reward") && !j.contains(name)) continue;  // optional (older files)
     if (!j.contains(name) || !j.at(name).is_number())
       throw std::invalid_argument("epoch record: missing or non-numeric key \"" + name + "\"");
     c.set(r, j.at(name).get<double>());

@@ -12,6 +12,7 @@
 #include "text/wordpiece_trainer.hpp"
 #include "train/evaluate.hpp"
 #include "train/loss_plot.hpp"
+#include "train/self_critical.hpp"
 #include "util/log.hpp"
 #include "util/progress.hpp"
 
@@ -72,7 +73,10 @@ nlohmann::json options_to_json(const TrainOptions& o) {
           {"freeze_embedding", o.freeze_embedding},
           {"vocab_size", o.vocab_size},
           {"seed", o.seed},
-          {"max_val_samples", o.max_val_samples}};
+          {"max_val_samples", o.max_val_samples},
+          {"self_critical_epochs", o.self_critical_epochs},
+          {"self_critical_samples", o.self_critical_samples},
+          {"self_critical_weight", o.self_critical_weight}};
 }
 
 template <typename T>
@@ -135,6 +139,9 @@ struct LossSum {
 Trainer::Trainer(const data::Dataset& ds, const FeatureTable& features, TrainOptions options)
     : ds_(ds), features_(features), options_(std::move(options)), batches_(ds, features) {
   if (options_.out_dir.empty()) throw std::invalid_argument("training: no output folder given (--out)");
+  if (options_.self_critical_samples == 1)
+    throw std::invalid_argument("training: self-critical training draws at least 2 sentences per target (the "
+                                "baseline of each is the others' mean reward), got 1");
   if (options_.batch_size < 1)
     throw std::invalid_argument("training: batch size must be >= 1, got " + std::to_string(options_.batch_size));
   if (options_.eval_batch_size < 1) options_.eval_batch_size = 64;
@@ -145,6 +152,11 @@ Trainer::Trainer(const data::Dataset& ds, const FeatureTable& features, TrainOpt
     restore(options_.resume);
   else
     build_fresh();
+  if (options_.self_critical_samples <= 0) options_.self_critical_samples = 4;
+  if (options_.self_critical_weight < 0) options_.self_critical_weight = 1.0;
+  if (options_.self_critical_epochs > max_epoch_)
+    throw std::invalid_argument("training: " + std::to_string(options_.self_critical_epochs) +
+                                " self-critical epochs of a " + std::to_string(max_epoch_) + "-epoch run");
   const nn::Index max_len = model_->config().max_length;
   std::size_t cut_train = 0, cut_val = 0;
   train_pairs_ = make_pairs(ds_, data::Split::kTrain, *codec_, max_len, &cut_train);
@@ -169,6 +181,7 @@ void Trainer::build_fresh() {
   if (options_.epochs <= 0) options_.epochs = pt.epochs;
   if (options_.lr <= 0) options_.lr = pt.lr;
   if (options_.lr_schedule.empty()) options_.lr_schedule = pt.lr_schedule;
+  if (options_.self_critical_epochs < 0) options_.self_critical_epochs = pt.self_critical_epochs;
   (void)learning_rate(options_.lr_schedule, 1.0, 0, 1);  // validates the name
   max_epoch_ = options_.epochs;
 
@@ -266,6 +279,13 @@ void Trainer::restore(const fs::path& path) {
   options_.vocab_size = get_key<int>(o, "vocab_size", where);
   options_.seed = get_key<std::uint64_t>(o, "seed", where);
   options_.max_val_samples = get_key<int>(o, "max_val_samples", where);
+  // Self-critical settings: absent in checkpoints of older runs (off); the command line may set them.
+  if (options_.self_critical_epochs < 0)
+    options_.self_critical_epochs = o.contains("self_critical_epochs") ? get_key<int>(o, "self_critical_epochs", where) : 0;
+  if (options_.self_critical_samples <= 0 && o.contains("self_critical_samples"))
+    options_.self_critical_samples = get_key<int>(o, "self_critical_samples", where);
+  if (options_.self_critical_weight < 0 && o.contains("self_critical_weight"))
+    options_.self_critical_weight = get_key<double>(o, "self_critical_weight", where);
   if (requested_epochs > 0) options_.epochs = requested_epochs;
   if (requested_lr > 0) options_.lr = requested_lr;
   max_epoch_ = options_.epochs;
@@ -345,6 +365,11 @@ EpochRecord Trainer::run_epoch() {
                         std::to_string(step_ + 1) + ": " + what + "; the last good checkpoint is " + last_good);
   };
 
+  const bool self_critical = e >= max_epoch_ - options_.self_critical_epochs;
+  SelfCriticalOptions sco;
+  sco.samples = options_.self_critical_samples;
+  sco.weight = options_.self_critical_weight;
+  std::size_t drawn = 0, rewarded = 0;
   LossSum sum;
   {
     std::unique_ptr<ProgressBar> bar;
@@ -362,6 +387,19 @@ EpochRecord Trainer::run_epoch() {
       const model::Losses l = model_->forward_backward(batch, so, rng);
       if (!std::isfinite(l.visual) || !std::isfinite(l.linguistic) || !std::isfinite(l.generation))
         fail("non-finite loss (" + format_losses(l) + ")");
+      std::string reward_note;
+      if (self_critical) {
+        std::vector<std::size_t> targets;
+        for (std::size_t i = first; i < first + n; ++i) targets.push_back(train_pairs_[order[i]].sample);
+        std::sort(targets.begin(), targets.end());
+        targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
+        const SelfCriticalBatch sc = self_critical_batch(*model_, batches_, *codec_, ds_, targets, sco, rng.next_u64());
+        const model::Losses pg = model_->forward_backward(sc.batch, model::TrainStepOptions{1.0, true}, rng);
+        if (!std::isfinite(pg.total())) fail("non-finite self-critical loss (" + format_losses(pg) + ")");
+        drawn += sc.drawn;
+        rewarded += sc.rewarded;
+        reward_note = " reward " + std::to_string(static_cast<double>(rewarded) / static_cast<double>(drawn)).substr(0, 5);
+      }
       const double norm = options_.clip_norm > 0 ? nn::clip_grad_norm(*store_, options_.clip_norm) : store_->grad_norm();
       if (!std::isfinite(norm)) fail("non-finite gradient norm");
       adam_->step();
@@ -370,13 +408,14 @@ EpochRecord Trainer::run_epoch() {
         fail("parameter " + bad + " became non-finite after the optimiser step (learning rate " +
              std::to_string(lr) + ")");
       sum.add(l);
-      if (bar) bar->advance(static_cast<std::int64_t>(n), format_losses(sum.mean()));
+      if (bar) bar->advance(static_cast<std::int64_t>(n), format_losses(sum.mean()) + reward_note);
     }
   }
   const model::Losses train_mean = sum.mean();
   rec.train_visual = train_mean.visual;
   rec.train_linguistic = train_mean.linguistic;
   rec.train_generation = train_mean.generation;
+  rec.train_reward = drawn ? static_cast<double>(rewarded) / static_cast<double>(drawn) : 0.0;
 
   // Validation: loss (teacher forced) and greedy decoding scored with METEOR, BLEU-4, CIDEr.
   if (!val_pairs_.empty()) {
@@ -407,7 +446,9 @@ EpochRecord Trainer::run_epoch() {
   save_loss_plot(options_.out_dir / "loss.png", history_);
   log::info("epoch ", rec.epoch, "/", max_epoch_, ": train ", rec.train_total(), " (", format_losses(train_mean),
             "), val ", rec.val_total(), ", val METEOR ", rec.val_meteor, ", BLEU-4 ", rec.val_bleu4, ", CIDEr ",
-            rec.val_cider, ", referential ", rec.val_referential, ", eps ", rec.teacher_forcing, ", ", rec.seconds, " s");
+            rec.val_cider, ", referential ", rec.val_referential, ", eps ", rec.teacher_forcing,
+            self_critical ? ", self-critical reward " + std::to_string(rec.train_reward) : std::string(), ", ",
+            rec.seconds, " s");
   return rec;
 }
 

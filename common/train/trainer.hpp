@@ -72,6 +72,13 @@ struct TrainOptions {
   double feature_dropout = -1;
   int standardise_features = -1;        // 0 / 1: off / on; -1: the preset's
   int vab_avg_pool = -1;                // 0 / 1: turn the VAB's 2x2 pooling of v_f off / on; -1: the preset's
+  // Self-critical training (train/self_critical.hpp; beyond the paper): the last
+  // `self_critical_epochs` epochs add to every batch a policy gradient rewarded by the
+  // referential check on the training scene graphs. -1: the preset's (paper 0: off).
+  // Unset values (-1, 0, -1) take the resumed run's, else the defaults 4 and 1.
+  int self_critical_epochs = -1;
+  int self_critical_samples = 0;        // sentences drawn per target (default 4)
+  double self_critical_weight = -1;     // policy-gradient term against the cross-entropy (default 1)
 };
 
 // Defaults of a preset: {epochs, lr}. "paper": 100 epochs, 1e-4.
@@ -79,6 +86,7 @@ struct PresetTraining {
   int epochs = 100;
   double lr = 1e-4;
   std::string lr_schedule = "constant";
+  int self_critical_epochs = 0;  // of `epochs`, the last ones
 };
 // The learning rate of epoch `epoch` (0-based): `lr` for "constant"; for "cosine"
 // lr * (0.02 + 0.98 * 0.5 * (1 + cos(pi * epoch / max_epoch))). Throws on another name.

@@ -25,6 +25,7 @@ struct GradCase {
   nn::Index embedding_dim;  // 0 = embed; otherwise a projected table
   bool standardise;         // standardise_features, with non-trivial statistics
   double feature_dropout;
+  bool weighted = false;    // per-sample sequence weights (self-critical training), one negative
 };
 
 class WholeModelGradient : public ::testing::TestWithParam<GradCase> {};
@@ -43,6 +44,7 @@ TEST_P(WholeModelGradient, EveryParameterAndInputMatchesCentralDifferences) {
     model.set_feature_statistics(Eigen::VectorXf::LinSpaced(n, -0.5f, 0.7f), Eigen::VectorXf::LinSpaced(n, 0.4f, 2.5f));
   }
   AbenBatch<double> batch = random_batch<double>(c, kTokens, 3);
+  if (gc.weighted) batch.weights = {0.8, -1.3, 2.0};
   const TrainStepOptions opt{1.0, true};
   nn::Rng rng(5);
   store.zero_grad();
@@ -85,7 +87,8 @@ TEST_P(WholeModelGradient, EveryParameterAndInputMatchesCentralDifferences) {
 INSTANTIATE_TEST_SUITE_P(Model, WholeModelGradient,
                          ::testing::Values(GradCase{"pooled_standardised", true, 0, true, 0},
                                            GradCase{"unpooled_projected", false, 4, false, 0},
-                                           GradCase{"feature_dropout", true, 0, true, 0.5}),
+                                           GradCase{"feature_dropout", true, 0, true, 0.5},
+                                           GradCase{"sequence_weights", true, 0, true, 0, true}),
                          [](const auto& info) { return std::string(info.param.name); });
 
 TEST(Aben, FeatureStatisticsStandardiseTheCropFeatures) {
@@ -231,6 +234,32 @@ TEST(Aben, BadBatchesThrowNamingTheField) {
   bad.tokens = {{5}};
   EXPECT_THROW(model.evaluate(bad), std::invalid_argument);
   EXPECT_THROW(model.forward_backward(batch, {1.5, true}, rng), std::invalid_argument);
+}
+
+TEST(Aben, SequenceWeightsScaleEachSamplesLoss) {
+  const AbenConfig c = tiny_config();
+  nn::ParamStore<float> store(3);
+  Aben<float> model(c, store);
+  nn::Rng rng(1);
+  auto batch = random_batch<float>(c, kTokens, 2);
+  const TrainStepOptions inference{1.0, false};
+  const double plain = model.loss(batch, inference, rng).total();
+  batch.weights = {1.0f, 1.0f, 1.0f};
+  EXPECT_NEAR(model.loss(batch, inference, rng).total(), plain, 1e-5);
+  // Weight 0 on all but one sample: the loss is that sample's token sum over the batch's count.
+  double per_sample_sum = 0;
+  for (std::size_t i = 0; i < kTokens.size(); ++i) {
+    batch.weights.assign(kTokens.size(), 0.0f);
+    batch.weights[i] = 1.0f;
+    per_sample_sum += model.loss(batch, inference, rng).total();
+  }
+  EXPECT_NEAR(per_sample_sum, plain, 1e-4);
+  batch.weights = {-1.0f, -1.0f, -1.0f};
+  EXPECT_NEAR(model.loss(batch, inference, rng).total(), -plain, 1e-5);
+  batch.weights = {1.0f, 2.0f};
+  EXPECT_THROW(model.loss(batch, inference, rng), std::invalid_argument);
+  batch.weights = {1.0f, std::nanf(""), 1.0f};
+  EXPECT_THROW(model.loss(batch, inference, rng), std::invalid_argument);
 }
 
 TEST(Aben, EvaluateLeavesRunningStatisticsAlone) {

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 namespace aben::model {
 namespace {
@@ -142,6 +143,54 @@ TEST(Decode, LogProbMatchesTheTeacherForcedGenerationLoss) {
   }
 }
 
+// The single-sample batch of column i of `batch`, with the given tokens.
+AbenBatch<double> column(const AbenConfig& c, const AbenBatch<double>& batch, nn::Index i, std::vector<int> ids) {
+  auto one = random_batch<double>(c, {std::move(ids)}, 1);
+  one.target = batch.target.col(i);
+  one.source = batch.source.col(i);
+  one.relation = batch.relation.col(i);
+  one.scene = batch.scene.middleCols(i * c.map_h * c.map_w, c.map_h * c.map_w);
+  return one;
+}
+
+TEST(Decode, SamplingIsRepeatableVariedAndScoredByTheModel) {
+  const AbenConfig c = tiny_config();
+  nn::ParamStore<double> store(12);
+  Aben<double> model(c, store);
+  bias_token(store, c.eos_id, 1.0);
+  const auto batch = random_batch<double>(c, {}, 13, 3);
+  DecodeOptions o;
+  o.sample = true;
+  o.seed = 99;
+  const auto a = model.generate(batch, o);
+  const auto b = model.generate(batch, o);
+  ASSERT_EQ(a.size(), 3u);
+  for (std::size_t i = 0; i < a.size(); ++i) expect_same(a[i], b[i]);
+  std::set<std::vector<int>> seen;
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    o.seed = seed;
+    const auto g = model.generate(batch, o);
+    seen.insert(g[0].ids);
+    for (nn::Index i = 0; i < 3; ++i) {
+      const auto& gi = g[static_cast<std::size_t>(i)];
+      for (int id : gi.ids) {
+        EXPECT_NE(id, c.pad_id);
+        EXPECT_NE(id, c.bos_id);
+      }
+      if (!gi.ended) continue;
+      // log_prob is the model's own log P_g of the drawn sequence, as teacher forcing scores it.
+      const Losses l = model.evaluate(column(c, batch, i, gi.ids));
+      EXPECT_NEAR(-l.generation * static_cast<double>(l.tokens), gi.log_prob, 1e-9);
+    }
+  }
+  EXPECT_GE(seen.size(), 5u) << "an untrained model's samples should differ from seed to seed";
+  // A temperature near 0 sharpens the distribution to its argmax: greedy decoding.
+  o.temperature = 1e-4;
+  const auto cold = model.generate(batch, o);
+  const auto greedy = model.generate(batch, {});
+  for (std::size_t i = 0; i < cold.size(); ++i) expect_same(cold[i], greedy[i]);
+}
+
 TEST(Decode, WiderBeamFindsAtLeastAsLikelyASentenceHere) {
   // Not a theorem for beam search in general, but with the best of W >= greedy's first choice
   // kept at every step on this seed it holds; it guards against a beam that ignores its width.
@@ -197,6 +246,13 @@ TEST(Decode, EmptyBatchAndBadOptions) {
   EXPECT_THROW(model.generate(batch, o), std::invalid_argument);
   o.beam_width = 1;
   o.max_length = -2;
+  EXPECT_THROW(model.generate(batch, o), std::invalid_argument);
+  o.max_length = 0;
+  o.sample = true;
+  o.temperature = 0.0;
+  EXPECT_THROW(model.generate(batch, o), std::invalid_argument);
+  o.temperature = 1.0;
+  o.beam_width = 2;
   EXPECT_THROW(model.generate(batch, o), std::invalid_argument);
 }
 

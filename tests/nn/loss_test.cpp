@@ -59,6 +59,32 @@ TEST(SoftmaxCrossEntropy, StepwiseScaledLossesAddUpToTheSequenceTokenMean) {
   EXPECT_LT((dall.leftCols(2) - da).cwiseAbs().maxCoeff(), 1e-15);
 }
 
+TEST(SoftmaxCrossEntropy, ColumnWeightsScaleEachColumnsLossAndGradient) {
+  Rng rng(4);
+  Mat<double> l = random_mat(6, 4, rng, 2.0);
+  const std::vector<int> t = {2, 5, -1, 0};          // column 2 is padding
+  const std::vector<double> w = {0.5, -1.5, 7.0, 2.0};  // negative: a policy gradient's push down
+  Mat<double> d, d1;
+  const auto r = softmax_cross_entropy<double>(l, t, -1, 0.25, &d, w);
+  const auto r1 = softmax_cross_entropy<double>(l, t, -1, 0.25, &d1);
+  EXPECT_EQ(r.count, 3);
+  double expected = 0;
+  for (Index j : {0, 1, 3}) {
+    Mat<double> one = l.col(j);
+    const std::vector<int> tj = {t[static_cast<std::size_t>(j)]};
+    expected += w[static_cast<std::size_t>(j)] * softmax_cross_entropy<double>(one, tj, -1, 1.0, nullptr).loss_sum;
+    EXPECT_LT((d.col(j) - w[static_cast<std::size_t>(j)] * d1.col(j)).cwiseAbs().maxCoeff(), 1e-15);
+  }
+  EXPECT_NEAR(r.loss_sum, expected, 1e-12);
+  EXPECT_NE(r.loss_sum, r1.loss_sum);
+  EXPECT_EQ(d.col(2).cwiseAbs().sum(), 0.0);
+  auto res = check_gradient(
+      [&] { return 0.25 * softmax_cross_entropy<double>(l, t, -1, 1.0, nullptr, w).loss_sum; }, l, d);
+  EXPECT_TRUE(res.ok()) << res.describe();
+  const std::vector<double> too_few = {1.0, 2.0};
+  EXPECT_THROW(softmax_cross_entropy<double>(l, t, -1, 1.0, nullptr, too_few), std::invalid_argument);
+}
+
 TEST(SoftmaxCrossEntropy, RejectsOutOfRangeTargetsNamingTheColumn) {
   Mat<float> l = Mat<float>::Zero(4, 2);
   const std::vector<int> t = {1, 9};

@@ -3,7 +3,7 @@ aben_add_test(train_history_test
   LIBS aben_train opencv_imgcodecs)
 
 aben_add_test(train_trainer_test
-  SOURCES trainer_test.cpp evaluate_test.cpp
+  SOURCES trainer_test.cpp evaluate_test.cpp self_critical_test.cpp
   LIBS aben_train aben_vision aben_data opencv_imgcodecs
   TIMEOUT 200)
 add_dependencies(train_trainer_test aben-viz)

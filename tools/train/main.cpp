@@ -72,6 +72,15 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 1));
   app.add_option("--vab-pool", train.train.vab_avg_pool, "override the preset's 2x2 pooling of v_f (0 off, 1 on)")
       ->check(CLI::Range(0, 1));
+  app.add_option("--self-critical-epochs", train.train.self_critical_epochs,
+                 "the last N epochs add self-critical training rewarded by the referential check on the "
+                 "training scene graphs (default: the preset's; paper 0)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--self-critical-samples", train.train.self_critical_samples,
+                 "self-critical training: sentences drawn per target (>= 2; default 4)");
+  app.add_option("--self-critical-weight", train.train.self_critical_weight,
+                 "self-critical training: weight of the policy gradient against the cross-entropy (default 1)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--evaluate", evaluate_model, "evaluate this model file instead of training")
       ->check(CLI::ExistingFile);
   app.add_option("--split", split, "--evaluate: train | val | test")->capture_default_str();

@@ -1,0 +1,85 @@
+#include "train/self_critical.hpp"
+
+#include <stdexcept>
+#include <vector>
+
+#include "sim/referential.hpp"
+
+namespace aben::train {
+
+std::vector<double> leave_one_out_advantages(const std::vector<double>& rewards, std::size_t group) {
+  if (group < 2 || rewards.size() % group != 0)
+    throw std::invalid_argument("leave_one_out_advantages: " + std::to_string(rewards.size()) +
+                                " rewards in groups of " + std::to_string(group) + " (need groups of >= 2)");
+  std::vector<double> out(rewards.size());
+  for (std::size_t first = 0; first < rewards.size(); first += group) {
+    double sum = 0;
+    for (std::size_t d = 0; d < group; ++d) sum += rewards[first + d];
+    for (std::size_t d = 0; d < group; ++d) {
+      const double r = rewards[first + d];
+      out[first + d] = r - (sum - r) / static_cast<double>(group - 1);
+    }
+  }
+  return out;
+}
+
+double referential_reward(const data::Dataset& ds, std::size_t sample, const std::string& sentence) {
+  const data::Sample& s = ds.samples().at(sample);
+  const data::ImageEntry& image = ds.image_of(s);
+  if (!image.scene || s.target_id < 0)
+    throw std::invalid_argument("self-critical training: sample " + s.id + " (image " + image.id +
+                                ") has no scene graph to check its instructions on; it needs simulated data");
+  return sim::check_reference(*image.scene, s.target_id, sentence).passes ? 1.0 : 0.0;
+}
+
+SelfCriticalBatch self_critical_batch(const model::Aben<float>& model, const BatchMaker& batches,
+                                      const SentenceCodec& codec, const data::Dataset& ds,
+                                      std::span<const std::size_t> samples, const SelfCriticalOptions& options,
+                                      std::uint64_t seed) {
+  if (options.samples < 2)
+    throw std::invalid_argument("self-critical training: draw at least 2 sentences per target (the baseline of "
+                                "each is the others' mean reward), got " + std::to_string(options.samples));
+  const auto k = static_cast<std::size_t>(options.samples);
+  std::vector<std::size_t> repeated;
+  repeated.reserve(samples.size() * k);
+  for (std::size_t s : samples)
+    for (std::size_t d = 0; d < k; ++d) repeated.push_back(s);
+  model::DecodeOptions draw;
+  draw.sample = true;
+  draw.temperature = options.temperature;
+  draw.seed = seed;
+  const std::vector<model::Generation> gens = model.generate(batches.samples(repeated), draw);
+
+  std::vector<double> reward(gens.size());
+  for (std::size_t i = 0; i < gens.size(); ++i)
+    reward[i] = gens[i].ended ? referential_reward(ds, repeated[i], codec.decode(gens[i].ids)) : 0.0;
+  return weigh_draws(batches, repeated, gens, reward, k, options.weight);
+}
+
+SelfCriticalBatch weigh_draws(const BatchMaker& batches, std::span<const std::size_t> sample_of,
+                              const std::vector<model::Generation>& draws, const std::vector<double>& rewards,
+                              std::size_t group, double weight) {
+  if (sample_of.size() != draws.size() || rewards.size() != draws.size())
+    throw std::invalid_argument("weigh_draws: " + std::to_string(draws.size()) + " draws, " +
+                                std::to_string(sample_of.size()) + " sample indices, " +
+                                std::to_string(rewards.size()) + " rewards");
+  const std::vector<double> advantage = leave_one_out_advantages(rewards, group);
+  SelfCriticalBatch out;
+  out.drawn = draws.size();
+  std::vector<std::size_t> kept_samples;
+  std::vector<float> weights;
+  for (std::size_t i = 0; i < draws.size(); ++i) {
+    out.rewarded += rewards[i] > 0 ? 1 : 0;
+    if (advantage[i] == 0.0 || !draws[i].ended) continue;  // a cut sentence has no EOS to train on
+    kept_samples.push_back(sample_of[i]);
+    out.batch.tokens.push_back(draws[i].ids);
+    weights.push_back(static_cast<float>(weight * advantage[i]));
+  }
+  auto tokens = std::move(out.batch.tokens);
+  out.batch = batches.samples(kept_samples);
+  out.batch.tokens = std::move(tokens);
+  out.batch.weights = std::move(weights);
+  return out;
+}
+
+}  // namespace aben::train

@@ -1,0 +1,66 @@
+#pragma once
+// Self-critical sequence training (Rennie et al., CVPR 2017) with the referential check as the
+// reward: beyond the paper (docs/architecture.md, "Deviations"). Cross-entropy teaches the model
+// the references' wording, but the references of a target differ in which attributes they name,
+// so the most likely sentence is the vaguest one ("the cup on the shelf") and leaves a second cup
+// on the same shelf unnamed. Here the model draws sentences of its own for each training target;
+// those that pick out the target in the simulator's scene graph of the TRAINING image (and only
+// it) are made more likely than the sample's other draws, those that do not, less likely.
+// Decoding never sees a scene graph: the model learns to say what tells a target apart.
+//
+//   auto sc = self_critical_batch(model, batches, codec, ds, samples, options, seed);
+//   model.forward_backward(sc.batch, ...)   // gradients of -sum advantage * log P(drawn)
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "data/dataset.hpp"
+#include "model/aben.hpp"
+#include "train/batching.hpp"
+#include "train/codec.hpp"
+
+namespace aben::train {
+
+struct SelfCriticalOptions {
+  int samples = 4;           // sentences drawn per target; the baseline of each is the mean
+                             // reward of the target's other draws (needs >= 2)
+  double weight = 1.0;       // scale of the policy-gradient term against the cross-entropy
+  double temperature = 1.0;  // sampling temperature
+};
+
+struct SelfCriticalBatch {
+  model::AbenBatch<float> batch;  // the drawn sentences with weight * advantage; only those whose
+                                  // advantage is not 0 and that ended with EOS
+  std::size_t drawn = 0;          // sentences drawn
+  std::size_t rewarded = 0;       // ... that passed the referential check
+  double mean_reward() const { return drawn ? static_cast<double>(rewarded) / static_cast<double>(drawn) : 0.0; }
+};
+
+// Per draw: its reward minus the mean reward of the other draws of the same target; `rewards`
+// holds `group` consecutive draws per target. The advantages of a target's draws sum to 0, so a
+// target whose draws all pass (or all fail) teaches nothing. Throws std::invalid_argument when
+// group < 2 or rewards.size() is not a multiple of it.
+std::vector<double> leave_one_out_advantages(const std::vector<double>& rewards, std::size_t group);
+
+// 1 when `sentence` picks out sample's target, and only it, in its image's scene graph, else 0.
+// Throws std::invalid_argument naming the sample when it has no scene graph (not simulated data).
+double referential_reward(const data::Dataset& ds, std::size_t sample, const std::string& sentence);
+
+// The batch to train on from sentences already drawn and rewarded: draws[i] was drawn for sample
+// sample_of[i], `group` consecutive draws per target. Keeps the draws whose advantage is not 0 and
+// that ended with EOS, weighted by weight * advantage.
+SelfCriticalBatch weigh_draws(const BatchMaker& batches, std::span<const std::size_t> sample_of,
+                              const std::vector<model::Generation>& draws, const std::vector<double>& rewards,
+                              std::size_t group, double weight);
+
+// Draws options.samples sentences for each of `samples` (indices into Dataset::samples()) from the
+// model (inference mode), rewards them and returns the weighted batch to train on. The draws come
+// from `seed` alone. Throws std::invalid_argument when options.samples < 2.
+SelfCriticalBatch self_critical_batch(const model::Aben<float>& model, const BatchMaker& batches,
+                                      const SentenceCodec& codec, const data::Dataset& ds,
+                                      std::span<const std::size_t> samples, const SelfCriticalOptions& options,
+                                      std::uint64_t seed);
+
+}  // namespace aben::train

@@ -1,0 +1,175 @@
+// Self-critical training: leave-one-out advantages, the referential reward, the weighted batch
+// of drawn sentences, and self-critical epochs in a run (logged, resumable bit-exactly).
+#include "train/self_critical.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "model/aben.hpp"
+#include "train/history.hpp"
+#include "train/trainer.hpp"
+#include "train_fixture.hpp"
+
+namespace aben::train {
+namespace {
+
+using testing::TinyWorld;
+
+TEST(LeaveOneOutAdvantages, RewardMinusTheOtherDrawsMeanSummingToZeroPerTarget) {
+  const std::vector<double> r = {1, 0, 0, 1, /* target 2: */ 1, 1, 1, 1, /* target 3: */ 0, 0, 1, 0};
+  const auto a = leave_one_out_advantages(r, 4);
+  ASSERT_EQ(a.size(), r.size());
+  EXPECT_NEAR(a[0], 1.0 - 1.0 / 3, 1e-12);
+  EXPECT_NEAR(a[1], 0.0 - 2.0 / 3, 1e-12);
+  for (std::size_t i = 4; i < 8; ++i) EXPECT_EQ(a[i], 0.0) << "all draws pass: nothing to learn";
+  EXPECT_NEAR(a[10], 1.0, 1e-12);
+  EXPECT_NEAR(a[8], -1.0 / 3, 1e-12);
+  for (std::size_t first = 0; first < r.size(); first += 4)
+    EXPECT_NEAR(a[first] + a[first + 1] + a[first + 2] + a[first + 3], 0.0, 1e-12);
+  EXPECT_THROW(leave_one_out_advantages(r, 5), std::invalid_argument);
+  EXPECT_THROW(leave_one_out_advantages({1.0}, 1), std::invalid_argument);
+}
+
+TEST(ReferentialReward, EveryReferencePassesAVagueSentenceDoesNot) {
+  TinyWorld w("sc_reward", 6);
+  int checked = 0;
+  for (std::size_t i = 0; i < w.ds.samples().size(); ++i) {
+    for (const auto& ref : w.ds.samples()[i].references) {
+      EXPECT_EQ(referential_reward(w.ds, i, ref), 1.0) << w.ds.samples()[i].id << ": " << ref;
+      ++checked;
+    }
+    EXPECT_EQ(referential_reward(w.ds, i, "bring me the thing"), 0.0);
+  }
+  EXPECT_GT(checked, 10);
+  EXPECT_THROW(referential_reward(w.ds, w.ds.samples().size(), "x"), std::out_of_range);
+}
+
+TEST(WeighDraws, KeepsTheDrawsWithAnAdvantageWeightedByIt) {
+  TinyWorld w("sc_weigh", 6);
+  auto opt = w.options("run");
+  opt.epochs = 1;
+  const Trainer t(w.ds, w.features, opt);
+  const auto samples = split_samples(w.ds, data::Split::kTrain);
+  ASSERT_GE(samples.size(), 2u);
+  // Two targets, three draws each: target A draws its own reference twice and a vague sentence;
+  // target B draws only vague sentences (nothing to learn); one of A's references is cut.
+  const std::size_t a = samples[0], b = samples[1];
+  auto draw = [&](const std::string& text, bool ended) {
+    model::Generation g;
+    g.ids = t.codec().encode(text);
+    g.ended = ended;
+    return g;
+  };
+  const std::string ref = w.ds.samples()[a].references[0];
+  const std::vector<std::size_t> sample_of = {a, a, a, b, b, b};
+  const std::vector<model::Generation> draws = {draw(ref, true), draw("bring me the thing", true), draw(ref, false),
+                                                draw("fetch it", true), draw("fetch it", true), draw("fetch it", true)};
+  std::vector<double> rewards;
+  for (std::size_t i = 0; i < draws.size(); ++i)
+    rewards.push_back(draws[i].ended ? referential_reward(w.ds, sample_of[i], t.codec().decode(draws[i].ids)) : 0.0);
+  ASSERT_EQ(rewards, (std::vector<double>{1, 0, 0, 0, 0, 0})) << "the decoded reference must still pass";
+  const BatchMaker batches(w.ds, w.features);
+  const auto sc = weigh_draws(batches, sample_of, draws, rewards, 3, 2.0);
+  EXPECT_EQ(sc.drawn, 6u);
+  EXPECT_EQ(sc.rewarded, 1u);
+  ASSERT_EQ(sc.batch.size(), 2);  // A's reference (+1) and A's vague sentence (-1/2); the cut one is left out
+  EXPECT_EQ(sc.batch.tokens[0], draws[0].ids);
+  EXPECT_EQ(sc.batch.tokens[1], draws[1].ids);
+  EXPECT_FLOAT_EQ(sc.batch.weights[0], 2.0f * 1.0f);
+  EXPECT_FLOAT_EQ(sc.batch.weights[1], 2.0f * -0.5f);
+  const auto one = batches.samples(std::vector<std::size_t>{a});
+  EXPECT_TRUE(sc.batch.target.col(1).isApprox(one.target.col(0)));
+  EXPECT_THROW(weigh_draws(batches, sample_of, draws, {1.0}, 3, 1.0), std::invalid_argument);
+}
+
+TEST(SelfCriticalBatch, DrawsScoresAndWeighsTheModelsOwnSentences) {
+  TinyWorld w("sc_batch", 8);
+  auto opt = w.options("run");
+  opt.epochs = 3;
+  Trainer t(w.ds, w.features, opt);
+  t.run();  // a little training, so that some draws pass the check and some do not
+  const auto samples = split_samples(w.ds, data::Split::kTrain);
+  ASSERT_GT(samples.size(), 10u);
+  const BatchMaker batches(w.ds, w.features);
+  SelfCriticalOptions o;
+  o.samples = 6;
+  o.weight = 0.5;
+  const auto sc = self_critical_batch(t.model(), batches, t.codec(), w.ds, samples, o, 17);
+  EXPECT_EQ(sc.drawn, samples.size() * 6);
+  EXPECT_LE(sc.rewarded, sc.drawn);
+  const auto n = static_cast<std::size_t>(sc.batch.size());
+  ASSERT_EQ(sc.batch.tokens.size(), n);
+  ASSERT_EQ(sc.batch.weights.size(), n);
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_NE(sc.batch.weights[i], 0.0f);
+    EXPECT_LE(std::abs(sc.batch.weights[i]), 0.5f + 1e-6f);  // |advantage| <= 1
+  }
+  // The same seed draws the same sentences; the batch trains like any other.
+  const auto again = self_critical_batch(t.model(), batches, t.codec(), w.ds, samples, o, 17);
+  EXPECT_EQ(again.batch.tokens, sc.batch.tokens);
+  EXPECT_EQ(again.rewarded, sc.rewarded);
+  if (n > 0) {
+    nn::ParamStore<float> store(1);
+    nn::Rng rng(2);
+    const auto l = model::Aben<float>(t.config(), store).loss(sc.batch, {1.0, false}, rng);
+    EXPECT_TRUE(std::isfinite(l.total()));
+  }
+  o.samples = 1;
+  EXPECT_THROW(self_critical_batch(t.model(), batches, t.codec(), w.ds, samples, o, 17), std::invalid_argument);
+}
+
+TEST(Trainer, SelfCriticalEpochsRecordTheirRewardAndResumeBitExactly) {
+  TinyWorld w("sc_run", 10);
+  auto opt = w.options("straight");
+  opt.epochs = 3;
+  opt.self_critical_epochs = 2;
+  opt.self_critical_samples = 3;
+  Trainer straight(w.ds, w.features, opt);
+  straight.run();
+  ASSERT_EQ(straight.history().size(), 3u);
+  EXPECT_EQ(straight.history()[0].train_reward, 0.0) << "epoch 1 is a cross-entropy epoch";
+  for (std::size_t e = 1; e < 3; ++e) {
+    EXPECT_GE(straight.history()[e].train_reward, 0.0);
+    EXPECT_LE(straight.history()[e].train_reward, 1.0);
+  }
+  const auto rows = read_csv(opt.out_dir / "train_log.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_NEAR(rows[2].train_reward, straight.history()[2].train_reward, 1e-9);
+
+  auto first = w.options("split");
+  first.epochs = 3;
+  first.self_critical_epochs = 2;
+  first.self_critical_samples = 3;
+  {
+    Trainer t(w.ds, w.features, first);
+    t.run_epoch();
+    t.run_epoch();  // stop inside the self-critical phase
+  }
+  auto resumed = w.options("split");
+  resumed.epochs = 0;  // the checkpoint's
+  resumed.resume = resumed.out_dir / "last.ckpt";
+  Trainer t2(w.ds, w.features, resumed);
+  EXPECT_EQ(t2.options().self_critical_epochs, 2);
+  EXPECT_EQ(t2.options().self_critical_samples, 3);
+  t2.run();
+  const auto& a = straight.store();
+  const auto& b = t2.store();
+  ASSERT_EQ(a.size(), b.size());
+  for (nn::Index id = 0; id < static_cast<nn::Index>(a.entries().size()); ++id) {
+    const auto va = a.value(id), vb = b.value(id);
+    ASSERT_EQ(va.size(), vb.size());
+    EXPECT_EQ(std::memcmp(va.data(), vb.data(), sizeof(float) * static_cast<std::size_t>(va.size())), 0)
+        << a.entry(id).name << " differs after resume";
+  }
+  EXPECT_DOUBLE_EQ(t2.history()[2].train_reward, straight.history()[2].train_reward);
+
+  auto too_many = w.options("bad");
+  too_many.epochs = 2;
+  too_many.self_critical_epochs = 3;
+  EXPECT_THROW(Trainer(w.ds, w.features, too_many), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace aben::train

@@ -19,8 +19,9 @@ TrainSummary run_train_command(const TrainCommand& command) {
   const FeatureTable features = load_feature_table(ds, command.features);
   Trainer trainer(ds, features, command.train);
   const TrainSummary s = trainer.run();
-  log::info("training: done, ", s.last_epoch, " epochs; best validation METEOR ", s.best_meteor, " at epoch ",
-            s.best_epoch, " -> ", s.best_checkpoint.string());
+  log::info("training: done, ", s.last_epoch, " epochs; best epoch ", s.best_epoch, " (by ",
+            trainer.options().select, "): validation METEOR ", s.best_meteor, ", referential ", s.best_referential,
+            " -> ", s.best_checkpoint.string());
   return s;
 }
 

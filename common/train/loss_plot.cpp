@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+#include <string>
 
 namespace aben::train {
 
@@ -132,16 +133,27 @@ cv::Mat draw_loss_plot(const std::vector<EpochRecord>& records, const LossPlotOp
   put_text(img, options.title, {options.width / 2, 26}, 0.6, black, 1, true);
 
   // Best METEOR epoch.
+  if (options.self_critical_from > 0 && !records.empty() && options.self_critical_from <= records.back().epoch) {
+    const int x = px(options.self_critical_from);
+    const cv::Scalar sc_colour(120, 120, 120);
+    dotted_line(img, {x, area.y}, {x, area.y + area.height}, sc_colour);
+    put_text(img, "self-critical ->", {x + 4, area.y + 16}, 0.42, sc_colour, 1, false);
+  }
   if (options.mark_best_meteor && !records.empty()) {
-    const auto best = std::max_element(records.begin(), records.end(), [](const auto& a, const auto& b) {
+    auto best = std::max_element(records.begin(), records.end(), [](const auto& a, const auto& b) {
       return a.val_meteor < b.val_meteor;
     });
-    if (best->val_meteor > 0) {
+    std::string label = "best val METEOR";
+    if (options.marked_epoch > 0) {
+      best = std::find_if(records.begin(), records.end(), [&](const auto& r) { return r.epoch == options.marked_epoch; });
+      label = options.marked_label.empty() ? "epoch " + std::to_string(options.marked_epoch) : options.marked_label;
+    }
+    if (best != records.end() && (best->val_meteor > 0 || options.marked_epoch > 0)) {
       const int x = px(best->epoch);
       dotted_line(img, {x, area.y}, {x, area.y + area.height}, best_colour);
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "best val METEOR %.3f", best->val_meteor);
-      const bool room_right = x + 170 < area.x + area.width;
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%s, METEOR %.3f", label.c_str(), best->val_meteor);
+      const bool room_right = x + 300 < area.x + area.width;
       put_text(img, buf, {room_right ? x + 4 : x - 4, area.y + area.height - 8}, 0.42, best_colour, 1, false,
                !room_right);
     }

@@ -12,7 +12,10 @@ namespace aben::train {
 
 struct LossPlotOptions {
   int width = 800, height = 500;  // pixels of the whole picture
-  bool mark_best_meteor = true;   // a vertical dotted line at the epoch with the best val METEOR
+  bool mark_best_meteor = true;   // a vertical dotted line at the epoch with the best val METEOR,
+  int marked_epoch = 0;           // ... or at this epoch (> 0), labelled `marked_label`
+  std::string marked_label;
+  int self_critical_from = 0;     // > 0: a dashed line where self-critical training starts
   std::string title = "ABEN training and validation loss";
 };
 

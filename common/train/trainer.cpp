@@ -34,9 +34,9 @@ double teacher_forcing_probability(Schedule s, int epoch, int max_epoch) {
 }
 
 PresetTraining preset_training(const std::string& preset) {
-  if (preset == "paper") return {100, 1e-4, "constant"};
-  if (preset == "cpu") return {30, 1e-3, "cosine"};
-  if (preset == "tiny") return {2, 3e-3, "constant"};
+  if (preset == "paper") return {100, 1e-4, "constant", 0, "meteor"};
+  if (preset == "cpu") return {30, 1e-3, "cosine", 0, "referential"};
+  if (preset == "tiny") return {2, 3e-3, "constant", 0, "meteor"};
   throw std::invalid_argument("preset \"" + preset + "\": expected \"paper\", \"cpu\" or \"tiny\"");
 }
 
@@ -74,6 +74,8 @@ nlohmann::json options_to_json(const TrainOptions& o) {
           {"vocab_size", o.vocab_size},
           {"seed", o.seed},
           {"max_val_samples", o.max_val_samples},
+          {"val_beam_width", o.val_beam_width},
+          {"select", o.select},
           {"self_critical_epochs", o.self_critical_epochs},
           {"self_critical_samples", o.self_critical_samples},
           {"self_critical_weight", o.self_critical_weight}};
@@ -152,6 +154,11 @@ Trainer::Trainer(const data::Dataset& ds, const FeatureTable& features, TrainOpt
     restore(options_.resume);
   else
     build_fresh();
+  if (options_.select != "meteor" && options_.select != "referential")
+    throw std::invalid_argument("training: --select \"" + options_.select + "\": expected \"meteor\" or \"referential\"");
+  if (options_.val_beam_width < 1)
+    throw std::invalid_argument("training: the validation beam width must be >= 1, got " +
+                                std::to_string(options_.val_beam_width));
   if (options_.self_critical_samples <= 0) options_.self_critical_samples = 4;
   if (options_.self_critical_weight < 0) options_.self_critical_weight = 1.0;
   if (options_.self_critical_epochs > max_epoch_)
@@ -182,6 +189,7 @@ void Trainer::build_fresh() {
   if (options_.lr <= 0) options_.lr = pt.lr;
   if (options_.lr_schedule.empty()) options_.lr_schedule = pt.lr_schedule;
   if (options_.self_critical_epochs < 0) options_.self_critical_epochs = pt.self_critical_epochs;
+  if (options_.select.empty()) options_.select = pt.select;
   (void)learning_rate(options_.lr_schedule, 1.0, 0, 1);  // validates the name
   max_epoch_ = options_.epochs;
 
@@ -286,6 +294,9 @@ void Trainer::restore(const fs::path& path) {
     options_.self_critical_samples = get_key<int>(o, "self_critical_samples", where);
   if (options_.self_critical_weight < 0 && o.contains("self_critical_weight"))
     options_.self_critical_weight = get_key<double>(o, "self_critical_weight", where);
+  // Absent in checkpoints of older runs: what those runs did (greedy validation, METEOR).
+  options_.val_beam_width = o.contains("val_beam_width") ? get_key<int>(o, "val_beam_width", where) : 1;
+  options_.select = o.contains("select") ? get_key<std::string>(o, "select", where) : "meteor";
   if (requested_epochs > 0) options_.epochs = requested_epochs;
   if (requested_lr > 0) options_.lr = requested_lr;
   max_epoch_ = options_.epochs;
@@ -304,6 +315,7 @@ void Trainer::restore(const fs::path& path) {
   step_ = get_key<std::int64_t>(t, "step", where);
   best_epoch_ = get_key<int>(t, "best_epoch", where);
   best_meteor_ = get_key<double>(t, "best_meteor", where);
+  best_referential_ = t.contains("best_referential") ? get_key<double>(t, "best_referential", where) : -1;
   history_.clear();
   for (const auto& r : get_key<nlohmann::json>(t, "history", where)) history_.push_back(epoch_record_from_json(r));
   if (static_cast<int>(history_.size()) != epoch_)
@@ -326,6 +338,7 @@ nlohmann::json Trainer::checkpoint_extra() const {
                       {"adam_steps", adam_->steps()},
                       {"best_epoch", best_epoch_},
                       {"best_meteor", best_meteor_},
+                      {"best_referential", best_referential_},
                       {"history", hist}};
   return extra;
 }
@@ -427,6 +440,7 @@ EpochRecord Trainer::run_epoch() {
   if (!val_samples_.empty()) {
     DecodeRun run;
     run.batch_size = options_.eval_batch_size;
+    run.decode.beam_width = options_.val_beam_width;
     auto preds = decode_samples(*model_, batches_, *codec_, ds_, val_samples_, run);
     metrics::ScoreOptions so;
     so.threads = 2;
@@ -443,7 +457,11 @@ EpochRecord Trainer::run_epoch() {
   history_.push_back(rec);
   save_checkpoints(rec);
   write_csv(options_.out_dir / "train_log.csv", history_);
-  save_loss_plot(options_.out_dir / "loss.png", history_);
+  LossPlotOptions plot;
+  plot.marked_epoch = best_epoch_;
+  plot.marked_label = "best.ckpt (" + options_.select + ")";
+  plot.self_critical_from = options_.self_critical_epochs > 0 ? max_epoch_ - options_.self_critical_epochs + 1 : 0;
+  save_loss_plot(options_.out_dir / "loss.png", history_, plot);
   log::info("epoch ", rec.epoch, "/", max_epoch_, ": train ", rec.train_total(), " (", format_losses(train_mean),
             "), val ", rec.val_total(), ", val METEOR ", rec.val_meteor, ", BLEU-4 ", rec.val_bleu4, ", CIDEr ",
             rec.val_cider, ", referential ", rec.val_referential, ", eps ", rec.teacher_forcing,
@@ -453,9 +471,14 @@ EpochRecord Trainer::run_epoch() {
 }
 
 void Trainer::save_checkpoints(const EpochRecord& r) {
-  const bool best = r.val_meteor > best_meteor_ || best_epoch_ == 0;
+  const bool better = options_.select == "referential"
+                          ? r.val_referential > best_referential_ ||
+                                (r.val_referential == best_referential_ && r.val_meteor > best_meteor_)
+                          : r.val_meteor > best_meteor_;
+  const bool best = better || best_epoch_ == 0;
   if (best) {
     best_meteor_ = r.val_meteor;
+    best_referential_ = r.val_referential;
     best_epoch_ = r.epoch;
   }
   const nlohmann::json extra = checkpoint_extra();
@@ -474,6 +497,7 @@ TrainSummary Trainer::run() {
   s.last_epoch = epoch_;
   s.best_epoch = best_epoch_;
   s.best_meteor = best_meteor_;
+  s.best_referential = best_referential_;
   s.best_checkpoint = options_.out_dir / "best.ckpt";
   s.last_checkpoint = options_.out_dir / "last.ckpt";
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

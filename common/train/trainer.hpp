@@ -65,6 +65,11 @@ struct TrainOptions {
   std::filesystem::path resume;         // last.ckpt of an earlier run: continue it
   int eval_batch_size = 64;             // validation loss and decoding
   int max_val_samples = 0;              // 0: every validation sample is decoded for METEOR
+  int val_beam_width = model::kDefaultToolBeamWidth;  // the per-epoch validation decode (1: greedy)
+  // What best.ckpt is chosen by: "meteor" (the paper: validation METEOR) or "referential" (the
+  // share of validation instructions passing the referential check, ties by METEOR);
+  // "": the preset's (cpu "referential", paper and tiny "meteor").
+  std::string select;
   bool progress = true;                 // progress bars on stderr
   // Model overrides on top of the preset (0 / negative: keep the preset's value).
   nn::Index hidden = 0, embed = 0, gen_hidden = 0, vab_channels = 0, lstm_layers = 0, context = 0;
@@ -87,6 +92,7 @@ struct PresetTraining {
   double lr = 1e-4;
   std::string lr_schedule = "constant";
   int self_critical_epochs = 0;  // of `epochs`, the last ones
+  std::string select = "meteor";
 };
 // The learning rate of epoch `epoch` (0-based): `lr` for "constant"; for "cosine"
 // lr * (0.02 + 0.98 * 0.5 * (1 + cos(pi * epoch / max_epoch))). Throws on another name.
@@ -97,7 +103,8 @@ struct TrainSummary {
   int epochs_run = 0;           // in this call
   int last_epoch = 0;           // 1-based epoch reached
   int best_epoch = 0;
-  double best_meteor = 0;
+  double best_meteor = 0;       // validation scores of the best epoch
+  double best_referential = 0;
   std::filesystem::path best_checkpoint, last_checkpoint;
   double seconds = 0;
 };
@@ -148,7 +155,7 @@ class Trainer {
   std::vector<std::size_t> val_samples_;
   std::vector<EpochRecord> history_;
   int epoch_ = 0, max_epoch_ = 0, best_epoch_ = 0;
-  double best_meteor_ = -1;
+  double best_meteor_ = -1, best_referential_ = -1;
   std::int64_t step_ = 0;
 };
 

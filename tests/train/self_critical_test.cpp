@@ -171,5 +171,33 @@ TEST(Trainer, SelfCriticalEpochsRecordTheirRewardAndResumeBitExactly) {
   EXPECT_THROW(Trainer(w.ds, w.features, too_many), std::invalid_argument);
 }
 
+TEST(Trainer, SelectByReferentialKeepsTheEpochWithTheBestCheckShareTiesByMeteor) {
+  TinyWorld w("select", 10);
+  auto opt = w.options("run");
+  opt.epochs = 4;
+  opt.select = "referential";
+  opt.val_beam_width = 2;
+  Trainer t(w.ds, w.features, opt);
+  const auto s = t.run();
+  std::size_t expect = 0;
+  const auto& h = t.history();
+  for (std::size_t e = 1; e < h.size(); ++e)
+    if (h[e].val_referential > h[expect].val_referential ||
+        (h[e].val_referential == h[expect].val_referential && h[e].val_meteor > h[expect].val_meteor))
+      expect = e;
+  EXPECT_EQ(s.best_epoch, h[expect].epoch);
+  EXPECT_DOUBLE_EQ(s.best_referential, h[expect].val_referential);
+  const auto best = model::load_model(opt.out_dir / "best.ckpt");
+  EXPECT_EQ(best.extra.at("trainer").at("best_epoch").get<int>(), s.best_epoch);
+  EXPECT_EQ(best.extra.at("trainer").at("options").at("select").get<std::string>(), "referential");
+
+  auto bad = w.options("bad");
+  bad.select = "bleu";
+  EXPECT_THROW(Trainer(w.ds, w.features, bad), std::invalid_argument);
+  bad.select = "";
+  bad.val_beam_width = 0;
+  EXPECT_THROW(Trainer(w.ds, w.features, bad), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace aben::train

@@ -72,6 +72,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 1));
   app.add_option("--vab-pool", train.train.vab_avg_pool, "override the preset's 2x2 pooling of v_f (0 off, 1 on)")
       ->check(CLI::Range(0, 1));
+  app.add_option("--select", train.train.select,
+                 "best.ckpt by validation meteor (the paper) or referential (check share, ties by METEOR); "
+                 "default: the preset's (cpu referential)")
+      ->check(CLI::IsMember({"meteor", "referential"}));
+  app.add_option("--val-beam", train.train.val_beam_width, "beam width of the per-epoch validation decode")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--self-critical-epochs", train.train.self_critical_epochs,
                  "the last N epochs add self-critical training rewarded by the referential check on the "
                  "training scene graphs (default: the preset's; paper 0)")

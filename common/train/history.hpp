@@ -17,8 +17,8 @@ struct EpochRecord {
   double val_meteor = 0, val_bleu4 = 0, val_cider = 0;                 // greedy decoding of val
   double val_referential = 0;    // share of decoded val instructions passing the referential check
   double teacher_forcing = 1.0;  // epsilon used in this epoch
-  double train_reward = 0;       // self-critical epochs: share of the drawn training sentences that
-                                 // passed the referential check (0 in cross-entropy epochs)
+  double train_reward = 0;       // self-critical epochs: mean reward of the drawn training sentences
+                                 // (0 in cross-entropy epochs)
   double seconds = 0;            // wall time of the epoch (training + validation)
 
   double train_total() const { return train_visual + train_linguistic + train_generation; }

@@ -1,5 +1,6 @@
 #include "train/self_critical.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <vector>
 
@@ -23,13 +24,24 @@ std::vector<double> leave_one_out_advantages(const std::vector<double>& rewards,
   return out;
 }
 
-double referential_reward(const data::Dataset& ds, std::size_t sample, const std::string& sentence) {
+Reward parse_reward(const std::string& name) {
+  if (name == "check") return Reward::kCheck;
+  if (name == "listener") return Reward::kListener;
+  throw std::invalid_argument("self-critical reward \"" + name + "\": expected \"check\" or \"listener\"");
+}
+
+const char* reward_name(Reward r) { return r == Reward::kCheck ? "check" : "listener"; }
+
+double referential_reward(const data::Dataset& ds, std::size_t sample, const std::string& sentence, Reward reward) {
   const data::Sample& s = ds.samples().at(sample);
   const data::ImageEntry& image = ds.image_of(s);
   if (!image.scene || s.target_id < 0)
     throw std::invalid_argument("self-critical training: sample " + s.id + " (image " + image.id +
                                 ") has no scene graph to check its instructions on; it needs simulated data");
-  return sim::check_reference(*image.scene, s.target_id, sentence).passes ? 1.0 : 0.0;
+  const sim::ReferentialResult r = sim::check_reference(*image.scene, s.target_id, sentence);
+  if (reward == Reward::kCheck || r.passes) return r.passes ? 1.0 : 0.0;
+  const bool fits_target = std::find(r.candidates.begin(), r.candidates.end(), s.target_id) != r.candidates.end();
+  return fits_target ? 1.0 / static_cast<double>(r.candidates.size()) : 0.0;
 }
 
 SelfCriticalBatch self_critical_batch(const model::Aben<float>& model, const BatchMaker& batches,
@@ -52,7 +64,7 @@ SelfCriticalBatch self_critical_batch(const model::Aben<float>& model, const Bat
 
   std::vector<double> reward(gens.size());
   for (std::size_t i = 0; i < gens.size(); ++i)
-    reward[i] = gens[i].ended ? referential_reward(ds, repeated[i], codec.decode(gens[i].ids)) : 0.0;
+    reward[i] = gens[i].ended ? referential_reward(ds, repeated[i], codec.decode(gens[i].ids), options.reward) : 0.0;
   return weigh_draws(batches, repeated, gens, reward, k, options.weight);
 }
 
@@ -69,7 +81,8 @@ SelfCriticalBatch weigh_draws(const BatchMaker& batches, std::span<const std::si
   std::vector<std::size_t> kept_samples;
   std::vector<float> weights;
   for (std::size_t i = 0; i < draws.size(); ++i) {
-    out.rewarded += rewards[i] > 0 ? 1 : 0;
+    out.passed += rewards[i] == 1.0 ? 1 : 0;
+    out.reward_sum += rewards[i];
     if (advantage[i] == 0.0 || !draws[i].ended) continue;  // a cut sentence has no EOS to train on
     kept_samples.push_back(sample_of[i]);
     out.batch.tokens.push_back(draws[i].ids);

@@ -23,7 +23,16 @@
 
 namespace aben::train {
 
+// What a drawn sentence earns. kCheck: 1 when it passes the referential check, else 0.
+// kListener: the chance that a literal listener, picking uniformly among the objects the sentence
+// fits, picks the target: 1 / |candidates| when the target is one of them, else 0. It also pays a
+// sentence that narrows three cups down to two, so it is denser than the check.
+enum class Reward { kCheck, kListener };
+Reward parse_reward(const std::string& name);  // "check" | "listener"; throws std::invalid_argument
+const char* reward_name(Reward r);
+
 struct SelfCriticalOptions {
+  Reward reward = Reward::kCheck;
   int samples = 4;           // sentences drawn per target; the baseline of each is the mean
                              // reward of the target's other draws (needs >= 2)
   double weight = 1.0;       // scale of the policy-gradient term against the cross-entropy
@@ -34,8 +43,9 @@ struct SelfCriticalBatch {
   model::AbenBatch<float> batch;  // the drawn sentences with weight * advantage; only those whose
                                   // advantage is not 0 and that ended with EOS
   std::size_t drawn = 0;          // sentences drawn
-  std::size_t rewarded = 0;       // ... that passed the referential check
-  double mean_reward() const { return drawn ? static_cast<double>(rewarded) / static_cast<double>(drawn) : 0.0; }
+  std::size_t passed = 0;         // ... that passed the referential check
+  double reward_sum = 0;          // their rewards
+  double pass_share() const { return drawn ? static_cast<double>(passed) / static_cast<double>(drawn) : 0.0; }
 };
 
 // Per draw: its reward minus the mean reward of the other draws of the same target; `rewards`
@@ -44,13 +54,14 @@ struct SelfCriticalBatch {
 // group < 2 or rewards.size() is not a multiple of it.
 std::vector<double> leave_one_out_advantages(const std::vector<double>& rewards, std::size_t group);
 
-// 1 when `sentence` picks out sample's target, and only it, in its image's scene graph, else 0.
+// The reward of `sentence` for sample's target in its image's scene graph (see Reward).
 // Throws std::invalid_argument naming the sample when it has no scene graph (not simulated data).
-double referential_reward(const data::Dataset& ds, std::size_t sample, const std::string& sentence);
+double referential_reward(const data::Dataset& ds, std::size_t sample, const std::string& sentence,
+                          Reward reward = Reward::kCheck);
 
 // The batch to train on from sentences already drawn and rewarded: draws[i] was drawn for sample
 // sample_of[i], `group` consecutive draws per target. Keeps the draws whose advantage is not 0 and
-// that ended with EOS, weighted by weight * advantage.
+// that ended with EOS, weighted by weight * advantage. `passed` counts the rewards of 1.
 SelfCriticalBatch weigh_draws(const BatchMaker& batches, std::span<const std::size_t> sample_of,
                               const std::vector<model::Generation>& draws, const std::vector<double>& rewards,
                               std::size_t group, double weight);

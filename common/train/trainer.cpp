@@ -78,7 +78,8 @@ nlohmann::json options_to_json(const TrainOptions& o) {
           {"select", o.select},
           {"self_critical_epochs", o.self_critical_epochs},
           {"self_critical_samples", o.self_critical_samples},
-          {"self_critical_weight", o.self_critical_weight}};
+          {"self_critical_weight", o.self_critical_weight},
+          {"self_critical_reward", o.self_critical_reward}};
 }
 
 template <typename T>
@@ -161,6 +162,8 @@ Trainer::Trainer(const data::Dataset& ds, const FeatureTable& features, TrainOpt
                                 std::to_string(options_.val_beam_width));
   if (options_.self_critical_samples <= 0) options_.self_critical_samples = 4;
   if (options_.self_critical_weight < 0) options_.self_critical_weight = 1.0;
+  if (options_.self_critical_reward.empty()) options_.self_critical_reward = "check";
+  (void)parse_reward(options_.self_critical_reward);  // validates the name
   if (options_.self_critical_epochs > max_epoch_)
     throw std::invalid_argument("training: " + std::to_string(options_.self_critical_epochs) +
                                 " self-critical epochs of a " + std::to_string(max_epoch_) + "-epoch run");
@@ -294,6 +297,8 @@ void Trainer::restore(const fs::path& path) {
     options_.self_critical_samples = get_key<int>(o, "self_critical_samples", where);
   if (options_.self_critical_weight < 0 && o.contains("self_critical_weight"))
     options_.self_critical_weight = get_key<double>(o, "self_critical_weight", where);
+  if (options_.self_critical_reward.empty() && o.contains("self_critical_reward"))
+    options_.self_critical_reward = get_key<std::string>(o, "self_critical_reward", where);
   // Absent in checkpoints of older runs: what those runs did (greedy validation, METEOR).
   options_.val_beam_width = o.contains("val_beam_width") ? get_key<int>(o, "val_beam_width", where) : 1;
   options_.select = o.contains("select") ? get_key<std::string>(o, "select", where) : "meteor";
@@ -382,7 +387,9 @@ EpochRecord Trainer::run_epoch() {
   SelfCriticalOptions sco;
   sco.samples = options_.self_critical_samples;
   sco.weight = options_.self_critical_weight;
-  std::size_t drawn = 0, rewarded = 0;
+  sco.reward = parse_reward(options_.self_critical_reward);
+  std::size_t drawn = 0;
+  double reward_sum = 0;
   LossSum sum;
   {
     std::unique_ptr<ProgressBar> bar;
@@ -410,8 +417,8 @@ EpochRecord Trainer::run_epoch() {
         const model::Losses pg = model_->forward_backward(sc.batch, model::TrainStepOptions{1.0, true}, rng);
         if (!std::isfinite(pg.total())) fail("non-finite self-critical loss (" + format_losses(pg) + ")");
         drawn += sc.drawn;
-        rewarded += sc.rewarded;
-        reward_note = " reward " + std::to_string(static_cast<double>(rewarded) / static_cast<double>(drawn)).substr(0, 5);
+        reward_sum += sc.reward_sum;
+        reward_note = " reward " + std::to_string(reward_sum / static_cast<double>(drawn)).substr(0, 5);
       }
       const double norm = options_.clip_norm > 0 ? nn::clip_grad_norm(*store_, options_.clip_norm) : store_->grad_norm();
       if (!std::isfinite(norm)) fail("non-finite gradient norm");
@@ -428,7 +435,7 @@ EpochRecord Trainer::run_epoch() {
   rec.train_visual = train_mean.visual;
   rec.train_linguistic = train_mean.linguistic;
   rec.train_generation = train_mean.generation;
-  rec.train_reward = drawn ? static_cast<double>(rewarded) / static_cast<double>(drawn) : 0.0;
+  rec.train_reward = drawn ? reward_sum / static_cast<double>(drawn) : 0.0;
 
   // Validation: loss (teacher forced) and greedy decoding scored with METEOR, BLEU-4, CIDEr.
   if (!val_pairs_.empty()) {

@@ -84,6 +84,7 @@ struct TrainOptions {
   int self_critical_epochs = -1;
   int self_critical_samples = 0;        // sentences drawn per target (default 4)
   double self_critical_weight = -1;     // policy-gradient term against the cross-entropy (default 1)
+  std::string self_critical_reward;     // "check" | "listener" (self_critical.hpp); "": resumed run's, else "check"
 };
 
 // Defaults of a preset: {epochs, lr}. "paper": 100 epochs, 1e-4.

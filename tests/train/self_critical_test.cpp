@@ -46,6 +46,28 @@ TEST(ReferentialReward, EveryReferencePassesAVagueSentenceDoesNot) {
   EXPECT_THROW(referential_reward(w.ds, w.ds.samples().size(), "x"), std::out_of_range);
 }
 
+TEST(ReferentialReward, TheListenerPaysOneOverTheObjectsTheSentenceFits) {
+  TinyWorld w("sc_listener", 6);
+  int twins = 0;
+  for (std::size_t i = 0; i < w.ds.samples().size(); ++i) {
+    const auto& s = w.ds.samples()[i];
+    const sim::SceneGraph& g = *w.ds.image_of(s).scene;
+    const std::string kind = g.object(s.target_id).kind;
+    int same_kind = 0;
+    for (const auto& o : g.objects) same_kind += o.kind == kind ? 1 : 0;
+    const std::string vague = "bring me the " + kind;  // fits every object of the target's kind
+    EXPECT_DOUBLE_EQ(referential_reward(w.ds, i, vague, Reward::kListener), 1.0 / same_kind) << s.id;
+    EXPECT_DOUBLE_EQ(referential_reward(w.ds, i, vague, Reward::kCheck), same_kind == 1 ? 1.0 : 0.0) << s.id;
+    twins += same_kind > 1 ? 1 : 0;
+    for (const auto& ref : s.references) EXPECT_EQ(referential_reward(w.ds, i, ref, Reward::kListener), 1.0);
+    EXPECT_EQ(referential_reward(w.ds, i, "bring me the thing", Reward::kListener), 0.0);
+  }
+  EXPECT_GT(twins, 3) << "the tiny world should have targets with a same-kind twin";
+  EXPECT_EQ(parse_reward("listener"), Reward::kListener);
+  EXPECT_STREQ(reward_name(parse_reward("check")), "check");
+  EXPECT_THROW(parse_reward("bleu"), std::invalid_argument);
+}
+
 TEST(WeighDraws, KeepsTheDrawsWithAnAdvantageWeightedByIt) {
   TinyWorld w("sc_weigh", 6);
   auto opt = w.options("run");
@@ -73,7 +95,8 @@ TEST(WeighDraws, KeepsTheDrawsWithAnAdvantageWeightedByIt) {
   const BatchMaker batches(w.ds, w.features);
   const auto sc = weigh_draws(batches, sample_of, draws, rewards, 3, 2.0);
   EXPECT_EQ(sc.drawn, 6u);
-  EXPECT_EQ(sc.rewarded, 1u);
+  EXPECT_EQ(sc.passed, 1u);
+  EXPECT_DOUBLE_EQ(sc.reward_sum, 1.0);
   ASSERT_EQ(sc.batch.size(), 2);  // A's reference (+1) and A's vague sentence (-1/2); the cut one is left out
   EXPECT_EQ(sc.batch.tokens[0], draws[0].ids);
   EXPECT_EQ(sc.batch.tokens[1], draws[1].ids);
@@ -98,7 +121,7 @@ TEST(SelfCriticalBatch, DrawsScoresAndWeighsTheModelsOwnSentences) {
   o.weight = 0.5;
   const auto sc = self_critical_batch(t.model(), batches, t.codec(), w.ds, samples, o, 17);
   EXPECT_EQ(sc.drawn, samples.size() * 6);
-  EXPECT_LE(sc.rewarded, sc.drawn);
+  EXPECT_LE(sc.passed, sc.drawn);
   const auto n = static_cast<std::size_t>(sc.batch.size());
   ASSERT_EQ(sc.batch.tokens.size(), n);
   ASSERT_EQ(sc.batch.weights.size(), n);
@@ -109,7 +132,7 @@ TEST(SelfCriticalBatch, DrawsScoresAndWeighsTheModelsOwnSentences) {
   // The same seed draws the same sentences; the batch trains like any other.
   const auto again = self_critical_batch(t.model(), batches, t.codec(), w.ds, samples, o, 17);
   EXPECT_EQ(again.batch.tokens, sc.batch.tokens);
-  EXPECT_EQ(again.rewarded, sc.rewarded);
+  EXPECT_EQ(again.passed, sc.passed);
   if (n > 0) {
     nn::ParamStore<float> store(1);
     nn::Rng rng(2);

@@ -88,6 +88,10 @@ int main(int argc, char** argv) {
   app.add_option("--self-critical-weight", train.train.self_critical_weight,
                  "self-critical training: weight of the policy gradient against the cross-entropy (default 1)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--self-critical-reward", train.train.self_critical_reward,
+                 "self-critical training: check (1 when the check passes) | listener (1 / number of objects "
+                 "the sentence fits, when the target is one of them); default check")
+      ->check(CLI::IsMember({"check", "listener"}));
   app.add_option("--evaluate", evaluate_model, "evaluate this model file instead of training")
       ->check(CLI::ExistingFile);
   app.add_option("--split", split, "--evaluate: train | val | test")->capture_default_str();

@@ -106,6 +106,12 @@ struct TrainStepOptions {
   double teacher_forcing = 1.0;  // probability of feeding the label at each step (scheduled
                                  // sampling epsilon); otherwise feed the generation branch's argmax
   bool training = true;          // BatchNorm batch statistics + dropout
+  // Weights of L_v, L_l, L_g in the loss and its gradients. Self-critical training trains only
+  // the generation branch on the sentences it drew ({0, 0, 1}): the attention branches are no
+  // policy, and pushing their log-probabilities of unrewarded sentences down has no bound.
+  struct BranchWeights {
+    double visual = 1, linguistic = 1, generation = 1;
+  } branches;
 };
 
 // The beam width aben's tools decode with unless told otherwise (aben-decoder, aben-train

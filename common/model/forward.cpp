@@ -321,6 +321,8 @@ Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& opt
   check_batch(batch, true);
   nn::require(options.teacher_forcing >= 0.0 && options.teacher_forcing <= 1.0, "Aben::forward_backward",
               "teacher_forcing must be in [0, 1], got " + std::to_string(options.teacher_forcing));
+  for (const double w : {options.branches.visual, options.branches.linguistic, options.branches.generation})
+    nn::require(std::isfinite(w) && w >= 0.0, "Aben::forward_backward", "branch weights must be finite and >= 0");
   const nn::Index b = batch.size();
   Losses losses;
   if (backward) {
@@ -344,6 +346,9 @@ Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& opt
   for (const auto& t : targets) count += nn::count_tokens(t, config.pad_id);
   losses.tokens = count;
   const T scale = T(1) / static_cast<T>(count);
+  const auto& bw = options.branches;
+  const T scale_v = scale * static_cast<T>(bw.visual), scale_l = scale * static_cast<T>(bw.linguistic),
+          scale_g = scale * static_cast<T>(bw.generation);
   const bool training = options.training;
   if (training) {
     gen_drop[0].reseed(rng.next_u64());
@@ -402,15 +407,15 @@ Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& opt
     q[static_cast<std::size_t>(s) + 1] = nn::matmul<T>(wst, false, out.h, false);
     const auto& tgt = targets[static_cast<std::size_t>(s)];
     const std::span<const T> wts(batch.weights);
-    sum_v += nn::softmax_cross_entropy<T>(out.logit_v, tgt, config.pad_id, scale, cache ? &cache->dlogit_v : nullptr,
-                                          wts)
-                 .loss_sum;
-    sum_l += nn::softmax_cross_entropy<T>(out.logit_l, tgt, config.pad_id, scale, cache ? &cache->dlogit_l : nullptr,
-                                          wts)
-                 .loss_sum;
-    sum_g += nn::softmax_cross_entropy<T>(out.logit_g, tgt, config.pad_id, scale, cache ? &cache->dlogit_g : nullptr,
-                                          wts)
-                 .loss_sum;
+    sum_v += bw.visual * nn::softmax_cross_entropy<T>(out.logit_v, tgt, config.pad_id, scale_v,
+                                                      cache ? &cache->dlogit_v : nullptr, wts)
+                             .loss_sum;
+    sum_l += bw.linguistic * nn::softmax_cross_entropy<T>(out.logit_l, tgt, config.pad_id, scale_l,
+                                                          cache ? &cache->dlogit_l : nullptr, wts)
+                                 .loss_sum;
+    sum_g += bw.generation * nn::softmax_cross_entropy<T>(out.logit_g, tgt, config.pad_id, scale_g,
+                                                          cache ? &cache->dlogit_g : nullptr, wts)
+                                 .loss_sum;
     if (options.teacher_forcing < 1.0)
       for (nn::Index i = 0; i < b; ++i) {
         nn::Index best = 0;

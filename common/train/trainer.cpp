@@ -35,7 +35,7 @@ double teacher_forcing_probability(Schedule s, int epoch, int max_epoch) {
 
 PresetTraining preset_training(const std::string& preset) {
   if (preset == "paper") return {100, 1e-4, "constant", 0, "meteor"};
-  if (preset == "cpu") return {30, 1e-3, "cosine", 0, "referential"};
+  if (preset == "cpu") return {40, 1e-3, "cosine", 10, "referential", 5.0};
   if (preset == "tiny") return {2, 3e-3, "constant", 0, "meteor"};
   throw std::invalid_argument("preset \"" + preset + "\": expected \"paper\", \"cpu\" or \"tiny\"");
 }
@@ -193,6 +193,7 @@ void Trainer::build_fresh() {
   if (options_.lr_schedule.empty()) options_.lr_schedule = pt.lr_schedule;
   if (options_.self_critical_epochs < 0) options_.self_critical_epochs = pt.self_critical_epochs;
   if (options_.select.empty()) options_.select = pt.select;
+  if (options_.self_critical_weight < 0) options_.self_critical_weight = pt.self_critical_weight;
   (void)learning_rate(options_.lr_schedule, 1.0, 0, 1);  // validates the name
   max_epoch_ = options_.epochs;
 
@@ -414,7 +415,9 @@ EpochRecord Trainer::run_epoch() {
         std::sort(targets.begin(), targets.end());
         targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
         const SelfCriticalBatch sc = self_critical_batch(*model_, batches_, *codec_, ds_, targets, sco, rng.next_u64());
-        const model::Losses pg = model_->forward_backward(sc.batch, model::TrainStepOptions{1.0, true}, rng);
+        model::TrainStepOptions policy;
+        policy.branches = {0.0, 0.0, 1.0};  // the drawn sentences train P_g, the policy, alone
+        const model::Losses pg = model_->forward_backward(sc.batch, policy, rng);
         if (!std::isfinite(pg.total())) fail("non-finite self-critical loss (" + format_losses(pg) + ")");
         drawn += sc.drawn;
         reward_sum += sc.reward_sum;

@@ -80,10 +80,10 @@ struct TrainOptions {
   // Self-critical training (train/self_critical.hpp; beyond the paper): the last
   // `self_critical_epochs` epochs add to every batch a policy gradient rewarded by the
   // referential check on the training scene graphs. -1: the preset's (paper 0: off).
-  // Unset values (-1, 0, -1) take the resumed run's, else the defaults 4 and 1.
+  // Unset values (-1, 0, -1, "") take the resumed run's, else the preset's / the defaults.
   int self_critical_epochs = -1;
   int self_critical_samples = 0;        // sentences drawn per target (default 4)
-  double self_critical_weight = -1;     // policy-gradient term against the cross-entropy (default 1)
+  double self_critical_weight = -1;     // policy-gradient term against the cross-entropy (default: the preset's, cpu 5, else 1)
   std::string self_critical_reward;     // "check" | "listener" (self_critical.hpp); "": resumed run's, else "check"
 };
 
@@ -94,6 +94,7 @@ struct PresetTraining {
   std::string lr_schedule = "constant";
   int self_critical_epochs = 0;  // of `epochs`, the last ones
   std::string select = "meteor";
+  double self_critical_weight = 1.0;
 };
 // The learning rate of epoch `epoch` (0-based): `lr` for "constant"; for "cosine"
 // lr * (0.02 + 0.98 * 0.5 * (1 + cos(pi * epoch / max_epoch))). Throws on another name.

@@ -1,6 +1,8 @@
 #include "vision/dataset_crops.hpp"
 
 #include <algorithm>
+#include <map>
+#include <set>
 
 namespace aben::vision {
 
@@ -9,13 +11,41 @@ int index_of(const std::vector<std::string>& v, const std::string& s) {
   const auto it = std::find(v.begin(), v.end(), s);
   return it == v.end() ? -1 : static_cast<int>(it - v.begin());
 }
+// Levels of furniture piece `f` of `im` from the scene graph; 0 without one.
+int levels_of(const data::ImageEntry& im, const data::LabeledBox& f) {
+  if (!im.scene) return 0;
+  for (const auto& p : im.scene->furniture)
+    if (p.id == f.id) return p.levels;
+  return 0;
+}
 }  // namespace
+
+int CropLabels::furniture_index(const std::string& kind, int levels) const {
+  for (std::size_t i = 0; i < furniture.size(); ++i)
+    if (furniture[i].first == kind && (furniture[i].second == 0 || furniture[i].second == levels))
+      return object_kinds + static_cast<int>(i);
+  return -1;
+}
 
 CropLabels crop_labels(const data::Dataset& ds) {
   CropLabels l;
   l.kinds = ds.object_kinds();
   l.object_kinds = static_cast<int>(l.kinds.size());
-  for (const auto& k : ds.furniture_kinds()) l.kinds.push_back(k);
+  std::map<std::string, std::set<int>> levels;
+  for (const auto& im : ds.images())
+    for (const auto& f : im.furniture) levels[f.kind].insert(levels_of(im, f));
+  for (const auto& k : ds.furniture_kinds()) {
+    const auto it = levels.find(k);
+    if (it == levels.end() || it->second.size() < 2 || it->second.count(0)) {
+      l.furniture.emplace_back(k, 0);
+      l.kinds.push_back(k);
+      continue;
+    }
+    for (int n : it->second) {
+      l.furniture.emplace_back(k, n);
+      l.kinds.push_back(k + " (" + std::to_string(n) + " levels)");
+    }
+  }
   l.colours = ds.colours();
   for (const auto& im : ds.images())
     for (const auto& f : im.furniture)
@@ -40,7 +70,7 @@ CropSet dataset_crops(const data::Dataset& ds, const std::vector<data::Split>& s
     }
     if (!options.furniture) continue;
     for (const auto& f : im.furniture)
-      set.examples.push_back({image, f.box, labels.object_kinds + index_of(ds.furniture_kinds(), f.kind),
+      set.examples.push_back({image, f.box, labels.furniture_index(f.kind, levels_of(im, f)),
                               index_of(labels.colours, f.colour)});
   }
   return set;

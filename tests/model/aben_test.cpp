@@ -25,7 +25,8 @@ struct GradCase {
   nn::Index embedding_dim;  // 0 = embed; otherwise a projected table
   bool standardise;         // standardise_features, with non-trivial statistics
   double feature_dropout;
-  bool weighted = false;    // per-sample sequence weights (self-critical training), one negative
+  bool weighted = false;    // per-sample sequence weights (self-critical training), one negative,
+                            // and unequal branch weights
 };
 
 class WholeModelGradient : public ::testing::TestWithParam<GradCase> {};
@@ -44,8 +45,11 @@ TEST_P(WholeModelGradient, EveryParameterAndInputMatchesCentralDifferences) {
     model.set_feature_statistics(Eigen::VectorXf::LinSpaced(n, -0.5f, 0.7f), Eigen::VectorXf::LinSpaced(n, 0.4f, 2.5f));
   }
   AbenBatch<double> batch = random_batch<double>(c, kTokens, 3);
-  if (gc.weighted) batch.weights = {0.8, -1.3, 2.0};
-  const TrainStepOptions opt{1.0, true};
+  TrainStepOptions opt{1.0, true};
+  if (gc.weighted) {
+    batch.weights = {0.8, -1.3, 2.0};
+    opt.branches = {0.5, 0.0, 1.5};
+  }
   nn::Rng rng(5);
   store.zero_grad();
   const Losses l = model.forward_backward(batch, opt, rng);
@@ -256,6 +260,17 @@ TEST(Aben, SequenceWeightsScaleEachSamplesLoss) {
   EXPECT_NEAR(per_sample_sum, plain, 1e-4);
   batch.weights = {-1.0f, -1.0f, -1.0f};
   EXPECT_NEAR(model.loss(batch, inference, rng).total(), -plain, 1e-5);
+  // Branch weights: {0, 0, 1} leaves L_g alone, as self-critical training uses it.
+  batch.weights.clear();
+  const Losses all = model.loss(batch, inference, rng);
+  TrainStepOptions generation_only = inference;
+  generation_only.branches = {0.0, 0.0, 1.0};
+  const Losses g = model.loss(batch, generation_only, rng);
+  EXPECT_EQ(g.visual, 0.0);
+  EXPECT_EQ(g.linguistic, 0.0);
+  EXPECT_NEAR(g.generation, all.generation, 1e-6);
+  generation_only.branches.visual = -1;
+  EXPECT_THROW(model.loss(batch, generation_only, rng), std::invalid_argument);
   batch.weights = {1.0f, 2.0f};
   EXPECT_THROW(model.loss(batch, inference, rng), std::invalid_argument);
   batch.weights = {1.0f, std::nanf(""), 1.0f};

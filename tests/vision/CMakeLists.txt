@@ -3,3 +3,4 @@ aben_add_test(vision_native_cnn_test SOURCES native_cnn_test.cpp LIBS aben_visio
 aben_add_test(vision_backbone_trainer_test SOURCES backbone_trainer_test.cpp LIBS aben_vision)
 aben_add_test(vision_dnn_backbone_test SOURCES dnn_backbone_test.cpp LIBS aben_vision)
 aben_add_test(vision_feature_cache_test SOURCES feature_cache_test.cpp LIBS aben_vision aben_data)
+aben_add_test(vision_dataset_crops_test SOURCES dataset_crops_test.cpp LIBS aben_vision aben_data)

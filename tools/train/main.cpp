@@ -81,12 +81,12 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--self-critical-epochs", train.train.self_critical_epochs,
                  "the last N epochs add self-critical training rewarded by the referential check on the "
-                 "training scene graphs (default: the preset's; paper 0)")
+                 "training scene graphs (default: the preset's; cpu 10 of 40, paper 0)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--self-critical-samples", train.train.self_critical_samples,
                  "self-critical training: sentences drawn per target (>= 2; default 4)");
   app.add_option("--self-critical-weight", train.train.self_critical_weight,
-                 "self-critical training: weight of the policy gradient against the cross-entropy (default 1)")
+                 "self-critical training: weight of the policy gradient against the cross-entropy (default: the preset's; cpu 5, else 1)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--self-critical-reward", train.train.self_critical_reward,
                  "self-critical training: check (1 when the check passes) | listener (1 / number of objects "

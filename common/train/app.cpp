@@ -6,7 +6,9 @@
 #include <map>
 
 #include "sim/referential.hpp"
+#include "train/history.hpp"
 #include "train/io.hpp"
+#include "train/loss_plot.hpp"
 #include "util/log.hpp"
 #include "util/progress.hpp"
 
@@ -23,6 +25,16 @@ TrainSummary run_train_command(const TrainCommand& command) {
             trainer.options().select, "): validation METEOR ", s.best_meteor, ", referential ", s.best_referential,
             " -> ", s.best_checkpoint.string());
   return s;
+}
+
+void run_plot_command(const fs::path& csv, const fs::path& png, const std::string& select) {
+  const std::vector<EpochRecord> records = read_csv(csv);
+  LossPlotOptions plot;
+  plot.marked_epoch = best_epoch(records, select);
+  plot.marked_label = "best.ckpt (" + select + ")";
+  plot.self_critical_from = first_self_critical_epoch(records);
+  save_loss_plot(png, records, plot);
+  log::info("plot: ", records.size(), " epochs of ", csv.string(), " -> ", png.string());
 }
 
 ModelBundle load_model_bundle(const fs::path& path) {

@@ -36,6 +36,11 @@ struct TrainCommand {
 };
 TrainSummary run_train_command(const TrainCommand& command);
 
+// Redraws a run's loss plot (Fig. 4) from its train_log.csv into `png`: the epoch `select`
+// keeps is marked, and where self-critical training starts (the first epoch with a reward).
+// Throws std::runtime_error naming the file when the CSV cannot be read or the PNG written.
+void run_plot_command(const std::filesystem::path& csv, const std::filesystem::path& png, const std::string& select);
+
 struct EvaluateCommand {
   std::filesystem::path model;     // a model file (best.ckpt, models/aben-cpu.ckpt)
   std::filesystem::path data_dir;

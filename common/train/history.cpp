@@ -40,6 +40,26 @@ const std::vector<Column>& columns() {
 
 }  // namespace
 
+int best_epoch(const std::vector<EpochRecord>& records, const std::string& select) {
+  if (select != "meteor" && select != "referential")
+    throw std::invalid_argument("selection rule \"" + select + "\": expected \"meteor\" or \"referential\"");
+  const EpochRecord* best = nullptr;
+  for (const auto& r : records) {
+    const bool better =
+        !best || (select == "referential" ? r.val_referential > best->val_referential ||
+                                                (r.val_referential == best->val_referential && r.val_meteor > best->val_meteor)
+                                          : r.val_meteor > best->val_meteor);
+    if (better) best = &r;
+  }
+  return best ? best->epoch : 0;
+}
+
+int first_self_critical_epoch(const std::vector<EpochRecord>& records) {
+  for (const auto& r : records)
+    if (r.train_reward > 0) return r.epoch;
+  return 0;
+}
+
 const std::vector<std::string>& csv_columns() {
   static const std::vector<std::string> kNames = [] {
     std::vector<std::string> n;

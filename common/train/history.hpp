@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <string>
 #include <vector>
 
 namespace aben::train {
@@ -27,6 +28,13 @@ struct EpochRecord {
 
 nlohmann::json to_json(const EpochRecord& r);
 EpochRecord epoch_record_from_json(const nlohmann::json& j);  // throws naming the missing key
+
+// The epoch `best.ckpt` keeps under selection rule `select`: "meteor" = the first epoch with the
+// highest val_meteor; "referential" = the highest val_referential, ties by val_meteor, then the
+// earliest. 0 for no records. Throws std::invalid_argument on another rule.
+int best_epoch(const std::vector<EpochRecord>& records, const std::string& select);
+// The first epoch with a self-critical reward (train_reward > 0), 0 when there is none.
+int first_self_critical_epoch(const std::vector<EpochRecord>& records);
 
 // The CSV header, in column order.
 const std::vector<std::string>& csv_columns();

@@ -137,7 +137,7 @@ cv::Mat draw_loss_plot(const std::vector<EpochRecord>& records, const LossPlotOp
     const int x = px(options.self_critical_from);
     const cv::Scalar sc_colour(120, 120, 120);
     dotted_line(img, {x, area.y}, {x, area.y + area.height}, sc_colour);
-    put_text(img, "self-critical ->", {x + 4, area.y + 16}, 0.42, sc_colour, 1, false);
+    put_text(img, "self-critical ->", {x - 4, area.y + 16}, 0.42, sc_colour, 1, false, true);  // left of the line: the legend sits top right
   }
   if (options.mark_best_meteor && !records.empty()) {
     auto best = std::max_element(records.begin(), records.end(), [](const auto& a, const auto& b) {

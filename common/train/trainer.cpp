@@ -35,7 +35,7 @@ double teacher_forcing_probability(Schedule s, int epoch, int max_epoch) {
 
 PresetTraining preset_training(const std::string& preset) {
   if (preset == "paper") return {100, 1e-4, "constant", 0, "meteor"};
-  if (preset == "cpu") return {40, 1e-3, "cosine", 10, "referential", 5.0};
+  if (preset == "cpu") return {40, 1e-3, "cosine", 10, "referential", 20.0};
   if (preset == "tiny") return {2, 3e-3, "constant", 0, "meteor"};
   throw std::invalid_argument("preset \"" + preset + "\": expected \"paper\", \"cpu\" or \"tiny\"");
 }
@@ -481,11 +481,7 @@ EpochRecord Trainer::run_epoch() {
 }
 
 void Trainer::save_checkpoints(const EpochRecord& r) {
-  const bool better = options_.select == "referential"
-                          ? r.val_referential > best_referential_ ||
-                                (r.val_referential == best_referential_ && r.val_meteor > best_meteor_)
-                          : r.val_meteor > best_meteor_;
-  const bool best = better || best_epoch_ == 0;
+  const bool best = best_epoch(history_, options_.select) == r.epoch;
   if (best) {
     best_meteor_ = r.val_meteor;
     best_referential_ = r.val_referential;

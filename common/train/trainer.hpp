@@ -83,7 +83,7 @@ struct TrainOptions {
   // Unset values (-1, 0, -1, "") take the resumed run's, else the preset's / the defaults.
   int self_critical_epochs = -1;
   int self_critical_samples = 0;        // sentences drawn per target (default 4)
-  double self_critical_weight = -1;     // policy-gradient term against the cross-entropy (default: the preset's, cpu 5, else 1)
+  double self_critical_weight = -1;     // policy-gradient term against the cross-entropy (default: the preset's, cpu 20, else 1)
   std::string self_critical_reward;     // "check" | "listener" (self_critical.hpp); "": resumed run's, else "check"
 };
 

@@ -150,3 +150,22 @@ TEST(TrainLossPlot, WritesAValidPngWithBothCurves) {
   EXPECT_THROW(aben::train::save_loss_plot("/proc/definitely/not/here.png", records, opt), std::exception);
   fs::remove_all(dir);
 }
+
+TEST(TrainHistory, BestEpochFollowsTheSelectionRule) {
+  auto rec = [](int epoch, double meteor, double referential, double reward) {
+    EpochRecord r;
+    r.epoch = epoch;
+    r.val_meteor = meteor;
+    r.val_referential = referential;
+    r.train_reward = reward;
+    return r;
+  };
+  const std::vector<EpochRecord> h = {rec(1, 0.30, 0.40, 0), rec(2, 0.41, 0.45, 0), rec(3, 0.39, 0.60, 0.7),
+                                      rec(4, 0.40, 0.60, 0.8), rec(5, 0.41, 0.55, 0.8)};
+  EXPECT_EQ(aben::train::best_epoch(h, "meteor"), 2) << "the first of the METEOR ties";
+  EXPECT_EQ(aben::train::best_epoch(h, "referential"), 4) << "referential tie broken by METEOR";
+  EXPECT_EQ(aben::train::best_epoch({}, "meteor"), 0);
+  EXPECT_THROW(aben::train::best_epoch(h, "cider"), std::invalid_argument);
+  EXPECT_EQ(aben::train::first_self_critical_epoch(h), 3);
+  EXPECT_EQ(aben::train::first_self_critical_epoch({h[0], h[1]}), 0);
+}

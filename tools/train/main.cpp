@@ -16,8 +16,8 @@ int main(int argc, char** argv) {
 
   CLI::App app{"Train the Attention Branch Encoder-Decoder Network (ABEN), or evaluate a trained model "
                "(--evaluate MODEL --split test)."};
-  app.add_option("--data", train.data_dir, "data set folder (annotations.json + images/), e.g. from aben-sim")
-      ->required()
+  app.add_option("--data", train.data_dir,
+                 "data set folder (annotations.json + images/), e.g. from aben-sim; required except with --plot")
       ->check(CLI::ExistingDirectory);
   app.add_option("--out", train.train.out_dir, "output folder: best.ckpt, last.ckpt, train_log.csv, loss.png");
   app.add_option("--backbone", train.features.backbone, "backbone checkpoint (common/vision)")
@@ -86,12 +86,17 @@ int main(int argc, char** argv) {
   app.add_option("--self-critical-samples", train.train.self_critical_samples,
                  "self-critical training: sentences drawn per target (>= 2; default 4)");
   app.add_option("--self-critical-weight", train.train.self_critical_weight,
-                 "self-critical training: weight of the policy gradient against the cross-entropy (default: the preset's; cpu 5, else 1)")
+                 "self-critical training: weight of the policy gradient against the cross-entropy (default: the preset's; cpu 20, else 1)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--self-critical-reward", train.train.self_critical_reward,
                  "self-critical training: check (1 when the check passes) | listener (1 / number of objects "
                  "the sentence fits, when the target is one of them); default check")
       ->check(CLI::IsMember({"check", "listener"}));
+  std::string plot_csv, plot_png;
+  app.add_option("--plot", plot_csv, "redraw the loss plot of this train_log.csv instead of training (--select: "
+                                     "the rule whose epoch to mark)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--plot-out", plot_png, "--plot: the PNG to write (default: loss.png beside the CSV)");
   app.add_option("--evaluate", evaluate_model, "evaluate this model file instead of training")
       ->check(CLI::ExistingFile);
   app.add_option("--split", split, "--evaluate: train | val | test")->capture_default_str();
@@ -107,6 +112,13 @@ int main(int argc, char** argv) {
   try {
     aben::log::set_level(aben::log::parse_level(log_level));
     aben::log::set_tag("aben-train");
+    if (!plot_csv.empty()) {
+      const std::filesystem::path csv = plot_csv;
+      tr::run_plot_command(csv, plot_png.empty() ? csv.parent_path() / "loss.png" : std::filesystem::path(plot_png),
+                           train.train.select.empty() ? "meteor" : train.train.select);
+      return 0;
+    }
+    if (train.data_dir.empty()) throw std::invalid_argument("--data is required (see --help)");
     if (!evaluate_model.empty()) {
       eval.model = evaluate_model;
       eval.data_dir = train.data_dir;

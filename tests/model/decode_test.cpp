@@ -28,6 +28,16 @@ void bias_token(nn::ParamStore<double>& store, int token, double value) {
   store.find("aben.gen.out.bias").value()(token, 0) = value;
 }
 
+// The single-sample batch of column i of `batch`, with the given tokens.
+AbenBatch<double> column(const AbenConfig& c, const AbenBatch<double>& batch, nn::Index i, std::vector<int> ids) {
+  auto one = random_batch<double>(c, {std::move(ids)}, 1);
+  one.target = batch.target.col(i);
+  one.source = batch.source.col(i);
+  one.relation = batch.relation.col(i);
+  one.scene = batch.scene.middleCols(i * c.map_h * c.map_w, c.map_h * c.map_w);
+  return one;
+}
+
 TEST(Decode, BeamWidthOneEqualsGreedy) {
   const AbenConfig c = tiny_config();
   for (std::uint64_t seed : {1u, 2u, 3u}) {
@@ -56,12 +66,7 @@ TEST(Decode, BatchedEqualsOneByOne) {
     o.beam_width = width;
     const auto all = model.generate(batch, o);
     for (nn::Index i = 0; i < 3; ++i) {
-      AbenBatch<double> one;
-      one.target = batch.target.col(i);
-      one.source = batch.source.col(i);
-      one.relation = batch.relation.col(i);
-      one.scene = batch.scene.middleCols(i * c.map_h * c.map_w, c.map_h * c.map_w);
-      const auto single = model.generate(one, o);
+      const auto single = model.generate(column(c, batch, i, {}), o);
       ASSERT_EQ(single.size(), 1u);
       expect_same(all[static_cast<std::size_t>(i)], single[0]);
     }
@@ -131,26 +136,11 @@ TEST(Decode, LogProbMatchesTheTeacherForcedGenerationLoss) {
       const auto& g = out[static_cast<std::size_t>(i)];
       if (!g.ended) continue;
       ++ended;
-      auto one = random_batch<double>(c, {g.ids}, 1);
-      one.target = batch.target.col(i);
-      one.source = batch.source.col(i);
-      one.relation = batch.relation.col(i);
-      one.scene = batch.scene.middleCols(i * c.map_h * c.map_w, c.map_h * c.map_w);
-      const Losses l = model.evaluate(one);
+      const Losses l = model.evaluate(column(c, batch, i, g.ids));
       EXPECT_NEAR(-l.generation * static_cast<double>(l.tokens), g.log_prob, 1e-9);
     }
     EXPECT_GT(ended, 0);
   }
-}
-
-// The single-sample batch of column i of `batch`, with the given tokens.
-AbenBatch<double> column(const AbenConfig& c, const AbenBatch<double>& batch, nn::Index i, std::vector<int> ids) {
-  auto one = random_batch<double>(c, {std::move(ids)}, 1);
-  one.target = batch.target.col(i);
-  one.source = batch.source.col(i);
-  one.relation = batch.relation.col(i);
-  one.scene = batch.scene.middleCols(i * c.map_h * c.map_w, c.map_h * c.map_w);
-  return one;
 }
 
 TEST(Decode, SamplingIsRepeatableVariedAndScoredByTheModel) {

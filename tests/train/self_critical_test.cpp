@@ -145,10 +145,14 @@ TEST(SelfCriticalBatch, DrawsScoresAndWeighsTheModelsOwnSentences) {
 
 TEST(Trainer, SelfCriticalEpochsRecordTheirRewardAndResumeBitExactly) {
   TinyWorld w("sc_run", 10);
-  auto opt = w.options("straight");
-  opt.epochs = 3;
-  opt.self_critical_epochs = 2;
-  opt.self_critical_samples = 3;
+  auto run_options = [&](const std::string& out) {  // 1 cross-entropy epoch, then 2 self-critical ones
+    auto o = w.options(out);
+    o.epochs = 3;
+    o.self_critical_epochs = 2;
+    o.self_critical_samples = 3;
+    return o;
+  };
+  const auto opt = run_options("straight");
   Trainer straight(w.ds, w.features, opt);
   straight.run();
   ASSERT_EQ(straight.history().size(), 3u);
@@ -161,12 +165,8 @@ TEST(Trainer, SelfCriticalEpochsRecordTheirRewardAndResumeBitExactly) {
   ASSERT_EQ(rows.size(), 3u);
   EXPECT_NEAR(rows[2].train_reward, straight.history()[2].train_reward, 1e-9);
 
-  auto first = w.options("split");
-  first.epochs = 3;
-  first.self_critical_epochs = 2;
-  first.self_critical_samples = 3;
   {
-    Trainer t(w.ds, w.features, first);
+    Trainer t(w.ds, w.features, run_options("split"));
     t.run_epoch();
     t.run_epoch();  // stop inside the self-critical phase
   }

@@ -2,11 +2,13 @@
 // Training of ABEN (paper Section V-B): Adam (lr 1e-4, beta1 0.7, beta2 0.99999), batch 32,
 // 100 epochs, teacher forcing or scheduled sampling, the loss L_v + L_l + L_g.
 //
-// Every epoch: one pass over the training pairs in a shuffled order, then the validation loss
-// (teacher forced, inference mode) and the validation METEOR / BLEU-4 / CIDEr of greedy decoding
-// of the validation samples (common/metrics). Writes into the output folder:
+// Every epoch: one pass over the training pairs in a shuffled order (in the last
+// self_critical_epochs with a self-critical step per batch, self_critical.hpp), then the
+// validation loss (teacher forced, inference mode) and the validation METEOR / BLEU-4 / CIDEr /
+// referential share of beam decoding of the validation samples (common/metrics). Writes into the
+// output folder:
 //   last.ckpt   the model after the latest epoch, with Adam's state (for --resume)
-//   best.ckpt   the model of the epoch with the best validation METEOR (no optimiser state)
+//   best.ckpt   the model of the epoch `select` prefers (best_epoch(), history.hpp; no optimiser state)
 //   train_log.csv, loss.png (the paper's Fig. 4), vocab.txt (the vocabulary used)
 //
 // Determinism: the order of the pairs and the random numbers of an epoch (scheduled-sampling

@@ -319,9 +319,6 @@ void Trainer::restore(const fs::path& path) {
   adam_->set_steps(lm.adam_steps);
   epoch_ = get_key<int>(t, "epoch", where);
   step_ = get_key<std::int64_t>(t, "step", where);
-  best_epoch_ = get_key<int>(t, "best_epoch", where);
-  best_meteor_ = get_key<double>(t, "best_meteor", where);
-  best_referential_ = t.contains("best_referential") ? get_key<double>(t, "best_referential", where) : -1;
   history_.clear();
   for (const auto& r : get_key<nlohmann::json>(t, "history", where)) history_.push_back(epoch_record_from_json(r));
   if (static_cast<int>(history_.size()) != epoch_)
@@ -342,9 +339,7 @@ nlohmann::json Trainer::checkpoint_extra() const {
                       {"epoch", epoch_},
                       {"step", step_},
                       {"adam_steps", adam_->steps()},
-                      {"best_epoch", best_epoch_},
-                      {"best_meteor", best_meteor_},
-                      {"best_referential", best_referential_},
+                      {"best_epoch", best_epoch(history_, options_.select)},  // for readers; resume derives it
                       {"history", hist}};
   return extra;
 }
@@ -468,7 +463,7 @@ EpochRecord Trainer::run_epoch() {
   save_checkpoints(rec);
   write_csv(options_.out_dir / "train_log.csv", history_);
   LossPlotOptions plot;
-  plot.marked_epoch = best_epoch_;
+  plot.marked_epoch = best_epoch(history_, options_.select);
   plot.marked_label = "best.ckpt (" + options_.select + ")";
   plot.self_critical_from = options_.self_critical_epochs > 0 ? max_epoch_ - options_.self_critical_epochs + 1 : 0;
   save_loss_plot(options_.out_dir / "loss.png", history_, plot);
@@ -482,11 +477,6 @@ EpochRecord Trainer::run_epoch() {
 
 void Trainer::save_checkpoints(const EpochRecord& r) {
   const bool best = best_epoch(history_, options_.select) == r.epoch;
-  if (best) {
-    best_meteor_ = r.val_meteor;
-    best_referential_ = r.val_referential;
-    best_epoch_ = r.epoch;
-  }
   const nlohmann::json extra = checkpoint_extra();
   const auto& vocab = codec_->vocab().tokens();
   if (best) model::save_model(options_.out_dir / "best.ckpt", model_->config(), vocab, *store_, extra, nullptr);
@@ -501,9 +491,12 @@ TrainSummary Trainer::run() {
     ++s.epochs_run;
   }
   s.last_epoch = epoch_;
-  s.best_epoch = best_epoch_;
-  s.best_meteor = best_meteor_;
-  s.best_referential = best_referential_;
+  s.best_epoch = best_epoch(history_, options_.select);
+  if (s.best_epoch > 0) {
+    const EpochRecord& b = history_[static_cast<std::size_t>(s.best_epoch - 1)];  // epochs are 1-based, in order
+    s.best_meteor = b.val_meteor;
+    s.best_referential = b.val_referential;
+  }
   s.best_checkpoint = options_.out_dir / "best.ckpt";
   s.last_checkpoint = options_.out_dir / "last.ckpt";
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -158,8 +158,7 @@ class Trainer {
   std::vector<Pair> train_pairs_, val_pairs_;
   std::vector<std::size_t> val_samples_;
   std::vector<EpochRecord> history_;
-  int epoch_ = 0, max_epoch_ = 0, best_epoch_ = 0;
-  double best_meteor_ = -1, best_referential_ = -1;
+  int epoch_ = 0, max_epoch_ = 0;  // the best epoch is derived from history_ (best_epoch())
   std::int64_t step_ = 0;
 };
 

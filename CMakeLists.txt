@@ -1,4 +1,5 @@
-cmake_minimum_required(VERSION 3.25)
+# 3.22 and GCC 11 are Ubuntu 22.04's (ROS 2 Humble); nothing newer is used (docs/architecture.md).
+cmake_minimum_required(VERSION 3.22)
 project(aben VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -11,12 +12,12 @@ endif()
 
 option(ABEN_WERROR "Treat compiler warnings as errors" OFF)
 option(ABEN_NATIVE "Compile for the building CPU (-march=native)" ON)
-option(ABEN_EIGEN_USE_BLAS "Route Eigen's large products through OpenBLAS (EIGEN_USE_BLAS); off: Eigen's own AVX-512 kernels, faster here (docs/performance.md)" OFF)
+option(ABEN_EIGEN_USE_BLAS "Route every Eigen product through OpenBLAS (EIGEN_USE_BLAS); off: nn::gemm picks Eigen or OpenBLAS by CPU (docs/performance.md)" OFF)
 option(ABEN_BUILD_BENCHMARKS "Build the benchmarks in benchmarks/" ON)
 set(ABEN_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
     "The shared/ folder beside the checkout (golden metric cases, BERT vocab for tests)")
 
-add_compile_options(-Wall -Wextra)
+add_compile_options(-Wall -Wextra -Wshadow)
 if(ABEN_WERROR)
   add_compile_options(-Werror)
 endif()
@@ -34,7 +35,6 @@ find_package(BLAS REQUIRED)
 find_package(GTest REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
-find_package(benchmark REQUIRED)
 
 if(ABEN_EIGEN_USE_BLAS)
   # Must hold for every translation unit that includes Eigen, or the ODR breaks.
@@ -45,6 +45,7 @@ endif()
 set(ABEN_CYCLONEDDS_URI "file://${CMAKE_SOURCE_DIR}/launch_scripts/cyclonedds-loopback.xml")
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
 include(AbenHelpers)
 
 enable_testing()
@@ -57,3 +58,4 @@ add_subdirectory(tests)
 if(ABEN_BUILD_BENCHMARKS)
   aben_add_child_directories(benchmarks)
 endif()
+include(AbenInstall)  # install rules, the CMake package and the .deb (cmake/AbenInstall.cmake)

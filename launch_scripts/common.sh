@@ -1,22 +1,41 @@
 # Sourced by the launch scripts: paths, the loopback DDS config, and the build step.
+# Two homes: a source checkout (programs in build/bin, built here when missing), or an install
+# (<prefix>/share/aben/launch_scripts: programs in <prefix>/bin, nothing built, and data sets and
+# runs under ${XDG_DATA_HOME:-$HOME/.local/share}/aben, never under the prefix).
 ABEN_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-ABEN_BUILD="${ABEN_BUILD:-$ABEN_ROOT/build}"
-ABEN_BIN="$ABEN_BUILD/bin"
+if [ -f "$ABEN_ROOT/CMakeLists.txt" ]; then
+  ABEN_INSTALLED=0
+  ABEN_BUILD="${ABEN_BUILD:-$ABEN_ROOT/build}"
+  ABEN_BIN="$ABEN_BUILD/bin"
+  ABEN_WORK="$ABEN_ROOT"
+else
+  ABEN_INSTALLED=1
+  ABEN_BIN="$(cd "$ABEN_ROOT/../../bin" && pwd)"
+  ABEN_WORK="${XDG_DATA_HOME:-$HOME/.local/share}/aben"
+fi
 export CYCLONEDDS_URI="${CYCLONEDDS_URI:-file://$ABEN_ROOT/launch_scripts/cyclonedds-loopback.xml}"
 
-# Every Debian package the project needs, to build, test and run.
+# The Debian packages aben needs. To build and run (the main job): compilers, libraries, the
+# WordNet data METEOR reads, and procps for the scripts' process handling.
 ABEN_DEBIAN_PACKAGES=(
-  cmake g++ make pkg-config git
+  cmake g++ make pkg-config
   cyclonedds-dev cyclonedds-tools
   libeigen3-dev libopenblas-dev libopencv-dev
-  libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
+  libcli11-dev libgtest-dev nlohmann-json3-dev
   libstemmer-dev wordnet-base libicu-dev
-  iproute2 procps
+  procps
 )
+# Only for the tests: network namespaces (iproute2), git for the clean-clone checks, and what
+# `cpack -G DEB` runs to compute the .deb's Depends (dpkg-shlibdeps from dpkg-dev, file).
+ABEN_TEST_DEBIAN_PACKAGES=(iproute2 git dpkg-dev file)
 
+# aben_install_packages [--tests]: installs what is missing (apt-get, as root or with sudo).
 aben_install_packages() {
+  [ "$ABEN_INSTALLED" = 1 ] && return 0  # the .deb's Depends brought them
+  local wanted=("${ABEN_DEBIAN_PACKAGES[@]}")
+  [ "${1:-}" = "--tests" ] && wanted+=("${ABEN_TEST_DEBIAN_PACKAGES[@]}")
   local missing=()
-  for p in "${ABEN_DEBIAN_PACKAGES[@]}"; do
+  for p in "${wanted[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   if [ ${#missing[@]} -gt 0 ]; then
@@ -28,9 +47,40 @@ aben_install_packages() {
   fi
 }
 
+# Prints "aben: build N%" at each quarter the build's "[ NN%]" lines pass (nothing when the
+# build starts complete).
+aben_build_progress() {
+  local line pct mark=-1
+  while IFS= read -r line; do
+    [[ $line =~ ^\[\ *([0-9]+)%\] ]] || continue
+    pct=${BASH_REMATCH[1]}
+    [ "$mark" -lt 0 ] && mark=$(((pct / 25 + 1) * 25))
+    while [ "$pct" -ge "$mark" ] && [ "$mark" -le 100 ]; do
+      echo "aben: build ${mark}%"
+      mark=$((mark + 25))
+    done
+  done
+}
+
+# Configures and builds quietly: a few progress lines here, the compiler's output in
+# $ABEN_BUILD/build.log; on a failure, the first error and the log's path. Extra CMake options
+# come from ABEN_CMAKE_ARGS (a string, split on spaces).
 aben_build() {
-  cmake -S "$ABEN_ROOT" -B "$ABEN_BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
-  cmake --build "$ABEN_BUILD" -j2
+  [ "$ABEN_INSTALLED" = 1 ] && return 0
+  local -
+  set -o pipefail  # the build's status, not tee's
+  mkdir -p "$ABEN_BUILD"
+  local log="$ABEN_BUILD/build.log"
+  echo "aben: building in $ABEN_BUILD (Release, -j2); compiler output in $log"
+  # shellcheck disable=SC2086
+  if ! { cmake -S "$ABEN_ROOT" -B "$ABEN_BUILD" -DCMAKE_BUILD_TYPE=Release ${ABEN_CMAKE_ARGS:-} &&
+         cmake --build "$ABEN_BUILD" -j2; } 2>&1 < /dev/null | tee "$log" | aben_build_progress; then
+    echo "aben: the build failed; first error:" >&2
+    grep -m1 -B2 -A6 -E "error:|CMake Error|Error [0-9]" "$log" >&2 || tail -20 "$log" >&2
+    echo "aben: full log: $log" >&2
+    return 1
+  fi
+  echo "aben: build done ($(grep -c 'warning:' "$log" || true) compiler warnings)"
 }
 
 # Processes a launch script starts go into PIDS; cleanup stops them all, by pid (SIGTERM, then

@@ -27,7 +27,7 @@ if [ "${ABEN_SKIP_BUILD:-0}" != "1" ]; then
   aben_build
 fi
 
-DATA="${DATA:-$ABEN_ROOT/data/sim}"
+DATA="${DATA:-$ABEN_WORK/data/sim}"
 MODEL="${MODEL:-$ABEN_ROOT/models/aben-cpu.ckpt}"
 BACKBONE="${BACKBONE:-$ABEN_ROOT/models/backbone.ckpt}"
 SPLIT="${SPLIT:-test}"
@@ -45,7 +45,7 @@ fi
 LEASE="${LEASE:-3s}"
 DEAD_AFTER="${DEAD_AFTER:-2}"
 KILL_DECODER_AFTER="${KILL_DECODER_AFTER:-0}"
-OUT="${OUT:-$ABEN_ROOT/runs/distributed-$(date +%Y%m%d-%H%M%S)}"
+OUT="${OUT:-$ABEN_WORK/runs/distributed-$(date +%Y%m%d-%H%M%S)}"
 RUN_ID="${RUN_ID:-distributed-$(date +%s)-$$}"
 PARTITION="${PARTITION:-aben-distributed-$$}"
 HOST="$(hostname)"

@@ -5,8 +5,8 @@
 #      ABEN_SKIP_BUILD=1;
 #   2. makes the default data set if it is missing (aben-sim --out data/sim);
 #   3. starts aben-metrics, aben-encoder and aben-decoder, then aben-capture on the split;
-#   4. prints five example instructions beside their references and the metric table
-#      (BLEU-1..4, METEOR, ROUGE-L, CIDEr, referential success);
+#   4. prints the metric table (BLEU-1..4, METEOR, ROUGE-L, CIDEr, referential success), then
+#      five example instructions beside their references;
 #   5. writes attention pictures of a few samples with aben-viz;
 #   6. stops every process it started, by pid, also on Ctrl-C or failure.
 # Environment (all optional):
@@ -21,7 +21,7 @@ if [ "${ABEN_SKIP_BUILD:-0}" != "1" ]; then
   aben_build
 fi
 
-DATA="${DATA:-$ABEN_ROOT/data/sim}"
+DATA="${DATA:-$ABEN_WORK/data/sim}"
 MODEL="${MODEL:-$ABEN_ROOT/models/aben-cpu.ckpt}"
 BACKBONE="${BACKBONE:-$ABEN_ROOT/models/backbone.ckpt}"
 SPLIT="${SPLIT:-test}"
@@ -31,7 +31,7 @@ RATE="${RATE:-0}"
 VIZ_COUNT="${VIZ_COUNT:-3}"
 ENCODERS="${ENCODERS:-1}"
 DECODERS="${DECODERS:-1}"
-OUT="${OUT:-$ABEN_ROOT/runs/pipeline-$(date +%Y%m%d-%H%M%S)}"
+OUT="${OUT:-$ABEN_WORK/runs/pipeline-$(date +%Y%m%d-%H%M%S)}"
 RUN_ID="${RUN_ID:-pipeline-$(date +%s)-$$}"
 PARTITION="aben-pipeline-$$"
 
@@ -67,14 +67,18 @@ done
 # The capture waits for the others' heartbeats, publishes the split, then RUN_END.
 "$ABEN_BIN/aben-capture" "${common[@]}" --instance capture#1 --dataset "$DATA" --split "$SPLIT" \
   --limit "$LIMIT" --rate "$RATE" --run-id "$RUN_ID" \
-  --wait-for "encoder=$ENCODERS,decoder=$DECODERS,metrics" "$@" 2> >(tee "$OUT/capture.log" >&2) >"$OUT/capture.out" &
+  --wait-for "encoder=$ENCODERS,decoder=$DECODERS,metrics" "$@" \
+  2> >(tee "$OUT/capture.log" | grep --line-buffered -v '^[0-9:.]* info ' >&2) >"$OUT/capture.out" &
 CAPTURE_PID=$!
 PIDS+=("$CAPTURE_PID")
 wait "$CAPTURE_PID" || { echo "pipeline.sh: aben-capture failed (see $OUT/capture.log)" >&2; exit 1; }
 cat "$OUT/capture.out"
 wait "$METRICS_PID" || { echo "pipeline.sh: aben-metrics failed (see $OUT/metrics.log)" >&2; tail -5 "$OUT/metrics.log" >&2; exit 1; }
 echo
-cat "$OUT/metrics.out"
+# The metric table first, then the example instructions aben-metrics printed before it.
+sed -n '/^== aben-metrics/,$p' "$OUT/metrics.out"
+echo
+sed -n '/^== aben-metrics/q;p' "$OUT/metrics.out"
 cleanup
 
 RESULTS="$OUT/$RUN_ID/results.jsonl"

@@ -2,7 +2,7 @@
 # The whole test suite: installs and builds what is missing, then runs every test with CTest.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
-aben_install_packages
+aben_install_packages --tests
 aben_build
 cd "$ABEN_BUILD"
 ctest --output-on-failure -j2 --timeout 900 "$@"

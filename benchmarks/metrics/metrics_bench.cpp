@@ -13,12 +13,12 @@
 #include <random>
 #include <ctime>
 
-#include "metrics/bleu.hpp"
-#include "metrics/cider.hpp"
-#include "metrics/corpus.hpp"
-#include "metrics/meteor.hpp"
-#include "metrics/rouge.hpp"
-#include "metrics/tokenizer.hpp"
+#include "aben/metrics/bleu.hpp"
+#include "aben/metrics/cider.hpp"
+#include "aben/metrics/corpus.hpp"
+#include "aben/metrics/meteor.hpp"
+#include "aben/metrics/rouge.hpp"
+#include "aben/metrics/tokenizer.hpp"
 
 namespace {
 

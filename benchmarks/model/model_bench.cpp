@@ -7,10 +7,10 @@
 // gives this process now). Prints one JSON document; times are best and median of repeated runs.
 //
 //   OPENBLAS_CORETYPE=Haswell build/bin/model_bench [--quick] [--no-pool]
-#include "model/aben.hpp"
-#include "nn/adam.hpp"
-#include "nn/conv.hpp"
-#include "nn/gemm.hpp"
+#include "aben/model/aben.hpp"
+#include "aben/nn/adam.hpp"
+#include "aben/nn/conv.hpp"
+#include "aben/nn/gemm.hpp"
 
 #include <nlohmann/json.hpp>
 

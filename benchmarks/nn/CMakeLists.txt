@@ -11,4 +11,5 @@ target_compile_options(nn_gemm_backends_bench PRIVATE -UEIGEN_USE_BLAS)
 aben_add_executable(nn_layers_bench
   SOURCES layers_bench.cpp
   LIBS aben_nn nlohmann_json::nlohmann_json)
-target_include_directories(nn_gemm_backends_bench PRIVATE "${CMAKE_SOURCE_DIR}/common")
+aben_module_include_root(nn nn_include_root)  # nn/parallel.hpp only, header-only
+target_include_directories(nn_gemm_backends_bench PRIVATE "${nn_include_root}")

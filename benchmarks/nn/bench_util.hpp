@@ -45,49 +45,70 @@ inline double load_average() {
   return l;
 }
 
-// FP32 FMA throughput of one thread: 12 independent accumulators of `Width` floats.
+// FP32 FMA throughput of one thread: 12 independent accumulators of 16 (AVX-512) or 8 (AVX2)
+// floats. Each kernel is compiled for its own ISA (function-level target) and only called after
+// a run-time check, so the benchmark builds and runs on any x86-64.
+__attribute__((target("avx512f"))) inline float fma_chains_avx512(long iters) {
+  __m512 acc[12];
+  for (auto& v : acc) v = _mm512_set1_ps(1.0f);
+  const __m512 m = _mm512_set1_ps(0.999999f), c = _mm512_set1_ps(1e-7f);
+  for (long i = 0; i < iters; ++i)
+    for (auto& v : acc) v = _mm512_fmadd_ps(v, m, c);
+  float sink = 0;
+  alignas(64) float out[16];  // not _mm512_reduce_add_ps: GCC 12's header warns inside it (PR 105593)
+  for (auto& v : acc) {
+    _mm512_store_ps(out, v);
+    for (float f : out) sink += f;
+  }
+  return sink;
+}
+
+__attribute__((target("avx2,fma"))) inline float fma_chains_avx2(long iters) {
+  __m256 acc[12];
+  for (auto& v : acc) v = _mm256_set1_ps(1.0f);
+  const __m256 m = _mm256_set1_ps(0.999999f), c = _mm256_set1_ps(1e-7f);
+  for (long i = 0; i < iters; ++i)
+    for (auto& v : acc) v = _mm256_fmadd_ps(v, m, c);
+  float sink = 0;
+  alignas(32) float out[8];
+  for (auto& v : acc) {
+    _mm256_store_ps(out, v);
+    for (float f : out) sink += f;
+  }
+  return sink;
+}
+
+// Whether this CPU runs the FMA kernel of `Width` floats.
+template <int Width>
+inline bool cpu_has_fma_width() {
+  if constexpr (Width == 16) return __builtin_cpu_supports("avx512f");
+  else return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+}
+
 template <int Width>
 inline double fma_gflops_one_thread(long iters) {
   const auto a = std::chrono::steady_clock::now();
-  float sink = 0;
-  if constexpr (Width == 16) {
-    __m512 acc[12];
-    for (auto& v : acc) v = _mm512_set1_ps(1.0f);
-    const __m512 m = _mm512_set1_ps(0.999999f), c = _mm512_set1_ps(1e-7f);
-    for (long i = 0; i < iters; ++i)
-      for (auto& v : acc) v = _mm512_fmadd_ps(v, m, c);
-    for (auto& v : acc) sink += _mm512_reduce_add_ps(v);
-  } else {
-    __m256 acc[12];
-    for (auto& v : acc) v = _mm256_set1_ps(1.0f);
-    const __m256 m = _mm256_set1_ps(0.999999f), c = _mm256_set1_ps(1e-7f);
-    for (long i = 0; i < iters; ++i)
-      for (auto& v : acc) v = _mm256_fmadd_ps(v, m, c);
-    alignas(32) float out[8];
-    for (auto& v : acc) {
-      _mm256_store_ps(out, v);
-      for (float f : out) sink += f;
-    }
-  }
+  const float sink = Width == 16 ? fma_chains_avx512(iters) : fma_chains_avx2(iters);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
   volatile float keep = sink;
   (void)keep;
   return 12.0 * Width * 2.0 * static_cast<double>(iters) / s * 1e-9;
 }
 
-// Sum over `threads` threads running the FMA loop at once.
+// Sum over `threads` threads running the FMA loop at once; 0 where the CPU lacks the ISA.
 template <int Width>
 inline double fma_peak_gflops(int threads, long iters = 10'000'000, int reps = 15) {
+  if (!cpu_has_fma_width<Width>()) return 0;
   std::vector<double> g(static_cast<std::size_t>(threads));  // best of `reps` short runs
   double best = 0;
   for (int rep = 0; rep < reps; ++rep) {
-  std::vector<std::thread> pool;
+    std::vector<std::thread> pool;
     for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&, t] { g[static_cast<std::size_t>(t)] = fma_gflops_one_thread<Width>(iters); });
-  for (auto& th : pool) th.join();
-  double sum = 0;
-  for (double v : g) sum += v;
-  best = std::max(best, sum);
+      pool.emplace_back([&, t] { g[static_cast<std::size_t>(t)] = fma_gflops_one_thread<Width>(iters); });
+    for (auto& th : pool) th.join();
+    double sum = 0;
+    for (double v : g) sum += v;
+    best = std::max(best, sum);
   }
   return best;
 }

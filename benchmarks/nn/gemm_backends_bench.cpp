@@ -22,7 +22,7 @@
 #include <string>
 
 #include "bench_util.hpp"
-#include "nn/parallel.hpp"
+#include "aben/nn/parallel.hpp"
 
 namespace {
 
@@ -66,6 +66,9 @@ int main(int argc, char** argv) {
   out["peak_gflops_1thread_avx512_fma"] = aben::bench::fma_peak_gflops<16>(1, 10'000'000, peak_reps);
   out["peak_gflops_2threads_avx512_fma"] = peak512;
   out["peak_gflops_2threads_avx2_fma"] = peak256;
+  // The widest FMA this CPU has (0 for an ISA it lacks): the peak a GEMM can reach here.
+  const double peak = std::max(peak512, peak256);
+  out["peak_gflops_2threads"] = peak;
 
   aben::nn::WorkerPair pair;
   for (const Shape& s : shapes) {
@@ -131,7 +134,7 @@ int main(int argc, char** argv) {
       return nlohmann::json{{"best_ms", t * 1e3},
                             {"gflops", flops / t * 1e-9},
                             {"vs_openblas_2t", t_blas2 / t},
-                            {"share_of_avx512_peak", flops / t * 1e-9 / peak512}};
+                            {"share_of_peak", peak > 0 ? flops / t * 1e-9 / peak : 0.0}};
     };
     row["openblas_2t"] = entry(t_blas2);
     row["openblas_1t"] = entry(t_blas1);

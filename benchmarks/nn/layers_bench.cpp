@@ -12,10 +12,10 @@
 #include <iostream>
 
 #include "bench_util.hpp"
-#include "nn/conv.hpp"
-#include "nn/gemm.hpp"
-#include "nn/linear.hpp"
-#include "nn/lstm.hpp"
+#include "aben/nn/conv.hpp"
+#include "aben/nn/gemm.hpp"
+#include "aben/nn/linear.hpp"
+#include "aben/nn/lstm.hpp"
 
 namespace {
 

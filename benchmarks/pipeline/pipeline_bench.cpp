@@ -24,7 +24,7 @@
 #include "../../tests/components/fixtures.hpp"
 #include "../../tests/support/child_process.hpp"
 #include "common/status.hpp"
-#include "dds/dds.hpp"
+#include "aben/dds/dds.hpp"
 
 namespace {
 

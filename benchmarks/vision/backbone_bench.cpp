@@ -24,9 +24,9 @@
 #include <iostream>
 #include <vector>
 
-#include "nn/gemm.hpp"
-#include "nn/rng.hpp"
-#include "vision/native_backbone.hpp"
+#include "aben/nn/gemm.hpp"
+#include "aben/nn/rng.hpp"
+#include "aben/vision/native_backbone.hpp"
 
 namespace {
 

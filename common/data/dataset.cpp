@@ -1,4 +1,4 @@
-#include "data/dataset.hpp"
+#include "aben/data/dataset.hpp"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -8,7 +8,7 @@
 #include <map>
 #include <sstream>
 
-#include "sim/vocabulary.hpp"
+#include "aben/sim/vocabulary.hpp"
 
 namespace aben::data {
 

@@ -14,9 +14,9 @@
 #include <string_view>
 #include <vector>
 
-#include "data/relation_features.hpp"
-#include "sim/scene_graph.hpp"
-#include "util/box.hpp"
+#include "aben/data/relation_features.hpp"
+#include "aben/sim/scene_graph.hpp"
+#include "aben/util/box.hpp"
 
 namespace aben::data {
 

@@ -9,7 +9,7 @@
 #include <array>
 #include <vector>
 
-#include "util/box.hpp"
+#include "aben/util/box.hpp"
 
 namespace aben::data {
 

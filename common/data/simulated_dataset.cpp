@@ -1,4 +1,4 @@
-#include "data/simulated_dataset.hpp"
+#include "aben/data/simulated_dataset.hpp"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -15,10 +15,10 @@
 #include <sstream>
 #include <thread>
 
-#include "sim/instruction_writer.hpp"
-#include "sim/rng.hpp"
-#include "sim/scene_generator.hpp"
-#include "sim/vocabulary.hpp"
+#include "aben/sim/instruction_writer.hpp"
+#include "aben/sim/rng.hpp"
+#include "aben/sim/scene_generator.hpp"
+#include "aben/sim/vocabulary.hpp"
 
 namespace aben::data {
 namespace {

@@ -6,7 +6,7 @@
 #include <functional>
 #include <string>
 
-#include "data/dataset.hpp"
+#include "aben/data/dataset.hpp"
 
 namespace aben::data {
 

@@ -1,4 +1,4 @@
-#include "dds/convert.hpp"
+#include "aben/dds/convert.hpp"
 
 #include <cmath>
 #include <cstdint>

@@ -15,12 +15,12 @@
 #include <dds/dds.h>
 
 #include "component_status.h"
-#include "dds/topics.hpp"
+#include "aben/dds/topics.hpp"
 #include "encoded_features.h"
 #include "fetch_query.h"
 #include "instruction.h"
 #include "metric_report.h"
-#include "msg/messages.hpp"
+#include "aben/msg/messages.hpp"
 #include "run_control.h"
 
 namespace aben::dds {

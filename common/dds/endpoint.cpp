@@ -1,6 +1,6 @@
-#include "dds/endpoint.hpp"
+#include "aben/dds/endpoint.hpp"
 
-#include "dds/error.hpp"
+#include "aben/dds/error.hpp"
 
 namespace aben::dds::detail {
 namespace {

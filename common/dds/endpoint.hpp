@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "dds/entity.hpp"
-#include "dds/qos.hpp"
+#include "aben/dds/entity.hpp"
+#include "aben/dds/qos.hpp"
 
 namespace aben::dds::detail {
 

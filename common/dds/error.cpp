@@ -1,4 +1,4 @@
-#include "dds/error.hpp"
+#include "aben/dds/error.hpp"
 
 namespace aben::dds {
 

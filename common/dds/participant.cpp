@@ -1,6 +1,6 @@
-#include "dds/participant.hpp"
+#include "aben/dds/participant.hpp"
 
-#include "dds/error.hpp"
+#include "aben/dds/error.hpp"
 
 namespace aben::dds {
 

@@ -2,7 +2,7 @@
 // A domain participant: the root of every other entity of a process.
 #include <dds/dds.h>
 
-#include "dds/entity.hpp"
+#include "aben/dds/entity.hpp"
 
 namespace aben::dds {
 

@@ -1,4 +1,4 @@
-#include "dds/qos.hpp"
+#include "aben/dds/qos.hpp"
 
 #include <stdexcept>
 #include <utility>

@@ -7,13 +7,13 @@
 #include <string>
 #include <vector>
 
-#include "dds/convert.hpp"
-#include "dds/endpoint.hpp"
-#include "dds/entity.hpp"
-#include "dds/error.hpp"
-#include "dds/participant.hpp"
-#include "dds/qos.hpp"
-#include "dds/topic.hpp"
+#include "aben/dds/convert.hpp"
+#include "aben/dds/endpoint.hpp"
+#include "aben/dds/entity.hpp"
+#include "aben/dds/error.hpp"
+#include "aben/dds/participant.hpp"
+#include "aben/dds/qos.hpp"
+#include "aben/dds/topic.hpp"
 
 namespace aben::dds {
 

@@ -3,11 +3,11 @@
 #include <string>
 #include <string_view>
 
-#include "dds/convert.hpp"
-#include "dds/entity.hpp"
-#include "dds/error.hpp"
-#include "dds/participant.hpp"
-#include "dds/qos.hpp"
+#include "aben/dds/convert.hpp"
+#include "aben/dds/entity.hpp"
+#include "aben/dds/error.hpp"
+#include "aben/dds/participant.hpp"
+#include "aben/dds/qos.hpp"
 
 namespace aben::dds {
 

@@ -1,4 +1,4 @@
-#include "dds/waitset.hpp"
+#include "aben/dds/waitset.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "dds/error.hpp"
+#include "aben/dds/error.hpp"
 
 namespace aben::dds {
 

@@ -8,8 +8,8 @@
 
 #include <dds/dds.h>
 
-#include "dds/entity.hpp"
-#include "dds/participant.hpp"
+#include "aben/dds/entity.hpp"
+#include "aben/dds/participant.hpp"
 
 namespace aben::dds {
 

@@ -1,10 +1,10 @@
-#include "metrics/bleu.hpp"
+#include "aben/metrics/bleu.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
-#include "metrics/parallel.hpp"
+#include "aben/metrics/parallel.hpp"
 
 namespace aben::metrics {
 

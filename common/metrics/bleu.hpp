@@ -9,8 +9,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "metrics/ngram.hpp"
-#include "metrics/types.hpp"
+#include "aben/metrics/ngram.hpp"
+#include "aben/metrics/types.hpp"
 
 namespace aben::metrics {
 

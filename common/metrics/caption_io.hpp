@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "metrics/types.hpp"
+#include "aben/metrics/types.hpp"
 
 namespace aben::metrics {
 

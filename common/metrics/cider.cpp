@@ -1,12 +1,12 @@
-#include "metrics/cider.hpp"
+#include "aben/metrics/cider.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <unordered_map>
 
-#include "metrics/numeric.hpp"
-#include "metrics/parallel.hpp"
+#include "aben/metrics/numeric.hpp"
+#include "aben/metrics/parallel.hpp"
 
 namespace aben::metrics {
 namespace {

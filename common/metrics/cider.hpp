@@ -9,8 +9,8 @@
 // One item -> every idf is 0 -> CIDEr 0 (as the reference code).
 #include <vector>
 
-#include "metrics/ngram.hpp"
-#include "metrics/types.hpp"
+#include "aben/metrics/ngram.hpp"
+#include "aben/metrics/types.hpp"
 
 namespace aben::metrics {
 

@@ -1,11 +1,11 @@
-#include "metrics/corpus.hpp"
+#include "aben/metrics/corpus.hpp"
 
 #include <stdexcept>
 
-#include "metrics/cider.hpp"
-#include "metrics/parallel.hpp"
-#include "metrics/rouge.hpp"
-#include "metrics/tokenizer.hpp"
+#include "aben/metrics/cider.hpp"
+#include "aben/metrics/parallel.hpp"
+#include "aben/metrics/rouge.hpp"
+#include "aben/metrics/tokenizer.hpp"
 
 namespace aben::metrics {
 

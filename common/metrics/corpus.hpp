@@ -18,9 +18,9 @@
 #include <string_view>
 #include <vector>
 
-#include "metrics/bleu.hpp"
-#include "metrics/meteor.hpp"
-#include "metrics/types.hpp"
+#include "aben/metrics/bleu.hpp"
+#include "aben/metrics/meteor.hpp"
+#include "aben/metrics/types.hpp"
 
 namespace aben::metrics {
 

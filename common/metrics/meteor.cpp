@@ -1,4 +1,4 @@
-#include "metrics/meteor.hpp"
+#include "aben/metrics/meteor.hpp"
 
 #include <libstemmer.h>
 
@@ -8,9 +8,9 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "metrics/parallel.hpp"
-#include "metrics/porter_stemmer.hpp"
-#include "util/progress.hpp"
+#include "aben/metrics/parallel.hpp"
+#include "aben/metrics/porter_stemmer.hpp"
+#include "aben/util/progress.hpp"
 
 namespace aben::metrics {
 namespace {

@@ -27,9 +27,9 @@
 #include <string_view>
 #include <vector>
 
-#include "metrics/ngram.hpp"
-#include "metrics/types.hpp"
-#include "metrics/wordnet.hpp"
+#include "aben/metrics/ngram.hpp"
+#include "aben/metrics/types.hpp"
+#include "aben/metrics/wordnet.hpp"
 
 namespace aben::metrics {
 

@@ -1,8 +1,8 @@
-#include "metrics/ngram.hpp"
+#include "aben/metrics/ngram.hpp"
 
 #include <algorithm>
 
-#include "metrics/types.hpp"
+#include "aben/metrics/types.hpp"
 
 namespace aben::metrics {
 

@@ -1,4 +1,4 @@
-#include "metrics/porter_stemmer.hpp"
+#include "aben/metrics/porter_stemmer.hpp"
 
 #include <functional>
 #include <unordered_map>

@@ -1,11 +1,11 @@
-#include "metrics/referential_success.hpp"
+#include "aben/metrics/referential_success.hpp"
 
 #include <algorithm>
 #include <optional>
 #include <stdexcept>
 
-#include "metrics/parallel.hpp"
-#include "sim/referential.hpp"
+#include "aben/metrics/parallel.hpp"
+#include "aben/sim/referential.hpp"
 
 namespace aben::metrics {
 

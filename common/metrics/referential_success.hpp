@@ -17,9 +17,9 @@
 #include <unordered_map>
 #include <vector>
 
-#include "metrics/corpus.hpp"
-#include "metrics/types.hpp"
-#include "sim/scene_graph.hpp"
+#include "aben/metrics/corpus.hpp"
+#include "aben/metrics/types.hpp"
+#include "aben/sim/scene_graph.hpp"
 
 namespace aben::metrics {
 

@@ -1,12 +1,12 @@
-#include "metrics/report.hpp"
+#include "aben/metrics/report.hpp"
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <stdexcept>
 
-#include "metrics/meteor.hpp"
-#include "metrics/tokenizer.hpp"
+#include "aben/metrics/meteor.hpp"
+#include "aben/metrics/tokenizer.hpp"
 
 namespace aben::metrics {
 namespace {

@@ -5,7 +5,7 @@
 #include <string>
 #include <string_view>
 
-#include "metrics/corpus.hpp"
+#include "aben/metrics/corpus.hpp"
 
 namespace aben::metrics {
 

@@ -1,9 +1,9 @@
-#include "metrics/rouge.hpp"
+#include "aben/metrics/rouge.hpp"
 
 #include <algorithm>
 
-#include "metrics/numeric.hpp"
-#include "metrics/parallel.hpp"
+#include "aben/metrics/numeric.hpp"
+#include "aben/metrics/parallel.hpp"
 
 namespace aben::metrics {
 

@@ -7,8 +7,8 @@
 #include <span>
 #include <vector>
 
-#include "metrics/ngram.hpp"
-#include "metrics/types.hpp"
+#include "aben/metrics/ngram.hpp"
+#include "aben/metrics/types.hpp"
 
 namespace aben::metrics {
 

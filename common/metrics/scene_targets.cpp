@@ -1,9 +1,9 @@
-#include "metrics/scene_targets.hpp"
+#include "aben/metrics/scene_targets.hpp"
 
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "metrics/caption_io.hpp"
+#include "aben/metrics/caption_io.hpp"
 
 namespace aben::metrics {
 namespace {

@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <string>
 
-#include "data/dataset.hpp"
-#include "metrics/referential_success.hpp"
+#include "aben/data/dataset.hpp"
+#include "aben/metrics/referential_success.hpp"
 
 namespace aben::metrics {
 

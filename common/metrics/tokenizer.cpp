@@ -1,4 +1,4 @@
-#include "metrics/tokenizer.hpp"
+#include "aben/metrics/tokenizer.hpp"
 
 namespace aben::metrics {
 namespace {

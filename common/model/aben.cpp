@@ -1,6 +1,6 @@
-#include "model/aben.hpp"
+#include "aben/model/aben.hpp"
 
-#include "model/aben_impl.hpp"
+#include "aben/model/aben_impl.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -30,7 +30,9 @@ Losses Aben<T>::forward_backward(const AbenBatch<T>& batch, const TrainStepOptio
 template <typename T>
 Losses Aben<T>::evaluate(const AbenBatch<T>& batch) const {
   nn::Rng rng(0);
-  return impl_->run(batch, TrainStepOptions{1.0, false}, rng, /*backward=*/false);
+  TrainStepOptions eval_options;
+  eval_options.training = false;  // running BatchNorm statistics, no dropout
+  return impl_->run(batch, eval_options, rng, /*backward=*/false);
 }
 
 template <typename T>

@@ -15,10 +15,10 @@
 // Storage follows common/nn/README.md: one column per sample. Every parameter is registered in
 // the caller's ParamStore under "aben.*". Aben<float> trains and decodes; Aben<double> exists for
 // the whole-model gradient check.
-#include "nn/adam.hpp"
-#include "nn/params.hpp"
-#include "nn/rng.hpp"
-#include "nn/tensor.hpp"
+#include "aben/nn/adam.hpp"
+#include "aben/nn/params.hpp"
+#include "aben/nn/rng.hpp"
+#include "aben/nn/tensor.hpp"
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>

@@ -1,13 +1,13 @@
 #pragma once
 // Private to common/model: the layers of Aben<T> and the per-step caches of one forward pass.
 // Not installed for other modules; include model/aben.hpp instead.
-#include "model/aben.hpp"
-#include "nn/batchnorm.hpp"
-#include "nn/conv.hpp"
-#include "nn/dropout.hpp"
-#include "nn/embedding.hpp"
-#include "nn/linear.hpp"
-#include "nn/lstm.hpp"
+#include "aben/model/aben.hpp"
+#include "aben/nn/batchnorm.hpp"
+#include "aben/nn/conv.hpp"
+#include "aben/nn/dropout.hpp"
+#include "aben/nn/embedding.hpp"
+#include "aben/nn/linear.hpp"
+#include "aben/nn/lstm.hpp"
 
 #include <array>
 #include <optional>

@@ -1,4 +1,4 @@
-#include "model/aben.hpp"
+#include "aben/model/aben.hpp"
 
 #include <stdexcept>
 #include <string>

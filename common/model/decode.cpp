@@ -2,8 +2,8 @@
 // Every live hypothesis is one column of the step's batch; after each step the columns are
 // gathered (beam reordering, finished samples dropped), so a batch decodes with one GEMM per layer
 // and step. BatchNorm runs in inference mode, so the columns do not interact.
-#include "model/aben_impl.hpp"
-#include "nn/activations.hpp"
+#include "aben/model/aben_impl.hpp"
+#include "aben/nn/activations.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,10 +1,10 @@
 // Aben<T>::Impl: construction, one step forward / backward, and a whole teacher-forced (or
 // scheduled-sampling) pass over a batch with back-propagation through time.
-#include "model/aben_impl.hpp"
-#include "nn/activations.hpp"
-#include "nn/gemm.hpp"
-#include "nn/loss.hpp"
-#include "nn/pooling.hpp"
+#include "aben/model/aben_impl.hpp"
+#include "aben/nn/activations.hpp"
+#include "aben/nn/gemm.hpp"
+#include "aben/nn/loss.hpp"
+#include "aben/nn/pooling.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
-#include "model/aben.hpp"
-#include "nn/checkpoint.hpp"
+#include "aben/model/aben.hpp"
+#include "aben/nn/checkpoint.hpp"
 
 #include <stdexcept>
 

@@ -5,8 +5,8 @@
 
 #include <Eigen/Core>
 
-#include "msg/grid_maps.hpp"
-#include "util/box.hpp"
+#include "aben/msg/grid_maps.hpp"
+#include "aben/util/box.hpp"
 
 namespace aben::msg {
 

@@ -8,7 +8,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "util/box.hpp"
+#include "aben/util/box.hpp"
 
 namespace aben::msg {
 

@@ -7,7 +7,7 @@
 
 #include <Eigen/Core>
 
-#include "msg/grid_maps.hpp"
+#include "aben/msg/grid_maps.hpp"
 
 namespace aben::msg {
 

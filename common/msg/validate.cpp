@@ -2,7 +2,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "msg/messages.hpp"
+#include "aben/msg/messages.hpp"
 
 namespace aben::msg {
 namespace {

@@ -1,4 +1,4 @@
-#include "nn/activations.hpp"
+#include "aben/nn/activations.hpp"
 
 namespace aben::nn {
 

@@ -5,7 +5,7 @@
 //   sigmoid: y = 1 / (1 + e^-x),   dx = dy * y * (1 - y)
 //   tanh:    y = tanh(x),          dx = dy * (1 - y^2)
 // softmax / log_softmax work column by column (one distribution per sample).
-#include "nn/tensor.hpp"
+#include "aben/nn/tensor.hpp"
 
 namespace aben::nn {
 

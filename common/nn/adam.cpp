@@ -1,4 +1,4 @@
-#include "nn/adam.hpp"
+#include "aben/nn/adam.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "nn/batchnorm.hpp"
+#include "aben/nn/batchnorm.hpp"
 
 #include <cmath>
 

@@ -10,7 +10,7 @@
 // "<name>.running_var" (non-trainable, saved in checkpoints).
 // backward ACCUMULATES dgamma, dbeta and returns dx (the full batch-statistics gradient in
 // training mode, dy * gamma / sqrt(running_var + eps) in inference mode).
-#include "nn/params.hpp"
+#include "aben/nn/params.hpp"
 
 #include <string>
 

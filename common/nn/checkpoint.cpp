@@ -1,4 +1,4 @@
-#include "nn/checkpoint.hpp"
+#include "aben/nn/checkpoint.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -23,8 +23,11 @@ constexpr std::uint32_t kFlagOptimizer = 1;
 class Writer {
  public:
   void bytes(const void* p, std::size_t n) {
-    const auto* c = static_cast<const char*>(p);
-    buf_.insert(buf_.end(), c, c + n);
+    if (n == 0) return;
+    // resize + memcpy, not insert(): GCC 12 warns falsely on vector<char>::insert (PR 106199).
+    const std::size_t at = buf_.size();
+    buf_.resize(at + n);
+    std::memcpy(buf_.data() + at, p, n);
   }
   template <typename U>
   void pod(U v) {

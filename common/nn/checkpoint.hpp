@@ -11,8 +11,8 @@
 // Written atomically: temporary file beside the target, fsync, rename, fsync of the folder.
 // Reading checks size, magic, version, checksum and every length against the bytes left before
 // allocating; any problem throws CheckpointError naming the file and what is wrong.
-#include "nn/adam.hpp"
-#include "nn/params.hpp"
+#include "aben/nn/adam.hpp"
+#include "aben/nn/params.hpp"
 
 #include <cstdint>
 #include <stdexcept>

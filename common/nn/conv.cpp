@@ -1,6 +1,6 @@
-#include "nn/conv.hpp"
+#include "aben/nn/conv.hpp"
 
-#include "nn/gemm.hpp"
+#include "aben/nn/gemm.hpp"
 
 #include <cstring>
 

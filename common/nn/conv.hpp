@@ -8,7 +8,7 @@
 // column (ky*kw + kx)*C_in + c_in.) A 1x1 stride-1 convolution skips im2col: y = W x.
 // Contract: forward(x, in, &cache) keeps x (not the im2col matrix, which is k*k times larger:
 // backward rebuilds it); backward ACCUMULATES dW, db and returns dx.
-#include "nn/params.hpp"
+#include "aben/nn/params.hpp"
 
 #include <string>
 

@@ -1,4 +1,4 @@
-#include "nn/dropout.hpp"
+#include "aben/nn/dropout.hpp"
 
 #include <string>
 

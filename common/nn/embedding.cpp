@@ -1,4 +1,4 @@
-#include "nn/embedding.hpp"
+#include "aben/nn/embedding.hpp"
 
 namespace aben::nn {
 

@@ -3,7 +3,7 @@
 // into (D, B). Trainable (a parameter "<name>.weight", backward scatter-adds dy into dE) or
 // frozen (a non-trainable buffer: no gradient, Adam leaves it alone — ABEN's BERT embeddings).
 // set_weights copies a given (D, V) table in (e.g. BERT's subword embeddings).
-#include "nn/params.hpp"
+#include "aben/nn/params.hpp"
 
 #include <span>
 #include <string>

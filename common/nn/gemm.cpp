@@ -1,10 +1,13 @@
-#include "nn/gemm.hpp"
+#include "aben/nn/gemm.hpp"
 
 #include <cblas.h>
 
-#include "nn/parallel.hpp"
+#include "aben/nn/parallel.hpp"
 
 #include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
 #include <string>
 
 namespace aben::nn {
@@ -100,10 +103,44 @@ const char* gemm_backend_name(GemmBackend backend) {
   return "?";
 }
 
-// Measured in benchmarks/nn (docs/performance.md, "Neural-network core"). With Eigen's own
-// kernels available (ABEN_EIGEN_USE_BLAS=OFF) they win; otherwise everything is OpenBLAS.
+namespace {
+
+// Eigen's kernels are fixed at compile time; OpenBLAS (Debian's is DYNAMIC_ARCH) picks its
+// kernels for the CPU it runs on. Measured in benchmarks/nn (docs/performance.md): Eigen's own
+// kernels win only where they were compiled for AVX-512 and run on it; on AVX2 machines, and
+// in portable builds (SSE2 Eigen), OpenBLAS wins at every shape.
+bool eigen_wins_on_this_machine() {
+#if defined(__AVX512F__)
+  return kEigenNative && __builtin_cpu_supports("avx512f");
+#else
+  return false;
+#endif
+}
+
+// The machine-wide choice: ABEN_GEMM=eigen|openblas overrides the rule above. Logged once.
+bool use_eigen_kernels() {
+  static const bool eigen = [] {
+    bool choice = eigen_wins_on_this_machine();
+    const char* why = kEigenNative ? "this CPU and build" : "EIGEN_USE_BLAS";
+    if (const char* env = std::getenv("ABEN_GEMM"); env && *env) {
+      const std::string v = env;
+      if (v == "eigen") choice = kEigenNative;
+      else if (v == "openblas") choice = false;
+      else throw std::invalid_argument("ABEN_GEMM=\"" + v + "\": expected eigen or openblas");
+      why = "ABEN_GEMM";
+    }
+    std::fprintf(stderr, "aben: matrix products use %s (%s)\n", choice ? "Eigen's kernels" : "OpenBLAS", why);
+    return choice;
+  }();
+  return eigen;
+}
+
+}  // namespace
+
+bool eigen_kernels_chosen() { return use_eigen_kernels(); }
+
 GemmBackend choose_backend(Index m, Index n, Index k) {
-  if (!kEigenNative) return GemmBackend::kBlas;
+  if (!use_eigen_kernels()) return GemmBackend::kBlas;
   const double flops = 2.0 * static_cast<double>(m) * static_cast<double>(n) * static_cast<double>(k);
   return flops >= kSplitMinFlops ? GemmBackend::kEigenSplit : GemmBackend::kEigen;
 }

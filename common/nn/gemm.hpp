@@ -5,7 +5,7 @@
 // "Neural-network core"): OpenBLAS (cblas_sgemm / cblas_dgemm, its own thread pool, 2 threads)
 // or Eigen's own product kernels. The BLAS path calls cblas directly, so it does not depend on
 // EIGEN_USE_BLAS; the Eigen path is Eigen's product (itself BLAS when EIGEN_USE_BLAS is set).
-#include "nn/tensor.hpp"
+#include "aben/nn/tensor.hpp"
 
 namespace aben::nn {
 
@@ -19,6 +19,10 @@ enum class GemmBackend {
 // True when this build's Eigen products use Eigen's own kernels (EIGEN_USE_BLAS not defined,
 // CMake option ABEN_EIGEN_USE_BLAS=OFF); otherwise kEigen / kEigenSplit are OpenBLAS too.
 bool eigen_kernels_are_native();
+// True when kAuto uses Eigen's kernels on this machine: only where they were compiled for
+// AVX-512 and the CPU has it; otherwise OpenBLAS, whose kernels follow the CPU at run time.
+// ABEN_GEMM=eigen|openblas overrides the choice; it is logged once to stderr.
+bool eigen_kernels_chosen();
 const char* gemm_backend_name(GemmBackend backend);
 // The backend kAuto picks for C (m x n) = op(A) (m x k) op(B) (k x n).
 GemmBackend choose_backend(Index m, Index n, Index k);

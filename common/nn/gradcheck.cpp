@@ -1,6 +1,6 @@
-#include "nn/gradcheck.hpp"
+#include "aben/nn/gradcheck.hpp"
 
-#include "nn/rng.hpp"
+#include "aben/nn/rng.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -9,7 +9,7 @@
 // dy = R), then check each parameter's grad() and the input gradient:
 //   auto r = check_gradient([&] { return loss(); }, layer.weight().value(), layer.weight().grad());
 //   EXPECT_TRUE(r.ok()) << r.describe();
-#include "nn/tensor.hpp"
+#include "aben/nn/tensor.hpp"
 
 #include <cstdint>
 #include <functional>

@@ -1,6 +1,6 @@
-#include "nn/linear.hpp"
+#include "aben/nn/linear.hpp"
 
-#include "nn/gemm.hpp"
+#include "aben/nn/gemm.hpp"
 
 namespace aben::nn {
 

@@ -4,7 +4,7 @@
 // object, so one layer can run many times (e.g. once per decoding step) with one cache per call;
 // forward(x) without a cache is inference. backward(dy, cache) ACCUMULATES dW += dy x^T and
 // db += sum_b dy into the store's gradient buffer and returns dx = W^T dy.
-#include "nn/params.hpp"
+#include "aben/nn/params.hpp"
 
 #include <string>
 

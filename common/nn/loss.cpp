@@ -1,4 +1,4 @@
-#include "nn/loss.hpp"
+#include "aben/nn/loss.hpp"
 
 #include <cmath>
 #include <string>

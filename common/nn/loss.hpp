@@ -6,7 +6,7 @@
 // L_g), count the non-padding tokens of the batch first (`count_tokens`) and call
 // softmax_cross_entropy at each step with grad_scale = 1 / count: the step gradients then add up
 // to the gradient of the token mean and result.loss_sum / count sums to it too.
-#include "nn/tensor.hpp"
+#include "aben/nn/tensor.hpp"
 
 #include <span>
 

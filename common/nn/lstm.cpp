@@ -1,6 +1,6 @@
-#include "nn/lstm.hpp"
+#include "aben/nn/lstm.hpp"
 
-#include "nn/gemm.hpp"
+#include "aben/nn/gemm.hpp"
 
 namespace aben::nn {
 namespace {

@@ -13,7 +13,7 @@
 //  * over a whole sequence (inputs known in advance): forward(xs, init, &cache, &final) runs
 //    layer by layer with one big input GEMM per layer; backward(dhs, dstate, cache) likewise.
 // backward accumulates parameter gradients (+=) and returns input gradients.
-#include "nn/params.hpp"
+#include "aben/nn/params.hpp"
 
 #include <string>
 #include <vector>

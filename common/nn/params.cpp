@@ -1,4 +1,4 @@
-#include "nn/params.hpp"
+#include "aben/nn/params.hpp"
 
 #include <cmath>
 #include <cstring>

@@ -1,4 +1,4 @@
-#include "nn/pooling.hpp"
+#include "aben/nn/pooling.hpp"
 
 #include <string>
 

@@ -2,7 +2,7 @@
 // Pooling and per-sample broadcasts on the (C, P*B) feature-map layout, P = H*W pixels (or the
 // length L of a 1-D sequence). All are free functions: their backward needs only shapes (and,
 // for the products, the forward inputs the caller already holds).
-#include "nn/tensor.hpp"
+#include "aben/nn/tensor.hpp"
 
 namespace aben::nn {
 

@@ -39,7 +39,13 @@ struct Spatial {
 
 template <typename Derived>
 std::string shape_of(const Eigen::EigenBase<Derived>& m) {
-  return "(" + std::to_string(m.rows()) + ", " + std::to_string(m.cols()) + ")";
+  // Appended, not "(" + ...: GCC 12 warns falsely on that form (-Wrestrict, PR 105651).
+  std::string shape = "(";
+  shape += std::to_string(m.rows());
+  shape += ", ";
+  shape += std::to_string(m.cols());
+  shape += ')';
+  return shape;
 }
 
 // Throws std::invalid_argument("<where>: <what>") when `ok` is false.

@@ -1,12 +1,12 @@
-#include "sim/instruction_writer.hpp"
+#include "aben/sim/instruction_writer.hpp"
 
 #include <algorithm>
 #include <map>
 #include <set>
 #include <stdexcept>
 
-#include "sim/referential.hpp"
-#include "sim/vocabulary.hpp"
+#include "aben/sim/referential.hpp"
+#include "aben/sim/vocabulary.hpp"
 
 namespace aben::sim {
 namespace {

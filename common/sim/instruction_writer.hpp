@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "sim/referring.hpp"
-#include "sim/rng.hpp"
-#include "sim/scene_graph.hpp"
+#include "aben/sim/referring.hpp"
+#include "aben/sim/rng.hpp"
+#include "aben/sim/scene_graph.hpp"
 
 namespace aben::sim {
 

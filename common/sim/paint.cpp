@@ -1,4 +1,4 @@
-#include "sim/paint.hpp"
+#include "aben/sim/paint.hpp"
 
 #include <opencv2/imgproc.hpp>
 

@@ -1,11 +1,11 @@
-#include "sim/referential.hpp"
+#include "aben/sim/referential.hpp"
 
 #include <algorithm>
 #include <cctype>
 #include <map>
 #include <set>
 
-#include "sim/vocabulary.hpp"
+#include "aben/sim/vocabulary.hpp"
 
 namespace aben::sim {
 namespace {

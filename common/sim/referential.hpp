@@ -9,8 +9,8 @@
 #include <string_view>
 #include <vector>
 
-#include "sim/referring.hpp"
-#include "sim/scene_graph.hpp"
+#include "aben/sim/referring.hpp"
+#include "aben/sim/scene_graph.hpp"
 
 namespace aben::sim {
 

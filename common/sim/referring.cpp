@@ -1,9 +1,9 @@
-#include "sim/referring.hpp"
+#include "aben/sim/referring.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "sim/vocabulary.hpp"
+#include "aben/sim/vocabulary.hpp"
 
 namespace aben::sim {
 

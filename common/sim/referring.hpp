@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/scene_graph.hpp"
+#include "aben/sim/scene_graph.hpp"
 
 namespace aben::sim {
 

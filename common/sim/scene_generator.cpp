@@ -1,4 +1,4 @@
-#include "sim/scene_generator.hpp"
+#include "aben/sim/scene_generator.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -8,9 +8,9 @@
 #include <optional>
 #include <stdexcept>
 
-#include "sim/paint.hpp"
-#include "sim/rng.hpp"
-#include "sim/vocabulary.hpp"
+#include "aben/sim/paint.hpp"
+#include "aben/sim/rng.hpp"
+#include "aben/sim/vocabulary.hpp"
 
 namespace aben::sim {
 namespace {

@@ -6,7 +6,7 @@
 
 #include <cstdint>
 
-#include "sim/scene_graph.hpp"
+#include "aben/sim/scene_graph.hpp"
 
 namespace aben::sim {
 

@@ -1,4 +1,4 @@
-#include "sim/scene_graph.hpp"
+#include "aben/sim/scene_graph.hpp"
 
 #include <algorithm>
 #include <stdexcept>

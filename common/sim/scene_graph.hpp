@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "util/box.hpp"
+#include "aben/util/box.hpp"
 
 namespace aben::sim {
 

@@ -1,4 +1,4 @@
-#include "sim/vocabulary.hpp"
+#include "aben/sim/vocabulary.hpp"
 
 #include <map>
 

@@ -1,4 +1,4 @@
-#include "text/embedding_io.hpp"
+#include "aben/text/embedding_io.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "util/log.hpp"
+#include "aben/util/log.hpp"
 
 namespace aben::text {
 namespace {

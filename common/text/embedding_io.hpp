@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "text/vocab.hpp"
+#include "aben/text/vocab.hpp"
 
 namespace aben::text {
 

@@ -1,11 +1,11 @@
-#include "text/skipgram.hpp"
+#include "aben/text/skipgram.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <optional>
 #include <stdexcept>
 
-#include "util/progress.hpp"
+#include "aben/util/progress.hpp"
 
 namespace aben::text {
 namespace {

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "text/word_vocab.hpp"
+#include "aben/text/word_vocab.hpp"
 
 namespace aben::text {
 

@@ -13,8 +13,8 @@
 #include <string_view>
 #include <vector>
 
-#include "text/special_tokens.hpp"
-#include "text/vocab.hpp"
+#include "aben/text/special_tokens.hpp"
+#include "aben/text/vocab.hpp"
 
 namespace aben::text {
 

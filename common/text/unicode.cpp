@@ -1,4 +1,4 @@
-#include "text/unicode.hpp"
+#include "aben/text/unicode.hpp"
 
 #include <unicode/locid.h>
 #include <unicode/normalizer2.h>

@@ -1,12 +1,12 @@
-#include "text/vocab.hpp"
+#include "aben/text/vocab.hpp"
 
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
-#include "text/special_tokens.hpp"
-#include "text/unicode.hpp"
-#include "util/log.hpp"
+#include "aben/text/special_tokens.hpp"
+#include "aben/text/unicode.hpp"
+#include "aben/util/log.hpp"
 
 namespace aben::text {
 std::string python_strip(std::string_view utf8) {

@@ -1,10 +1,10 @@
-#include "text/word_vocab.hpp"
+#include "aben/text/word_vocab.hpp"
 
 #include <algorithm>
 #include <stdexcept>
 
-#include "text/special_tokens.hpp"
-#include "text/wordpiece_trainer.hpp"
+#include "aben/text/special_tokens.hpp"
+#include "aben/text/wordpiece_trainer.hpp"
 
 namespace aben::text {
 

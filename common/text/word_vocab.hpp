@@ -7,8 +7,8 @@
 #include <string_view>
 #include <vector>
 
-#include "text/tokenizer.hpp"
-#include "text/vocab.hpp"
+#include "aben/text/tokenizer.hpp"
+#include "aben/text/vocab.hpp"
 
 namespace aben::text {
 

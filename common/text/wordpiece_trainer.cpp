@@ -1,4 +1,4 @@
-#include "text/wordpiece_trainer.hpp"
+#include "aben/text/wordpiece_trainer.hpp"
 
 #include <algorithm>
 #include <optional>
@@ -6,11 +6,11 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "text/special_tokens.hpp"
-#include "text/tokenizer.hpp"
-#include "text/unicode.hpp"
-#include "util/log.hpp"
-#include "util/progress.hpp"
+#include "aben/text/special_tokens.hpp"
+#include "aben/text/tokenizer.hpp"
+#include "aben/text/unicode.hpp"
+#include "aben/util/log.hpp"
+#include "aben/util/progress.hpp"
 
 namespace aben::text {
 namespace {

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "text/vocab.hpp"
+#include "aben/text/vocab.hpp"
 
 namespace aben::text {
 

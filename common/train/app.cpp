@@ -1,16 +1,16 @@
-#include "train/app.hpp"
+#include "aben/train/app.hpp"
 
 #include <opencv2/imgproc.hpp>
 
 #include <fstream>
 #include <map>
 
-#include "sim/referential.hpp"
-#include "train/history.hpp"
-#include "train/io.hpp"
-#include "train/loss_plot.hpp"
-#include "util/log.hpp"
-#include "util/progress.hpp"
+#include "aben/sim/referential.hpp"
+#include "aben/train/history.hpp"
+#include "aben/train/io.hpp"
+#include "aben/train/loss_plot.hpp"
+#include "aben/util/log.hpp"
+#include "aben/util/progress.hpp"
 
 namespace aben::train {
 

@@ -9,12 +9,12 @@
 #include <string>
 #include <vector>
 
-#include "data/dataset.hpp"
-#include "model/aben.hpp"
-#include "train/attention_figure.hpp"
-#include "train/batching.hpp"
-#include "train/evaluate.hpp"
-#include "train/trainer.hpp"
+#include "aben/data/dataset.hpp"
+#include "aben/model/aben.hpp"
+#include "aben/train/attention_figure.hpp"
+#include "aben/train/batching.hpp"
+#include "aben/train/evaluate.hpp"
+#include "aben/train/trainer.hpp"
 
 namespace aben::train {
 

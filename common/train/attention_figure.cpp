@@ -1,4 +1,4 @@
-#include "train/attention_figure.hpp"
+#include "aben/train/attention_figure.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>

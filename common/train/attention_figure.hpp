@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "util/box.hpp"
+#include "aben/util/box.hpp"
 
 namespace aben::train {
 

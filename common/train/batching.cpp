@@ -1,4 +1,4 @@
-#include "train/batching.hpp"
+#include "aben/train/batching.hpp"
 
 #include <stdexcept>
 

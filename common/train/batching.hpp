@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "data/dataset.hpp"
-#include "model/aben.hpp"
-#include "nn/tensor.hpp"
-#include "train/codec.hpp"
+#include "aben/data/dataset.hpp"
+#include "aben/model/aben.hpp"
+#include "aben/nn/tensor.hpp"
+#include "aben/train/codec.hpp"
 
 namespace aben::train {
 

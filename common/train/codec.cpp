@@ -1,4 +1,4 @@
-#include "train/codec.hpp"
+#include "aben/train/codec.hpp"
 
 #include <stdexcept>
 

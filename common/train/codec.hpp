@@ -10,9 +10,9 @@
 #include <string_view>
 #include <vector>
 
-#include "text/tokenizer.hpp"
-#include "text/vocab.hpp"
-#include "text/word_vocab.hpp"
+#include "aben/text/tokenizer.hpp"
+#include "aben/text/vocab.hpp"
+#include "aben/text/word_vocab.hpp"
 
 namespace aben::train {
 

@@ -1,12 +1,12 @@
-#include "train/evaluate.hpp"
+#include "aben/train/evaluate.hpp"
 
 #include <algorithm>
 #include <map>
 #include <sstream>
 
-#include "sim/referential.hpp"
-#include "train/io.hpp"
-#include "util/progress.hpp"
+#include "aben/sim/referential.hpp"
+#include "aben/train/io.hpp"
+#include "aben/util/progress.hpp"
 
 namespace aben::train {
 

@@ -1,11 +1,11 @@
 // FeatureTable from common/vision's feature cache.
 #include <stdexcept>
 
-#include "train/app.hpp"
-#include "train/features.hpp"
-#include "util/log.hpp"
-#include "vision/feature_cache.hpp"
-#include "vision/native_backbone.hpp"
+#include "aben/train/app.hpp"
+#include "aben/train/features.hpp"
+#include "aben/util/log.hpp"
+#include "aben/vision/feature_cache.hpp"
+#include "aben/vision/native_backbone.hpp"
 
 namespace aben::train {
 

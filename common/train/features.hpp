@@ -1,8 +1,8 @@
 #pragma once
 // The trainer's FeatureTable from common/vision's feature cache.
-#include "data/dataset.hpp"
-#include "train/batching.hpp"
-#include "vision/feature_cache.hpp"
+#include "aben/data/dataset.hpp"
+#include "aben/train/batching.hpp"
+#include "aben/vision/feature_cache.hpp"
 
 namespace aben::train {
 

@@ -1,4 +1,4 @@
-#include "train/history.hpp"
+#include "aben/train/history.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "train/io.hpp"
+#include "aben/train/io.hpp"
 
 namespace aben::train {
 

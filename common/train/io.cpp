@@ -1,4 +1,4 @@
-#include "train/io.hpp"
+#include "aben/train/io.hpp"
 
 #include <fstream>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "train/loss_plot.hpp"
+#include "aben/train/loss_plot.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <vector>
 
-#include "train/history.hpp"
+#include "aben/train/history.hpp"
 
 namespace aben::train {
 

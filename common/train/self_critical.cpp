@@ -1,10 +1,10 @@
-#include "train/self_critical.hpp"
+#include "aben/train/self_critical.hpp"
 
 #include <algorithm>
 #include <stdexcept>
 #include <vector>
 
-#include "sim/referential.hpp"
+#include "aben/sim/referential.hpp"
 
 namespace aben::train {
 

@@ -16,10 +16,10 @@
 #include <string>
 #include <vector>
 
-#include "data/dataset.hpp"
-#include "model/aben.hpp"
-#include "train/batching.hpp"
-#include "train/codec.hpp"
+#include "aben/data/dataset.hpp"
+#include "aben/model/aben.hpp"
+#include "aben/train/batching.hpp"
+#include "aben/train/codec.hpp"
 
 namespace aben::train {
 

@@ -1,4 +1,4 @@
-#include "train/trainer.hpp"
+#include "aben/train/trainer.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -6,15 +6,15 @@
 #include <cstdio>
 #include <numeric>
 
-#include "nn/checkpoint.hpp"
-#include "text/embedding_io.hpp"
-#include "text/skipgram.hpp"
-#include "text/wordpiece_trainer.hpp"
-#include "train/evaluate.hpp"
-#include "train/loss_plot.hpp"
-#include "train/self_critical.hpp"
-#include "util/log.hpp"
-#include "util/progress.hpp"
+#include "aben/nn/checkpoint.hpp"
+#include "aben/text/embedding_io.hpp"
+#include "aben/text/skipgram.hpp"
+#include "aben/text/wordpiece_trainer.hpp"
+#include "aben/train/evaluate.hpp"
+#include "aben/train/loss_plot.hpp"
+#include "aben/train/self_critical.hpp"
+#include "aben/util/log.hpp"
+#include "aben/util/progress.hpp"
 
 namespace aben::train {
 

@@ -25,13 +25,13 @@
 #include <string>
 #include <vector>
 
-#include "data/dataset.hpp"
-#include "model/aben.hpp"
-#include "nn/adam.hpp"
-#include "nn/params.hpp"
-#include "train/batching.hpp"
-#include "train/codec.hpp"
-#include "train/history.hpp"
+#include "aben/data/dataset.hpp"
+#include "aben/model/aben.hpp"
+#include "aben/nn/adam.hpp"
+#include "aben/nn/params.hpp"
+#include "aben/train/batching.hpp"
+#include "aben/train/codec.hpp"
+#include "aben/train/history.hpp"
 
 namespace aben::train {
 

@@ -1,4 +1,4 @@
-#include "util/log.hpp"
+#include "aben/util/log.hpp"
 
 #include <atomic>
 #include <chrono>

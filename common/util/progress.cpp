@@ -1,4 +1,4 @@
-#include "util/progress.hpp"
+#include "aben/util/progress.hpp"
 
 #include <unistd.h>
 
@@ -59,10 +59,10 @@ void ProgressBar::draw(bool force) {
   if (tty_) {
     if (!force && now - last_draw_ < std::chrono::milliseconds(100) && done_ != total_) return;
   } else {
-    // A plain line only when a new tenth is reached (or a forced draw shows new work).
-    const int decile = static_cast<int>(fraction * 10.0);
-    if (decile == last_decile_ && (!force || done_ == last_drawn_done_)) return;
-    last_decile_ = decile;
+    // A plain line only when a new quarter is reached (or a forced draw shows new work).
+    const int quarter = static_cast<int>(fraction * 4.0);
+    if (quarter == last_quarter_ && (!force || done_ == last_drawn_done_)) return;
+    last_quarter_ = quarter;
     last_drawn_done_ = done_;
   }
   last_draw_ = now;

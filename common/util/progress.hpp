@@ -1,7 +1,7 @@
 #pragma once
 // A progress bar for long work (data generation, training, evaluation).
 // On a terminal it redraws one line in place; otherwise (CI, pipes) it prints a plain
-// line at every 10% so logs stay short.
+// line at 0%, 25%, 50%, 75% and 100%, so logs stay short.
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -35,7 +35,7 @@ class ProgressBar {
   std::FILE* out_;
   bool tty_;
   bool finished_ = false;
-  int last_decile_ = -1;
+  int last_quarter_ = -1;
   std::int64_t last_drawn_done_ = -1;
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_draw_;

@@ -1,4 +1,4 @@
-#include "vision/backbone.hpp"
+#include "aben/vision/backbone.hpp"
 
 #include <cstdio>
 

@@ -21,9 +21,9 @@
 #include <span>
 #include <string>
 
-#include "nn/tensor.hpp"
-#include "util/box.hpp"
-#include "vision/preprocess.hpp"
+#include "aben/nn/tensor.hpp"
+#include "aben/util/box.hpp"
+#include "aben/vision/preprocess.hpp"
 
 namespace aben::vision {
 

@@ -1,4 +1,4 @@
-#include "vision/backbone_trainer.hpp"
+#include "aben/vision/backbone_trainer.hpp"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -10,11 +10,11 @@
 #include <numeric>
 #include <stdexcept>
 
-#include "nn/checkpoint.hpp"
-#include "nn/loss.hpp"
-#include "nn/pooling.hpp"
-#include "util/progress.hpp"
-#include "vision/native_backbone.hpp"
+#include "aben/nn/checkpoint.hpp"
+#include "aben/nn/loss.hpp"
+#include "aben/nn/pooling.hpp"
+#include "aben/util/progress.hpp"
+#include "aben/vision/native_backbone.hpp"
 
 namespace aben::vision {
 

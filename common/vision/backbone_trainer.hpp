@@ -18,13 +18,13 @@
 #include <string>
 #include <vector>
 
-#include "nn/adam.hpp"
-#include "nn/linear.hpp"
-#include "nn/params.hpp"
-#include "nn/rng.hpp"
-#include "util/box.hpp"
-#include "vision/native_cnn.hpp"
-#include "vision/preprocess.hpp"
+#include "aben/nn/adam.hpp"
+#include "aben/nn/linear.hpp"
+#include "aben/nn/params.hpp"
+#include "aben/nn/rng.hpp"
+#include "aben/util/box.hpp"
+#include "aben/vision/native_cnn.hpp"
+#include "aben/vision/preprocess.hpp"
 
 namespace aben::vision {
 

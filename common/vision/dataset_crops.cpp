@@ -1,4 +1,4 @@
-#include "vision/dataset_crops.hpp"
+#include "aben/vision/dataset_crops.hpp"
 
 #include <algorithm>
 #include <map>

@@ -10,8 +10,8 @@
 #include <utility>
 #include <vector>
 
-#include "data/dataset.hpp"
-#include "vision/backbone_trainer.hpp"
+#include "aben/data/dataset.hpp"
+#include "aben/vision/backbone_trainer.hpp"
 
 namespace aben::vision {
 

@@ -1,13 +1,13 @@
-#include "vision/dnn_backbone.hpp"
+#include "aben/vision/dnn_backbone.hpp"
 
 #include <algorithm>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
 
-#include "nn/checkpoint.hpp"
-#include "nn/pooling.hpp"
-#include "vision/native_backbone.hpp"
+#include "aben/nn/checkpoint.hpp"
+#include "aben/nn/pooling.hpp"
+#include "aben/vision/native_backbone.hpp"
 
 namespace aben::vision {
 

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "vision/backbone.hpp"
+#include "aben/vision/backbone.hpp"
 
 namespace aben::vision {
 

@@ -1,4 +1,4 @@
-#include "vision/feature_cache.hpp"
+#include "aben/vision/feature_cache.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -12,9 +12,9 @@
 #include <thread>
 #include <unordered_map>
 
-#include "nn/checkpoint.hpp"
-#include "util/log.hpp"
-#include "util/progress.hpp"
+#include "aben/nn/checkpoint.hpp"
+#include "aben/util/log.hpp"
+#include "aben/util/progress.hpp"
 
 namespace aben::vision {
 

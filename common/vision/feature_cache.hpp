@@ -22,9 +22,9 @@
 #include <string>
 #include <vector>
 
-#include "data/dataset.hpp"
-#include "nn/tensor.hpp"
-#include "vision/backbone.hpp"
+#include "aben/data/dataset.hpp"
+#include "aben/nn/tensor.hpp"
+#include "aben/vision/backbone.hpp"
 
 namespace aben::vision {
 

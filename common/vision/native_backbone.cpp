@@ -1,9 +1,9 @@
-#include "vision/native_backbone.hpp"
+#include "aben/vision/native_backbone.hpp"
 
 #include <algorithm>
 
-#include "nn/checkpoint.hpp"
-#include "nn/pooling.hpp"
+#include "aben/nn/checkpoint.hpp"
+#include "aben/nn/pooling.hpp"
 
 namespace aben::vision {
 

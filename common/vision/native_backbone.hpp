@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "nn/params.hpp"
-#include "vision/backbone.hpp"
-#include "vision/native_cnn.hpp"
+#include "aben/nn/params.hpp"
+#include "aben/vision/backbone.hpp"
+#include "aben/vision/native_cnn.hpp"
 
 namespace aben::vision {
 

@@ -1,10 +1,10 @@
-#include "vision/native_cnn.hpp"
+#include "aben/vision/native_cnn.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <stdexcept>
 
-#include "nn/activations.hpp"
+#include "aben/nn/activations.hpp"
 
 namespace aben::vision {
 

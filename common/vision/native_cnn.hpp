@@ -19,9 +19,9 @@
 #include <string>
 #include <vector>
 
-#include "nn/batchnorm.hpp"
-#include "nn/conv.hpp"
-#include "nn/params.hpp"
+#include "aben/nn/batchnorm.hpp"
+#include "aben/nn/conv.hpp"
+#include "aben/nn/params.hpp"
 
 namespace aben::vision {
 

@@ -1,7 +1,7 @@
-#include "vision/open_backbone.hpp"
+#include "aben/vision/open_backbone.hpp"
 
-#include "vision/dnn_backbone.hpp"
-#include "vision/native_backbone.hpp"
+#include "aben/vision/dnn_backbone.hpp"
+#include "aben/vision/native_backbone.hpp"
 
 namespace aben::vision {
 

@@ -5,7 +5,7 @@
 #include <memory>
 #include <string>
 
-#include "vision/backbone.hpp"
+#include "aben/vision/backbone.hpp"
 
 namespace aben::vision {
 

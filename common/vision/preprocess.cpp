@@ -1,4 +1,4 @@
-#include "vision/preprocess.hpp"
+#include "aben/vision/preprocess.hpp"
 
 #include <opencv2/imgproc.hpp>
 

@@ -15,8 +15,8 @@
 #include <span>
 #include <string>
 
-#include "nn/tensor.hpp"
-#include "util/box.hpp"
+#include "aben/nn/tensor.hpp"
+#include "aben/util/box.hpp"
 
 namespace aben::vision {
 

@@ -15,9 +15,9 @@
 #include <opencv2/videoio.hpp>
 
 #include "common/node.hpp"
-#include "data/dataset.hpp"
-#include "util/log.hpp"
-#include "util/progress.hpp"
+#include "aben/data/dataset.hpp"
+#include "aben/util/log.hpp"
+#include "aben/util/progress.hpp"
 
 namespace aben::capture {
 namespace {

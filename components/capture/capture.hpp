@@ -21,8 +21,8 @@
 #include <opencv2/core.hpp>
 
 #include "common/options.hpp"
-#include "msg/fetch_query.hpp"
-#include "util/box.hpp"
+#include "aben/msg/fetch_query.hpp"
+#include "aben/util/box.hpp"
 
 namespace aben::capture {
 

@@ -6,7 +6,7 @@
 
 #include "capture/capture.hpp"
 #include "common/options.hpp"
-#include "util/log.hpp"
+#include "aben/util/log.hpp"
 
 int main(int argc, char** argv) {
   using namespace aben::capture;

@@ -10,7 +10,7 @@
 #include <string>
 #include <string_view>
 
-#include "msg/messages.hpp"
+#include "aben/msg/messages.hpp"
 
 namespace aben::component {
 

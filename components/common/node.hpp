@@ -10,8 +10,8 @@
 
 #include "common/options.hpp"
 #include "common/status.hpp"
-#include "dds/dds.hpp"
-#include "util/log.hpp"
+#include "aben/dds/dds.hpp"
+#include "aben/util/log.hpp"
 
 namespace aben::component {
 

@@ -4,7 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "util/log.hpp"
+#include "aben/util/log.hpp"
 
 namespace aben::component {
 

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "msg/component_status.hpp"
+#include "aben/msg/component_status.hpp"
 
 namespace aben::component {
 

@@ -4,9 +4,9 @@
 #include <fstream>
 #include <iterator>
 
-#include "text/special_tokens.hpp"
-#include "util/log.hpp"
-#include "vision/backbone.hpp"
+#include "aben/text/special_tokens.hpp"
+#include "aben/util/log.hpp"
+#include "aben/vision/backbone.hpp"
 
 namespace aben::decoder {
 namespace {

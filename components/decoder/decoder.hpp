@@ -16,11 +16,11 @@
 
 #include "common/options.hpp"
 #include "common/worker.hpp"
-#include "data/relation_features.hpp"
-#include "model/aben.hpp"
-#include "msg/encoded_features.hpp"
-#include "msg/instruction.hpp"
-#include "train/codec.hpp"
+#include "aben/data/relation_features.hpp"
+#include "aben/model/aben.hpp"
+#include "aben/msg/encoded_features.hpp"
+#include "aben/msg/instruction.hpp"
+#include "aben/train/codec.hpp"
 
 namespace aben::decoder {
 

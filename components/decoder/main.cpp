@@ -6,6 +6,7 @@
 
 #include "common/options.hpp"
 #include "decoder/decoder.hpp"
+#include "aben/util/install_paths.hpp"
 
 int main(int argc, char** argv) {
   using namespace aben::decoder;
@@ -14,7 +15,10 @@ int main(int argc, char** argv) {
   bool any_backbone = false;
   CLI::App app{"aben-decoder: EncodedFeatures -> Instruction (ABEN, greedy or beam search)"};
   aben::component::add_common_options(app, cfg.common);
-  app.add_option("--model", cfg.model, "Model file (aben-train's best.ckpt)")->required()->check(CLI::ExistingFile);
+  cfg.model = aben::util::shipped_file("models/aben-cpu.ckpt");
+  app.add_option("--model", cfg.model, "Model file (aben-train's best.ckpt; default: the shipped model)")
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
   app.add_option("--beam", cfg.options.decode.beam_width, "Beam width (1: greedy)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

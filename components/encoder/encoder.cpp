@@ -4,8 +4,8 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "data/relation_features.hpp"
-#include "util/log.hpp"
+#include "aben/data/relation_features.hpp"
+#include "aben/util/log.hpp"
 
 namespace aben::encoder {
 

@@ -16,10 +16,10 @@
 
 #include "common/options.hpp"
 #include "common/worker.hpp"
-#include "msg/encoded_features.hpp"
-#include "msg/fetch_query.hpp"
-#include "vision/backbone.hpp"
-#include "vision/open_backbone.hpp"
+#include "aben/msg/encoded_features.hpp"
+#include "aben/msg/fetch_query.hpp"
+#include "aben/vision/backbone.hpp"
+#include "aben/vision/open_backbone.hpp"
 
 namespace aben::encoder {
 

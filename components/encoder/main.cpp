@@ -6,6 +6,7 @@
 
 #include "common/options.hpp"
 #include "encoder/encoder.hpp"
+#include "aben/util/install_paths.hpp"
 
 int main(int argc, char** argv) {
   using namespace aben::encoder;
@@ -13,8 +14,10 @@ int main(int argc, char** argv) {
   double dead_after = 3.0, stale_after = 60.0;
   CLI::App app{"aben-encoder: FetchQuery -> EncodedFeatures (backbone crops + scene map, raw x_rel)"};
   aben::component::add_common_options(app, cfg.common);
-  app.add_option("--backbone", cfg.backbone.path, "Backbone: a native checkpoint (.ckpt) or an OpenCV DNN model")
-      ->required();
+  cfg.backbone.path = aben::util::shipped_file("models/backbone.ckpt");
+  app.add_option("--backbone", cfg.backbone.path,
+                 "Backbone: a native checkpoint (.ckpt) or an OpenCV DNN model (default: the shipped one)")
+      ->capture_default_str();
   app.add_option("--backbone-config", cfg.backbone.config, "OpenCV DNN: .prototxt / .cfg / .pbtxt");
   app.add_option("--backbone-layer", cfg.backbone.layer, "OpenCV DNN: output layer");
   app.add_option("--backbone-size", cfg.backbone.size, "OpenCV DNN: input size")->capture_default_str();

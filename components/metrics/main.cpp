@@ -6,8 +6,8 @@
 
 #include "common/options.hpp"
 #include "metrics/metrics_component.hpp"
-#include "metrics/meteor.hpp"
-#include "metrics/wordnet.hpp"
+#include "aben/metrics/meteor.hpp"
+#include "aben/metrics/wordnet.hpp"
 
 int main(int argc, char** argv) {
   using namespace aben::metrics_component;

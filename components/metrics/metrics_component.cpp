@@ -7,10 +7,10 @@
 #include <sstream>
 
 #include "common/node.hpp"
-#include "metrics/report.hpp"
-#include "sim/referential.hpp"
-#include "sim/scene_graph.hpp"
-#include "util/log.hpp"
+#include "aben/metrics/report.hpp"
+#include "aben/sim/referential.hpp"
+#include "aben/sim/scene_graph.hpp"
+#include "aben/util/log.hpp"
 
 namespace aben::metrics_component {
 namespace {

@@ -22,8 +22,8 @@
 #include <nlohmann/json.hpp>
 
 #include "common/options.hpp"
-#include "metrics/corpus.hpp"
-#include "msg/messages.hpp"
+#include "aben/metrics/corpus.hpp"
+#include "aben/msg/messages.hpp"
 
 namespace aben::metrics_component {
 

@@ -1,8 +1,10 @@
 # Unit tests of the components' pure steps (process(), make_query, MetricsCore, WorkShare).
 aben_add_test(component_common_test SOURCES common_test.cpp work_share_test.cpp LIBS aben_component)
-aben_add_test(capture_test SOURCES capture_test.cpp LIBS aben_capture aben_data aben_sim opencv_videoio)
+# fixtures.hpp makes tiny models and backbones: every test that includes it links model, text, vision.
+aben_add_test(capture_test SOURCES capture_test.cpp
+  LIBS aben_capture aben_data aben_sim aben_model aben_text aben_vision opencv_videoio)
 aben_add_test(metrics_component_test SOURCES metrics_component_test.cpp
-  LIBS aben_metrics_component aben_capture aben_data aben_metrics)
+  LIBS aben_metrics_component aben_capture aben_data aben_metrics aben_model aben_text aben_vision)
 aben_add_test(encoder_test SOURCES encoder_test.cpp
   LIBS aben_encoder aben_capture aben_vision aben_data aben_model aben_text)
 aben_add_test(decoder_test SOURCES decoder_test.cpp

@@ -8,9 +8,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "data/dataset.hpp"
+#include "aben/data/dataset.hpp"
 #include "fixtures.hpp"
-#include "sim/scene_graph.hpp"
+#include "aben/sim/scene_graph.hpp"
 
 namespace aben::capture {
 namespace {

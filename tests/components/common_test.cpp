@@ -9,7 +9,7 @@
 #include "common/msg_json.hpp"
 #include "common/node.hpp"
 #include "common/status.hpp"
-#include "dds/dds.hpp"
+#include "aben/dds/dds.hpp"
 
 namespace aben::component {
 namespace {

@@ -5,7 +5,7 @@
 #include "capture/capture.hpp"
 #include "encoder/encoder.hpp"
 #include "fixtures.hpp"
-#include "vision/native_backbone.hpp"
+#include "aben/vision/native_backbone.hpp"
 
 namespace aben::decoder {
 namespace {

@@ -6,8 +6,8 @@
 
 #include "capture/capture.hpp"
 #include "fixtures.hpp"
-#include "vision/feature_cache.hpp"
-#include "vision/native_backbone.hpp"
+#include "aben/vision/feature_cache.hpp"
+#include "aben/vision/native_backbone.hpp"
 
 namespace aben::encoder {
 namespace {

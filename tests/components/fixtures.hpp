@@ -8,14 +8,14 @@
 #include <filesystem>
 #include <string>
 
-#include "data/dataset.hpp"
-#include "data/simulated_dataset.hpp"
-#include "model/aben.hpp"
-#include "nn/params.hpp"
-#include "text/vocab.hpp"
-#include "text/wordpiece_trainer.hpp"
-#include "vision/backbone_trainer.hpp"
-#include "vision/native_backbone.hpp"
+#include "aben/data/dataset.hpp"
+#include "aben/data/simulated_dataset.hpp"
+#include "aben/model/aben.hpp"
+#include "aben/nn/params.hpp"
+#include "aben/text/vocab.hpp"
+#include "aben/text/wordpiece_trainer.hpp"
+#include "aben/vision/backbone_trainer.hpp"
+#include "aben/vision/native_backbone.hpp"
 
 namespace aben::testing {
 

@@ -8,10 +8,10 @@
 #include <nlohmann/json.hpp>
 
 #include "capture/capture.hpp"
-#include "data/dataset.hpp"
+#include "aben/data/dataset.hpp"
 #include "fixtures.hpp"
-#include "metrics/caption_io.hpp"
-#include "metrics/report.hpp"
+#include "aben/metrics/caption_io.hpp"
+#include "aben/metrics/report.hpp"
 
 namespace aben::metrics_component {
 namespace {

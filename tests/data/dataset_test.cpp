@@ -1,4 +1,4 @@
-#include "data/dataset.hpp"
+#include "aben/data/dataset.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -7,8 +7,8 @@
 #include <set>
 #include <sstream>
 
-#include "data/simulated_dataset.hpp"
-#include "sim/referential.hpp"
+#include "aben/data/simulated_dataset.hpp"
+#include "aben/sim/referential.hpp"
 #include "test_dirs.hpp"
 
 namespace aben::data {

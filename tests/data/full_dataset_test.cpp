@@ -2,10 +2,10 @@
 // reference passes the referential check.
 #include <gtest/gtest.h>
 
-#include "data/dataset.hpp"
-#include "data/simulated_dataset.hpp"
-#include "sim/instruction_writer.hpp"
-#include "sim/referential.hpp"
+#include "aben/data/dataset.hpp"
+#include "aben/data/simulated_dataset.hpp"
+#include "aben/sim/instruction_writer.hpp"
+#include "aben/sim/referential.hpp"
 #include "test_dirs.hpp"
 
 namespace aben::data {

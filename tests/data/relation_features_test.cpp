@@ -1,4 +1,4 @@
-#include "data/relation_features.hpp"
+#include "aben/data/relation_features.hpp"
 
 #include <gtest/gtest.h>
 

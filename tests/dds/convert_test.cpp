@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "dds/convert.hpp"
+#include "aben/dds/convert.hpp"
 #include "sample_messages.hpp"
 
 namespace aben::dds {

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "dds/dds.hpp"
+#include "aben/dds/dds.hpp"
 #include "sample_messages.hpp"
 
 namespace aben::dds {

@@ -4,9 +4,9 @@
 
 #include <gtest/gtest.h>
 
-#include "dds/error.hpp"
-#include "dds/participant.hpp"
-#include "dds/qos.hpp"
+#include "aben/dds/error.hpp"
+#include "aben/dds/participant.hpp"
+#include "aben/dds/qos.hpp"
 
 namespace aben::dds {
 namespace {

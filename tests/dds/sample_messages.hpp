@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
-#include "msg/messages.hpp"
+#include "aben/msg/messages.hpp"
 
 namespace aben::test {
 

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "dds/waitset.hpp"
+#include "aben/dds/waitset.hpp"
 
 namespace aben::dds {
 namespace {

@@ -78,11 +78,11 @@ TEST(DdsDemo, OtherPartitionAndOtherDomainReceiveNothing) {
   EXPECT_EQ(p["readers"], "1") << "only the reader on the same partition and domain may match";
   EXPECT_EQ(summary_fields(same.out(), "received")["received"], "50");
   std::this_thread::sleep_for(300ms);  // anything misrouted would be in flight by now
-  for (Child* p : {&other_part, &other_domain}) {
-    p->signal(SIGTERM);
-    ASSERT_TRUE(p->wait_for(5s).has_value());
-    auto s = summary_fields(p->out(), "received");
-    EXPECT_EQ(s["received"], "0") << p->out();
+  for (Child* other : {&other_part, &other_domain}) {
+    other->signal(SIGTERM);
+    ASSERT_TRUE(other->wait_for(5s).has_value());
+    auto s = summary_fields(other->out(), "received");
+    EXPECT_EQ(s["received"], "0") << other->out();
     EXPECT_EQ(s["rejected"], "0");
     EXPECT_EQ(s["end_of_run"], "0");
     EXPECT_EQ(s["interrupted"], "1");

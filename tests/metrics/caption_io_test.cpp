@@ -1,4 +1,4 @@
-#include "metrics/caption_io.hpp"
+#include "aben/metrics/caption_io.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

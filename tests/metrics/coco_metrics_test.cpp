@@ -3,11 +3,11 @@
 
 #include <cmath>
 
-#include "metrics/bleu.hpp"
-#include "metrics/cider.hpp"
-#include "metrics/corpus.hpp"
-#include "metrics/rouge.hpp"
-#include "metrics/tokenizer.hpp"
+#include "aben/metrics/bleu.hpp"
+#include "aben/metrics/cider.hpp"
+#include "aben/metrics/corpus.hpp"
+#include "aben/metrics/rouge.hpp"
+#include "aben/metrics/tokenizer.hpp"
 
 namespace aben::metrics {
 namespace {

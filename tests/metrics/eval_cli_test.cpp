@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "data/dataset.hpp"
-#include "data/simulated_dataset.hpp"
+#include "aben/data/dataset.hpp"
+#include "aben/data/simulated_dataset.hpp"
 #include "hand_scene.hpp"
 
 namespace {

@@ -7,9 +7,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "metrics/caption_io.hpp"
-#include "metrics/corpus.hpp"
-#include "metrics/tokenizer.hpp"
+#include "aben/metrics/caption_io.hpp"
+#include "aben/metrics/corpus.hpp"
+#include "aben/metrics/tokenizer.hpp"
 
 namespace aben::metrics {
 namespace {

@@ -6,7 +6,7 @@
 // "the cup" names three objects; "the red cup to the left of the apple" names only cup 0.
 #include <string>
 
-#include "sim/scene_graph.hpp"
+#include "aben/sim/scene_graph.hpp"
 
 namespace aben::metrics::test {
 

@@ -1,12 +1,12 @@
 // METEOR: hand-worked values of the 1.5 setting and of the NLTK setting.
-#include "metrics/meteor.hpp"
+#include "aben/metrics/meteor.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 
-#include "metrics/tokenizer.hpp"
+#include "aben/metrics/tokenizer.hpp"
 
 namespace aben::metrics {
 namespace {

@@ -1,4 +1,4 @@
-#include "metrics/ngram.hpp"
+#include "aben/metrics/ngram.hpp"
 
 #include <gtest/gtest.h>
 

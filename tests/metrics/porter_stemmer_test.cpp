@@ -1,4 +1,4 @@
-#include "metrics/porter_stemmer.hpp"
+#include "aben/metrics/porter_stemmer.hpp"
 
 #include <gtest/gtest.h>
 

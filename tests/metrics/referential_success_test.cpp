@@ -1,4 +1,4 @@
-#include "metrics/referential_success.hpp"
+#include "aben/metrics/referential_success.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -8,11 +8,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "data/simulated_dataset.hpp"
+#include "aben/data/simulated_dataset.hpp"
 #include "hand_scene.hpp"
-#include "metrics/caption_io.hpp"
-#include "metrics/report.hpp"
-#include "metrics/scene_targets.hpp"
+#include "aben/metrics/caption_io.hpp"
+#include "aben/metrics/report.hpp"
+#include "aben/metrics/scene_targets.hpp"
 
 namespace aben::metrics {
 namespace {

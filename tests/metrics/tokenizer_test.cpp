@@ -1,4 +1,4 @@
-#include "metrics/tokenizer.hpp"
+#include "aben/metrics/tokenizer.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "metrics/wordnet.hpp"
+#include "aben/metrics/wordnet.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
 // The ABEN network: whole-model gradient check (double), training lowers the loss, scheduled
 // sampling, empty inputs, input validation.
-#include "model/aben.hpp"
+#include "aben/model/aben.hpp"
 
-#include "nn/adam.hpp"
-#include "nn/gradcheck.hpp"
+#include "aben/nn/adam.hpp"
+#include "aben/nn/gradcheck.hpp"
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -14,6 +14,7 @@ namespace aben::model {
 namespace {
 
 using testing::random_batch;
+using testing::step_options;
 using testing::tiny_config;
 
 // Sequences longer than N = 3 (the context window slides), shorter ones (padding), an empty one.
@@ -45,7 +46,7 @@ TEST_P(WholeModelGradient, EveryParameterAndInputMatchesCentralDifferences) {
     model.set_feature_statistics(Eigen::VectorXf::LinSpaced(n, -0.5f, 0.7f), Eigen::VectorXf::LinSpaced(n, 0.4f, 2.5f));
   }
   AbenBatch<double> batch = random_batch<double>(c, kTokens, 3);
-  TrainStepOptions opt{1.0, true};
+  TrainStepOptions opt = step_options(1.0, true);
   if (gc.weighted) {
     batch.weights = {0.8, -1.3, 2.0};
     opt.branches = {0.5, 0.0, 1.5};
@@ -93,7 +94,7 @@ INSTANTIATE_TEST_SUITE_P(Model, WholeModelGradient,
                                            GradCase{"unpooled_projected", false, 4, false, 0},
                                            GradCase{"feature_dropout", true, 0, true, 0.5},
                                            GradCase{"sequence_weights", true, 0, true, 0, true}),
-                         [](const auto& info) { return std::string(info.param.name); });
+                         [](const auto& test_case) { return std::string(test_case.param.name); });
 
 TEST(Aben, FeatureStatisticsStandardiseTheCropFeatures) {
   AbenConfig c = tiny_config();
@@ -163,8 +164,8 @@ TEST(Aben, ScheduledSamplingWithTeacherForcingOneIsTeacherForcing) {
   Aben<double> model(c, store);
   const auto batch = random_batch<double>(c, kTokens, 9);
   nn::Rng r1(1), r2(77);
-  const Losses a = model.loss(batch, {1.0, true}, r1);
-  const Losses b = model.loss(batch, {1.0, true}, r2);
+  const Losses a = model.loss(batch, step_options(1.0, true), r1);
+  const Losses b = model.loss(batch, step_options(1.0, true), r2);
   EXPECT_DOUBLE_EQ(a.total(), b.total());  // no randomness used at epsilon = 1 (dropout 0)
 }
 
@@ -174,9 +175,9 @@ TEST(Aben, ScheduledSamplingWithTeacherForcingZeroFeedsTheModelsOwnArgmax) {
   Aben<double> model(c, store);
   const auto batch = random_batch<double>(c, kTokens, 9);
   nn::Rng r1(1), r2(2);
-  const Losses tf = model.loss(batch, {1.0, false}, r1);
-  const Losses ss1 = model.loss(batch, {0.0, false}, r1);
-  const Losses ss2 = model.loss(batch, {0.0, false}, r2);
+  const Losses tf = model.loss(batch, step_options(1.0, false), r1);
+  const Losses ss1 = model.loss(batch, step_options(0.0, false), r1);
+  const Losses ss2 = model.loss(batch, step_options(0.0, false), r2);
   // epsilon = 0 is deterministic (always the argmax) and differs from teacher forcing.
   EXPECT_DOUBLE_EQ(ss1.total(), ss2.total());
   EXPECT_NE(ss1.total(), tf.total());
@@ -187,10 +188,10 @@ TEST(Aben, ScheduledSamplingWithTeacherForcingZeroFeedsTheModelsOwnArgmax) {
   AbenBatch<double> own = batch;
   for (std::size_t i = 0; i < gen.size(); ++i) own.tokens[i] = gen[i].ids;
   nn::Rng r4(4);
-  EXPECT_NEAR(model.loss(own, {0.0, false}, r4).total(), model.evaluate(own).total(), 1e-12);
+  EXPECT_NEAR(model.loss(own, step_options(0.0, false), r4).total(), model.evaluate(own).total(), 1e-12);
   nn::Rng r3(3);
   store.zero_grad();
-  const Losses with_grad = model.forward_backward(batch, {0.0, false}, r3);
+  const Losses with_grad = model.forward_backward(batch, step_options(0.0, false), r3);
   EXPECT_NEAR(with_grad.total(), ss1.total(), 1e-12);
   EXPECT_GT(store.grad_norm(), 0.0);
 }
@@ -237,7 +238,7 @@ TEST(Aben, BadBatchesThrowNamingTheField) {
   EXPECT_THROW(model.forward_backward(bad, {}, rng), std::invalid_argument);
   bad.tokens = {{5}};
   EXPECT_THROW(model.evaluate(bad), std::invalid_argument);
-  EXPECT_THROW(model.forward_backward(batch, {1.5, true}, rng), std::invalid_argument);
+  EXPECT_THROW(model.forward_backward(batch, step_options(1.5, true), rng), std::invalid_argument);
 }
 
 TEST(Aben, SequenceWeightsScaleEachSamplesLoss) {
@@ -246,7 +247,7 @@ TEST(Aben, SequenceWeightsScaleEachSamplesLoss) {
   Aben<float> model(c, store);
   nn::Rng rng(1);
   auto batch = random_batch<float>(c, kTokens, 2);
-  const TrainStepOptions inference{1.0, false};
+  const TrainStepOptions inference = step_options(1.0, false);
   const double plain = model.loss(batch, inference, rng).total();
   batch.weights = {1.0f, 1.0f, 1.0f};
   EXPECT_NEAR(model.loss(batch, inference, rng).total(), plain, 1e-5);
@@ -284,9 +285,9 @@ TEST(Aben, EvaluateLeavesRunningStatisticsAlone) {
   const auto batch = random_batch<float>(c, kTokens, 2);
   nn::Rng rng(1);
   const double a = model.evaluate(batch).total();
-  model.loss(batch, {1.0, true}, rng);
+  model.loss(batch, step_options(1.0, true), rng);
   EXPECT_DOUBLE_EQ(model.evaluate(batch).total(), a);
-  model.forward_backward(batch, {1.0, true}, rng);  // training mode updates them
+  model.forward_backward(batch, step_options(1.0, true), rng);  // training mode updates them
   EXPECT_NE(model.evaluate(batch).total(), a);
 }
 

@@ -1,5 +1,5 @@
 // AbenConfig: presets, JSON round trip, errors that name the key.
-#include "model/aben.hpp"
+#include "aben/model/aben.hpp"
 
 #include <gtest/gtest.h>
 

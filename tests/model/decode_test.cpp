@@ -1,6 +1,6 @@
 // Decoding: greedy vs beam search, max-length cut, forced EOS, batching, log-probabilities
 // consistent with the training forward pass, attention outputs.
-#include "model/aben.hpp"
+#include "aben/model/aben.hpp"
 
 #include "test_util.hpp"
 

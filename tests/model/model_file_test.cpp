@@ -1,8 +1,8 @@
 // Model files: save/load round trip (identical outputs), optimiser state, clear errors.
-#include "model/aben.hpp"
+#include "aben/model/aben.hpp"
 
-#include "nn/adam.hpp"
-#include "nn/checkpoint.hpp"
+#include "aben/nn/adam.hpp"
+#include "aben/nn/checkpoint.hpp"
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>

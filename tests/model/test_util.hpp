@@ -1,11 +1,19 @@
 #pragma once
 // Shared by the model tests: a tiny configuration and random batches for it.
-#include "model/aben.hpp"
-#include "nn/rng.hpp"
+#include "aben/model/aben.hpp"
+#include "aben/nn/rng.hpp"
 
 #include <vector>
 
 namespace aben::model::testing {
+
+// A training step's options (not an aggregate initializer: GCC 12 warns on the member left out).
+inline TrainStepOptions step_options(double teacher_forcing, bool training) {
+  TrainStepOptions o;
+  o.teacher_forcing = teacher_forcing;
+  o.training = training;
+  return o;
+}
 
 // The tiny preset with small feature sizes filled in (vocabulary 11: ids 0..4 are special).
 inline AbenConfig tiny_config() {

@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "msg/messages.hpp"
+#include "aben/msg/messages.hpp"
 
 namespace aben::msg {
 namespace {

@@ -1,4 +1,4 @@
-#include "nn/checkpoint.hpp"
+#include "aben/nn/checkpoint.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "nn/batchnorm.hpp"
-#include "nn/linear.hpp"
-#include "nn/lstm.hpp"
+#include "aben/nn/batchnorm.hpp"
+#include "aben/nn/linear.hpp"
+#include "aben/nn/lstm.hpp"
 
 namespace aben::nn {
 namespace {

@@ -1,4 +1,4 @@
-#include "nn/gemm.hpp"
+#include "aben/nn/gemm.hpp"
 
 #include <gtest/gtest.h>
 
@@ -57,7 +57,8 @@ INSTANTIATE_TEST_SUITE_P(Backends, GemmTest,
 
 TEST(Gemm, AutoPicksABackendForEveryShape) {
   const GemmBackend small = choose_backend(8, 8, 8), big = choose_backend(3072, 32, 1536);
-  if (eigen_kernels_are_native()) {
+  if (eigen_kernels_chosen()) {
+    EXPECT_TRUE(eigen_kernels_are_native());
     EXPECT_EQ(small, GemmBackend::kEigen);
     EXPECT_EQ(big, GemmBackend::kEigenSplit);
   } else {

@@ -1,8 +1,8 @@
-#include "nn/linear.hpp"
+#include "aben/nn/linear.hpp"
 
 #include <gtest/gtest.h>
 
-#include "nn/gradcheck.hpp"
+#include "aben/nn/gradcheck.hpp"
 #include "test_util.hpp"
 
 namespace aben::nn {

@@ -1,10 +1,10 @@
-#include "nn/loss.hpp"
+#include "aben/nn/loss.hpp"
 
 #include <gtest/gtest.h>
 
 #include <vector>
 
-#include "nn/gradcheck.hpp"
+#include "aben/nn/gradcheck.hpp"
 #include "test_util.hpp"
 
 namespace aben::nn {

@@ -1,10 +1,10 @@
-#include "nn/lstm.hpp"
+#include "aben/nn/lstm.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "nn/gradcheck.hpp"
+#include "aben/nn/gradcheck.hpp"
 #include "test_util.hpp"
 
 namespace aben::nn {

@@ -1,10 +1,10 @@
 #include <gtest/gtest.h>
 
-#include "nn/batchnorm.hpp"
-#include "nn/dropout.hpp"
-#include "nn/embedding.hpp"
-#include "nn/gradcheck.hpp"
-#include "nn/pooling.hpp"
+#include "aben/nn/batchnorm.hpp"
+#include "aben/nn/dropout.hpp"
+#include "aben/nn/embedding.hpp"
+#include "aben/nn/gradcheck.hpp"
+#include "aben/nn/pooling.hpp"
 #include "test_util.hpp"
 
 namespace aben::nn {

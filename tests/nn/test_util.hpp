@@ -1,8 +1,8 @@
 #pragma once
 // Helpers shared by the nn tests: random tensors and the random projection loss
 // L = sum(R .* y), whose gradient dL/dy is R.
-#include "nn/rng.hpp"
-#include "nn/tensor.hpp"
+#include "aben/nn/rng.hpp"
+#include "aben/nn/tensor.hpp"
 
 namespace aben::nn::testing {
 

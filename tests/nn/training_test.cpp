@@ -1,14 +1,14 @@
 // Adam, clipping, a composite network's gradients, and a small network fitting a toy task.
 #include <gtest/gtest.h>
 
-#include "nn/activations.hpp"
-#include "nn/adam.hpp"
-#include "nn/batchnorm.hpp"
-#include "nn/conv.hpp"
-#include "nn/gradcheck.hpp"
-#include "nn/linear.hpp"
-#include "nn/loss.hpp"
-#include "nn/pooling.hpp"
+#include "aben/nn/activations.hpp"
+#include "aben/nn/adam.hpp"
+#include "aben/nn/batchnorm.hpp"
+#include "aben/nn/conv.hpp"
+#include "aben/nn/gradcheck.hpp"
+#include "aben/nn/linear.hpp"
+#include "aben/nn/loss.hpp"
+#include "aben/nn/pooling.hpp"
 #include "test_util.hpp"
 
 namespace aben::nn {

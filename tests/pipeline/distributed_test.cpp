@@ -61,8 +61,9 @@ TEST_F(PipelineTest, TwoEncodersTwoDecodersShareTheLoadAndSurviveAKilledDecoder)
   for (const auto& [id, k] : seen) EXPECT_EQ(k, 1) << id;
   EXPECT_TRUE(workers.count("decoder#1"));
   EXPECT_TRUE(workers.count("decoder#2"));
-  EXPECT_NE(metrics.out().find("(" + std::to_string(n) + " of " + std::to_string(n) + " queries"), std::string::npos)
-      << metrics.out();
+  std::string all_scored = "(";  // appended: GCC 12 warns falsely on "(" + std::string (PR 105651)
+  all_scored += std::to_string(n) + " of " + std::to_string(n) + " queries";
+  EXPECT_NE(metrics.out().find(all_scored), std::string::npos) << metrics.out();
 
   EXPECT_EQ(e1.stop(), 0);
   EXPECT_EQ(e2.stop(), 0);

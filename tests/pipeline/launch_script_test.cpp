@@ -69,7 +69,10 @@ TEST_F(PipelineTest, PipelineScriptStopsEveryProcessOnCtrlC) {
   const auto deadline = std::chrono::steady_clock::now() + 60s;
   while (std::chrono::steady_clock::now() < deadline) {
     kids = children_of(script.pid());
-    if (kids.size() >= 4 && script.err().find("waiting for components") != std::string::npos) break;
+    // The capture's info lines go to its log only (the console shows its progress and warnings).
+    if (kids.size() >= 4 && read_file((dir_ / "run/capture.log").string()).find("waiting for components") !=
+                                std::string::npos)
+      break;
     std::this_thread::sleep_for(100ms);
   }
   ASSERT_GE(kids.size(), 4u) << script.describe();

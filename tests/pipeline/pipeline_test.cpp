@@ -6,7 +6,7 @@
 #include <chrono>
 #include <set>
 
-#include "data/dataset.hpp"
+#include "aben/data/dataset.hpp"
 #include "pipeline_fixture.hpp"
 
 namespace aben::pipeline_test {

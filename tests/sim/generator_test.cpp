@@ -2,10 +2,10 @@
 
 #include <set>
 
-#include "sim/instruction_writer.hpp"
-#include "sim/referential.hpp"
-#include "sim/scene_generator.hpp"
-#include "sim/vocabulary.hpp"
+#include "aben/sim/instruction_writer.hpp"
+#include "aben/sim/referential.hpp"
+#include "aben/sim/scene_generator.hpp"
+#include "aben/sim/vocabulary.hpp"
 
 namespace aben::sim {
 namespace {

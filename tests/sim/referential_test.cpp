@@ -1,8 +1,8 @@
-#include "sim/referential.hpp"
+#include "aben/sim/referential.hpp"
 
 #include <gtest/gtest.h>
 
-#include "sim/scene_graph.hpp"
+#include "aben/sim/scene_graph.hpp"
 
 namespace aben::sim {
 namespace {

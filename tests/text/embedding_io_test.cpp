@@ -1,4 +1,4 @@
-#include "text/embedding_io.hpp"
+#include "aben/text/embedding_io.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
-#include "text/skipgram.hpp"
+#include "aben/text/skipgram.hpp"
 
 #include <gtest/gtest.h>
 
-#include "text/special_tokens.hpp"
-#include "text/word_vocab.hpp"
+#include "aben/text/special_tokens.hpp"
+#include "aben/text/word_vocab.hpp"
 
 namespace aben::text {
 namespace {

@@ -1,8 +1,8 @@
-#include "text/tokenizer.hpp"
+#include "aben/text/tokenizer.hpp"
 
 #include <gtest/gtest.h>
 
-#include "text/unicode.hpp"
+#include "aben/text/unicode.hpp"
 
 namespace aben::text {
 namespace {

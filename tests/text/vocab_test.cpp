@@ -1,11 +1,11 @@
-#include "text/vocab.hpp"
+#include "aben/text/vocab.hpp"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
-#include "text/special_tokens.hpp"
+#include "aben/text/special_tokens.hpp"
 
 namespace aben::text {
 namespace {

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "text/tokenizer.hpp"
+#include "aben/text/tokenizer.hpp"
 
 namespace aben::text {
 namespace {

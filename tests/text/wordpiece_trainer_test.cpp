@@ -1,4 +1,4 @@
-#include "text/wordpiece_trainer.hpp"
+#include "aben/text/wordpiece_trainer.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <random>
 
-#include "text/special_tokens.hpp"
-#include "text/tokenizer.hpp"
+#include "aben/text/special_tokens.hpp"
+#include "aben/text/tokenizer.hpp"
 
 namespace aben::text {
 namespace {

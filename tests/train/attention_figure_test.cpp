@@ -1,4 +1,4 @@
-#include "train/attention_figure.hpp"
+#include "aben/train/attention_figure.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "train/evaluate.hpp"
+#include "aben/train/evaluate.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "train/trainer.hpp"
+#include "aben/train/trainer.hpp"
 #include "train_fixture.hpp"
 
 using aben::train::testing::TinyWorld;

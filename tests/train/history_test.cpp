@@ -1,11 +1,11 @@
-#include "train/history.hpp"
+#include "aben/train/history.hpp"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
-#include "train/loss_plot.hpp"
+#include "aben/train/loss_plot.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 

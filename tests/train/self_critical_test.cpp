@@ -1,15 +1,15 @@
 // Self-critical training: leave-one-out advantages, the referential reward, the weighted batch
 // of drawn sentences, and self-critical epochs in a run (logged, resumable bit-exactly).
-#include "train/self_critical.hpp"
+#include "aben/train/self_critical.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
 
-#include "model/aben.hpp"
-#include "train/history.hpp"
-#include "train/trainer.hpp"
+#include "aben/model/aben.hpp"
+#include "aben/train/history.hpp"
+#include "aben/train/trainer.hpp"
 #include "train_fixture.hpp"
 
 namespace aben::train {
@@ -136,7 +136,9 @@ TEST(SelfCriticalBatch, DrawsScoresAndWeighsTheModelsOwnSentences) {
   if (n > 0) {
     nn::ParamStore<float> store(1);
     nn::Rng rng(2);
-    const auto l = model::Aben<float>(t.config(), store).loss(sc.batch, {1.0, false}, rng);
+    model::TrainStepOptions inference;
+    inference.training = false;
+    const auto l = model::Aben<float>(t.config(), store).loss(sc.batch, inference, rng);
     EXPECT_TRUE(std::isfinite(l.total()));
   }
   o.samples = 1;

@@ -6,10 +6,10 @@
 #include <filesystem>
 #include <string>
 
-#include "data/dataset.hpp"
-#include "data/simulated_dataset.hpp"
-#include "train/app.hpp"
-#include "vision/backbone_trainer.hpp"
+#include "aben/data/dataset.hpp"
+#include "aben/data/simulated_dataset.hpp"
+#include "aben/train/app.hpp"
+#include "aben/vision/backbone_trainer.hpp"
 
 namespace aben::train::testing {
 

@@ -1,4 +1,4 @@
-#include "train/trainer.hpp"
+#include "aben/train/trainer.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,8 +7,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "model/aben.hpp"
-#include "train/history.hpp"
+#include "aben/model/aben.hpp"
+#include "aben/train/history.hpp"
 #include "train_fixture.hpp"
 
 using aben::train::Trainer;

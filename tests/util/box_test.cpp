@@ -1,4 +1,4 @@
-#include "util/box.hpp"
+#include "aben/util/box.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "util/log.hpp"
+#include "aben/util/log.hpp"
 
 #include <gtest/gtest.h>
 

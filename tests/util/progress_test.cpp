@@ -1,4 +1,4 @@
-#include "util/progress.hpp"
+#include "aben/util/progress.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,7 +17,7 @@ std::string read_all(std::FILE* f) {
   return text;
 }
 
-TEST(ProgressBar, PrintsADecileLineOffTerminal) {
+TEST(ProgressBar, PrintsALineAtEachQuarterOffTerminal) {
   std::FILE* f = std::tmpfile();
   ASSERT_NE(f, nullptr);
   {
@@ -26,10 +26,12 @@ TEST(ProgressBar, PrintsADecileLineOffTerminal) {
   }
   const std::string text = read_all(f);
   std::fclose(f);
-  // 0%, then each 10% up to 100%: 11 lines, the last at 100%.
+  // 0%, then each quarter up to 100%: 5 lines, the last at 100%.
   int lines = 0;
   for (char c : text) lines += c == '\n';
-  EXPECT_EQ(lines, 11);
+  EXPECT_EQ(lines, 5);
+  EXPECT_NE(text.find(" 25% 25/100"), std::string::npos) << text;
+  EXPECT_NE(text.find(" 75% 75/100"), std::string::npos) << text;
   EXPECT_NE(text.find("100% 100/100"), std::string::npos);
   EXPECT_NE(text.find("loss 1.0"), std::string::npos);
 }

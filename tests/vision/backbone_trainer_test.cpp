@@ -1,4 +1,4 @@
-#include "vision/backbone_trainer.hpp"
+#include "aben/vision/backbone_trainer.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "nn/checkpoint.hpp"
+#include "aben/nn/checkpoint.hpp"
 #include "synthetic_shapes.hpp"
-#include "vision/native_backbone.hpp"
+#include "aben/vision/native_backbone.hpp"
 
 namespace aben::vision {
 namespace {

@@ -1,6 +1,6 @@
 // Pre-training crops from a simulated data set: labels of objects and furniture, furniture
 // labelled by its number of levels where a kind's pieces differ in it.
-#include "vision/dataset_crops.hpp"
+#include "aben/vision/dataset_crops.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <set>
 
-#include "data/simulated_dataset.hpp"
+#include "aben/data/simulated_dataset.hpp"
 
 namespace aben::vision {
 namespace {
@@ -51,7 +51,9 @@ TEST(DatasetCrops, FurnitureLabelsNameTheLevelsWhereAKindsPiecesDiffer) {
       int true_levels = 0;
       for (const auto& p : im.scene->furniture)
         if (p.id == f.id) true_levels = p.levels;
-      if (levels != 0) EXPECT_EQ(levels, true_levels) << im.id << " furniture " << f.id;
+      if (levels != 0) {
+        EXPECT_EQ(levels, true_levels) << im.id << " furniture " << f.id;
+      }
       ++furniture;
     }
     ++image;

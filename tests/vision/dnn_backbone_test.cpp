@@ -2,7 +2,7 @@
 // the .weights binary: int32 major, minor, revision, uint64 seen, then per convolutional layer
 // float32 biases[filters] and weights[filters][channels][ky][kx]); outputs are checked against a
 // hand computation of the two convolutions.
-#include "vision/dnn_backbone.hpp"
+#include "aben/vision/dnn_backbone.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "nn/rng.hpp"
+#include "aben/nn/rng.hpp"
 
 namespace aben::vision {
 namespace {

@@ -1,4 +1,4 @@
-#include "vision/feature_cache.hpp"
+#include "aben/vision/feature_cache.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "data/simulated_dataset.hpp"
-#include "vision/native_backbone.hpp"
+#include "aben/data/simulated_dataset.hpp"
+#include "aben/vision/native_backbone.hpp"
 
 namespace aben::vision {
 namespace {

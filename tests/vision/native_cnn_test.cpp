@@ -1,10 +1,10 @@
-#include "vision/native_cnn.hpp"
+#include "aben/vision/native_cnn.hpp"
 
 #include <gtest/gtest.h>
 
-#include "nn/gradcheck.hpp"
-#include "nn/rng.hpp"
-#include "vision/native_backbone.hpp"
+#include "aben/nn/gradcheck.hpp"
+#include "aben/nn/rng.hpp"
+#include "aben/vision/native_backbone.hpp"
 
 namespace aben::vision {
 namespace {

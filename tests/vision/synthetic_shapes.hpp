@@ -3,8 +3,8 @@
 // red, green or blue on a grey, noisy background, with their boxes and labels.
 #include <opencv2/imgproc.hpp>
 
-#include "nn/rng.hpp"
-#include "vision/backbone_trainer.hpp"
+#include "aben/nn/rng.hpp"
+#include "aben/vision/backbone_trainer.hpp"
 
 namespace aben::vision::testing {
 

@@ -3,11 +3,12 @@
 
 #include <iostream>
 
-#include "data/dataset.hpp"
-#include "util/log.hpp"
-#include "vision/dnn_backbone.hpp"
-#include "vision/feature_cache.hpp"
-#include "vision/open_backbone.hpp"
+#include "aben/data/dataset.hpp"
+#include "aben/util/install_paths.hpp"
+#include "aben/util/log.hpp"
+#include "aben/vision/dnn_backbone.hpp"
+#include "aben/vision/feature_cache.hpp"
+#include "aben/vision/open_backbone.hpp"
 
 int main(int argc, char** argv) {
   using namespace aben;
@@ -17,9 +18,10 @@ int main(int argc, char** argv) {
   vision::FeatureCacheOptions opt;
   bool list_layers = false;
   app.add_option("--data", data_dir, "data set folder");
+  spec.path = aben::util::shipped_file("models/backbone.ckpt");
   app.add_option("--backbone", spec.path, "native checkpoint (.ckpt) or an OpenCV DNN model file")
-      ->required()
-      ->check(CLI::ExistingFile);
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
   app.add_option("--dnn-config", spec.config, "OpenCV DNN network configuration (.prototxt, .cfg, .pbtxt)");
   app.add_option("--dnn-layer", spec.layer, "OpenCV DNN output layer (default: the network's output)");
   app.add_option("--dnn-size", spec.size, "OpenCV DNN input size")->capture_default_str();

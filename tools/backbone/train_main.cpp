@@ -8,13 +8,13 @@
 #include <iostream>
 #include <sstream>
 
-#include "data/dataset.hpp"
-#include "nn/gemm.hpp"
-#include "util/log.hpp"
-#include "vision/backbone_trainer.hpp"
-#include "vision/native_backbone.hpp"
-#include "vision/dataset_crops.hpp"
-#include "vision/feature_cache.hpp"
+#include "aben/data/dataset.hpp"
+#include "aben/nn/gemm.hpp"
+#include "aben/util/log.hpp"
+#include "aben/vision/backbone_trainer.hpp"
+#include "aben/vision/native_backbone.hpp"
+#include "aben/vision/dataset_crops.hpp"
+#include "aben/vision/feature_cache.hpp"
 
 namespace {
 

@@ -16,9 +16,9 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "dds/dds.hpp"
-#include "util/log.hpp"
-#include "util/progress.hpp"
+#include "aben/dds/dds.hpp"
+#include "aben/util/log.hpp"
+#include "aben/util/progress.hpp"
 
 namespace aben::demo {
 namespace {

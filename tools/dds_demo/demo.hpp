@@ -8,7 +8,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "msg/fetch_query.hpp"
+#include "aben/msg/fetch_query.hpp"
 
 namespace aben::demo {
 

@@ -7,7 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "demo.hpp"
-#include "util/log.hpp"
+#include "aben/util/log.hpp"
 
 int main(int argc, char** argv) {
   aben::demo::PublisherConfig c;

@@ -9,11 +9,11 @@
 #include <fstream>
 #include <iostream>
 
-#include "metrics/caption_io.hpp"
-#include "metrics/corpus.hpp"
-#include "metrics/report.hpp"
-#include "metrics/scene_targets.hpp"
-#include "util/log.hpp"
+#include "aben/metrics/caption_io.hpp"
+#include "aben/metrics/corpus.hpp"
+#include "aben/metrics/report.hpp"
+#include "aben/metrics/scene_targets.hpp"
+#include "aben/util/log.hpp"
 
 namespace {
 

@@ -15,8 +15,8 @@
 #include "common/msg_json.hpp"
 #include "common/node.hpp"
 #include "common/status.hpp"
-#include "dds/dds.hpp"
-#include "util/log.hpp"
+#include "aben/dds/dds.hpp"
+#include "aben/util/log.hpp"
 
 namespace aben::inspect {
 namespace {
@@ -446,16 +446,16 @@ std::size_t play(const InspectOptions& o, const std::filesystem::path& file, con
   std::map<std::string, int> want;  // topic -> readers; "" = every topic
   {
     std::stringstream ss(p.wait_readers);
-    std::string part;
-    while (std::getline(ss, part, ',')) {
-      if (part.empty()) continue;
-      const auto eq = part.find('=');
-      const std::string t = eq == std::string::npos ? "" : part.substr(0, eq);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      if (item.empty()) continue;
+      const auto eq = item.find('=');
+      const std::string t = eq == std::string::npos ? "" : item.substr(0, eq);
       if (!t.empty()) require_aben_topic(t);
       try {
-        want[t] = std::stoi(eq == std::string::npos ? part : part.substr(eq + 1));
+        want[t] = std::stoi(eq == std::string::npos ? item : item.substr(eq + 1));
       } catch (const std::exception&) {
-        throw std::invalid_argument("--wait-readers: bad count in '" + part + "'");
+        throw std::invalid_argument("--wait-readers: bad count in '" + item + "'");
       }
     }
   }

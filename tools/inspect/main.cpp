@@ -4,7 +4,7 @@
 #include <iostream>
 
 #include "inspect/inspect.hpp"
-#include "util/log.hpp"
+#include "aben/util/log.hpp"
 
 int main(int argc, char** argv) {
   using namespace aben::inspect;

@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <iostream>
 
-#include "data/dataset.hpp"
-#include "data/simulated_dataset.hpp"
-#include "util/progress.hpp"
+#include "aben/data/dataset.hpp"
+#include "aben/data/simulated_dataset.hpp"
+#include "aben/util/progress.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"aben-sim: the simulated home-scene data set of aben"};

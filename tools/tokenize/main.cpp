@@ -4,7 +4,7 @@
 #include <iostream>
 
 #include "tokenize_tool.hpp"
-#include "util/log.hpp"
+#include "aben/util/log.hpp"
 
 int main(int argc, char** argv) {
   aben::tools::TokenizeConfig config;

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "text/wordpiece_trainer.hpp"
+#include "aben/text/wordpiece_trainer.hpp"
 
 namespace aben::tools {
 namespace {

@@ -11,7 +11,7 @@
 #include <optional>
 #include <string>
 
-#include "text/tokenizer.hpp"
+#include "aben/text/tokenizer.hpp"
 
 namespace aben::tools {
 

@@ -4,8 +4,9 @@
 
 #include <iostream>
 
-#include "train/app.hpp"
-#include "util/log.hpp"
+#include "aben/train/app.hpp"
+#include "aben/util/install_paths.hpp"
+#include "aben/util/log.hpp"
 
 int main(int argc, char** argv) {
   namespace tr = aben::train;
@@ -20,9 +21,9 @@ int main(int argc, char** argv) {
                  "data set folder (annotations.json + images/), e.g. from aben-sim; required except with --plot")
       ->check(CLI::ExistingDirectory);
   app.add_option("--out", train.train.out_dir, "output folder: best.ckpt, last.ckpt, train_log.csv, loss.png");
+  train.features.backbone = aben::util::shipped_file("models/backbone.ckpt");
   app.add_option("--backbone", train.features.backbone, "backbone checkpoint (common/vision)")
-      ->default_str("models/backbone.ckpt");
-  train.features.backbone = "models/backbone.ckpt";
+      ->capture_default_str();
   app.add_option("--features", train.features.cache,
                  "feature cache file (default: <data>/features_<backbone id>.bin)");
   app.add_option("--preset", train.train.preset, "model size: paper | cpu | tiny")

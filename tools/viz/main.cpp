@@ -5,8 +5,9 @@
 
 #include <iostream>
 
-#include "train/app.hpp"
-#include "util/log.hpp"
+#include "aben/train/app.hpp"
+#include "aben/util/install_paths.hpp"
+#include "aben/util/log.hpp"
 
 int main(int argc, char** argv) {
   namespace tr = aben::train;
@@ -14,12 +15,15 @@ int main(int argc, char** argv) {
   std::string split = "test";
   std::vector<int> visual_steps, linguistic_steps;
   CLI::App app{"Draw ABEN's visual and linguistic attention for decoded samples as PNG."};
-  app.add_option("--model", c.model, "model file (e.g. models/aben-cpu.ckpt)")->required()->check(CLI::ExistingFile);
+  c.model = aben::util::shipped_file("models/aben-cpu.ckpt");
+  app.add_option("--model", c.model, "model file (default: the shipped model)")
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
   app.add_option("--data", c.data_dir, "data set folder")->required()->check(CLI::ExistingDirectory);
   app.add_option("--out", c.out, "PNG file (one sample) or folder (<sample id>.png)")->required();
+  c.features.backbone = aben::util::shipped_file("models/backbone.ckpt");
   app.add_option("--backbone", c.features.backbone, "backbone checkpoint the model was trained with")
-      ->default_str("models/backbone.ckpt");
-  c.features.backbone = "models/backbone.ckpt";
+      ->capture_default_str();
   app.add_option("--features", c.features.cache, "feature cache file (default: <data>/features_<backbone id>.bin)");
   app.add_option("--sample", c.sample_ids, "sample id(s), e.g. img0012_t1 (default: the first of --split)");
   app.add_option("--split", split, "train | val | test")->capture_default_str();

@@ -1,4 +1,5 @@
-// ABEN training step and greedy decoding at the shapes of the PyTorch 1.13 reference figures:
+// ABEN training step and greedy decoding at the shapes of the PyTorch 1.13 reference
+// (../shared/reference/torch_aben; benchmarks/compare_pytorch.sh runs both sides in one run):
 // batch 32, 16 steps, vocabulary 1,000, 7x7x512 scene map, 512-d target and source features, for
 // the `paper` preset (H = E = G = 768, C = 512) and H = E = G = 256, C = 128 (both with the paper's
 // 2x2 pooling of the map; `--no-pool` for the unpooled 7x7 map). In the same run, as baselines:
@@ -93,8 +94,7 @@ double forward_step_flops(const AbenConfig& c, Index b) {
   return 2 * f;
 }
 
-nlohmann::json bench_config(const std::string& name, AbenConfig c, double pytorch_train, double pytorch_decode,
-                            bool quick) {
+nlohmann::json bench_config(const std::string& name, AbenConfig c, bool quick) {
   const Index B = 32, steps = 16;
   c.target_dim = c.source_dim = 512;
   c.map_channels = 512;
@@ -170,15 +170,11 @@ nlohmann::json bench_config(const std::string& name, AbenConfig c, double pytorc
   j["vab_pixels"] = P;
   j["parameters"] = store.trainable_count();
   j["train_step"] = to_json(train);
-  j["train_step"]["pytorch_s"] = pytorch_train;
-  j["train_step"]["speedup_vs_pytorch"] = pytorch_train / train.best;
   j["train_step"]["gemm_gflop"] = step_flops * 1e-9;
   j["train_step"]["achieved_gflops"] = step_flops * 1e-9 / train.best;
   j["evaluate_forward_batch32"] = to_json(forward);
   j["greedy_decode_1_sample"] = to_json(decode);
   j["greedy_decode_1_sample"]["steps"] = decoded + 1;
-  j["greedy_decode_1_sample"]["pytorch_s"] = pytorch_decode;
-  j["greedy_decode_1_sample"]["speedup_vs_pytorch"] = pytorch_decode / decode.best;
   j["beam5_decode_1_sample"] = to_json(beam);
   j["greedy_decode_batch32"] = to_json(decode_batch);
   j["baseline_vab_conv3x3_fwd_bwd"] = to_json(conv_t);
@@ -212,26 +208,23 @@ int main(int argc, char** argv) {
   out["benchmark"] = "model";
   out["load_average_1min_before"] = load_average();
   out["gemm_threads"] = nn::gemm_threads();
+  out["gemm_backend"] = nn::eigen_kernels_chosen() ? "eigen" : "openblas";
   AbenConfig paper = AbenConfig::preset("paper");
   paper.vab_avg_pool = pool;
   AbenConfig small = AbenConfig::preset("cpu");
   small.hidden = small.embed = small.gen_hidden = 256;
   small.vab_channels = 128;
   small.vab_avg_pool = pool;
-  // PyTorch 1.13, 2 CPU threads, same shapes (the task's reference figures).
-  if (only.empty() || only == "paper") out["results"].push_back(bench_config("paper", paper, 7.06, 0.446, quick));
-  if (only.empty() || only == "H256_C128")
-    out["results"].push_back(bench_config("H256_C128", small, 1.05, 0.074, quick));
-  if (only == "cpu") {
-    AbenConfig cpu = AbenConfig::preset("cpu");  // the preset as shipped (no PyTorch figure)
-    out["results"].push_back(bench_config("cpu", cpu, 0, 0, quick));
-  }
+  // The PyTorch side is measured beside this one, in the same run: benchmarks/compare_pytorch.sh.
+  if (only.empty() || only == "paper") out["results"].push_back(bench_config("paper", paper, quick));
+  if (only.empty() || only == "H256_C128") out["results"].push_back(bench_config("H256_C128", small, quick));
+  if (only == "cpu") out["results"].push_back(bench_config("cpu", AbenConfig::preset("cpu"), quick));
   if (custom_h > 0) {
     AbenConfig c = AbenConfig::preset("cpu");
     c.hidden = c.embed = c.gen_hidden = custom_h;
     c.vab_channels = custom_c;
     c.vab_avg_pool = pool;
-    out["results"].push_back(bench_config("custom", c, 0, 0, quick));
+    out["results"].push_back(bench_config("custom", c, quick));
   }
   out["load_average_1min_after"] = load_average();
   std::cout << out.dump(2) << std::endl;

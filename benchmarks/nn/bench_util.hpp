@@ -48,34 +48,23 @@ inline double load_average() {
 // FP32 FMA throughput of one thread: 12 independent accumulators of 16 (AVX-512) or 8 (AVX2)
 // floats. Each kernel is compiled for its own ISA (function-level target) and only called after
 // a run-time check, so the benchmark builds and runs on any x86-64.
-__attribute__((target("avx512f"))) inline float fma_chains_avx512(long iters) {
+// `lanes` receives the 12 accumulators (12 * width floats), summed by the caller.
+__attribute__((target("avx512f"))) inline void fma_chains_avx512(long iters, float* lanes) {
   __m512 acc[12];
   for (auto& v : acc) v = _mm512_set1_ps(1.0f);
   const __m512 m = _mm512_set1_ps(0.999999f), c = _mm512_set1_ps(1e-7f);
   for (long i = 0; i < iters; ++i)
     for (auto& v : acc) v = _mm512_fmadd_ps(v, m, c);
-  float sink = 0;
-  alignas(64) float out[16];  // not _mm512_reduce_add_ps: GCC 12's header warns inside it (PR 105593)
-  for (auto& v : acc) {
-    _mm512_store_ps(out, v);
-    for (float f : out) sink += f;
-  }
-  return sink;
+  for (int i = 0; i < 12; ++i) _mm512_storeu_ps(lanes + 16 * i, acc[i]);
 }
 
-__attribute__((target("avx2,fma"))) inline float fma_chains_avx2(long iters) {
+__attribute__((target("avx2,fma"))) inline void fma_chains_avx2(long iters, float* lanes) {
   __m256 acc[12];
   for (auto& v : acc) v = _mm256_set1_ps(1.0f);
   const __m256 m = _mm256_set1_ps(0.999999f), c = _mm256_set1_ps(1e-7f);
   for (long i = 0; i < iters; ++i)
     for (auto& v : acc) v = _mm256_fmadd_ps(v, m, c);
-  float sink = 0;
-  alignas(32) float out[8];
-  for (auto& v : acc) {
-    _mm256_store_ps(out, v);
-    for (float f : out) sink += f;
-  }
-  return sink;
+  for (int i = 0; i < 12; ++i) _mm256_storeu_ps(lanes + 8 * i, acc[i]);
 }
 
 // Whether this CPU runs the FMA kernel of `Width` floats.
@@ -87,9 +76,13 @@ inline bool cpu_has_fma_width() {
 
 template <int Width>
 inline double fma_gflops_one_thread(long iters) {
+  float lanes[12 * 16];
   const auto a = std::chrono::steady_clock::now();
-  const float sink = Width == 16 ? fma_chains_avx512(iters) : fma_chains_avx2(iters);
+  if constexpr (Width == 16) fma_chains_avx512(iters, lanes);
+  else fma_chains_avx2(iters, lanes);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+  float sink = 0;  // used, so the chains are not optimised away
+  for (int i = 0; i < 12 * Width; ++i) sink += lanes[i];
   volatile float keep = sink;
   (void)keep;
   return 12.0 * Width * 2.0 * static_cast<double>(iters) / s * 1e-9;

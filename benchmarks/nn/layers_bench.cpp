@@ -72,7 +72,8 @@ int main(int argc, char** argv) {
     LstmStepCache<float> cache;
     double flops = 0;
     for (Index l = 0; l < 3; ++l) flops += 2.0 * 4 * H * ((l == 0 ? E : H) + H) * B;
-    const std::string tag = "H" + std::to_string(H) + "_E768_B32";
+    std::string tag = "H";  // appended: GCC 12 warns falsely on "H" + std::string (PR 105651)
+    tag += std::to_string(H) + "_E768_B32";
     out["layers"].push_back(
         measure("lstm3_step_forward_" + tag, flops, [&] { lstm.step_forward(x, s, next, &cache); }, min_s));
     const Mat<float> dh = random(H, B, rng);
@@ -92,7 +93,8 @@ int main(int argc, char** argv) {
     const Mat<float> x = random(C, 49 * B, rng);
     Conv2d<float>::Cache cache;
     const double flops = 2.0 * C * 9 * C * 49 * B;
-    const std::string tag = "C" + std::to_string(C) + "_7x7_B32";
+    std::string tag = "C";  // appended: GCC 12 warns falsely on "C" + std::string (PR 105651)
+    tag += std::to_string(C) + "_7x7_B32";
     out["layers"].push_back(measure("conv3x3_forward_" + tag, flops, [&] { conv.forward(x, in, &cache); }, min_s));
     const Mat<float> dy = random(C, 49 * B, rng);
     conv.forward(x, in, &cache);

@@ -25,7 +25,11 @@ TEST(ParamStore, TensorsShareOneContiguousBufferWithGradientsBeside) {
 TEST(ParamStore, HandlesStayValidWhenLaterTensorsGrowTheBuffer) {
   ParamStore<double> store(1);
   auto a = store.add("a", 2, 2, Init::constant(3.0));
-  for (int i = 0; i < 50; ++i) store.add("t" + std::to_string(i), 100, 10, Init::zeros());
+  for (int i = 0; i < 50; ++i) {
+    std::string name = "t";  // appended: GCC 12 warns falsely on "t" + std::string (PR 105651)
+    name += std::to_string(i);
+    store.add(name, 100, 10, Init::zeros());
+  }
   EXPECT_EQ(a.value()(1, 1), 3.0);
   EXPECT_EQ(store.find("a").value().data(), store.values());
 }

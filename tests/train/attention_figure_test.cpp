@@ -13,7 +13,7 @@ AttentionFigureInput make_input(int steps, int n) {
   in.scene_bgr = cv::Mat(480, 640, CV_8UC3, cv::Scalar(90, 120, 150));
   in.target = {100, 120, 60, 80};
   in.source = {50, 200, 400, 200};
-  for (int s = 0; s < steps; ++s) in.step_tokens.push_back("w" + std::to_string(s));
+  for (int s = 0; s < steps; ++s) in.step_tokens.push_back(std::to_string(s).insert(0, 1, 'w'));
   in.generated = "bring me the blue glass";
   in.references = {"take the blue glass", "bring the glass"};
   in.map_h = 7;

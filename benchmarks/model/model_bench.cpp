@@ -216,8 +216,9 @@ int main(int argc, char** argv) {
   small.vab_channels = 128;
   small.vab_avg_pool = pool;
   // The PyTorch side is measured beside this one, in the same run: benchmarks/compare_pytorch.sh.
-  if (only.empty() || only == "paper") out["results"].push_back(bench_config("paper", paper, quick));
-  if (only.empty() || only == "H256_C128") out["results"].push_back(bench_config("H256_C128", small, quick));
+  const bool defaults = only.empty() && custom_h == 0;  // --custom alone runs only the custom sizes
+  if (defaults || only == "paper") out["results"].push_back(bench_config("paper", paper, quick));
+  if (defaults || only == "H256_C128") out["results"].push_back(bench_config("H256_C128", small, quick));
   if (only == "cpu") out["results"].push_back(bench_config("cpu", AbenConfig::preset("cpu"), quick));
   if (custom_h > 0) {
     AbenConfig c = AbenConfig::preset("cpu");

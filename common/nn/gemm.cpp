@@ -4,6 +4,7 @@
 
 #include "aben/nn/parallel.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -23,6 +24,10 @@ constexpr bool kEigenNative = true;
 
 // Products below this many flops are not worth waking the helper thread for.
 constexpr double kSplitMinFlops = 4e6;
+// Matrix-vector products (greedy decoding of one sample) are memory-bound: Eigen's one thread
+// streams the weights ~10% faster than OpenBLAS on the AVX2 machine (docs/performance.md), so
+// they stay on Eigen even where OpenBLAS wins. From a few columns on (beam 5) OpenBLAS wins.
+constexpr Index kNarrowMaxSide = 1;
 
 WorkerPair& worker_pair() {
   static WorkerPair pair;
@@ -117,30 +122,48 @@ bool eigen_wins_on_this_machine() {
 #endif
 }
 
-// The machine-wide choice: ABEN_GEMM=eigen|openblas overrides the rule above. Logged once.
-bool use_eigen_kernels() {
-  static const bool eigen = [] {
-    bool choice = eigen_wins_on_this_machine();
+// How kAuto splits the products between the backends, decided once per process.
+enum class GemmPolicy {
+  kEigen,              // every product on Eigen (one thread, or split over both cores)
+  kOpenBlas,           // every product on OpenBLAS
+  kOpenBlasButNarrow,  // OpenBLAS, but matrix-vector products on Eigen's one thread
+};
+
+// The machine's policy; ABEN_GEMM=eigen|openblas forces one backend for every product. Logged
+// once to stderr.
+GemmPolicy gemm_policy() {
+  static const GemmPolicy policy = [] {
+    GemmPolicy p = eigen_wins_on_this_machine() ? GemmPolicy::kEigen
+                   : kEigenNative              ? GemmPolicy::kOpenBlasButNarrow
+                                               : GemmPolicy::kOpenBlas;
     const char* why = kEigenNative ? "this CPU and build" : "EIGEN_USE_BLAS";
     if (const char* env = std::getenv("ABEN_GEMM"); env && *env) {
       const std::string v = env;
-      if (v == "eigen") choice = kEigenNative;
-      else if (v == "openblas") choice = false;
+      if (v == "eigen") p = kEigenNative ? GemmPolicy::kEigen : GemmPolicy::kOpenBlas;
+      else if (v == "openblas") p = GemmPolicy::kOpenBlas;
       else throw std::invalid_argument("ABEN_GEMM=\"" + v + "\": expected eigen or openblas");
       why = "ABEN_GEMM";
     }
-    std::fprintf(stderr, "aben: matrix products use %s (%s)\n", choice ? "Eigen's kernels" : "OpenBLAS", why);
-    return choice;
+    const char* what = p == GemmPolicy::kEigen      ? "Eigen's kernels"
+                       : p == GemmPolicy::kOpenBlas ? "OpenBLAS"
+                                                    : "OpenBLAS, matrix-vector ones Eigen";
+    std::fprintf(stderr, "aben: matrix products use %s (%s)\n", what, why);
+    return p;
   }();
-  return eigen;
+  return policy;
 }
 
 }  // namespace
 
-bool eigen_kernels_chosen() { return use_eigen_kernels(); }
+bool eigen_kernels_chosen() { return gemm_policy() == GemmPolicy::kEigen; }
 
 GemmBackend choose_backend(Index m, Index n, Index k) {
-  if (!use_eigen_kernels()) return GemmBackend::kBlas;
+  switch (gemm_policy()) {
+    case GemmPolicy::kOpenBlas: return GemmBackend::kBlas;
+    case GemmPolicy::kOpenBlasButNarrow:
+      return std::min(m, n) <= kNarrowMaxSide ? GemmBackend::kEigen : GemmBackend::kBlas;
+    case GemmPolicy::kEigen: break;
+  }
   const double flops = 2.0 * static_cast<double>(m) * static_cast<double>(n) * static_cast<double>(k);
   return flops >= kSplitMinFlops ? GemmBackend::kEigenSplit : GemmBackend::kEigen;
 }

@@ -19,8 +19,9 @@ enum class GemmBackend {
 // True when this build's Eigen products use Eigen's own kernels (EIGEN_USE_BLAS not defined,
 // CMake option ABEN_EIGEN_USE_BLAS=OFF); otherwise kEigen / kEigenSplit are OpenBLAS too.
 bool eigen_kernels_are_native();
-// True when kAuto uses Eigen's kernels on this machine: only where they were compiled for
-// AVX-512 and the CPU has it; otherwise OpenBLAS, whose kernels follow the CPU at run time.
+// True when kAuto uses Eigen's kernels for every product on this machine: only where they were
+// compiled for AVX-512 and the CPU has it; otherwise OpenBLAS, whose kernels follow the CPU at
+// run time, takes every product but the matrix-vector ones (one row or one column).
 // ABEN_GEMM=eigen|openblas overrides the choice; it is logged once to stderr.
 bool eigen_kernels_chosen();
 const char* gemm_backend_name(GemmBackend backend);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <thread>
 #include <tuple>
 #include <vector>
@@ -61,6 +62,11 @@ TEST(Gemm, AutoPicksABackendForEveryShape) {
     EXPECT_TRUE(eigen_kernels_are_native());
     EXPECT_EQ(small, GemmBackend::kEigen);
     EXPECT_EQ(big, GemmBackend::kEigenSplit);
+  } else if (eigen_kernels_are_native() && std::getenv("ABEN_GEMM") == nullptr) {
+    EXPECT_EQ(choose_backend(3072, 1, 1536), GemmBackend::kEigen);  // matrix-vector: Eigen's one thread
+    EXPECT_EQ(choose_backend(1, 1000, 768), GemmBackend::kEigen);
+    EXPECT_EQ(small, GemmBackend::kBlas);
+    EXPECT_EQ(big, GemmBackend::kBlas);
   } else {
     EXPECT_EQ(small, GemmBackend::kBlas);
     EXPECT_EQ(big, GemmBackend::kBlas);

@@ -9,6 +9,8 @@
 # ROUNDS=2 by default); each figure is the best of its side over the rounds, with the spread
 # (worst best / best best). Prints one JSON document (benchmarks/compare_pytorch.py).
 #   ROUNDS=2 TORCH_DIR=../shared/reference/torch_aben ABEN_BUILD=build bash benchmarks/compare_pytorch.sh
+# QUICK=1 makes a short check of the script itself (model_bench --quick, 1 timed torch step):
+# its figures are too short to report.
 # Needs Debian's python3-torch (/usr/bin/python3) and a built model_bench.
 set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -17,6 +19,11 @@ ROUNDS="${ROUNDS:-2}"
 TORCH_DIR="${TORCH_DIR:-$ROOT/../shared/reference/torch_aben}"
 ABEN_BUILD="${ABEN_BUILD:-$ROOT/build}"
 TORCH_ARGS="${TORCH_ARGS:---warmup 2 --steps 4 --reps 20}"
+BENCH_ARGS=()
+if [ "${QUICK:-0}" = 1 ]; then
+  BENCH_ARGS=(--quick)
+  TORCH_ARGS="--warmup 1 --steps 1 --reps 3"
+fi
 BENCH="$ABEN_BUILD/bin/model_bench"
 [ -x "$BENCH" ] || { echo "compare_pytorch.sh: $BENCH is missing (build aben first)" >&2; exit 1; }
 [ -f "$TORCH_DIR/bench.py" ] || { echo "compare_pytorch.sh: no bench.py in $TORCH_DIR (set TORCH_DIR)" >&2; exit 1; }
@@ -28,9 +35,9 @@ trap 'rm -rf "$WORK"' EXIT
 
 run_aben() {
   local r=$1
-  "$BENCH" --only paper >"$WORK/aben_paper_pooled_$r.json"
-  "$BENCH" --only paper --no-pool >"$WORK/aben_paper_unpooled_$r.json"
-  "$BENCH" --custom 256 128 --no-pool >"$WORK/aben_small_$r.json"
+  "$BENCH" "${BENCH_ARGS[@]}" --only paper >"$WORK/aben_paper_pooled_$r.json"
+  "$BENCH" "${BENCH_ARGS[@]}" --only paper --no-pool >"$WORK/aben_paper_unpooled_$r.json"
+  "$BENCH" "${BENCH_ARGS[@]}" --custom 256 128 --no-pool >"$WORK/aben_small_$r.json"
 }
 run_torch() {
   local r=$1

@@ -25,9 +25,9 @@ ABEN_DEBIAN_PACKAGES=(
   libstemmer-dev wordnet-base libicu-dev
   procps
 )
-# Only for the tests: network namespaces (iproute2), git for the clean-clone checks, and what
-# `cpack -G DEB` runs to compute the .deb's Depends (dpkg-shlibdeps from dpkg-dev, file).
-ABEN_TEST_DEBIAN_PACKAGES=(iproute2 git dpkg-dev file)
+# Only for the tests: network namespaces (iproute2), and what `cpack -G DEB` runs to compute the
+# .deb's Depends (dpkg-shlibdeps from dpkg-dev, file).
+ABEN_TEST_DEBIAN_PACKAGES=(iproute2 dpkg-dev file)
 
 # aben_install_packages [--tests]: installs what is missing (apt-get, as root or with sudo).
 aben_install_packages() {

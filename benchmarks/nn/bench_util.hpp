@@ -47,7 +47,8 @@ inline double load_average() {
 
 // FP32 FMA throughput of one thread: 12 independent accumulators of 16 (AVX-512) or 8 (AVX2)
 // floats. Each kernel is compiled for its own ISA (function-level target) and only called after
-// a run-time check, so the benchmark builds and runs on any x86-64.
+// a run-time check (cpu_has_fma_width), so the benchmark builds and runs on any x86-64 and needs
+// no #if __AVX512F__ / __FMA__ guard: a portable build still measures the AVX-512 peak.
 // `lanes` receives the 12 accumulators (12 * width floats), summed by the caller.
 __attribute__((target("avx512f"))) inline void fma_chains_avx512(long iters, float* lanes) {
   __m512 acc[12];

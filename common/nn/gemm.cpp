@@ -112,8 +112,8 @@ namespace {
 
 // Eigen's kernels are fixed at compile time; OpenBLAS (Debian's is DYNAMIC_ARCH) picks its
 // kernels for the CPU it runs on. Measured in benchmarks/nn (docs/performance.md): Eigen's own
-// kernels win only where they were compiled for AVX-512 and run on it; on AVX2 machines, and
-// in portable builds (SSE2 Eigen), OpenBLAS wins at every shape.
+// kernels win only where they were compiled for AVX-512 and run on it; on the AVX2 machine
+// OpenBLAS won 9 of 10 GEMM shapes, and portable builds give Eigen only SSE2.
 bool eigen_wins_on_this_machine() {
 #if defined(__AVX512F__)
   return kEigenNative && __builtin_cpu_supports("avx512f");

@@ -25,9 +25,11 @@ ABEN_DEBIAN_PACKAGES=(
   libstemmer-dev wordnet-base libicu-dev
   procps
 )
-# Only for the tests: network namespaces (iproute2), and what `cpack -G DEB` runs to compute the
-# .deb's Depends (dpkg-shlibdeps from dpkg-dev, file).
-ABEN_TEST_DEBIAN_PACKAGES=(iproute2 dpkg-dev file)
+# Only for the tests: network namespaces (iproute2), what `cpack -G DEB` runs to compute the
+# .deb's Depends (dpkg-shlibdeps from dpkg-dev, file), and torchvision's ResNet-50 with OpenCV's
+# Python binding for the check of the ONNX backbone (tests/vision/resnet50_test.py; torch is also
+# benchmarks/compare_pytorch.sh's reference).
+ABEN_TEST_DEBIAN_PACKAGES=(iproute2 dpkg-dev file python3-torch python3-torchvision python3-opencv python3-numpy)
 
 # aben_install_packages [--tests]: installs what is missing (apt-get, as root or with sudo).
 aben_install_packages() {

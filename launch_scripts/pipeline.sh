@@ -13,6 +13,8 @@
 #   DATA=data/sim  MODEL=models/aben-cpu.ckpt  BACKBONE=models/backbone.ckpt  SPLIT=test
 #   LIMIT=0 (all queries)  BEAM=3  OUT=runs/pipeline-<time>  VIZ_COUNT=3  RATE=0 (as fast as possible)
 #   DECODERS=1  ENCODERS=1
+#   BACKBONE_LAYER, BACKBONE_CONFIG: for an OpenCV DNN backbone (BACKBONE=resnet50.onnx), the
+#   layer and configuration file the model was trained with (aben-train --backbone-layer ...)
 # Extra arguments go to aben-capture.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
@@ -45,6 +47,9 @@ if [ ! -f "$DATA/annotations.json" ]; then
   "$ABEN_BIN/aben-sim" --out "$DATA"
 fi
 mkdir -p "$OUT"
+backbone=(--backbone "$BACKBONE")
+[ -z "${BACKBONE_LAYER:-}" ] || backbone+=(--backbone-layer "$BACKBONE_LAYER")
+[ -z "${BACKBONE_CONFIG:-}" ] || backbone+=(--backbone-config "$BACKBONE_CONFIG")
 
 aben_trap_cleanup  # common.sh: stops every process in PIDS on exit, Ctrl-C or failure
 
@@ -55,7 +60,7 @@ echo "pipeline.sh: run $RUN_ID, split $SPLIT of $DATA, model $MODEL; logs in $OU
 METRICS_PID=$!
 PIDS+=("$METRICS_PID")
 for i in $(seq "$ENCODERS"); do
-  "$ABEN_BIN/aben-encoder" "${common[@]}" --instance "encoder#$i" --backbone "$BACKBONE" 2>"$OUT/encoder$i.log" &
+  "$ABEN_BIN/aben-encoder" "${common[@]}" --instance "encoder#$i" "${backbone[@]}" 2>"$OUT/encoder$i.log" &
   PIDS+=($!)
 done
 for i in $(seq "$DECODERS"); do
@@ -86,7 +91,7 @@ echo
 echo "pipeline.sh: per-query results: $RESULTS"
 echo "pipeline.sh: report: $OUT/$RUN_ID/report.json, $OUT/$RUN_ID/report.csv"
 if [ "$VIZ_COUNT" -gt 0 ] && [ -x "$ABEN_BIN/aben-viz" ]; then
-  if "$ABEN_BIN/aben-viz" --model "$MODEL" --backbone "$BACKBONE" --data "$DATA" --split "$SPLIT" \
+  if "$ABEN_BIN/aben-viz" --model "$MODEL" "${backbone[@]}" --data "$DATA" --split "$SPLIT" \
        --count "$VIZ_COUNT" --out "$OUT/attention" >"$OUT/viz.out" 2>"$OUT/viz.log"; then
     echo "pipeline.sh: attention pictures:"
     sed 's/^/  /' "$OUT/viz.out"

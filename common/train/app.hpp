@@ -15,14 +15,16 @@
 #include "aben/train/batching.hpp"
 #include "aben/train/evaluate.hpp"
 #include "aben/train/trainer.hpp"
+#include "aben/vision/open_backbone.hpp"
 
 namespace aben::train {
 
-// Where the backbone features come from: a backbone checkpoint and the feature cache file.
+// Where the backbone features come from: a backbone (a native checkpoint or an OpenCV DNN model
+// cut at a layer) and the feature cache file.
 struct FeatureSourceOptions {
-  std::filesystem::path backbone;  // native backbone checkpoint (common/vision)
-  std::filesystem::path cache;     // feature cache file (built when missing or stale); empty:
-                                   // <data dir>/features_<backbone id>.bin
+  vision::BackboneSpec backbone;
+  std::filesystem::path cache;  // feature cache file (built when missing or stale); empty:
+                                // <data dir>/features_<backbone id>.bin
 };
 
 // Loads the backbone and the feature cache (building / rebuilding it when needed) and returns

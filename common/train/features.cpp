@@ -5,17 +5,18 @@
 #include "aben/train/features.hpp"
 #include "aben/util/log.hpp"
 #include "aben/vision/feature_cache.hpp"
-#include "aben/vision/native_backbone.hpp"
+#include "aben/vision/open_backbone.hpp"
 
 namespace aben::train {
 
 FeatureTable load_feature_table(const data::Dataset& ds, const FeatureSourceOptions& options) {
-  if (options.backbone.empty()) throw std::invalid_argument("features: no backbone checkpoint given (--backbone)");
-  if (!std::filesystem::exists(options.backbone))
-    throw std::invalid_argument("features: backbone checkpoint " + options.backbone.string() + " does not exist");
-  auto backbone = vision::NativeBackbone::load(options.backbone);
+  const auto& file = options.backbone.path;
+  if (file.empty()) throw std::invalid_argument("features: no backbone given (--backbone)");
+  if (!std::filesystem::exists(file))
+    throw std::invalid_argument("features: backbone file " + file.string() + " does not exist");
+  auto backbone = vision::open_backbone(options.backbone);
   const std::filesystem::path path =
-      options.cache.empty() ? ds.root() / ("features_" + backbone->id() + ".bin") : options.cache;
+      options.cache.empty() ? ds.root() / vision::default_cache_file_name(backbone->id()) : options.cache;
   vision::FeatureCache cache = vision::load_or_build(ds, *backbone, path);
   return feature_table_from_cache(std::move(cache), ds, "feature cache " + path.string());
 }

@@ -1,6 +1,7 @@
 aben_add_library(aben_vision
   SOURCES
     backbone.cpp
+    backbone_options.cpp
     backbone_trainer.cpp
     dataset_crops.cpp
     dnn_backbone.cpp
@@ -11,3 +12,5 @@ aben_add_library(aben_vision
     preprocess.cpp
   LIBS aben_nn aben_util aben_data opencv_core opencv_imgproc opencv_imgcodecs opencv_dnn
        nlohmann_json::nlohmann_json Threads::Threads)
+# CLI11 is header-only and only backbone_options.cpp sees it: installed users need not have it.
+target_link_libraries(aben_vision PRIVATE $<BUILD_INTERFACE:CLI11::CLI11>)

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cctype>
 #include <condition_variable>
 #include <cstring>
 #include <deque>
@@ -283,6 +284,16 @@ std::string read_all(const fs::path& path) {
 }
 
 }  // namespace
+
+std::string default_cache_file_name(const std::string& backbone_id) {
+  std::string name = "features_";
+  for (const char ch : backbone_id) {
+    const bool safe = std::isalnum(static_cast<unsigned char>(ch)) || ch == '@' || ch == '.' || ch == '_' || ch == '-';
+    name += safe ? ch : '_';
+  }
+  name += ".bin";
+  return name;
+}
 
 void write_feature_cache(const FeatureCache& c, const fs::path& path) {
   const std::string header = header_json(c).dump();

@@ -78,6 +78,10 @@ FeatureCache read_feature_cache(const std::filesystem::path& path);
 // Reads only the header (backbone id, data hash, sizes; no feature arrays, no checksum).
 FeatureCache read_feature_cache_header(const std::filesystem::path& path);
 
+// "features_<backbone id>.bin" with every character outside [A-Za-z0-9@._-] replaced by '_': an
+// OpenCV DNN id holds the layer name ("onnx_node!/layer4/...") and must not make folders.
+std::string default_cache_file_name(const std::string& backbone_id);
+
 FeatureCache load_or_build(const data::Dataset& dataset, Backbone& backbone, const std::filesystem::path& path,
                            const FeatureCacheOptions& options = {});
 

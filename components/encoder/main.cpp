@@ -7,6 +7,7 @@
 #include "common/options.hpp"
 #include "encoder/encoder.hpp"
 #include "aben/util/install_paths.hpp"
+#include "aben/vision/backbone_options.hpp"
 
 int main(int argc, char** argv) {
   using namespace aben::encoder;
@@ -15,13 +16,7 @@ int main(int argc, char** argv) {
   CLI::App app{"aben-encoder: FetchQuery -> EncodedFeatures (backbone crops + scene map, raw x_rel)"};
   aben::component::add_common_options(app, cfg.common);
   cfg.backbone.path = aben::util::shipped_file("models/backbone.ckpt");
-  app.add_option("--backbone", cfg.backbone.path,
-                 "Backbone: a native checkpoint (.ckpt) or an OpenCV DNN model (default: the shipped one)")
-      ->capture_default_str();
-  app.add_option("--backbone-config", cfg.backbone.config, "OpenCV DNN: .prototxt / .cfg / .pbtxt");
-  app.add_option("--backbone-layer", cfg.backbone.layer, "OpenCV DNN: output layer");
-  app.add_option("--backbone-size", cfg.backbone.size, "OpenCV DNN: input size")->capture_default_str();
-  app.add_flag("--backbone-bgr", cfg.backbone.bgr, "OpenCV DNN: the model expects BGR input");
+  aben::vision::add_backbone_options(app, cfg.backbone);
   app.add_option("--max-side", cfg.limits.max_side, "Reject images with a side above N pixels")->capture_default_str();
   app.add_option("--dead-after", dead_after, "Seconds without heartbeat before a peer encoder counts as dead")
       ->capture_default_str();

@@ -23,7 +23,7 @@ TEST(Evaluate, DecodesASplitAndWritesPredictionsAndScores) {
   aben::train::EvaluateCommand c;
   c.model = opt.out_dir / "best.ckpt";
   c.data_dir = w.data_dir;
-  c.features.backbone = w.backbone;
+  c.features.backbone.path = w.backbone;
   c.features.cache = w.root / "features.bin";
   c.split = aben::data::Split::kTest;
   c.progress = false;
@@ -61,9 +61,9 @@ TEST(Evaluate, DecodesASplitAndWritesPredictionsAndScores) {
   cnn.crop_size = 16;
   aben::vision::CropClassifier different(cnn, w.ds.object_kinds(), w.ds.colours(),
                                          aben::vision::Normalization::centred(), 99);
-  other.features.backbone = w.root / "other.ckpt";
+  other.features.backbone.path = w.root / "other.ckpt";
   other.features.cache = w.root / "other_features.bin";
-  different.save(other.features.backbone);
+  different.save(other.features.backbone.path);
   EXPECT_THROW(aben::train::run_evaluate_command(other), std::runtime_error);
 }
 

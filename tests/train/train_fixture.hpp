@@ -46,7 +46,7 @@ struct TinyWorld {
     backbone = root / "backbone.ckpt";
     classifier.save(backbone);
     FeatureSourceOptions fo;
-    fo.backbone = backbone;
+    fo.backbone.path = backbone;
     fo.cache = root / "features.bin";
     features = load_feature_table(ds, fo);
   }

@@ -54,6 +54,14 @@ FeatureCacheOptions quiet() {
   return o;
 }
 
+TEST(FeatureCacheFileName, KeepsNativeIdsAndMakesDnnIdsOneFileName) {
+  EXPECT_EQ(default_cache_file_name("native-cnn@942ce812be040138"), "features_native-cnn@942ce812be040138.bin");
+  // An OpenCV DNN id holds the layer name, with '/', ':' and '!'.
+  const std::string name = default_cache_file_name("dnn:resnet50.onnx:onnx_node!/layer4/layer4.0/relu_1/Relu@0a1b");
+  EXPECT_EQ(name, "features_dnn_resnet50.onnx_onnx_node__layer4_layer4.0_relu_1_Relu@0a1b.bin");
+  EXPECT_EQ(fs::path(name).filename().string(), name);
+}
+
 TEST_F(FeatureCacheTest, BuildMatchesDirectBackboneCallsAndRoundTrips) {
   NativeBackbone bb(small_cnn());
   const FeatureCache c = build_feature_cache(ds_, bb, quiet());

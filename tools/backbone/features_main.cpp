@@ -6,6 +6,7 @@
 #include "aben/data/dataset.hpp"
 #include "aben/util/install_paths.hpp"
 #include "aben/util/log.hpp"
+#include "aben/vision/backbone_options.hpp"
 #include "aben/vision/dnn_backbone.hpp"
 #include "aben/vision/feature_cache.hpp"
 #include "aben/vision/open_backbone.hpp"
@@ -19,13 +20,9 @@ int main(int argc, char** argv) {
   bool list_layers = false;
   app.add_option("--data", data_dir, "data set folder");
   spec.path = aben::util::shipped_file("models/backbone.ckpt");
-  app.add_option("--backbone", spec.path, "native checkpoint (.ckpt) or an OpenCV DNN model file")
-      ->check(CLI::ExistingFile)
-      ->capture_default_str();
-  app.add_option("--dnn-config", spec.config, "OpenCV DNN network configuration (.prototxt, .cfg, .pbtxt)");
-  app.add_option("--dnn-layer", spec.layer, "OpenCV DNN output layer (default: the network's output)");
-  app.add_option("--dnn-size", spec.size, "OpenCV DNN input size")->capture_default_str();
-  app.add_flag("--dnn-bgr", spec.bgr, "the OpenCV DNN model expects BGR input");
+  vision::BackboneOptionNames names;
+  names.alias_prefixes = {"dnn"};  // the options' first spelling
+  vision::add_backbone_options(app, spec, names);
   app.add_flag("--list-layers", list_layers, "print the layer names of an OpenCV DNN model and exit");
   app.add_option("--out", out, "feature cache file");
   app.add_flag("--rebuild", opt.rebuild, "recompute even if the cache is valid (or corrupt)");

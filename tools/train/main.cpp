@@ -1,5 +1,5 @@
-// aben-train: trains ABEN on a data set (paper Section V-B settings by default), or, with
-// --evaluate, decodes a split with a trained model and scores it.
+// aben-train: trains ABEN on a data set (the cpu preset by default; --preset paper for Section
+// V-B's settings), or, with --evaluate, decodes a split with a trained model and scores it.
 #include <CLI/CLI.hpp>
 
 #include <iostream>
@@ -7,6 +7,7 @@
 #include "aben/train/app.hpp"
 #include "aben/util/install_paths.hpp"
 #include "aben/util/log.hpp"
+#include "aben/vision/backbone_options.hpp"
 
 int main(int argc, char** argv) {
   namespace tr = aben::train;
@@ -21,9 +22,8 @@ int main(int argc, char** argv) {
                  "data set folder (annotations.json + images/), e.g. from aben-sim; required except with --plot")
       ->check(CLI::ExistingDirectory);
   app.add_option("--out", train.train.out_dir, "output folder: best.ckpt, last.ckpt, train_log.csv, loss.png");
-  train.features.backbone = aben::util::shipped_file("models/backbone.ckpt");
-  app.add_option("--backbone", train.features.backbone, "backbone checkpoint (common/vision)")
-      ->capture_default_str();
+  train.features.backbone.path = aben::util::shipped_file("models/backbone.ckpt");
+  aben::vision::add_backbone_options(app, train.features.backbone);
   app.add_option("--features", train.features.cache,
                  "feature cache file (default: <data>/features_<backbone id>.bin)");
   app.add_option("--preset", train.train.preset, "model size: paper | cpu | tiny")

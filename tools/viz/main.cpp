@@ -8,6 +8,7 @@
 #include "aben/train/app.hpp"
 #include "aben/util/install_paths.hpp"
 #include "aben/util/log.hpp"
+#include "aben/vision/backbone_options.hpp"
 
 int main(int argc, char** argv) {
   namespace tr = aben::train;
@@ -21,9 +22,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--data", c.data_dir, "data set folder")->required()->check(CLI::ExistingDirectory);
   app.add_option("--out", c.out, "PNG file (one sample) or folder (<sample id>.png)")->required();
-  c.features.backbone = aben::util::shipped_file("models/backbone.ckpt");
-  app.add_option("--backbone", c.features.backbone, "backbone checkpoint the model was trained with")
-      ->capture_default_str();
+  c.features.backbone.path = aben::util::shipped_file("models/backbone.ckpt");
+  aben::vision::BackboneOptionNames names;
+  names.backbone_help = "the backbone the model was trained with (default: the shipped one)";
+  aben::vision::add_backbone_options(app, c.features.backbone, names);
   app.add_option("--features", c.features.cache, "feature cache file (default: <data>/features_<backbone id>.bin)");
   app.add_option("--sample", c.sample_ids, "sample id(s), e.g. img0012_t1 (default: the first of --split)");
   app.add_option("--split", split, "train | val | test")->capture_default_str();

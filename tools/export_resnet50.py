@@ -39,10 +39,20 @@ def make_model(weights, seed):
     torch.manual_seed(seed)  # torchvision initialises from the global generator
     model = torchvision.models.resnet50(weights=None)
     if weights:
-        state = torch.load(weights, map_location="cpu")
-        if isinstance(state, dict) and "state_dict" in state:
+        try:
+            state = torch.load(weights, map_location="cpu")
+        except Exception as e:  # not a torch file at all
+            sys.exit(f"export_resnet50: {weights}: cannot be read by torch.load: {e}")
+        if not isinstance(state, dict):
+            sys.exit(f"export_resnet50: {weights}: holds a {type(state).__name__}, not a state_dict")
+        if "state_dict" in state:
             state = state["state_dict"]
-        missing, unexpected = model.load_state_dict(state, strict=False)
+        # Saved from nn.DataParallel: every key starts with "module.".
+        state = {k[len("module."):] if k.startswith("module.") else k: v for k, v in state.items()}
+        try:
+            missing, unexpected = model.load_state_dict(state, strict=False)
+        except RuntimeError as e:  # a tensor of the wrong shape
+            sys.exit(f"export_resnet50: {weights}: not a torchvision ResNet-50 state_dict: {e}")
         if missing or unexpected:
             sys.exit(f"export_resnet50: {weights}: not a torchvision ResNet-50 state_dict "
                      f"(missing {len(missing)} keys, e.g. {missing[:3]}; unexpected {len(unexpected)}, "

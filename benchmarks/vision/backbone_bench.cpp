@@ -6,10 +6,14 @@
 //   * opencv_dnn: OpenCV's DNN engine (cv::dnn, its own im2col-free kernels and threads) on a
 //     Darknet model with the same convolutions (conv-BN-ReLU, projection convs as a parallel
 //     branch; no residual additions), written by this program with random weights.
-// Prints one JSON document; times are the best of repeated calls (the machine is shared), the
-// median beside them.
+// With --onnx FILE --layer NAME (e.g. tools/export_resnet50.py's ResNet-50), also the encoder's
+// work per query for both backbones, measured in the same run: one 640x480 RGB image through the
+// Backbone interface as aben-encoder runs it (the target and source crops in one call, then the
+// scene; preprocessing included), as queries/s and images/s.
+// Prints one JSON document with the CPU's name; times are the best of repeated calls (the
+// machine is shared), the median beside them.
 //
-//   build-vision/bin/vision_backbone_bench [--quick]
+//   build/bin/vision_backbone_bench [--quick] [--onnx resnet50.onnx --layer onnx_node!/...]
 #include <nlohmann/json.hpp>
 #include <opencv2/dnn.hpp>
 
@@ -26,6 +30,7 @@
 
 #include "aben/nn/gemm.hpp"
 #include "aben/nn/rng.hpp"
+#include "aben/vision/dnn_backbone.hpp"
 #include "aben/vision/native_backbone.hpp"
 
 namespace {
@@ -58,6 +63,34 @@ double load_average() {
     std::fclose(f);
   }
   return l;
+}
+
+std::string cpu_name() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown";
+}
+
+// One aben-encoder query on `backbone`: target and source crops, then the scene.
+nlohmann::json time_encoder_query(Backbone& backbone, double min_seconds) {
+  cv::Mat rgb(480, 640, CV_8UC3);
+  cv::randu(rgb, cv::Scalar::all(0), cv::Scalar::all(255));
+  const std::vector<Box> boxes{{250, 180, 60, 80}, {100, 150, 400, 250}};
+  const Timing t = time_call(
+      [&] {
+        backbone.forward_crops(rgb, boxes);
+        backbone.forward(rgb, InputKind::kScene);
+      },
+      min_seconds);
+  return {{"backbone", backbone.id()},
+          {"channels", backbone.channels()},
+          {"scene_input", backbone.input_spec(InputKind::kScene).width},
+          {"crop_input", backbone.input_spec(InputKind::kCrop).width},
+          {"query_ms", 1e3 * t.best},
+          {"query_median_ms", 1e3 * t.median},
+          {"queries_per_s", 1 / t.best},
+          {"images_per_s", 3 / t.best}};
 }
 
 // A Darknet cfg + weights with the native CNN's convolutions (BN folded by OpenCV at load).
@@ -96,11 +129,25 @@ std::filesystem::path write_darknet(const NativeCnnConfig& cfg, int size, const 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  bool quick = false;
+  std::string onnx, layer;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--quick") == 0) {
+      quick = true;
+    } else if (std::strcmp(argv[i], "--onnx") == 0 && i + 1 < argc) {
+      onnx = argv[++i];
+    } else if (std::strcmp(argv[i], "--layer") == 0 && i + 1 < argc) {
+      layer = argv[++i];
+    } else {
+      std::cerr << "usage: vision_backbone_bench [--quick] [--onnx FILE --layer NAME]\n";
+      return 2;
+    }
+  }
   const double min_s = quick ? 0.1 : 1.0;
   nn::set_gemm_threads(2);
   NativeBackbone bb;  // default config
   nlohmann::json out;
+  out["cpu"] = cpu_name();
   out["load_average_start"] = load_average();
   out["config"] = bb.config().to_json();
   out["backbone_id"] = bb.id();
@@ -148,6 +195,25 @@ int main(int argc, char** argv) {
     out["gemm_baseline"] = {{"shape", "64 x 576 x 8192 (block0.conv2, 32 crops)"},
                             {"ms", 1e3 * g.best},
                             {"gflops", 2.0 * m * k * n / g.best / 1e9}};
+  }
+  if (!onnx.empty()) {
+    // Alternating rounds, so that a slow minute of the shared machine hits both backbones.
+    DnnBackboneConfig dc;
+    dc.model = onnx;
+    dc.layer = layer;
+    DnnBackbone dnn(dc);
+    Backbone* backbones[2] = {&bb, &dnn};
+    nlohmann::json best[2];
+    for (int round = 0; round < (quick ? 1 : 3); ++round) {
+      for (int i = 0; i < 2; ++i) {
+        nlohmann::json r = time_encoder_query(*backbones[i], min_s);
+        if (best[i].is_null() || r["query_ms"].get<double>() < best[i]["query_ms"].get<double>()) best[i] = r;
+      }
+    }
+    out["encoder_query"] = {
+        {"native", best[0]},
+        {"onnx", best[1]},
+        {"onnx_over_native_time", best[1]["query_ms"].get<double>() / best[0]["query_ms"].get<double>()}};
   }
   out["load_average_end"] = load_average();
   std::filesystem::remove_all(dir);

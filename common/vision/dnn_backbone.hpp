@@ -7,11 +7,9 @@
 // the paper), normalise with `norm` (default ImageNet mean/std, torchvision's convention), NCHW
 // float blob; bgr_input = true swaps to BGR for models trained on BGR (Caffe).
 // The layer's output blob (B, C, h, w) becomes the (C, h*w*B) map; a 2-D output (B, C) is a
-// 1x1 map. Layer names are OpenCV's (list them with layer_names()): for ONNX the name of a
-// layer is its node's first output tensor. ResNet-50 exported from torchvision
-// (torch.onnx.export, PyTorch >= 1.13 naming): the paper's "36th layer" cut is inside layer3,
-// whose output is "/layer3/layer3.5/relu_2/Relu_output_0" (1024 x 14 x 14 at 224x224); see
-// docs/architecture.md ("Vision") for the reading of the paper's 7x7x512.
+// 1x1 map. Layer names are OpenCV's (list them with layer_names()): for ONNX, "onnx_node!" + the
+// node's name. ResNet-50 from tools/export_resnet50.py: "onnx_node!/layer4/layer4.0/relu_1/Relu"
+// (512 x 7 x 7 at 224x224, the paper's reading; docs/architecture.md, "Vision").
 #include <opencv2/dnn.hpp>
 
 #include <filesystem>

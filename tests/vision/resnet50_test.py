@@ -13,6 +13,7 @@ import argparse
 import json
 import os
 import pathlib
+import shutil
 import struct
 import subprocess
 import sys
@@ -51,7 +52,20 @@ def run(cmd, **kw):
 def export(args):
     work = pathlib.Path(args.work)
     work.mkdir(parents=True, exist_ok=True)
-    r = run([sys.executable, REPO / "tools/export_resnet50.py", "--random-seed", SEED, "--out", work / "resnet50.onnx"])
+    import torch
+    from export_resnet50 import make_model
+
+    # The user's path: a state_dict file (here the seeded random weights, saved as nn.DataParallel
+    # saves them, with "module." before every key).
+    weights = work / "resnet50_weights.pth"
+    torch.save({"module." + k: v for k, v in make_model(None, SEED).state_dict().items()}, weights)
+    r = run([sys.executable, REPO / "tools/export_resnet50.py", "--weights", weights, "--out", work / "resnet50.onnx"])
+    wrong = work / "not_resnet50.pth"
+    torch.save({"fc.weight": torch.zeros(3, 3)}, wrong)
+    bad = subprocess.run([sys.executable, str(REPO / "tools/export_resnet50.py"), "--weights", str(wrong),
+                          "--out", str(work / "never.onnx")], text=True, capture_output=True)
+    if bad.returncode == 0 or "not a torchvision ResNet-50 state_dict" not in bad.stderr:
+        sys.exit(f"FAIL: a state_dict of another model was not refused clearly: {bad.stderr[-500:]}")
     (work / "export.json").write_text(r.stdout)
     data = work / "data"
     if not (data / "annotations.json").exists():
@@ -179,6 +193,8 @@ def pipeline(args):
     layer = info["crops"]
     onnx = work / "resnet50.onnx"
     train_out = work / "train"
+    for old in (train_out, work / "run"):  # a previous run's files would be counted
+        shutil.rmtree(old, ignore_errors=True)
     run([bin_dir / "aben-train", "--data", work / "data", "--out", train_out, "--preset", "tiny", "--epochs", 1,
          "--backbone", onnx, "--backbone-layer", layer, "--max-val-samples", 4, "--no-progress"])
     model = train_out / "best.ckpt"

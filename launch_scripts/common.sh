@@ -28,8 +28,9 @@ ABEN_DEBIAN_PACKAGES=(
 # Only for the tests: network namespaces (iproute2), what `cpack -G DEB` runs to compute the
 # .deb's Depends (dpkg-shlibdeps from dpkg-dev, file), and torchvision's ResNet-50 with OpenCV's
 # Python binding for the check of the ONNX backbone (tests/vision/resnet50_test.py; torch is also
-# benchmarks/compare_pytorch.sh's reference).
-ABEN_TEST_DEBIAN_PACKAGES=(iproute2 dpkg-dev file python3-torch python3-torchvision python3-opencv python3-numpy)
+# benchmarks/compare_pytorch.sh's reference), and clang-format 14 for launch_scripts/check_format.sh.
+ABEN_TEST_DEBIAN_PACKAGES=(iproute2 dpkg-dev file python3-torch python3-torchvision python3-opencv python3-numpy
+  clang-format-14)
 
 # aben_install_packages [--tests]: installs what is missing (apt-get, as root or with sudo).
 aben_install_packages() {

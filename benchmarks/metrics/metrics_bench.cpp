@@ -3,15 +3,14 @@
 // with 2 threads, plus the tokenizer alone as a baseline. Prints one JSON object.
 //   metrics_bench [--items 10000] [--refs 3] [--reps 3]
 #include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <random>
-#include <ctime>
 
 #include "aben/metrics/bleu.hpp"
 #include "aben/metrics/cider.hpp"
@@ -25,16 +24,22 @@ namespace {
 using namespace aben::metrics;
 
 std::vector<CaptionItem> make_items(int n, int refs, unsigned seed) {
-  const std::vector<std::string> verbs = {"bring me", "fetch", "get me", "take", "hand me", "grab", "pick up"};
-  const std::vector<std::string> colors = {"blue", "red", "yellow", "white", "black", "green", "gray", "pink"};
-  const std::vector<std::string> objects = {"glass", "teddy bear", "bottle", "x-ray film", "can", "towel", "remote",
-                                            "cup", "plate", "box", "apple", "t-shirt", "pen"};
-  const std::vector<std::string> furniture = {"metal wagon", "couch", "sofa", "shelf", "nightstand", "counter",
-                                              "chair", "2nd-floor cabinet", "drawer", "bed"};
+  const std::vector<std::string> verbs = {"bring me", "fetch", "get me", "take",
+                                          "hand me",  "grab",  "pick up"};
+  const std::vector<std::string> colors = {"blue",  "red",   "yellow", "white",
+                                           "black", "green", "gray",   "pink"};
+  const std::vector<std::string> objects = {"glass", "teddy bear", "bottle", "x-ray film", "can",
+                                            "towel", "remote",     "cup",    "plate",      "box",
+                                            "apple", "t-shirt",    "pen"};
+  const std::vector<std::string> furniture = {"metal wagon", "couch",   "sofa",  "shelf",
+                                              "nightstand",  "counter", "chair", "2nd-floor cabinet",
+                                              "drawer",      "bed"};
   const std::vector<std::string> relations = {"next to", "near", "on the left of", "behind", "in front of"};
   const std::vector<std::string> fillers = {"please", "quickly", "kindly", "now", ""};
   std::mt19937 rng(seed);
-  auto pick = [&](const std::vector<std::string>& v) { return v[std::uniform_int_distribution<std::size_t>(0, v.size() - 1)(rng)]; };
+  auto pick = [&](const std::vector<std::string>& v) {
+    return v[std::uniform_int_distribution<std::size_t>(0, v.size() - 1)(rng)];
+  };
   auto sentence = [&](const std::string& color, const std::string& obj, const std::string& rel,
                       const std::string& obj2, const std::string& furn) {
     std::string s = pick(fillers);
@@ -51,8 +56,8 @@ std::vector<CaptionItem> make_items(int n, int refs, unsigned seed) {
     CaptionItem it;
     it.id = "b" + std::to_string(i);
     // The candidate sometimes gets the colour or the furniture wrong.
-    it.candidate = sentence(std::uniform_int_distribution<int>(0, 3)(rng) ? color : pick(colors), obj, rel, obj2,
-                            std::uniform_int_distribution<int>(0, 3)(rng) ? furn : pick(furniture));
+    it.candidate = sentence(std::uniform_int_distribution<int>(0, 3)(rng) ? color : pick(colors), obj, rel,
+                            obj2, std::uniform_int_distribution<int>(0, 3)(rng) ? furn : pick(furniture));
     for (int k = 0; k < refs; ++k) it.references.push_back(sentence(color, obj, rel, obj2, furn));
     items.push_back(std::move(it));
   }
@@ -125,11 +130,13 @@ int main(int argc, char** argv) {
       row[key + "_wall_seconds"] = t.wall;
       row[key + "_cpu_seconds"] = t.cpu;
     }
-    row["speedup_2_over_1"] = row["threads_2_items_per_s"].get<double>() / row["threads_1_items_per_s"].get<double>();
+    row["speedup_2_over_1"] =
+        row["threads_2_items_per_s"].get<double>() / row["threads_1_items_per_s"].get<double>();
     out["metrics"][name] = row;
     std::fprintf(stderr, "%-14s %10.0f items/s (1 thread) %10.0f items/s (2 threads)  cpu %.3f s / %.3f s\n",
-                 name.c_str(), row["threads_1_items_per_s"].get<double>(), row["threads_2_items_per_s"].get<double>(),
-                 row["threads_1_cpu_seconds"].get<double>(), row["threads_2_cpu_seconds"].get<double>());
+                 name.c_str(), row["threads_1_items_per_s"].get<double>(),
+                 row["threads_2_items_per_s"].get<double>(), row["threads_1_cpu_seconds"].get<double>(),
+                 row["threads_2_cpu_seconds"].get<double>());
   };
   volatile double sink = 0;
   record("tokenizer", [&](int) {

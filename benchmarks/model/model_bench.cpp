@@ -8,22 +8,21 @@
 // gives this process now). Prints one JSON document; times are best and median of repeated runs.
 //
 //   OPENBLAS_CORETYPE=Haswell build/bin/model_bench [--quick] [--no-pool]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <functional>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
 #include "aben/model/aben.hpp"
 #include "aben/nn/adam.hpp"
 #include "aben/nn/conv.hpp"
 #include "aben/nn/gemm.hpp"
-
-#include <nlohmann/json.hpp>
-
-#include <algorithm>
-#include <chrono>
-#include <ctime>
-#include <cstdio>
-#include <cstring>
-#include <functional>
-#include <iostream>
-#include <string>
-#include <vector>
 
 namespace {
 
@@ -79,15 +78,16 @@ double load_average() {
 
 // Multiply-add FLOPs of the GEMMs of one forward step (x3 for forward + both backward products).
 double forward_step_flops(const AbenConfig& c, Index b) {
-  const double B = static_cast<double>(b), H = static_cast<double>(c.hidden), E = static_cast<double>(c.embed);
+  const double B = static_cast<double>(b), H = static_cast<double>(c.hidden),
+               E = static_cast<double>(c.embed);
   const double G = static_cast<double>(c.gen_hidden), C = static_cast<double>(c.vab_channels);
   const double Cm = static_cast<double>(c.map_channels), V = static_cast<double>(c.vocab_size);
   const double N = static_cast<double>(c.context);
   const double P = static_cast<double>(c.vab_map_h() * c.vab_map_w());
   double f = 0;
-  f += H * Cm * B;                                   // P(h)
-  f += C * 9 * Cm * P * B + 3 * C * 9 * C * P * B;   // 4 VAB 3x3 convolutions
-  f += C * P * B + C * V * B + Cm * H * B;           // attention 1x1, P_v, v_k
+  f += H * Cm * B;                                                           // P(h)
+  f += C * 9 * Cm * P * B + 3 * C * 9 * C * P * B;                           // 4 VAB 3x3 convolutions
+  f += C * P * B + C * V * B + Cm * H * B;                                   // attention 1x1, P_v, v_k
   f += 4 * H * (E + H + H) * B + (c.lstm_layers - 1) * 4 * H * (2 * H) * B;  // LSTM
   f += 3 * H * 3 * H * N * B + H * N * B + N * H * V * B;                    // LAB
   f += (H + N * H) * G * B + G * G * B + G * V * B;                          // generation
@@ -136,8 +136,8 @@ nlohmann::json bench_config(const std::string& name, AbenConfig c, bool quick) {
   one.relation = batch.relation.col(0);
   one.scene = batch.scene.leftCols(49);
   std::size_t decoded = 0;
-  const Timing decode = time_call([&] { decoded = net.generate(one, {}).at(0).ids.size(); }, quick ? 0.3 : 2.0,
-                                  quick ? 3 : 10);
+  const Timing decode =
+      time_call([&] { decoded = net.generate(one, {}).at(0).ids.size(); }, quick ? 0.3 : 2.0, quick ? 3 : 10);
   model::DecodeOptions beam5;
   beam5.beam_width = 5;
   const Timing beam = time_call([&] { net.generate(one, beam5); }, quick ? 0.3 : 2.0, min_reps);
@@ -156,9 +156,11 @@ nlohmann::json bench_config(const std::string& name, AbenConfig c, bool quick) {
         conv.backward(y, cache);
       },
       quick ? 0.2 : 1.0, 5);
-  const Mat<float> wa = random(c.vab_channels, 9 * c.vab_channels, rng), cols = random(9 * c.vab_channels, P * B, rng);
+  const Mat<float> wa = random(c.vab_channels, 9 * c.vab_channels, rng),
+                   cols = random(9 * c.vab_channels, P * B, rng);
   Mat<float> out(c.vab_channels, P * B);
-  const Timing gemm_t = time_call([&] { nn::gemm<float>(wa, false, cols, false, out); }, quick ? 0.2 : 1.0, 10);
+  const Timing gemm_t =
+      time_call([&] { nn::gemm<float>(wa, false, cols, false, out); }, quick ? 0.2 : 1.0, 10);
   const double gemm_flops = 2.0 * static_cast<double>(c.vab_channels) * 9 * c.vab_channels * P * B;
   const double step_flops = 3 * forward_step_flops(c, B) * steps;
 
@@ -192,14 +194,16 @@ int main(int argc, char** argv) {
   std::string only;
   int custom_h = 0, custom_c = 0;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--quick") == 0) quick = true;
-    else if (std::strcmp(argv[i], "--no-pool") == 0) pool = false;
-    else if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) only = argv[++i];
+    if (std::strcmp(argv[i], "--quick") == 0)
+      quick = true;
+    else if (std::strcmp(argv[i], "--no-pool") == 0)
+      pool = false;
+    else if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc)
+      only = argv[++i];
     else if (std::strcmp(argv[i], "--custom") == 0 && i + 2 < argc) {
       custom_h = std::stoi(argv[++i]);
       custom_c = std::stoi(argv[++i]);
-    }
-    else {
+    } else {
       std::cerr << "usage: model_bench [--quick] [--no-pool] [--only paper|H256_C128|cpu] [--custom H C]\n";
       return 2;
     }

@@ -71,16 +71,20 @@ __attribute__((target("avx2,fma"))) inline void fma_chains_avx2(long iters, floa
 // Whether this CPU runs the FMA kernel of `Width` floats.
 template <int Width>
 inline bool cpu_has_fma_width() {
-  if constexpr (Width == 16) return __builtin_cpu_supports("avx512f");
-  else return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  if constexpr (Width == 16)
+    return __builtin_cpu_supports("avx512f");
+  else
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 }
 
 template <int Width>
 inline double fma_gflops_one_thread(long iters) {
   float lanes[12 * 16];
   const auto a = std::chrono::steady_clock::now();
-  if constexpr (Width == 16) fma_chains_avx512(iters, lanes);
-  else fma_chains_avx2(iters, lanes);
+  if constexpr (Width == 16)
+    fma_chains_avx512(iters, lanes);
+  else
+    fma_chains_avx2(iters, lanes);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
   float sink = 0;  // used, so the chains are not optimised away
   for (int i = 0; i < 12 * Width; ++i) sink += lanes[i];

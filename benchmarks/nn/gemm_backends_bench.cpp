@@ -9,20 +9,20 @@
 #error "this benchmark measures Eigen's own kernels: it must be compiled without EIGEN_USE_BLAS"
 #endif
 
-#include <Eigen/Core>
 #include <cblas.h>
-#include <nlohmann/json.hpp>
 #include <omp.h>
 
+#include <Eigen/Core>
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
-#include <algorithm>
 #include <cstring>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <string>
 
-#include "bench_util.hpp"
 #include "aben/nn/parallel.hpp"
+#include "bench_util.hpp"
 
 namespace {
 
@@ -77,15 +77,19 @@ int main(int argc, char** argv) {
     MatF b = MatF::Random(s.tb ? s.n : s.k, s.tb ? s.k : s.n);
     MatF c = MatF::Zero(s.m, s.n);
     auto blas = [&] {
-      cblas_sgemm(CblasColMajor, s.ta ? CblasTrans : CblasNoTrans, s.tb ? CblasTrans : CblasNoTrans, s.m, s.n, s.k,
-                  1.0f, a.data(), static_cast<int>(a.rows()), b.data(), static_cast<int>(b.rows()), 0.0f, c.data(),
-                  s.m);
+      cblas_sgemm(CblasColMajor, s.ta ? CblasTrans : CblasNoTrans, s.tb ? CblasTrans : CblasNoTrans, s.m, s.n,
+                  s.k, 1.0f, a.data(), static_cast<int>(a.rows()), b.data(), static_cast<int>(b.rows()), 0.0f,
+                  c.data(), s.m);
     };
     auto eigen = [&] {
-      if (!s.ta && !s.tb) c.noalias() = a * b;
-      else if (s.ta && !s.tb) c.noalias() = a.transpose() * b;
-      else if (!s.ta && s.tb) c.noalias() = a * b.transpose();
-      else c.noalias() = a.transpose() * b.transpose();
+      if (!s.ta && !s.tb)
+        c.noalias() = a * b;
+      else if (s.ta && !s.tb)
+        c.noalias() = a.transpose() * b;
+      else if (!s.ta && s.tb)
+        c.noalias() = a * b.transpose();
+      else
+        c.noalias() = a.transpose() * b.transpose();
     };
     // Eigen's single-threaded kernel on both cores: C split in two halves (columns when n is the
     // larger side, else rows), one on a persistent helper thread (nn/parallel.hpp).
@@ -93,16 +97,20 @@ int main(int argc, char** argv) {
       if (s.n >= s.m) {
         const int n0 = s.n / 2;
         auto half = [&](int c0, int nc) {
-          if (!s.tb) c.middleCols(c0, nc).noalias() = (s.ta ? MatF(a.transpose()) : a) * b.middleCols(c0, nc);
-          else c.middleCols(c0, nc).noalias() = a * b.middleRows(c0, nc).transpose();
+          if (!s.tb)
+            c.middleCols(c0, nc).noalias() = (s.ta ? MatF(a.transpose()) : a) * b.middleCols(c0, nc);
+          else
+            c.middleCols(c0, nc).noalias() = a * b.middleRows(c0, nc).transpose();
         };
         pair.run([&] { half(0, n0); }, [&] { half(n0, s.n - n0); });
       } else {
         const int m0 = s.m / 2;
         auto half = [&](int r0, int nr) {
           if (!s.ta) {
-            if (!s.tb) c.middleRows(r0, nr).noalias() = a.middleRows(r0, nr) * b;
-            else c.middleRows(r0, nr).noalias() = a.middleRows(r0, nr) * b.transpose();
+            if (!s.tb)
+              c.middleRows(r0, nr).noalias() = a.middleRows(r0, nr) * b;
+            else
+              c.middleRows(r0, nr).noalias() = a.middleRows(r0, nr) * b.transpose();
           } else {
             c.middleRows(r0, nr).noalias() = a.middleCols(r0, nr).transpose() * b;
           }
@@ -142,7 +150,8 @@ int main(int argc, char** argv) {
     row["eigen_2t_openmp"] = entry(t_eig2);
     row["eigen_2t_split"] = entry(t_split);
     out["shapes"].push_back(row);
-    std::fprintf(stderr, "%-46s blas2 %6.1f blas1 %6.1f eigen1 %6.1f eigen2omp %6.1f eigen2split %6.1f GFLOP/s\n",
+    std::fprintf(stderr,
+                 "%-46s blas2 %6.1f blas1 %6.1f eigen1 %6.1f eigen2omp %6.1f eigen2split %6.1f GFLOP/s\n",
                  s.name, flops / t_blas2 * 1e-9, flops / t_blas1 * 1e-9, flops / t_eig1 * 1e-9,
                  flops / t_eig2 * 1e-9, flops / t_split * 1e-9);
   }

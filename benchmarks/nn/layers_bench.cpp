@@ -4,18 +4,17 @@
 // Prints one JSON document; time is the best of repeated calls (the machine is shared).
 //
 //   OPENBLAS_CORETYPE=Haswell build-nn/bin/nn_layers_bench [--quick]
-#include <nlohmann/json.hpp>
-
 #include <cstdio>
 #include <cstring>
 #include <functional>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
-#include "bench_util.hpp"
 #include "aben/nn/conv.hpp"
 #include "aben/nn/gemm.hpp"
 #include "aben/nn/linear.hpp"
 #include "aben/nn/lstm.hpp"
+#include "bench_util.hpp"
 
 namespace {
 
@@ -74,16 +73,17 @@ int main(int argc, char** argv) {
     for (Index l = 0; l < 3; ++l) flops += 2.0 * 4 * H * ((l == 0 ? E : H) + H) * B;
     std::string tag = "H";  // appended: GCC 12 warns falsely on "H" + std::string (PR 105651)
     tag += std::to_string(H) + "_E768_B32";
-    out["layers"].push_back(
-        measure("lstm3_step_forward_" + tag, flops, [&] { lstm.step_forward(x, s, next, &cache); }, min_s));
+    out["layers"].push_back(measure(
+        "lstm3_step_forward_" + tag, flops, [&] { lstm.step_forward(x, s, next, &cache); }, min_s));
     const Mat<float> dh = random(H, B, rng);
-    out["layers"].push_back(measure("lstm3_step_forward_backward_" + tag, 3 * flops,
-                                    [&] {
-                                      lstm.step_forward(x, s, next, &cache);
-                                      LstmState<float> d;
-                                      lstm.step_backward(dh, d, cache);
-                                    },
-                                    min_s));
+    out["layers"].push_back(measure(
+        "lstm3_step_forward_backward_" + tag, 3 * flops,
+        [&] {
+          lstm.step_forward(x, s, next, &cache);
+          LstmState<float> d;
+          lstm.step_backward(dh, d, cache);
+        },
+        min_s));
   }
 
   for (Index C : {Index{128}, Index{512}}) {
@@ -95,11 +95,12 @@ int main(int argc, char** argv) {
     const double flops = 2.0 * C * 9 * C * 49 * B;
     std::string tag = "C";  // appended: GCC 12 warns falsely on "C" + std::string (PR 105651)
     tag += std::to_string(C) + "_7x7_B32";
-    out["layers"].push_back(measure("conv3x3_forward_" + tag, flops, [&] { conv.forward(x, in, &cache); }, min_s));
+    out["layers"].push_back(measure(
+        "conv3x3_forward_" + tag, flops, [&] { conv.forward(x, in, &cache); }, min_s));
     const Mat<float> dy = random(C, 49 * B, rng);
     conv.forward(x, in, &cache);
-    out["layers"].push_back(
-        measure("conv3x3_backward_" + tag, 2 * flops, [&] { conv.backward(dy, cache); }, min_s));
+    out["layers"].push_back(measure(
+        "conv3x3_backward_" + tag, 2 * flops, [&] { conv.backward(dy, cache); }, min_s));
     Mat<float> cols;
     out["im2col_best_ms"][tag] =
         aben::bench::time_call([&] { im2col(x, C, in, 3, 3, 1, 1, 1, in, cols); }, min_s).best * 1e3;
@@ -111,11 +112,11 @@ int main(int argc, char** argv) {
     const Mat<float> x = random(768, B, rng);
     Linear<float>::Cache cache;
     const double flops = 2.0 * 1000 * 768 * B;
-    out["layers"].push_back(
-        measure("linear_vocab_forward_V1000_H768_B32", flops, [&] { fc.forward(x, &cache); }, min_s));
+    out["layers"].push_back(measure(
+        "linear_vocab_forward_V1000_H768_B32", flops, [&] { fc.forward(x, &cache); }, min_s));
     const Mat<float> dy = random(1000, B, rng);
-    out["layers"].push_back(
-        measure("linear_vocab_backward_V1000_H768_B32", 2 * flops, [&] { fc.backward(dy, cache); }, min_s));
+    out["layers"].push_back(measure(
+        "linear_vocab_backward_V1000_H768_B32", 2 * flops, [&] { fc.backward(dy, cache); }, min_s));
   }
   out["load_average_1min_at_end"] = aben::bench::load_average();
   std::cout << out.dump(2) << std::endl;

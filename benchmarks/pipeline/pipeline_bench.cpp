@@ -12,19 +12,17 @@
 //                    instruction, against encode + decode compute of the same queries;
 //   throughput mode: as fast as the readers take them, instructions per second.
 #include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
-#include <numeric>
-
 #include <nlohmann/json.hpp>
+#include <numeric>
 
 #include "../../tests/components/fixtures.hpp"
 #include "../../tests/support/child_process.hpp"
-#include "common/status.hpp"
 #include "aben/dds/dds.hpp"
+#include "common/status.hpp"
 
 namespace {
 
@@ -56,11 +54,13 @@ json run_case(const std::filesystem::path& work, const std::string& model, const
     return *kids.back();
   };
   start({bin("aben-encoder"), "--backbone", backbone}, "encoder");
-  for (int d = 0; d < decoders; ++d) start({bin("aben-decoder"), "--model", model, "--instance", "decoder#" + std::to_string(d + 1)}, "decoder" + std::to_string(d));
+  for (int d = 0; d < decoders; ++d)
+    start({bin("aben-decoder"), "--model", model, "--instance", "decoder#" + std::to_string(d + 1)},
+          "decoder" + std::to_string(d));
   // The benchmark is the metrics stand-in: it reads the instructions.
-  Child& capture = start({bin("aben-capture"), "--dataset", data, "--split", "train", "--limit", std::to_string(count),
-                          "--rate", std::to_string(rate), "--run-id", tag, "--wait-for",
-                          "encoder,decoder=" + std::to_string(decoders), "--no-progress"},
+  Child& capture = start({bin("aben-capture"), "--dataset", data, "--split", "train", "--limit",
+                          std::to_string(count), "--rate", std::to_string(rate), "--run-id", tag,
+                          "--wait-for", "encoder,decoder=" + std::to_string(decoders), "--no-progress"},
                          "capture");
   aben::dds::WaitSet ws(p);
   ws.attach(reader.data_condition(), 1);
@@ -88,8 +88,10 @@ json run_case(const std::filesystem::path& work, const std::string& model, const
          {"rate_hz", rate},
          {"received", latency.size()},
          {"latency_ms", {{"median", med_lat}, {"p99", percentile(latency, 0.99)}}},
-         {"compute_ms", {{"median", med_cmp}, {"encode_median", percentile(encode, 0.5)},
-                         {"decode_median", percentile(decode, 0.5)}}},
+         {"compute_ms",
+          {{"median", med_cmp},
+           {"encode_median", percentile(encode, 0.5)},
+           {"decode_median", percentile(decode, 0.5)}}},
          {"transport_overhead_ratio", med_cmp > 0 ? med_lat / med_cmp : 0.0},
          {"throughput_per_s", secs > 0 ? static_cast<double>(latency.size() - 1) / secs : 0.0}};
   std::cerr << j.dump() << std::endl;
@@ -103,7 +105,8 @@ int main(int argc, char** argv) {
   int count = 40;
   double rate = 2;
   CLI::App app{"pipeline_bench: end-to-end latency and throughput of the DDS pipeline (JSON)"};
-  app.add_option("--model", model, "ABEN model (default: models/aben-cpu.ckpt, else a random cpu-preset model)");
+  app.add_option("--model", model,
+                 "ABEN model (default: models/aben-cpu.ckpt, else a random cpu-preset model)");
   app.add_option("--backbone", backbone, "Backbone checkpoint")->capture_default_str();
   app.add_option("--data", data, "Data set (default: a 12-image simulated set in a temporary folder)");
   app.add_option("--count", count, "Queries per case")->capture_default_str();
@@ -113,7 +116,8 @@ int main(int argc, char** argv) {
     const auto work = aben::testing::temp_dir("pipeline-bench");
     if (data.empty()) {
       data = (work / "data").string();
-      if (!std::filesystem::exists(work / "data" / "annotations.json")) aben::testing::make_dataset(work / "data", 12);
+      if (!std::filesystem::exists(work / "data" / "annotations.json"))
+        aben::testing::make_dataset(work / "data", 12);
     }
     const auto ds = aben::data::load_dataset(data);
     count = std::min<int>(count, static_cast<int>(ds.samples(aben::data::Split::kTrain).size()));
@@ -152,10 +156,16 @@ int main(int argc, char** argv) {
         model_kind = "random cpu preset";
       }
     }
-    json out{{"model", model}, {"model_kind", model_kind}, {"backbone", backbone}, {"count", count}, {"cases", json::array()}};
+    json out{{"model", model},
+             {"model_kind", model_kind},
+             {"backbone", backbone},
+             {"count", count},
+             {"cases", json::array()}};
     for (int d : {1, 2}) {
-      out["cases"].push_back(run_case(work, model, backbone, data, d, count, rate, "latency-" + std::to_string(d)));
-      out["cases"].push_back(run_case(work, model, backbone, data, d, count, 0, "throughput-" + std::to_string(d)));
+      out["cases"].push_back(
+          run_case(work, model, backbone, data, d, count, rate, "latency-" + std::to_string(d)));
+      out["cases"].push_back(
+          run_case(work, model, backbone, data, d, count, 0, "throughput-" + std::to_string(d)));
     }
     std::cout << out.dump(2) << std::endl;
     return 0;

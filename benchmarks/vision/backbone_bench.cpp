@@ -14,9 +14,6 @@
 // machine is shared), the median beside them.
 //
 //   build/bin/vision_backbone_bench [--quick] [--onnx resnet50.onnx --layer onnx_node!/...]
-#include <nlohmann/json.hpp>
-#include <opencv2/dnn.hpp>
-
 #include <unistd.h>
 
 #include <algorithm>
@@ -26,6 +23,8 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <nlohmann/json.hpp>
+#include <opencv2/dnn.hpp>
 #include <vector>
 
 #include "aben/nn/gemm.hpp"
@@ -46,7 +45,8 @@ Timing time_call(const std::function<void()>& fn, double min_seconds) {
   fn();
   std::vector<double> t;
   const auto start = std::chrono::steady_clock::now();
-  while (t.size() < 3 || std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < min_seconds) {
+  while (t.size() < 3 ||
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < min_seconds) {
     const auto a = std::chrono::steady_clock::now();
     fn();
     t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
@@ -151,13 +151,15 @@ int main(int argc, char** argv) {
   out["load_average_start"] = load_average();
   out["config"] = bb.config().to_json();
   out["backbone_id"] = bb.id();
-  const auto dir = std::filesystem::temp_directory_path() / ("aben_vision_bench_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("aben_vision_bench_" + std::to_string(::getpid()));
   nlohmann::json rows = nlohmann::json::array();
   nn::Rng rng(2);
   for (InputKind kind : {InputKind::kScene, InputKind::kCrop}) {
     const InputSpec spec = bb.input_spec(kind);
     const auto net_dir = write_darknet(bb.config(), spec.width, dir / input_kind_name(kind));
-    cv::dnn::Net net = cv::dnn::readNet((net_dir / "native.weights").string(), (net_dir / "native.cfg").string());
+    cv::dnn::Net net =
+        cv::dnn::readNet((net_dir / "native.weights").string(), (net_dir / "native.cfg").string());
     net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
     for (int batch : {1, 32}) {
       nn::Mat<float> x(3, static_cast<nn::Index>(spec.width) * spec.height * batch);

@@ -1,11 +1,10 @@
 #include "aben/data/dataset.hpp"
 
-#include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "aben/sim/vocabulary.hpp"
@@ -14,9 +13,12 @@ namespace aben::data {
 
 const char* split_name(Split s) {
   switch (s) {
-    case Split::kTrain: return "train";
-    case Split::kVal: return "val";
-    case Split::kTest: return "test";
+    case Split::kTrain:
+      return "train";
+    case Split::kVal:
+      return "val";
+    case Split::kTest:
+      return "test";
   }
   return "?";
 }
@@ -52,8 +54,9 @@ cv::Mat Dataset::load_image(const ImageEntry& image) const {
   cv::Mat m = cv::imread(image.path.string(), cv::IMREAD_COLOR);
   if (m.empty()) throw DatasetError(image.path.string() + ": cannot read the image of " + image.id);
   if (m.cols != image.width || m.rows != image.height)
-    throw DatasetError(image.path.string() + ": image is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
-                       ", annotations say " + std::to_string(image.width) + "x" + std::to_string(image.height));
+    throw DatasetError(image.path.string() + ": image is " + std::to_string(m.cols) + "x" +
+                       std::to_string(m.rows) + ", annotations say " + std::to_string(image.width) + "x" +
+                       std::to_string(image.height));
   return m;
 }
 
@@ -135,8 +138,8 @@ RelationFeatures floats15(const Ctx& c, const json& j, const std::string& field)
   return out;
 }
 
-int label_id(const Ctx& c, const std::vector<std::string>& vocab, const std::string& label, const std::string& field,
-             const char* vocab_name) {
+int label_id(const Ctx& c, const std::vector<std::string>& vocab, const std::string& label,
+             const std::string& field, const char* vocab_name) {
   const int id = sim::index_of(vocab, label);
   if (id < 0) c.fail(field, "label '" + label + "' is not in vocabulary." + vocab_name);
   return id;
@@ -149,7 +152,8 @@ Dataset load_dataset(const std::filesystem::path& dir) {
   const fs::path file = dir / kAnnotationFile;
   const std::string fname = file.string();
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw DatasetError(fname + ": cannot open the annotation file (is " + dir.string() + " a data set?)");
+  if (!in)
+    throw DatasetError(fname + ": cannot open the annotation file (is " + dir.string() + " a data set?)");
   json root;
   try {
     root = json::parse(in);
@@ -206,14 +210,15 @@ Dataset load_dataset(const std::filesystem::path& dir) {
       if (im.scene->width != im.width || im.scene->height != im.height)
         c.fail("scene", "scene size differs from the image size");
       for (const auto& o : im.scene->objects)
-        im.objects.push_back(LabeledBox{o.id, o.box, o.kind, o.colour,
-                                        label_id(c, ds.object_kinds_, o.kind, "scene.objects.kind", "object_kinds"),
-                                        label_id(c, ds.colours_, o.colour, "scene.objects.colour", "colours")});
+        im.objects.push_back(
+            LabeledBox{o.id, o.box, o.kind, o.colour,
+                       label_id(c, ds.object_kinds_, o.kind, "scene.objects.kind", "object_kinds"),
+                       label_id(c, ds.colours_, o.colour, "scene.objects.colour", "colours")});
       for (const auto& f : im.scene->furniture)
-        im.furniture.push_back(LabeledBox{f.id, f.box, f.kind, f.finish,
-                                          label_id(c, ds.furniture_kinds_, f.kind, "scene.furniture.kind",
-                                                   "furniture_kinds"),
-                                          sim::index_of(ds.colours_, f.finish)});
+        im.furniture.push_back(
+            LabeledBox{f.id, f.box, f.kind, f.finish,
+                       label_id(c, ds.furniture_kinds_, f.kind, "scene.furniture.kind", "furniture_kinds"),
+                       sim::index_of(ds.colours_, f.finish)});
     } else if (j.contains("objects")) {
       const json& objs = j.at("objects");
       if (!objs.is_array()) c.fail("objects", "expected an array");
@@ -282,7 +287,8 @@ Dataset load_dataset(const std::filesystem::path& dir) {
       for (const auto& ob : im.scene->objects)
         if (ob.id == s.target_id) o = &ob;
       if (!o) c.fail("target_id", "no object " + std::to_string(s.target_id) + " in the scene of " + im.id);
-      if (!(o->box == s.target_box)) c.fail("target_box", "differs from the scene's box of object " + std::to_string(o->id));
+      if (!(o->box == s.target_box))
+        c.fail("target_box", "differs from the scene's box of object " + std::to_string(o->id));
       if (o->kind != s.target_kind || o->colour != s.target_colour)
         c.fail("target", "labels differ from the scene's object " + std::to_string(o->id));
       if (s.source_id >= 0 && o->furniture != s.source_id)

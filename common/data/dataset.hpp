@@ -5,9 +5,8 @@
 //
 // A Sample is one target in one image with its 1-3 reference sentences; an image-sentence
 // pair is one (sample, reference). The paper counts pairs (2,865 = 2,295 + 264 + 306).
-#include <opencv2/core.hpp>
-
 #include <filesystem>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -35,37 +34,37 @@ Split parse_split(std::string_view name);
 // An object (or a piece of furniture) of an image with its class labels: the crops for
 // backbone pre-training. kind_id / colour_id index Dataset::object_kinds() / colours().
 struct LabeledBox {
-  int id = -1;            // object / furniture id in the scene graph (-1 if none)
+  int id = -1;  // object / furniture id in the scene graph (-1 if none)
   Box box;
   std::string kind;
-  std::string colour;     // object colour, or furniture finish
+  std::string colour;  // object colour, or furniture finish
   int kind_id = -1;
   int colour_id = -1;
 };
 
 struct ImageEntry {
-  std::string id;                 // "img0000"
-  std::filesystem::path path;     // absolute path of the PNG
+  std::string id;              // "img0000"
+  std::filesystem::path path;  // absolute path of the PNG
   int width = 0, height = 0;
   Split split = Split::kTrain;
-  std::vector<LabeledBox> objects;    // every object (kind_id over object_kinds())
-  std::vector<LabeledBox> furniture;  // every piece (kind_id over furniture_kinds())
+  std::vector<LabeledBox> objects;       // every object (kind_id over object_kinds())
+  std::vector<LabeledBox> furniture;     // every piece (kind_id over furniture_kinds())
   std::optional<sim::SceneGraph> scene;  // present for simulated data
 };
 
 struct Sample {
-  std::string id;                 // "img0000_t0"
-  std::size_t image_index = 0;    // into Dataset::images()
+  std::string id;               // "img0000_t0"
+  std::size_t image_index = 0;  // into Dataset::images()
   Split split = Split::kTrain;
-  int target_id = -1;             // object id in the scene graph (-1 without a scene)
-  int source_id = -1;             // furniture id in the scene graph
+  int target_id = -1;  // object id in the scene graph (-1 without a scene)
+  int source_id = -1;  // furniture id in the scene graph
   Box target_box;
   Box source_box;
   std::string target_kind, target_colour;  // labels of the target object
   int target_kind_id = -1, target_colour_id = -1;
   std::string source_kind, source_finish;  // labels of the source furniture
   int source_kind_id = -1;
-  std::vector<std::string> references;     // 1..n lowercase sentences, none empty
+  std::vector<std::string> references;  // 1..n lowercase sentences, none empty
 };
 
 class Dataset {

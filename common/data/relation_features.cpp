@@ -18,8 +18,8 @@ void put(RelationFeatures& out, int at, float x, float y, float w, float h, floa
 
 RelationFeatures relation_features(const Box& t, const Box& s, int image_width, int image_height) {
   if (!(s.w > 0) || !(s.h > 0))
-    throw std::invalid_argument("relation_features: source box has a non-positive size (" + std::to_string(s.w) +
-                                " x " + std::to_string(s.h) + ")");
+    throw std::invalid_argument("relation_features: source box has a non-positive size (" +
+                                std::to_string(s.w) + " x " + std::to_string(s.h) + ")");
   if (image_width <= 0 || image_height <= 0)
     throw std::invalid_argument("relation_features: image has a non-positive size");
   const auto W = static_cast<float>(image_width), H = static_cast<float>(image_height);
@@ -31,7 +31,8 @@ RelationFeatures relation_features(const Box& t, const Box& s, int image_width, 
 }
 
 RelationStats compute_relation_stats(const std::vector<RelationFeatures>& features) {
-  if (features.empty()) throw std::invalid_argument("compute_relation_stats: no features (empty training split?)");
+  if (features.empty())
+    throw std::invalid_argument("compute_relation_stats: no features (empty training split?)");
   RelationStats st;
   const double n = static_cast<double>(features.size());
   for (int d = 0; d < kRelationDim; ++d) {

@@ -1,9 +1,5 @@
 #include "aben/data/simulated_dataset.hpp"
 
-#include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -12,6 +8,9 @@
 #include <cstdio>
 #include <fstream>
 #include <mutex>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <thread>
 
@@ -73,15 +72,16 @@ Rendered render_one(const SimulationConfig& cfg, int index, const fs::path& imag
 
 // Distributes `total` units over bins with the given capacities (each bin gets >= lo),
 // at random but deterministically. Throws if impossible.
-std::vector<int> distribute(int total, const std::vector<int>& caps, int lo, sim::Rng& rng, const char* what) {
+std::vector<int> distribute(int total, const std::vector<int>& caps, int lo, sim::Rng& rng,
+                            const char* what) {
   std::vector<int> out(caps.size(), lo);
   int left = total - lo * static_cast<int>(caps.size());
   int room = 0;
   for (int c : caps) room += std::max(0, c - lo);
   if (left < 0 || left > room)
-    throw std::runtime_error(std::string("simulate_dataset: cannot place ") + std::to_string(total) + " " + what +
-                             " (room for " + std::to_string(lo * static_cast<int>(caps.size())) + ".." +
-                             std::to_string(lo * static_cast<int>(caps.size()) + room) + ")");
+    throw std::runtime_error(std::string("simulate_dataset: cannot place ") + std::to_string(total) + " " +
+                             what + " (room for " + std::to_string(lo * static_cast<int>(caps.size())) +
+                             ".." + std::to_string(lo * static_cast<int>(caps.size()) + room) + ")");
   while (left > 0) {
     std::vector<double> w(caps.size());
     for (std::size_t i = 0; i < caps.size(); ++i) w[i] = out[i] < caps[i] ? 1.0 : 0.0;
@@ -104,12 +104,14 @@ std::string SimulationSummary::to_string() const {
   }
   o << "images " << ti << ", targets " << tt << ", image-sentence pairs " << tp << "\n";
   for (int s = 0; s < 3; ++s)
-    o << "  " << names[s] << ": images " << images[s] << ", targets " << targets[s] << ", pairs " << pairs[s] << "\n";
+    o << "  " << names[s] << ": images " << images[s] << ", targets " << targets[s] << ", pairs " << pairs[s]
+      << "\n";
   char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "objects per scene %.2f; targets needing a relation to be unique %.1f%%; targets whose type alone is "
-                "ambiguous %.1f%%; %.1f s",
-                objects_per_scene, 100 * needs_relation_share, 100 * type_ambiguous_share, seconds);
+  std::snprintf(
+      buf, sizeof buf,
+      "objects per scene %.2f; targets needing a relation to be unique %.1f%%; targets whose type alone is "
+      "ambiguous %.1f%%; %.1f s",
+      objects_per_scene, 100 * needs_relation_share, 100 * type_ambiguous_share, seconds);
   o << buf;
   return o.str();
 }
@@ -118,12 +120,15 @@ SimulationSummary simulate_dataset(const SimulationConfig& cfg, const fs::path& 
                                    const std::function<void(int, int)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   const int N = cfg.images;
-  if (N < 3) throw std::invalid_argument("simulate_dataset: need at least 3 images (one per split), got " + std::to_string(N));
+  if (N < 3)
+    throw std::invalid_argument("simulate_dataset: need at least 3 images (one per split), got " +
+                                std::to_string(N));
   const int T = cfg.targets > 0 ? cfg.targets : static_cast<int>(std::lround(N * 1099.0 / 308.0));
   const int P = cfg.pairs > 0 ? cfg.pairs : static_cast<int>(std::lround(N * 2865.0 / 308.0));
   if (T < N || P < T || P > 3 * T)
     throw std::invalid_argument("simulate_dataset: need images <= targets <= pairs <= 3 * targets (got " +
-                                std::to_string(N) + ", " + std::to_string(T) + ", " + std::to_string(P) + ")");
+                                std::to_string(N) + ", " + std::to_string(T) + ", " + std::to_string(P) +
+                                ")");
   // split sizes: images 80/10/10, pairs in the paper's proportions 2295/264/306
   int n_img[3];
   n_img[1] = std::max(1, static_cast<int>(std::lround(N * 0.1)));
@@ -151,8 +156,10 @@ SimulationSummary simulate_dataset(const SimulationConfig& cfg, const fs::path& 
   plan.shuffle(order);
   std::vector<Split> split_of(static_cast<std::size_t>(N));
   for (int k = 0; k < N; ++k)
-    split_of[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])] =
-        k < n_img[0] ? Split::kTrain : k < n_img[0] + n_img[1] ? Split::kVal : Split::kTest;
+    split_of[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])] = k < n_img[0] ? Split::kTrain
+                                                                             : k < n_img[0] + n_img[1]
+                                                                                 ? Split::kVal
+                                                                                 : Split::kTest;
 
   // Phase 1 (parallel): render, write PNG, write candidate references.
   std::vector<Rendered> rendered(static_cast<std::size_t>(N));
@@ -212,13 +219,15 @@ SimulationSummary simulate_dataset(const SimulationConfig& cfg, const fs::path& 
       if (static_cast<int>(split_of[static_cast<std::size_t>(i)]) == s) idx.push_back(i);
     std::vector<int> caps;
     for (int i : idx)
-      caps.push_back(std::min(kMaxTargetsPerImage, static_cast<int>(rendered[static_cast<std::size_t>(i)].candidates.size())));
+      caps.push_back(std::min(kMaxTargetsPerImage,
+                              static_cast<int>(rendered[static_cast<std::size_t>(i)].candidates.size())));
     for (std::size_t k = 0; k < idx.size(); ++k)
       if (caps[k] < 1)
-        throw std::runtime_error("simulate_dataset: image " + image_name(idx[k]) + " has no describable object");
+        throw std::runtime_error("simulate_dataset: image " + image_name(idx[k]) +
+                                 " has no describable object");
     const auto per_image = distribute(n_targets[s], caps, 1, plan, "targets");
-    const auto per_target = distribute(n_pairs[s], std::vector<int>(static_cast<std::size_t>(n_targets[s]), 3), 1, plan,
-                                       "pairs");
+    const auto per_target =
+        distribute(n_pairs[s], std::vector<int>(static_cast<std::size_t>(n_targets[s]), 3), 1, plan, "pairs");
     std::size_t tk = 0;
     for (std::size_t k = 0; k < idx.size(); ++k) {
       const int i = idx[k];
@@ -267,7 +276,9 @@ SimulationSummary simulate_dataset(const SimulationConfig& cfg, const fs::path& 
     sum.images[s] = static_cast<int>(idx.size());
   }
   // images and samples in image order
-  auto by_id = [](const json& a, const json& b) { return a.at("id").get<std::string>() < b.at("id").get<std::string>(); };
+  auto by_id = [](const json& a, const json& b) {
+    return a.at("id").get<std::string>() < b.at("id").get<std::string>();
+  };
   std::sort(images.begin(), images.end(), by_id);
   std::stable_sort(samples.begin(), samples.end(), [](const json& a, const json& b) {
     return a.at("image").get<std::string>() < b.at("image").get<std::string>();
@@ -324,8 +335,10 @@ std::vector<fs::path> write_previews(const Dataset& ds, const fs::path& out_dir,
     cv::Mat small;
     cv::resize(img, small, cv::Size(), scale, scale, cv::INTER_AREA);
     sim::SceneGraph g = im.scene ? *im.scene : sim::SceneGraph{};
-    auto sc = [&](Box b) { return Box{b.x * static_cast<float>(scale), b.y * static_cast<float>(scale),
-                                      b.w * static_cast<float>(scale), b.h * static_cast<float>(scale)}; };
+    auto sc = [&](Box b) {
+      return Box{b.x * static_cast<float>(scale), b.y * static_cast<float>(scale),
+                 b.w * static_cast<float>(scale), b.h * static_cast<float>(scale)};
+    };
     for (auto& o : g.objects) o.box = sc(o.box);
     for (auto& f : g.furniture) f.box = sc(f.box);
     const cv::Mat shown = sim::draw_annotations(small, g, s.target_id, {}, false);
@@ -346,11 +359,12 @@ std::vector<fs::path> write_previews(const Dataset& ds, const fs::path& out_dir,
       }
       lines.push_back(line);
     }
-    cv::Mat canvas(shown.rows + 16 * static_cast<int>(lines.size()) + 6, shown.cols, CV_8UC3, cv::Scalar(255, 255, 255));
+    cv::Mat canvas(shown.rows + 16 * static_cast<int>(lines.size()) + 6, shown.cols, CV_8UC3,
+                   cv::Scalar(255, 255, 255));
     shown.copyTo(canvas(cv::Rect(0, 0, shown.cols, shown.rows)));
     for (std::size_t l = 0; l < lines.size(); ++l)
-      cv::putText(canvas, lines[l], cv::Point(4, shown.rows + 14 + 16 * static_cast<int>(l)), cv::FONT_HERSHEY_SIMPLEX,
-                  0.38, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+      cv::putText(canvas, lines[l], cv::Point(4, shown.rows + 14 + 16 * static_cast<int>(l)),
+                  cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
     const fs::path p = out_dir / ("preview_" + std::to_string(k) + ".png");
     if (!cv::imwrite(p.string(), canvas, {cv::IMWRITE_PNG_COMPRESSION, 9}))
       throw std::runtime_error(p.string() + ": cannot write the preview");

@@ -12,9 +12,9 @@ namespace aben::data {
 
 struct SimulationConfig {
   std::uint64_t seed = 20200308;
-  int images = 308;          // paper: 308 images
-  int targets = -1;          // -1: images * 1099 / 308 (paper: 1,099 targets)
-  int pairs = -1;            // -1: images * 2865 / 308 (paper: 2,865 pairs)
+  int images = 308;  // paper: 308 images
+  int targets = -1;  // -1: images * 1099 / 308 (paper: 1,099 targets)
+  int pairs = -1;    // -1: images * 2865 / 308 (paper: 2,865 pairs)
   double misspelling_rate = 0.05;
   int threads = 2;
 };
@@ -25,8 +25,8 @@ struct SimulationSummary {
   int targets[3] = {0, 0, 0};
   int pairs[3] = {0, 0, 0};
   double objects_per_scene = 0;
-  double needs_relation_share = 0;   // targets that need a relation to be unique
-  double type_ambiguous_share = 0;   // targets whose kind alone names several objects
+  double needs_relation_share = 0;  // targets that need a relation to be unique
+  double type_ambiguous_share = 0;  // targets whose kind alone names several objects
   double seconds = 0;
   std::string to_string() const;
 };

@@ -1,12 +1,11 @@
 #include "aben/dds/convert.hpp"
 
+#include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
 #include <string>
-
-#include <Eigen/Core>
 
 namespace aben::dds {
 namespace {
@@ -46,7 +45,8 @@ void fill_strings(dds_sequence_string& seq, const std::vector<std::string>& v) {
 }
 
 std::vector<std::string> read_strings(const dds_sequence_string& seq, const std::string& field) {
-  if (seq._length > 0 && !seq._buffer) fail(field, "length " + std::to_string(seq._length) + " with no buffer");
+  if (seq._length > 0 && !seq._buffer)
+    fail(field, "length " + std::to_string(seq._length) + " with no buffer");
   std::vector<std::string> out;
   out.reserve(seq._length);
   for (std::uint32_t i = 0; i < seq._length; ++i) out.push_back(str(seq._buffer[i]));
@@ -54,7 +54,8 @@ std::vector<std::string> read_strings(const dds_sequence_string& seq, const std:
 }
 
 Eigen::VectorXf read_vector(const dds_sequence_float& seq, const std::string& field) {
-  if (seq._length > 0 && !seq._buffer) fail(field, "length " + std::to_string(seq._length) + " with no buffer");
+  if (seq._length > 0 && !seq._buffer)
+    fail(field, "length " + std::to_string(seq._length) + " with no buffer");
   Eigen::VectorXf v(seq._length);
   if (seq._length) std::memcpy(v.data(), seq._buffer, seq._length * sizeof(float));
   return v;
@@ -77,9 +78,9 @@ void fill_matrix(aben_FloatMatrix& out, const Eigen::MatrixXf& m) {
 Eigen::MatrixXf read_matrix(const aben_FloatMatrix& in, const std::string& field) {
   const std::uint64_t expected = std::uint64_t{in.rows} * in.cols;
   if (in.data._length != expected)
-    fail(field + ".data", std::to_string(in.data._length) + " values, expected rows*cols = " +
-                              std::to_string(in.rows) + "*" + std::to_string(in.cols) + " = " +
-                              std::to_string(expected));
+    fail(field + ".data", std::to_string(in.data._length) +
+                              " values, expected rows*cols = " + std::to_string(in.rows) + "*" +
+                              std::to_string(in.cols) + " = " + std::to_string(expected));
   if (expected && !in.data._buffer) fail(field + ".data", "no buffer");
   if (expected == 0) return Eigen::MatrixXf(in.rows, in.cols);
   return Eigen::Map<const RowMajor>(in.data._buffer, in.rows, in.cols);
@@ -104,7 +105,8 @@ msg::GridMaps read_grids(const aben_FloatGrids& in, const std::string& field) {
                               std::to_string(in.maps) + "*" + std::to_string(in.height) + "*" +
                               std::to_string(in.width) + " = " + std::to_string(expected));
   if (plane > static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
-    fail(field + ".height", "grid " + std::to_string(in.height) + "x" + std::to_string(in.width) + " is too large");
+    fail(field + ".height",
+         "grid " + std::to_string(in.height) + "x" + std::to_string(in.width) + " is too large");
   if (expected && !in.data._buffer) fail(field + ".data", "no buffer");
   msg::GridMaps g;
   g.height = static_cast<int>(in.height);
@@ -185,13 +187,14 @@ msg::FetchQuery from_msg(const aben_FetchQuery& in) {
     fail("FetchQuery.image.encoding", e.what());
   }
   if (im.width == 0 || im.height == 0 || im.width > kMaxImageSide || im.height > kMaxImageSide)
-    fail("FetchQuery.image.width", "image size " + std::to_string(im.width) + "x" + std::to_string(im.height) +
-                                       " is not within 1.." + std::to_string(kMaxImageSide));
+    fail("FetchQuery.image.width", "image size " + std::to_string(im.width) + "x" +
+                                       std::to_string(im.height) + " is not within 1.." +
+                                       std::to_string(kMaxImageSide));
   const std::uint64_t expected = std::uint64_t{im.width} * im.height * 3;
   if (im.data._length != expected)
-    fail("FetchQuery.image.data", std::to_string(im.data._length) + " bytes, expected width*height*3 = " +
-                                      std::to_string(im.width) + "*" + std::to_string(im.height) + "*3 = " +
-                                      std::to_string(expected));
+    fail("FetchQuery.image.data", std::to_string(im.data._length) +
+                                      " bytes, expected width*height*3 = " + std::to_string(im.width) + "*" +
+                                      std::to_string(im.height) + "*3 = " + std::to_string(expected));
   if (!im.data._buffer) fail("FetchQuery.image.data", "no buffer");
   q.image.create(static_cast<int>(im.height), static_cast<int>(im.width), CV_8UC3);
   std::memcpy(q.image.data, im.data._buffer, expected);
@@ -304,7 +307,9 @@ msg::Instruction from_msg(const aben_Instruction& in) {
   return i;
 }
 
-std::string describe(const aben_Instruction& in) { return "Instruction request '" + str(in.request_id) + "'"; }
+std::string describe(const aben_Instruction& in) {
+  return "Instruction request '" + str(in.request_id) + "'";
+}
 
 // ---- MetricReport ----------------------------------------------------------------------
 

@@ -8,36 +8,40 @@
 //                                   boxes, NaN) and deep-copies it out.
 // Both throw std::invalid_argument whose message starts with the offending field, e.g.
 // "FetchQuery.image.data: 1000 bytes, expected 640*480*3 = 921600".
+#include <dds/dds.h>
+
 #include <cstring>
 #include <string_view>
 #include <utility>
 
-#include <dds/dds.h>
-
-#include "component_status.h"
 #include "aben/dds/topics.hpp"
+#include "aben/msg/messages.hpp"
+#include "component_status.h"
 #include "encoded_features.h"
 #include "fetch_query.h"
 #include "instruction.h"
 #include "metric_report.h"
-#include "aben/msg/messages.hpp"
 #include "run_control.h"
 
 namespace aben::dds {
 
 // Generated type -> its topic descriptor.
-template <typename Raw> struct RawTraits;
+template <typename Raw>
+struct RawTraits;
 // Domain type -> generated type and default topic name.
-template <typename T> struct MessageTraits;
+template <typename T>
+struct MessageTraits;
 
-#define ABEN_DDS_MESSAGE(Domain, RawType, TopicName)                                   \
-  template <> struct RawTraits<RawType> {                                              \
-    static const dds_topic_descriptor_t* descriptor() { return &RawType##_desc; }      \
-  };                                                                                   \
-  template <> struct MessageTraits<Domain> {                                           \
-    using Raw = RawType;                                                               \
-    static constexpr std::string_view kTopicName = TopicName;                          \
-    static constexpr std::string_view kTypeName = #Domain;                             \
+#define ABEN_DDS_MESSAGE(Domain, RawType, TopicName)                              \
+  template <>                                                                     \
+  struct RawTraits<RawType> {                                                     \
+    static const dds_topic_descriptor_t* descriptor() { return &RawType##_desc; } \
+  };                                                                              \
+  template <>                                                                     \
+  struct MessageTraits<Domain> {                                                  \
+    using Raw = RawType;                                                          \
+    static constexpr std::string_view kTopicName = TopicName;                     \
+    static constexpr std::string_view kTypeName = #Domain;                        \
   };
 ABEN_DDS_MESSAGE(msg::FetchQuery, aben_FetchQuery, topics::kFetchQuery)
 ABEN_DDS_MESSAGE(msg::EncodedFeatures, aben_EncodedFeatures, topics::kEncodedFeatures)

@@ -8,7 +8,8 @@ Entity make_group(dds_entity_t participant, const std::vector<std::string>& part
   if (partitions.empty()) return Entity{};
   Qos qos;
   qos.partitions(partitions);
-  if (publisher) return Entity{check(dds_create_publisher(participant, qos.get(), nullptr), "dds_create_publisher")};
+  if (publisher)
+    return Entity{check(dds_create_publisher(participant, qos.get(), nullptr), "dds_create_publisher")};
   return Entity{check(dds_create_subscriber(participant, qos.get(), nullptr), "dds_create_subscriber")};
 }
 }  // namespace
@@ -31,11 +32,13 @@ std::uint32_t matched_count(dds_entity_t endpoint, bool is_writer) {
   return st.current_count;
 }
 
-bool wait_for_matched(dds_entity_t endpoint, bool is_writer, std::uint32_t count, std::chrono::nanoseconds timeout) {
+bool wait_for_matched(dds_entity_t endpoint, bool is_writer, std::uint32_t count,
+                      std::chrono::nanoseconds timeout) {
   const dds_time_t deadline = dds_time() + timeout.count();
   const dds_entity_t participant = check(dds_get_participant(endpoint), "dds_get_participant");
   Entity waitset{check(dds_create_waitset(participant), "dds_create_waitset")};
-  check(dds_set_status_mask(endpoint, is_writer ? DDS_PUBLICATION_MATCHED_STATUS : DDS_SUBSCRIPTION_MATCHED_STATUS),
+  check(dds_set_status_mask(endpoint,
+                            is_writer ? DDS_PUBLICATION_MATCHED_STATUS : DDS_SUBSCRIPTION_MATCHED_STATUS),
         "dds_set_status_mask");
   check(dds_waitset_attach(waitset.handle(), endpoint, 0), "dds_waitset_attach");
   while (matched_count(endpoint, is_writer) < count) {

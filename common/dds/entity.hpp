@@ -1,9 +1,9 @@
 #pragma once
 // Move-only ownership of one Cyclone DDS entity handle: dds_delete in the destructor
 // (deleting a parent deletes its children, so a later dds_delete of a child is harmless).
-#include <utility>
-
 #include <dds/dds.h>
+
+#include <utility>
 
 namespace aben::dds {
 

@@ -1,10 +1,10 @@
 #pragma once
 // The one error type of the DDS layer and the one way to check a Cyclone return code.
+#include <dds/dds.h>
+
 #include <stdexcept>
 #include <string>
 #include <string_view>
-
-#include <dds/dds.h>
 
 namespace aben::dds {
 

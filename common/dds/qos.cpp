@@ -34,7 +34,8 @@ Qos& Qos::keep_all() {
   return *this;
 }
 Qos& Qos::keep_last(std::int32_t depth) {
-  if (depth < 1) throw std::invalid_argument("Qos::keep_last: depth must be >= 1, got " + std::to_string(depth));
+  if (depth < 1)
+    throw std::invalid_argument("Qos::keep_last: depth must be >= 1, got " + std::to_string(depth));
   dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, depth);
   return *this;
 }
@@ -114,7 +115,8 @@ std::vector<std::string> Qos::partitions() const {
 Qos qos_reliable_keep_all(std::chrono::nanoseconds max_blocking_time, std::int32_t max_samples) {
   Qos q;
   q.reliable(max_blocking_time).keep_all().volatile_durability();
-  if (max_samples != DDS_LENGTH_UNLIMITED) q.resource_limits({max_samples, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED});
+  if (max_samples != DDS_LENGTH_UNLIMITED)
+    q.resource_limits({max_samples, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED});
   return q;
 }
 

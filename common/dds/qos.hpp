@@ -16,12 +16,12 @@
 //                                 write still get every sample the writer has written
 //                                 (run markers: few, and none may be lost).
 //   qos_best_effort_sensor(depth) raw sensor streams: newest wins, no retransmission.
+#include <dds/dds.h>
+
 #include <chrono>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <dds/dds.h>
 
 namespace aben::dds {
 

@@ -33,8 +33,8 @@ class Reader {
          const std::vector<std::string>& partitions = {})
       : topic_name_(topic.name()),
         subscriber_(detail::make_subscriber(participant.handle(), partitions)),
-        reader_(check(dds_create_reader(subscriber_ ? subscriber_.handle() : participant.handle(), topic.handle(),
-                                        qos.get(), nullptr),
+        reader_(check(dds_create_reader(subscriber_ ? subscriber_.handle() : participant.handle(),
+                                        topic.handle(), qos.get(), nullptr),
                       "dds_create_reader '" + topic_name_ + "'")),
         condition_(check(dds_create_readcondition(reader_.handle(), DDS_ANY_STATE),
                          "dds_create_readcondition '" + topic_name_ + "'")) {}

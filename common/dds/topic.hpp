@@ -16,8 +16,7 @@ class Topic {
  public:
   using Raw = typename MessageTraits<T>::Raw;
 
-  explicit Topic(const Participant& participant,
-                 std::string_view name = MessageTraits<T>::kTopicName,
+  explicit Topic(const Participant& participant, std::string_view name = MessageTraits<T>::kTopicName,
                  const Qos& qos = qos_reliable_keep_all())
       : name_(name),
         entity_(check(dds_create_topic(participant.handle(), RawTraits<Raw>::descriptor(), name_.c_str(),

@@ -42,8 +42,9 @@ void WaitSet::detach(dds_entity_t entity) {
 
 std::vector<dds_attach_t> WaitSet::wait(std::chrono::nanoseconds timeout) {
   std::vector<dds_attach_t> triggered(std::max<std::size_t>(attached_.size(), 1));
-  const dds_return_t n = check(dds_waitset_wait(entity_.handle(), triggered.data(), triggered.size(), timeout.count()),
-                               "dds_waitset_wait");
+  const dds_return_t n =
+      check(dds_waitset_wait(entity_.handle(), triggered.data(), triggered.size(), timeout.count()),
+            "dds_waitset_wait");
   triggered.resize(std::min<std::size_t>(static_cast<std::size_t>(n), triggered.size()));
   return triggered;
 }

@@ -1,12 +1,12 @@
 #pragma once
 // Waiting without polling: WaitSet, GuardCondition, and ShutdownSignal, which triggers a
 // guard condition on SIGINT / SIGTERM so a waitset loop can end cleanly.
+#include <dds/dds.h>
+
 #include <atomic>
 #include <chrono>
 #include <thread>
 #include <vector>
-
-#include <dds/dds.h>
 
 #include "aben/dds/entity.hpp"
 #include "aben/dds/participant.hpp"

@@ -26,8 +26,8 @@ class Writer {
          const std::vector<std::string>& partitions = {})
       : topic_name_(topic.name()),
         publisher_(detail::make_publisher(participant.handle(), partitions)),
-        writer_(check(dds_create_writer(publisher_ ? publisher_.handle() : participant.handle(), topic.handle(),
-                                        qos.get(), nullptr),
+        writer_(check(dds_create_writer(publisher_ ? publisher_.handle() : participant.handle(),
+                                        topic.handle(), qos.get(), nullptr),
                       "dds_create_writer '" + topic_name_ + "'")) {}
 
   // Validates and converts (std::invalid_argument naming the field), then writes. With a
@@ -45,11 +45,14 @@ class Writer {
   void write_and_unregister(const T& value) {
     auto sample = to_msg(value);
     write_raw(*sample);
-    check(dds_unregister_instance(writer_.handle(), sample.get()), "dds_unregister_instance '" + topic_name_ + "'");
+    check(dds_unregister_instance(writer_.handle(), sample.get()),
+          "dds_unregister_instance '" + topic_name_ + "'");
   }
 
   // Writes a generated sample as is, without validation (tests, replay tools).
-  void write_raw(const Raw& raw) { check(dds_write(writer_.handle(), &raw), "dds_write '" + topic_name_ + "'"); }
+  void write_raw(const Raw& raw) {
+    check(dds_write(writer_.handle(), &raw), "dds_write '" + topic_name_ + "'");
+  }
 
   // Blocks until every written sample is acknowledged by the matched reliable readers.
   bool wait_for_acks(std::chrono::nanoseconds timeout) {

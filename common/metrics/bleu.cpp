@@ -35,7 +35,8 @@ BleuStats bleu_item_stats(std::span<const std::uint32_t> candidate,
       first = false;
     }
   }
-  for (std::size_t k = 0; k < 4; ++k) s.guess[k] = std::max<std::int64_t>(0, testlen - static_cast<std::int64_t>(k));
+  for (std::size_t k = 0; k < 4; ++k)
+    s.guess[k] = std::max<std::int64_t>(0, testlen - static_cast<std::int64_t>(k));
 
   // Clipped counts: min(candidate count, max count over the references).
   std::vector<NGramCounts> ref_counts;

@@ -24,9 +24,9 @@ struct BleuStats {
 };
 
 struct BleuResult {
-  std::array<double, 4> corpus{};                // Bleu_1..Bleu_4
-  BleuStats stats;                               // summed over the corpus
-  std::vector<std::array<double, 4>> per_item;   // pycocoevalcap's sentence-level values
+  std::array<double, 4> corpus{};               // Bleu_1..Bleu_4
+  BleuStats stats;                              // summed over the corpus
+  std::vector<std::array<double, 4>> per_item;  // pycocoevalcap's sentence-level values
   std::vector<BleuStats> item_stats;
 };
 

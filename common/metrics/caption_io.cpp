@@ -67,7 +67,8 @@ std::vector<Record> read_jsonl(const std::string& path, const std::string& text)
                               short_reason(e));
     }
     if (!out.back().value.is_object())
-      throw CaptionInputError(where + ": expected a JSON object, got " + std::string(out.back().value.type_name()));
+      throw CaptionInputError(where + ": expected a JSON object, got " +
+                              std::string(out.back().value.type_name()));
     if (end == text.size()) break;
   }
   if (out.empty()) throw CaptionInputError(path + ": no items (the file is empty)");
@@ -95,8 +96,8 @@ std::vector<Record> read_records(const std::string& path) {
       if (first_is_object) return read_jsonl(path, text);
     }
     const auto [line, col] = line_col(text, e.byte);
-    throw CaptionInputError(path + ":" + std::to_string(line) + ":" + std::to_string(col) + ": malformed JSON: " +
-                            short_reason(e));
+    throw CaptionInputError(path + ":" + std::to_string(line) + ":" + std::to_string(col) +
+                            ": malformed JSON: " + short_reason(e));
   }
   const json* array = nullptr;
   if (doc.is_array()) {
@@ -112,13 +113,15 @@ std::vector<Record> read_records(const std::string& path) {
     }
   }
   if (!array)
-    throw CaptionInputError(path + ": expected a JSON array of items, an object with an \"items\" array, or JSON Lines");
+    throw CaptionInputError(
+        path + ": expected a JSON array of items, an object with an \"items\" array, or JSON Lines");
   std::vector<Record> out;
   out.reserve(array->size());
   for (std::size_t i = 0; i < array->size(); ++i) {
     const std::string where = path + ": item " + std::to_string(i);
     if (!(*array)[i].is_object())
-      throw CaptionInputError(where + ": expected a JSON object, got " + std::string((*array)[i].type_name()));
+      throw CaptionInputError(where + ": expected a JSON object, got " +
+                              std::string((*array)[i].type_name()));
     out.push_back({(*array)[i], where});
   }
   if (out.empty()) throw CaptionInputError(path + ": no items (the array is empty)");
@@ -157,12 +160,13 @@ std::vector<std::string> get_references(const Record& r, const std::string& id) 
   if (!it->is_array())
     throw CaptionInputError(label(r, id) + ": field \"references\" must be a list of strings, got " +
                             std::string(it->type_name()));
-  if (it->empty()) throw CaptionInputError(label(r, id) + ": field \"references\" is empty (an item needs at least one)");
+  if (it->empty())
+    throw CaptionInputError(label(r, id) + ": field \"references\" is empty (an item needs at least one)");
   std::vector<std::string> refs;
   for (std::size_t k = 0; k < it->size(); ++k) {
     if (!(*it)[k].is_string())
-      throw CaptionInputError(label(r, id) + ": references[" + std::to_string(k) + "] must be a string, got " +
-                              std::string((*it)[k].type_name()));
+      throw CaptionInputError(label(r, id) + ": references[" + std::to_string(k) +
+                              "] must be a string, got " + std::string((*it)[k].type_name()));
     refs.push_back((*it)[k].get<std::string>());
   }
   return refs;
@@ -174,7 +178,8 @@ void check_unique(const std::vector<T>& items, const std::string& path) {
   for (const auto& it : items) {
     auto [pos, inserted] = seen.emplace(it.id, &it.where);
     if (!inserted)
-      throw CaptionInputError(it.where + ": duplicate id \"" + it.id + "\" (first at " + *pos->second + ") in " + path);
+      throw CaptionInputError(it.where + ": duplicate id \"" + it.id + "\" (first at " + *pos->second +
+                              ") in " + path);
   }
 }
 

@@ -11,7 +11,6 @@
 // Errors throw CaptionInputError with a message naming the file, the line (JSON Lines) or
 // item index (and id when known), and the field.
 #include <nlohmann/json.hpp>
-
 #include <stdexcept>
 #include <string>
 #include <vector>

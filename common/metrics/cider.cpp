@@ -14,9 +14,9 @@ namespace {
 using DocFreq = std::unordered_map<NGram, int, NGramHash>;
 
 struct TfIdf {
-  std::vector<double> value;      // one per entry of the counts, same order
+  std::vector<double> value;  // one per entry of the counts, same order
   std::array<double, kMaxNGram> norm{};
-  int length = 0;                 // the reference code's "length": the number of bigrams
+  int length = 0;  // the reference code's "length": the number of bigrams
 };
 
 TfIdf counts2vec(const NGramCounts& counts, const DocFreq& df, double ref_len) {

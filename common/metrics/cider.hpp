@@ -22,6 +22,7 @@ struct CiderResult {
 };
 
 CiderResult cider_d_score(const EncodedCorpus& corpus, int threads = 0, double sigma = kCiderSigma);
-CiderResult cider_d_score(const std::vector<TokenizedItem>& items, int threads = 0, double sigma = kCiderSigma);
+CiderResult cider_d_score(const std::vector<TokenizedItem>& items, int threads = 0,
+                          double sigma = kCiderSigma);
 
 }  // namespace aben::metrics

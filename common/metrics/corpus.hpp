@@ -25,7 +25,7 @@
 namespace aben::metrics {
 
 // pycocoevalcap's metric names, in its print order.
-inline constexpr std::array<std::string_view, 7> kMetricNames = {"Bleu_1", "Bleu_2", "Bleu_3", "Bleu_4",
+inline constexpr std::array<std::string_view, 7> kMetricNames = {"Bleu_1", "Bleu_2",  "Bleu_3", "Bleu_4",
                                                                  "METEOR", "ROUGE_L", "CIDEr"};
 
 struct ItemScores {
@@ -52,8 +52,8 @@ struct CorpusScores {
   std::size_t referential_scored = 0;  // items checked (the share's denominator)
   std::size_t referential_passed = 0;
   BleuStats bleu_stats;
-  MeteorStats meteor_stats;     // summed statistics (meaningful for the 1.5 variant)
-  std::string meteor_variant;   // MeteorOptions::name
+  MeteorStats meteor_stats;       // summed statistics (meaningful for the 1.5 variant)
+  std::string meteor_variant;     // MeteorOptions::name
   std::vector<ItemScores> items;  // filled when ScoreOptions::per_item
 
   // Value by pycocoevalcap name ("Bleu_1", ..., "CIDEr"); throws std::invalid_argument otherwise.
@@ -64,7 +64,7 @@ struct ScoreOptions {
   bool per_item = false;
   bool compute_meteor = true;
   MeteorOptions meteor = MeteorOptions::meteor15();
-  int threads = 0;            // 0: one per hardware thread
+  int threads = 0;             // 0: one per hardware thread
   bool show_progress = false;  // progress bar on stderr for the METEOR stage
 };
 

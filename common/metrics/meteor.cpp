@@ -21,21 +21,21 @@ namespace {
 // is written for aben, keeping spatial words that carry meaning in fetching instructions
 // (near, next, behind, left, right, top, ...) as content words. Sorted.
 constexpr std::string_view kFunctionWords[] = {
-    "a",       "about",  "after",     "again",  "all",      "also",     "am",     "an",       "and",
-    "any",     "are",    "as",        "at",     "be",       "because",  "been",   "before",   "being",
-    "both",    "but",    "by",        "can",    "could",    "did",      "do",     "does",     "doing",
-    "done",    "during", "each",      "either", "else",     "every",    "for",    "from",     "had",
-    "has",     "have",   "having",    "he",     "her",      "here",     "hers",   "herself",  "him",
-    "himself", "his",    "how",       "i",      "if",       "in",       "into",   "is",       "it",
-    "its",     "itself", "just",      "may",    "me",       "might",    "mine",   "more",     "most",
-    "much",    "must",   "my",        "myself", "neither",  "no",       "nor",    "not",      "of",
-    "off",     "on",     "once",      "only",   "or",       "other",    "our",    "ours",     "ourselves",
-    "out",     "over",   "own",       "same",   "shall",    "she",      "should", "so",       "some",
-    "such",    "than",   "that",      "the",    "their",    "theirs",   "them",   "themselves", "then",
-    "there",   "these",  "they",      "this",   "those",    "though",   "through", "thus",    "to",
-    "too",     "until",  "up",        "us",     "very",     "was",      "we",     "were",     "what",
-    "when",    "where",  "whether",   "which",  "while",    "who",      "whom",   "whose",    "why",
-    "will",    "with",   "would",     "yet",    "you",      "your",     "yours",  "yourself", "yourselves",
+    "a",       "about",  "after",   "again",  "all",     "also",    "am",      "an",         "and",
+    "any",     "are",    "as",      "at",     "be",      "because", "been",    "before",     "being",
+    "both",    "but",    "by",      "can",    "could",   "did",     "do",      "does",       "doing",
+    "done",    "during", "each",    "either", "else",    "every",   "for",     "from",       "had",
+    "has",     "have",   "having",  "he",     "her",     "here",    "hers",    "herself",    "him",
+    "himself", "his",    "how",     "i",      "if",      "in",      "into",    "is",         "it",
+    "its",     "itself", "just",    "may",    "me",      "might",   "mine",    "more",       "most",
+    "much",    "must",   "my",      "myself", "neither", "no",      "nor",     "not",        "of",
+    "off",     "on",     "once",    "only",   "or",      "other",   "our",     "ours",       "ourselves",
+    "out",     "over",   "own",     "same",   "shall",   "she",     "should",  "so",         "some",
+    "such",    "than",   "that",    "the",    "their",   "theirs",  "them",    "themselves", "then",
+    "there",   "these",  "they",    "this",   "those",   "though",  "through", "thus",       "to",
+    "too",     "until",  "up",      "us",     "very",    "was",     "we",      "were",       "what",
+    "when",    "where",  "whether", "which",  "while",   "who",     "whom",    "whose",      "why",
+    "will",    "with",   "would",   "yet",    "you",     "your",    "yours",   "yourself",   "yourselves",
 };
 
 bool is_function_word(std::string_view w) {
@@ -55,8 +55,10 @@ class SnowballEnglish {
     std::lock_guard lock(mutex_);
     const sb_symbol* out =
         sb_stemmer_stem(stemmer_, reinterpret_cast<const sb_symbol*>(w.data()), static_cast<int>(w.size()));
-    if (!out) throw std::runtime_error("METEOR: libstemmer ran out of memory stemming '" + std::string(w) + "'");
-    return std::string(reinterpret_cast<const char*>(out), static_cast<std::size_t>(sb_stemmer_length(stemmer_)));
+    if (!out)
+      throw std::runtime_error("METEOR: libstemmer ran out of memory stemming '" + std::string(w) + "'");
+    return std::string(reinterpret_cast<const char*>(out),
+                       static_cast<std::size_t>(sb_stemmer_length(stemmer_)));
   }
 
  private:
@@ -73,8 +75,10 @@ bool sorted_intersect(const std::vector<WordNet::SynsetId>& a, const std::vector
   std::size_t i = 0, j = 0;
   while (i < a.size() && j < b.size()) {
     if (a[i] == b[j]) return true;
-    if (a[i] < b[j]) ++i;
-    else ++j;
+    if (a[i] < b[j])
+      ++i;
+    else
+      ++j;
   }
   return false;
 }
@@ -105,7 +109,8 @@ MeteorOptions MeteorOptions::nltk() {
 MeteorOptions MeteorOptions::by_name(std::string_view name) {
   if (name == "1.5" || name == "meteor-1.5" || name == "default") return meteor15();
   if (name == "nltk") return nltk();
-  throw std::invalid_argument("METEOR: unknown setting '" + std::string(name) + "' (expected '1.5' or 'nltk')");
+  throw std::invalid_argument("METEOR: unknown setting '" + std::string(name) +
+                              "' (expected '1.5' or 'nltk')");
 }
 
 MeteorStats& MeteorStats::operator+=(const MeteorStats& o) {
@@ -149,8 +154,8 @@ double meteor_from_stats(const MeteorStats& s, const MeteorOptions& o) {
   if (precision <= 0 || recall <= 0) return 0.0;
   const double fmean = (precision * recall) / (o.alpha * precision + (1 - o.alpha) * recall);
   double frag;
-  if (o.zero_fragmentation_when_identical && s.test_matched == s.test_length && s.ref_matched == s.ref_length &&
-      s.chunks == 1)
+  if (o.zero_fragmentation_when_identical && s.test_matched == s.test_length &&
+      s.ref_matched == s.ref_length && s.chunks == 1)
     frag = 0.0;
   else
     frag = s.chunks / ((s.test_matched + s.ref_matched) / 2);
@@ -160,18 +165,19 @@ double meteor_from_stats(const MeteorStats& s, const MeteorOptions& o) {
 
 // ---------------------------------------------------------------------------------------
 struct MeteorScorer::Lexicon {
-  std::vector<std::uint32_t> stem;                       // token id -> stem id
-  std::vector<char> function;                            // token id -> function word?
-  std::vector<std::vector<WordNet::SynsetId>> synsets;   // kSharedSynset: token id -> sorted synsets
-  std::vector<std::vector<std::uint32_t>> names;         // kNltkLemmaNames: token id -> sorted stem ids
+  std::vector<std::uint32_t> stem;                      // token id -> stem id
+  std::vector<char> function;                           // token id -> function word?
+  std::vector<std::vector<WordNet::SynsetId>> synsets;  // kSharedSynset: token id -> sorted synsets
+  std::vector<std::vector<std::uint32_t>> names;        // kNltkLemmaNames: token id -> sorted stem ids
 };
 
 MeteorScorer::MeteorScorer(MeteorOptions options) : options_(std::move(options)) {
   if (!(options_.alpha > 0 && options_.alpha <= 1) || options_.beta < 0 || options_.gamma < 0 ||
       options_.gamma > 1 || options_.delta < 0 || options_.delta > 1)
-    throw std::invalid_argument("METEOR '" + options_.name +
-                                "': parameters out of range (need 0 < alpha <= 1, beta >= 0, 0 <= gamma <= 1, "
-                                "0 <= delta <= 1)");
+    throw std::invalid_argument(
+        "METEOR '" + options_.name +
+        "': parameters out of range (need 0 < alpha <= 1, beta >= 0, 0 <= gamma <= 1, "
+        "0 <= delta <= 1)");
   if (options_.synonyms != MeteorSynonyms::kNone) wordnet_ = WordNet::shared(options_.wordnet_dir);
   if (options_.stemmer == MeteorStemmer::kSnowballEnglish) (void)snowball();
 }
@@ -180,14 +186,18 @@ MeteorScorer::~MeteorScorer() = default;
 
 std::string MeteorScorer::stem(std::string_view word) const {
   switch (options_.stemmer) {
-    case MeteorStemmer::kSnowballEnglish: return snowball().stem(word);
-    case MeteorStemmer::kPorterNltk: return porter_stem_nltk(word);
-    case MeteorStemmer::kNone: break;
+    case MeteorStemmer::kSnowballEnglish:
+      return snowball().stem(word);
+    case MeteorStemmer::kPorterNltk:
+      return porter_stem_nltk(word);
+    case MeteorStemmer::kNone:
+      break;
   }
   return std::string(word);
 }
 
-std::unique_ptr<MeteorScorer::Lexicon> MeteorScorer::build_lexicon(const std::vector<std::string>& vocab) const {
+std::unique_ptr<MeteorScorer::Lexicon> MeteorScorer::build_lexicon(
+    const std::vector<std::string>& vocab) const {
   auto lex = std::make_unique<Lexicon>();
   const std::size_t v = vocab.size();
   std::unordered_map<std::string, std::uint32_t> stem_ids;
@@ -252,19 +262,20 @@ struct Objective {
 struct SearchState {
   const Edges* edges;
   const std::array<double, kModules>* weights;
-  std::vector<char> used;          // per reference position
-  std::vector<int> free_edges;     // per test position: edges to unused reference positions
+  std::vector<char> used;                     // per reference position
+  std::vector<int> free_edges;                // per test position: edges to unused reference positions
   std::vector<std::vector<int>> ref_to_test;  // per reference position: test positions with an edge to it
-  std::vector<int> matched_ref;    // per test position, -1 if unmatched
+  std::vector<int> matched_ref;               // per test position, -1 if unmatched
   std::vector<MeteorMatch> current;
   std::size_t nodes = 0, node_limit = 0;
-  bool exhausted = false;          // the node limit stopped the search
+  bool exhausted = false;  // the node limit stopped the search
   Objective best;
   std::vector<MeteorMatch> best_matches;
 
   void take(int ref, bool on) {
     used[static_cast<std::size_t>(ref)] = on ? 1 : 0;
-    for (int t : ref_to_test[static_cast<std::size_t>(ref)]) free_edges[static_cast<std::size_t>(t)] += on ? -1 : 1;
+    for (int t : ref_to_test[static_cast<std::size_t>(ref)])
+      free_edges[static_cast<std::size_t>(t)] += on ? -1 : 1;
   }
 };
 
@@ -394,10 +405,12 @@ MeteorStats MeteorScorer::align_encoded(const Lexicon& lex, std::span<const std:
   const bool use_stem = options_.stemmer != MeteorStemmer::kNone;
   auto is_synonym = [&](std::uint32_t a, std::uint32_t b) {
     switch (options_.synonyms) {
-      case MeteorSynonyms::kSharedSynset: return sorted_intersect(lex.synsets[a], lex.synsets[b]);
+      case MeteorSynonyms::kSharedSynset:
+        return sorted_intersect(lex.synsets[a], lex.synsets[b]);
       case MeteorSynonyms::kNltkLemmaNames:
         return std::binary_search(lex.names[a].begin(), lex.names[a].end(), lex.stem[b]);
-      case MeteorSynonyms::kNone: break;
+      case MeteorSynonyms::kNone:
+        break;
     }
     return false;
   };
@@ -425,7 +438,8 @@ MeteorStats MeteorScorer::align_encoded(const Lexicon& lex, std::span<const std:
         }
       };
       stage(kModuleExact, [](std::uint32_t a, std::uint32_t b) { return a == b; });
-      if (use_stem) stage(kModuleStem, [&](std::uint32_t a, std::uint32_t b) { return lex.stem[a] == lex.stem[b]; });
+      if (use_stem)
+        stage(kModuleStem, [&](std::uint32_t a, std::uint32_t b) { return lex.stem[a] == lex.stem[b]; });
       if (options_.synonyms != MeteorSynonyms::kNone) stage(kModuleSynonym, is_synonym);
     } else {
       std::vector<std::vector<MeteorMatch>> edges(static_cast<std::size_t>(n));
@@ -433,9 +447,12 @@ MeteorStats MeteorScorer::align_encoded(const Lexicon& lex, std::span<const std:
         const auto a = test[static_cast<std::size_t>(i)];
         for (int j = 0; j < m; ++j) {
           const auto b = ref[static_cast<std::size_t>(j)];
-          if (a == b) edges[static_cast<std::size_t>(i)].push_back({i, j, kModuleExact});
-          else if (use_stem && lex.stem[a] == lex.stem[b]) edges[static_cast<std::size_t>(i)].push_back({i, j, kModuleStem});
-          else if (is_synonym(a, b)) edges[static_cast<std::size_t>(i)].push_back({i, j, kModuleSynonym});
+          if (a == b)
+            edges[static_cast<std::size_t>(i)].push_back({i, j, kModuleExact});
+          else if (use_stem && lex.stem[a] == lex.stem[b])
+            edges[static_cast<std::size_t>(i)].push_back({i, j, kModuleStem});
+          else if (is_synonym(a, b))
+            edges[static_cast<std::size_t>(i)].push_back({i, j, kModuleSynonym});
         }
       }
       SearchState s;
@@ -461,7 +478,8 @@ MeteorStats MeteorScorer::align_encoded(const Lexicon& lex, std::span<const std:
       }
     }
   }
-  std::sort(matches.begin(), matches.end(), [](const MeteorMatch& a, const MeteorMatch& b) { return a.test < b.test; });
+  std::sort(matches.begin(), matches.end(),
+            [](const MeteorMatch& a, const MeteorMatch& b) { return a.test < b.test; });
 
   MeteorStats st;
   st.test_length = n;
@@ -492,7 +510,8 @@ MeteorResult MeteorScorer::score(const EncodedCorpus& corpus, int threads, bool 
   r.best_reference.assign(n, 0);
   std::vector<MeteorStats> best_stats(n);
   std::unique_ptr<ProgressBar> bar;
-  if (show_progress) bar = std::make_unique<ProgressBar>("METEOR " + options_.name, static_cast<std::int64_t>(n));
+  if (show_progress)
+    bar = std::make_unique<ProgressBar>("METEOR " + options_.name, static_cast<std::int64_t>(n));
   parallel_for(
       n, threads,
       [&](std::size_t i) {
@@ -533,7 +552,8 @@ double MeteorScorer::score_item(const std::vector<std::string>& candidate,
   return score(std::vector<TokenizedItem>{{candidate, references}}, 1).per_item.at(0);
 }
 
-MeteorStats MeteorScorer::align(const std::vector<std::string>& candidate, const std::vector<std::string>& reference,
+MeteorStats MeteorScorer::align(const std::vector<std::string>& candidate,
+                                const std::vector<std::string>& reference,
                                 std::vector<MeteorMatch>* matches) const {
   const EncodedCorpus corpus = encode_corpus({TokenizedItem{candidate, {reference}}});
   const auto lex = build_lexicon(corpus.vocabulary);

@@ -8,9 +8,9 @@
 //   The alignment is found by an exact branch-and-bound search over all candidate matches:
 //   most matched words, then fewest chunks, then the smallest sum of |i - j|, then the
 //   highest module weight (long sentences with many repeated words fall back to the best of
-//   the bounded exact search and a beam search of width 40, METEOR's own beam size). Function words (kFunctionWords, written for aben) weigh
-//   (1 - delta), content words delta, in precision and recall. Per item the best reference
-//   wins; the corpus score comes from the summed statistics. The paraphrase module of
+//   the bounded exact search and a beam search of width 40, METEOR's own beam size). Function words
+//   (kFunctionWords, written for aben) weigh (1 - delta), content words delta, in precision and recall. Per
+//   item the best reference wins; the corpus score comes from the summed statistics. The paraphrase module of
 //   METEOR 1.5 needs its paraphrase table, which cannot be had here: it is NOT applied
 //   (kParaphraseNote), so scores can be slightly lower than METEOR 1.5's jar.
 //
@@ -55,7 +55,7 @@ struct MeteorOptions {
   MeteorSynonyms synonyms = MeteorSynonyms::kSharedSynset;
   MeteorAlignment alignment = MeteorAlignment::kMinChunks;
   MeteorAggregation aggregation = MeteorAggregation::kSummedStats;
-  bool function_words = true;                  // delta weighting of function words
+  bool function_words = true;                     // delta weighting of function words
   bool zero_fragmentation_when_identical = true;  // METEOR: no penalty when all words match in one chunk
   // Alignment search (kMinChunks): exact branch and bound up to this many nodes per
   // candidate/reference pair; past it, also a beam search of `beam_width`, and the better wins.
@@ -90,7 +90,7 @@ double meteor_from_stats(const MeteorStats& stats, const MeteorOptions& options)
 
 struct MeteorResult {
   double corpus = 0.0;
-  MeteorStats stats;             // summed over the items (best reference each)
+  MeteorStats stats;  // summed over the items (best reference each)
   std::vector<double> per_item;
   std::vector<int> best_reference;  // index of the reference that gave each item's score
 };

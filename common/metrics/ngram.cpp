@@ -70,7 +70,8 @@ NGramCounts::NGramCounts(std::span<const std::uint32_t> tokens, int max_n) {
     sorted_[by_first[pos]] = pos;
   }
   n_begin_.fill(static_cast<std::uint32_t>(entries_.size()));
-  for (std::size_t e = entries_.size(); e-- > 0;) n_begin_[static_cast<std::size_t>(entries_[e].gram.n - 1)] = static_cast<std::uint32_t>(e);
+  for (std::size_t e = entries_.size(); e-- > 0;)
+    n_begin_[static_cast<std::size_t>(entries_[e].gram.n - 1)] = static_cast<std::uint32_t>(e);
   for (std::size_t k = kMaxNGram; k-- > 0;) n_begin_[k] = std::min(n_begin_[k], n_begin_[k + 1]);
 }
 

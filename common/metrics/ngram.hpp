@@ -56,14 +56,15 @@ class NGramCounts {
   // through an index sorted by gram.
   static constexpr std::size_t kLinearLimit = 48;  // tokens
   std::vector<Entry> entries_;
-  std::array<std::uint32_t, kMaxNGram + 1> n_begin_{};  // entries of n-grams of order k: [n_begin_[k-1], n_begin_[k])
+  std::array<std::uint32_t, kMaxNGram + 1>
+      n_begin_{};                      // entries of n-grams of order k: [n_begin_[k-1], n_begin_[k])
   std::vector<std::uint32_t> sorted_;  // indices into entries_, sorted by gram (long sentences only)
 };
 
 // A corpus with every token replaced by an id into one vocabulary.
 struct EncodedCorpus {
-  std::vector<std::string> vocabulary;                            // id -> token
-  std::vector<std::vector<std::uint32_t>> candidates;             // (items, tokens)
+  std::vector<std::string> vocabulary;                              // id -> token
+  std::vector<std::vector<std::uint32_t>> candidates;               // (items, tokens)
   std::vector<std::vector<std::vector<std::uint32_t>>> references;  // (items, refs, tokens)
 };
 

@@ -23,8 +23,8 @@ inline int resolve_threads(int threads) {
 // after each finished block with the number of items of that block.
 inline void parallel_for(std::size_t n, int threads, const std::function<void(std::size_t)>& body,
                          const std::function<void(std::size_t)>& on_block = {}) {
-  const int workers = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(resolve_threads(threads)),
-                                                              std::max<std::size_t>(n, 1)));
+  const int workers = static_cast<int>(
+      std::min<std::size_t>(static_cast<std::size_t>(resolve_threads(threads)), std::max<std::size_t>(n, 1)));
   constexpr std::size_t kBlock = 32;
   std::atomic<std::size_t> next{0};
   std::exception_ptr error;

@@ -35,8 +35,8 @@ bool ends_double_consonant(const std::string& w) {
 
 bool ends_cvc(const std::string& w) {
   const std::size_t n = w.size();
-  if (n >= 3 && is_consonant(w, n - 3) && !is_consonant(w, n - 2) && is_consonant(w, n - 1) && w[n - 1] != 'w' &&
-      w[n - 1] != 'x' && w[n - 1] != 'y')
+  if (n >= 3 && is_consonant(w, n - 3) && !is_consonant(w, n - 2) && is_consonant(w, n - 1) &&
+      w[n - 1] != 'w' && w[n - 1] != 'x' && w[n - 1] != 'y')
     return true;
   return n == 2 && !is_consonant(w, 0) && is_consonant(w, 1);  // NLTK extension
 }
@@ -45,7 +45,9 @@ bool ends_with(const std::string& w, std::string_view s) {
   return w.size() >= s.size() && std::string_view(w).substr(w.size() - s.size()) == s;
 }
 
-std::string strip(const std::string& w, std::string_view suffix) { return w.substr(0, w.size() - suffix.size()); }
+std::string strip(const std::string& w, std::string_view suffix) {
+  return w.substr(0, w.size() - suffix.size());
+}
 
 struct Rule {
   std::string_view suffix;  // "*d": ends in a double consonant
@@ -73,7 +75,8 @@ bool positive_measure(const std::string& s) { return measure(s) > 0; }
 
 std::string step1a(const std::string& word) {
   if (ends_with(word, "ies") && word.size() == 4) return strip(word, "ies") + "ie";
-  static const std::vector<Rule> rules = {{"sses", "ss", {}}, {"ies", "i", {}}, {"ss", "ss", {}}, {"s", "", {}}};
+  static const std::vector<Rule> rules = {
+      {"sses", "ss", {}}, {"ies", "i", {}}, {"ss", "ss", {}}, {"s", "", {}}};
   return apply_rule_list(word, rules);
 }
 
@@ -101,41 +104,55 @@ std::string step1b(const std::string& word) {
       {"at", "ate", {}},
       {"bl", "ble", {}},
       {"iz", "ize", {}},
-      {"*d", std::string(1, last), [last](const std::string&) { return last != 'l' && last != 's' && last != 'z'; }},
+      {"*d", std::string(1, last),
+       [last](const std::string&) { return last != 'l' && last != 's' && last != 'z'; }},
       {"", "e", [](const std::string& stem) { return measure(stem) == 1 && ends_cvc(stem); }},
   };
   return apply_rule_list(intermediate, rules);
 }
 
 std::string step1c(const std::string& word) {
-  static const std::vector<Rule> rules = {
-      {"y", "i", [](const std::string& stem) { return stem.size() > 1 && is_consonant(stem, stem.size() - 1); }}};
+  static const std::vector<Rule> rules = {{"y", "i", [](const std::string& stem) {
+                                             return stem.size() > 1 && is_consonant(stem, stem.size() - 1);
+                                           }}};
   return apply_rule_list(word, rules);
 }
 
 std::string step2(const std::string& word) {
-  if (ends_with(word, "alli") && positive_measure(strip(word, "alli"))) return step2(strip(word, "alli") + "al");
+  if (ends_with(word, "alli") && positive_measure(strip(word, "alli")))
+    return step2(strip(word, "alli") + "al");
   const std::vector<Rule> rules = {
-      {"ational", "ate", positive_measure}, {"tional", "tion", positive_measure},
-      {"enci", "ence", positive_measure},   {"anci", "ance", positive_measure},
-      {"izer", "ize", positive_measure},    {"bli", "ble", positive_measure},
-      {"alli", "al", positive_measure},     {"entli", "ent", positive_measure},
-      {"eli", "e", positive_measure},       {"ousli", "ous", positive_measure},
-      {"ization", "ize", positive_measure}, {"ation", "ate", positive_measure},
-      {"ator", "ate", positive_measure},    {"alism", "al", positive_measure},
-      {"iveness", "ive", positive_measure}, {"fulness", "ful", positive_measure},
-      {"ousness", "ous", positive_measure}, {"aliti", "al", positive_measure},
-      {"iviti", "ive", positive_measure},   {"biliti", "ble", positive_measure},
+      {"ational", "ate", positive_measure},
+      {"tional", "tion", positive_measure},
+      {"enci", "ence", positive_measure},
+      {"anci", "ance", positive_measure},
+      {"izer", "ize", positive_measure},
+      {"bli", "ble", positive_measure},
+      {"alli", "al", positive_measure},
+      {"entli", "ent", positive_measure},
+      {"eli", "e", positive_measure},
+      {"ousli", "ous", positive_measure},
+      {"ization", "ize", positive_measure},
+      {"ation", "ate", positive_measure},
+      {"ator", "ate", positive_measure},
+      {"alism", "al", positive_measure},
+      {"iveness", "ive", positive_measure},
+      {"fulness", "ful", positive_measure},
+      {"ousness", "ous", positive_measure},
+      {"aliti", "al", positive_measure},
+      {"iviti", "ive", positive_measure},
+      {"biliti", "ble", positive_measure},
       {"fulli", "ful", positive_measure},
       // The 'l' of 'logi' stays with the stem: the condition looks at word[:-3].
-      {"logi", "log", [&word](const std::string&) { return positive_measure(word.substr(0, word.size() - 3)); }},
+      {"logi", "log",
+       [&word](const std::string&) { return positive_measure(word.substr(0, word.size() - 3)); }},
   };
   return apply_rule_list(word, rules);
 }
 
 std::string step3(const std::string& word) {
   static const std::vector<Rule> rules = {
-      {"icate", "ic", positive_measure}, {"ative", "", positive_measure}, {"alize", "al", positive_measure},
+      {"icate", "ic", positive_measure}, {"ative", "", positive_measure},  {"alize", "al", positive_measure},
       {"iciti", "ic", positive_measure}, {"ical", "ic", positive_measure}, {"ful", "", positive_measure},
       {"ness", "", positive_measure},
   };
@@ -145,12 +162,26 @@ std::string step3(const std::string& word) {
 std::string step4(const std::string& word) {
   static const auto gt1 = [](const std::string& s) { return measure(s) > 1; };
   static const std::vector<Rule> rules = {
-      {"al", "", gt1},   {"ance", "", gt1}, {"ence", "", gt1}, {"er", "", gt1},    {"ic", "", gt1},
-      {"able", "", gt1}, {"ible", "", gt1}, {"ant", "", gt1},  {"ement", "", gt1}, {"ment", "", gt1},
+      {"al", "", gt1},
+      {"ance", "", gt1},
+      {"ence", "", gt1},
+      {"er", "", gt1},
+      {"ic", "", gt1},
+      {"able", "", gt1},
+      {"ible", "", gt1},
+      {"ant", "", gt1},
+      {"ement", "", gt1},
+      {"ment", "", gt1},
       {"ent", "", gt1},
-      {"ion", "", [](const std::string& s) { return measure(s) > 1 && (s.back() == 's' || s.back() == 't'); }},
-      {"ou", "", gt1},   {"ism", "", gt1},  {"ate", "", gt1},  {"iti", "", gt1},   {"ous", "", gt1},
-      {"ive", "", gt1},  {"ize", "", gt1},
+      {"ion", "",
+       [](const std::string& s) { return measure(s) > 1 && (s.back() == 's' || s.back() == 't'); }},
+      {"ou", "", gt1},
+      {"ism", "", gt1},
+      {"ate", "", gt1},
+      {"iti", "", gt1},
+      {"ous", "", gt1},
+      {"ive", "", gt1},
+      {"ize", "", gt1},
   };
   return apply_rule_list(word, rules);
 }
@@ -174,12 +205,18 @@ std::string step5b(const std::string& word) {
 const std::unordered_map<std::string, std::string>& irregular_forms() {
   static const std::unordered_map<std::string, std::string> pool = [] {
     const std::vector<std::pair<std::string, std::vector<std::string>>> forms = {
-        {"sky", {"sky", "skies"}},         {"die", {"dying"}},
-        {"lie", {"lying"}},                {"tie", {"tying"}},
-        {"news", {"news"}},                {"inning", {"innings", "inning"}},
-        {"outing", {"outings", "outing"}}, {"canning", {"cannings", "canning"}},
-        {"howe", {"howe"}},                {"proceed", {"proceed"}},
-        {"exceed", {"exceed"}},            {"succeed", {"succeed"}},
+        {"sky", {"sky", "skies"}},
+        {"die", {"dying"}},
+        {"lie", {"lying"}},
+        {"tie", {"tying"}},
+        {"news", {"news"}},
+        {"inning", {"innings", "inning"}},
+        {"outing", {"outings", "outing"}},
+        {"canning", {"cannings", "canning"}},
+        {"howe", {"howe"}},
+        {"proceed", {"proceed"}},
+        {"exceed", {"exceed"}},
+        {"succeed", {"succeed"}},
     };
     std::unordered_map<std::string, std::string> p;
     for (const auto& [key, values] : forms)

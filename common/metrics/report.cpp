@@ -89,8 +89,10 @@ void write_corpus_report(std::ostream& out, const CorpusScores& s, ReportFormat 
         std::snprintf(line, sizeof line, "%-11s %10.6f", "Referential", *s.referential_success);
         out << line;
         if (s.referential_scored) {
-          out << "  (" << s.referential_passed << " of " << s.referential_scored << " items with a scene pass";
-          if (s.referential_scored < s.n_items) out << "; " << s.n_items - s.referential_scored << " without a scene not scored";
+          out << "  (" << s.referential_passed << " of " << s.referential_scored
+              << " items with a scene pass";
+          if (s.referential_scored < s.n_items)
+            out << "; " << s.n_items - s.referential_scored << " without a scene not scored";
           out << ")";
         }
         out << "\n";

@@ -38,8 +38,9 @@ RougeResult rouge_l_score(const EncodedCorpus& corpus, int threads) {
   const std::size_t n = corpus.candidates.size();
   RougeResult r;
   r.per_item.resize(n);
-  parallel_for(n, threads,
-               [&](std::size_t i) { r.per_item[i] = rouge_l_item(corpus.candidates[i], corpus.references[i]); });
+  parallel_for(n, threads, [&](std::size_t i) {
+    r.per_item[i] = rouge_l_item(corpus.candidates[i], corpus.references[i]);
+  });
   r.corpus = numpy_mean(r.per_item);
   return r;
 }

@@ -48,7 +48,8 @@ sim::SceneGraph get_scene(const JsonRecord& r, const std::string& id) {
     // nlohmann: "[json.exception.out_of_range.403] key 'objects' not found" -> keep the part after "] ".
     std::string what = e.what();
     const auto pos = what.find("] ");
-    throw CaptionInputError(label(r, id) + ": field \"scene\": " + (pos == std::string::npos ? what : what.substr(pos + 2)));
+    throw CaptionInputError(label(r, id) +
+                            ": field \"scene\": " + (pos == std::string::npos ? what : what.substr(pos + 2)));
   } catch (const std::invalid_argument& e) {  // box_from_json
     throw CaptionInputError(label(r, id) + ": field \"scene\": " + e.what());
   }
@@ -77,7 +78,8 @@ SceneTable read_scene_targets(const std::string& path) {
     }
     auto [pos, inserted] = out.emplace(id, std::move(t));
     if (!inserted)
-      throw CaptionInputError(r.where + ": duplicate id \"" + id + "\" (first at " + pos->second.where + ") in " + path);
+      throw CaptionInputError(r.where + ": duplicate id \"" + id + "\" (first at " + pos->second.where +
+                              ") in " + path);
   }
   return out;
 }

@@ -21,7 +21,8 @@ constexpr std::array<const char*, 4> kPosFile = {"noun", "verb", "adj", "adv"};
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("WordNet: cannot open " + path + " (is Debian's wordnet-base installed?)");
+  if (!in)
+    throw std::runtime_error("WordNet: cannot open " + path + " (is Debian's wordnet-base installed?)");
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
@@ -63,10 +64,14 @@ std::uint64_t parse_uint(std::string_view s, int base, const std::string& where)
   std::uint64_t v = 0;
   for (char c : s) {
     int d;
-    if (c >= '0' && c <= '9') d = c - '0';
-    else if (base == 16 && c >= 'a' && c <= 'f') d = c - 'a' + 10;
-    else if (base == 16 && c >= 'A' && c <= 'F') d = c - 'A' + 10;
-    else throw std::runtime_error(where + ": '" + std::string(s) + "' is not a number");
+    if (c >= '0' && c <= '9')
+      d = c - '0';
+    else if (base == 16 && c >= 'a' && c <= 'f')
+      d = c - 'a' + 10;
+    else if (base == 16 && c >= 'A' && c <= 'F')
+      d = c - 'A' + 10;
+    else
+      throw std::runtime_error(where + ": '" + std::string(s) + "' is not a number");
     v = v * static_cast<std::uint64_t>(base) + static_cast<std::uint64_t>(d);
   }
   return v;
@@ -77,10 +82,23 @@ struct Substitution {
 };
 const std::array<std::vector<Substitution>, 4>& substitutions() {
   static const std::array<std::vector<Substitution>, 4> subs = {
-      std::vector<Substitution>{{"s", ""}, {"ses", "s"}, {"ves", "f"}, {"xes", "x"}, {"zes", "z"},
-                                {"ches", "ch"}, {"shes", "sh"}, {"men", "man"}, {"ies", "y"}},
-      std::vector<Substitution>{{"s", ""}, {"ies", "y"}, {"es", "e"}, {"es", ""}, {"ed", "e"}, {"ed", ""},
-                                {"ing", "e"}, {"ing", ""}},
+      std::vector<Substitution>{{"s", ""},
+                                {"ses", "s"},
+                                {"ves", "f"},
+                                {"xes", "x"},
+                                {"zes", "z"},
+                                {"ches", "ch"},
+                                {"shes", "sh"},
+                                {"men", "man"},
+                                {"ies", "y"}},
+      std::vector<Substitution>{{"s", ""},
+                                {"ies", "y"},
+                                {"es", "e"},
+                                {"es", ""},
+                                {"ed", "e"},
+                                {"ed", ""},
+                                {"ing", "e"},
+                                {"ing", ""}},
       std::vector<Substitution>{{"er", ""}, {"est", ""}, {"er", "e"}, {"est", "e"}},
       std::vector<Substitution>{},
   };
@@ -95,9 +113,11 @@ WordNet::MappedFile WordNet::map_file(const std::string& path) {
     throw std::runtime_error("WordNet: cannot open " + path + " (" + std::strerror(errno) +
                              "; is Debian's wordnet-base installed?)");
   struct stat st {};
-  if (::fstat(f.fd, &st) != 0 || st.st_size <= 0) throw std::runtime_error("WordNet: " + path + " is empty or unreadable");
+  if (::fstat(f.fd, &st) != 0 || st.st_size <= 0)
+    throw std::runtime_error("WordNet: " + path + " is empty or unreadable");
   void* p = ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ, MAP_PRIVATE, f.fd, 0);
-  if (p == MAP_FAILED) throw std::runtime_error("WordNet: cannot map " + path + " (" + std::strerror(errno) + ")");
+  if (p == MAP_FAILED)
+    throw std::runtime_error("WordNet: cannot map " + path + " (" + std::strerror(errno) + ")");
   return {static_cast<const char*>(p), static_cast<std::size_t>(st.st_size)};
 }
 
@@ -156,8 +176,9 @@ std::string_view WordNet::find_line(std::string_view lemma, Pos pos) const {
     const std::string_view rest = text.substr(start);
     return rest.substr(0, rest.find(' '));
   };
-  auto it = std::lower_bound(lines.begin(), lines.end(), lemma,
-                             [&](std::uint32_t start, std::string_view key) { return lemma_at(start) < key; });
+  auto it =
+      std::lower_bound(lines.begin(), lines.end(), lemma,
+                       [&](std::uint32_t start, std::string_view key) { return lemma_at(start) < key; });
   if (it == lines.end() || lemma_at(*it) != lemma) return {};
   const std::string_view rest = text.substr(*it);
   return rest.substr(0, rest.find('\n'));
@@ -236,7 +257,8 @@ std::vector<WordNet::SynsetId> WordNet::synsets(std::string_view word) const {
   std::vector<SynsetId> out;
   for (std::uint8_t p = 0; p < 4; ++p) {
     for (const auto& form : morphy(lemma, static_cast<Pos>(p))) {
-      for (auto off : offsets(form, static_cast<Pos>(p))) out.push_back((static_cast<SynsetId>(p) << 32) | off);
+      for (auto off : offsets(form, static_cast<Pos>(p)))
+        out.push_back((static_cast<SynsetId>(p) << 32) | off);
     }
   }
   return out;
@@ -246,8 +268,8 @@ std::vector<std::string> WordNet::lemma_names(SynsetId id) const {
   const auto p = static_cast<std::size_t>(id >> 32);
   const auto offset = static_cast<std::size_t>(id & 0xffffffffu);
   if (p >= 4 || offset >= data_files_[p].size)
-    throw std::out_of_range("WordNet::lemma_names: no synset at offset " + std::to_string(offset) + " of data." +
-                            kPosFile[p < 4 ? p : 0]);
+    throw std::out_of_range("WordNet::lemma_names: no synset at offset " + std::to_string(offset) +
+                            " of data." + kPosFile[p < 4 ? p : 0]);
   const std::string_view data = data_files_[p].view();
   std::size_t end = data.find('\n', offset);
   if (end == std::string_view::npos) end = data.size();

@@ -58,7 +58,8 @@ class WordNet {
 
   std::string dir_;
   std::array<MappedFile, 4> index_files_{}, data_files_{};
-  std::array<std::vector<std::uint32_t>, 4> index_lines_;  // start of every entry line, in file (= lemma) order
+  std::array<std::vector<std::uint32_t>, 4>
+      index_lines_;  // start of every entry line, in file (= lemma) order
   std::array<std::unordered_map<std::string, std::vector<std::string>>, 4> exceptions_;
 };
 

@@ -1,10 +1,10 @@
 #include "aben/model/aben.hpp"
 
-#include "aben/model/aben_impl.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+
+#include "aben/model/aben_impl.hpp"
 
 namespace aben::model {
 
@@ -61,8 +61,9 @@ void Aben<T>::set_feature_statistics(const Eigen::VectorXf& mean, const Eigen::V
                                 " feature rows (target_dim + source_dim)");
   for (nn::Index i = 0; i < n; ++i)
     if (!(std(i) > 0) || !std::isfinite(std(i)) || !std::isfinite(mean(i)))
-      throw std::invalid_argument(where + ": row " + std::to_string(i) + " has mean " + std::to_string(mean(i)) +
-                                  " and std " + std::to_string(std(i)) + " (std must be positive, both finite)");
+      throw std::invalid_argument(where + ": row " + std::to_string(i) + " has mean " +
+                                  std::to_string(mean(i)) + " and std " + std::to_string(std(i)) +
+                                  " (std must be positive, both finite)");
   impl_->feature_mean->value().col(0) = mean.cast<T>();
   impl_->feature_std->value().col(0) = std.cast<T>();
 }
@@ -72,15 +73,16 @@ void Aben<T>::set_embedding(const Eigen::MatrixXf& matrix, bool frozen) {
   const AbenConfig& c = impl_->config;
   const std::string where = "Aben::set_embedding";
   if (frozen != c.freeze_embedding)
-    throw std::invalid_argument(where + ": frozen = " + (frozen ? "true" : "false") +
-                                " but the model was built with freeze_embedding = " +
-                                (c.freeze_embedding ? "true" : "false") +
-                                "; set AbenConfig::freeze_embedding before constructing the model");
+    throw std::invalid_argument(
+        where + ": frozen = " + (frozen ? "true" : "false") +
+        " but the model was built with freeze_embedding = " + (c.freeze_embedding ? "true" : "false") +
+        "; set AbenConfig::freeze_embedding before constructing the model");
   if (matrix.cols() != c.vocab_size || matrix.rows() != c.table_dim())
-    throw std::invalid_argument(where + ": matrix is " + nn::shape_of(matrix) + ", the model's table is (" +
-                                std::to_string(c.table_dim()) + ", " + std::to_string(c.vocab_size) +
-                                "); set AbenConfig::embedding_dim to the matrix's row count (and vocab_size to its "
-                                "column count) before constructing the model");
+    throw std::invalid_argument(
+        where + ": matrix is " + nn::shape_of(matrix) + ", the model's table is (" +
+        std::to_string(c.table_dim()) + ", " + std::to_string(c.vocab_size) +
+        "); set AbenConfig::embedding_dim to the matrix's row count (and vocab_size to its "
+        "column count) before constructing the model");
   if (!matrix.allFinite()) throw std::invalid_argument(where + ": matrix has non-finite values");
   impl_->embedding.set_weights(matrix.cast<T>());
 }

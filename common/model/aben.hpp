@@ -15,19 +15,18 @@
 // Storage follows common/nn/README.md: one column per sample. Every parameter is registered in
 // the caller's ParamStore under "aben.*". Aben<float> trains and decodes; Aben<double> exists for
 // the whole-model gradient check.
+#include <Eigen/Core>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
 #include "aben/nn/adam.hpp"
 #include "aben/nn/params.hpp"
 #include "aben/nn/rng.hpp"
 #include "aben/nn/tensor.hpp"
-
-#include <Eigen/Core>
-#include <nlohmann/json.hpp>
-
-#include <filesystem>
-#include <memory>
-#include <string>
-#include <string_view>
-#include <vector>
 
 namespace aben::model {
 
@@ -36,7 +35,7 @@ namespace nn = aben::nn;
 // Width of the relation feature x_rel (paper Eq. 2: three 5-d relations).
 inline constexpr nn::Index kRelationDim = 15;
 
-struct AbenConfig {                 // every size of the network; JSON round trip
+struct AbenConfig {  // every size of the network; JSON round trip
   // NOTE: the agreed draft named this field `preset`, which C++ forbids beside the static function
   // preset(name) below; the field is `preset_name` (JSON key "preset").
   std::string preset_name = "cpu";  // "paper" | "cpu" | "tiny" (tests)
@@ -50,28 +49,28 @@ struct AbenConfig {                 // every size of the network; JSON round tri
   nn::Index gen_hidden = 768;       // G: generation-branch FC width
   nn::Index vab_channels = 512;     // C: VAB convolution channels
   nn::Index lstm_layers = 3;
-  nn::Index context = 10;           // N: LAB context length
+  nn::Index context = 10;  // N: LAB context length
   nn::Index vocab_size = 0;
-  nn::Index max_length = 40;        // decoding limit in subwords (without BOS/EOS)
-  int pad_id = 0, bos_id = 2, eos_id = 3;   // from text/special_tokens.hpp
-  std::string embedding = "subword";        // "subword" | "bert" | "word-skipgram"
+  nn::Index max_length = 40;               // decoding limit in subwords (without BOS/EOS)
+  int pad_id = 0, bos_id = 2, eos_id = 3;  // from text/special_tokens.hpp
+  std::string embedding = "subword";       // "subword" | "bert" | "word-skipgram"
   bool freeze_embedding = false;
   // Added beyond the agreed minimum:
-  nn::Index embedding_dim = 0;      // E': width of the embedding TABLE; 0 = embed. When it differs
-                                    // from embed, a Linear E' -> E projects the looked-up vectors
-                                    // (a given BERT matrix of another width). set_embedding needs
-                                    // the matrix to be (E' or embed, vocab_size).
-  double dropout = 0.0;             // dropout on the generation branch's hidden layers (training)
+  nn::Index embedding_dim = 0;        // E': width of the embedding TABLE; 0 = embed. When it differs
+                                      // from embed, a Linear E' -> E projects the looked-up vectors
+                                      // (a given BERT matrix of another width). set_embedding needs
+                                      // the matrix to be (E' or embed, vocab_size).
+  double dropout = 0.0;               // dropout on the generation branch's hidden layers (training)
   bool standardise_features = false;  // x_f's target and source rows enter as (x - mean) / std with
-                                    // the training split's statistics (set_feature_statistics),
-                                    // as x_rel does: raw backbone features (mean ~1, up to ~10)
-                                    // saturate tanh(FC(x_f)) and drown the 15 x_rel values
-  double feature_dropout = 0.0;     // dropout on the pooled target and source features of x_f
-                                    // (training): keeps the model from memorising samples by
-                                    // their crops, so it learns the geometry x_rel carries
+                                      // the training split's statistics (set_feature_statistics),
+                                      // as x_rel does: raw backbone features (mean ~1, up to ~10)
+                                      // saturate tanh(FC(x_f)) and drown the 15 x_rel values
+  double feature_dropout = 0.0;       // dropout on the pooled target and source features of x_f
+                                      // (training): keeps the model from memorising samples by
+                                      // their crops, so it learns the geometry x_rel carries
 
   nlohmann::json to_json() const;
-  static AbenConfig from_json(const nlohmann::json&);   // throws naming the missing/bad key
+  static AbenConfig from_json(const nlohmann::json&);  // throws naming the missing/bad key
   // "paper" (H=E=G=768, C=512, 3 layers, N=10), "cpu" (sized so the full default training takes
   // about 30 minutes on 2 cores), "tiny" (tests). Feature sizes are filled in by the caller.
   static AbenConfig preset(std::string_view name);
@@ -83,20 +82,21 @@ struct AbenConfig {                 // every size of the network; JSON round tri
   nn::Index vab_map_w() const;
 };
 
-template <typename T> struct AbenBatch {   // B samples, nn layout (one column per sample)
+template <typename T>
+struct AbenBatch {      // B samples, nn layout (one column per sample)
   nn::Mat<T> target;    // (target_dim, B)
   nn::Mat<T> source;    // (source_dim, B)
   nn::Mat<T> relation;  // (15, B) standardised x_rel
   nn::Mat<T> scene;     // (map_channels, map_h*map_w*B) scene map v_f (before optional pooling)
-  std::vector<std::vector<int>> tokens;   // per sample: subword ids WITHOUT BOS/EOS (the model
-                                          // feeds BOS first and predicts ... EOS); empty for decoding
-  std::vector<T> weights;   // per sample: the weight of its tokens in all three losses (empty: 1
-                            // each). Self-critical training passes rewards minus baselines.
-  nn::Index size() const { return target.cols(); }   // B
+  std::vector<std::vector<int>> tokens;  // per sample: subword ids WITHOUT BOS/EOS (the model
+                                         // feeds BOS first and predicts ... EOS); empty for decoding
+  std::vector<T> weights;                // per sample: the weight of its tokens in all three losses (empty: 1
+                                         // each). Self-critical training passes rewards minus baselines.
+  nn::Index size() const { return target.cols(); }  // B
 };
 
-struct Losses {            // token means over the batch's non-padding targets (weighted by
-                           // AbenBatch::weights when given)
+struct Losses {  // token means over the batch's non-padding targets (weighted by
+                 // AbenBatch::weights when given)
   double visual = 0, linguistic = 0, generation = 0;  // L_v, L_l, L_g
   nn::Index tokens = 0;
   double total() const { return visual + linguistic + generation; }
@@ -121,30 +121,31 @@ struct TrainStepOptions {
 inline constexpr int kDefaultToolBeamWidth = 3;
 
 struct DecodeOptions {
-  int beam_width = 1;            // 1 = greedy
-  double length_alpha = 0.0;     // length normalisation: score / len^alpha (0 = none)
-  nn::Index max_length = 0;      // 0 = config.max_length
-  bool force_beam = false;       // run the beam-search code even at width 1 (tests compare it
-                                 // with the greedy code)
-  bool sample = false;           // draw each token from softmax(log P_g / temperature) instead of
-                                 // taking the argmax (beam_width must be 1): the exploration of
-                                 // self-critical training. log_prob stays the model's own log P_g.
+  int beam_width = 1;         // 1 = greedy
+  double length_alpha = 0.0;  // length normalisation: score / len^alpha (0 = none)
+  nn::Index max_length = 0;   // 0 = config.max_length
+  bool force_beam = false;    // run the beam-search code even at width 1 (tests compare it
+                              // with the greedy code)
+  bool sample = false;        // draw each token from softmax(log P_g / temperature) instead of
+                              // taking the argmax (beam_width must be 1): the exploration of
+                              // self-critical training. log_prob stays the model's own log P_g.
   double temperature = 1.0;
-  std::uint64_t seed = 0;        // the sampling stream: the same seed draws the same tokens
+  std::uint64_t seed = 0;  // the sampling stream: the same seed draws the same tokens
 };
 
-struct Generation {                       // one decoded sample
-  std::vector<int> ids;                   // subword ids, without BOS/EOS
-  bool ended = false;                     // false when cut at max_length
-  double log_prob = 0;                    // sum of log P_g over the emitted ids (and EOS if ended)
-  Eigen::MatrixXf linguistic_attention;   // (N, steps): a_k of the LAB at each emitted step
-  Eigen::MatrixXf visual_attention;       // (map_h*map_w, steps): the VAB map at each step
-  nn::Index map_h = 0, map_w = 0;         // shape of one visual map (after optional pooling)
+struct Generation {                      // one decoded sample
+  std::vector<int> ids;                  // subword ids, without BOS/EOS
+  bool ended = false;                    // false when cut at max_length
+  double log_prob = 0;                   // sum of log P_g over the emitted ids (and EOS if ended)
+  Eigen::MatrixXf linguistic_attention;  // (N, steps): a_k of the LAB at each emitted step
+  Eigen::MatrixXf visual_attention;      // (map_h*map_w, steps): the VAB map at each step
+  nn::Index map_h = 0, map_w = 0;        // shape of one visual map (after optional pooling)
 };
 // "steps" above = ids.size() + (ended ? 1 : 0): one column per emitted token, EOS included.
 // linguistic_attention row n is context slot n: row N-1 is h_{k-1}, row 0 is h_{k-N}.
 
-template <typename T> class Aben {
+template <typename T>
+class Aben {
  public:
   // Registers every parameter in `store` under "aben.*" names; initialisation from the store's seed.
   // Throws std::invalid_argument when config.validate() fails.
@@ -197,7 +198,7 @@ template <typename T> class Aben {
 // vocabulary size differs from config.vocab_size, nn::CheckpointError on an I/O failure.
 void save_model(const std::filesystem::path& path, const AbenConfig& config,
                 const std::vector<std::string>& vocabulary, const nn::ParamStore<float>& store,
-                const nlohmann::json& extra = {},   // extra: e.g. backbone id, relation stats, epoch
+                const nlohmann::json& extra = {},  // extra: e.g. backbone id, relation stats, epoch
                 const nn::Adam<float>* adam = nullptr);
 struct LoadedModel {
   AbenConfig config;

@@ -1,6 +1,10 @@
 #pragma once
 // Private to common/model: the layers of Aben<T> and the per-step caches of one forward pass.
 // Not installed for other modules; include model/aben.hpp instead.
+#include <array>
+#include <optional>
+#include <vector>
+
 #include "aben/model/aben.hpp"
 #include "aben/nn/batchnorm.hpp"
 #include "aben/nn/conv.hpp"
@@ -9,42 +13,38 @@
 #include "aben/nn/linear.hpp"
 #include "aben/nn/lstm.hpp"
 
-#include <array>
-#include <optional>
-#include <vector>
-
 namespace aben::model {
 
 // Everything one decoding step stores for back-propagation through time.
 template <typename T>
 struct StepCache {
   using Mat = nn::Mat<T>;
-  std::vector<int> in_ids;                              // (B) y_{k-1} fed at this step
-  typename nn::Linear<T>::Cache emb_proj;               // embedding projection (E' -> E)
+  std::vector<int> in_ids;                 // (B) y_{k-1} fed at this step
+  typename nn::Linear<T>::Cache emb_proj;  // embedding projection (E' -> E)
   // VAB
-  typename nn::Linear<T>::Cache vab_proj;               // input h_{k-1} (H, B)
-  Mat vab_u;                                            // (Cm, B) u = P(h_{k-1})
-  Mat vab_dpre1;                                        // (C, P*B) dL/d(conv1 pre-activation), backward
-  std::array<typename nn::Conv2d<T>::Cache, 4> conv;    // inputs of conv2..4 (conv[0] unused)
-  std::array<Mat, 4> relu;                              // (C, P*B) outputs of ReLU 1..4
-  typename nn::Conv2d<T>::Cache att_conv;               // input relu[2]
-  Mat vis_att;                                          // (1, P*B) sigmoid attention map
-  typename nn::Linear<T>::Cache vab_cls;                // input GAP(relu4) (C, B)
-  typename nn::Linear<T>::Cache vab_out;                // input GAP(att .* v_f) (Cm, B)
+  typename nn::Linear<T>::Cache vab_proj;             // input h_{k-1} (H, B)
+  Mat vab_u;                                          // (Cm, B) u = P(h_{k-1})
+  Mat vab_dpre1;                                      // (C, P*B) dL/d(conv1 pre-activation), backward
+  std::array<typename nn::Conv2d<T>::Cache, 4> conv;  // inputs of conv2..4 (conv[0] unused)
+  std::array<Mat, 4> relu;                            // (C, P*B) outputs of ReLU 1..4
+  typename nn::Conv2d<T>::Cache att_conv;             // input relu[2]
+  Mat vis_att;                                        // (1, P*B) sigmoid attention map
+  typename nn::Linear<T>::Cache vab_cls;              // input GAP(relu4) (C, B)
+  typename nn::Linear<T>::Cache vab_out;              // input GAP(att .* v_f) (Cm, B)
   // decoder
   nn::LstmStepCache<T> lstm;
   // LAB
-  Mat context;                                          // (H, N*B) c_k
-  std::array<typename nn::Conv1d<T>::Cache, 3> lconv;   // lconv[0] only without shared products
+  Mat context;                                         // (H, N*B) c_k
+  std::array<typename nn::Conv1d<T>::Cache, 3> lconv;  // lconv[0] only without shared products
   std::array<typename nn::BatchNorm<T>::Cache, 3> lbn;
-  std::array<Mat, 3> lrelu;                             // (H, N*B)
-  typename nn::Conv1d<T>::Cache latt_conv;              // input lrelu[1]
+  std::array<Mat, 3> lrelu;                 // (H, N*B)
+  typename nn::Conv1d<T>::Cache latt_conv;  // input lrelu[1]
   typename nn::BatchNorm<T>::Cache latt_bn;
-  Mat lin_att;                                          // (1, N*B) a_k
-  typename nn::Linear<T>::Cache lab_cls;                // input flatten(lrelu[2]) (N*H, B)
+  Mat lin_att;                            // (1, N*B) a_k
+  typename nn::Linear<T>::Cache lab_cls;  // input flatten(lrelu[2]) (N*H, B)
   // generation branch
   std::array<typename nn::Linear<T>::Cache, 3> gen;
-  std::array<Mat, 2> gen_relu;                          // (G, B)
+  std::array<Mat, 2> gen_relu;  // (G, B)
   std::array<typename nn::Dropout<T>::Cache, 2> gen_drop;
   // loss gradients w.r.t. the three branches' logits (V, B), filled in the forward pass
   Mat dlogit_v, dlogit_l, dlogit_g;
@@ -69,7 +69,7 @@ struct Aben<T>::Impl {
   // at every step (`a0`, bias included, computed once per batch), and the convolution of the
   // per-sample constant map P(h), which at pixel p is Weff_p P(h) with Weff_p the sum of the
   // kernel taps that fall inside the map at p: one (P*C, Cm) x (Cm, B) product per step.
-  Mat vab_weff() const;  // (P*C, Cm) rows p*C..p*C+C-1 = Weff_p
+  Mat vab_weff() const;                      // (P*C, Cm) rows p*C..p*C+C-1 = Weff_p
   void vab_weff_backward(const Mat& dweff);  // accumulates dWeff into conv1's weight gradient
   // The LAB's first Conv1d over the sliding context: its output at slot t is
   // sum_m W_m c(t - 1 + m), so the products W_m h_j (stacked: Wst h_j, Wst (3H, H)) are computed
@@ -106,7 +106,7 @@ struct Aben<T>::Impl {
 
   void check_batch(const AbenBatch<T>& batch, bool need_tokens) const;
   Mat encode_input(const AbenBatch<T>& batch) const;  // x_f (Dt+Ds+15, B)
-  Mat pooled_scene(const Mat& scene) const;            // v_f as the VAB sees it (Cm, P*B)
+  Mat pooled_scene(const Mat& scene) const;           // v_f as the VAB sees it (Cm, P*B)
   // c_k from the history of top outputs: slot t holds hist[max(0, s + 1 - N + t)].
   void build_context(const std::vector<Mat>& hist, nn::Index s, Mat& context) const;
 
@@ -117,32 +117,32 @@ struct Aben<T>::Impl {
   nn::ParamStore<T>& store;
   nn::Index pixels = 0;  // P: pixels of the map the VAB convolves
   // encoder
-  nn::Linear<T> enc;                        // (Dt+Ds+15) -> H
+  nn::Linear<T> enc;                                      // (Dt+Ds+15) -> H
   std::optional<nn::Param<T>> feature_mean, feature_std;  // (Dt+Ds, 1) buffers (standardise_features)
   // embedding
-  nn::Embedding<T> embedding;               // (E', V)
-  std::optional<nn::Linear<T>> emb_proj;    // E' -> E when E' != E
+  nn::Embedding<T> embedding;             // (E', V)
+  std::optional<nn::Linear<T>> emb_proj;  // E' -> E when E' != E
   // VAB
-  nn::Linear<T> vab_proj;                   // H -> Cm           P(h)
+  nn::Linear<T> vab_proj;                                // H -> Cm           P(h)
   std::array<std::optional<nn::Conv2d<T>>, 4> vab_conv;  // 3x3, pad 1, C channels
-  nn::Conv2d<T> vab_att;                    // 1x1, C -> 1
-  nn::Linear<T> vab_cls;                    // C -> V            P_v
-  nn::Linear<T> vab_out;                    // Cm -> H           v_k
+  nn::Conv2d<T> vab_att;                                 // 1x1, C -> 1
+  nn::Linear<T> vab_cls;                                 // C -> V            P_v
+  nn::Linear<T> vab_out;                                 // Cm -> H           v_k
   // decoder
-  nn::Lstm<T> lstm;                         // input E + H, hidden H
+  nn::Lstm<T> lstm;  // input E + H, hidden H
   // LAB
   std::array<std::optional<nn::Conv1d<T>>, 3> lab_conv;  // k3 p1, H -> H (no bias: BN follows)
   std::array<std::optional<nn::BatchNorm<T>>, 3> lab_bn;
-  nn::Conv1d<T> lab_att;                    // 1x1, H -> 1 (no bias: BN follows)
-  nn::BatchNorm<T> lab_att_bn;              // 1 channel
-  nn::Linear<T> lab_cls;                    // N*H -> V          P_l
+  nn::Conv1d<T> lab_att;        // 1x1, H -> 1 (no bias: BN follows)
+  nn::BatchNorm<T> lab_att_bn;  // 1 channel
+  nn::Linear<T> lab_cls;        // N*H -> V          P_l
   // generation branch
-  nn::Linear<T> gen1, gen2, gen_out;        // H + N*H -> G -> G -> V
+  nn::Linear<T> gen1, gen2, gen_out;  // H + N*H -> G -> G -> V
   std::array<nn::Dropout<T>, 2> gen_drop;
-  nn::Dropout<T> feature_drop;              // on the target and source rows of x_f
+  nn::Dropout<T> feature_drop;  // on the target and source rows of x_f
 
   AbenBatch<T> input_grads;
-  std::vector<StepCache<T>> caches;         // reused between calls (one per step)
+  std::vector<StepCache<T>> caches;  // reused between calls (one per step)
 };
 
 }  // namespace aben::model

@@ -1,7 +1,7 @@
-#include "aben/model/aben.hpp"
-
 #include <stdexcept>
 #include <string>
+
+#include "aben/model/aben.hpp"
 
 namespace aben::model {
 namespace {
@@ -54,7 +54,8 @@ nlohmann::json AbenConfig::to_json() const {
                         {"embedding", embedding},
                         {"freeze_embedding", freeze_embedding},
                         {"embedding_dim", embedding_dim},
-                        {"dropout", dropout}, {"feature_dropout", feature_dropout},
+                        {"dropout", dropout},
+                        {"feature_dropout", feature_dropout},
                         {"standardise_features", standardise_features}};
 }
 
@@ -87,11 +88,12 @@ AbenConfig AbenConfig::from_json(const nlohmann::json& j) {
   if (j.contains("feature_dropout")) read(j, "feature_dropout", c.feature_dropout);
   if (j.contains("standardise_features")) read(j, "standardise_features", c.standardise_features);
   for (const auto& [key, value] : j.items()) {
-    static const char* known[] = {"preset", "target_dim", "source_dim", "map_channels", "map_h", "map_w",
-                                  "vab_avg_pool", "hidden", "embed", "gen_hidden", "vab_channels", "lstm_layers",
-                                  "context", "vocab_size", "max_length", "pad_id", "bos_id", "eos_id", "embedding",
-                                  "freeze_embedding", "embedding_dim", "dropout", "feature_dropout",
-                                  "standardise_features"};
+    static const char* known[] = {"preset",        "target_dim", "source_dim",      "map_channels",
+                                  "map_h",         "map_w",      "vab_avg_pool",    "hidden",
+                                  "embed",         "gen_hidden", "vab_channels",    "lstm_layers",
+                                  "context",       "vocab_size", "max_length",      "pad_id",
+                                  "bos_id",        "eos_id",     "embedding",       "freeze_embedding",
+                                  "embedding_dim", "dropout",    "feature_dropout", "standardise_features"};
     bool found = false;
     for (const char* k : known) found = found || key == k;
     if (!found) bad(key, "is not a configuration key (typo?)");
@@ -157,12 +159,16 @@ void AbenConfig::validate() const {
   positive(context, "context");
   positive(vocab_size, "vocab_size");
   positive(max_length, "max_length");
-  if (embedding_dim < 0) bad("embedding_dim", "must be 0 (= embed) or positive, got " + std::to_string(embedding_dim));
+  if (embedding_dim < 0)
+    bad("embedding_dim", "must be 0 (= embed) or positive, got " + std::to_string(embedding_dim));
   if (vab_avg_pool && (map_h < 2 || map_w < 2))
-    bad("vab_avg_pool", "needs a map of at least 2x2, got " + std::to_string(map_h) + "x" + std::to_string(map_w));
-  for (auto [id, key] : {std::pair{pad_id, "pad_id"}, std::pair{bos_id, "bos_id"}, std::pair{eos_id, "eos_id"}})
+    bad("vab_avg_pool",
+        "needs a map of at least 2x2, got " + std::to_string(map_h) + "x" + std::to_string(map_w));
+  for (auto [id, key] :
+       {std::pair{pad_id, "pad_id"}, std::pair{bos_id, "bos_id"}, std::pair{eos_id, "eos_id"}})
     if (id < 0 || id >= vocab_size)
-      bad(key, "= " + std::to_string(id) + " is outside the vocabulary [0, " + std::to_string(vocab_size) + ")");
+      bad(key,
+          "= " + std::to_string(id) + " is outside the vocabulary [0, " + std::to_string(vocab_size) + ")");
   if (pad_id == eos_id || pad_id == bos_id) bad("pad_id", "must differ from bos_id and eos_id");
   if (embedding != "subword" && embedding != "bert" && embedding != "word-skipgram")
     bad("embedding", "must be subword, bert or word-skipgram, got '" + embedding + "'");

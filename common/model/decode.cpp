@@ -2,13 +2,13 @@
 // Every live hypothesis is one column of the step's batch; after each step the columns are
 // gathered (beam reordering, finished samples dropped), so a batch decodes with one GEMM per layer
 // and step. BatchNorm runs in inference mode, so the columns do not interact.
-#include "aben/model/aben_impl.hpp"
-#include "aben/nn/activations.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+
+#include "aben/model/aben_impl.hpp"
+#include "aben/nn/activations.hpp"
 
 namespace aben::model {
 namespace {
@@ -16,10 +16,10 @@ namespace {
 // Columns of a decoding state, one per live hypothesis.
 template <typename T>
 struct Columns {
-  nn::Mat<T> h_prev;              // (H, L) h_{k-1} (top layer)
-  nn::LstmState<T> state;         // per layer (H, L)
-  std::vector<nn::Mat<T>> window; // N x (H, L): slot t = h_{k-N+t}
-  std::vector<nn::Index> sample;  // (L) sample index of each column
+  nn::Mat<T> h_prev;               // (H, L) h_{k-1} (top layer)
+  nn::LstmState<T> state;          // per layer (H, L)
+  std::vector<nn::Mat<T>> window;  // N x (H, L): slot t = h_{k-N+t}
+  std::vector<nn::Index> sample;   // (L) sample index of each column
 };
 
 template <typename T>
@@ -87,7 +87,8 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
     const nn::Index cols_n = static_cast<nn::Index>(live.size());
     context.resize(hid, n * cols_n);
     for (nn::Index t = 0; t < n; ++t)
-      for (nn::Index j = 0; j < cols_n; ++j) context.col(j * n + t) = cols.window[static_cast<std::size_t>(t)].col(j);
+      for (nn::Index j = 0; j < cols_n; ++j)
+        context.col(j * n + t) = cols.window[static_cast<std::size_t>(t)].col(j);
     const Mat vf = gather<T>(vf_all, cols.sample, pixels);
     const Mat a0 = gather<T>(a0_all, cols.sample, pixels);
     nn::LstmState<T> next;
@@ -107,7 +108,8 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
     std::vector<Choice> chosen;
     if (options.sample) {
       for (nn::Index j = 0; j < cols_n; ++j) {
-        const auto p = ((logp.col(j).array() - logp.col(j).maxCoeff()) / static_cast<T>(options.temperature)).exp();
+        const auto p =
+            ((logp.col(j).array() - logp.col(j).maxCoeff()) / static_cast<T>(options.temperature)).exp();
         double u = draws.uniform() * static_cast<double>(p.sum());
         nn::Index tok = 0;
         for (; tok + 1 < v; ++tok) {
@@ -115,35 +117,40 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
           if (u < 0) break;
         }
         while (!std::isfinite(static_cast<double>(logp(tok, j)))) --tok;  // rounding ran past the end
-        chosen.push_back({j, static_cast<int>(tok), live[static_cast<std::size_t>(j)].log_prob + logp(tok, j)});
+        chosen.push_back(
+            {j, static_cast<int>(tok), live[static_cast<std::size_t>(j)].log_prob + logp(tok, j)});
       }
     } else if (beam == 1 && !options.force_beam) {
       for (nn::Index j = 0; j < cols_n; ++j) {
         nn::Index best = 0;
         logp.col(j).maxCoeff(&best);
-        chosen.push_back({j, static_cast<int>(best), live[static_cast<std::size_t>(j)].log_prob + logp(best, j)});
+        chosen.push_back(
+            {j, static_cast<int>(best), live[static_cast<std::size_t>(j)].log_prob + logp(best, j)});
       }
     } else {
       // Group the live columns by sample (they are contiguous: columns are built sample by sample).
       nn::Index j0 = 0;
       while (j0 < cols_n) {
         nn::Index j1 = j0;
-        while (j1 < cols_n && cols.sample[static_cast<std::size_t>(j1)] == cols.sample[static_cast<std::size_t>(j0)])
+        while (j1 < cols_n &&
+               cols.sample[static_cast<std::size_t>(j1)] == cols.sample[static_cast<std::size_t>(j0)])
           ++j1;
         std::vector<Choice> cand;
         for (nn::Index j = j0; j < j1; ++j) {
           std::vector<int> order(static_cast<std::size_t>(v));
           for (nn::Index t = 0; t < v; ++t) order[static_cast<std::size_t>(t)] = static_cast<int>(t);
           const nn::Index k = std::min<nn::Index>(beam, v);
-          std::partial_sort(order.begin(), order.begin() + k, order.end(),
-                            [&](int a, int c) { return logp(a, j) > logp(c, j) || (logp(a, j) == logp(c, j) && a < c); });
+          std::partial_sort(order.begin(), order.begin() + k, order.end(), [&](int a, int c) {
+            return logp(a, j) > logp(c, j) || (logp(a, j) == logp(c, j) && a < c);
+          });
           for (nn::Index t = 0; t < k; ++t) {
             const int tok = order[static_cast<std::size_t>(t)];
             if (!std::isfinite(static_cast<double>(logp(tok, j)))) continue;
             cand.push_back({j, tok, live[static_cast<std::size_t>(j)].log_prob + logp(tok, j)});
           }
         }
-        std::stable_sort(cand.begin(), cand.end(), [](const Choice& a, const Choice& c) { return a.score > c.score; });
+        std::stable_sort(cand.begin(), cand.end(),
+                         [](const Choice& a, const Choice& c) { return a.score > c.score; });
         if (static_cast<nn::Index>(cand.size()) > beam) cand.resize(static_cast<std::size_t>(beam));
         chosen.insert(chosen.end(), cand.begin(), cand.end());
         j0 = j1;
@@ -173,7 +180,8 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
         continue;
       }
       std::vector<float> lin(static_cast<std::size_t>(n)), vis(static_cast<std::size_t>(pixels));
-      for (nn::Index t = 0; t < n; ++t) lin[static_cast<std::size_t>(t)] = static_cast<float>(out.lin_att(0, c.col * n + t));
+      for (nn::Index t = 0; t < n; ++t)
+        lin[static_cast<std::size_t>(t)] = static_cast<float>(out.lin_att(0, c.col * n + t));
       for (nn::Index p = 0; p < pixels; ++p)
         vis[static_cast<std::size_t>(p)] = static_cast<float>(out.vis_att(0, c.col * pixels + p));
       h.lin.push_back(std::move(lin));
@@ -211,7 +219,8 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
     }
     nc.window.resize(static_cast<std::size_t>(n));
     for (nn::Index t = 0; t + 1 < n; ++t)
-      nc.window[static_cast<std::size_t>(t)] = gather<T>(cols.window[static_cast<std::size_t>(t) + 1], kept_from);
+      nc.window[static_cast<std::size_t>(t)] =
+          gather<T>(cols.window[static_cast<std::size_t>(t) + 1], kept_from);
     nc.window[static_cast<std::size_t>(n) - 1] = nc.h_prev;
     for (nn::Index j : kept_from) nc.sample.push_back(cols.sample[static_cast<std::size_t>(j)]);
     cols = std::move(nc);
@@ -221,12 +230,14 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
   const nn::Index mh = config.vab_map_h(), mw = config.vab_map_w();
   for (nn::Index i = 0; i < b; ++i) {
     const auto& fin = finished[static_cast<std::size_t>(i)];
-    nn::require(!fin.empty(), "Aben::generate", "internal error: sample " + std::to_string(i) + " has no hypothesis");
+    nn::require(!fin.empty(), "Aben::generate",
+                "internal error: sample " + std::to_string(i) + " has no hypothesis");
     // Prefer hypotheses that ended with EOS; among them the best normalised score.
     const Hyp* best = nullptr;
     for (const Hyp& h : fin) {
       if (!best || (h.ended && !best->ended) ||
-          (h.ended == best->ended && normalised(h, options.length_alpha) > normalised(*best, options.length_alpha)))
+          (h.ended == best->ended &&
+           normalised(h, options.length_alpha) > normalised(*best, options.length_alpha)))
         best = &h;
     }
     Generation& g = result[static_cast<std::size_t>(i)];

@@ -1,16 +1,16 @@
 // Aben<T>::Impl: construction, one step forward / backward, and a whole teacher-forced (or
 // scheduled-sampling) pass over a batch with back-propagation through time.
-#include "aben/model/aben_impl.hpp"
-#include "aben/nn/activations.hpp"
-#include "aben/nn/gemm.hpp"
-#include "aben/nn/loss.hpp"
-#include "aben/nn/pooling.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <span>
 #include <stdexcept>
 #include <string>
+
+#include "aben/model/aben_impl.hpp"
+#include "aben/nn/activations.hpp"
+#include "aben/nn/gemm.hpp"
+#include "aben/nn/loss.hpp"
+#include "aben/nn/pooling.hpp"
 
 namespace aben::model {
 
@@ -24,8 +24,10 @@ const AbenConfig& validated(const AbenConfig& c) {
 // acc += x, where an empty acc means zero.
 template <typename T>
 void accumulate(nn::Mat<T>& acc, nn::Mat<T>&& x) {
-  if (acc.size() == 0) acc = std::move(x);
-  else acc += x;
+  if (acc.size() == 0)
+    acc = std::move(x);
+  else
+    acc += x;
 }
 template <typename T>
 nn::Mat<T> reshaped(const nn::Mat<T>& x, nn::Index rows, nn::Index cols) {
@@ -56,14 +58,16 @@ Aben<T>::Impl::Impl(const AbenConfig& c, nn::ParamStore<T>& s)
   if (c.table_dim() != c.embed) emb_proj.emplace(s, "aben.embedding.projection", c.table_dim(), c.embed);
   for (int i = 0; i < 4; ++i)
     vab_conv[static_cast<std::size_t>(i)].emplace(s, "aben.vab.conv" + std::to_string(i + 1),
-                                                  i == 0 ? c.map_channels : c.vab_channels, c.vab_channels, 3, 1, 1);
+                                                  i == 0 ? c.map_channels : c.vab_channels, c.vab_channels, 3,
+                                                  1, 1);
   for (int i = 0; i < 3; ++i) {
-    lab_conv[static_cast<std::size_t>(i)].emplace(s, "aben.lab.conv" + std::to_string(i + 1), c.hidden, c.hidden, 3,
-                                                  1, /*bias=*/false);
+    lab_conv[static_cast<std::size_t>(i)].emplace(s, "aben.lab.conv" + std::to_string(i + 1), c.hidden,
+                                                  c.hidden, 3, 1, /*bias=*/false);
     lab_bn[static_cast<std::size_t>(i)].emplace(s, "aben.lab.bn" + std::to_string(i + 1), c.hidden);
   }
   if (c.standardise_features) {
-    feature_mean = s.add_buffer("aben.encoder.feature_mean", c.target_dim + c.source_dim, 1, nn::Init::zeros());
+    feature_mean =
+        s.add_buffer("aben.encoder.feature_mean", c.target_dim + c.source_dim, 1, nn::Init::zeros());
     feature_std = s.add_buffer("aben.encoder.feature_std", c.target_dim + c.source_dim, 1, nn::Init::ones());
   }
 }
@@ -84,8 +88,10 @@ void Aben<T>::Impl::check_batch(const AbenBatch<T>& b, bool need_tokens) const {
         const int id = b.tokens[i][t];
         nn::require(id >= 0 && id < config.vocab_size && id != config.pad_id && id != config.bos_id &&
                         id != config.eos_id,
-                    w, "sample " + std::to_string(i) + " token " + std::to_string(t) + " has id " + std::to_string(id) +
-                           " (outside the vocabulary, or [PAD]/BOS/EOS, which the model adds itself)");
+                    w,
+                    "sample " + std::to_string(i) + " token " + std::to_string(t) + " has id " +
+                        std::to_string(id) +
+                        " (outside the vocabulary, or [PAD]/BOS/EOS, which the model adds itself)");
       }
     nn::require(b.weights.empty() || static_cast<nn::Index>(b.weights.size()) == n, w,
                 std::to_string(b.weights.size()) + " weights for " + std::to_string(n) + " samples");
@@ -103,7 +109,8 @@ nn::Mat<T> Aben<T>::Impl::encode_input(const AbenBatch<T>& b) const {
   xf.bottomRows(kRelationDim) = b.relation;
   if (config.standardise_features) {
     auto visual = xf.topRows(config.target_dim + config.source_dim);
-    visual = (visual.colwise() - feature_mean->value().col(0)).array().colwise() / feature_std->value().col(0).array();
+    visual = (visual.colwise() - feature_mean->value().col(0)).array().colwise() /
+             feature_std->value().col(0).array();
   }
   return xf;
 }
@@ -199,15 +206,16 @@ void Aben<T>::Impl::lab_pre1_backward(const Mat& dpre1, nn::Index s, std::vector
 
 template <typename T>
 void Aben<T>::Impl::step(const std::vector<int>& ids, const Mat& vf, const Mat& a0, const Mat& weff,
-                         const Mat& h_prev, const nn::LstmState<T>& prev, nn::LstmState<T>& next, const Mat& context,
-                         const Mat* lab_pre1, bool training, StepCache<T>* cache, StepOutput<T>& out,
-                         bool side_heads) {
+                         const Mat& h_prev, const nn::LstmState<T>& prev, nn::LstmState<T>& next,
+                         const Mat& context, const Mat* lab_pre1, bool training, StepCache<T>* cache,
+                         StepOutput<T>& out, bool side_heads) {
   const nn::Index batch = h_prev.cols(), n = config.context, hid = config.hidden;
   const nn::Spatial map{config.vab_map_h(), config.vab_map_w()};
   // ---- VAB: conv1(v_f + P(h_{k-1})) = a0 + Weff P(h_{k-1}); three more 3x3 ReLU convolutions.
   Mat u = vab_proj.forward(h_prev, cache ? &cache->vab_proj : nullptr);  // (Cm, B)
-  Mat pre1 = a0;                                                           // (C, P*B)
-  nn::gemm<T>(weff, false, u, false, nn::MatMap<T>(pre1.data(), pixels * config.vab_channels, batch), T(1), T(1));
+  Mat pre1 = a0;                                                         // (C, P*B)
+  nn::gemm<T>(weff, false, u, false, nn::MatMap<T>(pre1.data(), pixels * config.vab_channels, batch), T(1),
+              T(1));
   std::array<Mat, 4> local_relu;
   std::array<Mat, 4>& relu = cache ? cache->relu : local_relu;
   relu[0] = nn::relu_forward<T>(pre1);
@@ -215,7 +223,8 @@ void Aben<T>::Impl::step(const std::vector<int>& ids, const Mat& vf, const Mat& 
     relu[i] = nn::relu_forward<T>(vab_conv[i]->forward(relu[i - 1], map, cache ? &cache->conv[i] : nullptr));
   out.vis_att = nn::sigmoid_forward<T>(vab_att.forward(relu[2], map, cache ? &cache->att_conv : nullptr));
   if (side_heads)
-    out.logit_v = vab_cls.forward(nn::global_avg_pool_forward<T>(relu[3], pixels), cache ? &cache->vab_cls : nullptr);
+    out.logit_v =
+        vab_cls.forward(nn::global_avg_pool_forward<T>(relu[3], pixels), cache ? &cache->vab_cls : nullptr);
   const Mat v = vab_out.forward(nn::global_avg_pool_forward<T>(nn::scale_columns<T>(vf, out.vis_att), pixels),
                                 cache ? &cache->vab_out : nullptr);
   // ---- decoder: [embedding(y_{k-1}); v_k] -> LSTM.
@@ -229,12 +238,14 @@ void Aben<T>::Impl::step(const std::vector<int>& ids, const Mat& vf, const Mat& 
   std::array<Mat, 3> local_lrelu;
   std::array<Mat, 3>& lrelu = cache ? cache->lrelu : local_lrelu;
   for (std::size_t i = 0; i < (side_heads ? 3u : 2u); ++i) {
-    const Mat conv = i == 0 ? (lab_pre1 ? *lab_pre1 : lab_conv[0]->forward(context, n, cache ? &cache->lconv[0] : nullptr))
-                            : lab_conv[i]->forward(lrelu[i - 1], n, cache ? &cache->lconv[i] : nullptr);
+    const Mat conv =
+        i == 0 ? (lab_pre1 ? *lab_pre1 : lab_conv[0]->forward(context, n, cache ? &cache->lconv[0] : nullptr))
+               : lab_conv[i]->forward(lrelu[i - 1], n, cache ? &cache->lconv[i] : nullptr);
     lrelu[i] = nn::relu_forward<T>(lab_bn[i]->forward(conv, training, cache ? &cache->lbn[i] : nullptr));
   }
-  out.lin_att = nn::sigmoid_forward<T>(lab_att_bn.forward(
-      lab_att.forward(lrelu[1], n, cache ? &cache->latt_conv : nullptr), training, cache ? &cache->latt_bn : nullptr));
+  out.lin_att = nn::sigmoid_forward<T>(
+      lab_att_bn.forward(lab_att.forward(lrelu[1], n, cache ? &cache->latt_conv : nullptr), training,
+                         cache ? &cache->latt_bn : nullptr));
   if (side_heads)
     out.logit_l = lab_cls.forward(reshaped<T>(lrelu[2], n * hid, batch), cache ? &cache->lab_cls : nullptr);
   const Mat one_plus_a = out.lin_att.array() + T(1);
@@ -281,15 +292,18 @@ void Aben<T>::Impl::step_backward_heads(StepCache<T>& c, Mat& dh, Mat& dcontext,
   for (int i = 2; i >= 0; --i) {
     const auto si = static_cast<std::size_t>(i);
     Mat dconv = lab_bn[si]->backward(nn::relu_backward<T>(dr[si], c.lrelu[si]), c.lbn[si]);
-    if (i > 0) accumulate<T>(dr[si - 1], lab_conv[si]->backward(dconv, c.lconv[si]));
-    else if (dlab_pre1) *dlab_pre1 = std::move(dconv);
-    else dcontext += lab_conv[0]->backward(dconv, c.lconv[0]);
+    if (i > 0)
+      accumulate<T>(dr[si - 1], lab_conv[si]->backward(dconv, c.lconv[si]));
+    else if (dlab_pre1)
+      *dlab_pre1 = std::move(dconv);
+    else
+      dcontext += lab_conv[0]->backward(dconv, c.lconv[0]);
   }
 }
 
 template <typename T>
-void Aben<T>::Impl::step_backward_core(StepCache<T>& c, const Mat& dh, nn::LstmState<T>& dstate, const Mat& vf,
-                                       const Mat& weff, Mat& dvf, Mat& da0, Mat& dh_prev) {
+void Aben<T>::Impl::step_backward_core(StepCache<T>& c, const Mat& dh, nn::LstmState<T>& dstate,
+                                       const Mat& vf, const Mat& weff, Mat& dvf, Mat& da0, Mat& dh_prev) {
   const nn::Index hid = config.hidden, batch = dh.cols();
   // ---- decoder.
   const Mat dx = lstm.step_backward(dh, dstate, c.lstm);
@@ -297,7 +311,8 @@ void Aben<T>::Impl::step_backward_core(StepCache<T>& c, const Mat& dh, nn::LstmS
   if (emb_proj) demb = emb_proj->backward(demb, c.emb_proj);
   embedding.backward(demb, c.in_ids);
   // ---- VAB: v_k = FC(GAP(att .* v_f)).
-  const Mat dpooled = nn::global_avg_pool_backward<T>(vab_out.backward(dx.bottomRows(hid), c.vab_out), pixels);
+  const Mat dpooled =
+      nn::global_avg_pool_backward<T>(vab_out.backward(dx.bottomRows(hid), c.vab_out), pixels);
   Mat dvf_att, datt;
   nn::scale_columns_backward<T>(dpooled, vf, c.vis_att, &dvf_att, &datt);
   dvf += dvf_att;
@@ -312,17 +327,20 @@ void Aben<T>::Impl::step_backward_core(StepCache<T>& c, const Mat& dh, nn::LstmS
   c.vab_dpre1 = nn::relu_backward<T>(dr[0], c.relu[0]);
   da0 += c.vab_dpre1;
   Mat du(config.map_channels, batch);
-  nn::gemm<T>(weff, true, nn::ConstMatMap<T>(c.vab_dpre1.data(), pixels * config.vab_channels, batch), false, du);
+  nn::gemm<T>(weff, true, nn::ConstMatMap<T>(c.vab_dpre1.data(), pixels * config.vab_channels, batch), false,
+              du);
   dh_prev += vab_proj.backward(du, c.vab_proj);
 }
 
 template <typename T>
-Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& options, nn::Rng& rng, bool backward) {
+Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& options, nn::Rng& rng,
+                          bool backward) {
   check_batch(batch, true);
   nn::require(options.teacher_forcing >= 0.0 && options.teacher_forcing <= 1.0, "Aben::forward_backward",
               "teacher_forcing must be in [0, 1], got " + std::to_string(options.teacher_forcing));
   for (const double w : {options.branches.visual, options.branches.linguistic, options.branches.generation})
-    nn::require(std::isfinite(w) && w >= 0.0, "Aben::forward_backward", "branch weights must be finite and >= 0");
+    nn::require(std::isfinite(w) && w >= 0.0, "Aben::forward_backward",
+                "branch weights must be finite and >= 0");
   const nn::Index b = batch.size();
   Losses losses;
   if (backward) {
@@ -362,7 +380,8 @@ Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& opt
   const nn::Index visual_rows = config.target_dim + config.source_dim;
   Mat xf = encode_input(batch);
   typename nn::Dropout<T>::Cache feature_drop_cache;
-  if (drop_features) xf.topRows(visual_rows) = feature_drop.forward(xf.topRows(visual_rows), true, &feature_drop_cache);
+  if (drop_features)
+    xf.topRows(visual_rows) = feature_drop.forward(xf.topRows(visual_rows), true, &feature_drop_cache);
   typename nn::Linear<T>::Cache enc_cache;
   const Mat xe = nn::tanh_forward<T>(enc.forward(xf, backward ? &enc_cache : nullptr));
   const Mat vf = pooled_scene(batch.scene);
@@ -381,7 +400,8 @@ Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& opt
     state.h.push_back(xe);
     state.c.push_back(Mat::Zero(config.hidden, b));
   }
-  if (backward && static_cast<nn::Index>(caches.size()) < steps) caches.resize(static_cast<std::size_t>(steps));
+  if (backward && static_cast<nn::Index>(caches.size()) < steps)
+    caches.resize(static_cast<std::size_t>(steps));
   StepOutput<T> out;
   Mat context;
   std::vector<int> ids(static_cast<std::size_t>(b), config.bos_id);
@@ -400,8 +420,8 @@ Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& opt
     lab_pre1_from_products(q, s, lab_pre1);
     StepCache<T>* cache = backward ? &caches[static_cast<std::size_t>(s)] : nullptr;
     nn::LstmState<T> next;
-    step(ids, vf, a0, weff, hist[static_cast<std::size_t>(s)], state, next, context, &lab_pre1, training, cache,
-         out);
+    step(ids, vf, a0, weff, hist[static_cast<std::size_t>(s)], state, next, context, &lab_pre1, training,
+         cache, out);
     state = std::move(next);
     hist[static_cast<std::size_t>(s) + 1] = out.h;
     q[static_cast<std::size_t>(s) + 1] = nn::matmul<T>(wst, false, out.h, false);
@@ -471,9 +491,11 @@ Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& opt
   Mat dxe = dhist[0];
   for (const auto& dh0 : dstate.h) dxe += dh0;  // x_e is h_0 of every layer
   Mat dxf = enc.backward(nn::tanh_backward<T>(dxe, xe), enc_cache);
-  if (drop_features) dxf.topRows(visual_rows) = feature_drop.backward(dxf.topRows(visual_rows), feature_drop_cache);
+  if (drop_features)
+    dxf.topRows(visual_rows) = feature_drop.backward(dxf.topRows(visual_rows), feature_drop_cache);
   if (config.standardise_features)
-    dxf.topRows(visual_rows) = dxf.topRows(visual_rows).array().colwise() / feature_std->value().col(0).array();
+    dxf.topRows(visual_rows) =
+        dxf.topRows(visual_rows).array().colwise() / feature_std->value().col(0).array();
   input_grads.target = dxf.topRows(config.target_dim);
   input_grads.source = dxf.middleRows(config.target_dim, config.source_dim);
   input_grads.relation = dxf.bottomRows(kRelationDim);

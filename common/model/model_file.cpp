@@ -1,7 +1,7 @@
+#include <stdexcept>
+
 #include "aben/model/aben.hpp"
 #include "aben/nn/checkpoint.hpp"
-
-#include <stdexcept>
 
 namespace aben::model {
 namespace {
@@ -32,12 +32,14 @@ LoadedModel load_model(const std::filesystem::path& path) {
     throw nn::CheckpointError(where + "the configuration is not valid JSON (" + e.what() + ")");
   }
   if (!header.is_object() || header.value("format", std::string()) != kFormat)
-    throw nn::CheckpointError(where + "is a checkpoint but not an aben model (no \"format\": \"aben-model\")");
+    throw nn::CheckpointError(where +
+                              "is a checkpoint but not an aben model (no \"format\": \"aben-model\")");
   if (!header.contains("version") || !header["version"].is_number_integer() ||
       header["version"].get<int>() != kFormatVersion)
-    throw nn::CheckpointError(where + "unsupported aben-model version " +
-                              (header.contains("version") ? header["version"].dump() : std::string("(missing)")) +
-                              " (this build reads version " + std::to_string(kFormatVersion) + ")");
+    throw nn::CheckpointError(
+        where + "unsupported aben-model version " +
+        (header.contains("version") ? header["version"].dump() : std::string("(missing)")) +
+        " (this build reads version " + std::to_string(kFormatVersion) + ")");
   LoadedModel out;
   try {
     out.config = AbenConfig::from_json(header.at("config"));

@@ -1,9 +1,8 @@
 #pragma once
 // The encoder's output for one fetch query. Published by aben-encoder; read by aben-decoder.
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "aben/msg/grid_maps.hpp"
 #include "aben/util/box.hpp"
@@ -16,9 +15,9 @@ struct EncodedFeatures {
   std::string request_id;
   std::string run_id;
   std::uint64_t seq = 0;
-  int image_width = 0;          // of the query image
+  int image_width = 0;  // of the query image
   int image_height = 0;
-  Box target;                   // the query's boxes, passed through
+  Box target;  // the query's boxes, passed through
   Box source;
   Eigen::VectorXf target_feature;  // (D_t) pooled CNN feature of the target crop
   Eigen::VectorXf source_feature;  // (D_s) pooled CNN feature of the source crop

@@ -1,11 +1,10 @@
 #pragma once
 // A generated fetching instruction with its attention. Published by aben-decoder; read by
 // aben-metrics and aben-inspect.
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "aben/msg/grid_maps.hpp"
 
@@ -15,10 +14,10 @@ struct Instruction {
   std::string request_id;
   std::string run_id;
   std::uint64_t seq = 0;
-  std::string text;                     // detokenised instruction
-  std::vector<std::string> tokens;      // subword tokens, one per step
-  Eigen::MatrixXf linguistic_attention; // (steps, N) attention weights per decoding step
-  GridMaps visual_attention;            // maps = steps, (height * width) attention grid per step
+  std::string text;                      // detokenised instruction
+  std::vector<std::string> tokens;       // subword tokens, one per step
+  Eigen::MatrixXf linguistic_attention;  // (steps, N) attention weights per decoding step
+  GridMaps visual_attention;             // maps = steps, (height * width) attention grid per step
   float log_prob = 0;
   std::string model_id;
   std::string worker_id;

@@ -12,7 +12,7 @@ struct MetricReport {
   std::uint32_t sample_count = 0;    // instructions scored
   std::uint32_t expected_count = 0;  // from RunControl RUN_END, 0 when unknown
   std::uint32_t rejected_count = 0;
-  std::array<double, 4> bleu{};      // BLEU-1 .. BLEU-4
+  std::array<double, 4> bleu{};  // BLEU-1 .. BLEU-4
   double rouge_l = 0;
   double meteor = 0;
   double cider = 0;

@@ -40,24 +40,37 @@ PixelEncoding parse_pixel_encoding(std::string_view name) {
 
 std::string_view to_string(ComponentKind k) {
   switch (k) {
-    case ComponentKind::kCapture: return "capture";
-    case ComponentKind::kEncoder: return "encoder";
-    case ComponentKind::kDecoder: return "decoder";
-    case ComponentKind::kMetrics: return "metrics";
-    case ComponentKind::kInspect: return "inspect";
-    case ComponentKind::kDemo: return "demo";
-    default: return "other";
+    case ComponentKind::kCapture:
+      return "capture";
+    case ComponentKind::kEncoder:
+      return "encoder";
+    case ComponentKind::kDecoder:
+      return "decoder";
+    case ComponentKind::kMetrics:
+      return "metrics";
+    case ComponentKind::kInspect:
+      return "inspect";
+    case ComponentKind::kDemo:
+      return "demo";
+    default:
+      return "other";
   }
 }
 
 std::string_view to_string(ComponentState s) {
   switch (s) {
-    case ComponentState::kStarting: return "starting";
-    case ComponentState::kRunning: return "running";
-    case ComponentState::kIdle: return "idle";
-    case ComponentState::kDraining: return "draining";
-    case ComponentState::kStopped: return "stopped";
-    default: return "failed";
+    case ComponentState::kStarting:
+      return "starting";
+    case ComponentState::kRunning:
+      return "running";
+    case ComponentState::kIdle:
+      return "idle";
+    case ComponentState::kDraining:
+      return "draining";
+    case ComponentState::kStopped:
+      return "stopped";
+    default:
+      return "failed";
   }
 }
 
@@ -117,7 +130,8 @@ void validate(const MetricReport& r) {
   require_finite_non_negative(r.cider, "MetricReport.cider");
   if (r.referential_success &&
       !(std::isfinite(*r.referential_success) && *r.referential_success >= 0 && *r.referential_success <= 1))
-    fail("MetricReport.referential_success", "must be in [0, 1], got " + std::to_string(*r.referential_success));
+    fail("MetricReport.referential_success",
+         "must be in [0, 1], got " + std::to_string(*r.referential_success));
 }
 
 void validate(const ComponentStatus& s) {

@@ -60,14 +60,14 @@ Mat<T> softmax(const Mat<T>& logits) {
   return out;
 }
 
-#define ABEN_NN_INSTANTIATE(T)                                 \
-  template Mat<T> relu_forward<T>(const Mat<T>&);              \
+#define ABEN_NN_INSTANTIATE(T)                                       \
+  template Mat<T> relu_forward<T>(const Mat<T>&);                    \
   template Mat<T> relu_backward<T>(const Mat<T>&, const Mat<T>&);    \
-  template Mat<T> sigmoid_forward<T>(const Mat<T>&);           \
+  template Mat<T> sigmoid_forward<T>(const Mat<T>&);                 \
   template Mat<T> sigmoid_backward<T>(const Mat<T>&, const Mat<T>&); \
-  template Mat<T> tanh_forward<T>(const Mat<T>&);              \
+  template Mat<T> tanh_forward<T>(const Mat<T>&);                    \
   template Mat<T> tanh_backward<T>(const Mat<T>&, const Mat<T>&);    \
-  template Mat<T> softmax<T>(const Mat<T>&);                   \
+  template Mat<T> softmax<T>(const Mat<T>&);                         \
   template Mat<T> log_softmax<T>(const Mat<T>&);
 ABEN_NN_INSTANTIATE(float)
 ABEN_NN_INSTANTIATE(double)

@@ -6,8 +6,8 @@ namespace aben::nn {
 
 template <typename T>
 Adam<T>::Adam(ParamStore<T>& store, const AdamOptions& options) : store_(store), opt_(options) {
-  require(options.lr > 0 && options.beta1 >= 0 && options.beta1 < 1 && options.beta2 >= 0 && options.beta2 < 1 &&
-              options.eps > 0 && options.weight_decay >= 0,
+  require(options.lr > 0 && options.beta1 >= 0 && options.beta1 < 1 && options.beta2 >= 0 &&
+              options.beta2 < 1 && options.eps > 0 && options.weight_decay >= 0,
           "Adam", "needs lr > 0, 0 <= beta1, beta2 < 1, eps > 0, weight_decay >= 0");
 }
 

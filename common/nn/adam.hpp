@@ -5,9 +5,9 @@
 // ABEN's defaults: lr 1e-4, beta1 0.7, beta2 0.99999, eps 1e-8. The moments live in the store
 // (adam_m(), adam_v()) beside values and gradients; step() is one pass over the buffers and
 // leaves non-trainable buffers alone. step() does not zero the gradients.
-#include "aben/nn/params.hpp"
-
 #include <cstdint>
+
+#include "aben/nn/params.hpp"
 
 namespace aben::nn {
 

@@ -5,7 +5,8 @@
 namespace aben::nn {
 
 template <typename T>
-BatchNorm<T>::BatchNorm(ParamStore<T>& store, const std::string& name, Index channels, double momentum, double eps)
+BatchNorm<T>::BatchNorm(ParamStore<T>& store, const std::string& name, Index channels, double momentum,
+                        double eps)
     : name_(name), c_(channels), momentum_(momentum), eps_(eps) {
   require(channels > 0, "BatchNorm '" + name + "'", "channel count must be positive");
   require(momentum >= 0 && momentum <= 1 && eps > 0, "BatchNorm '" + name + "'",
@@ -37,8 +38,9 @@ Mat<T> BatchNorm<T>::forward(const Mat<T>& x, bool training, Cache* cache) {
     inv_std = (var_.value().col(0).array() + static_cast<T>(eps_)).rsqrt().matrix();
   }
   Mat<T> xhat = ((x.colwise() - mean).array().colwise() * inv_std.array()).matrix();
-  Mat<T> y = ((xhat.array().colwise() * gamma_.value().col(0).array()).colwise() + beta_.value().col(0).array())
-                 .matrix();
+  Mat<T> y =
+      ((xhat.array().colwise() * gamma_.value().col(0).array()).colwise() + beta_.value().col(0).array())
+          .matrix();
   if (cache) {
     cache->xhat = std::move(xhat);
     cache->inv_std = std::move(inv_std);

@@ -10,9 +10,9 @@
 // "<name>.running_var" (non-trainable, saved in checkpoints).
 // backward ACCUMULATES dgamma, dbeta and returns dx (the full batch-statistics gradient in
 // training mode, dy * gamma / sqrt(running_var + eps) in inference mode).
-#include "aben/nn/params.hpp"
-
 #include <string>
+
+#include "aben/nn/params.hpp"
 
 namespace aben::nn {
 
@@ -33,10 +33,10 @@ class BatchNorm {
   Mat<T> backward(const Mat<T>& dy, const Cache& cache);
 
   Index channels() const { return c_; }
-  const Param<T>& weight() const { return gamma_; }        // (C, 1)
-  const Param<T>& bias() const { return beta_; }           // (C, 1)
-  const Param<T>& running_mean() const { return mean_; }   // (C, 1) buffer
-  const Param<T>& running_var() const { return var_; }     // (C, 1) buffer
+  const Param<T>& weight() const { return gamma_; }       // (C, 1)
+  const Param<T>& bias() const { return beta_; }          // (C, 1)
+  const Param<T>& running_mean() const { return mean_; }  // (C, 1) buffer
+  const Param<T>& running_var() const { return var_; }    // (C, 1) buffer
 
  private:
   std::string name_;

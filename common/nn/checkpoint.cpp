@@ -131,8 +131,8 @@ void write_checkpoint(const std::string& path, const Checkpoint& ck) {
     const auto n = static_cast<std::size_t>(t.rows * t.cols);
     if (t.rows < 0 || t.cols < 0 || t.value.size() != n)
       throw CheckpointError("checkpoint '" + path + "': tensor '" + t.name + "' has " +
-                            std::to_string(t.value.size()) + " values for shape (" + std::to_string(t.rows) + ", " +
-                            std::to_string(t.cols) + ")");
+                            std::to_string(t.value.size()) + " values for shape (" + std::to_string(t.rows) +
+                            ", " + std::to_string(t.cols) + ")");
     payload.str(t.name);
     payload.pod<std::uint8_t>(t.trainable ? 1 : 0);
     payload.pod<std::uint64_t>(static_cast<std::uint64_t>(t.rows));
@@ -198,7 +198,8 @@ Checkpoint read_checkpoint(const std::string& path) {
   if (data.size() < kHeaderSize)
     hdr.fail("file is truncated: " + std::to_string(data.size()) + " bytes, the header alone needs " +
              std::to_string(kHeaderSize));
-  if (std::memcmp(data.data(), kMagic, sizeof kMagic) != 0) hdr.fail("not an aben checkpoint (wrong magic bytes)");
+  if (std::memcmp(data.data(), kMagic, sizeof kMagic) != 0)
+    hdr.fail("not an aben checkpoint (wrong magic bytes)");
   Reader h(data.data() + 8, kHeaderSize - 8, path);
   const auto version = h.pod<std::uint32_t>("version");
   const auto flags = h.pod<std::uint32_t>("flags");
@@ -228,7 +229,8 @@ Checkpoint read_checkpoint(const std::string& path) {
     r.fail("vocabulary claims " + std::to_string(n_vocab) + " entries but only " + std::to_string(r.left()) +
            " bytes remain");
   ck.vocab.reserve(static_cast<std::size_t>(n_vocab));
-  for (std::uint64_t i = 0; i < n_vocab; ++i) ck.vocab.push_back(r.str("vocabulary entry " + std::to_string(i)));
+  for (std::uint64_t i = 0; i < n_vocab; ++i)
+    ck.vocab.push_back(r.str("vocabulary entry " + std::to_string(i)));
   const auto n_tensors = r.pod<std::uint64_t>("tensor count");
   if (n_tensors > r.left() / 25)
     r.fail("tensor count " + std::to_string(n_tensors) + " cannot fit in the " + std::to_string(r.left()) +
@@ -262,8 +264,8 @@ Checkpoint read_checkpoint(const std::string& path) {
 }
 
 template <typename T>
-Checkpoint checkpoint_from_store(const ParamStore<T>& store, std::string config, std::vector<std::string> vocab,
-                                 const Adam<T>* adam) {
+Checkpoint checkpoint_from_store(const ParamStore<T>& store, std::string config,
+                                 std::vector<std::string> vocab, const Adam<T>* adam) {
   Checkpoint ck;
   ck.config = std::move(config);
   ck.vocab = std::move(vocab);
@@ -293,7 +295,8 @@ Checkpoint checkpoint_from_store(const ParamStore<T>& store, std::string config,
 
 template <typename T>
 void load_store_from_checkpoint(const Checkpoint& ck, ParamStore<T>& store, Adam<T>* adam, bool allow_extra) {
-  const std::string where = "checkpoint '" + (ck.source.empty() ? std::string("<memory>") : ck.source) + "': ";
+  const std::string where =
+      "checkpoint '" + (ck.source.empty() ? std::string("<memory>") : ck.source) + "': ";
   if (adam && !ck.has_optimizer) throw CheckpointError(where + "has no optimiser state to restore");
   std::unordered_set<std::string> used;
   for (Index id = 0; id < static_cast<Index>(store.entries().size()); ++id) {
@@ -302,11 +305,12 @@ void load_store_from_checkpoint(const Checkpoint& ck, ParamStore<T>& store, Adam
     if (!t) throw CheckpointError(where + "has no tensor '" + e.name + "'");
     if (t->rows != e.rows || t->cols != e.cols)
       throw CheckpointError(where + "tensor '" + e.name + "' has shape (" + std::to_string(t->rows) + ", " +
-                            std::to_string(t->cols) + "), the model expects (" + std::to_string(e.rows) + ", " +
-                            std::to_string(e.cols) + ")");
+                            std::to_string(t->cols) + "), the model expects (" + std::to_string(e.rows) +
+                            ", " + std::to_string(e.cols) + ")");
     used.insert(e.name);
     auto dst = store.value(id);
-    for (Index i = 0; i < dst.size(); ++i) dst.data()[i] = static_cast<T>(t->value[static_cast<std::size_t>(i)]);
+    for (Index i = 0; i < dst.size(); ++i)
+      dst.data()[i] = static_cast<T>(t->value[static_cast<std::size_t>(i)]);
     if (adam && e.trainable) {
       if (t->adam_m.size() != t->value.size())
         throw CheckpointError(where + "tensor '" + e.name + "' has no optimiser state");
@@ -320,15 +324,16 @@ void load_store_from_checkpoint(const Checkpoint& ck, ParamStore<T>& store, Adam
   }
   if (!allow_extra && used.size() != ck.tensors.size()) {
     for (const auto& t : ck.tensors)
-      if (!used.count(t.name)) throw CheckpointError(where + "tensor '" + t.name + "' is not part of the model");
+      if (!used.count(t.name))
+        throw CheckpointError(where + "tensor '" + t.name + "' is not part of the model");
   }
   if (adam) adam->set_steps(ck.adam_steps);
 }
 
-template Checkpoint checkpoint_from_store<float>(const ParamStore<float>&, std::string, std::vector<std::string>,
-                                                 const Adam<float>*);
-template Checkpoint checkpoint_from_store<double>(const ParamStore<double>&, std::string, std::vector<std::string>,
-                                                  const Adam<double>*);
+template Checkpoint checkpoint_from_store<float>(const ParamStore<float>&, std::string,
+                                                 std::vector<std::string>, const Adam<float>*);
+template Checkpoint checkpoint_from_store<double>(const ParamStore<double>&, std::string,
+                                                  std::vector<std::string>, const Adam<double>*);
 template void load_store_from_checkpoint<float>(const Checkpoint&, ParamStore<float>&, Adam<float>*, bool);
 template void load_store_from_checkpoint<double>(const Checkpoint&, ParamStore<double>&, Adam<double>*, bool);
 

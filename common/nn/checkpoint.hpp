@@ -11,13 +11,13 @@
 // Written atomically: temporary file beside the target, fsync, rename, fsync of the folder.
 // Reading checks size, magic, version, checksum and every length against the bytes left before
 // allocating; any problem throws CheckpointError naming the file and what is wrong.
-#include "aben/nn/adam.hpp"
-#include "aben/nn/params.hpp"
-
 #include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "aben/nn/adam.hpp"
+#include "aben/nn/params.hpp"
 
 namespace aben::nn {
 
@@ -54,8 +54,8 @@ std::uint64_t fnv1a64(const void* data, std::size_t size);
 
 // Every tensor of the store (parameters and buffers), with Adam's state when adam != nullptr.
 template <typename T>
-Checkpoint checkpoint_from_store(const ParamStore<T>& store, std::string config, std::vector<std::string> vocab,
-                                 const Adam<T>* adam = nullptr);
+Checkpoint checkpoint_from_store(const ParamStore<T>& store, std::string config,
+                                 std::vector<std::string> vocab, const Adam<T>* adam = nullptr);
 
 // Copies every tensor of the store from the checkpoint (matched by name; shapes must agree).
 // Throws CheckpointError when a tensor is missing or has another shape, when the checkpoint has

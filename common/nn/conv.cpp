@@ -1,14 +1,14 @@
 #include "aben/nn/conv.hpp"
 
-#include "aben/nn/gemm.hpp"
-
 #include <cstring>
+
+#include "aben/nn/gemm.hpp"
 
 namespace aben::nn {
 
 template <typename T>
-void im2col(const Mat<T>& x, Index channels, Spatial in, Index kh, Index kw, Index stride, Index pad_h, Index pad_w,
-            Spatial out, Mat<T>& cols) {
+void im2col(const Mat<T>& x, Index channels, Spatial in, Index kh, Index kw, Index stride, Index pad_h,
+            Index pad_w, Spatial out, Mat<T>& cols) {
   const Index pixels_in = in.pixels(), pixels_out = out.pixels();
   const Index batch = x.cols() / pixels_in;
   cols.resize(kh * kw * channels, pixels_out * batch);
@@ -75,8 +75,8 @@ struct ConvCore {
   void check_input(const Mat<T>& x, Spatial in, const std::string& where) const {
     require_shape(x, in_c, -1, where + " input channels");
     require(in.h > 0 && in.w > 0 && x.cols() % in.pixels() == 0, where,
-            "input has " + std::to_string(x.cols()) + " columns, not a multiple of " + std::to_string(in.h) + "x" +
-                std::to_string(in.w) + " pixels");
+            "input has " + std::to_string(x.cols()) + " columns, not a multiple of " + std::to_string(in.h) +
+                "x" + std::to_string(in.w) + " pixels");
     require(in.h + 2 * pad_h >= kh && in.w + 2 * pad_w >= kw, where,
             "input " + std::to_string(in.h) + "x" + std::to_string(in.w) + " is smaller than the kernel");
   }
@@ -116,11 +116,11 @@ struct ConvCore {
 }  // namespace
 
 template <typename T>
-Conv2d<T>::Conv2d(ParamStore<T>& store, const std::string& name, Index in_channels, Index out_channels, Index kernel,
-                  Index stride, Index padding, bool bias)
+Conv2d<T>::Conv2d(ParamStore<T>& store, const std::string& name, Index in_channels, Index out_channels,
+                  Index kernel, Index stride, Index padding, bool bias)
     : name_(name), in_c_(in_channels), out_c_(out_channels), k_(kernel), stride_(stride), pad_(padding) {
-  require(in_channels > 0 && out_channels > 0 && kernel > 0 && stride > 0 && padding >= 0, "Conv2d '" + name + "'",
-          "channels, kernel and stride must be positive, padding non-negative");
+  require(in_channels > 0 && out_channels > 0 && kernel > 0 && stride > 0 && padding >= 0,
+          "Conv2d '" + name + "'", "channels, kernel and stride must be positive, padding non-negative");
   const Index fan_in = in_channels * kernel * kernel;
   w_ = store.add(name + ".weight", out_c_, fan_in, Init::fan_in_uniform(fan_in));
   if (bias) b_ = store.add(name + ".bias", out_c_, 1, Init::fan_in_uniform(fan_in));
@@ -152,8 +152,8 @@ Mat<T> Conv2d<T>::backward(const Mat<T>& dy, const Cache& cache) {
 }
 
 template <typename T>
-Conv1d<T>::Conv1d(ParamStore<T>& store, const std::string& name, Index in_channels, Index out_channels, Index kernel,
-                  Index padding, bool bias)
+Conv1d<T>::Conv1d(ParamStore<T>& store, const std::string& name, Index in_channels, Index out_channels,
+                  Index kernel, Index padding, bool bias)
     : name_(name), in_c_(in_channels), out_c_(out_channels), k_(kernel), pad_(padding) {
   require(in_channels > 0 && out_channels > 0 && kernel > 0 && padding >= 0, "Conv1d '" + name + "'",
           "channels and kernel must be positive, padding non-negative");
@@ -182,10 +182,12 @@ Mat<T> Conv1d<T>::backward(const Mat<T>& dy, const Cache& cache) {
   return core.backward(w_, b_, dy, cache.x, Spatial{1, cache.length});
 }
 
-#define ABEN_NN_INSTANTIATE(T)                                                                              \
-  template void im2col<T>(const Mat<T>&, Index, Spatial, Index, Index, Index, Index, Index, Spatial, Mat<T>&); \
-  template void col2im<T>(const Mat<T>&, Index, Spatial, Index, Index, Index, Index, Index, Spatial, Mat<T>&); \
-  template class Conv2d<T>;                                                                                 \
+#define ABEN_NN_INSTANTIATE(T)                                                                       \
+  template void im2col<T>(const Mat<T>&, Index, Spatial, Index, Index, Index, Index, Index, Spatial, \
+                          Mat<T>&);                                                                  \
+  template void col2im<T>(const Mat<T>&, Index, Spatial, Index, Index, Index, Index, Index, Spatial, \
+                          Mat<T>&);                                                                  \
+  template class Conv2d<T>;                                                                          \
   template class Conv1d<T>;
 ABEN_NN_INSTANTIATE(float)
 ABEN_NN_INSTANTIATE(double)

@@ -8,16 +8,16 @@
 // column (ky*kw + kx)*C_in + c_in.) A 1x1 stride-1 convolution skips im2col: y = W x.
 // Contract: forward(x, in, &cache) keeps x (not the im2col matrix, which is k*k times larger:
 // backward rebuilds it); backward ACCUMULATES dW, db and returns dx.
-#include "aben/nn/params.hpp"
-
 #include <string>
+
+#include "aben/nn/params.hpp"
 
 namespace aben::nn {
 
 // im2col for a kh x kw kernel: x (C, H*W*B) -> cols (kh*kw*C, Ho*Wo*B), row (ky*kw + kx)*C + c.
 template <typename T>
-void im2col(const Mat<T>& x, Index channels, Spatial in, Index kh, Index kw, Index stride, Index pad_h, Index pad_w,
-            Spatial out, Mat<T>& cols);
+void im2col(const Mat<T>& x, Index channels, Spatial in, Index kh, Index kw, Index stride, Index pad_h,
+            Index pad_w, Spatial out, Mat<T>& cols);
 // Adjoint of im2col: accumulates cols back into dx (C, H*W*B) (dx must be sized and zeroed).
 template <typename T>
 void col2im(const Mat<T>& cols, Index channels, Spatial in, Index kh, Index kw, Index stride, Index pad_h,
@@ -55,7 +55,7 @@ template <typename T>
 class Conv1d {
  public:
   struct Cache {
-    Mat<T> x;        // (C_in, L*B)
+    Mat<T> x;  // (C_in, L*B)
     Index length = 0;
   };
 

@@ -3,10 +3,10 @@
 // 1 / (1 - p); in inference it is the identity. The mask comes from the layer's own splitmix64
 // stream, so a run is reproducible from the seed (and the order of calls).
 // backward(dy, cache) = dy .* mask (dy itself when the forward was in inference mode).
+#include <cstdint>
+
 #include "aben/nn/rng.hpp"
 #include "aben/nn/tensor.hpp"
-
-#include <cstdint>
 
 namespace aben::nn {
 

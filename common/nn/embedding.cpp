@@ -3,7 +3,8 @@
 namespace aben::nn {
 
 template <typename T>
-Embedding<T>::Embedding(ParamStore<T>& store, const std::string& name, Index vocab_size, Index dim, bool trainable)
+Embedding<T>::Embedding(ParamStore<T>& store, const std::string& name, Index vocab_size, Index dim,
+                        bool trainable)
     : name_(name), vocab_(vocab_size), dim_(dim), trainable_(trainable) {
   require(vocab_size > 0 && dim > 0, "Embedding '" + name + "'", "vocabulary and dimension must be positive");
   e_ = trainable ? store.add(name + ".weight", dim, vocab_size, Init::normal(1.0))
@@ -32,7 +33,8 @@ void Embedding<T>::backward(const Mat<T>& dy, std::span<const int> ids) {
   for (std::size_t b = 0; b < ids.size(); ++b) {
     const int id = ids[b];
     require(id >= 0 && id < vocab_, "Embedding '" + name_ + "' backward",
-            "token id " + std::to_string(id) + " at position " + std::to_string(b) + " is outside the vocabulary");
+            "token id " + std::to_string(id) + " at position " + std::to_string(b) +
+                " is outside the vocabulary");
     g.col(id) += dy.col(static_cast<Index>(b));
   }
 }

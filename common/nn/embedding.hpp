@@ -3,17 +3,18 @@
 // into (D, B). Trainable (a parameter "<name>.weight", backward scatter-adds dy into dE) or
 // frozen (a non-trainable buffer: no gradient, Adam leaves it alone — ABEN's BERT embeddings).
 // set_weights copies a given (D, V) table in (e.g. BERT's subword embeddings).
-#include "aben/nn/params.hpp"
-
 #include <span>
 #include <string>
+
+#include "aben/nn/params.hpp"
 
 namespace aben::nn {
 
 template <typename T>
 class Embedding {
  public:
-  Embedding(ParamStore<T>& store, const std::string& name, Index vocab_size, Index dim, bool trainable = true);
+  Embedding(ParamStore<T>& store, const std::string& name, Index vocab_size, Index dim,
+            bool trainable = true);
 
   // Throws std::invalid_argument naming the position when an id is outside [0, V).
   Mat<T> forward(std::span<const int> ids) const;

@@ -2,14 +2,14 @@
 
 #include <cblas.h>
 
-#include "aben/nn/parallel.hpp"
-
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
+
+#include "aben/nn/parallel.hpp"
 
 namespace aben::nn {
 namespace {
@@ -36,27 +36,29 @@ WorkerPair& worker_pair() {
 
 void blas_gemm(bool ta, bool tb, int m, int n, int k, float alpha, const float* a, int lda, const float* b,
                int ldb, float beta, float* c, int ldc) {
-  cblas_sgemm(CblasColMajor, ta ? CblasTrans : CblasNoTrans, tb ? CblasTrans : CblasNoTrans, m, n, k, alpha, a, lda,
-              b, ldb, beta, c, ldc);
+  cblas_sgemm(CblasColMajor, ta ? CblasTrans : CblasNoTrans, tb ? CblasTrans : CblasNoTrans, m, n, k, alpha,
+              a, lda, b, ldb, beta, c, ldc);
 }
 void blas_gemm(bool ta, bool tb, int m, int n, int k, double alpha, const double* a, int lda, const double* b,
                int ldb, double beta, double* c, int ldc) {
-  cblas_dgemm(CblasColMajor, ta ? CblasTrans : CblasNoTrans, tb ? CblasTrans : CblasNoTrans, m, n, k, alpha, a, lda,
-              b, ldb, beta, c, ldc);
+  cblas_dgemm(CblasColMajor, ta ? CblasTrans : CblasNoTrans, tb ? CblasTrans : CblasNoTrans, m, n, k, alpha,
+              a, lda, b, ldb, beta, c, ldc);
 }
 
 template <typename T>
-void eigen_gemm(const ConstMatRef<T>& a, bool ta, const ConstMatRef<T>& b, bool tb, MatRef<T>& c, T alpha, T beta);
+void eigen_gemm(const ConstMatRef<T>& a, bool ta, const ConstMatRef<T>& b, bool tb, MatRef<T>& c, T alpha,
+                T beta);
 
 template <typename T>
-void eigen_gemm_split(const ConstMatRef<T>& a, bool ta, const ConstMatRef<T>& b, bool tb, MatRef<T>& c, T alpha,
-                      T beta) {
+void eigen_gemm_split(const ConstMatRef<T>& a, bool ta, const ConstMatRef<T>& b, bool tb, MatRef<T>& c,
+                      T alpha, T beta) {
   const Index m = c.rows(), n = c.cols();
   std::function<void()> first, second;
   if (n >= m) {  // split the columns of C: columns of op(B)
     const Index n0 = n / 2;
     auto half = [&](Index c0, Index nc) {
-      const ConstMatRef<T> bh = tb ? ConstMatRef<T>(b.middleRows(c0, nc)) : ConstMatRef<T>(b.middleCols(c0, nc));
+      const ConstMatRef<T> bh =
+          tb ? ConstMatRef<T>(b.middleRows(c0, nc)) : ConstMatRef<T>(b.middleCols(c0, nc));
       MatRef<T> ch = c.middleCols(c0, nc);
       eigen_gemm<T>(a, ta, bh, tb, ch, alpha, beta);
     };
@@ -65,7 +67,8 @@ void eigen_gemm_split(const ConstMatRef<T>& a, bool ta, const ConstMatRef<T>& b,
   } else {  // split the rows of C: rows of op(A)
     const Index m0 = m / 2;
     auto half = [&](Index r0, Index nr) {
-      const ConstMatRef<T> ah = ta ? ConstMatRef<T>(a.middleCols(r0, nr)) : ConstMatRef<T>(a.middleRows(r0, nr));
+      const ConstMatRef<T> ah =
+          ta ? ConstMatRef<T>(a.middleCols(r0, nr)) : ConstMatRef<T>(a.middleRows(r0, nr));
       MatRef<T> ch = c.middleRows(r0, nr);
       eigen_gemm<T>(ah, ta, b, tb, ch, alpha, beta);
     };
@@ -79,19 +82,28 @@ void eigen_gemm_split(const ConstMatRef<T>& a, bool ta, const ConstMatRef<T>& b,
 }
 
 template <typename T>
-void eigen_gemm(const ConstMatRef<T>& a, bool ta, const ConstMatRef<T>& b, bool tb, MatRef<T>& c, T alpha, T beta) {
+void eigen_gemm(const ConstMatRef<T>& a, bool ta, const ConstMatRef<T>& b, bool tb, MatRef<T>& c, T alpha,
+                T beta) {
   if (beta == T(0)) {
-    if (!ta && !tb) c.noalias() = alpha * a * b;
-    else if (ta && !tb) c.noalias() = alpha * a.transpose() * b;
-    else if (!ta && tb) c.noalias() = alpha * a * b.transpose();
-    else c.noalias() = alpha * a.transpose() * b.transpose();
+    if (!ta && !tb)
+      c.noalias() = alpha * a * b;
+    else if (ta && !tb)
+      c.noalias() = alpha * a.transpose() * b;
+    else if (!ta && tb)
+      c.noalias() = alpha * a * b.transpose();
+    else
+      c.noalias() = alpha * a.transpose() * b.transpose();
     return;
   }
   if (beta != T(1)) c *= beta;
-  if (!ta && !tb) c.noalias() += alpha * a * b;
-  else if (ta && !tb) c.noalias() += alpha * a.transpose() * b;
-  else if (!ta && tb) c.noalias() += alpha * a * b.transpose();
-  else c.noalias() += alpha * a.transpose() * b.transpose();
+  if (!ta && !tb)
+    c.noalias() += alpha * a * b;
+  else if (ta && !tb)
+    c.noalias() += alpha * a.transpose() * b;
+  else if (!ta && tb)
+    c.noalias() += alpha * a * b.transpose();
+  else
+    c.noalias() += alpha * a.transpose() * b.transpose();
 }
 
 }  // namespace
@@ -100,10 +112,14 @@ bool eigen_kernels_are_native() { return kEigenNative; }
 
 const char* gemm_backend_name(GemmBackend backend) {
   switch (backend) {
-    case GemmBackend::kAuto: return "auto";
-    case GemmBackend::kBlas: return "openblas";
-    case GemmBackend::kEigen: return kEigenNative ? "eigen" : "eigen(openblas)";
-    case GemmBackend::kEigenSplit: return kEigenNative ? "eigen-split" : "eigen-split(openblas)";
+    case GemmBackend::kAuto:
+      return "auto";
+    case GemmBackend::kBlas:
+      return "openblas";
+    case GemmBackend::kEigen:
+      return kEigenNative ? "eigen" : "eigen(openblas)";
+    case GemmBackend::kEigenSplit:
+      return kEigenNative ? "eigen-split" : "eigen-split(openblas)";
   }
   return "?";
 }
@@ -134,14 +150,17 @@ enum class GemmPolicy {
 GemmPolicy gemm_policy() {
   static const GemmPolicy policy = [] {
     GemmPolicy p = eigen_wins_on_this_machine() ? GemmPolicy::kEigen
-                   : kEigenNative              ? GemmPolicy::kOpenBlasButNarrow
-                                               : GemmPolicy::kOpenBlas;
+                   : kEigenNative               ? GemmPolicy::kOpenBlasButNarrow
+                                                : GemmPolicy::kOpenBlas;
     const char* why = kEigenNative ? "this CPU and build" : "EIGEN_USE_BLAS";
     if (const char* env = std::getenv("ABEN_GEMM"); env && *env) {
       const std::string v = env;
-      if (v == "eigen") p = kEigenNative ? GemmPolicy::kEigen : GemmPolicy::kOpenBlas;
-      else if (v == "openblas") p = GemmPolicy::kOpenBlas;
-      else throw std::invalid_argument("ABEN_GEMM=\"" + v + "\": expected eigen or openblas");
+      if (v == "eigen")
+        p = kEigenNative ? GemmPolicy::kEigen : GemmPolicy::kOpenBlas;
+      else if (v == "openblas")
+        p = GemmPolicy::kOpenBlas;
+      else
+        throw std::invalid_argument("ABEN_GEMM=\"" + v + "\": expected eigen or openblas");
       why = "ABEN_GEMM";
     }
     const char* what = p == GemmPolicy::kEigen      ? "Eigen's kernels"
@@ -159,10 +178,12 @@ bool eigen_kernels_chosen() { return gemm_policy() == GemmPolicy::kEigen; }
 
 GemmBackend choose_backend(Index m, Index n, Index k) {
   switch (gemm_policy()) {
-    case GemmPolicy::kOpenBlas: return GemmBackend::kBlas;
+    case GemmPolicy::kOpenBlas:
+      return GemmBackend::kBlas;
     case GemmPolicy::kOpenBlasButNarrow:
       return std::min(m, n) <= kNarrowMaxSide ? GemmBackend::kEigen : GemmBackend::kBlas;
-    case GemmPolicy::kEigen: break;
+    case GemmPolicy::kEigen:
+      break;
   }
   const double flops = 2.0 * static_cast<double>(m) * static_cast<double>(n) * static_cast<double>(k);
   return flops >= kSplitMinFlops ? GemmBackend::kEigenSplit : GemmBackend::kEigen;
@@ -181,21 +202,24 @@ void gemm(const ConstMatRef<T>& a, bool trans_a, const ConstMatRef<T>& b, bool t
   const Index kb = trans_b ? b.cols() : b.rows();
   const Index n = trans_b ? b.rows() : b.cols();
   if (k != kb || c.rows() != m || c.cols() != n) {
-    throw std::invalid_argument("gemm: op(A) is (" + std::to_string(m) + ", " + std::to_string(k) + "), op(B) is (" +
-                                std::to_string(kb) + ", " + std::to_string(n) + "), C is " + shape_of(c));
+    throw std::invalid_argument("gemm: op(A) is (" + std::to_string(m) + ", " + std::to_string(k) +
+                                "), op(B) is (" + std::to_string(kb) + ", " + std::to_string(n) + "), C is " +
+                                shape_of(c));
   }
   if (m == 0 || n == 0) return;
   if (k == 0) {
-    if (beta == T(0)) c.setZero();
-    else c *= beta;
+    if (beta == T(0))
+      c.setZero();
+    else
+      c *= beta;
     return;
   }
   GemmBackend backend = g_backend.load();
   if (backend == GemmBackend::kAuto) backend = choose_backend(m, n, k);
   if (backend == GemmBackend::kEigenSplit && (m < 2 && n < 2)) backend = GemmBackend::kEigen;
   if (backend == GemmBackend::kBlas) {
-    blas_gemm(trans_a, trans_b, static_cast<int>(m), static_cast<int>(n), static_cast<int>(k), alpha, a.data(),
-              static_cast<int>(std::max<Index>(1, a.outerStride())), b.data(),
+    blas_gemm(trans_a, trans_b, static_cast<int>(m), static_cast<int>(n), static_cast<int>(k), alpha,
+              a.data(), static_cast<int>(std::max<Index>(1, a.outerStride())), b.data(),
               static_cast<int>(std::max<Index>(1, b.outerStride())), beta, c.data(),
               static_cast<int>(std::max<Index>(1, c.outerStride())));
   } else if (backend == GemmBackend::kEigenSplit) {
@@ -212,8 +236,8 @@ Mat<T> matmul(const ConstMatRef<T>& a, bool trans_a, const ConstMatRef<T>& b, bo
   return c;
 }
 
-template void gemm<float>(const ConstMatRef<float>&, bool, const ConstMatRef<float>&, bool, MatRef<float>, float,
-                          float);
+template void gemm<float>(const ConstMatRef<float>&, bool, const ConstMatRef<float>&, bool, MatRef<float>,
+                          float, float);
 template void gemm<double>(const ConstMatRef<double>&, bool, const ConstMatRef<double>&, bool, MatRef<double>,
                            double, double);
 template Mat<float> matmul<float>(const ConstMatRef<float>&, bool, const ConstMatRef<float>&, bool);

@@ -1,24 +1,25 @@
 #include "aben/nn/gradcheck.hpp"
 
-#include "aben/nn/rng.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <sstream>
 #include <vector>
 
+#include "aben/nn/rng.hpp"
+
 namespace aben::nn {
 
 std::string GradCheckResult::describe() const {
   std::ostringstream s;
-  s << "relative error " << relative_error << " (absolute " << abs_error << ") over " << checked << " entries (" << skipped
-    << " kinks skipped), max abs error " << max_abs_error << " at index " << worst_index;
+  s << "relative error " << relative_error << " (absolute " << abs_error << ") over " << checked
+    << " entries (" << skipped << " kinks skipped), max abs error " << max_abs_error << " at index "
+    << worst_index;
   return s.str();
 }
 
-GradCheckResult check_gradient(const std::function<double()>& loss, double* values, const double* analytic, Index n,
-                               const GradCheckOptions& options) {
+GradCheckResult check_gradient(const std::function<double()>& loss, double* values, const double* analytic,
+                               Index n, const GradCheckOptions& options) {
   std::vector<Index> idx(static_cast<std::size_t>(n));
   std::iota(idx.begin(), idx.end(), Index{0});
   if (n > options.max_entries) {

@@ -9,28 +9,28 @@
 // dy = R), then check each parameter's grad() and the input gradient:
 //   auto r = check_gradient([&] { return loss(); }, layer.weight().value(), layer.weight().grad());
 //   EXPECT_TRUE(r.ok()) << r.describe();
-#include "aben/nn/tensor.hpp"
-
 #include <cstdint>
 #include <functional>
 #include <string>
 
+#include "aben/nn/tensor.hpp"
+
 namespace aben::nn {
 
 struct GradCheckOptions {
-  double step = 1e-6;             // h
-  Index max_entries = 200;        // check all entries up to this many, else a random subset of it
-  std::uint64_t seed = 7;         // chooses the subset
-  double kink_tolerance = 1e-3;   // skip when |slope+ - slope-| > tol * max(1, |slope+|, |slope-|)
+  double step = 1e-6;            // h
+  Index max_entries = 200;       // check all entries up to this many, else a random subset of it
+  std::uint64_t seed = 7;        // chooses the subset
+  double kink_tolerance = 1e-3;  // skip when |slope+ - slope-| > tol * max(1, |slope+|, |slope-|)
 };
 
 struct GradCheckResult {
   double relative_error = 0.0;  // over checked entries; 0 when both gradients are 0
   double max_abs_error = 0.0;
-  double abs_error = 0.0;       // ||analytic - numeric|| over checked entries
-  Index worst_index = -1;       // linear (column-major) index with the largest absolute error
+  double abs_error = 0.0;  // ||analytic - numeric|| over checked entries
+  Index worst_index = -1;  // linear (column-major) index with the largest absolute error
   Index checked = 0;
-  Index skipped = 0;            // kinks
+  Index skipped = 0;  // kinks
   // Passes on the relative error, or when the two gradients differ by no more than `floor` in
   // absolute terms (a gradient that is exactly zero, e.g. a bias in front of a BatchNorm, has
   // a numeric estimate of pure rounding noise and no meaningful relative error).
@@ -41,8 +41,8 @@ struct GradCheckResult {
 };
 
 // `values` is perturbed in place (and restored); `loss` must recompute the scalar loss from it.
-GradCheckResult check_gradient(const std::function<double()>& loss, double* values, const double* analytic, Index n,
-                               const GradCheckOptions& options = {});
+GradCheckResult check_gradient(const std::function<double()>& loss, double* values, const double* analytic,
+                               Index n, const GradCheckOptions& options = {});
 
 inline GradCheckResult check_gradient(const std::function<double()>& loss, MatMap<double> values,
                                       const Mat<double>& analytic, const GradCheckOptions& options = {}) {

@@ -5,7 +5,8 @@
 namespace aben::nn {
 
 template <typename T>
-Linear<T>::Linear(ParamStore<T>& store, const std::string& name, Index in_features, Index out_features, bool bias)
+Linear<T>::Linear(ParamStore<T>& store, const std::string& name, Index in_features, Index out_features,
+                  bool bias)
     : name_(name), in_(in_features), out_(out_features) {
   require(in_features > 0 && out_features > 0, "Linear '" + name + "'", "sizes must be positive");
   w_ = store.add(name + ".weight", out_, in_, Init::fan_in_uniform(in_));

@@ -4,9 +4,9 @@
 // object, so one layer can run many times (e.g. once per decoding step) with one cache per call;
 // forward(x) without a cache is inference. backward(dy, cache) ACCUMULATES dW += dy x^T and
 // db += sum_b dy into the store's gradient buffer and returns dx = W^T dy.
-#include "aben/nn/params.hpp"
-
 #include <string>
+
+#include "aben/nn/params.hpp"
 
 namespace aben::nn {
 
@@ -17,7 +17,8 @@ class Linear {
     Mat<T> x;  // (in, B)
   };
 
-  Linear(ParamStore<T>& store, const std::string& name, Index in_features, Index out_features, bool bias = true);
+  Linear(ParamStore<T>& store, const std::string& name, Index in_features, Index out_features,
+         bool bias = true);
 
   Mat<T> forward(const Mat<T>& x, Cache* cache = nullptr) const;
   Mat<T> backward(const Mat<T>& dy, const Cache& cache);

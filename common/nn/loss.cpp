@@ -31,7 +31,8 @@ CrossEntropyResult softmax_cross_entropy(const Mat<T>& logits, std::span<const i
     }
     if (t < 0 || t >= v)
       throw std::invalid_argument("softmax_cross_entropy: target " + std::to_string(t) + " in column " +
-                                  std::to_string(j) + " is outside the vocabulary [0, " + std::to_string(v) + ")");
+                                  std::to_string(j) + " is outside the vocabulary [0, " + std::to_string(v) +
+                                  ")");
     const auto col = logits.col(j);
     const T mx = col.maxCoeff();
     const T sum = (col.array() - mx).exp().sum();
@@ -49,7 +50,8 @@ CrossEntropyResult softmax_cross_entropy(const Mat<T>& logits, std::span<const i
 }
 
 template <typename T>
-double softmax_cross_entropy_mean(const Mat<T>& logits, std::span<const int> targets, int pad_id, Mat<T>* dlogits) {
+double softmax_cross_entropy_mean(const Mat<T>& logits, std::span<const int> targets, int pad_id,
+                                  Mat<T>* dlogits) {
   const Index n = count_tokens(targets, pad_id);
   const T scale = n > 0 ? T(1) / static_cast<T>(n) : T(0);
   return softmax_cross_entropy<T>(logits, targets, pad_id, scale, dlogits).mean();
@@ -57,9 +59,10 @@ double softmax_cross_entropy_mean(const Mat<T>& logits, std::span<const int> tar
 
 template CrossEntropyResult softmax_cross_entropy<float>(const Mat<float>&, std::span<const int>, int, float,
                                                          Mat<float>*, std::span<const float>);
-template CrossEntropyResult softmax_cross_entropy<double>(const Mat<double>&, std::span<const int>, int, double,
-                                                          Mat<double>*, std::span<const double>);
+template CrossEntropyResult softmax_cross_entropy<double>(const Mat<double>&, std::span<const int>, int,
+                                                          double, Mat<double>*, std::span<const double>);
 template double softmax_cross_entropy_mean<float>(const Mat<float>&, std::span<const int>, int, Mat<float>*);
-template double softmax_cross_entropy_mean<double>(const Mat<double>&, std::span<const int>, int, Mat<double>*);
+template double softmax_cross_entropy_mean<double>(const Mat<double>&, std::span<const int>, int,
+                                                   Mat<double>*);
 
 }  // namespace aben::nn

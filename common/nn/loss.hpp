@@ -6,9 +6,9 @@
 // L_g), count the non-padding tokens of the batch first (`count_tokens`) and call
 // softmax_cross_entropy at each step with grad_scale = 1 / count: the step gradients then add up
 // to the gradient of the token mean and result.loss_sum / count sums to it too.
-#include "aben/nn/tensor.hpp"
-
 #include <span>
+
+#include "aben/nn/tensor.hpp"
 
 namespace aben::nn {
 
@@ -28,11 +28,13 @@ struct CrossEntropyResult {
 // the non-padding columns.
 template <typename T>
 CrossEntropyResult softmax_cross_entropy(const Mat<T>& logits, std::span<const int> targets, int pad_id,
-                                         T grad_scale, Mat<T>* dlogits, std::span<const T> column_weights = {});
+                                         T grad_scale, Mat<T>* dlogits,
+                                         std::span<const T> column_weights = {});
 
 // Token mean over the non-padding columns of this one call (gradient scaled by 1 / count).
 template <typename T>
-double softmax_cross_entropy_mean(const Mat<T>& logits, std::span<const int> targets, int pad_id, Mat<T>* dlogits);
+double softmax_cross_entropy_mean(const Mat<T>& logits, std::span<const int> targets, int pad_id,
+                                  Mat<T>* dlogits);
 
 // Number of targets different from pad_id.
 Index count_tokens(std::span<const int> targets, int pad_id);

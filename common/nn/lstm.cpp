@@ -24,9 +24,10 @@ void cell_forward(Index hid, G&& g, const C0& c_prev, C1&& c, TC&& tc, H1&& h) {
 
 // From dh, dc_next (gradient flowing into c from later steps) computes the pre-activation
 // gradient dg (4H, B) and the gradient w.r.t. c_prev (written to dc_prev).
-template <typename T, typename Gates, typename CP, typename TC, typename DH, typename DC, typename DG, typename DCP>
-void cell_backward(Index hid, const Gates& gates, const CP& c_prev, const TC& tc, const DH& dh, const DC& dc_next,
-                   DG&& dg, DCP&& dc_prev) {
+template <typename T, typename Gates, typename CP, typename TC, typename DH, typename DC, typename DG,
+          typename DCP>
+void cell_backward(Index hid, const Gates& gates, const CP& c_prev, const TC& tc, const DH& dh,
+                   const DC& dc_next, DG&& dg, DCP&& dc_prev) {
   const auto i = gates.topRows(hid).array();
   const auto f = gates.middleRows(hid, hid).array();
   const auto g = gates.middleRows(2 * hid, hid).array();
@@ -43,12 +44,15 @@ void cell_backward(Index hid, const Gates& gates, const CP& c_prev, const TC& tc
 }  // namespace
 
 template <typename T>
-Lstm<T>::Lstm(ParamStore<T>& store, const std::string& name, Index input_size, Index hidden_size, Index num_layers)
+Lstm<T>::Lstm(ParamStore<T>& store, const std::string& name, Index input_size, Index hidden_size,
+              Index num_layers)
     : name_(name), input_(input_size), hidden_(hidden_size) {
-  require(input_size > 0 && hidden_size > 0 && num_layers > 0, "Lstm '" + name + "'", "sizes must be positive");
+  require(input_size > 0 && hidden_size > 0 && num_layers > 0, "Lstm '" + name + "'",
+          "sizes must be positive");
   for (Index l = 0; l < num_layers; ++l) {
     const std::string p = name + ".l" + std::to_string(l);
-    w_.push_back(store.add(p + ".weight", 4 * hidden_, layer_input(l) + hidden_, Init::fan_in_uniform(hidden_)));
+    w_.push_back(
+        store.add(p + ".weight", 4 * hidden_, layer_input(l) + hidden_, Init::fan_in_uniform(hidden_)));
     b_.push_back(store.add(p + ".bias", 4 * hidden_, 1, Init::fan_in_uniform(hidden_)));
   }
 }
@@ -139,14 +143,16 @@ std::vector<Mat<T>> Lstm<T>::forward(const std::vector<Mat<T>>& xs, const LstmSt
                                      LstmSequenceCache<T>* cache, LstmState<T>* final_state) const {
   const std::string where = "Lstm '" + name_ + "' forward";
   require(!xs.empty(), where, "empty input sequence");
-  const Index steps = static_cast<Index>(xs.size()), batch = xs[0].cols(), hid = hidden_, layers = num_layers();
+  const Index steps = static_cast<Index>(xs.size()), batch = xs[0].cols(), hid = hidden_,
+              layers = num_layers();
   const LstmState<T> zeros = init.empty() ? zero_state(batch) : LstmState<T>{};
   const LstmState<T>& s0 = init.empty() ? zeros : init;
   require(static_cast<Index>(s0.h.size()) == layers && static_cast<Index>(s0.c.size()) == layers, where,
           "initial state has " + std::to_string(s0.h.size()) + " layers, the LSTM " + std::to_string(layers));
   Mat<T> x(input_, steps * batch);
   for (Index t = 0; t < steps; ++t) {
-    require_shape(xs[static_cast<std::size_t>(t)], input_, batch, where + " input of step " + std::to_string(t));
+    require_shape(xs[static_cast<std::size_t>(t)], input_, batch,
+                  where + " input of step " + std::to_string(t));
     x.middleCols(t * batch, batch) = xs[static_cast<std::size_t>(t)];
   }
   LstmSequenceCache<T> local;

@@ -13,10 +13,10 @@
 //  * over a whole sequence (inputs known in advance): forward(xs, init, &cache, &final) runs
 //    layer by layer with one big input GEMM per layer; backward(dhs, dstate, cache) likewise.
 // backward accumulates parameter gradients (+=) and returns input gradients.
-#include "aben/nn/params.hpp"
-
 #include <string>
 #include <vector>
+
+#include "aben/nn/params.hpp"
 
 namespace aben::nn {
 
@@ -64,7 +64,8 @@ class Lstm {
 
   // `init` empty = zeros. Returns the top layer's h for every step.
   std::vector<Mat<T>> forward(const std::vector<Mat<T>>& xs, const LstmState<T>& init,
-                              LstmSequenceCache<T>* cache = nullptr, LstmState<T>* final_state = nullptr) const;
+                              LstmSequenceCache<T>* cache = nullptr,
+                              LstmState<T>* final_state = nullptr) const;
   // dhs: dL/dh_top per step. dstate: in = dL/d(final state) (empty = zeros), out = dL/d(init).
   std::vector<Mat<T>> backward(const std::vector<Mat<T>>& dhs, LstmState<T>& dstate,
                                const LstmSequenceCache<T>& cache);
@@ -72,8 +73,10 @@ class Lstm {
   Index input_size() const { return input_; }
   Index hidden_size() const { return hidden_; }
   Index num_layers() const { return static_cast<Index>(w_.size()); }
-  const Param<T>& weight(Index layer) const { return w_.at(static_cast<std::size_t>(layer)); }  // (4H, in_l + H)
-  const Param<T>& bias(Index layer) const { return b_.at(static_cast<std::size_t>(layer)); }    // (4H, 1)
+  const Param<T>& weight(Index layer) const {
+    return w_.at(static_cast<std::size_t>(layer));
+  }  // (4H, in_l + H)
+  const Param<T>& bias(Index layer) const { return b_.at(static_cast<std::size_t>(layer)); }  // (4H, 1)
 
  private:
   Index layer_input(Index l) const { return l == 0 ? input_ : hidden_; }

@@ -53,12 +53,14 @@ Param<T> ParamStore<T>::add_buffer(const std::string& name, Index rows, Index co
 }
 
 template <typename T>
-Param<T> ParamStore<T>::add_entry(const std::string& name, Index rows, Index cols, const Init& init, bool trainable) {
+Param<T> ParamStore<T>::add_entry(const std::string& name, Index rows, Index cols, const Init& init,
+                                  bool trainable) {
   if (name.empty()) throw std::invalid_argument("ParamStore::add: empty tensor name");
-  if (by_name_.count(name)) throw std::invalid_argument("ParamStore::add: duplicate tensor name '" + name + "'");
+  if (by_name_.count(name))
+    throw std::invalid_argument("ParamStore::add: duplicate tensor name '" + name + "'");
   if (rows < 0 || cols < 0)
-    throw std::invalid_argument("ParamStore::add: '" + name + "' has a negative extent (" + std::to_string(rows) +
-                                ", " + std::to_string(cols) + ")");
+    throw std::invalid_argument("ParamStore::add: '" + name + "' has a negative extent (" +
+                                std::to_string(rows) + ", " + std::to_string(cols) + ")");
   constexpr Index kAlign = 16;
   Entry e;
   e.name = name;
@@ -78,9 +80,15 @@ Param<T> ParamStore<T>::add_entry(const std::string& name, Index rows, Index col
   T* p = target.data() + e.offset;
   for (Index i = 0; i < e.size(); ++i) {
     switch (init.kind) {
-      case Init::Kind::kUniform: p[i] = static_cast<T>(rng_.uniform(-init.a, init.a)); break;
-      case Init::Kind::kNormal: p[i] = static_cast<T>(rng_.normal() * init.a); break;
-      case Init::Kind::kConstant: p[i] = static_cast<T>(init.a); break;
+      case Init::Kind::kUniform:
+        p[i] = static_cast<T>(rng_.uniform(-init.a, init.a));
+        break;
+      case Init::Kind::kNormal:
+        p[i] = static_cast<T>(rng_.normal() * init.a);
+        break;
+      case Init::Kind::kConstant:
+        p[i] = static_cast<T>(init.a);
+        break;
     }
   }
   const Index id = static_cast<Index>(entries_.size());

@@ -9,15 +9,14 @@
 // adding tensors later (which may move the buffers) never leaves a layer with a stale pointer;
 // only a Map held across an `add` call goes stale. Initialisation is deterministic from the
 // store's seed and the order of registration (splitmix64 + Box-Muller, see rng.hpp).
-#include "aben/nn/rng.hpp"
-#include "aben/nn/tensor.hpp"
-
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <string>
 #include <unordered_map>
 #include <vector>
+
+#include "aben/nn/rng.hpp"
+#include "aben/nn/tensor.hpp"
 
 namespace aben::nn {
 

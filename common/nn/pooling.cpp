@@ -101,14 +101,14 @@ void scale_columns_backward(const Mat<T>& dy, const Mat<T>& x, const Mat<T>& a, 
   if (da) *da = (dy.array() * x.array()).colwise().sum().matrix();
 }
 
-#define ABEN_NN_INSTANTIATE(T)                                                    \
-  template Mat<T> global_avg_pool_forward<T>(const Mat<T>&, Index);               \
-  template Mat<T> global_avg_pool_backward<T>(const Mat<T>&, Index);              \
-  template Mat<T> avg_pool2d_forward<T>(const Mat<T>&, Spatial, Index, Index);    \
-  template Mat<T> avg_pool2d_backward<T>(const Mat<T>&, Spatial, Index, Index);   \
-  template Mat<T> add_per_sample<T>(const Mat<T>&, const Mat<T>&, Index);         \
-  template Mat<T> sum_pixels<T>(const Mat<T>&, Index);                            \
-  template Mat<T> scale_columns<T>(const Mat<T>&, const Mat<T>&);                 \
+#define ABEN_NN_INSTANTIATE(T)                                                  \
+  template Mat<T> global_avg_pool_forward<T>(const Mat<T>&, Index);             \
+  template Mat<T> global_avg_pool_backward<T>(const Mat<T>&, Index);            \
+  template Mat<T> avg_pool2d_forward<T>(const Mat<T>&, Spatial, Index, Index);  \
+  template Mat<T> avg_pool2d_backward<T>(const Mat<T>&, Spatial, Index, Index); \
+  template Mat<T> add_per_sample<T>(const Mat<T>&, const Mat<T>&, Index);       \
+  template Mat<T> sum_pixels<T>(const Mat<T>&, Index);                          \
+  template Mat<T> scale_columns<T>(const Mat<T>&, const Mat<T>&);               \
   template void scale_columns_backward<T>(const Mat<T>&, const Mat<T>&, const Mat<T>&, Mat<T>*, Mat<T>*);
 ABEN_NN_INSTANTIATE(float)
 ABEN_NN_INSTANTIATE(double)

@@ -7,7 +7,6 @@
 //   * 1-D sequences (Conv1d, the LAB's linguistic context): (C, L*B), column b*L + t.
 //   * A sequence of vectors over time (LSTM): std::vector<Mat<T>>, one (features, B) per step.
 #include <Eigen/Core>
-
 #include <sstream>
 #include <stdexcept>
 #include <string>

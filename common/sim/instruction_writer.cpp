@@ -26,14 +26,16 @@ std::vector<ObjectPhrase> phrases_for(const Object& o, bool with_size) {
   if (const auto c = category_of(o.kind); !c.empty()) kinds.push_back(c);
   for (const auto& k : kinds)
     for (const std::string& colour : {std::string(), o.colour})
-      for (const std::string& size : with_size ? std::vector<std::string>{"", o.size} : std::vector<std::string>{""})
+      for (const std::string& size :
+           with_size ? std::vector<std::string>{"", o.size} : std::vector<std::string>{""})
         out.push_back(ObjectPhrase{k, colour, size});
   return out;
 }
 
 // A category noun ("fruit", "toy") is vaguer than the kind: it costs one attribute.
 int phrase_cost(const ObjectPhrase& p) {
-  return (p.colour.empty() ? 0 : 1) + (p.size.empty() ? 0 : 1) + (p.kind == "fruit" || p.kind == "toy" ? 1 : 0);
+  return (p.colour.empty() ? 0 : 1) + (p.size.empty() ? 0 : 1) +
+         (p.kind == "fruit" || p.kind == "toy" ? 1 : 0);
 }
 
 }  // namespace
@@ -72,10 +74,11 @@ std::vector<Description> unique_descriptions(const SceneGraph& g, int target_id)
   const Object* right = nullptr;
   for (const auto& l : g.objects) {
     if (l.id == t.id) continue;
-    for (Relation r : {Relation::kNextTo, Relation::kLeftOf, Relation::kRightOf, Relation::kAbove, Relation::kBelow,
-                       Relation::kSameLevel}) {
+    for (Relation r : {Relation::kNextTo, Relation::kLeftOf, Relation::kRightOf, Relation::kAbove,
+                       Relation::kBelow, Relation::kSameLevel}) {
       if (!related(g, t, r, l)) continue;
-      if (r == Relation::kSameLevel && std::abs(l.order - t.order) == 1) continue;  // "next to" says it better
+      if (r == Relation::kSameLevel && std::abs(l.order - t.order) == 1)
+        continue;  // "next to" says it better
       for (const auto& p : landmark_phrases(l)) rels.push_back(Rel{r, {p}});
     }
     if (related(g, t, Relation::kLeftOf, l)) right = &l;
@@ -95,8 +98,9 @@ std::vector<Description> unique_descriptions(const SceneGraph& g, int target_id)
           const auto c = evaluate(g, d);
           if (c.size() == 1 && c[0] == target_id) out.push_back(std::move(d));
         }
-  std::stable_sort(out.begin(), out.end(),
-                   [](const Description& a, const Description& b) { return description_cost(a) < description_cost(b); });
+  std::stable_sort(out.begin(), out.end(), [](const Description& a, const Description& b) {
+    return description_cost(a) < description_cost(b);
+  });
   return out;
 }
 
@@ -173,13 +177,20 @@ std::string relation_phrase(const Description& d, int style, Rng& rng) {
       const char* v[] = {"next to", "beside", "near"};
       return std::string(v[style]) + " " + L(0);
     }
-    case Relation::kLeftOf: return (style == 1 ? "left of " : "to the left of ") + L(0);
-    case Relation::kRightOf: return (style == 1 ? "right of " : "to the right of ") + L(0);
-    case Relation::kBetween: return "between " + L(0) + " and " + L(1);
-    case Relation::kAbove: return (style == 2 ? "over " : "above ") + L(0);
-    case Relation::kBelow: return (style == 1 ? "under " : "below ") + L(0);
-    case Relation::kSameLevel: return "on the same level as " + L(0);
-    case Relation::kNone: break;
+    case Relation::kLeftOf:
+      return (style == 1 ? "left of " : "to the left of ") + L(0);
+    case Relation::kRightOf:
+      return (style == 1 ? "right of " : "to the right of ") + L(0);
+    case Relation::kBetween:
+      return "between " + L(0) + " and " + L(1);
+    case Relation::kAbove:
+      return (style == 2 ? "over " : "above ") + L(0);
+    case Relation::kBelow:
+      return (style == 1 ? "under " : "below ") + L(0);
+    case Relation::kSameLevel:
+      return "on the same level as " + L(0);
+    case Relation::kNone:
+      break;
   }
   return {};
 }
@@ -197,13 +208,26 @@ std::string join(const std::vector<std::string>& parts) {
 // A misspelling a human might make, for words of the sentence that have one.
 const std::map<std::string, std::vector<std::string>>& typos() {
   static const std::map<std::string, std::vector<std::string>> m = {
-      {"green", {"grean", "gren"}}, {"yellow", {"yelow", "yello"}}, {"bottle", {"botle", "bottel"}},
-      {"glass", {"glas"}},          {"banana", {"bananna"}},        {"between", {"beetween", "betwen"}},
-      {"purple", {"purpel"}},       {"grayish", {"grayis"}},        {"teddy", {"tedy"}},
-      {"apple", {"aple"}},          {"lemon", {"lemmon"}},          {"rubber", {"ruber"}},
-      {"black", {"balck"}},         {"table", {"tabel"}},           {"wagon", {"wagen"}},
-      {"cabinet", {"cabinett"}},    {"sponge", {"spunge"}},         {"sprayer", {"sprayr"}},
-      {"wooden", {"wodden"}},       {"brown", {"bown"}},
+      {"green", {"grean", "gren"}},
+      {"yellow", {"yelow", "yello"}},
+      {"bottle", {"botle", "bottel"}},
+      {"glass", {"glas"}},
+      {"banana", {"bananna"}},
+      {"between", {"beetween", "betwen"}},
+      {"purple", {"purpel"}},
+      {"grayish", {"grayis"}},
+      {"teddy", {"tedy"}},
+      {"apple", {"aple"}},
+      {"lemon", {"lemmon"}},
+      {"rubber", {"ruber"}},
+      {"black", {"balck"}},
+      {"table", {"tabel"}},
+      {"wagon", {"wagen"}},
+      {"cabinet", {"cabinett"}},
+      {"sponge", {"spunge"}},
+      {"sprayer", {"sprayr"}},
+      {"wooden", {"wodden"}},
+      {"brown", {"bown"}},
   };
   return m;
 }
@@ -295,8 +319,10 @@ std::vector<std::string> write_references(const SceneGraph& g, int target_id, in
     prefer([&](const Description& d) { return want_source == !d.source.kind.empty(); });
     if (style == 1 && f.levels > 1) prefer([](const Description& d) { return !d.level.empty(); });
     if (style == 1) prefer([](const Description& d) { return d.relation == Relation::kNone; });
-    if (style == 2 && rng.bernoulli(0.6)) prefer([](const Description& d) { return d.relation != Relation::kNone; });
-    if (style == 0) prefer([&](const Description& d) { return description_cost(d) == description_cost(*pool.front()); });
+    if (style == 2 && rng.bernoulli(0.6))
+      prefer([](const Description& d) { return d.relation != Relation::kNone; });
+    if (style == 0)
+      prefer([&](const Description& d) { return description_cost(d) == description_cost(*pool.front()); });
     if (pool.empty()) {  // every description already used: reuse one, the sentence will differ
       for (const auto& d : all) pool.push_back(&d);
     }

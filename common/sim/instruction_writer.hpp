@@ -13,7 +13,7 @@ namespace aben::sim {
 
 struct WriterConfig {
   double misspelling_rate = 0.05;   // share of sentences with one human-like typo
-  double over_specification = 0.3; // share of sentences with more attributes than needed
+  double over_specification = 0.3;  // share of sentences with more attributes than needed
   double source_rate = 0.85;        // share of sentences that name the source furniture
 };
 

@@ -1,9 +1,8 @@
 #include "aben/sim/paint.hpp"
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 namespace aben::sim::paint {
 
@@ -29,8 +28,9 @@ Part ellipse_part(cv::Point2f c, cv::Size2f axes, float angle) {
   const cv::Rect b(static_cast<int>(std::floor(c.x - r)), static_cast<int>(std::floor(c.y - r)),
                    static_cast<int>(std::ceil(2 * r)) + 1, static_cast<int>(std::ceil(2 * r)) + 1);
   return make_part(b, [&](cv::Mat1b& m, cv::Point2f o) {
-    cv::ellipse(m, fx(c - o), cv::Size(cvRound(axes.width * (1 << kShift)), cvRound(axes.height * (1 << kShift))),
-                angle, 0, 360, cv::Scalar(255), cv::FILLED, cv::LINE_AA, kShift);
+    cv::ellipse(m, fx(c - o),
+                cv::Size(cvRound(axes.width * (1 << kShift)), cvRound(axes.height * (1 << kShift))), angle, 0,
+                360, cv::Scalar(255), cv::FILLED, cv::LINE_AA, kShift);
   });
 }
 
@@ -85,14 +85,18 @@ void fill(Canvas& c, const Part& part, cv::Vec3f bgr, Shade shade, int id, float
       const float u = (x + 0.5f - cx) / hw;
       float k = 1, spec = 0, a = alpha;
       switch (shade) {
-        case Shade::kFlat: k = 0.92f - 0.10f * v; break;
-        case Shade::kMatte: k = L.ambient + L.diffuse * (0.75f - 0.1f * v + 0.12f * u * L.lx); break;
+        case Shade::kFlat:
+          k = 0.92f - 0.10f * v;
+          break;
+        case Shade::kMatte:
+          k = L.ambient + L.diffuse * (0.75f - 0.1f * v + 0.12f * u * L.lx);
+          break;
         case Shade::kCylinder: {
           const float uu = std::clamp(u, -1.0f, 1.0f);
           const float nz = std::sqrt(std::max(0.0f, 1 - uu * uu));
           const float d = std::max(0.0f, uu * L.lx + nz * L.lz);
           k = L.ambient + L.diffuse * d;
-          spec = shine * std::pow(std::max(0.0f, uu * L.lx * 0.5f + nz * 0.5f + 0.5f * L.lz) , 24.0f);
+          spec = shine * std::pow(std::max(0.0f, uu * L.lx * 0.5f + nz * 0.5f + 0.5f * L.lz), 24.0f);
           break;
         }
         case Shade::kSphere: {
@@ -119,8 +123,10 @@ void fill(Canvas& c, const Part& part, cv::Vec3f bgr, Shade shade, int id, float
         const float col = std::min(255.0f, bgr[ch] * k + 255.0f * spec);
         p[ch] = cv::saturate_cast<std::uint8_t>(p[ch] * (1 - a) + col * a);
       }
-      if (id >= 0 && mv >= 128) idp[x] = static_cast<std::int16_t>(id + 1);
-      else if (id < 0 && mv >= 128 && alpha >= 0.99f) idp[x] = 0;
+      if (id >= 0 && mv >= 128)
+        idp[x] = static_cast<std::int16_t>(id + 1);
+      else if (id < 0 && mv >= 128 && alpha >= 0.99f)
+        idp[x] = 0;
     }
   }
 }
@@ -139,8 +145,8 @@ void shadow(Canvas& c, cv::Point2f centre, cv::Size2f axes, float strength) {
 }
 
 void line(Canvas& c, cv::Point2f a, cv::Point2f b, cv::Vec3f bgr, float thickness, int id) {
-  cv::line(c.img, fx(a), fx(b), cv::Scalar(bgr[0], bgr[1], bgr[2]), std::max(1, cvRound(thickness)), cv::LINE_AA,
-           kShift);
+  cv::line(c.img, fx(a), fx(b), cv::Scalar(bgr[0], bgr[1], bgr[2]), std::max(1, cvRound(thickness)),
+           cv::LINE_AA, kShift);
   if (id >= 0)
     cv::line(c.ids, fx(a), fx(b), cv::Scalar(id + 1), std::max(1, cvRound(thickness)), cv::LINE_8, kShift);
 }

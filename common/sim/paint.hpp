@@ -1,9 +1,8 @@
 #pragma once
 // Internal drawing helpers of the scene renderer: shaded shape parts painted through a
 // mask, so each part gets a gradient (cylinder, sphere, flat, glass) under one light.
-#include <opencv2/core.hpp>
-
 #include <functional>
+#include <opencv2/core.hpp>
 #include <vector>
 
 namespace aben::sim::paint {
@@ -11,22 +10,23 @@ namespace aben::sim::paint {
 enum class Shade { kFlat, kCylinder, kSphere, kGlass, kMatte };
 
 struct Light {
-  float lx = -0.4f, ly = -0.5f, lz = 0.77f;  // unit direction towards the light (x right, y down, z to camera)
+  float lx = -0.4f, ly = -0.5f,
+        lz = 0.77f;  // unit direction towards the light (x right, y down, z to camera)
   float ambient = 0.45f;
   float diffuse = 0.6f;
 };
 
 // The image plus an id buffer: every painted pixel records which object covers it.
 struct Canvas {
-  cv::Mat3b img;   // (H, W) BGR
-  cv::Mat1s ids;   // (H, W) object id + 1 of the nearest painted object, 0 = none
+  cv::Mat3b img;  // (H, W) BGR
+  cv::Mat1s ids;  // (H, W) object id + 1 of the nearest painted object, 0 = none
   Light light;
 };
 
 // A part is a mask in a local rectangle of the canvas.
 struct Part {
-  cv::Rect rect;    // canvas coordinates of the mask
-  cv::Mat1b mask;   // (rect.height, rect.width) 255 inside the part
+  cv::Rect rect;   // canvas coordinates of the mask
+  cv::Mat1b mask;  // (rect.height, rect.width) 255 inside the part
 };
 
 // Builds a part from a drawing function called with a mask and the offset to subtract

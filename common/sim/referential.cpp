@@ -15,9 +15,9 @@ namespace {
 const std::map<std::string, std::string>& lexicon() {
   static const std::map<std::string, std::string> m = [] {
     std::map<std::string, std::string> w;
-    for (const char* s : {"bottle", "can", "cup", "glass", "bowl", "apple", "banana", "lemon", "teddy", "bear",
-                          "toy", "car", "ball", "rubber", "duck", "box", "book", "sponge", "sprayer", "spray",
-                          "doll", "fruit"})
+    for (const char* s : {"bottle", "can",    "cup",     "glass", "bowl", "apple",  "banana", "lemon",
+                          "teddy",  "bear",   "toy",     "car",   "ball", "rubber", "duck",   "box",
+                          "book",   "sponge", "sprayer", "spray", "doll", "fruit"})
       w[s] = s;
     w["mug"] = "cup";
     w["tumbler"] = "glass";
@@ -67,24 +67,25 @@ const std::map<std::string, std::string>& lexicon() {
 // Typos of the simulator's labelers (and a few more) a reader recognises at a glance.
 const std::map<std::string, std::string>& known_typos() {
   static const std::map<std::string, std::string> m = {
-      {"grean", "green"},     {"gren", "green"},        {"yelow", "yellow"},   {"yello", "yellow"},
-      {"botle", "bottle"},    {"bottel", "bottle"},     {"glas", "glass"},     {"bananna", "banana"},
-      {"beetween", "between"}, {"betwen", "between"},   {"purpel", "purple"},  {"grayis", "gray"},
-      {"greyis", "gray"},     {"tedy", "teddy"},        {"aple", "apple"},     {"lemmon", "lemon"},
-      {"ruber", "rubber"},    {"balck", "black"},       {"tabel", "table"},    {"wagen", "wagon"},
-      {"cabinett", "cabinet"}, {"spunge", "sponge"},    {"sprayr", "sprayer"}, {"shelve", "shelf"},
-      {"bown", "brown"},      {"wodden", "wooden"},     {"metl", "metal"},     {"blu", "blue"},
-      {"pnik", "pink"},       {"bokk", "book"},         {"sofà", "sofa"},      {"nxt", "next"},
+      {"grean", "green"},      {"gren", "green"},     {"yelow", "yellow"},   {"yello", "yellow"},
+      {"botle", "bottle"},     {"bottel", "bottle"},  {"glas", "glass"},     {"bananna", "banana"},
+      {"beetween", "between"}, {"betwen", "between"}, {"purpel", "purple"},  {"grayis", "gray"},
+      {"greyis", "gray"},      {"tedy", "teddy"},     {"aple", "apple"},     {"lemmon", "lemon"},
+      {"ruber", "rubber"},     {"balck", "black"},    {"tabel", "table"},    {"wagen", "wagon"},
+      {"cabinett", "cabinet"}, {"spunge", "sponge"},  {"sprayr", "sprayer"}, {"shelve", "shelf"},
+      {"bown", "brown"},       {"wodden", "wooden"},  {"metl", "metal"},     {"blu", "blue"},
+      {"pnik", "pink"},        {"bokk", "book"},      {"sofà", "sofa"},      {"nxt", "next"},
   };
   return m;
 }
 
 const std::set<std::string>& stopwords() {
   static const std::set<std::string> s = {
-      "the",  "and",   "that",  "this",  "with",  "from",  "take",  "bring", "fetch", "grab",  "want",
-      "please", "could", "would", "give", "pick", "have", "there", "where", "which", "what", "then",
-      "them", "they", "into", "onto", "some", "item", "thing", "object", "placed", "sitting", "standing",
-      "lying", "located", "put", "find", "hand", "side", "robot", "room", "kind", "like", "also", "just"};
+      "the",   "and",   "that",   "this",   "with",    "from",     "take",  "bring",   "fetch",
+      "grab",  "want",  "please", "could",  "would",   "give",     "pick",  "have",    "there",
+      "where", "which", "what",   "then",   "them",    "they",     "into",  "onto",    "some",
+      "item",  "thing", "object", "placed", "sitting", "standing", "lying", "located", "put",
+      "find",  "hand",  "side",   "robot",  "room",    "kind",     "like",  "also",    "just"};
   return s;
 }
 
@@ -281,11 +282,21 @@ ParseResult parse_instruction(std::string_view sentence) {
   bool several_objects = false;
   for (const auto& t : toks) {
     switch (t.type) {
-      case Tok::kColour: colour = t.value; break;
-      case Tok::kSize: size = t.value; break;
-      case Tok::kFinish: finish = t.value; break;
-      case Tok::kLevel: d.level = t.value; break;
-      case Tok::kWeakShelf: weak_shelf = true; break;
+      case Tok::kColour:
+        colour = t.value;
+        break;
+      case Tok::kSize:
+        size = t.value;
+        break;
+      case Tok::kFinish:
+        finish = t.value;
+        break;
+      case Tok::kLevel:
+        d.level = t.value;
+        break;
+      case Tok::kWeakShelf:
+        weak_shelf = true;
+        break;
       case Tok::kSide:
         if (t.value.ends_with("#post")) {
           if (have_source && d.source.side.empty()) d.source.side = t.value.substr(0, t.value.size() - 5);
@@ -338,8 +349,7 @@ ParseResult parse_instruction(std::string_view sentence) {
     }
   }
   if (weak_shelf && !have_source) d.source = SourcePhrase{"shelf", "", ""};
-  if (d.relation != Relation::kNone &&
-      d.landmarks.size() != (d.relation == Relation::kBetween ? 2u : 1u)) {
+  if (d.relation != Relation::kNone && d.landmarks.size() != (d.relation == Relation::kBetween ? 2u : 1u)) {
     res.error = std::string("relation '") + relation_name(d.relation) + "' without its landmark";
     d.relation = Relation::kNone;
     d.landmarks.clear();
@@ -365,7 +375,8 @@ ReferentialResult check_reference(const SceneGraph& graph, int target_id, std::s
   }
   r.candidates = evaluate(graph, p.description);
   if (!p.ok) return r;
-  const bool has_target = std::find(r.candidates.begin(), r.candidates.end(), target_id) != r.candidates.end();
+  const bool has_target =
+      std::find(r.candidates.begin(), r.candidates.end(), target_id) != r.candidates.end();
   if (r.candidates.empty()) {
     r.reason = "picks out nothing";
   } else if (!has_target) {

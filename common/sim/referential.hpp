@@ -15,9 +15,9 @@
 namespace aben::sim {
 
 struct ParseResult {
-  bool ok = false;        // a target object phrase was found
+  bool ok = false;  // a target object phrase was found
   Description description;
-  std::string error;      // why parsing failed ("no object kind named", ...)
+  std::string error;                       // why parsing failed ("no object kind named", ...)
   std::vector<std::string> unknown_words;  // content words outside the vocabulary
 };
 

@@ -9,14 +9,22 @@ namespace aben::sim {
 
 const char* relation_name(Relation r) {
   switch (r) {
-    case Relation::kNone: return "none";
-    case Relation::kNextTo: return "next to";
-    case Relation::kLeftOf: return "left of";
-    case Relation::kRightOf: return "right of";
-    case Relation::kBetween: return "between";
-    case Relation::kAbove: return "above";
-    case Relation::kBelow: return "below";
-    case Relation::kSameLevel: return "same level as";
+    case Relation::kNone:
+      return "none";
+    case Relation::kNextTo:
+      return "next to";
+    case Relation::kLeftOf:
+      return "left of";
+    case Relation::kRightOf:
+      return "right of";
+    case Relation::kBetween:
+      return "between";
+    case Relation::kAbove:
+      return "above";
+    case Relation::kBelow:
+      return "below";
+    case Relation::kSameLevel:
+      return "same level as";
   }
   return "?";
 }
@@ -54,9 +62,7 @@ bool level_matches(const SceneGraph& g, const Object& o, const std::string& leve
 }
 
 namespace {
-float x_overlap(const Box& a, const Box& b) {
-  return std::min(a.right(), b.right()) - std::max(a.x, b.x);
-}
+float x_overlap(const Box& a, const Box& b) { return std::min(a.right(), b.right()) - std::max(a.x, b.x); }
 bool vertically_aligned(const Object& o, const Object& l) {
   return x_overlap(o.box, l.box) > 0.25f * std::min(o.box.w, l.box.w);
 }
@@ -67,14 +73,22 @@ bool related(const SceneGraph&, const Object& o, Relation r, const Object& l) {
   if (o.furniture != l.furniture) return false;
   const bool same_level = o.level == l.level;
   switch (r) {
-    case Relation::kNone: return true;
-    case Relation::kNextTo: return same_level && std::abs(o.order - l.order) == 1;
-    case Relation::kLeftOf: return same_level && o.order == l.order - 1;
-    case Relation::kRightOf: return same_level && o.order == l.order + 1;
-    case Relation::kSameLevel: return same_level;
-    case Relation::kAbove: return o.level == l.level - 1 && vertically_aligned(o, l);
-    case Relation::kBelow: return o.level == l.level + 1 && vertically_aligned(o, l);
-    case Relation::kBetween: return false;  // needs two landmarks, see evaluate()
+    case Relation::kNone:
+      return true;
+    case Relation::kNextTo:
+      return same_level && std::abs(o.order - l.order) == 1;
+    case Relation::kLeftOf:
+      return same_level && o.order == l.order - 1;
+    case Relation::kRightOf:
+      return same_level && o.order == l.order + 1;
+    case Relation::kSameLevel:
+      return same_level;
+    case Relation::kAbove:
+      return o.level == l.level - 1 && vertically_aligned(o, l);
+    case Relation::kBelow:
+      return o.level == l.level + 1 && vertically_aligned(o, l);
+    case Relation::kBetween:
+      return false;  // needs two landmarks, see evaluate()
   }
   return false;
 }

@@ -14,7 +14,7 @@ enum class Relation { kNone, kNextTo, kLeftOf, kRightOf, kBetween, kAbove, kBelo
 // A noun phrase naming an object: kind (or a category noun such as "fruit") plus optional
 // colour and size. Empty strings mean "not said".
 struct ObjectPhrase {
-  std::string kind;      // object kind, or "fruit" / "toy"
+  std::string kind;  // object kind, or "fruit" / "toy"
   std::string colour;
   std::string size;
   friend bool operator==(const ObjectPhrase&, const ObjectPhrase&) = default;
@@ -32,8 +32,8 @@ struct SourcePhrase {
 // They only match furniture with 2 or more levels.
 struct Description {
   ObjectPhrase target;
-  SourcePhrase source;           // kind empty = source not said
-  std::string level;             // "", "top", "second", "third", "middle", "bottom"
+  SourcePhrase source;  // kind empty = source not said
+  std::string level;    // "", "top", "second", "third", "middle", "bottom"
   Relation relation = Relation::kNone;
   std::vector<ObjectPhrase> landmarks;  // 1 landmark, 2 for kBetween
   friend bool operator==(const Description&, const Description&) = default;

@@ -1,10 +1,9 @@
 #include "aben/sim/scene_generator.hpp"
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <stdexcept>
 
@@ -24,10 +23,10 @@ using P2 = cv::Point2f;
 // Base colours in BGR.
 V3 colour_bgr(const std::string& name) {
   static const std::map<std::string, V3> m = {
-      {"red", {40, 38, 205}},     {"green", {60, 165, 55}},    {"blue", {200, 95, 35}},
-      {"yellow", {35, 210, 235}}, {"white", {238, 238, 236}},  {"black", {38, 38, 42}},
-      {"pink", {185, 140, 245}},  {"purple", {150, 55, 125}},  {"gray", {140, 140, 138}},
-      {"brown", {40, 78, 135}},   {"orange", {20, 130, 240}},  {"wooden", {70, 120, 170}},
+      {"red", {40, 38, 205}},     {"green", {60, 165, 55}},   {"blue", {200, 95, 35}},
+      {"yellow", {35, 210, 235}}, {"white", {238, 238, 236}}, {"black", {38, 38, 42}},
+      {"pink", {185, 140, 245}},  {"purple", {150, 55, 125}}, {"gray", {140, 140, 138}},
+      {"brown", {40, 78, 135}},   {"orange", {20, 130, 240}}, {"wooden", {70, 120, 170}},
       {"metal", {178, 176, 170}},
   };
   const auto it = m.find(name);
@@ -46,9 +45,9 @@ V3 jitter(V3 c, Rng& rng, float amount) {
 struct Surface {
   int furniture = 0;
   int level = 0;
-  float x0 = 0, x1 = 0;     // usable front edge
+  float x0 = 0, x1 = 0;  // usable front edge
   float y_front = 0, y_back = 0;
-  float max_h = 0;          // tallest object that fits, px
+  float max_h = 0;  // tallest object that fits, px
 };
 
 // Collects the union of painted parts of one item, to return its box.
@@ -81,10 +80,10 @@ struct KindSpec {
 };
 const std::map<std::string, KindSpec>& kind_specs() {
   static const std::map<std::string, KindSpec> m = {
-      {"bottle", {7, 24}},   {"can", {6.6f, 12}},      {"cup", {10, 9}},       {"glass", {7, 13}},
-      {"bowl", {15, 7}},     {"apple", {8, 8}},        {"banana", {18, 6}},    {"lemon", {8, 6}},
-      {"teddy bear", {17, 22}}, {"toy car", {15, 7.5f}}, {"ball", {11, 11}},   {"rubber duck", {11, 10}},
-      {"box", {16, 12}},     {"book", {15, 21}},       {"sponge", {11, 5}},    {"sprayer", {10, 25}},
+      {"bottle", {7, 24}},      {"can", {6.6f, 12}},     {"cup", {10, 9}},    {"glass", {7, 13}},
+      {"bowl", {15, 7}},        {"apple", {8, 8}},       {"banana", {18, 6}}, {"lemon", {8, 6}},
+      {"teddy bear", {17, 22}}, {"toy car", {15, 7.5f}}, {"ball", {11, 11}},  {"rubber duck", {11, 10}},
+      {"box", {16, 12}},        {"book", {15, 21}},      {"sponge", {11, 5}}, {"sprayer", {10, 25}},
   };
   return m;
 }
@@ -96,8 +95,10 @@ void draw_object(Item& it, const std::string& kind, V3 col, float cx, float by, 
   if (kind == "bottle") {
     const float bw = w, nw = w * 0.36f;
     it.fill(paint::rect_part(x0, top + h * 0.36f, bw, h * 0.64f, w * 0.18f), col, Shade::kCylinder, 0.5f);
-    it.fill(paint::poly_part({{x0 + w * 0.06f, top + h * 0.40f}, {cx - nw / 2, top + h * 0.17f},
-                              {cx + nw / 2, top + h * 0.17f}, {x0 + w * 0.94f, top + h * 0.40f}}),
+    it.fill(paint::poly_part({{x0 + w * 0.06f, top + h * 0.40f},
+                              {cx - nw / 2, top + h * 0.17f},
+                              {cx + nw / 2, top + h * 0.17f},
+                              {x0 + w * 0.94f, top + h * 0.40f}}),
             col, Shade::kCylinder, 0.5f);
     it.fill(paint::rect_part(cx - nw / 2, top + h * 0.08f, nw, h * 0.11f), col, Shade::kCylinder, 0.4f);
     it.fill(paint::rect_part(cx - nw * 0.6f, top, nw * 1.2f, h * 0.09f, 1), rng.bernoulli(0.5) ? white : dark,
@@ -106,45 +107,56 @@ void draw_object(Item& it, const std::string& kind, V3 col, float cx, float by, 
             Shade::kCylinder, 0.1f);
   } else if (kind == "can") {
     it.fill(paint::rect_part(x0, top + w * 0.12f, w, h - w * 0.2f), col, Shade::kCylinder, 0.7f);
-    it.fill(paint::rect_part(x0, top + h * 0.45f, w, h * 0.14f), paint::mix(col, white, 0.8f), Shade::kCylinder, 0.3f);
-    it.fill(paint::ellipse_part({cx, by - w * 0.1f}, {w / 2, w * 0.1f}), paint::scale(col, 0.8f), Shade::kCylinder);
-    it.fill(paint::ellipse_part({cx, top + w * 0.12f}, {w / 2, w * 0.12f}), {185, 185, 188}, Shade::kSphere, 0.3f);
+    it.fill(paint::rect_part(x0, top + h * 0.45f, w, h * 0.14f), paint::mix(col, white, 0.8f),
+            Shade::kCylinder, 0.3f);
+    it.fill(paint::ellipse_part({cx, by - w * 0.1f}, {w / 2, w * 0.1f}), paint::scale(col, 0.8f),
+            Shade::kCylinder);
+    it.fill(paint::ellipse_part({cx, top + w * 0.12f}, {w / 2, w * 0.12f}), {185, 185, 188}, Shade::kSphere,
+            0.3f);
   } else if (kind == "cup") {
     const float bw = w * 0.78f, bx = x0;
-    it.fill(paint::make_part(cv::Rect(cvFloor(bx + bw * 0.6f), cvFloor(top), cvCeil(w * 0.5f) + 2, cvCeil(h) + 2),
-                             [&](cv::Mat1b& m, P2 o) {
-                               cv::ellipse(m, cv::Point(cvRound(bx + bw * 0.9f - o.x), cvRound(top + h * 0.48f - o.y)),
-                                           cv::Size(std::max(1, cvRound(w * 0.17f)), std::max(1, cvRound(h * 0.24f))),
-                                           0, -90, 90, cv::Scalar(255), std::max(1, cvRound(w * 0.08f)), cv::LINE_AA);
-                             }),
+    it.fill(paint::make_part(
+                cv::Rect(cvFloor(bx + bw * 0.6f), cvFloor(top), cvCeil(w * 0.5f) + 2, cvCeil(h) + 2),
+                [&](cv::Mat1b& m, P2 o) {
+                  cv::ellipse(m, cv::Point(cvRound(bx + bw * 0.9f - o.x), cvRound(top + h * 0.48f - o.y)),
+                              cv::Size(std::max(1, cvRound(w * 0.17f)), std::max(1, cvRound(h * 0.24f))), 0,
+                              -90, 90, cv::Scalar(255), std::max(1, cvRound(w * 0.08f)), cv::LINE_AA);
+                }),
             col, Shade::kMatte);
-    it.fill(paint::poly_part({{bx, top + h * 0.08f}, {bx + bw, top + h * 0.08f}, {bx + bw * 0.88f, by - h * 0.06f},
-                              {bx + bw * 0.7f, by}, {bx + bw * 0.3f, by}, {bx + bw * 0.12f, by - h * 0.06f}}),
+    it.fill(paint::poly_part({{bx, top + h * 0.08f},
+                              {bx + bw, top + h * 0.08f},
+                              {bx + bw * 0.88f, by - h * 0.06f},
+                              {bx + bw * 0.7f, by},
+                              {bx + bw * 0.3f, by},
+                              {bx + bw * 0.12f, by - h * 0.06f}}),
             col, Shade::kCylinder, 0.35f);
-    it.fill(paint::ellipse_part({bx + bw / 2, top + h * 0.08f}, {bw / 2, h * 0.09f}), paint::scale(col, 0.55f),
-            Shade::kFlat);
+    it.fill(paint::ellipse_part({bx + bw / 2, top + h * 0.08f}, {bw / 2, h * 0.09f}),
+            paint::scale(col, 0.55f), Shade::kFlat);
   } else if (kind == "glass") {
     it.fill(paint::poly_part({{x0, top}, {x0 + w, top}, {x0 + w * 0.9f, by}, {x0 + w * 0.1f, by}}), col,
             Shade::kGlass, 0.8f, 0.75f);
-    it.fill(paint::ellipse_part({cx, top}, {w / 2, h * 0.05f}), paint::mix(col, white, 0.5f), Shade::kFlat, 0, 0.7f);
+    it.fill(paint::ellipse_part({cx, top}, {w / 2, h * 0.05f}), paint::mix(col, white, 0.5f), Shade::kFlat, 0,
+            0.7f);
     it.fill(paint::rect_part(x0 + w * 0.12f, by - h * 0.12f, w * 0.76f, h * 0.1f), paint::scale(col, 0.8f),
             Shade::kGlass, 0.3f, 0.8f);
   } else if (kind == "bowl") {
     it.fill(paint::make_part(cv::Rect(cvFloor(x0) - 1, cvFloor(top) - 1, cvCeil(w) + 3, cvCeil(h) + 3),
                              [&](cv::Mat1b& m, P2 o) {
                                cv::ellipse(m, cv::Point(cvRound(cx - o.x), cvRound(top + h * 0.2f - o.y)),
-                                           cv::Size(cvRound(w / 2), cvRound(h * 0.8f)), 0, 0, 180, cv::Scalar(255),
-                                           cv::FILLED, cv::LINE_AA);
+                                           cv::Size(cvRound(w / 2), cvRound(h * 0.8f)), 0, 0, 180,
+                                           cv::Scalar(255), cv::FILLED, cv::LINE_AA);
                              }),
             col, Shade::kSphere, 0.4f);
-    it.fill(paint::ellipse_part({cx, top + h * 0.2f}, {w / 2, h * 0.2f}), paint::scale(col, 0.6f), Shade::kFlat);
+    it.fill(paint::ellipse_part({cx, top + h * 0.2f}, {w / 2, h * 0.2f}), paint::scale(col, 0.6f),
+            Shade::kFlat);
     it.fill(paint::ellipse_part({cx, top + h * 0.24f}, {w * 0.44f, h * 0.14f}), paint::scale(col, 0.45f),
             Shade::kFlat);
   } else if (kind == "apple") {
     it.fill(paint::ellipse_part({cx, by - h * 0.46f}, {w / 2, h * 0.46f}), col, Shade::kSphere, 0.5f);
-    it.line({cx, top + h * 0.12f}, {cx + w * 0.06f, top - h * 0.05f}, {30, 60, 90}, std::max(1.5f, w * 0.07f));
-    it.fill(paint::ellipse_part({cx + w * 0.18f, top + h * 0.02f}, {w * 0.16f, w * 0.07f}, -25), {40, 140, 50},
-            Shade::kFlat);
+    it.line({cx, top + h * 0.12f}, {cx + w * 0.06f, top - h * 0.05f}, {30, 60, 90},
+            std::max(1.5f, w * 0.07f));
+    it.fill(paint::ellipse_part({cx + w * 0.18f, top + h * 0.02f}, {w * 0.16f, w * 0.07f}, -25),
+            {40, 140, 50}, Shade::kFlat);
   } else if (kind == "banana") {
     std::vector<P2> pts;
     for (int k = 0; k <= 12; ++k) {
@@ -156,38 +168,50 @@ void draw_object(Item& it, const std::string& kind, V3 col, float cx, float by, 
       pts.push_back({xx, by - h * 0.6f * std::pow(std::abs(2 * t - 1), 1.8f)});
     }
     it.fill(paint::poly_part(pts), col, Shade::kCylinder, 0.2f);
-    it.line({x0 + 1, by - h * 0.95f}, {x0 + w * 0.05f, by - h * 0.75f}, {30, 50, 70}, std::max(1.5f, h * 0.12f));
+    it.line({x0 + 1, by - h * 0.95f}, {x0 + w * 0.05f, by - h * 0.75f}, {30, 50, 70},
+            std::max(1.5f, h * 0.12f));
   } else if (kind == "lemon") {
     it.fill(paint::ellipse_part({cx, by - h / 2}, {w / 2, h / 2}), col, Shade::kSphere, 0.45f);
-    it.fill(paint::ellipse_part({x0 + w * 0.04f, by - h / 2}, {w * 0.08f, h * 0.12f}), paint::scale(col, 0.85f),
-            Shade::kFlat);
-    it.fill(paint::ellipse_part({x0 + w * 0.96f, by - h / 2}, {w * 0.08f, h * 0.12f}), paint::scale(col, 0.85f),
-            Shade::kFlat);
+    it.fill(paint::ellipse_part({x0 + w * 0.04f, by - h / 2}, {w * 0.08f, h * 0.12f}),
+            paint::scale(col, 0.85f), Shade::kFlat);
+    it.fill(paint::ellipse_part({x0 + w * 0.96f, by - h / 2}, {w * 0.08f, h * 0.12f}),
+            paint::scale(col, 0.85f), Shade::kFlat);
   } else if (kind == "teddy bear") {
     const V3 light = paint::mix(col, white, 0.45f);
     it.fill(paint::ellipse_part({cx - w * 0.28f, by - h * 0.1f}, {w * 0.2f, h * 0.11f}), col, Shade::kSphere);
     it.fill(paint::ellipse_part({cx + w * 0.28f, by - h * 0.1f}, {w * 0.2f, h * 0.11f}), col, Shade::kSphere);
     it.fill(paint::ellipse_part({cx, by - h * 0.33f}, {w * 0.33f, h * 0.27f}), col, Shade::kSphere, 0.1f);
     it.fill(paint::ellipse_part({cx, by - h * 0.3f}, {w * 0.18f, h * 0.16f}), light, Shade::kSphere);
-    it.fill(paint::ellipse_part({cx - w * 0.38f, by - h * 0.42f}, {w * 0.12f, h * 0.15f}, 30), col, Shade::kSphere);
-    it.fill(paint::ellipse_part({cx + w * 0.38f, by - h * 0.42f}, {w * 0.12f, h * 0.15f}, -30), col, Shade::kSphere);
-    it.fill(paint::ellipse_part({cx - w * 0.25f, top + h * 0.1f}, {w * 0.11f, w * 0.11f}), col, Shade::kSphere);
-    it.fill(paint::ellipse_part({cx + w * 0.25f, top + h * 0.1f}, {w * 0.11f, w * 0.11f}), col, Shade::kSphere);
+    it.fill(paint::ellipse_part({cx - w * 0.38f, by - h * 0.42f}, {w * 0.12f, h * 0.15f}, 30), col,
+            Shade::kSphere);
+    it.fill(paint::ellipse_part({cx + w * 0.38f, by - h * 0.42f}, {w * 0.12f, h * 0.15f}, -30), col,
+            Shade::kSphere);
+    it.fill(paint::ellipse_part({cx - w * 0.25f, top + h * 0.1f}, {w * 0.11f, w * 0.11f}), col,
+            Shade::kSphere);
+    it.fill(paint::ellipse_part({cx + w * 0.25f, top + h * 0.1f}, {w * 0.11f, w * 0.11f}), col,
+            Shade::kSphere);
     it.fill(paint::ellipse_part({cx, top + h * 0.25f}, {w * 0.3f, h * 0.2f}), col, Shade::kSphere, 0.1f);
     it.fill(paint::ellipse_part({cx, top + h * 0.31f}, {w * 0.12f, h * 0.08f}), light, Shade::kSphere);
     it.fill(paint::ellipse_part({cx, top + h * 0.28f}, {w * 0.04f, h * 0.025f}), dark, Shade::kFlat);
-    it.fill(paint::ellipse_part({cx - w * 0.1f, top + h * 0.2f}, {w * 0.035f, w * 0.035f}), dark, Shade::kFlat);
-    it.fill(paint::ellipse_part({cx + w * 0.1f, top + h * 0.2f}, {w * 0.035f, w * 0.035f}), dark, Shade::kFlat);
+    it.fill(paint::ellipse_part({cx - w * 0.1f, top + h * 0.2f}, {w * 0.035f, w * 0.035f}), dark,
+            Shade::kFlat);
+    it.fill(paint::ellipse_part({cx + w * 0.1f, top + h * 0.2f}, {w * 0.035f, w * 0.035f}), dark,
+            Shade::kFlat);
   } else if (kind == "toy car") {
     it.fill(paint::rect_part(x0, by - h * 0.75f, w, h * 0.5f, h * 0.15f), col, Shade::kMatte, 0.3f);
-    it.fill(paint::poly_part({{x0 + w * 0.22f, by - h * 0.72f}, {x0 + w * 0.32f, top}, {x0 + w * 0.7f, top},
+    it.fill(paint::poly_part({{x0 + w * 0.22f, by - h * 0.72f},
+                              {x0 + w * 0.32f, top},
+                              {x0 + w * 0.7f, top},
                               {x0 + w * 0.82f, by - h * 0.72f}}),
             col, Shade::kMatte);
-    it.fill(paint::poly_part({{x0 + w * 0.29f, by - h * 0.74f}, {x0 + w * 0.36f, top + h * 0.1f},
-                              {x0 + w * 0.66f, top + h * 0.1f}, {x0 + w * 0.75f, by - h * 0.74f}}),
+    it.fill(paint::poly_part({{x0 + w * 0.29f, by - h * 0.74f},
+                              {x0 + w * 0.36f, top + h * 0.1f},
+                              {x0 + w * 0.66f, top + h * 0.1f},
+                              {x0 + w * 0.75f, by - h * 0.74f}}),
             {225, 200, 170}, Shade::kGlass, 0.6f, 0.9f);
     for (float wx : {0.24f, 0.76f}) {
-      it.fill(paint::ellipse_part({x0 + w * wx, by - h * 0.2f}, {h * 0.2f, h * 0.2f}), {30, 30, 30}, Shade::kSphere);
+      it.fill(paint::ellipse_part({x0 + w * wx, by - h * 0.2f}, {h * 0.2f, h * 0.2f}), {30, 30, 30},
+              Shade::kSphere);
       it.fill(paint::ellipse_part({x0 + w * wx, by - h * 0.2f}, {h * 0.08f, h * 0.08f}), {170, 170, 170},
               Shade::kFlat);
     }
@@ -195,22 +219,26 @@ void draw_object(Item& it, const std::string& kind, V3 col, float cx, float by, 
     const float r = std::min(w, h) / 2;
     it.fill(paint::ellipse_part({cx, by - r}, {r, r}), col, Shade::kSphere, 0.6f);
     const V3 stripe = col == colour_bgr("white") ? V3{60, 60, 200} : white;
-    it.fill(paint::make_part(cv::Rect(cvFloor(cx - r) - 1, cvFloor(by - 2 * r) - 1, cvCeil(2 * r) + 3, cvCeil(2 * r) + 3),
-                             [&](cv::Mat1b& m, P2 o) {
-                               cv::ellipse(m, cv::Point(cvRound(cx - o.x), cvRound(by - r - o.y)),
-                                           cv::Size(cvRound(r * 0.95f), cvRound(r * 0.35f)), 15, 0, 360,
-                                           cv::Scalar(255), std::max(1, cvRound(r * 0.16f)), cv::LINE_AA);
-                             }),
+    it.fill(paint::make_part(
+                cv::Rect(cvFloor(cx - r) - 1, cvFloor(by - 2 * r) - 1, cvCeil(2 * r) + 3, cvCeil(2 * r) + 3),
+                [&](cv::Mat1b& m, P2 o) {
+                  cv::ellipse(m, cv::Point(cvRound(cx - o.x), cvRound(by - r - o.y)),
+                              cv::Size(cvRound(r * 0.95f), cvRound(r * 0.35f)), 15, 0, 360, cv::Scalar(255),
+                              std::max(1, cvRound(r * 0.16f)), cv::LINE_AA);
+                }),
             stripe, Shade::kSphere, 0.3f);
   } else if (kind == "rubber duck") {
     it.fill(paint::ellipse_part({cx, by - h * 0.3f}, {w * 0.46f, h * 0.3f}), col, Shade::kSphere, 0.4f);
-    it.fill(paint::ellipse_part({cx - w * 0.12f, top + h * 0.3f}, {w * 0.22f, h * 0.26f}), col, Shade::kSphere, 0.4f);
-    it.fill(paint::poly_part({{cx - w * 0.32f, top + h * 0.28f}, {cx - w * 0.52f, top + h * 0.36f},
+    it.fill(paint::ellipse_part({cx - w * 0.12f, top + h * 0.3f}, {w * 0.22f, h * 0.26f}), col,
+            Shade::kSphere, 0.4f);
+    it.fill(paint::poly_part({{cx - w * 0.32f, top + h * 0.28f},
+                              {cx - w * 0.52f, top + h * 0.36f},
                               {cx - w * 0.32f, top + h * 0.44f}}),
             colour_bgr("orange"), Shade::kFlat);
-    it.fill(paint::ellipse_part({cx - w * 0.17f, top + h * 0.22f}, {w * 0.035f, w * 0.035f}), dark, Shade::kFlat);
-    it.fill(paint::ellipse_part({cx + w * 0.18f, by - h * 0.33f}, {w * 0.2f, h * 0.12f}, -20), paint::scale(col, 0.85f),
-            Shade::kSphere);
+    it.fill(paint::ellipse_part({cx - w * 0.17f, top + h * 0.22f}, {w * 0.035f, w * 0.035f}), dark,
+            Shade::kFlat);
+    it.fill(paint::ellipse_part({cx + w * 0.18f, by - h * 0.33f}, {w * 0.2f, h * 0.12f}, -20),
+            paint::scale(col, 0.85f), Shade::kSphere);
   } else if (kind == "box") {
     const float d = w * 0.18f;
     it.fill(paint::poly_part({{x0, top + d}, {x0 + d, top}, {x0 + w, top}, {x0 + w - d, top + d}}),
@@ -218,29 +246,34 @@ void draw_object(Item& it, const std::string& kind, V3 col, float cx, float by, 
     it.fill(paint::poly_part({{x0 + w - d, top + d}, {x0 + w, top}, {x0 + w, by - d}, {x0 + w - d, by}}),
             paint::scale(col, 0.7f), Shade::kFlat);
     it.fill(paint::rect_part(x0, top + d, w - d, h - d), col, Shade::kMatte);
-    it.fill(paint::rect_part(x0 + (w - d) * 0.45f, top + d, (w - d) * 0.1f, h - d), paint::mix(col, {120, 170, 200}, 0.5f),
-            Shade::kFlat);
+    it.fill(paint::rect_part(x0 + (w - d) * 0.45f, top + d, (w - d) * 0.1f, h - d),
+            paint::mix(col, {120, 170, 200}, 0.5f), Shade::kFlat);
   } else if (kind == "book") {
-    it.fill(paint::rect_part(x0 + w * 0.85f, top + h * 0.02f, w * 0.15f, h * 0.98f), {225, 232, 238}, Shade::kFlat);
+    it.fill(paint::rect_part(x0 + w * 0.85f, top + h * 0.02f, w * 0.15f, h * 0.98f), {225, 232, 238},
+            Shade::kFlat);
     it.fill(paint::rect_part(x0, top, w * 0.88f, h), col, Shade::kMatte);
     it.fill(paint::rect_part(x0, top, w * 0.1f, h), paint::scale(col, 0.7f), Shade::kFlat);
-    it.fill(paint::rect_part(x0 + w * 0.22f, top + h * 0.18f, w * 0.55f, h * 0.12f), paint::mix(col, white, 0.7f),
-            Shade::kFlat);
+    it.fill(paint::rect_part(x0 + w * 0.22f, top + h * 0.18f, w * 0.55f, h * 0.12f),
+            paint::mix(col, white, 0.7f), Shade::kFlat);
   } else if (kind == "sponge") {
     const V3 scrub = col == colour_bgr("green") ? V3{30, 90, 30} : V3{50, 130, 50};
     it.fill(paint::rect_part(x0, top + h * 0.35f, w, h * 0.65f, 2), col, Shade::kMatte);
     it.fill(paint::rect_part(x0, top, w, h * 0.38f, 2), scrub, Shade::kMatte);
     for (int k = 0; k < 6; ++k)
-      it.fill(paint::ellipse_part({x0 + w * (0.12f + 0.15f * k), by - h * 0.3f}, {1.0f, 1.0f}), paint::scale(col, 0.7f),
-              Shade::kFlat);
+      it.fill(paint::ellipse_part({x0 + w * (0.12f + 0.15f * k), by - h * 0.3f}, {1.0f, 1.0f}),
+              paint::scale(col, 0.7f), Shade::kFlat);
   } else if (kind == "sprayer") {
-    it.fill(paint::rect_part(x0 + w * 0.1f, top + h * 0.35f, w * 0.8f, h * 0.65f, w * 0.2f), col, Shade::kCylinder,
-            0.4f);
+    it.fill(paint::rect_part(x0 + w * 0.1f, top + h * 0.35f, w * 0.8f, h * 0.65f, w * 0.2f), col,
+            Shade::kCylinder, 0.4f);
     it.fill(paint::rect_part(cx - w * 0.15f, top + h * 0.22f, w * 0.3f, h * 0.15f), col, Shade::kCylinder);
     const V3 head = rng.bernoulli(0.5) ? white : dark;
-    it.fill(paint::poly_part({{cx - w * 0.25f, top + h * 0.24f}, {cx - w * 0.3f, top + h * 0.05f},
-                              {cx + w * 0.05f, top}, {cx + w * 0.5f, top + h * 0.04f}, {cx + w * 0.5f, top + h * 0.1f},
-                              {cx + w * 0.2f, top + h * 0.12f}, {cx + w * 0.2f, top + h * 0.24f}}),
+    it.fill(paint::poly_part({{cx - w * 0.25f, top + h * 0.24f},
+                              {cx - w * 0.3f, top + h * 0.05f},
+                              {cx + w * 0.05f, top},
+                              {cx + w * 0.5f, top + h * 0.04f},
+                              {cx + w * 0.5f, top + h * 0.1f},
+                              {cx + w * 0.2f, top + h * 0.12f},
+                              {cx + w * 0.2f, top + h * 0.24f}}),
             head, Shade::kMatte);
     it.fill(paint::rect_part(cx - w * 0.05f, top + h * 0.12f, w * 0.1f, h * 0.12f), head, Shade::kFlat);
   }
@@ -302,10 +335,11 @@ float slab(Item& it, const Geometry& g, float x0, float x1, float y, float th, f
   const float inset = d * 0.15f;
   const float bx0 = x0 + inset * (x0 < vp ? 1 : -1) * 0.5f + inset * 0.5f, bx1 = x1 - inset;
   if (d > 0.5f)
-    it.fill(paint::poly_part({{x0, y}, {bx0, y - d}, {bx1, y - d}, {x1, y}}), paint::scale(col, 1.08f), Shade::kMatte,
-            finish == "metal" ? 0.25f : 0.0f);
+    it.fill(paint::poly_part({{x0, y}, {bx0, y - d}, {bx1, y - d}, {x1, y}}), paint::scale(col, 1.08f),
+            Shade::kMatte, finish == "metal" ? 0.25f : 0.0f);
   const Shade sh = finish == "metal" ? Shade::kCylinder : Shade::kFlat;
-  it.fill(paint::rect_part(x0, y, x1 - x0, th), paint::scale(col, 0.82f), sh, finish == "metal" ? 0.4f : 0.0f);
+  it.fill(paint::rect_part(x0, y, x1 - x0, th), paint::scale(col, 0.82f), sh,
+          finish == "metal" ? 0.4f : 0.0f);
   if (finish == "wooden" && th > 3)
     grain(it.c, cv::Rect(cvRound(x0), cvRound(y), cvRound(x1 - x0), cvRound(th)), col, rng);
   return y - d;
@@ -325,20 +359,24 @@ std::vector<Surface> draw_furniture(Item& it, const Furniture& f, const Geometry
     const float t = 3 * s, th = 2.5f * s;
     std::vector<float> hy(static_cast<std::size_t>(f.levels));
     for (int k = 0; k < f.levels; ++k)
-      hy[static_cast<std::size_t>(k)] = top_y + (H - 8 * s) * static_cast<float>(k) / static_cast<float>(f.levels - 1);
+      hy[static_cast<std::size_t>(k)] =
+          top_y + (H - 8 * s) * static_cast<float>(k) / static_cast<float>(f.levels - 1);
     // the back panel: darker than the frame, but never black on black
     it.fill(paint::rect_part(x + t, top_y + th, W - 2 * t, H - th - 2),
-            paint::mix(paint::scale(col, 0.62f), V3{120, 118, 115}, f.finish == "black" ? 0.45f : 0.15f), Shade::kMatte);
+            paint::mix(paint::scale(col, 0.62f), V3{120, 118, 115}, f.finish == "black" ? 0.45f : 0.15f),
+            Shade::kMatte);
     it.fill(paint::rect_part(x, top_y, t, H), paint::scale(col, 0.9f), Shade::kFlat);
     it.fill(paint::rect_part(x + W - t, top_y, t, H), paint::scale(col, 0.85f), Shade::kFlat);
-    it.fill(paint::rect_part(x + t, base - 8 * s + th, W - 2 * t, 8 * s - th), paint::scale(col, 0.75f), Shade::kFlat);
+    it.fill(paint::rect_part(x + t, base - 8 * s + th, W - 2 * t, 8 * s - th), paint::scale(col, 0.75f),
+            Shade::kFlat);
     for (int k = 0; k < f.levels; ++k) {
       const float y = hy[static_cast<std::size_t>(k)];
       const bool top = k == 0;
       const float x0 = top ? x : x + t, x1 = top ? x + W : x + W - t;
       const float yb = slab(it, g, x0, x1, y, th, 30, col, f.finish, rng);
       const float room = top ? y - 6 : (y - hy[static_cast<std::size_t>(k - 1)] - th - 3 * s);
-      surface(k, x + t + 2, x + W - t - 2, y, std::max(yb, top ? yb : hy[static_cast<std::size_t>(k - 1)] + th), room);
+      surface(k, x + t + 2, x + W - t - 2, y,
+              std::max(yb, top ? yb : hy[static_cast<std::size_t>(k - 1)] + th), room);
     }
   } else if (f.kind == "wagon") {
     const float post = 2.6f * s, th = 3 * s, wheel = 3.5f * s;
@@ -351,38 +389,42 @@ std::vector<Surface> draw_furniture(Item& it, const Furniture& f, const Geometry
       const float y = hy[static_cast<std::size_t>(k)];
       const float yb = slab(it, g, x + post, x + W - post, y, th, 40, col, f.finish, rng);
       const float room = k == 0 ? y - 6 : (y - hy[static_cast<std::size_t>(k - 1)] - th - 3 * s);
-      surface(k, x + post + 2, x + W - post - 2, y, k == 0 ? yb : std::max(yb, hy[static_cast<std::size_t>(k - 1)] + th),
-              room);
+      surface(k, x + post + 2, x + W - post - 2, y,
+              k == 0 ? yb : std::max(yb, hy[static_cast<std::size_t>(k - 1)] + th), room);
     }
     it.fill(paint::rect_part(x, top_y - 2 * s, post, H - wheel), frame, Shade::kCylinder, 0.6f);
     it.fill(paint::rect_part(x + W - post, top_y - 2 * s, post, H - wheel), frame, Shade::kCylinder, 0.6f);
     for (float wx : {x + post / 2, x + W - post / 2}) {
       it.fill(paint::ellipse_part({wx, base - wheel}, {wheel, wheel}), {30, 30, 32}, Shade::kSphere, 0.2f);
-      it.fill(paint::ellipse_part({wx, base - wheel}, {wheel * 0.35f, wheel * 0.35f}), {150, 150, 150}, Shade::kFlat);
+      it.fill(paint::ellipse_part({wx, base - wheel}, {wheel * 0.35f, wheel * 0.35f}), {150, 150, 150},
+              Shade::kFlat);
     }
   } else if (f.kind == "table" || f.kind == "desk") {
     const float th = 4 * s, leg = 4.5f * s;
     const V3 legc = paint::scale(col, 0.75f);
-    it.fill(paint::rect_part(x + 5 * s, top_y + th, leg * 0.8f, H - th - 5 * s), paint::scale(legc, 0.7f), Shade::kFlat);
-    it.fill(paint::rect_part(x + W - 5 * s - leg * 0.8f, top_y + th, leg * 0.8f, H - th - 5 * s), paint::scale(legc, 0.7f),
+    it.fill(paint::rect_part(x + 5 * s, top_y + th, leg * 0.8f, H - th - 5 * s), paint::scale(legc, 0.7f),
             Shade::kFlat);
+    it.fill(paint::rect_part(x + W - 5 * s - leg * 0.8f, top_y + th, leg * 0.8f, H - th - 5 * s),
+            paint::scale(legc, 0.7f), Shade::kFlat);
     const bool drawers_left = rng.bernoulli(0.5);
     if (f.kind == "desk") {
       const float dw = W * 0.36f;
       const float dx = drawers_left ? x + 1.5f * s : x + W - dw - 1.5f * s;
-      it.fill(paint::rect_part(x + leg, top_y + th, W - 2 * leg, H * 0.45f), paint::scale(col, 0.55f), Shade::kFlat);
+      it.fill(paint::rect_part(x + leg, top_y + th, W - 2 * leg, H * 0.45f), paint::scale(col, 0.55f),
+              Shade::kFlat);
       it.fill(paint::rect_part(dx, top_y + th, dw, H - th), paint::scale(col, 0.9f), Shade::kMatte);
       for (int k = 0; k < 3; ++k) {
         const float dy = top_y + th + (H - th) * k / 3.0f;
         it.line({dx + 2, dy + 1}, {dx + dw - 2, dy + 1}, paint::scale(col, 0.55f), std::max(1.0f, s * 0.6f));
-        it.fill(paint::rect_part(dx + dw * 0.4f, dy + (H - th) / 6 - s, dw * 0.2f, 1.8f * s, 1), {170, 170, 175},
-                Shade::kCylinder, 0.5f);
+        it.fill(paint::rect_part(dx + dw * 0.4f, dy + (H - th) / 6 - s, dw * 0.2f, 1.8f * s, 1),
+                {170, 170, 175}, Shade::kCylinder, 0.5f);
       }
       const float lx = drawers_left ? x + W - leg - 1.5f * s : x + 1.5f * s;
       it.fill(paint::rect_part(lx, top_y + th, leg, H - th), legc, Shade::kCylinder, metal ? 0.5f : 0.1f);
     } else {
       it.fill(paint::rect_part(x + 1.5f * s, top_y + th, leg, H - th), legc, Shade::kCylinder, 0.1f);
-      it.fill(paint::rect_part(x + W - leg - 1.5f * s, top_y + th, leg, H - th), legc, Shade::kCylinder, 0.1f);
+      it.fill(paint::rect_part(x + W - leg - 1.5f * s, top_y + th, leg, H - th), legc, Shade::kCylinder,
+              0.1f);
     }
     const float yb = slab(it, g, x, x + W, top_y, th, 55, col, f.finish, rng);
     surface(0, x + 3 * s, x + W - 3 * s, top_y, yb, top_y - 6);
@@ -392,29 +434,32 @@ std::vector<Surface> draw_furniture(Item& it, const Furniture& f, const Geometry
     it.fill(paint::rect_part(x, base - 7 * s, W, 7 * s), paint::scale(col, 0.6f), Shade::kFlat);
     const int doors = W > 85 * s ? 3 : 2;
     for (int k = 1; k < doors; ++k)
-      it.line({x + W * k / doors, top_y + th + 2}, {x + W * k / doors, base - 7 * s}, paint::scale(col, 0.55f),
-              std::max(1.0f, 0.5f * s));
+      it.line({x + W * k / doors, top_y + th + 2}, {x + W * k / doors, base - 7 * s},
+              paint::scale(col, 0.55f), std::max(1.0f, 0.5f * s));
     for (int k = 0; k < doors; ++k) {
       const float hx = x + W * (k + 0.5f) / doors + (k % 2 == 0 ? 1 : -1) * W * 0.12f / doors;
       it.fill(paint::rect_part(hx - 0.8f * s, top_y + th + 8 * s, 1.6f * s, 9 * s, 1), {175, 175, 180},
               Shade::kCylinder, 0.6f);
     }
-    if (f.finish == "wooden") grain(it.c, cv::Rect(cvRound(x), cvRound(top_y + th), cvRound(W), cvRound(H - 10 * s)), col, rng);
+    if (f.finish == "wooden")
+      grain(it.c, cv::Rect(cvRound(x), cvRound(top_y + th), cvRound(W), cvRound(H - 10 * s)), col, rng);
     const float yb = slab(it, g, x - s, x + W + s, top_y, th, 45, col, f.finish, rng);
     surface(0, x + 3 * s, x + W - 3 * s, top_y, yb, top_y - 6);
   } else if (f.kind == "sofa") {
     const float arm = 14 * s, seat_y = base - 44 * s;
     const float back_bottom = top_depth(g, seat_y, 55);
     const float yb = seat_y - std::max(back_bottom, 6 * s);
-    it.fill(paint::rect_part(x + arm * 0.6f, top_y, W - 1.2f * arm, yb - top_y + 4 * s, 5 * s), paint::scale(col, 0.85f),
-            Shade::kMatte);
-    it.fill(paint::rect_part(x + arm * 0.8f, yb, W - 1.6f * arm, seat_y - yb + 2, 2 * s), paint::scale(col, 1.05f),
-            Shade::kMatte);
+    it.fill(paint::rect_part(x + arm * 0.6f, top_y, W - 1.2f * arm, yb - top_y + 4 * s, 5 * s),
+            paint::scale(col, 0.85f), Shade::kMatte);
+    it.fill(paint::rect_part(x + arm * 0.8f, yb, W - 1.6f * arm, seat_y - yb + 2, 2 * s),
+            paint::scale(col, 1.05f), Shade::kMatte);
     it.fill(paint::rect_part(x + arm * 0.8f, seat_y, W - 1.6f * arm, 26 * s, 3 * s), paint::scale(col, 0.9f),
             Shade::kMatte);
-    it.line({x + W / 2, seat_y + 2}, {x + W / 2, seat_y + 25 * s}, paint::scale(col, 0.65f), std::max(1.0f, 0.5f * s));
+    it.line({x + W / 2, seat_y + 2}, {x + W / 2, seat_y + 25 * s}, paint::scale(col, 0.65f),
+            std::max(1.0f, 0.5f * s));
     for (float ax : {x, x + W - arm})
-      it.fill(paint::rect_part(ax, base - 62 * s, arm, 58 * s, 5 * s), paint::scale(col, 0.95f), Shade::kCylinder, 0.1f);
+      it.fill(paint::rect_part(ax, base - 62 * s, arm, 58 * s, 5 * s), paint::scale(col, 0.95f),
+              Shade::kCylinder, 0.1f);
     for (float lx : {x + 4 * s, x + W - 7 * s})
       it.fill(paint::rect_part(lx, base - 5 * s, 3 * s, 5 * s), {40, 50, 60}, Shade::kFlat);
     surface(0, x + arm + 2, x + W - arm - 2, seat_y, yb, seat_y - top_y + 6 * s);
@@ -426,8 +471,8 @@ std::vector<Surface> draw_furniture(Item& it, const Furniture& f, const Geometry
 void draw_background(Canvas& c, float floor_y, Rng& rng) {
   static const std::vector<V3> walls = {{200, 215, 225}, {215, 200, 185}, {190, 210, 195}, {210, 210, 212},
                                         {185, 200, 215}, {205, 195, 215}, {170, 190, 200}};
-  static const std::vector<V3> floors = {{70, 110, 150}, {110, 125, 135}, {150, 150, 150}, {60, 80, 110},
-                                         {120, 105, 95}, {90, 130, 170}};
+  static const std::vector<V3> floors = {{70, 110, 150}, {110, 125, 135}, {150, 150, 150},
+                                         {60, 80, 110},  {120, 105, 95},  {90, 130, 170}};
   const V3 wall = jitter(rng.pick(walls), rng, 0.05f);
   const V3 floor = jitter(rng.pick(floors), rng, 0.08f);
   const int kind = rng.uniform_int(0, 2);  // planks, tiles, carpet
@@ -451,38 +496,43 @@ void draw_background(Canvas& c, float floor_y, Rng& rng) {
   if (kind == 0) {  // planks converging to the vanishing point
     for (int k = -12; k <= 12; ++k) {
       const float xb = vp + k * 70.0f, xt = vp + k * 70.0f * 0.35f;
-      cv::line(c.img, cv::Point(cvRound(xt), cvRound(floor_y)), cv::Point(cvRound(xb), H), cv::Scalar(seam[0], seam[1], seam[2]),
-               1, cv::LINE_AA);
+      cv::line(c.img, cv::Point(cvRound(xt), cvRound(floor_y)), cv::Point(cvRound(xb), H),
+               cv::Scalar(seam[0], seam[1], seam[2]), 1, cv::LINE_AA);
     }
   } else if (kind == 1) {  // tiles
     for (int k = -12; k <= 12; ++k) {
       const float xb = vp + k * 90.0f, xt = vp + k * 90.0f * 0.35f;
-      cv::line(c.img, cv::Point(cvRound(xt), cvRound(floor_y)), cv::Point(cvRound(xb), H), cv::Scalar(seam[0], seam[1], seam[2]),
-               1, cv::LINE_AA);
+      cv::line(c.img, cv::Point(cvRound(xt), cvRound(floor_y)), cv::Point(cvRound(xb), H),
+               cv::Scalar(seam[0], seam[1], seam[2]), 1, cv::LINE_AA);
     }
     for (float y = floor_y + 12; y < H; y *= 1.0f) {
-      cv::line(c.img, cv::Point(0, cvRound(y)), cv::Point(W, cvRound(y)), cv::Scalar(seam[0], seam[1], seam[2]), 1, cv::LINE_AA);
+      cv::line(c.img, cv::Point(0, cvRound(y)), cv::Point(W, cvRound(y)),
+               cv::Scalar(seam[0], seam[1], seam[2]), 1, cv::LINE_AA);
       y += 12 + (y - floor_y) * 0.45f;
     }
   }
   // baseboard
   const V3 board = rng.bernoulli(0.5) ? V3{235, 235, 235} : floor * 0.8f;
-  cv::rectangle(c.img, cv::Rect(0, cvRound(floor_y) - 8, W, 8), cv::Scalar(board[0], board[1], board[2]), cv::FILLED);
+  cv::rectangle(c.img, cv::Rect(0, cvRound(floor_y) - 8, W, 8), cv::Scalar(board[0], board[1], board[2]),
+                cv::FILLED);
   // a window or a picture on the wall, sometimes
   if (rng.bernoulli(0.5)) {
     const int pw = rng.uniform_int(60, 140), ph = rng.uniform_int(50, 100);
-    const int px = rng.uniform_int(10, W - pw - 10), py = rng.uniform_int(8, std::max(9, cvRound(floor_y * 0.35f)));
+    const int px = rng.uniform_int(10, W - pw - 10),
+              py = rng.uniform_int(8, std::max(9, cvRound(floor_y * 0.35f)));
     const V3 frame = rng.bernoulli(0.5) ? V3{240, 240, 240} : V3{50, 70, 100};
     cv::rectangle(c.img, cv::Rect(px, py, pw, ph), cv::Scalar(frame[0], frame[1], frame[2]), cv::FILLED);
     const V3 in = rng.bernoulli(0.5) ? V3{230, 200, 150} : jitter(V3{120, 150, 110}, rng, 0.2f);
-    cv::rectangle(c.img, cv::Rect(px + 5, py + 5, pw - 10, ph - 10), cv::Scalar(in[0], in[1], in[2]), cv::FILLED);
+    cv::rectangle(c.img, cv::Rect(px + 5, py + 5, pw - 10, ph - 10), cv::Scalar(in[0], in[1], in[2]),
+                  cv::FILLED);
   }
 }
 
 void post_process(cv::Mat3b& img, Rng& rng, double noise_max, float lx) {
   const int W = img.cols, H = img.rows;
   const float bright = static_cast<float>(rng.uniform(0.85, 1.12));
-  const V3 tint = {static_cast<float>(rng.uniform(0.94, 1.06)), 1.0f, static_cast<float>(rng.uniform(0.94, 1.06))};
+  const V3 tint = {static_cast<float>(rng.uniform(0.94, 1.06)), 1.0f,
+                   static_cast<float>(rng.uniform(0.94, 1.06))};
   const float grad = static_cast<float>(rng.uniform(0.05, 0.18)) * (lx < 0 ? -1.0f : 1.0f);
   cv::GaussianBlur(img, img, cv::Size(3, 3), 0.6);
   const double sigma = rng.uniform(1.0, std::max(1.0, noise_max));
@@ -543,7 +593,8 @@ std::optional<Scene> try_scene(Rng& rng, const SceneConfig& cfg) {
   s = std::min(s, (W - 30.0f) / total);
   s = std::min(s, (base_floor - 60.0f) / tallest);
   if (s < 1.3f) return std::nullopt;
-  float x = (W - total * s) / 2 + gap[0] * s / 2 + static_cast<float>(rng.uniform(-1, 1)) * std::max(0.0f, (W - total * s) / 2 - 4);
+  float x = (W - total * s) / 2 + gap[0] * s / 2 +
+            static_cast<float>(rng.uniform(-1, 1)) * std::max(0.0f, (W - total * s) / 2 - 4);
 
   Scene scene;
   SceneGraph& graph = scene.graph;
@@ -558,8 +609,12 @@ std::optional<Scene> try_scene(Rng& rng, const SceneConfig& cfg) {
     f.finish = rng.pick(specs[static_cast<std::size_t>(k)]->finishes);
     f.levels = f.kind == "shelf" ? rng.uniform_int(3, 4) : f.kind == "wagon" ? rng.uniform_int(2, 3) : 1;
     const float depth = static_cast<float>(rng.uniform(0.94, 1.05));
-    Geometry g{s * depth, x, base_floor + (depth - 1) * 160, wcm[static_cast<std::size_t>(k)] * s * depth,
-               hcm[static_cast<std::size_t>(k)] * s * depth, horizon};
+    Geometry g{s * depth,
+               x,
+               base_floor + (depth - 1) * 160,
+               wcm[static_cast<std::size_t>(k)] * s * depth,
+               hcm[static_cast<std::size_t>(k)] * s * depth,
+               horizon};
     geoms.push_back(g);
     x += (wcm[static_cast<std::size_t>(k)] + gap[static_cast<std::size_t>(k)]) * s;
     graph.furniture.push_back(f);
@@ -586,7 +641,9 @@ std::optional<Scene> try_scene(Rng& rng, const SceneConfig& cfg) {
                 static_cast<float>(fb.height)};
 
     float total_w = 0;
-    for (int kk = 0; kk < n; ++kk) total_w += geoms[static_cast<std::size_t>(kk)].w * static_cast<float>(graph.furniture[static_cast<std::size_t>(kk)].levels);
+    for (int kk = 0; kk < n; ++kk)
+      total_w += geoms[static_cast<std::size_t>(kk)].w *
+                 static_cast<float>(graph.furniture[static_cast<std::size_t>(kk)].levels);
     for (const auto& sf : surfs) {
       const float avail = sf.x1 - sf.x0;
       const int quota = std::max(1, static_cast<int>(std::round(want * avail / total_w)));
@@ -631,7 +688,8 @@ std::optional<Scene> try_scene(Rng& rng, const SceneConfig& cfg) {
         row.erase(row.begin() + rng.uniform_int(0, static_cast<int>(row.size()) - 1));
       }
       std::vector<Planned> by_depth = row;
-      std::stable_sort(by_depth.begin(), by_depth.end(), [](const Planned& a, const Planned& b) { return a.depth < b.depth; });
+      std::stable_sort(by_depth.begin(), by_depth.end(),
+                       [](const Planned& a, const Planned& b) { return a.depth < b.depth; });
       for (auto& p : by_depth) planned.push_back(p);
     }
   }
@@ -643,7 +701,8 @@ std::optional<Scene> try_scene(Rng& rng, const SceneConfig& cfg) {
   std::vector<int> mask_pixels(planned.size(), 0);
   for (auto& p : planned) {
     const float shadow_w = p.w * 0.55f;
-    paint::shadow(c, {p.cx + p.w * 0.1f * (lx < 0 ? 1 : -1), p.by}, {shadow_w, std::max(2.0f, p.h * 0.06f)}, 0.35f);
+    paint::shadow(c, {p.cx + p.w * 0.1f * (lx < 0 ? 1 : -1), p.by}, {shadow_w, std::max(2.0f, p.h * 0.06f)},
+                  0.35f);
     Item item{c, p.obj.id, {}};
     Rng local(rng.next_u64());
     draw_object(item, p.obj.kind, jitter(colour_bgr(p.obj.colour), rng, 0.07f), p.cx, p.by, p.w, p.h, local);
@@ -672,10 +731,13 @@ std::optional<Scene> try_scene(Rng& rng, const SceneConfig& cfg) {
       std::vector<Object*> row;
       for (auto& o : graph.objects)
         if (o.furniture == f.id && o.level == l) row.push_back(&o);
-      std::stable_sort(row.begin(), row.end(), [](const Object* a, const Object* b) { return a->box.center_x() < b->box.center_x(); });
+      std::stable_sort(row.begin(), row.end(), [](const Object* a, const Object* b) {
+        return a->box.center_x() < b->box.center_x();
+      });
       for (std::size_t r = 0; r < row.size(); ++r) row[r]->order = static_cast<int>(r);
     }
-  std::sort(graph.objects.begin(), graph.objects.end(), [](const Object& a, const Object& b) { return a.id < b.id; });
+  std::sort(graph.objects.begin(), graph.objects.end(),
+            [](const Object& a, const Object& b) { return a.id < b.id; });
   post_process(c.img, rng, cfg.noise_sigma_max, lx);
   scene.image = c.img;
   return scene;
@@ -684,7 +746,8 @@ std::optional<Scene> try_scene(Rng& rng, const SceneConfig& cfg) {
 }  // namespace
 
 Scene generate_scene(std::uint64_t seed, const SceneConfig& config) {
-  if (config.width < 160 || config.height < 120) throw std::invalid_argument("generate_scene: image smaller than 160x120");
+  if (config.width < 160 || config.height < 120)
+    throw std::invalid_argument("generate_scene: image smaller than 160x120");
   for (std::uint64_t attempt = 0; attempt < 64; ++attempt) {
     Rng rng(derive_seed(seed, attempt));
     if (auto s = try_scene(rng, config)) {
@@ -714,8 +777,8 @@ cv::Mat draw_annotations(const cv::Mat& bgr, const SceneGraph& graph, int target
     cv::rectangle(out, rect(t->box), cv::Scalar(0, 200, 0), 3);
   }
   for (std::size_t i = 0; i < lines.size(); ++i)
-    cv::putText(out, lines[i], cv::Point(6, bgr.rows + 18 + line_h * static_cast<int>(i)), cv::FONT_HERSHEY_SIMPLEX,
-                0.5, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+    cv::putText(out, lines[i], cv::Point(6, bgr.rows + 18 + line_h * static_cast<int>(i)),
+                cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
   return out;
 }
 

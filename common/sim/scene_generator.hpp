@@ -2,9 +2,8 @@
 // Procedural home scenes seen from a service robot's head camera, rendered with OpenCV.
 // A scene is 1-3 pieces of furniture against a wall, with everyday objects on their
 // surfaces and levels; the renderer returns the image and the full scene graph.
-#include <opencv2/core.hpp>
-
 #include <cstdint>
+#include <opencv2/core.hpp>
 
 #include "aben/sim/scene_graph.hpp"
 
@@ -13,7 +12,7 @@ namespace aben::sim {
 struct SceneConfig {
   int width = 640;
   int height = 480;
-  int min_objects = 6;    // objects in the scene (before rejection of crowded surfaces)
+  int min_objects = 6;  // objects in the scene (before rejection of crowded surfaces)
   int max_objects = 16;
   double noise_sigma_max = 5.0;  // sensor noise, standard deviation in 8-bit levels
 };

@@ -47,18 +47,20 @@ void SceneGraph::validate() const {
     for (std::size_t k = 0; k < i; ++k)
       if (furniture[k].id == f.id)
         throw std::invalid_argument(where + "duplicate furniture id " + std::to_string(f.id));
-    if (f.levels < 1) throw std::invalid_argument(where + "furniture " + std::to_string(f.id) + " has no level");
+    if (f.levels < 1)
+      throw std::invalid_argument(where + "furniture " + std::to_string(f.id) + " has no level");
     if (!f.level_y.empty() && static_cast<int>(f.level_y.size()) != f.levels)
       throw std::invalid_argument(where + "furniture " + std::to_string(f.id) + ": level_y has " +
-                                  std::to_string(f.level_y.size()) + " values for " + std::to_string(f.levels) +
-                                  " levels");
+                                  std::to_string(f.level_y.size()) + " values for " +
+                                  std::to_string(f.levels) + " levels");
     validate_box(f.box, width, height, where + "furniture " + std::to_string(f.id) + " box");
   }
   for (std::size_t i = 0; i < objects.size(); ++i) {
     const auto& o = objects[i];
     const std::string name = where + "object " + std::to_string(o.id);
     for (std::size_t k = 0; k < i; ++k)
-      if (objects[k].id == o.id) throw std::invalid_argument(where + "duplicate object id " + std::to_string(o.id));
+      if (objects[k].id == o.id)
+        throw std::invalid_argument(where + "duplicate object id " + std::to_string(o.id));
     const Furniture* f = nullptr;
     for (const auto& ff : furniture)
       if (ff.id == o.furniture) f = &ff;
@@ -73,8 +75,9 @@ void SceneGraph::validate() const {
       const auto row = on_level(f.id, l);
       for (std::size_t r = 0; r < row.size(); ++r)
         if (row[r]->order != static_cast<int>(r))
-          throw std::invalid_argument(where + "furniture " + std::to_string(f.id) + " level " + std::to_string(l) +
-                                      ": orders are not 0.." + std::to_string(row.size() - 1));
+          throw std::invalid_argument(where + "furniture " + std::to_string(f.id) + " level " +
+                                      std::to_string(l) + ": orders are not 0.." +
+                                      std::to_string(row.size() - 1));
     }
 }
 
@@ -89,8 +92,12 @@ Box box_from_json(const nlohmann::json& j, const std::string& field) {
 }
 
 void to_json(nlohmann::json& j, const Furniture& f) {
-  j = nlohmann::json{{"id", f.id},         {"kind", f.kind},           {"finish", f.finish},
-                     {"levels", f.levels}, {"box", box_to_json(f.box)}, {"level_y", f.level_y}};
+  j = nlohmann::json{{"id", f.id},
+                     {"kind", f.kind},
+                     {"finish", f.finish},
+                     {"levels", f.levels},
+                     {"box", box_to_json(f.box)},
+                     {"level_y", f.level_y}};
 }
 void from_json(const nlohmann::json& j, Furniture& f) {
   f.id = j.at("id").get<int>();
@@ -101,9 +108,15 @@ void from_json(const nlohmann::json& j, Furniture& f) {
   f.level_y = j.value("level_y", std::vector<float>{});
 }
 void to_json(nlohmann::json& j, const Object& o) {
-  j = nlohmann::json{{"id", o.id},   {"kind", o.kind},   {"colour", o.colour},      {"size", o.size},
-                     {"furniture", o.furniture}, {"level", o.level}, {"order", o.order},
-                     {"box", box_to_json(o.box)}, {"occluded", o.occluded}};
+  j = nlohmann::json{{"id", o.id},
+                     {"kind", o.kind},
+                     {"colour", o.colour},
+                     {"size", o.size},
+                     {"furniture", o.furniture},
+                     {"level", o.level},
+                     {"order", o.order},
+                     {"box", box_to_json(o.box)},
+                     {"occluded", o.occluded}};
 }
 void from_json(const nlohmann::json& j, Object& o) {
   o.id = j.at("id").get<int>();
@@ -117,8 +130,11 @@ void from_json(const nlohmann::json& j, Object& o) {
   o.occluded = j.value("occluded", 0.0f);
 }
 void to_json(nlohmann::json& j, const SceneGraph& g) {
-  j = nlohmann::json{{"image_id", g.image_id}, {"width", g.width},     {"height", g.height},
-                     {"furniture", g.furniture}, {"objects", g.objects}};
+  j = nlohmann::json{{"image_id", g.image_id},
+                     {"width", g.width},
+                     {"height", g.height},
+                     {"furniture", g.furniture},
+                     {"objects", g.objects}};
 }
 void from_json(const nlohmann::json& j, SceneGraph& g) {
   g.image_id = j.at("image_id").get<std::string>();

@@ -8,7 +8,6 @@
 // `order` is the left-to-right rank of an object among the objects on the same level of
 // the same furniture (0 = leftmost, by box centre).
 #include <nlohmann/json.hpp>
-
 #include <string>
 #include <vector>
 
@@ -18,10 +17,10 @@ namespace aben::sim {
 
 struct Furniture {
   int id = 0;
-  std::string kind;    // furniture_kinds(): "shelf", "wagon", ...
-  std::string finish;  // finishes(): "wooden", "metal", "white", ...
-  int levels = 1;      // surfaces objects stand on (shelf 3-4, wagon 2-3, others 1)
-  Box box;             // the whole piece in the image
+  std::string kind;            // furniture_kinds(): "shelf", "wagon", ...
+  std::string finish;          // finishes(): "wooden", "metal", "white", ...
+  int levels = 1;              // surfaces objects stand on (shelf 3-4, wagon 2-3, others 1)
+  Box box;                     // the whole piece in the image
   std::vector<float> level_y;  // (levels) image row of the front edge of each surface, top first
   friend bool operator==(const Furniture&, const Furniture&) = default;
 };

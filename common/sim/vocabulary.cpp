@@ -6,14 +6,14 @@ namespace aben::sim {
 
 const std::vector<std::string>& object_kinds() {
   static const std::vector<std::string> k = {
-      "bottle", "can",       "cup",     "glass", "bowl",        "apple", "banana", "lemon",
-      "teddy bear", "toy car", "ball", "rubber duck", "box", "book", "sponge", "sprayer"};
+      "bottle",     "can",     "cup",  "glass",       "bowl", "apple", "banana", "lemon",
+      "teddy bear", "toy car", "ball", "rubber duck", "box",  "book",  "sponge", "sprayer"};
   return k;
 }
 
 const std::vector<std::string>& colours() {
-  static const std::vector<std::string> k = {"red",   "green", "blue",  "yellow", "white",
-                                             "black", "pink",  "purple", "gray",  "brown"};
+  static const std::vector<std::string> k = {"red",   "green", "blue",   "yellow", "white",
+                                             "black", "pink",  "purple", "gray",   "brown"};
   return k;
 }
 

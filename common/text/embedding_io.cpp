@@ -68,8 +68,8 @@ class HeaderParser {
 
  private:
   [[noreturn]] void bad(const std::string& what) const {
-    fail(path_, "malformed .npy header at character " + std::to_string(pos_) + ": " + what + " (header: " +
-                    std::string(s_) + ")");
+    fail(path_, "malformed .npy header at character " + std::to_string(pos_) + ": " + what +
+                    " (header: " + std::string(s_) + ")");
   }
   void skip_ws() {
     while (pos_ < s_.size() && (s_[pos_] == ' ' || s_[pos_] == '\t' || s_[pos_] == '\n')) ++pos_;
@@ -117,8 +117,10 @@ class HeaderParser {
       if (ec != std::errc() || v < 0) bad("expected a non-negative integer dimension");
       pos_ += static_cast<std::size_t>(p - b);
       out.push_back(v);
-      if (peek() == ',') ++pos_;
-      else if (peek() != ')') bad("expected ',' or ')' in the shape");
+      if (peek() == ',')
+        ++pos_;
+      else if (peek() != ')')
+        bad("expected ',' or ')' in the shape");
     }
   }
 
@@ -163,11 +165,13 @@ Eigen::MatrixXf load_npy_matrix(const std::string& path) {
   const auto major = static_cast<unsigned char>(bytes[6]);
   std::size_t header_len = 0, header_start = 0;
   if (major == 1) {
-    header_len = static_cast<unsigned char>(bytes[8]) | (static_cast<std::size_t>(static_cast<unsigned char>(bytes[9])) << 8);
+    header_len = static_cast<unsigned char>(bytes[8]) |
+                 (static_cast<std::size_t>(static_cast<unsigned char>(bytes[9])) << 8);
     header_start = 10;
   } else if (major == 2 || major == 3) {
     if (bytes.size() < 12) fail(path, "truncated .npy header");
-    for (int i = 3; i >= 0; --i) header_len = (header_len << 8) | static_cast<unsigned char>(bytes[8 + static_cast<std::size_t>(i)]);
+    for (int i = 3; i >= 0; --i)
+      header_len = (header_len << 8) | static_cast<unsigned char>(bytes[8 + static_cast<std::size_t>(i)]);
     header_start = 12;
   } else {
     fail(path, "unsupported .npy format version " + std::to_string(major));
@@ -178,11 +182,13 @@ Eigen::MatrixXf load_npy_matrix(const std::string& path) {
   std::string descr;
   bool fortran_order = false;
   std::vector<std::int64_t> shape;
-  HeaderParser(std::string_view(bytes).substr(header_start, header_len), path).parse(descr, fortran_order, shape);
+  HeaderParser(std::string_view(bytes).substr(header_start, header_len), path)
+      .parse(descr, fortran_order, shape);
 
   if (fortran_order) fail(path, "is in Fortran order; save it in C order (numpy.ascontiguousarray) instead");
   if (shape.size() != 2)
-    fail(path, "holds a " + std::to_string(shape.size()) + "-D array; an embedding matrix must be 2-D (tokens, dim)");
+    fail(path, "holds a " + std::to_string(shape.size()) +
+                   "-D array; an embedding matrix must be 2-D (tokens, dim)");
   if (descr.size() != 3 || (descr[0] != '<' && descr[0] != '>' && descr[0] != '=') || descr[1] != 'f' ||
       (descr[2] != '4' && descr[2] != '8'))
     fail(path, "has dtype '" + descr + "'; only float32 ('<f4') and float64 ('<f8') are supported");
@@ -197,8 +203,9 @@ Eigen::MatrixXf load_npy_matrix(const std::string& path) {
   if (have < want)
     fail(path, "is truncated: shape (" + std::to_string(rows) + ", " + std::to_string(cols) + ") needs " +
                    std::to_string(want) + " bytes of data, the file has " + std::to_string(have));
-  if (have > want) fail(path, "has " + std::to_string(have - want) + " bytes after the (" + std::to_string(rows) + ", " +
-                                  std::to_string(cols) + ") data");
+  if (have > want)
+    fail(path, "has " + std::to_string(have - want) + " bytes after the (" + std::to_string(rows) + ", " +
+                   std::to_string(cols) + ") data");
 
   Eigen::MatrixXf m(cols, rows);  // (dim, tokens)
   const char* data = bytes.data() + data_start;
@@ -215,16 +222,16 @@ Eigen::MatrixXf load_npy_matrix(const std::string& path) {
       v = static_cast<float>(d);
     }
     if (!std::isfinite(v))
-      fail(path, "has a non-finite value at row " + std::to_string(i / static_cast<std::size_t>(cols)) + ", column " +
-                     std::to_string(i % static_cast<std::size_t>(cols)));
+      fail(path, "has a non-finite value at row " + std::to_string(i / static_cast<std::size_t>(cols)) +
+                     ", column " + std::to_string(i % static_cast<std::size_t>(cols)));
     m.data()[i] = v;
   }
   return m;
 }
 
 void save_npy_matrix(const std::string& path, const Eigen::MatrixXf& embeddings) {
-  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(embeddings.cols()) +
-                       ", " + std::to_string(embeddings.rows()) + "), }";
+  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" +
+                       std::to_string(embeddings.cols()) + ", " + std::to_string(embeddings.rows()) + "), }";
   const std::size_t unpadded = 10 + header.size() + 1;
   header.append((64 - unpadded % 64) % 64, ' ');
   header.push_back('\n');
@@ -235,7 +242,8 @@ void save_npy_matrix(const std::string& path, const Eigen::MatrixXf& embeddings)
   const char len_bytes[2] = {static_cast<char>(len & 0xFF), static_cast<char>(len >> 8)};
   out.write(len_bytes, 2);
   out << header;
-  static_assert(std::endian::native == std::endian::little, "save_npy_matrix writes '<f4' from native floats");
+  static_assert(std::endian::native == std::endian::little,
+                "save_npy_matrix writes '<f4' from native floats");
   out.write(reinterpret_cast<const char*>(embeddings.data()),
             static_cast<std::streamsize>(embeddings.size() * static_cast<Eigen::Index>(sizeof(float))));
   out.flush();
@@ -250,8 +258,10 @@ Word2VecText load_word2vec_text(const std::string& path) {
   if (!line.empty() && line.back() == '\r') line.pop_back();
   const auto head = split_spaces(line);
   long long count = -1, dim = -1;
-  if (head.size() != 2 || std::from_chars(head[0].data(), head[0].data() + head[0].size(), count).ec != std::errc() ||
-      std::from_chars(head[1].data(), head[1].data() + head[1].size(), dim).ec != std::errc() || count < 0 || dim < 1)
+  if (head.size() != 2 ||
+      std::from_chars(head[0].data(), head[0].data() + head[0].size(), count).ec != std::errc() ||
+      std::from_chars(head[1].data(), head[1].data() + head[1].size(), dim).ec != std::errc() || count < 0 ||
+      dim < 1)
     fail(path, "line 1: expected a \"<count> <dim>\" header of two positive integers, got \"" + line + "\"");
   Word2VecText out;
   out.words.reserve(static_cast<std::size_t>(count));
@@ -263,11 +273,12 @@ Word2VecText load_word2vec_text(const std::string& path) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     const auto parts = split_spaces(line);
     if (parts.empty()) continue;
-    if (row == count) fail(path, "line " + std::to_string(line_no) + ": more than the " + std::to_string(count) +
-                                     " vectors the header announces");
+    if (row == count)
+      fail(path, "line " + std::to_string(line_no) + ": more than the " + std::to_string(count) +
+                     " vectors the header announces");
     if (static_cast<long long>(parts.size()) != dim + 1)
-      fail(path, "line " + std::to_string(line_no) + ": expected a word and " + std::to_string(dim) + " values, got " +
-                     std::to_string(parts.size() - 1) + " values");
+      fail(path, "line " + std::to_string(line_no) + ": expected a word and " + std::to_string(dim) +
+                     " values, got " + std::to_string(parts.size() - 1) + " values");
     std::string word(parts[0]);
     if (auto [it, inserted] = seen.emplace(word, line_no); !inserted)
       fail(path, "line " + std::to_string(line_no) + ": word '" + word + "' already appeared on line " +
@@ -288,18 +299,19 @@ Word2VecText load_word2vec_text(const std::string& path) {
   return out;
 }
 
-void save_word2vec_text(const std::string& path, const std::vector<std::string>& words, const Eigen::MatrixXf& vectors) {
+void save_word2vec_text(const std::string& path, const std::vector<std::string>& words,
+                        const Eigen::MatrixXf& vectors) {
   if (static_cast<Eigen::Index>(words.size()) != vectors.cols())
-    throw std::invalid_argument("save_word2vec_text('" + path + "'): " + std::to_string(words.size()) + " words but " +
-                                std::to_string(vectors.cols()) + " vectors");
+    throw std::invalid_argument("save_word2vec_text('" + path + "'): " + std::to_string(words.size()) +
+                                " words but " + std::to_string(vectors.cols()) + " vectors");
   std::ofstream out(path, std::ios::trunc);
   if (!out) fail(path, "cannot be created");
   out << words.size() << ' ' << vectors.rows() << '\n';
   char buf[32];
   for (std::size_t i = 0; i < words.size(); ++i) {
     if (words[i].empty() || words[i].find_first_of(" \t\n\r") != std::string::npos)
-      throw std::invalid_argument("save_word2vec_text('" + path + "'): word " + std::to_string(i) + " ('" + words[i] +
-                                  "') is empty or holds whitespace");
+      throw std::invalid_argument("save_word2vec_text('" + path + "'): word " + std::to_string(i) + " ('" +
+                                  words[i] + "') is empty or holds whitespace");
     out << words[i];
     for (Eigen::Index j = 0; j < vectors.rows(); ++j) {
       const auto [p, ec] = std::to_chars(buf, buf + sizeof(buf), vectors(j, static_cast<Eigen::Index>(i)));
@@ -311,7 +323,8 @@ void save_word2vec_text(const std::string& path, const std::vector<std::string>&
   if (!out) fail(path, "could not be written completely");
 }
 
-Eigen::MatrixXf align_to_vocab(const Word2VecText& w2v, const Vocabulary& vocab, const EmbeddingLoadOptions& options) {
+Eigen::MatrixXf align_to_vocab(const Word2VecText& w2v, const Vocabulary& vocab,
+                               const EmbeddingLoadOptions& options) {
   const Eigen::Index dim = w2v.vectors.rows();
   Eigen::MatrixXf out = Eigen::MatrixXf::Zero(dim, vocab.size());
   std::vector<char> filled(static_cast<std::size_t>(vocab.size()), 0);
@@ -336,13 +349,15 @@ Eigen::MatrixXf align_to_vocab(const Word2VecText& w2v, const Vocabulary& vocab,
         names += (i ? ", '" : "'") + vocab.token(missing[i]) + "'";
       throw std::runtime_error("word2vec vectors: " + std::to_string(missing.size()) + " of " +
                                std::to_string(vocab.size()) + " vocabulary tokens have no vector (" + names +
-                               (missing.size() > 5 ? ", ..." : "") + "); choose a zero or random fill to accept this");
+                               (missing.size() > 5 ? ", ..." : "") +
+                               "); choose a zero or random fill to accept this");
     }
     case MissingTokenPolicy::kZero:
       break;
     case MissingTokenPolicy::kRandom: {
       std::mt19937_64 rng(options.seed);
-      std::uniform_real_distribution<float> u(-0.5f / static_cast<float>(dim), 0.5f / static_cast<float>(dim));
+      std::uniform_real_distribution<float> u(-0.5f / static_cast<float>(dim),
+                                              0.5f / static_cast<float>(dim));
       for (int id : missing)
         for (Eigen::Index j = 0; j < dim; ++j) out(j, id) = u(rng);
       break;
@@ -351,12 +366,13 @@ Eigen::MatrixXf align_to_vocab(const Word2VecText& w2v, const Vocabulary& vocab,
   return out;
 }
 
-Eigen::MatrixXf load_embeddings(const std::string& path, const Vocabulary& vocab, const EmbeddingLoadOptions& options) {
+Eigen::MatrixXf load_embeddings(const std::string& path, const Vocabulary& vocab,
+                                const EmbeddingLoadOptions& options) {
   if (path.size() >= 4 && path.compare(path.size() - 4, 4, ".npy") == 0) {
     Eigen::MatrixXf m = load_npy_matrix(path);
     if (m.cols() != vocab.size())
-      fail(path, "has " + std::to_string(m.cols()) + " rows but the vocabulary has " + std::to_string(vocab.size()) +
-                     " tokens (row i must be the vector of token id i)");
+      fail(path, "has " + std::to_string(m.cols()) + " rows but the vocabulary has " +
+                     std::to_string(vocab.size()) + " tokens (row i must be the vector of token id i)");
     return m;
   }
   return align_to_vocab(load_word2vec_text(path), vocab, options);

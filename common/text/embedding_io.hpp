@@ -50,7 +50,8 @@ struct EmbeddingLoadOptions {
 
 // (dim, vocab.size()): the word2vec vectors placed at their tokens' ids. Words that are not in
 // the vocabulary are ignored.
-Eigen::MatrixXf align_to_vocab(const Word2VecText& w2v, const Vocabulary& vocab, const EmbeddingLoadOptions& options = {});
+Eigen::MatrixXf align_to_vocab(const Word2VecText& w2v, const Vocabulary& vocab,
+                               const EmbeddingLoadOptions& options = {});
 
 // Loads the embeddings of `vocab` from a .npy (by extension; the row count must equal
 // vocab.size()) or a word2vec text file (anything else). Returns (dim, vocab.size()).

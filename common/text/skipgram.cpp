@@ -58,10 +58,11 @@ Eigen::MatrixXf train_skipgram(const std::vector<std::vector<int>>& sentences, i
     }
 
   Rng rng(o.seed);
-  Eigen::MatrixXf w_in(o.dim, vocab_size);   // (dim, V) input vectors: the embeddings
+  Eigen::MatrixXf w_in(o.dim, vocab_size);                           // (dim, V) input vectors: the embeddings
   Eigen::MatrixXf w_out = Eigen::MatrixXf::Zero(o.dim, vocab_size);  // (dim, V) output vectors
   const float init = 0.5f / static_cast<float>(o.dim);
-  for (Eigen::Index i = 0; i < w_in.size(); ++i) w_in.data()[i] = static_cast<float>((rng.uniform() * 2 - 1) * init);
+  for (Eigen::Index i = 0; i < w_in.size(); ++i)
+    w_in.data()[i] = static_cast<float>((rng.uniform() * 2 - 1) * init);
   if (total == 0 || o.epochs == 0) return w_in;
 
   // Negative sampling from unigram^0.75, by binary search on the cumulative distribution.
@@ -88,7 +89,9 @@ Eigen::MatrixXf train_skipgram(const std::vector<std::vector<int>>& sentences, i
   double processed = 0;
   Eigen::VectorXf grad_in(o.dim);  // (dim) accumulated gradient of one input vector
   std::optional<ProgressBar> bar;
-  if (o.show_progress) bar.emplace("skip-gram", static_cast<std::int64_t>(o.epochs) * static_cast<std::int64_t>(sentences.size()));
+  if (o.show_progress)
+    bar.emplace("skip-gram",
+                static_cast<std::int64_t>(o.epochs) * static_cast<std::int64_t>(sentences.size()));
   std::vector<int> kept;
   for (int epoch = 0; epoch < o.epochs; ++epoch) {
     for (const std::vector<int>& sentence : sentences) {
@@ -137,8 +140,8 @@ Eigen::MatrixXf train_skipgram(const std::vector<std::vector<int>>& sentences, i
   return w_in;
 }
 
-Eigen::MatrixXf train_skipgram(const std::vector<std::vector<int>>& sentences, int vocab_size, int dim, int window,
-                               int negatives, int epochs, std::uint64_t seed) {
+Eigen::MatrixXf train_skipgram(const std::vector<std::vector<int>>& sentences, int vocab_size, int dim,
+                               int window, int negatives, int epochs, std::uint64_t seed) {
   SkipGramOptions o;
   o.dim = dim;
   o.window = window;

@@ -33,8 +33,8 @@ struct SkipGramOptions {
 // small random initial vector. Throws std::invalid_argument on a bad option or an id out of range.
 Eigen::MatrixXf train_skipgram(const std::vector<std::vector<int>>& sentences, int vocab_size,
                                const SkipGramOptions& options = {});
-Eigen::MatrixXf train_skipgram(const std::vector<std::vector<int>>& sentences, int vocab_size, int dim, int window,
-                               int negatives, int epochs, std::uint64_t seed);
+Eigen::MatrixXf train_skipgram(const std::vector<std::vector<int>>& sentences, int vocab_size, int dim,
+                               int window, int negatives, int epochs, std::uint64_t seed);
 
 // Encodes `sentences` with `tokenizer`, wraps each in [CLS] ... [SEP] (so the decoder's begin and
 // end tokens get vectors too) and trains. Returns (dim, tokenizer.vocab().size()).

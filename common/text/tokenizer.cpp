@@ -81,7 +81,8 @@ std::vector<std::string> BasicTokenizer::tokenize(std::string_view text) const {
 // ---------------------------------------------------------------------------------------------
 // WordpieceTokenizer
 
-WordpieceTokenizer::WordpieceTokenizer(const Vocabulary& vocab, std::string unk_token, int max_input_chars_per_word)
+WordpieceTokenizer::WordpieceTokenizer(const Vocabulary& vocab, std::string unk_token,
+                                       int max_input_chars_per_word)
     : vocab_(&vocab), unk_token_(std::move(unk_token)), max_chars_(max_input_chars_per_word) {
   if (max_chars_ < 1)
     throw std::invalid_argument("WordpieceTokenizer: max_input_chars_per_word must be >= 1, got " +
@@ -103,7 +104,8 @@ void WordpieceTokenizer::tokenize_word(std::string_view word, std::vector<std::s
     out.push_back(unk_token_);
     if (ids) {
       if (unk_id_ < 0)
-        throw std::out_of_range("WordpieceTokenizer: the vocabulary has no unknown token '" + unk_token_ + "'");
+        throw std::out_of_range("WordpieceTokenizer: the vocabulary has no unknown token '" + unk_token_ +
+                                "'");
       ids->push_back(unk_id_);
     }
   };
@@ -136,7 +138,8 @@ void WordpieceTokenizer::tokenize_word(std::string_view word, std::vector<std::s
 
 std::vector<std::string> WordpieceTokenizer::tokenize(std::string_view text) const {
   std::vector<std::string> out;
-  for (const std::u32string& w : whitespace_split(utf8_decode(text))) tokenize_word(utf8_encode(w), out, nullptr);
+  for (const std::u32string& w : whitespace_split(utf8_decode(text)))
+    tokenize_word(utf8_encode(w), out, nullptr);
   return out;
 }
 
@@ -224,8 +227,8 @@ std::string detokenize(const std::vector<std::string>& tokens, const DetokenizeO
     const std::u32string cp = utf8_decode(w);
     return !cp.empty() && !(cp.size() == 1 && is_bert_punctuation(cp[0]));
   };
-  static constexpr std::string_view closing[] = {".", ",", "!", "?", ";", ":", "%", ")", "]", "}",
-                                                 "\u2026", "\u201d", "\u2019"};
+  static constexpr std::string_view closing[] = {".", ",", "!", "?",      ";",      ":",     "%",
+                                                 ")", "]", "}", "\u2026", "\u201d", "\u2019"};
   static constexpr std::string_view opening[] = {"(", "[", "{", "\u00bf", "\u00a1", "$", "#", "@", "\u201c"};
   static constexpr std::string_view infix[] = {"'", "\u2019", "-", "/", "&", "_"};
   static constexpr std::string_view numeric_infix[] = {".", ",", ":"};

@@ -13,7 +13,6 @@ namespace {
 
 constexpr int kUnicodeMajor = 14, kUnicodeMinor = 0;
 
-
 // The general category as Unicode 14.0 (Python 3.11's unicodedata, which made the reference
 // files) sees it: characters that ICU knows but that were first assigned later are unassigned.
 int8_t char_type(char32_t c) {
@@ -31,14 +30,16 @@ bool all_ascii(std::u32string_view s) {
 }
 
 icu::UnicodeString to_icu(std::u32string_view s) {
-  return icu::UnicodeString::fromUTF32(reinterpret_cast<const UChar32*>(s.data()), static_cast<int32_t>(s.size()));
+  return icu::UnicodeString::fromUTF32(reinterpret_cast<const UChar32*>(s.data()),
+                                       static_cast<int32_t>(s.size()));
 }
 
 std::u32string from_icu(const icu::UnicodeString& s, const char* what) {
   std::u32string out(static_cast<std::size_t>(s.countChar32()), U'\0');
   UErrorCode err = U_ZERO_ERROR;
   const int32_t n = s.toUTF32(reinterpret_cast<UChar32*>(out.data()), static_cast<int32_t>(out.size()), err);
-  if (U_FAILURE(err)) throw std::runtime_error(std::string(what) + ": ICU UTF-32 conversion failed: " + u_errorName(err));
+  if (U_FAILURE(err))
+    throw std::runtime_error(std::string(what) + ": ICU UTF-32 conversion failed: " + u_errorName(err));
   out.resize(static_cast<std::size_t>(n));
   return out;
 }
@@ -107,7 +108,8 @@ void utf8_append(std::string& out, char32_t c) {
     out.push_back(static_cast<char>(0x80 | (c & 0x3F)));
   } else if (c < 0x10000) {
     if (c >= 0xD800 && c <= 0xDFFF)
-      throw std::invalid_argument("utf8_encode: surrogate code point U+" + std::to_string(c) + " cannot be encoded");
+      throw std::invalid_argument("utf8_encode: surrogate code point U+" + std::to_string(c) +
+                                  " cannot be encoded");
     out.push_back(static_cast<char>(0xE0 | (c >> 12)));
     out.push_back(static_cast<char>(0x80 | ((c >> 6) & 0x3F)));
     out.push_back(static_cast<char>(0x80 | (c & 0x3F)));
@@ -143,7 +145,8 @@ bool is_bert_control(char32_t c) {
 }
 
 bool is_bert_punctuation(char32_t c) {
-  if ((c >= 33 && c <= 47) || (c >= 58 && c <= 64) || (c >= 91 && c <= 96) || (c >= 123 && c <= 126)) return true;
+  if ((c >= 33 && c <= 47) || (c >= 58 && c <= 64) || (c >= 91 && c <= 96) || (c >= 123 && c <= 126))
+    return true;
   if (c < 0x80) return false;
   switch (char_type(c)) {
     case U_DASH_PUNCTUATION:
@@ -174,9 +177,7 @@ bool is_python_space(char32_t c) {
   return bidi == U_WHITE_SPACE_NEUTRAL || bidi == U_BLOCK_SEPARATOR || bidi == U_SEGMENT_SEPARATOR;
 }
 
-bool is_nonspacing_mark(char32_t c) {
-  return c >= 0x300 && char_type(c) == U_NON_SPACING_MARK;
-}
+bool is_nonspacing_mark(char32_t c) { return c >= 0x300 && char_type(c) == U_NON_SPACING_MARK; }
 
 std::u32string to_lower(std::u32string_view text) {
   if (all_ascii(text)) {
@@ -194,9 +195,11 @@ std::u32string strip_accents(std::u32string_view text) {
   if (all_ascii(text)) return std::u32string(text);
   UErrorCode err = U_ZERO_ERROR;
   const icu::Normalizer2* nfd = icu::Normalizer2::getNFDInstance(err);
-  if (U_FAILURE(err)) throw std::runtime_error(std::string("strip_accents: ICU NFD is unavailable: ") + u_errorName(err));
+  if (U_FAILURE(err))
+    throw std::runtime_error(std::string("strip_accents: ICU NFD is unavailable: ") + u_errorName(err));
   const icu::UnicodeString normalized = nfd->normalize(to_icu(text), err);
-  if (U_FAILURE(err)) throw std::runtime_error(std::string("strip_accents: ICU NFD failed: ") + u_errorName(err));
+  if (U_FAILURE(err))
+    throw std::runtime_error(std::string("strip_accents: ICU NFD failed: ") + u_errorName(err));
   std::u32string out = from_icu(normalized, "strip_accents");
   std::erase_if(out, [](char32_t c) { return is_nonspacing_mark(c); });
   return out;

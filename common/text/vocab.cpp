@@ -27,7 +27,8 @@ Vocabulary::Vocabulary(std::vector<std::string> tokens) : tokens_(std::move(toke
       ++duplicates_;
     }
     std::string_view t = tokens_[i];
-    if (t.starts_with(kContinuationPrefix)) continuation_ids_[std::string(t.substr(kContinuationPrefix.size()))] = id;
+    if (t.starts_with(kContinuationPrefix))
+      continuation_ids_[std::string(t.substr(kContinuationPrefix.size()))] = id;
   }
 }
 
@@ -42,7 +43,8 @@ Vocabulary Vocabulary::parse(std::string_view text, const std::string& source) {
   }
   Vocabulary v(std::move(tokens));
   if (v.duplicates_ > 0)
-    log::warn(source, ": vocabulary has ", v.duplicates_, " duplicated token(s); the last line of each wins, as in BERT");
+    log::warn(source, ": vocabulary has ", v.duplicates_,
+              " duplicated token(s); the last line of each wins, as in BERT");
   return v;
 }
 
@@ -85,8 +87,8 @@ std::optional<int> Vocabulary::find_continuation(std::string_view suffix) const 
 
 int Vocabulary::id(std::string_view token) const {
   if (auto id = find(token)) return *id;
-  throw std::out_of_range("token '" + std::string(token) + "' is not in the vocabulary (" + std::to_string(size()) +
-                          " tokens)");
+  throw std::out_of_range("token '" + std::string(token) + "' is not in the vocabulary (" +
+                          std::to_string(size()) + " tokens)");
 }
 
 const std::string& Vocabulary::token(int id) const {
@@ -105,8 +107,8 @@ bool is_special_token(std::string_view token) {
 SpecialIds special_ids(const Vocabulary& vocab) {
   auto get = [&](std::string_view t) {
     if (auto id = vocab.find(t)) return *id;
-    throw std::invalid_argument("the vocabulary (" + std::to_string(vocab.size()) + " tokens) has no special token " +
-                                std::string(t));
+    throw std::invalid_argument("the vocabulary (" + std::to_string(vocab.size()) +
+                                " tokens) has no special token " + std::string(t));
   };
   SpecialIds ids;
   ids.pad = get(kPadToken);

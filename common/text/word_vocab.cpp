@@ -10,10 +10,13 @@ namespace aben::text {
 
 Vocabulary build_word_vocab(const std::vector<std::string>& sentences, const WordVocabOptions& options) {
   if (options.min_count < 1)
-    throw std::invalid_argument("build_word_vocab: min_count must be >= 1, got " + std::to_string(options.min_count));
-  if (options.max_size < 0 || (options.max_size > 0 && options.max_size < static_cast<int>(kSpecialTokens.size())))
-    throw std::invalid_argument("build_word_vocab: max_size must be 0 (no limit) or >= " +
-                                std::to_string(kSpecialTokens.size()) + ", got " + std::to_string(options.max_size));
+    throw std::invalid_argument("build_word_vocab: min_count must be >= 1, got " +
+                                std::to_string(options.min_count));
+  if (options.max_size < 0 ||
+      (options.max_size > 0 && options.max_size < static_cast<int>(kSpecialTokens.size())))
+    throw std::invalid_argument(
+        "build_word_vocab: max_size must be 0 (no limit) or >= " + std::to_string(kSpecialTokens.size()) +
+        ", got " + std::to_string(options.max_size));
   std::vector<std::pair<std::string, std::int64_t>> words;
   for (auto& [w, c] : count_words(sentences, options.do_lower_case))
     if (c >= options.min_count && !is_special_token(w)) words.emplace_back(w, c);

@@ -44,7 +44,8 @@ class Trainer {
       kept.emplace_back(std::move(cps), count);
     }
     for (char32_t c : alphabet) add_token(utf8_encode(std::u32string(1, c)));
-    for (char32_t c : alphabet) add_token(std::string(kContinuationPrefix) + utf8_encode(std::u32string(1, c)));
+    for (char32_t c : alphabet)
+      add_token(std::string(kContinuationPrefix) + utf8_encode(std::u32string(1, c)));
     for (auto& [cps, count] : kept) {
       Word w;
       w.count = count;
@@ -122,7 +123,8 @@ class Trainer {
     const std::string& a1 = tokens_[static_cast<std::size_t>(key_first(ka))];
     const std::string& b1 = tokens_[static_cast<std::size_t>(key_first(kb))];
     if (a1 != b1) return a1 < b1;
-    return tokens_[static_cast<std::size_t>(key_second(ka))] < tokens_[static_cast<std::size_t>(key_second(kb))];
+    return tokens_[static_cast<std::size_t>(key_second(ka))] <
+           tokens_[static_cast<std::size_t>(key_second(kb))];
   }
 
   std::optional<std::uint64_t> best_pair() const {
@@ -170,7 +172,7 @@ class Trainer {
   }
 
   WordpieceTrainerOptions options_;
-  std::vector<std::string> tokens_;         // (vocab) id -> token
+  std::vector<std::string> tokens_;  // (vocab) id -> token
   std::unordered_map<std::string, int> ids_;
   std::vector<std::int64_t> token_counts_;  // (vocab) occurrences in the current segmentation
   std::vector<Word> words_;
@@ -180,7 +182,8 @@ class Trainer {
 
 }  // namespace
 
-std::map<std::string, std::int64_t> count_words(const std::vector<std::string>& sentences, bool do_lower_case) {
+std::map<std::string, std::int64_t> count_words(const std::vector<std::string>& sentences,
+                                                bool do_lower_case) {
   const BasicTokenizer basic(do_lower_case);
   std::map<std::string, std::int64_t> counts;
   for (const std::string& s : sentences)
@@ -191,7 +194,8 @@ std::map<std::string, std::int64_t> count_words(const std::vector<std::string>& 
 Vocabulary train_wordpiece_from_counts(const std::map<std::string, std::int64_t>& word_counts,
                                        const WordpieceTrainerOptions& options) {
   if (options.vocab_size < 1)
-    throw std::invalid_argument("train_wordpiece: vocab_size must be >= 1, got " + std::to_string(options.vocab_size));
+    throw std::invalid_argument("train_wordpiece: vocab_size must be >= 1, got " +
+                                std::to_string(options.vocab_size));
   if (options.min_word_count < 1)
     throw std::invalid_argument("train_wordpiece: min_word_count must be >= 1, got " +
                                 std::to_string(options.min_word_count));
@@ -203,7 +207,8 @@ Vocabulary train_wordpiece_from_counts(const std::map<std::string, std::int64_t>
   return Trainer(word_counts, options).run();
 }
 
-Vocabulary train_wordpiece(const std::vector<std::string>& sentences, const WordpieceTrainerOptions& options) {
+Vocabulary train_wordpiece(const std::vector<std::string>& sentences,
+                           const WordpieceTrainerOptions& options) {
   return train_wordpiece_from_counts(count_words(sentences, options.do_lower_case), options);
 }
 

@@ -24,19 +24,21 @@
 namespace aben::text {
 
 struct WordpieceTrainerOptions {
-  int vocab_size = 2000;        // target size, special tokens and alphabet included
+  int vocab_size = 2000;            // target size, special tokens and alphabet included
   std::int64_t min_word_count = 1;  // words seen fewer times are ignored
-  bool do_lower_case = true;    // the BasicTokenizer setting the vocabulary will be used with
-  int max_word_chars = 100;     // longer words are ignored (the tokenizer makes them [UNK] anyway)
-  bool show_progress = false;   // a progress bar on stderr over the merges
+  bool do_lower_case = true;        // the BasicTokenizer setting the vocabulary will be used with
+  int max_word_chars = 100;         // longer words are ignored (the tokenizer makes them [UNK] anyway)
+  bool show_progress = false;       // a progress bar on stderr over the merges
 };
 
 // Word -> count, after BasicTokenizer(do_lower_case).
-std::map<std::string, std::int64_t> count_words(const std::vector<std::string>& sentences, bool do_lower_case = true);
+std::map<std::string, std::int64_t> count_words(const std::vector<std::string>& sentences,
+                                                bool do_lower_case = true);
 
 // Throws std::invalid_argument when vocab_size < 1 or min_word_count < 1. When the special tokens
 // and the alphabet alone exceed vocab_size, they are all kept (a warning is logged).
-Vocabulary train_wordpiece(const std::vector<std::string>& sentences, const WordpieceTrainerOptions& options = {});
+Vocabulary train_wordpiece(const std::vector<std::string>& sentences,
+                           const WordpieceTrainerOptions& options = {});
 Vocabulary train_wordpiece_from_counts(const std::map<std::string, std::int64_t>& word_counts,
                                        const WordpieceTrainerOptions& options = {});
 

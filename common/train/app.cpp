@@ -1,9 +1,8 @@
 #include "aben/train/app.hpp"
 
-#include <opencv2/imgproc.hpp>
-
 #include <fstream>
 #include <map>
+#include <opencv2/imgproc.hpp>
 
 #include "aben/sim/referential.hpp"
 #include "aben/train/history.hpp"
@@ -22,8 +21,8 @@ TrainSummary run_train_command(const TrainCommand& command) {
   Trainer trainer(ds, features, command.train);
   const TrainSummary s = trainer.run();
   log::info("training: done, ", s.last_epoch, " epochs; best epoch ", s.best_epoch, " (by ",
-            trainer.options().select, "): validation METEOR ", s.best_meteor, ", referential ", s.best_referential,
-            " -> ", s.best_checkpoint.string());
+            trainer.options().select, "): validation METEOR ", s.best_meteor, ", referential ",
+            s.best_referential, " -> ", s.best_checkpoint.string());
   return s;
 }
 
@@ -60,7 +59,6 @@ void check_backbone(const ModelBundle& m, const FeatureTable& f, const fs::path&
                              m.backbone_id + ", but --backbone gives " + f.backbone_id);
 }
 
-
 }  // namespace
 
 EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
@@ -71,7 +69,8 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   BatchMaker batches(ds, features);
   const auto samples = split_samples(ds, c.split);
   if (samples.empty())
-    throw std::invalid_argument(std::string("evaluate: the data set has no ") + data::split_name(c.split) + " samples");
+    throw std::invalid_argument(std::string("evaluate: the data set has no ") + data::split_name(c.split) +
+                                " samples");
   DecodeRun run;
   run.decode = c.decode;
   run.batch_size = c.batch_size;
@@ -92,7 +91,8 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   j["model"] = c.model.string();
   j["split"] = data::split_name(c.split);
   j["beam_width"] = c.decode.beam_width;
-  j["unended"] = std::count_if(preds.begin(), preds.end(), [](const Prediction& p) { return !p.generation.ended; });
+  j["unended"] =
+      std::count_if(preds.begin(), preds.end(), [](const Prediction& p) { return !p.generation.ended; });
   write_file_atomically(r.scores, j.dump(2) + "\n");
   return r;
 }
@@ -117,7 +117,8 @@ AttentionFigureInput figure_input(const data::Dataset& ds, const Prediction& p, 
   in.title = s.id + " (" + data::split_name(s.split) + ")  target: " + s.target_colour + " " + s.target_kind +
              ", source: " + s.source_finish + " " + s.source_kind;
   if (p.referential)
-    in.note = std::string("referential check: ") + (*p.referential ? "pass" : "fail") + " (" + p.referential_reason + ")";
+    in.note = std::string("referential check: ") + (*p.referential ? "pass" : "fail") + " (" +
+              p.referential_reason + ")";
   return in;
 }
 
@@ -135,7 +136,8 @@ std::vector<fs::path> run_viz_command(const VizCommand& c) {
     for (std::size_t i = 0; i < ds.samples().size(); ++i) by_id[ds.samples()[i].id] = i;
     for (const auto& id : c.sample_ids) {
       const auto it = by_id.find(id);
-      if (it == by_id.end()) throw std::invalid_argument("aben-viz: no sample \"" + id + "\" in " + c.data_dir.string());
+      if (it == by_id.end())
+        throw std::invalid_argument("aben-viz: no sample \"" + id + "\" in " + c.data_dir.string());
       samples.push_back(it->second);
     }
   } else {
@@ -143,7 +145,8 @@ std::vector<fs::path> run_viz_command(const VizCommand& c) {
     if (samples.size() > static_cast<std::size_t>(std::max(c.count, 1)))
       samples.resize(static_cast<std::size_t>(std::max(c.count, 1)));
     if (samples.empty())
-      throw std::invalid_argument(std::string("aben-viz: the data set has no ") + data::split_name(c.split) + " samples");
+      throw std::invalid_argument(std::string("aben-viz: the data set has no ") + data::split_name(c.split) +
+                                  " samples");
   }
   DecodeRun run;
   run.decode = c.decode;
@@ -161,7 +164,8 @@ std::vector<fs::path> run_viz_command(const VizCommand& c) {
   std::vector<fs::path> written;
   for (const auto& p : preds) {
     const fs::path path = single ? c.out : c.out / (p.id + ".png");
-    save_png(path, posterize(draw_attention_figure(figure_input(ds, p, *m.codec), c.figure), c.posterize_bits));
+    save_png(path,
+             posterize(draw_attention_figure(figure_input(ds, p, *m.codec), c.figure), c.posterize_bits));
     written.push_back(path);
   }
   return written;

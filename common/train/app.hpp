@@ -41,17 +41,19 @@ TrainSummary run_train_command(const TrainCommand& command);
 // Redraws a run's loss plot (Fig. 4) from its train_log.csv into `png`: the epoch `select`
 // keeps is marked, and where self-critical training starts (the first epoch with a reward).
 // Throws std::runtime_error naming the file when the CSV cannot be read or the PNG written.
-void run_plot_command(const std::filesystem::path& csv, const std::filesystem::path& png, const std::string& select);
+void run_plot_command(const std::filesystem::path& csv, const std::filesystem::path& png,
+                      const std::string& select);
 
 struct EvaluateCommand {
-  std::filesystem::path model;     // a model file (best.ckpt, models/aben-cpu.ckpt)
+  std::filesystem::path model;  // a model file (best.ckpt, models/aben-cpu.ckpt)
   std::filesystem::path data_dir;
   FeatureSourceOptions features;
   data::Split split = data::Split::kTest;
   model::DecodeOptions decode{model::kDefaultToolBeamWidth};
   int batch_size = 64;
-  std::filesystem::path predictions;  // JSONL; default <model stem>_<split>_predictions.jsonl beside the model
-  std::filesystem::path scores;       // JSON;  default <model stem>_<split>_scores.json
+  std::filesystem::path
+      predictions;               // JSONL; default <model stem>_<split>_predictions.jsonl beside the model
+  std::filesystem::path scores;  // JSON;  default <model stem>_<split>_scores.json
   bool progress = true;
 };
 struct EvaluateResult {
@@ -71,12 +73,12 @@ ModelBundle load_model_bundle(const std::filesystem::path& path);
 struct VizCommand {
   std::filesystem::path model, data_dir, out;
   FeatureSourceOptions features;
-  std::vector<std::string> sample_ids;   // empty: the first `count` samples of `split`
+  std::vector<std::string> sample_ids;  // empty: the first `count` samples of `split`
   data::Split split = data::Split::kTest;
   int count = 1;
   model::DecodeOptions decode{model::kDefaultToolBeamWidth};
   AttentionFigureOptions figure;
-  int posterize_bits = 8;                // < 8: posterize() before writing (small PNGs for docs)
+  int posterize_bits = 8;  // < 8: posterize() before writing (small PNGs for docs)
 };
 // Writes one PNG per sample (out is a file for one sample, else a folder of <id>.png). Returns
 // the paths written.

@@ -1,12 +1,11 @@
 #include "aben/train/attention_figure.hpp"
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <stdexcept>
 
@@ -23,7 +22,8 @@ cv::Size text_size(const std::string& s, double scale, int thickness = 1) {
   return cv::getTextSize(s, kFont, scale, thickness, &base);
 }
 
-void text(cv::Mat& img, const std::string& s, cv::Point at, double scale, const cv::Scalar& colour, int thickness = 1) {
+void text(cv::Mat& img, const std::string& s, cv::Point at, double scale, const cv::Scalar& colour,
+          int thickness = 1) {
   cv::putText(img, s, at, kFont, scale, colour, thickness, cv::LINE_AA);
 }
 
@@ -150,7 +150,8 @@ cv::Mat draw_attention_figure(const AttentionFigureInput& in, const AttentionFig
       throw std::invalid_argument("attention figure: visual_attention has " +
                                   std::to_string(in.visual_attention.cols()) + " columns for " +
                                   std::to_string(steps) + " steps");
-    if (in.map_h <= 0 || in.map_w <= 0 || in.visual_attention.rows() != static_cast<Eigen::Index>(in.map_h) * in.map_w)
+    if (in.map_h <= 0 || in.map_w <= 0 ||
+        in.visual_attention.rows() != static_cast<Eigen::Index>(in.map_h) * in.map_w)
       throw std::invalid_argument("attention figure: visual_attention has " +
                                   std::to_string(in.visual_attention.rows()) + " rows, map is " +
                                   std::to_string(in.map_h) + "x" + std::to_string(in.map_w));
@@ -162,8 +163,9 @@ cv::Mat draw_attention_figure(const AttentionFigureInput& in, const AttentionFig
   const auto check_steps = [&](const std::vector<int>& s, const char* field) {
     for (int k : s)
       if (k < 0 || k >= steps)
-        throw std::invalid_argument(std::string("attention figure: ") + field + " has step " + std::to_string(k) +
-                                    ", the sentence has " + std::to_string(steps) + " steps");
+        throw std::invalid_argument(std::string("attention figure: ") + field + " has step " +
+                                    std::to_string(k) + ", the sentence has " + std::to_string(steps) +
+                                    " steps");
   };
   check_steps(opt.visual_steps, "visual_steps");
   check_steps(opt.linguistic_steps, "linguistic_steps");
@@ -182,8 +184,8 @@ cv::Mat draw_attention_figure(const AttentionFigureInput& in, const AttentionFig
   scene.image.copyTo(img(cv::Rect(0, title_h, half, panel_h)));
 
   // VAB panels (2 x 2).
-  const std::vector<int> vsteps = opt.visual_steps.empty() ? default_visual_steps(static_cast<int>(steps))
-                                                           : opt.visual_steps;
+  const std::vector<int> vsteps =
+      opt.visual_steps.empty() ? default_visual_steps(static_cast<int>(steps)) : opt.visual_steps;
   const int pw = (W - half) / 2, ph = panel_h / 2;
   for (int i = 0; i < 4; ++i) {
     const cv::Rect where(half + (i % 2) * pw, title_h + (i / 2) * ph, pw, ph);
@@ -207,11 +209,13 @@ cv::Mat draw_attention_figure(const AttentionFigureInput& in, const AttentionFig
       cv::rectangle(small.image, scaled_box(in.target, small), kGreen, 1, cv::LINE_AA);
       char range[64];
       std::snprintf(range, sizeof range, "  [%.2f..%.2f]", lo, hi);
-      caption_bar(small.image, "VAB step " + std::to_string(k + 1) + ": \"" +
-                                   in.step_tokens[static_cast<std::size_t>(k)] + "\"" + range,
+      caption_bar(small.image,
+                  "VAB step " + std::to_string(k + 1) + ": \"" + in.step_tokens[static_cast<std::size_t>(k)] +
+                      "\"" + range,
                   0.45);
     } else {
-      caption_bar(small.image, in.visual_attention.size() > 0 ? "(no further step)" : "(no visual attention)", 0.45);
+      caption_bar(small.image, in.visual_attention.size() > 0 ? "(no further step)" : "(no visual attention)",
+                  0.45);
     }
     small.image.copyTo(img(where));
     cv::rectangle(img, where, kWhite, 1);
@@ -225,7 +229,8 @@ cv::Mat draw_attention_figure(const AttentionFigureInput& in, const AttentionFig
     y += 22;
   }
   for (std::size_t r = 0; r < in.references.size() && r < 3; ++r) {
-    text(img, fit("reference " + std::to_string(r + 1) + ": " + in.references[r], W - 20, ts), {10, y}, ts, kBlack);
+    text(img, fit("reference " + std::to_string(r + 1) + ": " + in.references[r], W - 20, ts), {10, y}, ts,
+         kBlack);
     y += 22;
   }
   if (!in.note.empty()) {
@@ -236,11 +241,13 @@ cv::Mat draw_attention_figure(const AttentionFigureInput& in, const AttentionFig
   // LAB rows.
   if (in.linguistic_attention.size() > 0) {
     const int n = static_cast<int>(in.linguistic_attention.rows());
-    const std::vector<int> lsteps =
-        opt.linguistic_steps.empty() ? default_linguistic_steps(in.linguistic_attention) : opt.linguistic_steps;
+    const std::vector<int> lsteps = opt.linguistic_steps.empty()
+                                        ? default_linguistic_steps(in.linguistic_attention)
+                                        : opt.linguistic_steps;
     y += 6;
-    text(img, "LAB: weights a_k over the " + std::to_string(n) +
-                  " preceding subwords (number = a_k, shade relative within the row) -> predicted subword (red)",
+    text(img,
+         "LAB: weights a_k over the " + std::to_string(n) +
+             " preceding subwords (number = a_k, shade relative within the row) -> predicted subword (red)",
          {10, y}, 0.45, kGray);
     y += 10;
     const int pred_w = 150, gap = 30;
@@ -277,7 +284,8 @@ cv::Mat draw_attention_figure(const AttentionFigureInput& in, const AttentionFig
 }
 
 cv::Mat posterize(const cv::Mat& bgr, int bits) {
-  if (bits < 1 || bits > 8) throw std::invalid_argument("posterize: bits must be in [1, 8], got " + std::to_string(bits));
+  if (bits < 1 || bits > 8)
+    throw std::invalid_argument("posterize: bits must be in [1, 8], got " + std::to_string(bits));
   if (bits == 8) return bgr.clone();
   cv::Mat lut(1, 256, CV_8U);
   const int mask = (0xFF << (8 - bits)) & 0xFF, half = 1 << (7 - bits);

@@ -9,9 +9,8 @@
 //     frame, as in Fig. 6.
 // Inputs are plain matrices so the drawing does not depend on how they were produced.
 #include <Eigen/Core>
-#include <opencv2/core.hpp>
-
 #include <filesystem>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -20,22 +19,22 @@
 namespace aben::train {
 
 struct AttentionFigureInput {
-  cv::Mat scene_bgr;                       // CV_8UC3, any size
-  Box target, source;                      // in scene pixels
-  std::vector<std::string> step_tokens;    // subword emitted at each step (the last may be "[SEP]")
-  std::string generated;                   // the generated sentence as text
+  cv::Mat scene_bgr;                     // CV_8UC3, any size
+  Box target, source;                    // in scene pixels
+  std::vector<std::string> step_tokens;  // subword emitted at each step (the last may be "[SEP]")
+  std::string generated;                 // the generated sentence as text
   std::vector<std::string> references;
-  Eigen::MatrixXf visual_attention;        // (map_h*map_w, steps): VAB map per step (column y*map_w + x)
+  Eigen::MatrixXf visual_attention;  // (map_h*map_w, steps): VAB map per step (column y*map_w + x)
   int map_h = 0, map_w = 0;
-  Eigen::MatrixXf linguistic_attention;    // (N, steps): LAB weights per step, row N-1 = the most recent
-  std::string title;                       // e.g. the sample id
-  std::string note;                        // one gray line under the references (e.g. the referential check)
+  Eigen::MatrixXf linguistic_attention;  // (N, steps): LAB weights per step, row N-1 = the most recent
+  std::string title;                     // e.g. the sample id
+  std::string note;                      // one gray line under the references (e.g. the referential check)
 };
 
 struct AttentionFigureOptions {
-  int width = 1280, height = 900;   // the whole picture; content is laid out inside it
-  double alpha = 0.5;               // opacity of the coloured map over the scene
-  std::vector<int> visual_steps;    // 0-based steps for the four VAB panels; empty: spread over the sentence
+  int width = 1280, height = 900;  // the whole picture; content is laid out inside it
+  double alpha = 0.5;              // opacity of the coloured map over the scene
+  std::vector<int> visual_steps;   // 0-based steps for the four VAB panels; empty: spread over the sentence
   std::vector<int> linguistic_steps;  // steps for the LAB rows; empty: the three most peaked
 };
 

@@ -11,8 +11,8 @@ void FeatureTable::validate(std::size_t sample_count) const {
   if (source.cols() != target.cols())
     fail("source has " + std::to_string(source.cols()) + " columns, target " + std::to_string(target.cols()));
   if (scene_index.size() != sample_count)
-    fail("scene_index has " + std::to_string(scene_index.size()) + " entries for " + std::to_string(sample_count) +
-         " samples");
+    fail("scene_index has " + std::to_string(scene_index.size()) + " entries for " +
+         std::to_string(sample_count) + " samples");
   if (map.pixels() <= 0 || scene.cols() % map.pixels() != 0)
     fail("scene has " + std::to_string(scene.cols()) + " columns, not a multiple of the map size " +
          std::to_string(map.h) + "x" + std::to_string(map.w));
@@ -104,12 +104,14 @@ model::AbenBatch<float> BatchMaker::samples(std::span<const std::size_t> idx) co
   return b;
 }
 
-model::AbenBatch<float> BatchMaker::pairs(const std::vector<Pair>& pairs, std::span<const std::size_t> order) const {
+model::AbenBatch<float> BatchMaker::pairs(const std::vector<Pair>& pairs,
+                                          std::span<const std::size_t> order) const {
   std::vector<std::size_t> idx;
   idx.reserve(order.size());
   for (std::size_t o : order) {
     if (o >= pairs.size())
-      throw std::out_of_range("batch: pair index " + std::to_string(o) + " outside " + std::to_string(pairs.size()));
+      throw std::out_of_range("batch: pair index " + std::to_string(o) + " outside " +
+                              std::to_string(pairs.size()));
     idx.push_back(pairs[o].sample);
   }
   model::AbenBatch<float> b = samples(idx);

@@ -12,7 +12,8 @@ SentenceCodec::SentenceCodec(Kind kind, text::Vocabulary vocab, bool lower_case)
     wordpiece_ = std::make_shared<const text::FullTokenizer>(std::move(vocab), lower_case);
 }
 
-SentenceCodec SentenceCodec::from_model(const std::string& tokenizer, const std::vector<std::string>& vocabulary) {
+SentenceCodec SentenceCodec::from_model(const std::string& tokenizer,
+                                        const std::vector<std::string>& vocabulary) {
   if (vocabulary.empty()) throw std::invalid_argument("model file: the vocabulary is empty");
   if (tokenizer == "wordpiece") return SentenceCodec(Kind::kWordPiece, text::Vocabulary(vocabulary));
   if (tokenizer == "word") return SentenceCodec(Kind::kWord, text::Vocabulary(vocabulary));

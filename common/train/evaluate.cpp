@@ -23,8 +23,8 @@ std::vector<Prediction> decode_samples(const model::Aben<float>& model, const Ba
     const std::span<const std::size_t> chunk(samples.data() + first, n);
     auto gens = model.generate(batches.samples(chunk), run.decode);
     if (gens.size() != n)
-      throw std::logic_error("decode: the model returned " + std::to_string(gens.size()) + " generations for " +
-                             std::to_string(n) + " samples");
+      throw std::logic_error("decode: the model returned " + std::to_string(gens.size()) +
+                             " generations for " + std::to_string(n) + " samples");
     for (std::size_t i = 0; i < n; ++i) {
       Prediction p;
       p.sample = chunk[i];
@@ -90,9 +90,8 @@ nlohmann::json EvaluationReport::to_json() const {
   j["ROUGE_L"] = scores.rouge_l;
   j["CIDEr"] = scores.cider;
   j["meteor_variant"] = scores.meteor_variant;
-  j["referential"] = {{"checked", referential_checked},
-                      {"passed", referential_passed},
-                      {"share", referential_share()}};
+  j["referential"] = {
+      {"checked", referential_checked}, {"passed", referential_passed}, {"share", referential_share()}};
   j["distinct"] = {{"images", distinct.images},
                    {"images_all_distinct", distinct.images_distinct},
                    {"image_share", distinct.image_share()},

@@ -2,9 +2,8 @@
 // Decoding a split and scoring it: predictions (JSON lines), BLEU-1..4, ROUGE-L, METEOR, CIDEr
 // (common/metrics, coco-caption scale), the share of instructions that pass the simulator's
 // referential check (common/sim), and whether targets of the same image get different sentences.
-#include <nlohmann/json.hpp>
-
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,11 +17,11 @@
 namespace aben::train {
 
 struct Prediction {
-  std::size_t sample = 0;          // into Dataset::samples()
-  std::string id;                  // sample id
-  std::string text;                // decoded sentence
-  model::Generation generation;    // ids, attention maps
-  std::optional<bool> referential; // the referential check (absent without a scene graph)
+  std::size_t sample = 0;           // into Dataset::samples()
+  std::string id;                   // sample id
+  std::string text;                 // decoded sentence
+  model::Generation generation;     // ids, attention maps
+  std::optional<bool> referential;  // the referential check (absent without a scene graph)
   std::string referential_reason;
 };
 
@@ -39,10 +38,10 @@ std::vector<Prediction> decode_samples(const model::Aben<float>& model, const Ba
                                        const std::vector<std::size_t>& samples, const DecodeRun& run);
 
 struct DistinctStats {
-  std::size_t images = 0;          // images with >= 2 decoded targets
-  std::size_t images_distinct = 0; // ... whose targets all got different sentences
-  std::size_t pairs = 0;           // pairs of targets of the same image
-  std::size_t pairs_distinct = 0;  // ... with different sentences
+  std::size_t images = 0;           // images with >= 2 decoded targets
+  std::size_t images_distinct = 0;  // ... whose targets all got different sentences
+  std::size_t pairs = 0;            // pairs of targets of the same image
+  std::size_t pairs_distinct = 0;   // ... with different sentences
   double image_share() const { return images ? static_cast<double>(images_distinct) / images : 0.0; }
   double pair_share() const { return pairs ? static_cast<double>(pairs_distinct) / pairs : 0.0; }
 };

@@ -1,8 +1,9 @@
 // FeatureTable from common/vision's feature cache.
+#include "aben/train/features.hpp"
+
 #include <stdexcept>
 
 #include "aben/train/app.hpp"
-#include "aben/train/features.hpp"
 #include "aben/util/log.hpp"
 #include "aben/vision/feature_cache.hpp"
 #include "aben/vision/open_backbone.hpp"
@@ -21,14 +22,15 @@ FeatureTable load_feature_table(const data::Dataset& ds, const FeatureSourceOpti
   return feature_table_from_cache(std::move(cache), ds, "feature cache " + path.string());
 }
 
-FeatureTable feature_table_from_cache(vision::FeatureCache&& cache, const data::Dataset& ds, const std::string& source) {
+FeatureTable feature_table_from_cache(vision::FeatureCache&& cache, const data::Dataset& ds,
+                                      const std::string& source) {
   if (cache.size() != ds.samples().size())
-    throw std::runtime_error(source + ": " + std::to_string(cache.size()) +
-                             " samples, the data set has " + std::to_string(ds.samples().size()));
+    throw std::runtime_error(source + ": " + std::to_string(cache.size()) + " samples, the data set has " +
+                             std::to_string(ds.samples().size()));
   for (std::size_t i = 0; i < cache.size(); ++i)
     if (cache.sample_ids[i] != ds.samples()[i].id)
-      throw std::runtime_error(source + ": sample " + std::to_string(i) + " is " +
-                               cache.sample_ids[i] + ", the data set has " + ds.samples()[i].id);
+      throw std::runtime_error(source + ": sample " + std::to_string(i) + " is " + cache.sample_ids[i] +
+                               ", the data set has " + ds.samples()[i].id);
   FeatureTable t;
   t.backbone_id = cache.backbone_id;
   t.target = std::move(cache.target);

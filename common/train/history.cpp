@@ -19,20 +19,32 @@ struct Column {
   void (*set)(EpochRecord&, double);
 };
 
-#define ABEN_COLUMN(field) \
-  Column { #field, [](const EpochRecord& r) { return static_cast<double>(r.field); }, \
-           [](EpochRecord& r, double v) { r.field = static_cast<decltype(r.field)>(v); } }
+#define ABEN_COLUMN(field)                                                   \
+  Column {                                                                   \
+#field, [](const EpochRecord& r) { return static_cast<double>(r.field); }, \
+           [](EpochRecord& r, double v) { r.field = static_cast<decltype(r.field)>(v); } \
+  }
 
 const std::vector<Column>& columns() {
   static const std::vector<Column> kColumns = {
-      ABEN_COLUMN(epoch),          ABEN_COLUMN(step),          ABEN_COLUMN(train_visual),
-      ABEN_COLUMN(train_linguistic), ABEN_COLUMN(train_generation),
-      Column{"train_total", [](const EpochRecord& r) { return r.train_total(); }, [](EpochRecord&, double) {}},
-      ABEN_COLUMN(val_visual),     ABEN_COLUMN(val_linguistic), ABEN_COLUMN(val_generation),
+      ABEN_COLUMN(epoch),
+      ABEN_COLUMN(step),
+      ABEN_COLUMN(train_visual),
+      ABEN_COLUMN(train_linguistic),
+      ABEN_COLUMN(train_generation),
+      Column{"train_total", [](const EpochRecord& r) { return r.train_total(); },
+             [](EpochRecord&, double) {}},
+      ABEN_COLUMN(val_visual),
+      ABEN_COLUMN(val_linguistic),
+      ABEN_COLUMN(val_generation),
       Column{"val_total", [](const EpochRecord& r) { return r.val_total(); }, [](EpochRecord&, double) {}},
-      ABEN_COLUMN(val_meteor),     ABEN_COLUMN(val_bleu4),      ABEN_COLUMN(val_cider),
+      ABEN_COLUMN(val_meteor),
+      ABEN_COLUMN(val_bleu4),
+      ABEN_COLUMN(val_cider),
       ABEN_COLUMN(val_referential),
-      ABEN_COLUMN(teacher_forcing), ABEN_COLUMN(seconds),     ABEN_COLUMN(train_reward),
+      ABEN_COLUMN(teacher_forcing),
+      ABEN_COLUMN(seconds),
+      ABEN_COLUMN(train_reward),
   };
   return kColumns;
 }
@@ -45,10 +57,10 @@ int best_epoch(const std::vector<EpochRecord>& records, const std::string& selec
     throw std::invalid_argument("selection rule \"" + select + "\": expected \"meteor\" or \"referential\"");
   const EpochRecord* best = nullptr;
   for (const auto& r : records) {
-    const bool better =
-        !best || (select == "referential" ? r.val_referential > best->val_referential ||
-                                                (r.val_referential == best->val_referential && r.val_meteor > best->val_meteor)
-                                          : r.val_meteor > best->val_meteor);
+    const bool better = !best || (select == "referential" ? r.val_referential > best->val_referential ||
+                                                                (r.val_referential == best->val_referential &&
+                                                                 r.val_meteor > best->val_meteor)
+                                                          : r.val_meteor > best->val_meteor);
     if (better) best = &r;
   }
   return best ? best->epoch : 0;
@@ -82,7 +94,8 @@ EpochRecord epoch_record_from_json(const nlohmann::json& j) {
   for (const auto& c : columns()) {
     const std::string name = c.name;
     if (name == "train_total" || name == "val_total") continue;
-    if ((name == "val_referential" || name == "train_reward") && !j.contains(name)) continue;  // optional (older files)
+    if ((name == "val_referential" || name == "train_reward") && !j.contains(name))
+      continue;  // optional (older files)
     if (!j.contains(name) || !j.at(name).is_number())
       throw std::invalid_argument("epoch record: missing or non-numeric key \"" + name + "\"");
     c.set(r, j.at(name).get<double>());

@@ -2,20 +2,19 @@
 // The per-epoch record of a training run: the CSV log (one row per epoch) and what the loss
 // plot (the paper's Fig. 4) is drawn from. The CSV is rewritten in full after every epoch, so
 // after a resume it still holds the whole run.
-#include <nlohmann/json.hpp>
-
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 namespace aben::train {
 
 struct EpochRecord {
-  int epoch = 0;                // 1-based
-  std::int64_t step = 0;        // optimiser steps so far
+  int epoch = 0;                                                        // 1-based
+  std::int64_t step = 0;                                                // optimiser steps so far
   double train_visual = 0, train_linguistic = 0, train_generation = 0;  // token means over the epoch
   double val_visual = 0, val_linguistic = 0, val_generation = 0;        // teacher forced, inference mode
-  double val_meteor = 0, val_bleu4 = 0, val_cider = 0;                 // greedy decoding of val
+  double val_meteor = 0, val_bleu4 = 0, val_cider = 0;                  // greedy decoding of val
   double val_referential = 0;    // share of decoded val instructions passing the referential check
   double teacher_forcing = 1.0;  // epsilon used in this epoch
   double train_reward = 0;       // self-critical epochs: mean reward of the drawn training sentences

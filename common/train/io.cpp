@@ -22,7 +22,8 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error(path.string() + ": cannot replace with " + tmp.string() + ": " + ec.message());
+  if (ec)
+    throw std::runtime_error(path.string() + ": cannot replace with " + tmp.string() + ": " + ec.message());
 }
 
 }  // namespace aben::train

@@ -1,11 +1,10 @@
 #include "aben/train/loss_plot.hpp"
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -52,9 +51,10 @@ void dotted_line(cv::Mat& img, cv::Point a, cv::Point b, const cv::Scalar& colou
   const int n = std::max(1, static_cast<int>(len / dash));
   for (int i = 0; i < n; i += 2) {
     const double t0 = static_cast<double>(i) / n, t1 = std::min(1.0, static_cast<double>(i + 1) / n);
-    cv::line(img, cv::Point(a.x + static_cast<int>((b.x - a.x) * t0), a.y + static_cast<int>((b.y - a.y) * t0)),
-             cv::Point(a.x + static_cast<int>((b.x - a.x) * t1), a.y + static_cast<int>((b.y - a.y) * t1)), colour,
-             1, cv::LINE_AA);
+    cv::line(img,
+             cv::Point(a.x + static_cast<int>((b.x - a.x) * t0), a.y + static_cast<int>((b.y - a.y) * t0)),
+             cv::Point(a.x + static_cast<int>((b.x - a.x) * t1), a.y + static_cast<int>((b.y - a.y) * t1)),
+             colour, 1, cv::LINE_AA);
   }
 }
 
@@ -85,7 +85,8 @@ cv::Mat draw_loss_plot(const std::vector<EpochRecord>& records, const LossPlotOp
   y_lo = std::max(0.0, y_lo - 0.05 * (y_hi - y_lo));
   const int max_epoch = records.empty() ? 1 : std::max(1, records.back().epoch);
   const int min_epoch = records.empty() ? 0 : std::min(records.front().epoch, max_epoch);
-  const double x_lo = records.size() <= 1 ? min_epoch - 1 : min_epoch, x_hi = std::max<double>(max_epoch, x_lo + 1);
+  const double x_lo = records.size() <= 1 ? min_epoch - 1 : min_epoch,
+               x_hi = std::max<double>(max_epoch, x_lo + 1);
   std::vector<double> yt = nice_ticks(y_lo, y_hi, 6);
   if (yt.size() >= 2) {
     y_lo = std::min(y_lo, yt.front());
@@ -133,20 +134,23 @@ cv::Mat draw_loss_plot(const std::vector<EpochRecord>& records, const LossPlotOp
   put_text(img, options.title, {options.width / 2, 26}, 0.6, black, 1, true);
 
   // Best METEOR epoch.
-  if (options.self_critical_from > 0 && !records.empty() && options.self_critical_from <= records.back().epoch) {
+  if (options.self_critical_from > 0 && !records.empty() &&
+      options.self_critical_from <= records.back().epoch) {
     const int x = px(options.self_critical_from);
     const cv::Scalar sc_colour(120, 120, 120);
     dotted_line(img, {x, area.y}, {x, area.y + area.height}, sc_colour);
-    put_text(img, "self-critical ->", {x - 4, area.y + 16}, 0.42, sc_colour, 1, false, true);  // left of the line: the legend sits top right
+    put_text(img, "self-critical ->", {x - 4, area.y + 16}, 0.42, sc_colour, 1, false,
+             true);  // left of the line: the legend sits top right
   }
   if (options.mark_best_meteor && !records.empty()) {
-    auto best = std::max_element(records.begin(), records.end(), [](const auto& a, const auto& b) {
-      return a.val_meteor < b.val_meteor;
-    });
+    auto best = std::max_element(records.begin(), records.end(),
+                                 [](const auto& a, const auto& b) { return a.val_meteor < b.val_meteor; });
     std::string label = "best val METEOR";
     if (options.marked_epoch > 0) {
-      best = std::find_if(records.begin(), records.end(), [&](const auto& r) { return r.epoch == options.marked_epoch; });
-      label = options.marked_label.empty() ? "epoch " + std::to_string(options.marked_epoch) : options.marked_label;
+      best = std::find_if(records.begin(), records.end(),
+                          [&](const auto& r) { return r.epoch == options.marked_epoch; });
+      label = options.marked_label.empty() ? "epoch " + std::to_string(options.marked_epoch)
+                                           : options.marked_label;
     }
     if (best != records.end() && (best->val_meteor > 0 || options.marked_epoch > 0)) {
       const int x = px(best->epoch);

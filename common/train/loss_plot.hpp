@@ -1,9 +1,8 @@
 #pragma once
 // The paper's Fig. 4: training and validation loss (L_v + L_l + L_g) per epoch, drawn with
 // OpenCV: axes with "nice" ticks, labels, a legend, and the best-METEOR epoch marked.
-#include <opencv2/core.hpp>
-
 #include <filesystem>
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "aben/train/history.hpp"
@@ -15,7 +14,7 @@ struct LossPlotOptions {
   bool mark_best_meteor = true;   // a vertical dotted line at the epoch with the best val METEOR,
   int marked_epoch = 0;           // ... or at this epoch (> 0), labelled `marked_label`
   std::string marked_label;
-  int self_critical_from = 0;     // > 0: a dashed line where self-critical training starts
+  int self_critical_from = 0;  // > 0: a dashed line where self-critical training starts
   std::string title = "ABEN training and validation loss";
 };
 

@@ -32,7 +32,8 @@ Reward parse_reward(const std::string& name) {
 
 const char* reward_name(Reward r) { return r == Reward::kCheck ? "check" : "listener"; }
 
-double referential_reward(const data::Dataset& ds, std::size_t sample, const std::string& sentence, Reward reward) {
+double referential_reward(const data::Dataset& ds, std::size_t sample, const std::string& sentence,
+                          Reward reward) {
   const data::Sample& s = ds.samples().at(sample);
   const data::ImageEntry& image = ds.image_of(s);
   if (!image.scene || s.target_id < 0)
@@ -40,17 +41,20 @@ double referential_reward(const data::Dataset& ds, std::size_t sample, const std
                                 ") has no scene graph to check its instructions on; it needs simulated data");
   const sim::ReferentialResult r = sim::check_reference(*image.scene, s.target_id, sentence);
   if (reward == Reward::kCheck || r.passes) return r.passes ? 1.0 : 0.0;
-  const bool fits_target = std::find(r.candidates.begin(), r.candidates.end(), s.target_id) != r.candidates.end();
+  const bool fits_target =
+      std::find(r.candidates.begin(), r.candidates.end(), s.target_id) != r.candidates.end();
   return fits_target ? 1.0 / static_cast<double>(r.candidates.size()) : 0.0;
 }
 
 SelfCriticalBatch self_critical_batch(const model::Aben<float>& model, const BatchMaker& batches,
                                       const SentenceCodec& codec, const data::Dataset& ds,
-                                      std::span<const std::size_t> samples, const SelfCriticalOptions& options,
-                                      std::uint64_t seed) {
+                                      std::span<const std::size_t> samples,
+                                      const SelfCriticalOptions& options, std::uint64_t seed) {
   if (options.samples < 2)
-    throw std::invalid_argument("self-critical training: draw at least 2 sentences per target (the baseline of "
-                                "each is the others' mean reward), got " + std::to_string(options.samples));
+    throw std::invalid_argument(
+        "self-critical training: draw at least 2 sentences per target (the baseline of "
+        "each is the others' mean reward), got " +
+        std::to_string(options.samples));
   const auto k = static_cast<std::size_t>(options.samples);
   std::vector<std::size_t> repeated;
   repeated.reserve(samples.size() * k);
@@ -64,7 +68,8 @@ SelfCriticalBatch self_critical_batch(const model::Aben<float>& model, const Bat
 
   std::vector<double> reward(gens.size());
   for (std::size_t i = 0; i < gens.size(); ++i)
-    reward[i] = gens[i].ended ? referential_reward(ds, repeated[i], codec.decode(gens[i].ids), options.reward) : 0.0;
+    reward[i] =
+        gens[i].ended ? referential_reward(ds, repeated[i], codec.decode(gens[i].ids), options.reward) : 0.0;
   return weigh_draws(batches, repeated, gens, reward, k, options.weight);
 }
 

@@ -71,7 +71,7 @@ SelfCriticalBatch weigh_draws(const BatchMaker& batches, std::span<const std::si
 // from `seed` alone. Throws std::invalid_argument when options.samples < 2.
 SelfCriticalBatch self_critical_batch(const model::Aben<float>& model, const BatchMaker& batches,
                                       const SentenceCodec& codec, const data::Dataset& ds,
-                                      std::span<const std::size_t> samples, const SelfCriticalOptions& options,
-                                      std::uint64_t seed);
+                                      std::span<const std::size_t> samples,
+                                      const SelfCriticalOptions& options, std::uint64_t seed);
 
 }  // namespace aben::train

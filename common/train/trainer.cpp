@@ -23,7 +23,8 @@ namespace fs = std::filesystem;
 Schedule parse_schedule(const std::string& name) {
   if (name == "tf") return Schedule::kTeacherForcing;
   if (name == "ss") return Schedule::kScheduledSampling;
-  throw std::invalid_argument("schedule \"" + name + "\": expected \"tf\" (teacher forcing) or \"ss\" (scheduled sampling)");
+  throw std::invalid_argument("schedule \"" + name +
+                              "\": expected \"tf\" (teacher forcing) or \"ss\" (scheduled sampling)");
 }
 
 const char* schedule_name(Schedule s) { return s == Schedule::kTeacherForcing ? "tf" : "ss"; }
@@ -47,7 +48,8 @@ double learning_rate(const std::string& schedule, double lr, int epoch, int max_
     const double t = max_epoch > 0 ? static_cast<double>(epoch) / max_epoch : 0.0;
     return lr * (0.02 + 0.98 * 0.5 * (1.0 + std::cos(kPi * t)));
   }
-  throw std::invalid_argument("learning-rate schedule \"" + schedule + "\": expected \"constant\" or \"cosine\"");
+  throw std::invalid_argument("learning-rate schedule \"" + schedule +
+                              "\": expected \"constant\" or \"cosine\"");
 }
 
 std::uint64_t epoch_seed(std::uint64_t seed, int epoch, int stream) {
@@ -143,10 +145,12 @@ Trainer::Trainer(const data::Dataset& ds, const FeatureTable& features, TrainOpt
     : ds_(ds), features_(features), options_(std::move(options)), batches_(ds, features) {
   if (options_.out_dir.empty()) throw std::invalid_argument("training: no output folder given (--out)");
   if (options_.self_critical_samples == 1)
-    throw std::invalid_argument("training: self-critical training draws at least 2 sentences per target (the "
-                                "baseline of each is the others' mean reward), got 1");
+    throw std::invalid_argument(
+        "training: self-critical training draws at least 2 sentences per target (the "
+        "baseline of each is the others' mean reward), got 1");
   if (options_.batch_size < 1)
-    throw std::invalid_argument("training: batch size must be >= 1, got " + std::to_string(options_.batch_size));
+    throw std::invalid_argument("training: batch size must be >= 1, got " +
+                                std::to_string(options_.batch_size));
   if (options_.eval_batch_size < 1) options_.eval_batch_size = 64;
   if (!(options_.beta1 >= 0 && options_.beta1 < 1) || !(options_.beta2 >= 0 && options_.beta2 < 1))
     throw std::invalid_argument("training: Adam betas must be in [0, 1)");
@@ -156,7 +160,8 @@ Trainer::Trainer(const data::Dataset& ds, const FeatureTable& features, TrainOpt
   else
     build_fresh();
   if (options_.select != "meteor" && options_.select != "referential")
-    throw std::invalid_argument("training: --select \"" + options_.select + "\": expected \"meteor\" or \"referential\"");
+    throw std::invalid_argument("training: --select \"" + options_.select +
+                                "\": expected \"meteor\" or \"referential\"");
   if (options_.val_beam_width < 1)
     throw std::invalid_argument("training: the validation beam width must be >= 1, got " +
                                 std::to_string(options_.val_beam_width));
@@ -175,13 +180,14 @@ Trainer::Trainer(const data::Dataset& ds, const FeatureTable& features, TrainOpt
   if (cut_train + cut_val > 0)
     log::warn("training: ", cut_train + cut_val, " references longer than ", max_len, " subwords were cut");
   val_samples_ = split_samples(ds_, data::Split::kVal);
-  if (options_.max_val_samples > 0 && val_samples_.size() > static_cast<std::size_t>(options_.max_val_samples))
+  if (options_.max_val_samples > 0 &&
+      val_samples_.size() > static_cast<std::size_t>(options_.max_val_samples))
     val_samples_.resize(static_cast<std::size_t>(options_.max_val_samples));
   codec_->vocab().save((options_.out_dir / "vocab.txt").string());
   log::info("training: ", train_pairs_.size(), " training pairs, ", val_pairs_.size(), " validation pairs, ",
             val_samples_.size(), " validation samples decoded per epoch; vocabulary ", codec_->vocab_size(),
-            " tokens (", options_.embedding, "); ", store_->trainable_count(), " trainable parameters; epochs ",
-            epoch_, " -> ", max_epoch_);
+            " tokens (", options_.embedding, "); ", store_->trainable_count(),
+            " trainable parameters; epochs ", epoch_, " -> ", max_epoch_);
 }
 
 Trainer::~Trainer() = default;
@@ -221,7 +227,8 @@ void Trainer::build_fresh() {
   if (options_.embedding == "subword") {
     text::WordpieceTrainerOptions wo;
     wo.vocab_size = options_.vocab_size;
-    codec_ = std::make_unique<SentenceCodec>(SentenceCodec::Kind::kWordPiece, text::train_wordpiece(refs, wo));
+    codec_ =
+        std::make_unique<SentenceCodec>(SentenceCodec::Kind::kWordPiece, text::train_wordpiece(refs, wo));
     config.freeze_embedding = false;
   } else if (options_.embedding == "bert") {
     if (options_.bert_vocab.empty() || options_.bert_embeddings.empty())
@@ -267,7 +274,8 @@ void Trainer::restore(const fs::path& path) {
   const std::string where = "resume checkpoint " + path.string();
   if (!lm.has_optimizer_state)
     throw std::runtime_error(where + ": has no optimiser state (resume from last.ckpt, not best.ckpt)");
-  if (!lm.extra.contains("trainer")) throw std::runtime_error(where + ": has no trainer state (extra[\"trainer\"])");
+  if (!lm.extra.contains("trainer"))
+    throw std::runtime_error(where + ": has no trainer state (extra[\"trainer\"])");
   const nlohmann::json& t = lm.extra.at("trainer");
   const nlohmann::json& o = get_key<nlohmann::json>(t, "options", where);
   const std::string backbone = get_key<std::string>(lm.extra, "backbone_id", where);
@@ -284,7 +292,8 @@ void Trainer::restore(const fs::path& path) {
   options_.beta1 = get_key<double>(o, "beta1", where);
   options_.beta2 = get_key<double>(o, "beta2", where);
   options_.clip_norm = get_key<double>(o, "clip_norm", where);
-  options_.lr_schedule = o.contains("lr_schedule") ? get_key<std::string>(o, "lr_schedule", where) : "constant";
+  options_.lr_schedule =
+      o.contains("lr_schedule") ? get_key<std::string>(o, "lr_schedule", where) : "constant";
   options_.schedule = parse_schedule(get_key<std::string>(o, "schedule", where));
   options_.embedding = get_key<std::string>(o, "embedding", where);
   options_.freeze_embedding = get_key<bool>(o, "freeze_embedding", where);
@@ -293,7 +302,8 @@ void Trainer::restore(const fs::path& path) {
   options_.max_val_samples = get_key<int>(o, "max_val_samples", where);
   // Self-critical settings: absent in checkpoints of older runs (off); the command line may set them.
   if (options_.self_critical_epochs < 0)
-    options_.self_critical_epochs = o.contains("self_critical_epochs") ? get_key<int>(o, "self_critical_epochs", where) : 0;
+    options_.self_critical_epochs =
+        o.contains("self_critical_epochs") ? get_key<int>(o, "self_critical_epochs", where) : 0;
   if (options_.self_critical_samples <= 0 && o.contains("self_critical_samples"))
     options_.self_critical_samples = get_key<int>(o, "self_critical_samples", where);
   if (options_.self_critical_weight < 0 && o.contains("self_critical_weight"))
@@ -320,10 +330,11 @@ void Trainer::restore(const fs::path& path) {
   epoch_ = get_key<int>(t, "epoch", where);
   step_ = get_key<std::int64_t>(t, "step", where);
   history_.clear();
-  for (const auto& r : get_key<nlohmann::json>(t, "history", where)) history_.push_back(epoch_record_from_json(r));
+  for (const auto& r : get_key<nlohmann::json>(t, "history", where))
+    history_.push_back(epoch_record_from_json(r));
   if (static_cast<int>(history_.size()) != epoch_)
-    throw std::runtime_error(where + ": history has " + std::to_string(history_.size()) + " epochs, state says " +
-                             std::to_string(epoch_));
+    throw std::runtime_error(where + ": history has " + std::to_string(history_.size()) +
+                             " epochs, state says " + std::to_string(epoch_));
   log::info("training: resumed ", path.string(), " at epoch ", epoch_, ", step ", step_);
 }
 
@@ -335,12 +346,13 @@ nlohmann::json Trainer::checkpoint_extra() const {
   extra["relation_stats"] = {{"mean", st.mean}, {"std", st.std}};
   nlohmann::json hist = nlohmann::json::array();
   for (const auto& r : history_) hist.push_back(to_json(r));
-  extra["trainer"] = {{"options", options_to_json(options_)},
-                      {"epoch", epoch_},
-                      {"step", step_},
-                      {"adam_steps", adam_->steps()},
-                      {"best_epoch", best_epoch(history_, options_.select)},  // for readers; resume derives it
-                      {"history", hist}};
+  extra["trainer"] = {
+      {"options", options_to_json(options_)},
+      {"epoch", epoch_},
+      {"step", step_},
+      {"adam_steps", adam_->steps()},
+      {"best_epoch", best_epoch(history_, options_.select)},  // for readers; resume derives it
+      {"history", hist}};
   return extra;
 }
 
@@ -376,7 +388,8 @@ EpochRecord Trainer::run_epoch() {
                                                        std::to_string(history_.back().epoch) + ")";
   const auto fail = [&](const std::string& what) {
     throw TrainingError("training stopped at epoch " + std::to_string(rec.epoch) + ", step " +
-                        std::to_string(step_ + 1) + ": " + what + "; the last good checkpoint is " + last_good);
+                        std::to_string(step_ + 1) + ": " + what + "; the last good checkpoint is " +
+                        last_good);
   };
 
   const bool self_critical = e >= max_epoch_ - options_.self_critical_epochs;
@@ -390,8 +403,9 @@ EpochRecord Trainer::run_epoch() {
   {
     std::unique_ptr<ProgressBar> bar;
     if (options_.progress)
-      bar = std::make_unique<ProgressBar>("epoch " + std::to_string(rec.epoch) + "/" + std::to_string(max_epoch_),
-                                          static_cast<std::int64_t>(order.size()));
+      bar = std::make_unique<ProgressBar>(
+          "epoch " + std::to_string(rec.epoch) + "/" + std::to_string(max_epoch_),
+          static_cast<std::int64_t>(order.size()));
     model::TrainStepOptions so;
     so.teacher_forcing = rec.teacher_forcing;
     so.training = true;
@@ -409,7 +423,8 @@ EpochRecord Trainer::run_epoch() {
         for (std::size_t i = first; i < first + n; ++i) targets.push_back(train_pairs_[order[i]].sample);
         std::sort(targets.begin(), targets.end());
         targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
-        const SelfCriticalBatch sc = self_critical_batch(*model_, batches_, *codec_, ds_, targets, sco, rng.next_u64());
+        const SelfCriticalBatch sc =
+            self_critical_batch(*model_, batches_, *codec_, ds_, targets, sco, rng.next_u64());
         model::TrainStepOptions policy;
         policy.branches = {0.0, 0.0, 1.0};  // the drawn sentences train P_g, the policy, alone
         const model::Losses pg = model_->forward_backward(sc.batch, policy, rng);
@@ -418,7 +433,8 @@ EpochRecord Trainer::run_epoch() {
         reward_sum += sc.reward_sum;
         reward_note = " reward " + std::to_string(reward_sum / static_cast<double>(drawn)).substr(0, 5);
       }
-      const double norm = options_.clip_norm > 0 ? nn::clip_grad_norm(*store_, options_.clip_norm) : store_->grad_norm();
+      const double norm =
+          options_.clip_norm > 0 ? nn::clip_grad_norm(*store_, options_.clip_norm) : store_->grad_norm();
       if (!std::isfinite(norm)) fail("non-finite gradient norm");
       adam_->step();
       ++step_;
@@ -465,13 +481,15 @@ EpochRecord Trainer::run_epoch() {
   LossPlotOptions plot;
   plot.marked_epoch = best_epoch(history_, options_.select);
   plot.marked_label = "best.ckpt (" + options_.select + ")";
-  plot.self_critical_from = options_.self_critical_epochs > 0 ? max_epoch_ - options_.self_critical_epochs + 1 : 0;
+  plot.self_critical_from =
+      options_.self_critical_epochs > 0 ? max_epoch_ - options_.self_critical_epochs + 1 : 0;
   save_loss_plot(options_.out_dir / "loss.png", history_, plot);
-  log::info("epoch ", rec.epoch, "/", max_epoch_, ": train ", rec.train_total(), " (", format_losses(train_mean),
-            "), val ", rec.val_total(), ", val METEOR ", rec.val_meteor, ", BLEU-4 ", rec.val_bleu4, ", CIDEr ",
-            rec.val_cider, ", referential ", rec.val_referential, ", eps ", rec.teacher_forcing,
-            self_critical ? ", self-critical reward " + std::to_string(rec.train_reward) : std::string(), ", ",
-            rec.seconds, " s");
+  log::info("epoch ", rec.epoch, "/", max_epoch_, ": train ", rec.train_total(), " (",
+            format_losses(train_mean), "), val ", rec.val_total(), ", val METEOR ", rec.val_meteor,
+            ", BLEU-4 ", rec.val_bleu4, ", CIDEr ", rec.val_cider, ", referential ", rec.val_referential,
+            ", eps ", rec.teacher_forcing,
+            self_critical ? ", self-critical reward " + std::to_string(rec.train_reward) : std::string(),
+            ", ", rec.seconds, " s");
   return rec;
 }
 
@@ -479,7 +497,8 @@ void Trainer::save_checkpoints(const EpochRecord& r) {
   const bool best = best_epoch(history_, options_.select) == r.epoch;
   const nlohmann::json extra = checkpoint_extra();
   const auto& vocab = codec_->vocab().tokens();
-  if (best) model::save_model(options_.out_dir / "best.ckpt", model_->config(), vocab, *store_, extra, nullptr);
+  if (best)
+    model::save_model(options_.out_dir / "best.ckpt", model_->config(), vocab, *store_, extra, nullptr);
   model::save_model(options_.out_dir / "last.ckpt", model_->config(), vocab, *store_, extra, adam_.get());
 }
 
@@ -493,7 +512,8 @@ TrainSummary Trainer::run() {
   s.last_epoch = epoch_;
   s.best_epoch = best_epoch(history_, options_.select);
   if (s.best_epoch > 0) {
-    const EpochRecord& b = history_[static_cast<std::size_t>(s.best_epoch - 1)];  // epochs are 1-based, in order
+    const EpochRecord& b =
+        history_[static_cast<std::size_t>(s.best_epoch - 1)];  // epochs are 1-based, in order
     s.best_meteor = b.val_meteor;
     s.best_referential = b.val_referential;
   }

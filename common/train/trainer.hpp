@@ -48,45 +48,47 @@ const char* schedule_name(Schedule s);
 double teacher_forcing_probability(Schedule s, int epoch, int max_epoch);
 
 struct TrainOptions {
-  std::filesystem::path out_dir;        // required
-  std::string preset = "cpu";           // model::AbenConfig::preset
-  int epochs = 0;                       // 0: the preset's default (paper 100, see preset_epochs)
+  std::filesystem::path out_dir;  // required
+  std::string preset = "cpu";     // model::AbenConfig::preset
+  int epochs = 0;                 // 0: the preset's default (paper 100, see preset_epochs)
   int batch_size = 32;
   double lr = 0;                        // 0: the preset's default (paper 1e-4)
   double beta1 = 0.7, beta2 = 0.99999;  // the paper's Adam
   double clip_norm = 5.0;               // global gradient-norm clipping (<= 0: off)
-  std::string lr_schedule;              // "constant" (paper) | "cosine" (per epoch, to lr/50); "": the preset's
+  std::string lr_schedule;  // "constant" (paper) | "cosine" (per epoch, to lr/50); "": the preset's
   Schedule schedule = Schedule::kTeacherForcing;
-  std::string embedding = "subword";    // "subword" | "bert" | "word-skipgram"
-  std::filesystem::path bert_vocab;     // --embedding bert: vocab.txt
+  std::string embedding = "subword";      // "subword" | "bert" | "word-skipgram"
+  std::filesystem::path bert_vocab;       // --embedding bert: vocab.txt
   std::filesystem::path bert_embeddings;  // --embedding bert: (V, E') .npy or word2vec text
   bool freeze_embedding = false;
-  int vocab_size = 1000;                // learned WordPiece vocabulary size (subword)
-  int skipgram_epochs = 20;             // word-skipgram: skip-gram training epochs
+  int vocab_size = 1000;     // learned WordPiece vocabulary size (subword)
+  int skipgram_epochs = 20;  // word-skipgram: skip-gram training epochs
   std::uint64_t seed = 1;
-  std::filesystem::path resume;         // last.ckpt of an earlier run: continue it
-  int eval_batch_size = 64;             // validation loss and decoding
-  int max_val_samples = 0;              // 0: every validation sample is decoded for METEOR
+  std::filesystem::path resume;                       // last.ckpt of an earlier run: continue it
+  int eval_batch_size = 64;                           // validation loss and decoding
+  int max_val_samples = 0;                            // 0: every validation sample is decoded for METEOR
   int val_beam_width = model::kDefaultToolBeamWidth;  // the per-epoch validation decode (1: greedy)
   // What best.ckpt is chosen by: "meteor" (the paper: validation METEOR) or "referential" (the
   // share of validation instructions passing the referential check, ties by METEOR);
   // "": the preset's (cpu "referential", paper and tiny "meteor").
   std::string select;
-  bool progress = true;                 // progress bars on stderr
+  bool progress = true;  // progress bars on stderr
   // Model overrides on top of the preset (0 / negative: keep the preset's value).
   nn::Index hidden = 0, embed = 0, gen_hidden = 0, vab_channels = 0, lstm_layers = 0, context = 0;
   double dropout = -1;
   double feature_dropout = -1;
-  int standardise_features = -1;        // 0 / 1: off / on; -1: the preset's
-  int vab_avg_pool = -1;                // 0 / 1: turn the VAB's 2x2 pooling of v_f off / on; -1: the preset's
+  int standardise_features = -1;  // 0 / 1: off / on; -1: the preset's
+  int vab_avg_pool = -1;          // 0 / 1: turn the VAB's 2x2 pooling of v_f off / on; -1: the preset's
   // Self-critical training (train/self_critical.hpp; beyond the paper): the last
   // `self_critical_epochs` epochs add to every batch a policy gradient rewarded by the
   // referential check on the training scene graphs. -1: the preset's (paper 0: off).
   // Unset values (-1, 0, -1, "") take the resumed run's, else the preset's / the defaults.
   int self_critical_epochs = -1;
-  int self_critical_samples = 0;        // sentences drawn per target (default 4)
-  double self_critical_weight = -1;     // policy-gradient term against the cross-entropy (default: the preset's, cpu 20, else 1)
-  std::string self_critical_reward;     // "check" | "listener" (self_critical.hpp); "": resumed run's, else "check"
+  int self_critical_samples = 0;  // sentences drawn per target (default 4)
+  double self_critical_weight =
+      -1;  // policy-gradient term against the cross-entropy (default: the preset's, cpu 20, else 1)
+  std::string
+      self_critical_reward;  // "check" | "listener" (self_critical.hpp); "": resumed run's, else "check"
 };
 
 // Defaults of a preset: {epochs, lr}. "paper": 100 epochs, 1e-4.
@@ -104,10 +106,10 @@ double learning_rate(const std::string& schedule, double lr, int epoch, int max_
 PresetTraining preset_training(const std::string& preset);
 
 struct TrainSummary {
-  int epochs_run = 0;           // in this call
-  int last_epoch = 0;           // 1-based epoch reached
+  int epochs_run = 0;  // in this call
+  int last_epoch = 0;  // 1-based epoch reached
   int best_epoch = 0;
-  double best_meteor = 0;       // validation scores of the best epoch
+  double best_meteor = 0;  // validation scores of the best epoch
   double best_referential = 0;
   std::filesystem::path best_checkpoint, last_checkpoint;
   double seconds = 0;
@@ -126,7 +128,7 @@ class Trainer {
   // One epoch (training pass, validation, log, plot, checkpoints). Returns its record.
   EpochRecord run_epoch();
 
-  int epoch() const { return epoch_; }      // epochs completed
+  int epoch() const { return epoch_; }  // epochs completed
   int max_epoch() const { return max_epoch_; }
   std::int64_t step() const { return step_; }
   const std::vector<EpochRecord>& history() const { return history_; }

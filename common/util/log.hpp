@@ -24,9 +24,21 @@ void emit(Level lvl, const Args&... args) {
   (out << ... << args);
   write(lvl, out.str());
 }
-template <typename... Args> void debug(const Args&... a) { emit(Level::kDebug, a...); }
-template <typename... Args> void info(const Args&... a) { emit(Level::kInfo, a...); }
-template <typename... Args> void warn(const Args&... a) { emit(Level::kWarn, a...); }
-template <typename... Args> void error(const Args&... a) { emit(Level::kError, a...); }
+template <typename... Args>
+void debug(const Args&... a) {
+  emit(Level::kDebug, a...);
+}
+template <typename... Args>
+void info(const Args&... a) {
+  emit(Level::kInfo, a...);
+}
+template <typename... Args>
+void warn(const Args&... a) {
+  emit(Level::kWarn, a...);
+}
+template <typename... Args>
+void error(const Args&... a) {
+  emit(Level::kError, a...);
+}
 
 }  // namespace aben::log

@@ -14,10 +14,9 @@
 // Two backbones with the same id give the same features; the feature cache keys on it.
 // Backbones are not thread-safe: one thread calls forward at a time (each call may use every
 // core through BLAS / OpenCV).
-#include <opencv2/core.hpp>
-
 #include <cstdint>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <span>
 #include <string>
 
@@ -55,7 +54,9 @@ class Backbone {
 
   // RGB images of any size -> features. Throws std::invalid_argument on a non-RGB8 image.
   Features forward(std::span<const cv::Mat> rgb, InputKind kind);
-  Features forward(const cv::Mat& rgb, InputKind kind) { return forward(std::span<const cv::Mat>(&rgb, 1), kind); }
+  Features forward(const cv::Mat& rgb, InputKind kind) {
+    return forward(std::span<const cv::Mat>(&rgb, 1), kind);
+  }
   // Crops of the boxes of one RGB image -> features (kCrop input); boxes are validated with
   // aben::validate_box after clamping, errors name "<field>[i]".
   Features forward_crops(const cv::Mat& rgb, std::span<const Box> boxes, const std::string& field = "box");

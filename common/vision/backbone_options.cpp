@@ -21,7 +21,8 @@ std::string names_of(const std::string& suffix, const BackboneOptionNames& names
 
 void add_backbone_options(CLI::App& app, BackboneSpec& spec, const BackboneOptionNames& names) {
   app.add_option("--backbone", spec.path, names.backbone_help)->capture_default_str();
-  app.add_option(names_of("config", names), spec.config, "OpenCV DNN: network configuration (.prototxt, .cfg, .pbtxt)")
+  app.add_option(names_of("config", names), spec.config,
+                 "OpenCV DNN: network configuration (.prototxt, .cfg, .pbtxt)")
       ->check(CLI::ExistingFile);
   app.add_option(names_of("layer", names), spec.layer,
                  "OpenCV DNN: the layer read for the crops and the scene map (default: the network's output; "

@@ -20,7 +20,8 @@ class App;
 namespace aben::vision {
 
 struct BackboneOptionNames {
-  std::string backbone_help = "backbone: a native checkpoint (.ckpt) or an OpenCV DNN model (default: the shipped one)";
+  std::string backbone_help =
+      "backbone: a native checkpoint (.ckpt) or an OpenCV DNN model (default: the shipped one)";
   // Older spellings kept as aliases, e.g. {"dnn"} adds --dnn-config, --dnn-layer, --dnn-size, --dnn-bgr.
   std::vector<std::string> alias_prefixes;
 };

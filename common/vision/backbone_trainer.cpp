@@ -1,13 +1,12 @@
 #include "aben/vision/backbone_trainer.hpp"
 
-#include <nlohmann/json.hpp>
-#include <opencv2/core.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <numeric>
+#include <opencv2/core.hpp>
 #include <stdexcept>
 
 #include "aben/nn/checkpoint.hpp"
@@ -41,7 +40,8 @@ void CropSet::validate(int kinds, int colours) const {
 }
 
 CropClassifier::CropClassifier(const NativeCnnConfig& config, std::vector<std::string> kinds,
-                               std::vector<std::string> colours, const Normalization& norm, std::uint64_t seed)
+                               std::vector<std::string> colours, const Normalization& norm,
+                               std::uint64_t seed)
     : config_(config),
       spec_{config.crop_size, config.crop_size, norm},
       kinds_(std::move(kinds)),
@@ -64,7 +64,8 @@ CropClassifier::Logits CropClassifier::forward(const Mat<float>& x, bool trainin
 }
 
 namespace {
-void count_correct(const Mat<float>& logits, const std::vector<int>& labels, double* correct, std::int64_t* count) {
+void count_correct(const Mat<float>& logits, const std::vector<int>& labels, double* correct,
+                   std::int64_t* count) {
   for (Index b = 0; b < logits.cols(); ++b) {
     if (labels[static_cast<std::size_t>(b)] < 0) continue;
     Index arg = 0;
@@ -75,8 +76,8 @@ void count_correct(const Mat<float>& logits, const std::vector<int>& labels, dou
 }
 }  // namespace
 
-double CropClassifier::train_step(const Mat<float>& x, const std::vector<int>& kinds, const std::vector<int>& colours,
-                                  nn::Adam<float>& adam, Accuracy* acc) {
+double CropClassifier::train_step(const Mat<float>& x, const std::vector<int>& kinds,
+                                  const std::vector<int>& colours, nn::Adam<float>& adam, Accuracy* acc) {
   const nn::Spatial in = spec_.spatial();
   const Index pixels = cnn_->output_size(in).pixels();
   typename NativeCnn<float>::Cache cache;
@@ -119,7 +120,8 @@ Mat<float> plain_batch(const CropSet& set, std::size_t begin, std::size_t end, c
 }
 }  // namespace
 
-void CropClassifier::predict(const CropSet& set, std::vector<int>* kinds, std::vector<int>* colours, int batch) {
+void CropClassifier::predict(const CropSet& set, std::vector<int>* kinds, std::vector<int>* colours,
+                             int batch) {
   kinds->assign(set.examples.size(), -1);
   colours->assign(set.examples.size(), -1);
   const std::size_t step = static_cast<std::size_t>(std::max(1, batch));
@@ -167,8 +169,8 @@ void CropClassifier::save(const std::filesystem::path& path, const std::string& 
   nn::write_checkpoint(path.string(), nn::checkpoint_from_store<float>(*store_, cfg.dump(2), {}));
 }
 
-Mat<float> augmented_batch(const CropSet& set, const std::vector<std::size_t>& examples, const InputSpec& spec,
-                           const TrainConfig& config, nn::Rng& rng) {
+Mat<float> augmented_batch(const CropSet& set, const std::vector<std::size_t>& examples,
+                           const InputSpec& spec, const TrainConfig& config, nn::Rng& rng) {
   const Index pixels = static_cast<Index>(spec.width) * spec.height;
   Mat<float> x(3, pixels * static_cast<Index>(examples.size()));
   for (std::size_t j = 0; j < examples.size(); ++j) {
@@ -186,8 +188,8 @@ Mat<float> augmented_batch(const CropSet& set, const std::vector<std::size_t>& e
       // Jitter must not push a small box off the image: fall back to the original box.
       if (b.right() <= 0 || b.bottom() <= 0 || b.x >= img.cols || b.y >= img.rows) b = e.box;
     }
-    cv::Mat crop = resize_to(crop_box(img, b, "crop example " + std::to_string(examples[j]) + " box"), spec.width,
-                             spec.height);
+    cv::Mat crop = resize_to(crop_box(img, b, "crop example " + std::to_string(examples[j]) + " box"),
+                             spec.width, spec.height);
     if (config.brightness > 0 || config.flip) crop = crop.clone();
     if (config.brightness > 0) {
       const double f = rng.uniform(1 - config.brightness, 1 + config.brightness);
@@ -232,8 +234,9 @@ std::vector<EpochStats> train_classifier(CropClassifier& model, const CropSet& t
     const auto t0 = std::chrono::steady_clock::now();
     std::unique_ptr<ProgressBar> bar;
     if (config.progress)
-      bar = std::make_unique<ProgressBar>("epoch " + std::to_string(epoch) + "/" + std::to_string(config.epochs),
-                                          static_cast<std::int64_t>(batches));
+      bar = std::make_unique<ProgressBar>(
+          "epoch " + std::to_string(epoch) + "/" + std::to_string(config.epochs),
+          static_cast<std::int64_t>(batches));
     EpochStats st;
     st.epoch = epoch;
     double loss_sum = 0;
@@ -248,12 +251,13 @@ std::vector<EpochStats> train_classifier(CropClassifier& model, const CropSet& t
         c.push_back(train.examples[i].colour);
       }
       const double progress = static_cast<double>(step) / std::max(1.0, total_steps - 1);
-      adam.set_lr(config.lr * (config.lr_final + (1 - config.lr_final) * 0.5 * (1 + std::cos(M_PI * progress))));
+      adam.set_lr(config.lr *
+                  (config.lr_final + (1 - config.lr_final) * 0.5 * (1 + std::cos(M_PI * progress))));
       const Mat<float> x = augmented_batch(train, idx, model.input_spec(), config, rng);
       const double loss = model.train_step(x, k, c, adam, &st.train);
       if (!std::isfinite(loss))
-        throw std::runtime_error("train_classifier: loss became non-finite at epoch " + std::to_string(epoch) +
-                                 ", batch " + std::to_string(b));
+        throw std::runtime_error("train_classifier: loss became non-finite at epoch " +
+                                 std::to_string(epoch) + ", batch " + std::to_string(b));
       loss_sum += loss * static_cast<double>(idx.size());
       seen += idx.size();
       ++step;

@@ -9,12 +9,11 @@
 // Augmentation per crop: box jitter (each edge moves by U(-jitter, jitter) x the box size),
 // brightness (pixels x U(1 - b, 1 + b)) and a horizontal flip with probability 1/2.
 // Optimiser: Adam (nn/adam.hpp) with a cosine learning-rate decay to lr * lr_final.
-#include <opencv2/core.hpp>
-
 #include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -29,7 +28,7 @@
 namespace aben::vision {
 
 struct CropExample {
-  int image = -1;   // index into CropSet::images
+  int image = -1;  // index into CropSet::images
   Box box;
   int kind = -1;    // index into the kind labels, -1 = unknown
   int colour = -1;  // index into the colour labels, -1 = unknown
@@ -47,14 +46,14 @@ struct TrainConfig {
   int epochs = 8;
   int batch = 32;
   double lr = 2e-3;
-  double lr_final = 0.05;    // cosine decay to lr * lr_final at the last step
+  double lr_final = 0.05;  // cosine decay to lr * lr_final at the last step
   double beta1 = 0.9, beta2 = 0.999;
   double weight_decay = 1e-4;
   double jitter = 0.08;
   double brightness = 0.25;
   bool flip = true;
   std::uint64_t seed = 1;
-  bool progress = true;      // progress bar on stderr
+  bool progress = true;  // progress bar on stderr
 };
 
 struct Accuracy {
@@ -63,10 +62,10 @@ struct Accuracy {
 };
 
 struct EpochStats {
-  int epoch = 0;           // 1-based
-  double loss = 0;         // mean training loss of the epoch
-  Accuracy train;          // on the augmented training batches
-  Accuracy held_out;       // on the held-out set (no augmentation)
+  int epoch = 0;      // 1-based
+  double loss = 0;    // mean training loss of the epoch
+  Accuracy train;     // on the augmented training batches
+  Accuracy held_out;  // on the held-out set (no augmentation)
   double seconds = 0;
   double samples_per_second = 0;
 };
@@ -75,8 +74,9 @@ struct EpochStats {
 // "head.colour.*".
 class CropClassifier {
  public:
-  CropClassifier(const NativeCnnConfig& config, std::vector<std::string> kinds, std::vector<std::string> colours,
-                 const Normalization& norm = Normalization::centred(), std::uint64_t seed = 1);
+  CropClassifier(const NativeCnnConfig& config, std::vector<std::string> kinds,
+                 std::vector<std::string> colours, const Normalization& norm = Normalization::centred(),
+                 std::uint64_t seed = 1);
 
   const NativeCnnConfig& config() const { return config_; }
   const InputSpec& input_spec() const { return spec_; }
@@ -111,8 +111,8 @@ class CropClassifier {
 };
 
 // Augmented crops of `examples` (indices into set.examples) packed at `spec`: (3, H*W*B).
-nn::Mat<float> augmented_batch(const CropSet& set, const std::vector<std::size_t>& examples, const InputSpec& spec,
-                               const TrainConfig& config, nn::Rng& rng);
+nn::Mat<float> augmented_batch(const CropSet& set, const std::vector<std::size_t>& examples,
+                               const InputSpec& spec, const TrainConfig& config, nn::Rng& rng);
 
 // Trains for config.epochs; calls on_epoch after each epoch (after the held-out evaluation when
 // held_out has examples). Returns the stats of every epoch.

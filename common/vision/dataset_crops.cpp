@@ -53,8 +53,8 @@ CropLabels crop_labels(const data::Dataset& ds) {
   return l;
 }
 
-CropSet dataset_crops(const data::Dataset& ds, const std::vector<data::Split>& splits, const CropLabels& labels,
-                      const DatasetCropOptions& options) {
+CropSet dataset_crops(const data::Dataset& ds, const std::vector<data::Split>& splits,
+                      const CropLabels& labels, const DatasetCropOptions& options) {
   CropSet set;
   for (const auto& im : ds.images()) {
     if (std::find(splits.begin(), splits.end(), im.split) == splits.end()) continue;
@@ -66,7 +66,8 @@ CropSet dataset_crops(const data::Dataset& ds, const std::vector<data::Split>& s
                                      [&](const auto& so) { return so.id == o.id; });
         if (it != im.scene->objects.end() && it->occluded > options.max_occluded) continue;
       }
-      set.examples.push_back({image, o.box, index_of(labels.kinds, o.kind), index_of(labels.colours, o.colour)});
+      set.examples.push_back(
+          {image, o.box, index_of(labels.kinds, o.kind), index_of(labels.colours, o.colour)});
     }
     if (!options.furniture) continue;
     for (const auto& f : im.furniture)

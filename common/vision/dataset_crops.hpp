@@ -27,12 +27,12 @@ struct CropLabels {
 CropLabels crop_labels(const data::Dataset& ds);
 
 struct DatasetCropOptions {
-  bool furniture = true;        // include furniture crops
-  float max_occluded = 0.6f;    // skip objects hidden more than this (scene graph "occluded")
+  bool furniture = true;      // include furniture crops
+  float max_occluded = 0.6f;  // skip objects hidden more than this (scene graph "occluded")
 };
 
 // Images are loaded and converted to RGB. Throws data::DatasetError on an unreadable image.
-CropSet dataset_crops(const data::Dataset& ds, const std::vector<data::Split>& splits, const CropLabels& labels,
-                      const DatasetCropOptions& options = {});
+CropSet dataset_crops(const data::Dataset& ds, const std::vector<data::Split>& splits,
+                      const CropLabels& labels, const DatasetCropOptions& options = {});
 
 }  // namespace aben::vision

@@ -47,15 +47,17 @@ DnnBackbone::DnnBackbone(const DnnBackboneConfig& config)
     net_ = cv::dnn::readNet(config.model.string(), config.config.string());
   } catch (const cv::Exception& e) {
     throw std::runtime_error("DnnBackbone: OpenCV cannot read " + config.model.string() +
-                             (config.config.empty() ? std::string() : " with " + config.config.string()) + ": " +
-                             e.what());
+                             (config.config.empty() ? std::string() : " with " + config.config.string()) +
+                             ": " + e.what());
   }
-  if (net_.empty()) throw std::runtime_error("DnnBackbone: OpenCV read an empty network from " + config.model.string());
+  if (net_.empty())
+    throw std::runtime_error("DnnBackbone: OpenCV read an empty network from " + config.model.string());
   net_.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
   net_.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
   if (config.layer.empty()) {
     const auto outs = net_.getUnconnectedOutLayersNames();
-    if (outs.empty()) throw std::runtime_error("DnnBackbone: " + config.model.string() + " has no output layer");
+    if (outs.empty())
+      throw std::runtime_error("DnnBackbone: " + config.model.string() + " has no output layer");
     output_ = outs.back();
   } else {
     const auto names = net_.getLayerNames();
@@ -81,8 +83,9 @@ DnnBackbone::DnnBackbone(const DnnBackboneConfig& config)
     } else {
       crop_map_ = s;
       if (c != channels_)
-        throw std::invalid_argument("DnnBackbone: layer '" + output_ + "' gives " + std::to_string(channels_) +
-                                    " channels for scenes but " + std::to_string(c) + " for crops");
+        throw std::invalid_argument("DnnBackbone: layer '" + output_ + "' gives " +
+                                    std::to_string(channels_) + " channels for scenes but " +
+                                    std::to_string(c) + " for crops");
     }
   }
   bytes += output_ + "|" + std::to_string(config.scene_size) + "|" + std::to_string(config.crop_size) + "|" +

@@ -10,9 +10,8 @@
 // 1x1 map. Layer names are OpenCV's (list them with layer_names()): for ONNX, "onnx_node!" + the
 // node's name. ResNet-50 from tools/export_resnet50.py: "onnx_node!/layer4/layer4.0/relu_1/Relu"
 // (512 x 7 x 7 at 224x224, the paper's reading; docs/architecture.md, "Vision").
-#include <opencv2/dnn.hpp>
-
 #include <filesystem>
+#include <opencv2/dnn.hpp>
 #include <string>
 #include <vector>
 
@@ -28,7 +27,7 @@ struct DnnBackboneConfig {
   int crop_size = 224;
   Normalization norm = Normalization::imagenet();
   bool bgr_input = false;
-  std::string name = "dnn";      // first part of id()
+  std::string name = "dnn";  // first part of id()
 };
 
 class DnnBackbone : public Backbone {

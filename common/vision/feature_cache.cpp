@@ -1,7 +1,5 @@
 #include "aben/vision/feature_cache.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <cctype>
 #include <condition_variable>
 #include <cstring>
@@ -10,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <thread>
 #include <unordered_map>
 
@@ -41,9 +40,9 @@ namespace {
 // One image's inputs, prepared by the loader thread.
 struct Job {
   std::size_t image = 0;
-  nn::Mat<float> scene_x;             // (3, H*W)
-  nn::Mat<float> crop_x;              // (3, h*w*K) unique boxes of the image's samples
-  std::vector<std::size_t> samples;   // dataset sample indices
+  nn::Mat<float> scene_x;                     // (3, H*W)
+  nn::Mat<float> crop_x;                      // (3, h*w*K) unique boxes of the image's samples
+  std::vector<std::size_t> samples;           // dataset sample indices
   std::vector<int> target_crop, source_crop;  // per sample: column block of crop_x
   std::exception_ptr error;
 };
@@ -135,7 +134,8 @@ Job prepare(const data::Dataset& ds, std::size_t image, const std::vector<std::s
 
 }  // namespace
 
-FeatureCache build_feature_cache(const data::Dataset& ds, Backbone& backbone, const FeatureCacheOptions& options) {
+FeatureCache build_feature_cache(const data::Dataset& ds, Backbone& backbone,
+                                 const FeatureCacheOptions& options) {
   FeatureCache cache;
   cache.backbone_id = backbone.id();
   cache.data_hash = dataset_hash(ds);
@@ -269,10 +269,12 @@ Parsed parse_header(const std::string& bytes, std::size_t file_size, const std::
     throw fail(std::string("corrupt header: ") + e.what());
   }
   const auto& c = p.cache;
-  if (c.channels <= 0 || c.scene_size.h <= 0 || c.scene_size.w <= 0 || c.sample_image.size() != c.sample_ids.size())
+  if (c.channels <= 0 || c.scene_size.h <= 0 || c.scene_size.w <= 0 ||
+      c.sample_image.size() != c.sample_ids.size())
     throw fail("corrupt header: inconsistent sizes");
   for (auto im : c.sample_image)
-    if (im < 0 || static_cast<std::size_t>(im) >= c.image_ids.size()) throw fail("corrupt header: image index");
+    if (im < 0 || static_cast<std::size_t>(im) >= c.image_ids.size())
+      throw fail("corrupt header: image index");
   p.body_offset = kPrefix + header_len;
   return p;
 }
@@ -288,7 +290,8 @@ std::string read_all(const fs::path& path) {
 std::string default_cache_file_name(const std::string& backbone_id) {
   std::string name = "features_";
   for (const char ch : backbone_id) {
-    const bool safe = std::isalnum(static_cast<unsigned char>(ch)) || ch == '@' || ch == '.' || ch == '_' || ch == '-';
+    const bool safe =
+        std::isalnum(static_cast<unsigned char>(ch)) || ch == '@' || ch == '.' || ch == '_' || ch == '-';
     name += safe ? ch : '_';
   }
   name += ".bin";
@@ -343,8 +346,8 @@ FeatureCache read_feature_cache(const fs::path& path) {
   const std::size_t expected = p.body_offset + floats * sizeof(float) + 8;
   if (bytes.size() != expected)
     throw FeatureCacheError("feature cache " + path.string() + ": truncated or corrupt (" +
-                            std::to_string(bytes.size()) + " bytes, the header implies " + std::to_string(expected) +
-                            ")");
+                            std::to_string(bytes.size()) + " bytes, the header implies " +
+                            std::to_string(expected) + ")");
   std::uint64_t stored = 0;
   std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
   if (stored != nn::fnv1a64(bytes.data(), bytes.size() - 8))
@@ -378,9 +381,11 @@ FeatureCache load_or_build(const data::Dataset& ds, Backbone& backbone, const fs
     } else {
       FeatureCache c = read_feature_cache(path);
       if (c.sample_ids.size() != ds.samples().size())
-        throw FeatureCacheError("feature cache " + path.string() + ": " + std::to_string(c.sample_ids.size()) +
-                                " samples but the data set has " + std::to_string(ds.samples().size()));
-      log::info("feature cache ", path.string(), ": reusing (", c.size(), " samples, backbone ", c.backbone_id, ")");
+        throw FeatureCacheError("feature cache " + path.string() + ": " +
+                                std::to_string(c.sample_ids.size()) + " samples but the data set has " +
+                                std::to_string(ds.samples().size()));
+      log::info("feature cache ", path.string(), ": reusing (", c.size(), " samples, backbone ",
+                c.backbone_id, ")");
       return c;
     }
   }

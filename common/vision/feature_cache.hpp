@@ -39,28 +39,29 @@ struct FeatureCache {
   std::string backbone_id;
   std::uint64_t data_hash = 0;
   nn::Index channels = 0;
-  nn::Spatial scene_size;                 // h, w of a scene map
-  std::vector<std::string> sample_ids;    // Dataset::samples() order
-  std::vector<std::string> image_ids;     // Dataset::images() order
-  std::vector<std::int32_t> sample_image; // sample -> image index
-  nn::Mat<float> target;                  // (C, N) pooled target crop features
-  nn::Mat<float> source;                  // (C, N) pooled source crop features
-  nn::Mat<float> scenes;                  // (C, h*w*I) scene maps, image i in columns i*h*w ...
+  nn::Spatial scene_size;                  // h, w of a scene map
+  std::vector<std::string> sample_ids;     // Dataset::samples() order
+  std::vector<std::string> image_ids;      // Dataset::images() order
+  std::vector<std::int32_t> sample_image;  // sample -> image index
+  nn::Mat<float> target;                   // (C, N) pooled target crop features
+  nn::Mat<float> source;                   // (C, N) pooled source crop features
+  nn::Mat<float> scenes;                   // (C, h*w*I) scene maps, image i in columns i*h*w ...
 
   std::size_t size() const { return sample_ids.size(); }
   // Columns of sample i: target (C, 1), source (C, 1), its image's scene map (C, h*w).
   auto target_of(std::size_t i) const { return target.col(static_cast<nn::Index>(i)); }
   auto source_of(std::size_t i) const { return source.col(static_cast<nn::Index>(i)); }
   auto scene_of(std::size_t i) const {
-    return scenes.middleCols(static_cast<nn::Index>(sample_image.at(i)) * scene_size.pixels(), scene_size.pixels());
+    return scenes.middleCols(static_cast<nn::Index>(sample_image.at(i)) * scene_size.pixels(),
+                             scene_size.pixels());
   }
   std::optional<std::size_t> index_of(const std::string& sample_id) const;
 };
 
 struct FeatureCacheOptions {
-  bool progress = true;   // progress bar on stderr
-  bool rebuild = false;   // ignore (and overwrite) any existing file, even a corrupt one
-  int batch = 32;         // crops per backbone call
+  bool progress = true;  // progress bar on stderr
+  bool rebuild = false;  // ignore (and overwrite) any existing file, even a corrupt one
+  int batch = 32;        // crops per backbone call
 };
 
 // FNV-1a 64 of the data set's annotation file (DIR/annotations.json). Throws
@@ -82,7 +83,7 @@ FeatureCache read_feature_cache_header(const std::filesystem::path& path);
 // OpenCV DNN id holds the layer name ("onnx_node!/layer4/...") and must not make folders.
 std::string default_cache_file_name(const std::string& backbone_id);
 
-FeatureCache load_or_build(const data::Dataset& dataset, Backbone& backbone, const std::filesystem::path& path,
-                           const FeatureCacheOptions& options = {});
+FeatureCache load_or_build(const data::Dataset& dataset, Backbone& backbone,
+                           const std::filesystem::path& path, const FeatureCacheOptions& options = {});
 
 }  // namespace aben::vision

@@ -7,9 +7,7 @@
 
 namespace aben::vision {
 
-nlohmann::json normalization_to_json(const Normalization& n) {
-  return {{"mean", n.mean}, {"std", n.std}};
-}
+nlohmann::json normalization_to_json(const Normalization& n) { return {{"mean", n.mean}, {"std", n.std}}; }
 
 Normalization normalization_from_json(const nlohmann::json& j) {
   Normalization n;
@@ -57,8 +55,8 @@ NativeBackbone::NativeBackbone(const NativeCnnConfig& config, const Normalizatio
       crop_spec_{config.crop_size, config.crop_size, norm},
       store_(std::make_unique<nn::ParamStore<float>>(seed)),
       cnn_(std::make_unique<NativeCnn<float>>(*store_, kNativeBackbonePrefix, config)) {
-  checkpoint_config_ = {{"type", kNativeBackboneType}, {"cnn", config.to_json()},
-                        {"norm", normalization_to_json(norm)}};
+  checkpoint_config_ = {
+      {"type", kNativeBackboneType}, {"cnn", config.to_json()}, {"norm", normalization_to_json(norm)}};
   refresh_id();
 }
 
@@ -75,7 +73,8 @@ std::unique_ptr<NativeBackbone> NativeBackbone::load(const std::filesystem::path
     throw nn::CheckpointError(path.string() + ": configuration is not valid JSON: " + e.what());
   }
   if (!cfg.is_object() || cfg.value("type", std::string()) != kNativeBackboneType)
-    throw nn::CheckpointError(path.string() + ": not a native backbone checkpoint (config \"type\" must be \"" +
+    throw nn::CheckpointError(path.string() +
+                              ": not a native backbone checkpoint (config \"type\" must be \"" +
                               std::string(kNativeBackboneType) + "\")");
   NativeCnnConfig cnn;
   Normalization norm;

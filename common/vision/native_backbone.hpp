@@ -7,10 +7,9 @@
 // tensors "backbone.*" (the CNN, parameters and BN running statistics) and "head.kind.*",
 // "head.colour.*" (the pre-training classifier heads, ignored by the Backbone).
 // Inputs: scenes cnn.scene_size^2, crops cnn.crop_size^2, normalised with "norm" (RGB).
-#include <nlohmann/json.hpp>
-
 #include <filesystem>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -29,8 +28,8 @@ Normalization normalization_from_json(const nlohmann::json& j);  // throws std::
 class NativeBackbone : public Backbone {
  public:
   // Randomly initialised (deterministic from seed): for tests and benchmarks.
-  explicit NativeBackbone(const NativeCnnConfig& config = {}, const Normalization& norm = Normalization::centred(),
-                          std::uint64_t seed = 1);
+  explicit NativeBackbone(const NativeCnnConfig& config = {},
+                          const Normalization& norm = Normalization::centred(), std::uint64_t seed = 1);
   // Reads a checkpoint written by the pre-training (CropClassifier::save). Throws
   // nn::CheckpointError naming the file when it is unreadable, corrupt, of another type, or
   // lacks a backbone tensor.
@@ -41,7 +40,9 @@ class NativeBackbone : public Backbone {
   const InputSpec& input_spec(InputKind kind) const override {
     return kind == InputKind::kScene ? scene_spec_ : crop_spec_;
   }
-  nn::Spatial map_size(InputKind kind) const override { return cnn_->output_size(input_spec(kind).spatial()); }
+  nn::Spatial map_size(InputKind kind) const override {
+    return cnn_->output_size(input_spec(kind).spatial());
+  }
   // Inference mode (BN running statistics), in chunks of max_batch() samples.
   Features forward_tensor(const nn::Mat<float>& x, InputKind kind) override;
 

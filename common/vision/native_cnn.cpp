@@ -1,7 +1,6 @@
 #include "aben/vision/native_cnn.hpp"
 
 #include <nlohmann/json.hpp>
-
 #include <stdexcept>
 
 #include "aben/nn/activations.hpp"
@@ -14,7 +13,8 @@ using nn::Spatial;
 
 namespace {
 double conv_flops(Index in_c, Index out_c, Index k, Spatial out) {
-  return 2.0 * static_cast<double>(out_c) * static_cast<double>(k * k * in_c) * static_cast<double>(out.pixels());
+  return 2.0 * static_cast<double>(out_c) * static_cast<double>(k * k * in_c) *
+         static_cast<double>(out.pixels());
 }
 }  // namespace
 
@@ -34,8 +34,8 @@ ResidualBlock<T>::ResidualBlock(nn::ParamStore<T>& store, const std::string& nam
 template <typename T>
 Mat<T> ResidualBlock<T>::forward(const Mat<T>& x, Spatial in, bool training, Cache* cache) {
   const Spatial out = output_size(in);
-  Mat<T> h1 = nn::relu_forward<T>(
-      bn1_.forward(conv1_.forward(x, in, cache ? &cache->conv1 : nullptr), training, cache ? &cache->bn1 : nullptr));
+  Mat<T> h1 = nn::relu_forward<T>(bn1_.forward(conv1_.forward(x, in, cache ? &cache->conv1 : nullptr),
+                                               training, cache ? &cache->bn1 : nullptr));
   Mat<T> s = bn2_.forward(conv2_.forward(h1, out, cache ? &cache->conv2 : nullptr), training,
                           cache ? &cache->bn2 : nullptr);
   if (proj_) {
@@ -68,7 +68,8 @@ Mat<T> ResidualBlock<T>::backward(const Mat<T>& dy, const Cache& cache) {
 template <typename T>
 double ResidualBlock<T>::flops(Spatial in) const {
   const Spatial out = output_size(in);
-  double f = conv_flops(in_channels(), out_channels(), 3, out) + conv_flops(out_channels(), out_channels(), 3, out);
+  double f =
+      conv_flops(in_channels(), out_channels(), 3, out) + conv_flops(out_channels(), out_channels(), 3, out);
   if (proj_) f += conv_flops(in_channels(), out_channels(), 1, out);
   return f;
 }
@@ -84,7 +85,8 @@ void NativeCnnConfig::validate() const {
   if (stem_channels <= 0) fail("stem_channels must be positive, got " + std::to_string(stem_channels));
   for (std::size_t i = 0; i < blocks.size(); ++i) {
     if (blocks[i].channels <= 0) fail("blocks[" + std::to_string(i) + "].channels must be positive");
-    if (blocks[i].stride != 1 && blocks[i].stride != 2) fail("blocks[" + std::to_string(i) + "].stride must be 1 or 2");
+    if (blocks[i].stride != 1 && blocks[i].stride != 2)
+      fail("blocks[" + std::to_string(i) + "].stride must be 1 or 2");
   }
   if (scene_size < stride()) fail("scene_size " + std::to_string(scene_size) + " is below the total stride");
   if (crop_size < stride()) fail("crop_size " + std::to_string(crop_size) + " is below the total stride");
@@ -93,7 +95,8 @@ void NativeCnnConfig::validate() const {
 nlohmann::json NativeCnnConfig::to_json() const {
   nlohmann::json b = nlohmann::json::array();
   for (const auto& s : blocks) b.push_back({{"channels", s.channels}, {"stride", s.stride}});
-  return {{"stem_channels", stem_channels}, {"blocks", b}, {"scene_size", scene_size}, {"crop_size", crop_size}};
+  return {
+      {"stem_channels", stem_channels}, {"blocks", b}, {"scene_size", scene_size}, {"crop_size", crop_size}};
 }
 
 NativeCnnConfig NativeCnnConfig::from_json(const nlohmann::json& j) {
@@ -101,7 +104,8 @@ NativeCnnConfig NativeCnnConfig::from_json(const nlohmann::json& j) {
   try {
     c.stem_channels = j.at("stem_channels").get<Index>();
     c.blocks.clear();
-    for (const auto& b : j.at("blocks")) c.blocks.push_back({b.at("channels").get<Index>(), b.at("stride").get<Index>()});
+    for (const auto& b : j.at("blocks"))
+      c.blocks.push_back({b.at("channels").get<Index>(), b.at("stride").get<Index>()});
     c.scene_size = j.at("scene_size").get<int>();
     c.crop_size = j.at("crop_size").get<int>();
   } catch (const nlohmann::json::exception& e) {
@@ -134,10 +138,12 @@ Spatial NativeCnn<T>::output_size(Spatial in) const {
 
 template <typename T>
 Mat<T> NativeCnn<T>::forward(const Mat<T>& x, Spatial in, bool training, Cache* cache) {
-  nn::require(x.rows() == 3 && in.pixels() > 0 && x.cols() % in.pixels() == 0, "NativeCnn forward",
-              "expected x (3, " + std::to_string(in.h) + "*" + std::to_string(in.w) + "*B), got " + nn::shape_of(x));
-  Mat<T> h = nn::relu_forward<T>(stem_bn_.forward(stem_conv_.forward(x, in, cache ? &cache->stem_conv : nullptr),
-                                                  training, cache ? &cache->stem_bn : nullptr));
+  nn::require(
+      x.rows() == 3 && in.pixels() > 0 && x.cols() % in.pixels() == 0, "NativeCnn forward",
+      "expected x (3, " + std::to_string(in.h) + "*" + std::to_string(in.w) + "*B), got " + nn::shape_of(x));
+  Mat<T> h =
+      nn::relu_forward<T>(stem_bn_.forward(stem_conv_.forward(x, in, cache ? &cache->stem_conv : nullptr),
+                                           training, cache ? &cache->stem_bn : nullptr));
   Spatial s = stem_conv_.output_size(in);
   if (cache) {
     cache->stem_y = h;
@@ -152,7 +158,8 @@ Mat<T> NativeCnn<T>::forward(const Mat<T>& x, Spatial in, bool training, Cache* 
 
 template <typename T>
 Mat<T> NativeCnn<T>::backward(const Mat<T>& dy, const Cache& cache) {
-  nn::require(cache.blocks.size() == blocks_.size(), "NativeCnn backward", "cache does not come from forward");
+  nn::require(cache.blocks.size() == blocks_.size(), "NativeCnn backward",
+              "cache does not come from forward");
   Mat<T> d = dy;
   for (std::size_t i = blocks_.size(); i-- > 0;) d = blocks_[i].backward(d, cache.blocks[i]);
   return stem_conv_.backward(stem_bn_.backward(nn::relu_backward<T>(d, cache.stem_y), cache.stem_bn),

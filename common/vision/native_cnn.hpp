@@ -14,7 +14,6 @@
 // caller's cache; backward(dy, cache) ACCUMULATES parameter gradients and returns dL/dx.
 // training = true uses batch statistics in BN (and updates the running ones).
 #include <nlohmann/json_fwd.hpp>
-
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,8 +34,8 @@ class ResidualBlock {
     nn::Mat<T> y;   // (C_out, Ho*Wo*B) block output (after the final ReLU)
   };
 
-  ResidualBlock(nn::ParamStore<T>& store, const std::string& name, nn::Index in_channels, nn::Index out_channels,
-                nn::Index stride);
+  ResidualBlock(nn::ParamStore<T>& store, const std::string& name, nn::Index in_channels,
+                nn::Index out_channels, nn::Index stride);
 
   nn::Spatial output_size(nn::Spatial in) const { return conv1_.output_size(in); }
   // x (C_in, H*W*B) -> (C_out, Ho*Wo*B).

@@ -10,7 +10,7 @@
 namespace aben::vision {
 
 struct BackboneSpec {
-  std::filesystem::path path;    // models/backbone.ckpt, resnet50.onnx, ...
+  std::filesystem::path path;  // models/backbone.ckpt, resnet50.onnx, ...
   // OpenCV DNN only:
   std::filesystem::path config;  // .prototxt / .cfg / .pbtxt
   std::string layer;             // output layer (empty: the network's output)

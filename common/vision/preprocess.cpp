@@ -1,9 +1,8 @@
 #include "aben/vision/preprocess.hpp"
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
 namespace aben::vision {
@@ -17,7 +16,8 @@ void require_rgb8(const cv::Mat& m, const std::string& where) {
   if (m.empty()) throw std::invalid_argument(where + ": empty image");
   if (m.type() != CV_8UC3)
     throw std::invalid_argument(where + ": expected an 8-bit 3-channel image (CV_8UC3), got type " +
-                                std::to_string(m.type()) + " with " + std::to_string(m.channels()) + " channels");
+                                std::to_string(m.type()) + " with " + std::to_string(m.channels()) +
+                                " channels");
 }
 }  // namespace
 
@@ -71,8 +71,8 @@ void pack_image(const cv::Mat& rgb, const Normalization& norm, nn::MatRef<float>
   const nn::Index pixels = static_cast<nn::Index>(rgb.rows) * rgb.cols;
   if (out.rows() != 3 || out.cols() != pixels)
     throw std::invalid_argument("pack_image: output block is " + nn::shape_of(out) + ", the " +
-                                std::to_string(rgb.cols) + "x" + std::to_string(rgb.rows) + " image needs (3, " +
-                                std::to_string(pixels) + ")");
+                                std::to_string(rgb.cols) + "x" + std::to_string(rgb.rows) +
+                                " image needs (3, " + std::to_string(pixels) + ")");
   float scale[3], offset[3];
   for (int c = 0; c < 3; ++c) {
     if (!(norm.std[c] > 0)) throw std::invalid_argument("pack_image: normalisation std must be positive");

@@ -9,9 +9,8 @@
 // Tensor layout: an image becomes 3 rows (R, G, B) x H*W columns, column y*W + x, values
 // (pixel / 255 - mean[c]) / std[c]; a batch of B images is (3, H*W*B), column b*H*W + y*W + x
 // (the nn core's feature-map layout, common/nn/tensor.hpp).
-#include <opencv2/core.hpp>
-
 #include <array>
+#include <opencv2/core.hpp>
 #include <span>
 #include <string>
 

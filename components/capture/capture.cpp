@@ -5,19 +5,18 @@
 #include <chrono>
 #include <fstream>
 #include <map>
-#include <sstream>
-#include <stdexcept>
-#include <thread>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
 
-#include "common/node.hpp"
 #include "aben/data/dataset.hpp"
 #include "aben/util/log.hpp"
 #include "aben/util/progress.hpp"
+#include "common/node.hpp"
 
 namespace aben::capture {
 namespace {
@@ -26,11 +25,14 @@ using json = nlohmann::json;
 
 class DatasetSource : public CaptureSource {
  public:
-  DatasetSource(const std::filesystem::path& dir, const std::string& split, std::size_t limit, std::size_t offset)
+  DatasetSource(const std::filesystem::path& dir, const std::string& split, std::size_t limit,
+                std::size_t offset)
       : ds_(data::load_dataset(dir)), split_(split) {
     samples_ = ds_.samples(data::parse_split(split));
-    if (offset >= samples_.size()) samples_.clear();
-    else samples_.erase(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(offset));
+    if (offset >= samples_.size())
+      samples_.clear();
+    else
+      samples_.erase(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(offset));
     if (limit > 0 && samples_.size() > limit) samples_.resize(limit);
   }
   std::optional<CaptureItem> next() override {
@@ -83,7 +85,8 @@ Box box_from_json(const json& j, const std::string& field) {
 
 class FolderSource : public CaptureSource {
  public:
-  FolderSource(const std::filesystem::path& dir, const std::filesystem::path& box_file) : dir_(dir), file_(box_file) {
+  FolderSource(const std::filesystem::path& dir, const std::filesystem::path& box_file)
+      : dir_(dir), file_(box_file) {
     std::ifstream in(box_file);
     if (!in) throw std::runtime_error(box_file.string() + ": cannot open the box file");
     std::string line;
@@ -98,7 +101,8 @@ class FolderSource : public CaptureSource {
         e.image = j.at("image").get<std::string>();
         e.target = box_from_json(j.at("target"), where + ": target");
         e.source = box_from_json(j.at("source"), where + ": source");
-        e.id = j.value("id", std::filesystem::path(e.image).stem().string() + "_" + std::to_string(entries_.size()));
+        e.id = j.value(
+            "id", std::filesystem::path(e.image).stem().string() + "_" + std::to_string(entries_.size()));
         if (j.contains("references")) e.references = j.at("references").get<std::vector<std::string>>();
         entries_.push_back(std::move(e));
       } catch (const json::exception& ex) {
@@ -123,8 +127,8 @@ class FolderSource : public CaptureSource {
   }
   std::int64_t size() const override { return static_cast<std::int64_t>(entries_.size()); }
   std::string describe() const override {
-    return "folder " + dir_.string() + " with boxes " + file_.string() + " (" + std::to_string(entries_.size()) +
-           " queries)";
+    return "folder " + dir_.string() + " with boxes " + file_.string() + " (" +
+           std::to_string(entries_.size()) + " queries)";
   }
 
  private:
@@ -148,7 +152,8 @@ class VideoSource : public CaptureSource {
     const double frames = cap_.get(cv::CAP_PROP_FRAME_COUNT);
     if (!is_index && frames > 0) {
       known_ = static_cast<std::int64_t>((frames + every_ - 1) / every_);
-      if (limit_ > 0 && known_ > static_cast<std::int64_t>(limit_)) known_ = static_cast<std::int64_t>(limit_);
+      if (limit_ > 0 && known_ > static_cast<std::int64_t>(limit_))
+        known_ = static_cast<std::int64_t>(limit_);
     }
   }
   std::optional<CaptureItem> next() override {
@@ -160,8 +165,10 @@ class VideoSource : public CaptureSource {
     }
     CaptureItem item;
     item.sample_id = "frame" + std::to_string(frame_index_ - 1);
-    if (frame.type() == CV_8UC1) cv::cvtColor(frame, frame, cv::COLOR_GRAY2BGR);
-    else if (frame.type() == CV_8UC4) cv::cvtColor(frame, frame, cv::COLOR_BGRA2BGR);
+    if (frame.type() == CV_8UC1)
+      cv::cvtColor(frame, frame, cv::COLOR_GRAY2BGR);
+    else if (frame.type() == CV_8UC4)
+      cv::cvtColor(frame, frame, cv::COLOR_BGRA2BGR);
     item.image_bgr = frame;
     item.target = target_;
     item.source = source_;
@@ -241,13 +248,16 @@ std::unique_ptr<CaptureSource> make_image_source(const std::filesystem::path& im
 msg::FetchQuery make_query(const CaptureItem& item, const std::string& run_id, std::uint64_t seq,
                            std::int64_t time_ns, const QueryLimits& limits) {
   if (item.image_bgr.empty())
-    throw std::invalid_argument("FetchQuery.image: sample '" + item.sample_id + "' has no image (unreadable file?)");
+    throw std::invalid_argument("FetchQuery.image: sample '" + item.sample_id +
+                                "' has no image (unreadable file?)");
   if (item.image_bgr.type() != CV_8UC3)
-    throw std::invalid_argument("FetchQuery.image: sample '" + item.sample_id + "' is not an 8-bit 3-channel image");
+    throw std::invalid_argument("FetchQuery.image: sample '" + item.sample_id +
+                                "' is not an 8-bit 3-channel image");
   if (item.image_bgr.cols > limits.max_side || item.image_bgr.rows > limits.max_side)
     throw std::invalid_argument("FetchQuery.image: sample '" + item.sample_id + "' is oversized (" +
-                                std::to_string(item.image_bgr.cols) + "x" + std::to_string(item.image_bgr.rows) +
-                                ", limit " + std::to_string(limits.max_side) + " per side)");
+                                std::to_string(item.image_bgr.cols) + "x" +
+                                std::to_string(item.image_bgr.rows) + ", limit " +
+                                std::to_string(limits.max_side) + " per side)");
   msg::FetchQuery q;
   q.request_id = run_id + "/" + std::to_string(seq);
   q.run_id = run_id;
@@ -270,7 +280,8 @@ Box parse_box(const std::string& text, const std::string& field) {
   char sep = 0;
   for (int i = 0; i < 4; ++i) {
     if (!(ss >> v[i])) throw std::invalid_argument(field + ": expected x,y,w,h, got '" + text + "'");
-    if (i < 3 && (!(ss >> sep) || sep != ',')) throw std::invalid_argument(field + ": expected x,y,w,h, got '" + text + "'");
+    if (i < 3 && (!(ss >> sep) || sep != ','))
+      throw std::invalid_argument(field + ": expected x,y,w,h, got '" + text + "'");
   }
   std::string rest;
   if (ss >> rest) throw std::invalid_argument(field + ": trailing text in '" + text + "'");
@@ -306,10 +317,15 @@ std::vector<Fault> parse_faults(const std::string& text) {
   std::string part;
   while (std::getline(ss, part, ',')) {
     if (part.empty()) continue;
-    if (part == "image") out.push_back(Fault::kCorruptImage);
-    else if (part == "box") out.push_back(Fault::kBoxOutside);
-    else if (part == "features") out.push_back(Fault::kWrongSizeFeatures);
-    else throw std::invalid_argument("--inject-faults: unknown fault '" + part + "' (expected image, box, features)");
+    if (part == "image")
+      out.push_back(Fault::kCorruptImage);
+    else if (part == "box")
+      out.push_back(Fault::kBoxOutside);
+    else if (part == "features")
+      out.push_back(Fault::kWrongSizeFeatures);
+    else
+      throw std::invalid_argument("--inject-faults: unknown fault '" + part +
+                                  "' (expected image, box, features)");
   }
   return out;
 }
@@ -332,7 +348,8 @@ CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
                                     std::to_string(::getpid())
                               : c.run_id;
   node.set_state(msg::ComponentState::kStarting);
-  const auto wait = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(c.wait_timeout_s));
+  const auto wait =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(c.wait_timeout_s));
   const auto deadline = Clock::now() + wait;
 
   if (!c.wait_for.empty()) {
@@ -363,8 +380,10 @@ CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
       }
       if (Clock::now() >= deadline)
         throw std::runtime_error("the components asked for with --wait-for did not report running within " +
-                                 std::to_string(c.wait_timeout_s) + " s (partition '" + c.common.partition + "')");
-      ws.wait(std::min(node.heartbeat(), std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now())));
+                                 std::to_string(c.wait_timeout_s) + " s (partition '" + c.common.partition +
+                                 "')");
+      ws.wait(std::min(node.heartbeat(),
+                       std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now())));
       for (auto& st : status.take().samples) seen[st.instance_id] = st;
     }
   }
@@ -379,15 +398,17 @@ CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
     const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now());
     if (!queries.wait_for_readers(static_cast<std::uint32_t>(query_readers), left) ||
         !control.wait_for_readers(static_cast<std::uint32_t>(control_readers), left))
-      throw std::runtime_error("the readers of the components asked for with --wait-for did not match within " +
-                               std::to_string(c.wait_timeout_s) + " s");
+      throw std::runtime_error(
+          "the readers of the components asked for with --wait-for did not match within " +
+          std::to_string(c.wait_timeout_s) + " s");
   }
   if (c.wait_readers > 0) {
     log::info("waiting for ", c.wait_readers, " reader(s) on '", query_topic.name(), "'");
     const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now());
     if (!queries.wait_for_readers(static_cast<std::uint32_t>(c.wait_readers), left) ||
         !control.wait_for_readers(static_cast<std::uint32_t>(c.wait_readers), left))
-      throw std::runtime_error("no " + std::to_string(c.wait_readers) + " reader(s) matched on aben/fetch_query within " +
+      throw std::runtime_error("no " + std::to_string(c.wait_readers) +
+                               " reader(s) matched on aben/fetch_query within " +
                                std::to_string(c.wait_timeout_s) + " s");
   }
 
@@ -404,13 +425,15 @@ CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
   std::unique_ptr<ProgressBar> bar;
   if (c.progress) bar = std::make_unique<ProgressBar>("capture", source.size() > 0 ? source.size() : 0);
   const auto start = Clock::now();
-  const auto period = c.rate_hz > 0 ? std::chrono::duration<double>(1.0 / c.rate_hz) : std::chrono::duration<double>(0);
+  const auto period =
+      c.rate_hz > 0 ? std::chrono::duration<double>(1.0 / c.rate_hz) : std::chrono::duration<double>(0);
   std::uint64_t seq = 0, index = 0;
   while (!node.stop_requested()) {
     std::optional<CaptureItem> item = source.next();
     if (!item) break;
     if (c.rate_hz > 0)
-      std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(period * static_cast<double>(index)));
+      std::this_thread::sleep_until(
+          start + std::chrono::duration_cast<Clock::duration>(period * static_cast<double>(index)));
     ++index;
     const auto t0 = Clock::now();
     msg::FetchQuery q;
@@ -473,8 +496,8 @@ CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
   s.acked = queries.wait_for_acks(wait) && control.wait_for_acks(wait);
   s.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   node.set_state(msg::ComponentState::kStopped);
-  log::info("run '", s.run_id, "': published ", s.published, " queries (", s.rejected, " rejected) in ", s.seconds,
-            " s", s.interrupted ? " (interrupted)" : "");
+  log::info("run '", s.run_id, "': published ", s.published, " queries (", s.rejected, " rejected) in ",
+            s.seconds, " s", s.interrupted ? " (interrupted)" : "");
   return s;
 }
 

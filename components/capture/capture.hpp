@@ -14,15 +14,14 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <opencv2/core.hpp>
-
-#include "common/options.hpp"
 #include "aben/msg/fetch_query.hpp"
 #include "aben/util/box.hpp"
+#include "common/options.hpp"
 
 namespace aben::capture {
 
@@ -92,10 +91,10 @@ std::vector<Fault> parse_faults(const std::string& text);
 
 struct CaptureConfig {
   component::CommonOptions common;
-  std::string run_id;            // empty: "run-<unix seconds>-<pid>"
-  double rate_hz = 0;            // 0: as fast as the readers take them
+  std::string run_id;  // empty: "run-<unix seconds>-<pid>"
+  double rate_hz = 0;  // 0: as fast as the readers take them
   std::vector<WaitFor> wait_for;
-  int wait_readers = 0;          // matched readers on aben/fetch_query before starting
+  int wait_readers = 0;  // matched readers on aben/fetch_query before starting
   double wait_timeout_s = 60;
   std::vector<Fault> faults;
   QueryLimits limits;

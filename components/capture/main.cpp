@@ -1,12 +1,11 @@
 // aben-capture: publishes fetch queries from a data set split, a folder of images with a
 // box file, a video file or camera, or one image (see capture.hpp, docs/components.md).
 #include <CLI/CLI.hpp>
-
 #include <iostream>
 
+#include "aben/util/log.hpp"
 #include "capture/capture.hpp"
 #include "common/options.hpp"
-#include "aben/util/log.hpp"
 
 int main(int argc, char** argv) {
   using namespace aben::capture;
@@ -15,13 +14,15 @@ int main(int argc, char** argv) {
   std::size_t limit = 0, offset = 0, repeat = 1;
   int every = 1;
   bool no_progress = false;
-  CLI::App app{"aben-capture: publishes fetch queries (aben/fetch_query) and the run markers (aben/run_control)"};
+  CLI::App app{
+      "aben-capture: publishes fetch queries (aben/fetch_query) and the run markers (aben/run_control)"};
   aben::component::add_common_options(app, cfg.common);
   auto* o_ds = app.add_option("--dataset", dataset, "Data set folder (annotations.json): publish a split");
   app.add_option("--split", split, "Split of --dataset: train, val or test")->capture_default_str();
   auto* o_folder = app.add_option("--folder", folder, "Folder of images; --boxes lists the queries");
   app.add_option("--boxes", boxes, "JSON Lines box file for --folder ({\"image\",\"target\",\"source\"})");
-  auto* o_video = app.add_option("--video", video, "Video file (OpenCV VideoCapture); boxes from --target/--source");
+  auto* o_video =
+      app.add_option("--video", video, "Video file (OpenCV VideoCapture); boxes from --target/--source");
   auto* o_cam = app.add_option("--camera", camera, "Camera index or device (e.g. 0, /dev/video0)");
   auto* o_image = app.add_option("--image", image, "One image file; boxes from --target/--source");
   app.add_option("--target", target, "Target box x,y,w,h in pixels (--video, --camera, --image)");
@@ -29,18 +30,23 @@ int main(int argc, char** argv) {
   app.add_option("--limit", limit, "Publish at most N queries (0: all)")->capture_default_str();
   app.add_option("--offset", offset, "Skip the first N samples of the split")->capture_default_str();
   app.add_option("--repeat", repeat, "Publish --image N times")->capture_default_str();
-  app.add_option("--every", every, "Use every N-th video frame")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--every", every, "Use every N-th video frame")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--rate", cfg.rate_hz, "Queries per second (0: as fast as the readers take them)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--run-id", cfg.run_id, "Run id (default: run-<unix time>-<pid>)");
-  app.add_option("--wait-for", wait_for, "Wait for running heartbeats first, e.g. encoder=2,decoder=2,metrics");
+  app.add_option("--wait-for", wait_for,
+                 "Wait for running heartbeats first, e.g. encoder=2,decoder=2,metrics");
   app.add_option("--wait-readers", cfg.wait_readers, "Wait for N matched readers on aben/fetch_query")
       ->capture_default_str();
   app.add_option("--wait-timeout", cfg.wait_timeout_s, "Seconds to wait for components/readers/acks")
       ->capture_default_str();
-  app.add_option("--max-side", cfg.limits.max_side, "Reject images with a side above N pixels")->capture_default_str();
-  app.add_option("--inject-faults", faults, "Test: after the first query send malformed samples: image,box,features");
+  app.add_option("--max-side", cfg.limits.max_side, "Reject images with a side above N pixels")
+      ->capture_default_str();
+  app.add_option("--inject-faults", faults,
+                 "Test: after the first query send malformed samples: image,box,features");
   app.add_flag("--no-progress", no_progress, "No progress bar");
   o_ds->excludes(o_folder)->excludes(o_video)->excludes(o_cam)->excludes(o_image);
   o_folder->excludes(o_video)->excludes(o_cam)->excludes(o_image);
@@ -59,10 +65,13 @@ int main(int argc, char** argv) {
       if (boxes.empty()) throw std::invalid_argument("--folder needs --boxes FILE");
       src = make_folder_source(folder, boxes);
     } else if (!video.empty() || !camera.empty() || !image.empty()) {
-      if (target.empty() || source.empty()) throw std::invalid_argument("--video/--camera/--image need --target and --source");
+      if (target.empty() || source.empty())
+        throw std::invalid_argument("--video/--camera/--image need --target and --source");
       const auto t = parse_box(target, "--target"), s = parse_box(source, "--source");
-      if (!image.empty()) src = make_image_source(image, t, s, repeat);
-      else src = make_video_source(video.empty() ? camera : video, t, s, limit, every);
+      if (!image.empty())
+        src = make_image_source(image, t, s, repeat);
+      else
+        src = make_video_source(video.empty() ? camera : video, t, s, limit, every);
     } else {
       throw std::invalid_argument("give one input: --dataset, --folder, --video, --camera or --image");
     }

@@ -54,7 +54,8 @@ Eigen::MatrixXf matrix_from(const json& j, const std::string& field) {
   const auto rows = j.at("rows").get<Eigen::Index>(), cols = j.at("cols").get<Eigen::Index>();
   const auto& data = j.at("data");
   if (rows < 0 || cols < 0 || data.size() != static_cast<std::size_t>(rows * cols))
-    throw std::invalid_argument(field + ": data has " + std::to_string(data.size()) + " values, expected rows*cols");
+    throw std::invalid_argument(field + ": data has " + std::to_string(data.size()) +
+                                " values, expected rows*cols");
   Eigen::MatrixXf m(rows, cols);
   std::size_t k = 0;
   for (Eigen::Index r = 0; r < rows; ++r)
@@ -127,7 +128,8 @@ std::string base64_decode(std::string_view text) {
     if (c == '/') return 63;
     return -1;
   };
-  if (text.size() % 4 != 0) throw std::invalid_argument("base64: length " + std::to_string(text.size()) + " is not a multiple of 4");
+  if (text.size() % 4 != 0)
+    throw std::invalid_argument("base64: length " + std::to_string(text.size()) + " is not a multiple of 4");
   std::string out;
   out.reserve(text.size() / 4 * 3);
   for (std::size_t i = 0; i < text.size(); i += 4) {
@@ -154,18 +156,27 @@ std::string base64_decode(std::string_view text) {
 json to_json(const msg::FetchQuery& m, JsonDetail d) {
   const std::size_t bytes = m.image.total() * m.image.elemSize();
   cv::Mat img = m.image.isContinuous() ? m.image : m.image.clone();
-  json image{{"width", m.image.cols}, {"height", m.image.rows}, {"encoding", std::string(msg::to_string(m.encoding))}};
+  json image{{"width", m.image.cols},
+             {"height", m.image.rows},
+             {"encoding", std::string(msg::to_string(m.encoding))}};
   if (d == JsonDetail::kSummary) {
     image["bytes"] = bytes;
     image["fnv1a"] = img.empty() ? 0 : fnv(img.data, bytes);
   } else {
     image["data"] = img.empty() ? std::string() : base64_encode(img.data, bytes);
   }
-  json j{{"request_id", m.request_id},       {"run_id", m.run_id},       {"seq", m.seq},
-         {"sample_id", m.sample_id},         {"image", image},           {"target", box_json(m.target)},
-         {"source", box_json(m.source)},     {"references", m.references}, {"capture_time_ns", m.capture_time_ns}};
+  json j{{"request_id", m.request_id},
+         {"run_id", m.run_id},
+         {"seq", m.seq},
+         {"sample_id", m.sample_id},
+         {"image", image},
+         {"target", box_json(m.target)},
+         {"source", box_json(m.source)},
+         {"references", m.references},
+         {"capture_time_ns", m.capture_time_ns}};
   if (d == JsonDetail::kSummary)
-    j["scene_graph_json"] = m.scene_graph_json.empty() ? "" : std::to_string(m.scene_graph_json.size()) + " bytes";
+    j["scene_graph_json"] =
+        m.scene_graph_json.empty() ? "" : std::to_string(m.scene_graph_json.size()) + " bytes";
   else
     j["scene_graph_json"] = m.scene_graph_json;
   return j;
@@ -206,11 +217,20 @@ json to_json(const msg::Instruction& m, JsonDetail d) {
 }
 
 json to_json(const msg::MetricReport& m, JsonDetail) {
-  json j{{"run_id", m.run_id},           {"sample_count", m.sample_count}, {"expected_count", m.expected_count},
-         {"rejected_count", m.rejected_count}, {"Bleu_1", m.bleu[0]},       {"Bleu_2", m.bleu[1]},
-         {"Bleu_3", m.bleu[2]},          {"Bleu_4", m.bleu[3]},            {"METEOR", m.meteor},
-         {"ROUGE_L", m.rouge_l},         {"CIDEr", m.cider},               {"final_report", m.final_report},
-         {"model_id", m.model_id},       {"report_time_ns", m.report_time_ns}};
+  json j{{"run_id", m.run_id},
+         {"sample_count", m.sample_count},
+         {"expected_count", m.expected_count},
+         {"rejected_count", m.rejected_count},
+         {"Bleu_1", m.bleu[0]},
+         {"Bleu_2", m.bleu[1]},
+         {"Bleu_3", m.bleu[2]},
+         {"Bleu_4", m.bleu[3]},
+         {"METEOR", m.meteor},
+         {"ROUGE_L", m.rouge_l},
+         {"CIDEr", m.cider},
+         {"final_report", m.final_report},
+         {"model_id", m.model_id},
+         {"report_time_ns", m.report_time_ns}};
   j["referential_success"] = m.referential_success ? json(*m.referential_success) : json(nullptr);
   return j;
 }
@@ -320,7 +340,8 @@ msg::MetricReport from_json<msg::MetricReport>(const json& j) {
     m.meteor = j.at("METEOR").get<double>();
     m.rouge_l = j.at("ROUGE_L").get<double>();
     m.cider = j.at("CIDEr").get<double>();
-    if (!j.at("referential_success").is_null()) m.referential_success = j.at("referential_success").get<double>();
+    if (!j.at("referential_success").is_null())
+      m.referential_success = j.at("referential_success").get<double>();
     m.final_report = j.at("final_report").get<bool>();
     m.model_id = j.at("model_id").get<std::string>();
     m.report_time_ns = j.at("report_time_ns").get<std::int64_t>();
@@ -362,7 +383,8 @@ msg::RunControl from_json<msg::RunControl>(const json& j) {
     msg::RunControl m;
     m.run_id = j.at("run_id").get<std::string>();
     const auto kind = j.at("kind").get<std::string>();
-    if (kind != "start" && kind != "end") throw std::invalid_argument("RunControl.kind: unknown value '" + kind + "'");
+    if (kind != "start" && kind != "end")
+      throw std::invalid_argument("RunControl.kind: unknown value '" + kind + "'");
     m.kind = kind == "end" ? msg::RunControlKind::kEnd : msg::RunControlKind::kStart;
     m.query_count = j.at("query_count").get<std::uint32_t>();
     m.description = j.at("description").get<std::string>();

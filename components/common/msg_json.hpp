@@ -6,7 +6,6 @@
 //             exactly (record / play).
 // from_json throws std::invalid_argument naming the message type and field.
 #include <nlohmann/json.hpp>
-
 #include <string>
 #include <string_view>
 

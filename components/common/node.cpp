@@ -9,8 +9,10 @@ Node::Node(msg::ComponentKind kind, const CommonOptions& options, bool handle_si
       participant_(options.dds_domain()),
       partitions_(options.partitions()),
       stop_(participant_),
-      status_(kind, options.instance_id.empty() ? std::string(msg::to_string(kind)) + "#" + std::to_string(::getpid())
-                                                : options.instance_id,
+      status_(kind,
+              options.instance_id.empty()
+                  ? std::string(msg::to_string(kind)) + "#" + std::to_string(::getpid())
+                  : options.instance_id,
               host_name(), static_cast<std::int32_t>(::getpid())),
       status_topic_(participant_),
       status_writer_(participant_, status_topic_, dds::qos_transient_local(1), partitions_) {
@@ -39,7 +41,8 @@ void Node::request_stop() { stop_.set(true); }
 
 std::chrono::nanoseconds Node::heartbeat(bool force) {
   const auto now = Clock::now();
-  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.status_period_s));
+  const auto period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.status_period_s));
   if (force || now >= next_heartbeat_) {
     status_writer_.write(status_.snapshot(now_ns()));
     next_heartbeat_ = now + period;
@@ -52,11 +55,11 @@ void Node::set_state(msg::ComponentState s) {
   heartbeat(true);
 }
 
-dds::Qos qos_pipeline_writer(std::chrono::nanoseconds max_blocking) { return dds::qos_reliable_keep_all(max_blocking); }
-
-dds::Qos qos_run_control() {
-  return dds::qos_reliable_keep_all_transient_local();
+dds::Qos qos_pipeline_writer(std::chrono::nanoseconds max_blocking) {
+  return dds::qos_reliable_keep_all(max_blocking);
 }
+
+dds::Qos qos_run_control() { return dds::qos_reliable_keep_all_transient_local(); }
 
 dds::Qos qos_pipeline_reader(bool large_samples) {
   return dds::qos_reliable_keep_all(dds::kDefaultMaxBlockingTime,

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "common/options.hpp"
-#include "common/status.hpp"
 #include "aben/dds/dds.hpp"
 #include "aben/util/log.hpp"
+#include "common/options.hpp"
+#include "common/status.hpp"
 
 namespace aben::component {
 
@@ -48,8 +48,10 @@ class Node {
   bool write_blocking(dds::Writer<T>& writer, const T& value, bool unregister = true) {
     for (;;) {
       try {
-        if (unregister) writer.write_and_unregister(value);
-        else writer.write(value);
+        if (unregister)
+          writer.write_and_unregister(value);
+        else
+          writer.write(value);
         return true;
       } catch (const dds::Error& e) {
         if (e.code() != DDS_RETCODE_TIMEOUT) throw;

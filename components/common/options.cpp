@@ -10,7 +10,8 @@ namespace aben::component {
 
 void add_common_options(CLI::App& app, CommonOptions& o) {
   app.set_config("--config", "", "Read options from a TOML/INI file (keys = long option names)");
-  app.add_option("--domain", o.domain, "DDS domain id (-1: the domain of CYCLONEDDS_URI)")->capture_default_str();
+  app.add_option("--domain", o.domain, "DDS domain id (-1: the domain of CYCLONEDDS_URI)")
+      ->capture_default_str();
   app.add_option("--partition", o.partition, "DDS partition of every topic (empty: the default partition)");
   app.add_option("--instance", o.instance_id, "Instance id in heartbeats and logs (default: <kind>#<pid>)");
   app.add_option("--log-level", o.log_level, "debug, info, warn, error or off")

@@ -1,11 +1,11 @@
 #pragma once
 // The options every aben component shares (domain, partition, instance id, log level,
 // heartbeat period, --config FILE) and how they reach CLI11.
+#include <dds/dds.h>
+
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <dds/dds.h>
 
 namespace CLI {
 class App;
@@ -14,9 +14,9 @@ class App;
 namespace aben::component {
 
 struct CommonOptions {
-  int domain = -1;               // -1: the domain of CYCLONEDDS_URI (0 unless configured)
-  std::string partition;         // empty: the default partition
-  std::string instance_id;       // empty: "<kind>#<pid>"
+  int domain = -1;          // -1: the domain of CYCLONEDDS_URI (0 unless configured)
+  std::string partition;    // empty: the default partition
+  std::string instance_id;  // empty: "<kind>#<pid>"
   std::string log_level = "info";
   double status_period_s = 1.0;  // heartbeat period
 

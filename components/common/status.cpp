@@ -5,7 +5,8 @@
 
 namespace aben::component {
 
-StatusTracker::StatusTracker(msg::ComponentKind kind, std::string instance_id, std::string host, std::int32_t pid)
+StatusTracker::StatusTracker(msg::ComponentKind kind, std::string instance_id, std::string host,
+                             std::int32_t pid)
     : kind_(kind), instance_id_(std::move(instance_id)), host_(std::move(host)), pid_(pid) {}
 
 void StatusTracker::processed(double latency_ms) {
@@ -35,7 +36,8 @@ msg::ComponentStatus StatusTracker::snapshot(std::int64_t time_ns) const {
 }
 
 std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
 

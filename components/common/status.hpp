@@ -12,14 +12,16 @@ class StatusTracker {
  public:
   StatusTracker(msg::ComponentKind kind, std::string instance_id, std::string host, std::int32_t pid);
 
-  void processed(double latency_ms);            // one sample handled successfully
-  void rejected(const std::string& reason);     // one sample dropped (reason becomes last_error)
+  void processed(double latency_ms);         // one sample handled successfully
+  void rejected(const std::string& reason);  // one sample dropped (reason becomes last_error)
   void set_queue_length(std::uint32_t n) { queue_length_ = n; }
   void set_state(msg::ComponentState s) { state_ = s; }
 
   std::uint64_t processed_count() const { return processed_; }
   std::uint64_t rejected_count() const { return rejected_; }
-  double mean_latency_ms() const { return processed_ ? latency_sum_ms_ / static_cast<double>(processed_) : 0.0; }
+  double mean_latency_ms() const {
+    return processed_ ? latency_sum_ms_ / static_cast<double>(processed_) : 0.0;
+  }
   msg::ComponentState state() const { return state_; }
   const std::string& instance_id() const { return instance_id_; }
   msg::ComponentKind kind() const { return kind_; }

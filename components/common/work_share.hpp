@@ -32,9 +32,9 @@ namespace aben::component {
 std::uint64_t fnv1a64(std::string_view s);
 
 struct WorkShareOptions {
-  std::chrono::milliseconds dead_after{3000};   // a peer without heartbeat this long is dead
-  std::chrono::milliseconds stale_after{60000}; // a parked request this old is claimed (0 = never)
-  std::size_t remember_done = 100000;           // request ids remembered as done
+  std::chrono::milliseconds dead_after{3000};    // a peer without heartbeat this long is dead
+  std::chrono::milliseconds stale_after{60000};  // a parked request this old is claimed (0 = never)
+  std::size_t remember_done = 100000;            // request ids remembered as done
 };
 
 template <typename T>

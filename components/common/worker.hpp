@@ -26,7 +26,7 @@ struct Processed {
 
 struct WorkerOptions {
   WorkShareOptions share;
-  int batch = 1;                                  // inputs per process() call
+  int batch = 1;  // inputs per process() call
   std::chrono::milliseconds tick{250};
 };
 
@@ -131,7 +131,8 @@ WorkerSummary run_worker(Node& node, const WorkerOptions& options, bool large_in
     queue.erase(queue.begin(), queue.begin() + n);
     const auto t0 = Clock::now();
     std::vector<Processed<Out>> results = process(work);
-    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / static_cast<double>(n);
+    const double ms =
+        std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / static_cast<double>(n);
     for (std::size_t i = 0; i < results.size() && i < work.size(); ++i) {
       auto& r = results[i];
       if (!r.output) {

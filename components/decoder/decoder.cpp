@@ -21,21 +21,29 @@ std::uint64_t file_hash(const std::filesystem::path& path) {
   char buf[1 << 16];
   while (in) {
     in.read(buf, sizeof buf);
-    for (std::streamsize i = 0; i < in.gcount(); ++i) h = (h ^ static_cast<unsigned char>(buf[i])) * 1099511628211ULL;
+    for (std::streamsize i = 0; i < in.gcount(); ++i)
+      h = (h ^ static_cast<unsigned char>(buf[i])) * 1099511628211ULL;
   }
   return h;
 }
 
 }  // namespace
 
-DecoderCore::DecoderCore(model::LoadedModel model, std::string model_id, std::string worker_id, DecoderOptions options)
-    : model_(std::move(model)), model_id_(std::move(model_id)), worker_id_(std::move(worker_id)), options_(options) {
+DecoderCore::DecoderCore(model::LoadedModel model, std::string model_id, std::string worker_id,
+                         DecoderOptions options)
+    : model_(std::move(model)),
+      model_id_(std::move(model_id)),
+      worker_id_(std::move(worker_id)),
+      options_(options) {
   if (!model_.model) throw std::invalid_argument("DecoderCore: the loaded model has no network");
   const auto& extra = model_.extra;
-  if (extra.is_object() && extra.contains("backbone_id")) backbone_id_ = extra.at("backbone_id").get<std::string>();
-  const std::string tokenizer =
-      extra.is_object() && extra.contains("tokenizer") ? extra.at("tokenizer").get<std::string>() : "wordpiece";
-  codec_ = std::make_unique<train::SentenceCodec>(train::SentenceCodec::from_model(tokenizer, model_.vocabulary));
+  if (extra.is_object() && extra.contains("backbone_id"))
+    backbone_id_ = extra.at("backbone_id").get<std::string>();
+  const std::string tokenizer = extra.is_object() && extra.contains("tokenizer")
+                                    ? extra.at("tokenizer").get<std::string>()
+                                    : "wordpiece";
+  codec_ =
+      std::make_unique<train::SentenceCodec>(train::SentenceCodec::from_model(tokenizer, model_.vocabulary));
   if (extra.is_object() && extra.contains("relation_stats")) {
     data::RelationStats st;
     const auto& j = extra.at("relation_stats");
@@ -46,7 +54,8 @@ DecoderCore::DecoderCore(model::LoadedModel model, std::string model_id, std::st
     std::copy(sd.begin(), sd.end(), st.std.begin());
     relation_stats_ = st;
   } else {
-    log::warn("model ", model_id_, " has no relation statistics (extra[\"relation_stats\"]): x_rel is used raw");
+    log::warn("model ", model_id_,
+              " has no relation statistics (extra[\"relation_stats\"]): x_rel is used raw");
   }
 }
 
@@ -61,18 +70,19 @@ void DecoderCore::check(const msg::EncodedFeatures& f) const {
   msg::validate(f);
   const auto& c = model_.config;
   if (f.target_feature.size() != c.target_dim)
-    fail("EncodedFeatures.target_feature", std::to_string(f.target_feature.size()) + " values, the model expects " +
-                                               std::to_string(c.target_dim));
+    fail("EncodedFeatures.target_feature", std::to_string(f.target_feature.size()) +
+                                               " values, the model expects " + std::to_string(c.target_dim));
   if (f.source_feature.size() != c.source_dim)
-    fail("EncodedFeatures.source_feature", std::to_string(f.source_feature.size()) + " values, the model expects " +
-                                               std::to_string(c.source_dim));
+    fail("EncodedFeatures.source_feature", std::to_string(f.source_feature.size()) +
+                                               " values, the model expects " + std::to_string(c.source_dim));
   if (f.scene.maps() != c.map_channels || f.scene.height != c.map_h || f.scene.width != c.map_w)
-    fail("EncodedFeatures.scene", std::to_string(f.scene.maps()) + "x" + std::to_string(f.scene.height) + "x" +
-                                      std::to_string(f.scene.width) + ", the model expects " +
+    fail("EncodedFeatures.scene", std::to_string(f.scene.maps()) + "x" + std::to_string(f.scene.height) +
+                                      "x" + std::to_string(f.scene.width) + ", the model expects " +
                                       std::to_string(c.map_channels) + "x" + std::to_string(c.map_h) + "x" +
                                       std::to_string(c.map_w));
   if (options_.check_backbone && !backbone_id_.empty() && f.backbone_id != backbone_id_)
-    fail("EncodedFeatures.backbone_id", "'" + f.backbone_id + "', but the model was trained on '" + backbone_id_ + "'");
+    fail("EncodedFeatures.backbone_id",
+         "'" + f.backbone_id + "', but the model was trained on '" + backbone_id_ + "'");
 }
 
 msg::Instruction DecoderCore::process(const msg::EncodedFeatures& f) {
@@ -117,8 +127,8 @@ std::vector<component::Processed<msg::Instruction>> DecoderCore::process_batch(
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
                     static_cast<double>(n);
   if (gens.size() != ok.size())
-    throw std::logic_error("decoder: the model returned " + std::to_string(gens.size()) + " generations for " +
-                           std::to_string(ok.size()) + " samples");
+    throw std::logic_error("decoder: the model returned " + std::to_string(gens.size()) +
+                           " generations for " + std::to_string(ok.size()) + " samples");
   for (std::size_t k = 0; k < ok.size(); ++k) {
     const auto& f = batch[ok[k]];
     const model::Generation& g = gens[k];
@@ -132,7 +142,7 @@ std::vector<component::Processed<msg::Instruction>> DecoderCore::process_batch(
     ins.linguistic_attention = g.linguistic_attention.transpose();  // (steps, N)
     ins.visual_attention.height = static_cast<int>(g.map_h);
     ins.visual_attention.width = static_cast<int>(g.map_w);
-    ins.visual_attention.values = g.visual_attention.transpose();   // (steps, map_h*map_w)
+    ins.visual_attention.values = g.visual_attention.transpose();  // (steps, map_h*map_w)
     ins.log_prob = static_cast<float>(g.log_prob);
     ins.model_id = model_id_;
     ins.worker_id = worker_id_;
@@ -151,7 +161,8 @@ component::WorkerSummary run_decoder(const DecoderConfig& c) {
             core->config().vocab_size, ", backbone ", core->backbone_id().empty() ? "?" : core->backbone_id(),
             "), beam width ", c.options.decode.beam_width);
   return component::run_worker<msg::EncodedFeatures, msg::Instruction>(
-      node, c.worker, true, [&](const std::vector<msg::EncodedFeatures>& fs) { return core->process_batch(fs); });
+      node, c.worker, true,
+      [&](const std::vector<msg::EncodedFeatures>& fs) { return core->process_batch(fs); });
 }
 
 }  // namespace aben::decoder

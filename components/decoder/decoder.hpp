@@ -14,25 +14,26 @@
 #include <string>
 #include <vector>
 
-#include "common/options.hpp"
-#include "common/worker.hpp"
 #include "aben/data/relation_features.hpp"
 #include "aben/model/aben.hpp"
 #include "aben/msg/encoded_features.hpp"
 #include "aben/msg/instruction.hpp"
 #include "aben/train/codec.hpp"
+#include "common/options.hpp"
+#include "common/worker.hpp"
 
 namespace aben::decoder {
 
 struct DecoderOptions {
   model::DecodeOptions decode{model::kDefaultToolBeamWidth};  // beam_width 1 = greedy
-  bool check_backbone = true;    // reject features of another backbone than the model's
+  bool check_backbone = true;  // reject features of another backbone than the model's
 };
 
 class DecoderCore {
  public:
   // `model_id` names the model in every Instruction.
-  DecoderCore(model::LoadedModel model, std::string model_id, std::string worker_id, DecoderOptions options = {});
+  DecoderCore(model::LoadedModel model, std::string model_id, std::string worker_id,
+              DecoderOptions options = {});
   // Reads a model file (model::load_model); model id "<file name>@<16 hex digits of its FNV-1a>".
   static std::unique_ptr<DecoderCore> from_file(const std::filesystem::path& path, std::string worker_id,
                                                 DecoderOptions options = {});
@@ -42,7 +43,8 @@ class DecoderCore {
   msg::Instruction process(const msg::EncodedFeatures& f);
   // One model call for every valid sample of the batch; invalid ones get an error.
   // decode_ms of each instruction is its share of the batch's decoding time.
-  std::vector<component::Processed<msg::Instruction>> process_batch(const std::vector<msg::EncodedFeatures>& batch);
+  std::vector<component::Processed<msg::Instruction>> process_batch(
+      const std::vector<msg::EncodedFeatures>& batch);
 
   const model::AbenConfig& config() const { return model_.config; }
   const std::string& model_id() const { return model_id_; }

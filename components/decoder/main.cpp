@@ -1,12 +1,11 @@
 // aben-decoder: encoded features -> fetching instructions with attention (see decoder.hpp,
 // docs/components.md).
 #include <CLI/CLI.hpp>
-
 #include <iostream>
 
+#include "aben/util/install_paths.hpp"
 #include "common/options.hpp"
 #include "decoder/decoder.hpp"
-#include "aben/util/install_paths.hpp"
 
 int main(int argc, char** argv) {
   using namespace aben::decoder;
@@ -26,11 +25,14 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-length", cfg.options.decode.max_length, "Decoding limit in subwords (0: the model's)")
       ->capture_default_str();
-  app.add_option("--batch", cfg.worker.batch, "Samples per model call")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--batch", cfg.worker.batch, "Samples per model call")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_flag("--any-backbone", any_backbone, "Accept features of another backbone than the model's");
   app.add_option("--dead-after", dead_after, "Seconds without heartbeat before a peer decoder counts as dead")
       ->capture_default_str();
-  app.add_option("--stale-after", stale_after, "Seconds before a request parked for a peer is claimed (0: never)")
+  app.add_option("--stale-after", stale_after,
+                 "Seconds before a request parked for a peer is claimed (0: never)")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
@@ -39,8 +41,8 @@ int main(int argc, char** argv) {
     cfg.worker.share.dead_after = std::chrono::milliseconds(static_cast<long>(dead_after * 1000));
     cfg.worker.share.stale_after = std::chrono::milliseconds(static_cast<long>(stale_after * 1000));
     const auto s = run_decoder(cfg);
-    std::cerr << "aben-decoder: processed=" << s.processed << " rejected=" << s.rejected << " claimed=" << s.claimed
-              << std::endl;
+    std::cerr << "aben-decoder: processed=" << s.processed << " rejected=" << s.rejected
+              << " claimed=" << s.claimed << std::endl;
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "aben-decoder: error: " << e.what() << std::endl;

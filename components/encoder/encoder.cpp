@@ -1,7 +1,6 @@
 #include "encoder/encoder.hpp"
 
 #include <chrono>
-
 #include <opencv2/imgproc.hpp>
 
 #include "aben/data/relation_features.hpp"
@@ -9,7 +8,8 @@
 
 namespace aben::encoder {
 
-EncoderCore::EncoderCore(std::unique_ptr<vision::Backbone> backbone, std::string worker_id, EncoderLimits limits)
+EncoderCore::EncoderCore(std::unique_ptr<vision::Backbone> backbone, std::string worker_id,
+                         EncoderLimits limits)
     : backbone_(std::move(backbone)), worker_id_(std::move(worker_id)), limits_(limits) {
   if (!backbone_) throw std::invalid_argument("EncoderCore: no backbone");
 }
@@ -65,7 +65,8 @@ std::vector<component::Processed<msg::EncodedFeatures>> EncoderCore::process_bat
 component::WorkerSummary run_encoder(const EncoderConfig& c) {
   auto backbone = vision::open_backbone(c.backbone);
   log::info("backbone ", backbone->id(), " (", backbone->channels(), " channels, scene map ",
-            backbone->map_size(vision::InputKind::kScene).h, "x", backbone->map_size(vision::InputKind::kScene).w, ")");
+            backbone->map_size(vision::InputKind::kScene).h, "x",
+            backbone->map_size(vision::InputKind::kScene).w, ")");
   component::Node node(msg::ComponentKind::kEncoder, c.common, c.handle_signals);
   EncoderCore core(std::move(backbone), node.status().instance_id(), c.limits);
   return component::run_worker<msg::FetchQuery, msg::EncodedFeatures>(

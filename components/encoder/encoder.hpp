@@ -14,12 +14,12 @@
 #include <string>
 #include <vector>
 
-#include "common/options.hpp"
-#include "common/worker.hpp"
 #include "aben/msg/encoded_features.hpp"
 #include "aben/msg/fetch_query.hpp"
 #include "aben/vision/backbone.hpp"
 #include "aben/vision/open_backbone.hpp"
+#include "common/options.hpp"
+#include "common/worker.hpp"
 
 namespace aben::encoder {
 
@@ -34,7 +34,8 @@ class EncoderCore {
   // Throws std::invalid_argument naming the field (oversized image, box outside the image).
   msg::EncodedFeatures process(const msg::FetchQuery& q);
   // process() of each query; a failure becomes an error string, the rest go on.
-  std::vector<component::Processed<msg::EncodedFeatures>> process_batch(const std::vector<msg::FetchQuery>& queries);
+  std::vector<component::Processed<msg::EncodedFeatures>> process_batch(
+      const std::vector<msg::FetchQuery>& queries);
 
   const vision::Backbone& backbone() const { return *backbone_; }
 

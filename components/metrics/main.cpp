@@ -1,13 +1,12 @@
 // aben-metrics: scores the instructions of each run against the references of its queries
 // (see metrics.hpp, docs/components.md).
 #include <CLI/CLI.hpp>
-
 #include <iostream>
 
-#include "common/options.hpp"
-#include "metrics/metrics_component.hpp"
 #include "aben/metrics/meteor.hpp"
 #include "aben/metrics/wordnet.hpp"
+#include "common/options.hpp"
+#include "metrics/metrics_component.hpp"
 
 int main(int argc, char** argv) {
   using namespace aben::metrics_component;
@@ -17,19 +16,24 @@ int main(int argc, char** argv) {
   CLI::App app{"aben-metrics: joins instructions with the references of their queries and scores every run"};
   aben::component::add_common_options(app, cfg.common);
   app.add_option("--out", cfg.out_dir, "Write <out>/<run_id>/results.jsonl, report.json, report.csv");
-  app.add_option("--runs", cfg.runs, "Exit after N complete runs (0: run until stopped)")->capture_default_str();
-  app.add_option("--report-period", cfg.report_period_s, "Seconds between running reports")->capture_default_str();
-  app.add_option("--final-timeout", cfg.final_timeout_s,
-                 "After RUN_END, publish the final report when no result came for S seconds (0: wait forever)")
+  app.add_option("--runs", cfg.runs, "Exit after N complete runs (0: run until stopped)")
+      ->capture_default_str();
+  app.add_option("--report-period", cfg.report_period_s, "Seconds between running reports")
+      ->capture_default_str();
+  app.add_option(
+         "--final-timeout", cfg.final_timeout_s,
+         "After RUN_END, publish the final report when no result came for S seconds (0: wait forever)")
       ->capture_default_str();
   app.add_option("--meteor", meteor, "METEOR setting: 1.5 or nltk (as aben-eval)")
       ->check(CLI::IsMember({"1.5", "nltk"}))
       ->capture_default_str();
   app.add_flag("--no-meteor", no_meteor, "Skip METEOR");
   app.add_option("--wordnet", wordnet, "WordNet 3.0 database folder")->capture_default_str();
-  app.add_option("--threads", cfg.options.score.threads, "Scoring threads (0: one per core)")->capture_default_str();
+  app.add_option("--threads", cfg.options.score.threads, "Scoring threads (0: one per core)")
+      ->capture_default_str();
   app.add_flag("--no-referential", no_referential, "Skip the referential check");
-  app.add_option("--examples", cfg.examples, "Print N example instructions beside their references at the end")
+  app.add_option("--examples", cfg.examples,
+                 "Print N example instructions beside their references at the end")
       ->capture_default_str();
   app.add_flag("--no-table", no_table, "Do not print the metric table when a run completes");
   CLI11_PARSE(app, argc, argv);

@@ -6,11 +6,11 @@
 #include <iostream>
 #include <sstream>
 
-#include "common/node.hpp"
 #include "aben/metrics/report.hpp"
 #include "aben/sim/referential.hpp"
 #include "aben/sim/scene_graph.hpp"
 #include "aben/util/log.hpp"
+#include "common/node.hpp"
 
 namespace aben::metrics_component {
 namespace {
@@ -35,10 +35,10 @@ std::string safe_name(const std::string& s) {
 }  // namespace
 
 json ScoredItem::to_json() const {
-  json j{{"id", request_id},       {"run_id", run_id},         {"seq", seq},
-         {"sample_id", sample_id}, {"candidate", candidate},   {"references", references},
-         {"tokens", tokens},       {"model_id", model_id},     {"worker_id", worker_id},
-         {"encode_ms", encode_ms}, {"decode_ms", decode_ms},   {"latency_ms", latency_ms}};
+  json j{{"id", request_id},       {"run_id", run_id},       {"seq", seq},
+         {"sample_id", sample_id}, {"candidate", candidate}, {"references", references},
+         {"tokens", tokens},       {"model_id", model_id},   {"worker_id", worker_id},
+         {"encode_ms", encode_ms}, {"decode_ms", decode_ms}, {"latency_ms", latency_ms}};
   j["referential"] = referential ? json(*referential) : json(nullptr);
   if (!referential_reason.empty()) j["referential_reason"] = referential_reason;
   return j;
@@ -89,7 +89,8 @@ std::vector<ScoredItem> MetricsCore::add_query(const msg::FetchQuery& q) {
   return out;
 }
 
-std::optional<ScoredItem> MetricsCore::add_instruction(const msg::Instruction& i, std::int64_t now_ns, Outcome* outcome) {
+std::optional<ScoredItem> MetricsCore::add_instruction(const msg::Instruction& i, std::int64_t now_ns,
+                                                       Outcome* outcome) {
   auto set = [&](Outcome o) {
     if (outcome) *outcome = o;
   };
@@ -145,8 +146,10 @@ ScoredItem MetricsCore::join(const msg::Instruction& i, const QueryInfo& q, std:
   }
   joined_[item.request_id] = item.run_id;
   if (run.model_id.empty()) run.model_id = item.model_id;
-  if (item.references.empty()) ++run.unscored;
-  else run.items.push_back(item);
+  if (item.references.empty())
+    ++run.unscored;
+  else
+    run.items.push_back(item);
   return item;
 }
 
@@ -181,7 +184,8 @@ metrics::CorpusScores MetricsCore::scores(const std::string& run_id) const {
   for (const auto& it : r->items) items.push_back({it.request_id, it.candidate, it.references});
   metrics::CorpusScores s = metrics::score_corpus(items, options_.score);
   if (r->referential_checked)
-    s.referential_success = static_cast<double>(r->referential_passed) / static_cast<double>(r->referential_checked);
+    s.referential_success =
+        static_cast<double>(r->referential_passed) / static_cast<double>(r->referential_checked);
   return s;
 }
 
@@ -231,7 +235,8 @@ MetricsSummary run_metrics(const MetricsConfig& c) {
   dds::Topic<msg::RunControl> control_topic(part);
   dds::Topic<msg::MetricReport> report_topic(part);
   dds::Reader<msg::FetchQuery> queries(part, query_topic, component::qos_pipeline_reader(true), parts);
-  dds::Reader<msg::Instruction> instructions(part, instruction_topic, component::qos_pipeline_reader(false), parts);
+  dds::Reader<msg::Instruction> instructions(part, instruction_topic, component::qos_pipeline_reader(false),
+                                             parts);
   dds::Reader<msg::RunControl> control(part, control_topic, component::qos_run_control(), parts);
   dds::Writer<msg::MetricReport> reports(part, report_topic, dds::qos_transient_local(1), parts);
 
@@ -246,8 +251,10 @@ MetricsSummary run_metrics(const MetricsConfig& c) {
   MetricsSummary summary;
   std::map<std::string, std::unique_ptr<std::ofstream>> jsonl;
   std::map<std::string, Clock::time_point> last_activity, next_report;
-  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(c.report_period_s));
-  const auto final_timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(c.final_timeout_s));
+  const auto period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(c.report_period_s));
+  const auto final_timeout =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(c.final_timeout_s));
 
   auto run_dir = [&](const std::string& run_id) { return c.out_dir / safe_name(run_id); };
   auto write_item = [&](const ScoredItem& item) {
@@ -258,7 +265,9 @@ MetricsSummary run_metrics(const MetricsConfig& c) {
     if (!f) {
       std::filesystem::create_directories(run_dir(item.run_id));
       f = std::make_unique<std::ofstream>(run_dir(item.run_id) / "results.jsonl");
-      if (!*f) throw std::runtime_error((run_dir(item.run_id) / "results.jsonl").string() + ": cannot open for writing");
+      if (!*f)
+        throw std::runtime_error((run_dir(item.run_id) / "results.jsonl").string() +
+                                 ": cannot open for writing");
     }
     *f << item.to_json().dump() << '\n';
     f->flush();
@@ -280,8 +289,8 @@ MetricsSummary run_metrics(const MetricsConfig& c) {
       if (auto it = jsonl.find(run_id); it != jsonl.end()) it->second.reset();
       write_reports(run_dir(run_id), scores);
     }
-    log::info("run '", run_id, "' complete: ", rep.sample_count, " scored, ", r->duplicates, " duplicate(s), ",
-              r->rejected, " rejected");
+    log::info("run '", run_id, "' complete: ", rep.sample_count, " scored, ", r->duplicates,
+              " duplicate(s), ", r->rejected, " rejected");
     if (c.examples > 0 && r && !r->items.empty()) {
       std::cout << "== examples (generated | references)\n";
       const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(c.examples), r->items.size());
@@ -294,12 +303,13 @@ MetricsSummary run_metrics(const MetricsConfig& c) {
       }
     }
     if (c.print_table) {
-      std::cout << "== aben-metrics: run " << run_id << " (" << rep.sample_count << " of " << rep.expected_count
-                << " queries, model " << (rep.model_id.empty() ? "?" : rep.model_id) << ")\n";
+      std::cout << "== aben-metrics: run " << run_id << " (" << rep.sample_count << " of "
+                << rep.expected_count << " queries, model " << (rep.model_id.empty() ? "?" : rep.model_id)
+                << ")\n";
       if (scores.n_items) metrics::write_corpus_report(std::cout, scores, metrics::ReportFormat::kText);
       if (r->referential_checked)
-        std::cout << "referential success: " << r->referential_passed << "/" << r->referential_checked << " = "
-                  << *scores.referential_success << "\n";
+        std::cout << "referential success: " << r->referential_passed << "/" << r->referential_checked
+                  << " = " << *scores.referential_success << "\n";
       std::cout.flush();
     }
   };
@@ -309,14 +319,16 @@ MetricsSummary run_metrics(const MetricsConfig& c) {
   while (!node.stop_requested()) {
     auto timeout = node.heartbeat();
     const auto now0 = Clock::now();
-    for (const auto& [id, t] : next_report) timeout = std::min(timeout, std::chrono::duration_cast<std::chrono::nanoseconds>(t - now0));
+    for (const auto& [id, t] : next_report)
+      timeout = std::min(timeout, std::chrono::duration_cast<std::chrono::nanoseconds>(t - now0));
     ws.wait(std::max(timeout, std::chrono::nanoseconds(1000000)));
     if (node.stop_requested()) break;
 
     for (auto& rc : control.take().samples) {
       core.add_run_control(rc);
       last_activity[rc.run_id] = Clock::now();
-      if (rc.kind == msg::RunControlKind::kEnd) log::info("run '", rc.run_id, "' ended: ", rc.query_count, " queries");
+      if (rc.kind == msg::RunControlKind::kEnd)
+        log::info("run '", rc.run_id, "' ended: ", rc.query_count, " queries");
     }
     for (;;) {
       auto got = queries.take();
@@ -342,7 +354,8 @@ MetricsSummary run_metrics(const MetricsConfig& c) {
         auto item = core.add_instruction(ins, component::now_ns(), &outcome);
         if (outcome == MetricsCore::Outcome::kDuplicate) {
           ++summary.duplicates;
-          log::debug("request '", ins.request_id, "' already scored: duplicate from ", ins.worker_id, " dropped");
+          log::debug("request '", ins.request_id, "' already scored: duplicate from ", ins.worker_id,
+                     " dropped");
         }
         if (item) {
           write_item(*item);

@@ -15,15 +15,14 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
-#include "common/options.hpp"
 #include "aben/metrics/corpus.hpp"
 #include "aben/msg/messages.hpp"
+#include "common/options.hpp"
 
 namespace aben::metrics_component {
 
@@ -36,8 +35,8 @@ struct ScoredItem {
   std::vector<std::string> tokens;
   std::string model_id, worker_id;
   double encode_ms = 0, decode_ms = 0;
-  double latency_ms = 0;             // capture -> joined here (CLOCK_REALTIME)
-  std::optional<bool> referential;   // the referential check, when the query had a scene graph
+  double latency_ms = 0;            // capture -> joined here (CLOCK_REALTIME)
+  std::optional<bool> referential;  // the referential check, when the query had a scene graph
   std::string referential_reason;
 
   // {"id": request_id, "candidate", "references", ...}: aben-eval reads this file as both
@@ -47,21 +46,21 @@ struct ScoredItem {
 
 struct RunState {
   std::string run_id;
-  std::uint32_t expected = 0;   // RUN_END query_count
+  std::uint32_t expected = 0;  // RUN_END query_count
   bool ended = false;
   bool final_published = false;
-  std::vector<ScoredItem> items;     // scored, in arrival order (the order of results.jsonl)
-  std::uint64_t unscored = 0;        // joined but without references (live queries)
+  std::vector<ScoredItem> items;  // scored, in arrival order (the order of results.jsonl)
+  std::uint64_t unscored = 0;     // joined but without references (live queries)
   std::uint64_t duplicates = 0;
-  std::uint32_t rejected = 0;        // malformed instructions of this run
+  std::uint32_t rejected = 0;  // malformed instructions of this run
   std::string model_id;
   std::size_t referential_checked = 0, referential_passed = 0;
   bool complete() const { return ended && items.size() + unscored >= expected; }
 };
 
 struct MetricsOptions {
-  metrics::ScoreOptions score;  // METEOR 1.5 semantics by default, as aben-eval
-  bool referential = true;      // run the referential check where scene graphs exist
+  metrics::ScoreOptions score;       // METEOR 1.5 semantics by default, as aben-eval
+  bool referential = true;           // run the referential check where scene graphs exist
   std::size_t max_waiting = 100000;  // instructions held for a query not seen yet
 };
 
@@ -77,7 +76,8 @@ class MetricsCore {
   // Joins an instruction with its query. `now_ns` gives the latency. Returns the result when
   // joined now (outcome kScored / kUnscored), nothing when it waits for its query or is a
   // duplicate.
-  std::optional<ScoredItem> add_instruction(const msg::Instruction& i, std::int64_t now_ns, Outcome* outcome = nullptr);
+  std::optional<ScoredItem> add_instruction(const msg::Instruction& i, std::int64_t now_ns,
+                                            Outcome* outcome = nullptr);
   void add_run_control(const msg::RunControl& rc);
   void count_rejected(const std::string& run_id);
 
@@ -101,9 +101,9 @@ class MetricsCore {
   RunState& state(const std::string& run_id);
 
   MetricsOptions options_;
-  std::map<std::string, QueryInfo> queries_;                    // by request id, until joined
+  std::map<std::string, QueryInfo> queries_;                                  // by request id, until joined
   std::map<std::string, std::pair<msg::Instruction, std::int64_t>> waiting_;  // instruction before its query
-  std::map<std::string, std::string> joined_;                   // request id -> run id (dedup)
+  std::map<std::string, std::string> joined_;                                 // request id -> run id (dedup)
   std::map<std::string, RunState> runs_;
 };
 
@@ -122,7 +122,7 @@ struct MetricsConfig {
   double report_period_s = 5.0;    // running reports
   double final_timeout_s = 120.0;  // after RUN_END, publish a final report when nothing came for this long
   bool print_table = true;
-  int examples = 0;                // example instructions printed beside their references
+  int examples = 0;  // example instructions printed beside their references
   bool handle_signals = true;
 };
 

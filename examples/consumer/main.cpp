@@ -4,9 +4,8 @@
 #include <aben/metrics/corpus.hpp>
 #include <aben/text/tokenizer.hpp>
 #include <aben/text/wordpiece_trainer.hpp>
-#include <nlohmann/json.hpp>
-
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -24,7 +23,8 @@ int main() {
   };
   try {
     std::vector<std::string> sentences;
-    for (const auto& item : items) sentences.insert(sentences.end(), item.references.begin(), item.references.end());
+    for (const auto& item : items)
+      sentences.insert(sentences.end(), item.references.begin(), item.references.end());
     aben::text::WordpieceTrainerOptions vocab_options;
     vocab_options.vocab_size = 200;
     const aben::text::FullTokenizer tokenizer(aben::text::train_wordpiece(sentences, vocab_options));
@@ -39,7 +39,8 @@ int main() {
     out["tokens"] = encoding.tokens;
     out["ids"] = encoding.ids;
     out["items"] = scores.n_items;
-    for (const std::string_view name : aben::metrics::kMetricNames) out["scores"][std::string(name)] = scores.get(name);
+    for (const std::string_view name : aben::metrics::kMetricNames)
+      out["scores"][std::string(name)] = scores.get(name);
     std::cout << out.dump(2) << '\n';
     return 0;
   } catch (const std::exception& e) {

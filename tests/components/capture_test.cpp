@@ -3,14 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "aben/data/dataset.hpp"
-#include "fixtures.hpp"
 #include "aben/sim/scene_graph.hpp"
+#include "fixtures.hpp"
 
 namespace aben::capture {
 namespace {
@@ -104,8 +103,10 @@ TEST(FolderSource, ReadsTheBoxFileAndNamesBadLines) {
   cv::imwrite((dir / "a.png").string(), cv::Mat(20, 30, CV_8UC3, cv::Scalar(1, 2, 3)));
   {
     std::ofstream f(dir / "boxes.jsonl");
-    f << R"({"image": "a.png", "target": [1, 1, 5, 5], "source": [0, 0, 30, 20], "references": ["x"]})" << "\n\n";
-    f << R"({"image": "missing.png", "target": [1, 1, 5, 5], "source": [0, 0, 30, 20], "id": "m"})" << "\n";
+    f << R"({"image": "a.png", "target": [1, 1, 5, 5], "source": [0, 0, 30, 20], "references": ["x"]})"
+      << "\n\n";
+    f << R"({"image": "missing.png", "target": [1, 1, 5, 5], "source": [0, 0, 30, 20], "id": "m"})"
+      << "\n";
   }
   auto src = make_folder_source(dir, dir / "boxes.jsonl");
   EXPECT_EQ(src->size(), 2);
@@ -116,12 +117,13 @@ TEST(FolderSource, ReadsTheBoxFileAndNamesBadLines) {
   auto m = src->next();
   ASSERT_TRUE(m);
   EXPECT_EQ(m->sample_id, "m");
-  EXPECT_TRUE(m->image_bgr.empty());                       // unreadable: make_query rejects it,
+  EXPECT_TRUE(m->image_bgr.empty());                               // unreadable: make_query rejects it,
   EXPECT_THROW(make_query(*m, "r", 1, 0), std::invalid_argument);  // the run goes on
   EXPECT_FALSE(src->next());
   {
     std::ofstream f(dir / "bad.jsonl");
-    f << R"({"image": "a.png", "target": [1, 1, 5], "source": [0, 0, 30, 20]})" << "\n";
+    f << R"({"image": "a.png", "target": [1, 1, 5], "source": [0, 0, 30, 20]})"
+      << "\n";
   }
   try {
     make_folder_source(dir, dir / "bad.jsonl");

@@ -1,15 +1,14 @@
 // StatusTracker and the JSON views of the messages (components/common).
 #include <gtest/gtest.h>
-
-#include <cmath>
-
-#include <chrono>
 #include <unistd.h>
 
+#include <chrono>
+#include <cmath>
+
+#include "aben/dds/dds.hpp"
 #include "common/msg_json.hpp"
 #include "common/node.hpp"
 #include "common/status.hpp"
-#include "aben/dds/dds.hpp"
 
 namespace aben::component {
 namespace {

@@ -2,10 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include "aben/vision/native_backbone.hpp"
 #include "capture/capture.hpp"
 #include "encoder/encoder.hpp"
 #include "fixtures.hpp"
-#include "aben/vision/native_backbone.hpp"
 
 namespace aben::decoder {
 namespace {

@@ -4,10 +4,10 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "capture/capture.hpp"
-#include "fixtures.hpp"
 #include "aben/vision/feature_cache.hpp"
 #include "aben/vision/native_backbone.hpp"
+#include "capture/capture.hpp"
+#include "fixtures.hpp"
 
 namespace aben::encoder {
 namespace {

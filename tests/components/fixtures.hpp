@@ -54,14 +54,16 @@ inline vision::NativeCnnConfig tiny_cnn() {
 
 inline std::filesystem::path make_tiny_backbone(const std::filesystem::path& path, const data::Dataset& ds,
                                                 std::uint64_t seed = 7) {
-  vision::CropClassifier net(tiny_cnn(), ds.object_kinds(), ds.colours(), vision::Normalization::centred(), seed);
+  vision::CropClassifier net(tiny_cnn(), ds.object_kinds(), ds.colours(), vision::Normalization::centred(),
+                             seed);
   net.save(path);
   return path;
 }
 
 // A tiny-preset ABEN for the backbone at `backbone_path`, with a WordPiece vocabulary learned
 // on the data set's references and its relation statistics.
-inline std::filesystem::path make_tiny_model(const std::filesystem::path& path, const std::filesystem::path& backbone_path,
+inline std::filesystem::path make_tiny_model(const std::filesystem::path& path,
+                                             const std::filesystem::path& backbone_path,
                                              const data::Dataset& ds, std::uint64_t seed = 3) {
   const auto bb = vision::NativeBackbone::load(backbone_path);
   std::vector<std::string> refs;

@@ -3,15 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
-
-#include "capture/capture.hpp"
 #include "aben/data/dataset.hpp"
-#include "fixtures.hpp"
 #include "aben/metrics/caption_io.hpp"
 #include "aben/metrics/report.hpp"
+#include "capture/capture.hpp"
+#include "fixtures.hpp"
 
 namespace aben::metrics_component {
 namespace {
@@ -29,7 +28,8 @@ msg::FetchQuery query(const std::string& run, int seq, std::vector<std::string> 
   return q;
 }
 
-msg::Instruction instruction(const std::string& run, int seq, const std::string& text, const std::string& worker = "d1") {
+msg::Instruction instruction(const std::string& run, int seq, const std::string& text,
+                             const std::string& worker = "d1") {
   msg::Instruction i;
   i.request_id = run + "/" + std::to_string(seq);
   i.run_id = run;
@@ -117,7 +117,8 @@ TEST(MetricsCore, ReportEqualsScoreCorpusAndTheJsonlReadsBackAsAbenEvalDoes) {
   const auto dir = testing::temp_dir("metrics-jsonl");
   const auto path = (dir / "results.jsonl").string();
   std::ofstream(path) << jsonl.str();
-  const auto items = metrics::join_predictions(metrics::read_predictions(path), metrics::read_references(path), path);
+  const auto items =
+      metrics::join_predictions(metrics::read_predictions(path), metrics::read_references(path), path);
   const auto again = metrics::score_corpus(items, opt);
   EXPECT_EQ(again.bleu, want.bleu);
   EXPECT_EQ(again.cider, want.cider);

@@ -1,9 +1,9 @@
 #include "aben/data/dataset.hpp"
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
@@ -38,7 +38,8 @@ class SmallDataset : public ::testing::Test {
   // this binary and shared (written to a private folder, then renamed into place).
   static void SetUpTestSuite() {
     const auto exe_time = fs::last_write_time("/proc/self/exe").time_since_epoch().count();
-    const fs::path cache = fs::path(ABEN_BINARY_DIR) / "tests" / ("data_small_dataset_" + std::to_string(exe_time));
+    const fs::path cache =
+        fs::path(ABEN_BINARY_DIR) / "tests" / ("data_small_dataset_" + std::to_string(exe_time));
     if (!fs::exists(cache / kAnnotationFile)) {
       TempDir tmp("small_dataset");
       simulate_dataset(small_config(20), tmp.path());
@@ -137,8 +138,10 @@ TEST_F(SmallDataset, RelationStatisticsComeFromTrainOnly) {
   const auto ds = load_dataset((*dir_));
   const RelationStats train = training_relation_stats(ds);
   for (int d = 0; d < kRelationDim; ++d) {
-    EXPECT_NEAR(ds.relation_stats().mean[static_cast<std::size_t>(d)], train.mean[static_cast<std::size_t>(d)], 1e-5);
-    EXPECT_NEAR(ds.relation_stats().std[static_cast<std::size_t>(d)], train.std[static_cast<std::size_t>(d)], 1e-5);
+    EXPECT_NEAR(ds.relation_stats().mean[static_cast<std::size_t>(d)],
+                train.mean[static_cast<std::size_t>(d)], 1e-5);
+    EXPECT_NEAR(ds.relation_stats().std[static_cast<std::size_t>(d)], train.std[static_cast<std::size_t>(d)],
+                1e-5);
   }
   std::vector<RelationFeatures> all, held_out;
   for (const auto& s : ds.samples()) {
@@ -169,7 +172,8 @@ TEST_F(SmallDataset, RejectsMalformedJson) {
 }
 
 TEST_F(SmallDataset, RejectsMissingImage) {
-  const auto msg = load_error([](nlohmann::json&) {}, [](const fs::path& d) { fs::remove(d / "images/img0003.png"); });
+  const auto msg =
+      load_error([](nlohmann::json&) {}, [](const fs::path& d) { fs::remove(d / "images/img0003.png"); });
   EXPECT_NE(msg.find("images[3] (img0003)"), std::string::npos) << msg;
   EXPECT_NE(msg.find("'file'"), std::string::npos) << msg;
   EXPECT_NE(msg.find("does not exist"), std::string::npos) << msg;
@@ -190,7 +194,8 @@ TEST_F(SmallDataset, RejectsEmptyReference) {
   const auto msg = load_error([](nlohmann::json& j) { j["samples"][4]["references"][0] = "  "; });
   EXPECT_NE(msg.find("samples[4]"), std::string::npos) << msg;
   EXPECT_NE(msg.find("references[0]"), std::string::npos) << msg;
-  const auto none = load_error([](nlohmann::json& j) { j["samples"][4]["references"] = nlohmann::json::array(); });
+  const auto none =
+      load_error([](nlohmann::json& j) { j["samples"][4]["references"] = nlohmann::json::array(); });
   EXPECT_NE(none.find("no reference"), std::string::npos) << none;
 }
 

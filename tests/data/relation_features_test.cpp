@@ -16,7 +16,8 @@ TEST(RelationFeatures, MatchesEquation2OnHandComputedBoxes) {
       150.0f / 640, 120.0f / 480, 40.0f / 640, 60.0f / 480, 2400.0f / 307200,
       // source / image
       100.0f / 640, 100.0f / 480, 200.0f / 640, 300.0f / 480, 60000.0f / 307200};
-  for (int i = 0; i < kRelationDim; ++i) EXPECT_FLOAT_EQ(r[static_cast<std::size_t>(i)], expected[i]) << "dim " << i;
+  for (int i = 0; i < kRelationDim; ++i)
+    EXPECT_FLOAT_EQ(r[static_cast<std::size_t>(i)], expected[i]) << "dim " << i;
 }
 
 TEST(RelationFeatures, RejectsDegenerateSource) {
@@ -27,11 +28,12 @@ TEST(RelationFeatures, RejectsDegenerateSource) {
 TEST(RelationFeatures, StatisticsAndStandardisation) {
   std::vector<RelationFeatures> f(4);
   for (int k = 0; k < 4; ++k)
-    for (int d = 0; d < kRelationDim; ++d) f[static_cast<std::size_t>(k)][static_cast<std::size_t>(d)] = d == 3 ? 7.0f : static_cast<float>(k + d);
+    for (int d = 0; d < kRelationDim; ++d)
+      f[static_cast<std::size_t>(k)][static_cast<std::size_t>(d)] = d == 3 ? 7.0f : static_cast<float>(k + d);
   const auto st = compute_relation_stats(f);
   EXPECT_FLOAT_EQ(st.mean[0], 1.5f);
   EXPECT_FLOAT_EQ(st.std[0], std::sqrt(1.25f));  // population std of 0, 1, 2, 3
-  EXPECT_FLOAT_EQ(st.std[3], 1.0f);               // constant dimension: std stored as 1
+  EXPECT_FLOAT_EQ(st.std[3], 1.0f);              // constant dimension: std stored as 1
   const auto z = standardise(f[0], st);
   EXPECT_FLOAT_EQ(z[0], -1.5f / std::sqrt(1.25f));
   EXPECT_FLOAT_EQ(z[3], 0.0f);

@@ -1,12 +1,13 @@
 // to_msg / from_msg: a round trip of every IDL type, the wire layout of images and
 // matrices, and every malformed raw sample rejected with the field named.
+#include "aben/dds/convert.hpp"
+
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
 #include <string>
 
-#include <gtest/gtest.h>
-
-#include "aben/dds/convert.hpp"
 #include "sample_messages.hpp"
 
 namespace aben::dds {

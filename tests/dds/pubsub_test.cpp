@@ -1,11 +1,10 @@
 // Writer<T> -> Reader<T> in one process: every message type through real Cyclone
 // serialization, partitions, and malformed raw samples rejected without stopping the reader.
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "aben/dds/dds.hpp"
 #include "sample_messages.hpp"
@@ -16,11 +15,14 @@ namespace {
 using namespace std::chrono_literals;
 
 // A partition of this test process only, so concurrent test runs never see each other.
-std::string own_partition(const std::string& tag) { return "pubsub-" + tag + "-" + std::to_string(::getpid()); }
+std::string own_partition(const std::string& tag) {
+  return "pubsub-" + tag + "-" + std::to_string(::getpid());
+}
 
 // Waits on the reader's data condition until `count` samples (valid or rejected) arrived.
 template <typename T>
-Taken<T> take_n(const Participant& p, Reader<T>& reader, std::size_t count, std::chrono::nanoseconds timeout) {
+Taken<T> take_n(const Participant& p, Reader<T>& reader, std::size_t count,
+                std::chrono::nanoseconds timeout) {
   WaitSet ws(p);
   ws.attach(reader.data_condition(), 1);
   Taken<T> all;

@@ -1,12 +1,13 @@
 // QoS profile contents, the Qos wrapper, and Error text.
-#include <chrono>
-#include <string>
+#include "aben/dds/qos.hpp"
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <string>
+
 #include "aben/dds/error.hpp"
 #include "aben/dds/participant.hpp"
-#include "aben/dds/qos.hpp"
 
 namespace aben::dds {
 namespace {

@@ -1,12 +1,12 @@
 #pragma once
 // Filled-in domain messages with pseudo-random content, and field-by-field comparisons,
 // shared by the converter and the pub/sub tests.
+#include <gtest/gtest.h>
+
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <random>
 #include <string>
-
-#include <gtest/gtest.h>
-#include <opencv2/core.hpp>
 
 #include "aben/msg/messages.hpp"
 

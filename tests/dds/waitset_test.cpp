@@ -1,11 +1,11 @@
 // WaitSet, GuardCondition and ShutdownSignal (real signals, raised in-process).
-#include <chrono>
-#include <csignal>
-#include <stdexcept>
+#include "aben/dds/waitset.hpp"
 
 #include <gtest/gtest.h>
 
-#include "aben/dds/waitset.hpp"
+#include <chrono>
+#include <csignal>
+#include <stdexcept>
 
 namespace aben::dds {
 namespace {

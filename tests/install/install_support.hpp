@@ -25,9 +25,9 @@ struct CommandResult {
 };
 
 // Runs argv to completion (at most `timeout`), with stdout and stderr in <dir>/<log>.out/.err.
-inline CommandResult run_command(const std::vector<std::string>& argv, const std::filesystem::path& dir, const std::string& log,
-               const std::map<std::string, std::string>& env = {},
-               std::chrono::seconds timeout = std::chrono::seconds(600)) {
+inline CommandResult run_command(const std::vector<std::string>& argv, const std::filesystem::path& dir,
+                                 const std::string& log, const std::map<std::string, std::string>& env = {},
+                                 std::chrono::seconds timeout = std::chrono::seconds(600)) {
   test::Child child(argv, (dir / log).string(), env);
   CommandResult r;
   r.code = child.wait_for(timeout).value_or(-1);

@@ -1,14 +1,13 @@
 // The demo publisher and subscriber as separate processes over the loopback config:
 // 1,000 reliable keep-all 640x480 images, partition and domain isolation, malformed
 // samples, and clean shutdown on SIGTERM.
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "support/child_process.hpp"
 
@@ -31,7 +30,8 @@ std::vector<std::string> sub_args(const std::string& part, std::vector<std::stri
   return a;
 }
 std::vector<std::string> pub_args(const std::string& part, std::vector<std::string> extra) {
-  std::vector<std::string> a{kBin + "/aben-demo-pub", "--partition", part, "--no-progress", "--log-level", "info"};
+  std::vector<std::string> a{kBin + "/aben-demo-pub", "--partition", part,
+                             "--no-progress",         "--log-level", "info"};
   a.insert(a.end(), extra.begin(), extra.end());
   return a;
 }
@@ -43,7 +43,8 @@ TEST(DdsDemo, ThousandLargeImagesArriveIntactAndInOrder) {
   Child sub(sub_args(part, {"--count", "1000", "--idle-timeout", "30"}), log_prefix("thousand-sub"));
   ASSERT_TRUE(sub.wait_for_log("listening", 10s)) << sub.err();
   const auto t0 = Clock::now();
-  Child pub(pub_args(part, {"--count", "1000", "--width", "640", "--height", "480"}), log_prefix("thousand-pub"));
+  Child pub(pub_args(part, {"--count", "1000", "--width", "640", "--height", "480"}),
+            log_prefix("thousand-pub"));
   const auto pub_rc = pub.wait_for(120s);
   const auto sub_rc = sub.wait_for(60s);
   const double elapsed = seconds_since(t0);
@@ -70,7 +71,8 @@ TEST(DdsDemo, OtherPartitionAndOtherDomainReceiveNothing) {
   Child same(sub_args(part, {"--count", "50", "--idle-timeout", "30"}), log_prefix("iso-same"));
   Child other_part(sub_args(part + "-other", {}), log_prefix("iso-part"));
   Child other_domain(sub_args(part, {"--domain", "7"}), log_prefix("iso-domain"));
-  for (Child* p : {&same, &other_part, &other_domain}) ASSERT_TRUE(p->wait_for_log("listening", 10s)) << p->err();
+  for (Child* p : {&same, &other_part, &other_domain})
+    ASSERT_TRUE(p->wait_for_log("listening", 10s)) << p->err();
   Child pub(pub_args(part, {"--count", "50", "--wait-readers", "1"}), log_prefix("iso-pub"));
   ASSERT_TRUE(pub.wait_for(60s).has_value()) << pub.err();
   ASSERT_TRUE(same.wait_for(30s).has_value()) << same.err();
@@ -125,7 +127,8 @@ TEST(DdsDemo, MalformedSamplesAreRejectedLoggedAndCounted) {
   const auto part = partition("malformed");
   Child sub(sub_args(part, {"--count", "6", "--idle-timeout", "30"}), log_prefix("bad-sub"));
   ASSERT_TRUE(sub.wait_for_log("listening", 10s)) << sub.err();
-  Child pub(pub_args(part, {"--count", "6", "--inject-malformed", "length", "box", "nan"}), log_prefix("bad-pub"));
+  Child pub(pub_args(part, {"--count", "6", "--inject-malformed", "length", "box", "nan"}),
+            log_prefix("bad-pub"));
   ASSERT_TRUE(pub.wait_for(60s).has_value()) << pub.err();
   const auto rc = sub.wait_for(30s);
   ASSERT_TRUE(rc.has_value()) << sub.err();

@@ -40,10 +40,12 @@ TEST_F(CaptionIo, SingleLineJsonLines) {
 }
 
 TEST_F(CaptionIo, JoinKeepsPredictionOrderAndReportsUnusedReferences) {
-  const auto p = read_predictions(write("p.jsonl", "{\"id\": \"b\", \"candidate\": \"B\"}\n{\"id\": \"a\", \"candidate\": \"A\"}\n"));
-  const auto r = read_references(write("r.jsonl", "{\"id\": \"a\", \"references\": [\"ra\"]}\n"
-                                                  "{\"id\": \"c\", \"references\": [\"rc\"]}\n"
-                                                  "{\"id\": \"b\", \"references\": [\"rb\"]}\n"));
+  const auto p = read_predictions(
+      write("p.jsonl", "{\"id\": \"b\", \"candidate\": \"B\"}\n{\"id\": \"a\", \"candidate\": \"A\"}\n"));
+  const auto r = read_references(write("r.jsonl",
+                                       "{\"id\": \"a\", \"references\": [\"ra\"]}\n"
+                                       "{\"id\": \"c\", \"references\": [\"rc\"]}\n"
+                                       "{\"id\": \"b\", \"references\": [\"rb\"]}\n"));
   std::vector<std::string> unused;
   const auto items = join_predictions(p, r, "r.jsonl", &unused);
   ASSERT_EQ(items.size(), 2u);
@@ -57,7 +59,8 @@ TEST_F(CaptionIo, WrongTypesAreNamed) {
     read_predictions(write("p.jsonl", "{\"id\": [1], \"candidate\": \"x\"}\n"));
     FAIL();
   } catch (const CaptionInputError& e) {
-    EXPECT_NE(std::string(e.what()).find("p.jsonl:1: field \"id\" must be a string or an integer"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("p.jsonl:1: field \"id\" must be a string or an integer"),
+              std::string::npos)
         << e.what();
   }
   try {

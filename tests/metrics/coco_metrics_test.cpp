@@ -75,9 +75,7 @@ TEST(Rouge, PrecisionAndRecallMaximisedSeparately) {
   EXPECT_NEAR(r.per_item[0], (1 + 1.44) * p * rc / (rc + 1.44 * p), 1e-12);
 }
 
-TEST(Rouge, EmptyCandidateScoresZero) {
-  EXPECT_EQ(rouge_l_score({item("", {"a b"})}, 1).per_item[0], 0.0);
-}
+TEST(Rouge, EmptyCandidateScoresZero) { EXPECT_EQ(rouge_l_score({item("", {"a b"})}, 1).per_item[0], 0.0); }
 
 TEST(Cider, OneItemScoresZero) {
   const auto r = cider_d_score({item("bring me the cup", {"bring me the cup"})}, 1);
@@ -116,7 +114,8 @@ TEST(Cider, EmptyCandidateScoresZero) {
 TEST(ScoreCorpus, OneToFiveReferences) {
   for (int k = 1; k <= 5; ++k) {
     CaptionItem it{"x", "bring me the blue glass", {}};
-    for (int j = 0; j < k; ++j) it.references.push_back(j == 0 ? "bring me the blue glass" : "take the red cup " + std::to_string(j));
+    for (int j = 0; j < k; ++j)
+      it.references.push_back(j == 0 ? "bring me the blue glass" : "take the red cup " + std::to_string(j));
     ScoreOptions opt;
     opt.per_item = true;
     const auto s = score_corpus({it, {"y", "open the door", {"close the door"}}}, opt);
@@ -132,7 +131,8 @@ TEST(ScoreCorpus, EmptyCandidateScoresZeroEverywhere) {
   opt.per_item = true;
   for (const auto& m : {MeteorOptions::meteor15(), MeteorOptions::nltk()}) {
     opt.meteor = m;
-    const auto s = score_corpus({{"a", " ... ", {"bring the cup", "take the cup"}}, {"b", "open the door", {"open a door"}}}, opt);
+    const auto s = score_corpus(
+        {{"a", " ... ", {"bring the cup", "take the cup"}}, {"b", "open the door", {"open a door"}}}, opt);
     const auto& e = s.items[0];
     for (double v : e.bleu) EXPECT_EQ(v, 0.0);
     EXPECT_EQ(e.rouge_l, 0.0);

@@ -36,9 +36,8 @@ std::string slurp(const fs::path& p) {
 class EvalCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("aben_eval_cli_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() / ("aben_eval_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -134,7 +133,8 @@ TEST_F(EvalCli, PerItemFileCsvAndJsonLines) {
 }
 
 TEST_F(EvalCli, MissingIdInReferencesIsNamed) {
-  const auto p = write("p.jsonl", "{\"id\": \"a\", \"candidate\": \"take the cup\"}\n{\"id\": \"b\", \"candidate\": \"x\"}\n");
+  const auto p = write(
+      "p.jsonl", "{\"id\": \"a\", \"candidate\": \"take the cup\"}\n{\"id\": \"b\", \"candidate\": \"x\"}\n");
   const auto r = write("r.jsonl", "{\"id\": \"a\", \"references\": [\"take the cup\"]}\n");
   const CliResult run_ = run("-p " + p.string() + " -r " + r.string());
   EXPECT_NE(run_.code, 0);
@@ -148,16 +148,19 @@ TEST_F(EvalCli, ItemWithoutReferencesIsNamed) {
   const auto r = write("r.json", R"([{"id": "a", "references": []}])");
   const CliResult x = run("-p " + p.string() + " -r " + r.string());
   EXPECT_NE(x.code, 0);
-  EXPECT_NE(x.err.find("r.json: item 0 (id \"a\"): field \"references\" is empty"), std::string::npos) << x.err;
+  EXPECT_NE(x.err.find("r.json: item 0 (id \"a\"): field \"references\" is empty"), std::string::npos)
+      << x.err;
   const auto g = write("g.json", R"({"items": [{"id": "q", "candidate": "take"}]})");
   const CliResult y = run("--golden " + g.string());
   EXPECT_NE(y.code, 0);
-  EXPECT_NE(y.err.find("g.json: item 0 (id \"q\"): missing field \"references\""), std::string::npos) << y.err;
+  EXPECT_NE(y.err.find("g.json: item 0 (id \"q\"): missing field \"references\""), std::string::npos)
+      << y.err;
 }
 
 TEST_F(EvalCli, MissingFieldsAreNamed) {
   const auto p = write("p.jsonl", "{\"id\": \"a\", \"candidate\": \"x\"}\n{\"id\": \"b\"}\n");
-  const auto r = write("r.jsonl", "{\"id\": \"a\", \"references\": [\"x\"]}\n{\"id\": \"b\", \"references\": [\"x\"]}\n");
+  const auto r = write(
+      "r.jsonl", "{\"id\": \"a\", \"references\": [\"x\"]}\n{\"id\": \"b\", \"references\": [\"x\"]}\n");
   const CliResult x = run("-p " + p.string() + " -r " + r.string());
   EXPECT_NE(x.code, 0);
   EXPECT_NE(x.err.find("p.jsonl:2 (id \"b\"): missing field \"candidate\""), std::string::npos) << x.err;
@@ -172,7 +175,8 @@ TEST_F(EvalCli, MissingFieldsAreNamed) {
 }
 
 TEST_F(EvalCli, MalformedJsonNamesFileLineAndColumn) {
-  const auto p = write("bad.json", "[\n  {\"id\": \"a\", \"candidate\": \"x\"},\n  {\"id\": \"b\" \"candidate\": \"y\"}\n]\n");
+  const auto p = write(
+      "bad.json", "[\n  {\"id\": \"a\", \"candidate\": \"x\"},\n  {\"id\": \"b\" \"candidate\": \"y\"}\n]\n");
   const auto r = write("r.jsonl", "{\"id\": \"a\", \"references\": [\"x\"]}\n");
   const CliResult x = run("-p " + p.string() + " -r " + r.string());
   EXPECT_NE(x.code, 0);
@@ -185,7 +189,8 @@ TEST_F(EvalCli, MalformedJsonNamesFileLineAndColumn) {
 }
 
 TEST_F(EvalCli, DuplicateIdsAndEmptyFiles) {
-  const auto p = write("p.jsonl", "{\"id\": \"a\", \"candidate\": \"x\"}\n{\"id\": \"a\", \"candidate\": \"y\"}\n");
+  const auto p =
+      write("p.jsonl", "{\"id\": \"a\", \"candidate\": \"x\"}\n{\"id\": \"a\", \"candidate\": \"y\"}\n");
   const auto r = write("r.jsonl", "{\"id\": \"a\", \"references\": [\"x\"]}\n");
   const CliResult x = run("-p " + p.string() + " -r " + r.string());
   EXPECT_NE(x.code, 0);
@@ -211,18 +216,20 @@ class EvalCliScenes : public EvalCli {
  protected:
   void SetUp() override {
     EvalCli::SetUp();
-    preds_ = write("p.jsonl",
-                   "{\"id\": \"type-only\", \"candidate\": \"bring me the cup\"}\n"
-                   "{\"id\": \"relation\", \"candidate\": \"bring me the red cup to the left of the apple\"}\n"
-                   "{\"id\": \"no-scene\", \"candidate\": \"bring me the teddy bear\"}\n"
-                   "{\"id\": \"colour\", \"candidate\": \"take the blue glass\"}\n")
-                 .string();
-    refs_ = write("r.jsonl",
-                  "{\"id\": \"type-only\", \"references\": [\"bring me the red cup to the left of the apple\"]}\n"
-                  "{\"id\": \"relation\", \"references\": [\"bring me the red cup left of the apple\"]}\n"
-                  "{\"id\": \"no-scene\", \"references\": [\"bring me the teddy bear\"]}\n"
-                  "{\"id\": \"colour\", \"references\": [\"take the glass on the wagon\"]}\n")
-                .string();
+    preds_ =
+        write("p.jsonl",
+              "{\"id\": \"type-only\", \"candidate\": \"bring me the cup\"}\n"
+              "{\"id\": \"relation\", \"candidate\": \"bring me the red cup to the left of the apple\"}\n"
+              "{\"id\": \"no-scene\", \"candidate\": \"bring me the teddy bear\"}\n"
+              "{\"id\": \"colour\", \"candidate\": \"take the blue glass\"}\n")
+            .string();
+    refs_ =
+        write("r.jsonl",
+              "{\"id\": \"type-only\", \"references\": [\"bring me the red cup to the left of the apple\"]}\n"
+              "{\"id\": \"relation\", \"references\": [\"bring me the red cup left of the apple\"]}\n"
+              "{\"id\": \"no-scene\", \"references\": [\"bring me the teddy bear\"]}\n"
+              "{\"id\": \"colour\", \"references\": [\"take the glass on the wagon\"]}\n")
+            .string();
     scene_ = aben::metrics::test::hand_scene();
     scenes_ = write("scenes.jsonl", line("type-only", 0) + line("relation", 0) + line("colour", 3)).string();
   }
@@ -237,7 +244,8 @@ class EvalCliScenes : public EvalCli {
 
 TEST_F(EvalCliScenes, ReferentialInJsonCsvTextAndPerItem) {
   const CliResult plain = run(base() + "--format json");
-  const CliResult r = run(base() + "--scenes " + scenes_ + " --format json --per-item " + (dir_ / "items.jsonl").string());
+  const CliResult r =
+      run(base() + "--scenes " + scenes_ + " --format json --per-item " + (dir_ / "items.jsonl").string());
   ASSERT_EQ(plain.code, 0) << plain.err;
   ASSERT_EQ(r.code, 0) << r.err;
   json got = json::parse(r.out);
@@ -256,18 +264,21 @@ TEST_F(EvalCliScenes, ReferentialInJsonCsvTextAndPerItem) {
   ASSERT_EQ(rows.size(), 4u);
   EXPECT_EQ(rows[0].at("id"), "type-only");
   EXPECT_EQ(rows[0].at("Referential_success").get<double>(), 0.0);
-  EXPECT_NE(rows[0].at("referential_reason").get<std::string>().find("ambiguous"), std::string::npos) << rows[0];
+  EXPECT_NE(rows[0].at("referential_reason").get<std::string>().find("ambiguous"), std::string::npos)
+      << rows[0];
   EXPECT_EQ(rows[1].at("Referential_success").get<double>(), 1.0);
   EXPECT_FALSE(rows[2].contains("Referential_success"));
   EXPECT_EQ(rows[3].at("Referential_success").get<double>(), 1.0);
 
   const CliResult t = run(base() + "--scenes " + scenes_ + " -q");
   ASSERT_EQ(t.code, 0) << t.err;
-  EXPECT_NE(t.out.find("Referential   0.666667  (2 of 3 items with a scene pass; 1 without a scene not scored)"),
-            std::string::npos)
+  EXPECT_NE(
+      t.out.find("Referential   0.666667  (2 of 3 items with a scene pass; 1 without a scene not scored)"),
+      std::string::npos)
       << t.out;
   EXPECT_TRUE(t.err.empty()) << t.err;  // --quiet
-  const CliResult c = run(base() + "--scenes " + scenes_ + " --format csv -q --per-item " + (dir_ / "i.csv").string());
+  const CliResult c =
+      run(base() + "--scenes " + scenes_ + " --format csv -q --per-item " + (dir_ / "i.csv").string());
   ASSERT_EQ(c.code, 0) << c.err;
   EXPECT_NE(c.out.find("\nReferential_success,0.6666666666666"), std::string::npos) << c.out;
   std::ifstream cin(dir_ / "i.csv");
@@ -279,22 +290,27 @@ TEST_F(EvalCliScenes, ReferentialInJsonCsvTextAndPerItem) {
 }
 
 TEST_F(EvalCliScenes, BadScenesFilesAreNamed) {
-  const auto missing = write("m.jsonl", line("type-only", 0) + json{{"id", "relation"}, {"scene", scene_}}.dump() + "\n");
+  const auto missing =
+      write("m.jsonl", line("type-only", 0) + json{{"id", "relation"}, {"scene", scene_}}.dump() + "\n");
   const CliResult a = run(base() + "--scenes " + missing.string());
   EXPECT_EQ(a.code, 1);
-  EXPECT_NE(a.err.find("m.jsonl:2 (id \"relation\"): missing field \"target_id\""), std::string::npos) << a.err;
+  EXPECT_NE(a.err.find("m.jsonl:2 (id \"relation\"): missing field \"target_id\""), std::string::npos)
+      << a.err;
   const auto absent = write("t.jsonl", line("type-only", 0) + line("relation", 42));
   const CliResult b = run(base() + "--scenes " + absent.string());
   EXPECT_EQ(b.code, 1);
-  EXPECT_NE(b.err.find("t.jsonl:2 (id \"relation\"): field \"target_id\": target_id 42 is not an object of scene"),
-            std::string::npos)
+  EXPECT_NE(
+      b.err.find("t.jsonl:2 (id \"relation\"): field \"target_id\": target_id 42 is not an object of scene"),
+      std::string::npos)
       << b.err;
   json broken = scene_;
   broken["objects"][1]["box"] = {1, 2, 3};
-  const auto bad_scene = write("b.json", json::array({{{"id", "colour"}, {"target_id", 3}, {"scene", broken}}}).dump());
+  const auto bad_scene =
+      write("b.json", json::array({{{"id", "colour"}, {"target_id", 3}, {"scene", broken}}}).dump());
   const CliResult c = run(base() + "--scenes " + bad_scene.string());
   EXPECT_EQ(c.code, 1);
-  EXPECT_NE(c.err.find("b.json: item 0 (id \"colour\"): field \"scene\": object 1 box"), std::string::npos) << c.err;
+  EXPECT_NE(c.err.find("b.json: item 0 (id \"colour\"): field \"scene\": object 1 box"), std::string::npos)
+      << c.err;
   const auto other = write("o.jsonl", line("someone-else", 0));
   const CliResult d = run(base() + "--scenes " + other.string());
   EXPECT_EQ(d.code, 1);
@@ -322,7 +338,8 @@ TEST_F(EvalCli, DataSetScenesBySampleId) {
     refs += json{{"id", s.id}, {"references", s.references}}.dump() + "\n";
   }
   const auto p = write("p.jsonl", preds), r = write("r.jsonl", refs);
-  const CliResult x = run("-p " + p.string() + " -r " + r.string() + " --no-meteor --format json --data " + data.string());
+  const CliResult x =
+      run("-p " + p.string() + " -r " + r.string() + " --no-meteor --format json --data " + data.string());
   ASSERT_EQ(x.code, 0) << x.err;
   const json got = json::parse(x.out);
   const double n = static_cast<double>(ds.samples().size());

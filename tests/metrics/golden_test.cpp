@@ -69,7 +69,8 @@ TEST_F(Golden, TokensMatchTheReferenceTokeniser) {
     EXPECT_EQ(normalize(item.candidate), p["candidate_tokens"].get<std::string>()) << item.id;
     const auto refs = p["references_tokens"].get<std::vector<std::string>>();
     ASSERT_EQ(refs.size(), item.references.size());
-    for (std::size_t k = 0; k < refs.size(); ++k) EXPECT_EQ(normalize(item.references[k]), refs[k]) << item.id;
+    for (std::size_t k = 0; k < refs.size(); ++k)
+      EXPECT_EQ(normalize(item.references[k]), refs[k]) << item.id;
   }
 }
 
@@ -119,7 +120,9 @@ TEST_F(Golden, NltkMeteorPerItemDifferences) {
     max_diff = std::max(max_diff, d);
     ++total;
     if (d <= 1e-12) ++exact;
-    if (d > 1e-9) std::printf("[ METEOR item %s ] ours %.12f expected %.12f\n", p["id"].get<std::string>().c_str(), ours, theirs);
+    if (d > 1e-9)
+      std::printf("[ METEOR item %s ] ours %.12f expected %.12f\n", p["id"].get<std::string>().c_str(), ours,
+                  theirs);
     EXPECT_NEAR(ours, theirs, 0.05) << p["id"].get<std::string>();
   }
   std::printf("[ per-item METEOR nltk ] %d of %d within 1e-12, max |diff| %.3g\n", exact, total, max_diff);

@@ -97,9 +97,11 @@ TEST(Meteor15, AlignmentMinimisesChunks) {
   // each takes the last free match, so "the"(3) -> ref 5 and "the"(0) -> ref 3:
   // (0,3) (1,1) (2,2) (3,5) (4,4) -> 4 chunks, where 1 is possible.
   std::vector<MeteorMatch> g;
-  const auto sg = nltk().align({"the", "cup", "on", "the", "table"}, {"the", "cup", "on", "the", "table", "the"}, &g);
+  const auto sg =
+      nltk().align({"the", "cup", "on", "the", "table"}, {"the", "cup", "on", "the", "table", "the"}, &g);
   EXPECT_EQ(sg.chunks, 4);
-  const auto so = m15().align({"the", "cup", "on", "the", "table"}, {"the", "cup", "on", "the", "table", "the"});
+  const auto so =
+      m15().align({"the", "cup", "on", "the", "table"}, {"the", "cup", "on", "the", "table", "the"});
   EXPECT_EQ(so.chunks, 1);
 }
 
@@ -125,8 +127,9 @@ TEST(Meteor15, BeamFallbackWhenTheExactSearchRunsOutOfNodes) {
     used[static_cast<std::size_t>(mt.ref)] = 1;
   }
   const auto n_the = std::count(b.begin(), b.end(), "the");
-  EXPECT_EQ(ls.test_matched, std::min<double>(15, static_cast<double>(n_the)) +
-                                 std::min<double>(15, static_cast<double>(b.size()) - static_cast<double>(n_the)));
+  EXPECT_EQ(ls.test_matched,
+            std::min<double>(15, static_cast<double>(n_the)) +
+                std::min<double>(15, static_cast<double>(b.size()) - static_cast<double>(n_the)));
 }
 
 TEST(Meteor15, TiesGoToTheSmallestDistance) {

@@ -13,7 +13,8 @@ std::vector<std::pair<std::vector<std::uint32_t>, int>> brute(const std::vector<
   std::vector<std::pair<std::vector<std::uint32_t>, int>> out;
   for (std::size_t k = 1; k <= 4; ++k) {
     for (std::size_t i = 0; i + k <= t.size(); ++i) {
-      std::vector<std::uint32_t> g(t.begin() + static_cast<std::ptrdiff_t>(i), t.begin() + static_cast<std::ptrdiff_t>(i + k));
+      std::vector<std::uint32_t> g(t.begin() + static_cast<std::ptrdiff_t>(i),
+                                   t.begin() + static_cast<std::ptrdiff_t>(i + k));
       bool found = false;
       for (auto& [h, c] : out)
         if (h == g) {

@@ -9,10 +9,10 @@
 #include <sstream>
 
 #include "aben/data/simulated_dataset.hpp"
-#include "hand_scene.hpp"
 #include "aben/metrics/caption_io.hpp"
 #include "aben/metrics/report.hpp"
 #include "aben/metrics/scene_targets.hpp"
+#include "hand_scene.hpp"
 
 namespace aben::metrics {
 namespace {
@@ -23,7 +23,9 @@ using test::hand_scene;
 
 std::vector<CaptionItem> hand_items() {
   return {{"type-only", "bring me the cup", {"bring me the red cup to the left of the apple"}},
-          {"relation", "bring me the red cup to the left of the apple", {"bring me the red cup left of the apple"}},
+          {"relation",
+           "bring me the red cup to the left of the apple",
+           {"bring me the red cup left of the apple"}},
           {"no-scene", "bring me the teddy bear", {"bring me the teddy bear"}},
           {"colour", "take the blue glass", {"take the glass on the wagon"}}};
 }
@@ -46,7 +48,8 @@ TEST(ReferentialSuccess, TypeOfADuplicatedObjectFailsColourAndRelationPass) {
   ASSERT_EQ(s.items.size(), 4u);
   ASSERT_TRUE(s.items[0].referential_success.has_value());
   EXPECT_EQ(*s.items[0].referential_success, 0.0);
-  EXPECT_NE(s.items[0].referential_reason.find("ambiguous"), std::string::npos) << s.items[0].referential_reason;
+  EXPECT_NE(s.items[0].referential_reason.find("ambiguous"), std::string::npos)
+      << s.items[0].referential_reason;
   ASSERT_TRUE(s.items[1].referential_success.has_value());
   EXPECT_EQ(*s.items[1].referential_success, 1.0) << s.items[1].referential_reason;
   EXPECT_FALSE(s.items[2].referential_success.has_value());  // no scene: not scored
@@ -126,7 +129,8 @@ TEST(ReferentialSuccess, ReportsNameItReferential) {
   EXPECT_NE(csv.str().find("\nReferential_success,0.66666666666666"), std::string::npos) << csv.str();
   EXPECT_NE(csv.str().find("\nReferential_items,3\n"), std::string::npos) << csv.str();
   write_corpus_report(text, s, ReportFormat::kText);
-  EXPECT_NE(text.str().find("Referential   0.666667  (2 of 3 items with a scene pass; 1 without a scene not scored)"),
+  EXPECT_NE(text.str().find(
+                "Referential   0.666667  (2 of 3 items with a scene pass; 1 without a scene not scored)"),
             std::string::npos)
       << text.str();
   write_per_item(jl, s, false);
@@ -140,7 +144,8 @@ TEST(ReferentialSuccess, ReportsNameItReferential) {
   EXPECT_EQ(rows[1].at("Referential_success").get<double>(), 1.0);
   EXPECT_FALSE(rows[2].contains("Referential_success"));
   write_per_item(icsv, s, true);
-  EXPECT_EQ(icsv.str().rfind("id,Bleu_1,Bleu_2,Bleu_3,Bleu_4,ROUGE_L,CIDEr,Referential_success,referential_reason\n", 0),
+  EXPECT_EQ(icsv.str().rfind(
+                "id,Bleu_1,Bleu_2,Bleu_3,Bleu_4,ROUGE_L,CIDEr,Referential_success,referential_reason\n", 0),
             0u)
       << icsv.str();
   EXPECT_NE(icsv.str().find("\nno-scene,"), std::string::npos);
@@ -172,33 +177,39 @@ class SceneFiles : public ::testing::Test {
 
 TEST_F(SceneFiles, JsonLinesAndArrayRoundTrip) {
   const json scene = hand_scene();
-  const std::string jl = write("s.jsonl", json{{"id", "a"}, {"target_id", 0}, {"scene", scene}}.dump() + "\n" +
-                                              json{{"id", 7}, {"target_id", 5}, {"scene", scene.dump()}}.dump() + "\n");
+  const std::string jl =
+      write("s.jsonl", json{{"id", "a"}, {"target_id", 0}, {"scene", scene}}.dump() + "\n" +
+                           json{{"id", 7}, {"target_id", 5}, {"scene", scene.dump()}}.dump() + "\n");
   const SceneTable t = read_scene_targets(jl);
   ASSERT_EQ(t.size(), 2u);
   EXPECT_EQ(t.at("a").scene, hand_scene());
   EXPECT_EQ(t.at("a").target_id, 0);
   EXPECT_EQ(t.at("a").where, jl + ":1");
   EXPECT_EQ(t.at("7").target_id, 5);  // integer id, scene given as a JSON string
-  const std::string arr = write("s.json", json::array({{{"id", "a"}, {"target_id", 3}, {"scene", scene}}}).dump());
+  const std::string arr =
+      write("s.json", json::array({{{"id", "a"}, {"target_id", 3}, {"scene", scene}}}).dump());
   EXPECT_EQ(read_scene_targets(arr).at("a").target_id, 3);
 }
 
 TEST_F(SceneFiles, ErrorsNameFileLineAndField) {
   const json scene = hand_scene();
-  const auto line = [&](const json& j) { return json{{"id", "a"}, {"target_id", 0}, {"scene", scene}}.dump() + "\n" + j.dump() + "\n"; };
+  const auto line = [&](const json& j) {
+    return json{{"id", "a"}, {"target_id", 0}, {"scene", scene}}.dump() + "\n" + j.dump() + "\n";
+  };
   EXPECT_NE(error_of(write("a.jsonl", line({{"id", "b"}, {"scene", scene}})))
                 .find("a.jsonl:2 (id \"b\"): missing field \"target_id\""),
             std::string::npos);
   EXPECT_NE(error_of(write("b.jsonl", line({{"id", "b"}, {"target_id", "x"}, {"scene", scene}})))
                 .find("b.jsonl:2 (id \"b\"): field \"target_id\" must be an integer"),
             std::string::npos);
-  EXPECT_NE(error_of(write("c.jsonl", line({{"id", "b"}, {"target_id", 9}, {"scene", scene}})))
-                .find("c.jsonl:2 (id \"b\"): field \"target_id\": target_id 9 is not an object of scene \"hand\""),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(write("c.jsonl", line({{"id", "b"}, {"target_id", 9}, {"scene", scene}})))
+          .find("c.jsonl:2 (id \"b\"): field \"target_id\": target_id 9 is not an object of scene \"hand\""),
+      std::string::npos);
   json no_objects = scene;
   no_objects.erase("objects");
-  const std::string e = error_of(write("d.jsonl", line({{"id", "b"}, {"target_id", 0}, {"scene", no_objects}})));
+  const std::string e =
+      error_of(write("d.jsonl", line({{"id", "b"}, {"target_id", 0}, {"scene", no_objects}})));
   EXPECT_NE(e.find("d.jsonl:2 (id \"b\"): field \"scene\""), std::string::npos) << e;
   EXPECT_NE(e.find("objects"), std::string::npos) << e;
   json bad_level = scene;

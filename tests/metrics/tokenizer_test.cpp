@@ -8,11 +8,13 @@ namespace {
 using V = std::vector<std::string>;
 
 TEST(Tokenizer, LowercasesAndSplitsOnPunctuation) {
-  EXPECT_EQ(tokenize("Kindly  grab, the SHORT yellow film."), (V{"kindly", "grab", "the", "short", "yellow", "film"}));
+  EXPECT_EQ(tokenize("Kindly  grab, the SHORT yellow film."),
+            (V{"kindly", "grab", "the", "short", "yellow", "film"}));
 }
 
 TEST(Tokenizer, KeepsHyphenBetweenAlnum) {
-  EXPECT_EQ(tokenize("the x-ray film on the 2nd-floor"), (V{"the", "x-ray", "film", "on", "the", "2nd-floor"}));
+  EXPECT_EQ(tokenize("the x-ray film on the 2nd-floor"),
+            (V{"the", "x-ray", "film", "on", "the", "2nd-floor"}));
   EXPECT_EQ(tokenize("a-b-c"), (V{"a-b-c"}));
 }
 
@@ -38,7 +40,8 @@ TEST(Tokenizer, EmptyAndPunctuationOnly) {
 }
 
 TEST(Tokenizer, NormalizeJoinsWithOneSpace) {
-  EXPECT_EQ(normalize("Go  to the sofa\tand TAKE the yellow x-ray  film!"), "go to the sofa and take the yellow x-ray film");
+  EXPECT_EQ(normalize("Go  to the sofa\tand TAKE the yellow x-ray  film!"),
+            "go to the sofa and take the yellow x-ray film");
 }
 
 }  // namespace

@@ -2,13 +2,13 @@
 // sampling, empty inputs, input validation.
 #include "aben/model/aben.hpp"
 
-#include "aben/nn/adam.hpp"
-#include "aben/nn/gradcheck.hpp"
-#include "test_util.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "aben/nn/adam.hpp"
+#include "aben/nn/gradcheck.hpp"
+#include "test_util.hpp"
 
 namespace aben::model {
 namespace {
@@ -26,8 +26,8 @@ struct GradCase {
   nn::Index embedding_dim;  // 0 = embed; otherwise a projected table
   bool standardise;         // standardise_features, with non-trivial statistics
   double feature_dropout;
-  bool weighted = false;    // per-sample sequence weights (self-critical training), one negative,
-                            // and unequal branch weights
+  bool weighted = false;  // per-sample sequence weights (self-critical training), one negative,
+                          // and unequal branch weights
 };
 
 class WholeModelGradient : public ::testing::TestWithParam<GradCase> {};
@@ -43,7 +43,8 @@ TEST_P(WholeModelGradient, EveryParameterAndInputMatchesCentralDifferences) {
   Aben<double> model(c, store);
   if (gc.standardise) {
     const nn::Index n = c.target_dim + c.source_dim;
-    model.set_feature_statistics(Eigen::VectorXf::LinSpaced(n, -0.5f, 0.7f), Eigen::VectorXf::LinSpaced(n, 0.4f, 2.5f));
+    model.set_feature_statistics(Eigen::VectorXf::LinSpaced(n, -0.5f, 0.7f),
+                                 Eigen::VectorXf::LinSpaced(n, 0.4f, 2.5f));
   }
   AbenBatch<double> batch = random_batch<double>(c, kTokens, 3);
   TrainStepOptions opt = step_options(1.0, true);
@@ -105,7 +106,8 @@ TEST(Aben, FeatureStatisticsStandardiseTheCropFeatures) {
   const double before = model.evaluate(batch).total();
   // Shifting every feature by its mean and scaling it by its std leaves the standardised input,
   // and so the loss, unchanged.
-  const Eigen::VectorXf mean = Eigen::VectorXf::LinSpaced(n, 1.0f, 3.0f), sd = Eigen::VectorXf::Constant(n, 4.0f);
+  const Eigen::VectorXf mean = Eigen::VectorXf::LinSpaced(n, 1.0f, 3.0f),
+                        sd = Eigen::VectorXf::Constant(n, 4.0f);
   model.set_feature_statistics(mean, sd);
   AbenBatch<double> moved = batch;
   moved.target = (batch.target * 4.0).colwise() + mean.head(c.target_dim).cast<double>();

@@ -1,7 +1,7 @@
 // AbenConfig: presets, JSON round trip, errors that name the key.
-#include "aben/model/aben.hpp"
-
 #include <gtest/gtest.h>
+
+#include "aben/model/aben.hpp"
 
 namespace aben::model {
 namespace {
@@ -71,7 +71,8 @@ TEST(AbenConfig, FromJsonNamesTheBadKey) {
   nlohmann::json j = c.to_json();
   auto missing = j;
   missing.erase("hidden");
-  EXPECT_NE(error_of([&] { AbenConfig::from_json(missing); }).find("\"hidden\" is missing"), std::string::npos);
+  EXPECT_NE(error_of([&] { AbenConfig::from_json(missing); }).find("\"hidden\" is missing"),
+            std::string::npos);
   auto wrong_type = j;
   wrong_type["context"] = "ten";
   EXPECT_NE(error_of([&] { AbenConfig::from_json(wrong_type); }).find("\"context\" must be an integer"),

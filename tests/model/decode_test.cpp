@@ -1,13 +1,12 @@
 // Decoding: greedy vs beam search, max-length cut, forced EOS, batching, log-probabilities
 // consistent with the training forward pass, attention outputs.
-#include "aben/model/aben.hpp"
-
-#include "test_util.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <set>
+
+#include "aben/model/aben.hpp"
+#include "test_util.hpp"
 
 namespace aben::model {
 namespace {
@@ -29,7 +28,8 @@ void bias_token(nn::ParamStore<double>& store, int token, double value) {
 }
 
 // The single-sample batch of column i of `batch`, with the given tokens.
-AbenBatch<double> column(const AbenConfig& c, const AbenBatch<double>& batch, nn::Index i, std::vector<int> ids) {
+AbenBatch<double> column(const AbenConfig& c, const AbenBatch<double>& batch, nn::Index i,
+                         std::vector<int> ids) {
   auto one = random_batch<double>(c, {std::move(ids)}, 1);
   one.target = batch.target.col(i);
   one.source = batch.source.col(i);

@@ -1,15 +1,14 @@
 // Model files: save/load round trip (identical outputs), optimiser state, clear errors.
-#include "aben/model/aben.hpp"
-
-#include "aben/nn/adam.hpp"
-#include "aben/nn/checkpoint.hpp"
-#include "test_util.hpp"
-
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+
+#include "aben/model/aben.hpp"
+#include "aben/nn/adam.hpp"
+#include "aben/nn/checkpoint.hpp"
+#include "test_util.hpp"
 
 namespace aben::model {
 namespace {
@@ -21,8 +20,8 @@ class ModelFile : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = std::filesystem::temp_directory_path() /
-           ("aben_model_file_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+           ("aben_model_file_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::create_directories(dir_);
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
@@ -141,14 +140,16 @@ TEST_F(ModelFile, CorruptedOrForeignFilesGiveClearErrors) {
   const std::string e4 = error_of(dir_ / "badcfg.aben");
   EXPECT_NE(e4.find("\"hidden\" is missing"), std::string::npos) << e4;
   nn::Checkpoint future = nn::checkpoint_from_store(
-      store, nlohmann::json{{"format", "aben-model"}, {"version", 99}, {"config", c.to_json()}}.dump(), vocab(c));
+      store, nlohmann::json{{"format", "aben-model"}, {"version", 99}, {"config", c.to_json()}}.dump(),
+      vocab(c));
   nn::write_checkpoint((dir_ / "future.aben").string(), future);
   EXPECT_NE(error_of(dir_ / "future.aben").find("version 99"), std::string::npos);
   // Config and tensors disagree (a tensor of another shape).
   AbenConfig bigger = c;
   bigger.hidden = c.hidden + 1;
   nn::Checkpoint mismatch = nn::checkpoint_from_store(
-      store, nlohmann::json{{"format", "aben-model"}, {"version", 1}, {"config", bigger.to_json()}}.dump(), vocab(c));
+      store, nlohmann::json{{"format", "aben-model"}, {"version", 1}, {"config", bigger.to_json()}}.dump(),
+      vocab(c));
   nn::write_checkpoint((dir_ / "mismatch.aben").string(), mismatch);
   EXPECT_NE(error_of(dir_ / "mismatch.aben").find("shape"), std::string::npos);
 }

@@ -1,9 +1,9 @@
 #pragma once
 // Shared by the model tests: a tiny configuration and random batches for it.
+#include <vector>
+
 #include "aben/model/aben.hpp"
 #include "aben/nn/rng.hpp"
-
-#include <vector>
 
 namespace aben::model::testing {
 
@@ -34,8 +34,8 @@ nn::Mat<T> random_mat(nn::Index rows, nn::Index cols, nn::Rng& rng, double scale
 
 // Random features for B samples and the given token lists (ids in [5, vocab)).
 template <typename T>
-AbenBatch<T> random_batch(const AbenConfig& c, const std::vector<std::vector<int>>& tokens, std::uint64_t seed,
-                          nn::Index batch = -1) {
+AbenBatch<T> random_batch(const AbenConfig& c, const std::vector<std::vector<int>>& tokens,
+                          std::uint64_t seed, nn::Index batch = -1) {
   nn::Rng rng(seed);
   const nn::Index b = batch >= 0 ? batch : static_cast<nn::Index>(tokens.size());
   AbenBatch<T> out;

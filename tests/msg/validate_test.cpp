@@ -1,10 +1,10 @@
 // Domain-level validation of every message type (no DDS).
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "aben/msg/messages.hpp"
 

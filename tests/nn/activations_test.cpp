@@ -24,11 +24,15 @@ void check_activation(Fwd fwd, Bwd bwd, const char* name) {
   EXPECT_TRUE(res.ok()) << name << ": " << res.describe();
 }
 
-TEST(Activations, ReluGradientMatches) { check_activation(&relu_forward<double>, &relu_backward<double>, "relu"); }
+TEST(Activations, ReluGradientMatches) {
+  check_activation(&relu_forward<double>, &relu_backward<double>, "relu");
+}
 TEST(Activations, SigmoidGradientMatches) {
   check_activation(&sigmoid_forward<double>, &sigmoid_backward<double>, "sigmoid");
 }
-TEST(Activations, TanhGradientMatches) { check_activation(&tanh_forward<double>, &tanh_backward<double>, "tanh"); }
+TEST(Activations, TanhGradientMatches) {
+  check_activation(&tanh_forward<double>, &tanh_backward<double>, "tanh");
+}
 
 TEST(Activations, ForwardValues) {
   Mat<double> x(1, 3);

@@ -28,9 +28,8 @@ struct Model {
 class CheckpointTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("aben_nn_ckpt_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() / ("aben_nn_ckpt_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -141,7 +140,8 @@ TEST_F(CheckpointTest, LoadingIntoAnotherModelNamesTheTensor) {
   ParamStore<float> subset(1);
   Linear<float> fc_only(subset, "fc", 5, 3);
   EXPECT_THROW(load_store_from_checkpoint(read_checkpoint(p), subset), CheckpointError);  // extra tensors
-  EXPECT_NO_THROW(load_store_from_checkpoint(read_checkpoint(p), subset, static_cast<Adam<float>*>(nullptr), true));
+  EXPECT_NO_THROW(
+      load_store_from_checkpoint(read_checkpoint(p), subset, static_cast<Adam<float>*>(nullptr), true));
 }
 
 TEST_F(CheckpointTest, TruncatedFilesFailWithAClearMessage) {

@@ -65,10 +65,10 @@ TEST_P(Conv2dGrad, GradientsMatchCentralDifferences) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, Conv2dGrad,
-                         ::testing::Values(ConvCase{3, 4, 3, 1, 1, 5, 4, 2},   // 3x3 same padding
-                                           ConvCase{2, 3, 3, 2, 1, 5, 5, 2},   // stride 2
-                                           ConvCase{4, 2, 1, 1, 0, 3, 3, 3},   // 1x1 (one GEMM)
-                                           ConvCase{2, 2, 3, 1, 0, 4, 4, 1})); // valid padding
+                         ::testing::Values(ConvCase{3, 4, 3, 1, 1, 5, 4, 2},    // 3x3 same padding
+                                           ConvCase{2, 3, 3, 2, 1, 5, 5, 2},    // stride 2
+                                           ConvCase{4, 2, 1, 1, 0, 3, 3, 3},    // 1x1 (one GEMM)
+                                           ConvCase{2, 2, 3, 1, 0, 4, 4, 1}));  // valid padding
 
 TEST(Conv1d, GradientsMatchCentralDifferences) {
   ParamStore<double> store(5);

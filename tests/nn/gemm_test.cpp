@@ -24,20 +24,21 @@ TEST_P(GemmTest, MatchesNaiveProductForEveryTransposeCombination) {
   set_gemm_backend(GetParam());
   Rng rng(3);
   for (auto [m, n, k] : {std::tuple<Index, Index, Index>{7, 5, 9}, {4, 11, 6}, {1, 1, 3}})
-  for (bool ta : {false, true}) {
-    for (bool tb : {false, true}) {
-      Mat<double> a = ta ? random_mat(k, m, rng) : random_mat(m, k, rng);
-      Mat<double> b = tb ? random_mat(n, k, rng) : random_mat(k, n, rng);
-      Mat<double> c = random_mat(m, n, rng);
-      Mat<double> expect = c * 0.5;
-      for (Index i = 0; i < m; ++i)
-        for (Index j = 0; j < n; ++j)
-          for (Index p = 0; p < k; ++p)
-            expect(i, j) += 2.0 * (ta ? a(p, i) : a(i, p)) * (tb ? b(j, p) : b(p, j));
-      gemm<double>(a, ta, b, tb, c, 2.0, 0.5);
-      EXPECT_LT((c - expect).cwiseAbs().maxCoeff(), 1e-12) << m << "x" << n << "x" << k << " ta=" << ta << " tb=" << tb;
+    for (bool ta : {false, true}) {
+      for (bool tb : {false, true}) {
+        Mat<double> a = ta ? random_mat(k, m, rng) : random_mat(m, k, rng);
+        Mat<double> b = tb ? random_mat(n, k, rng) : random_mat(k, n, rng);
+        Mat<double> c = random_mat(m, n, rng);
+        Mat<double> expect = c * 0.5;
+        for (Index i = 0; i < m; ++i)
+          for (Index j = 0; j < n; ++j)
+            for (Index p = 0; p < k; ++p)
+              expect(i, j) += 2.0 * (ta ? a(p, i) : a(i, p)) * (tb ? b(j, p) : b(p, j));
+        gemm<double>(a, ta, b, tb, c, 2.0, 0.5);
+        EXPECT_LT((c - expect).cwiseAbs().maxCoeff(), 1e-12)
+            << m << "x" << n << "x" << k << " ta=" << ta << " tb=" << tb;
+      }
     }
-  }
 }
 
 TEST_P(GemmTest, WorksOnBlocksWithAnOuterStride) {

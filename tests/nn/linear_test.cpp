@@ -17,7 +17,7 @@ TEST(Linear, ForwardMatchesHandComputedValues) {
   fc.weight().value() << 1, 2, 3, 4, 5, 6;  // rows: [1 2], [3 4], [5 6]
   fc.bias().value() << 0.5f, -1, 0;
   Mat<float> x(2, 2);
-  x << 1, -1,   // sample 0 = (1, 2), sample 1 = (-1, 0.5)
+  x << 1, -1,  // sample 0 = (1, 2), sample 1 = (-1, 0.5)
       2, 0.5f;
   Mat<float> y = fc.forward(x);
   ASSERT_EQ(y.rows(), 3);

@@ -14,9 +14,7 @@ using testing::random_mat;
 
 TEST(SoftmaxCrossEntropy, MatchesHandComputedLossWithPadding) {
   Mat<double> l(3, 3);
-  l << 1, 0, 5,
-       2, 0, 5,
-       3, 0, 5;
+  l << 1, 0, 5, 2, 0, 5, 3, 0, 5;
   Mat<double> d;
   const std::vector<int> padded = {2, 1, -1};  // pad_id -1: column 2 is padding
   const auto r = softmax_cross_entropy<double>(l, padded, -1, 1.0, &d);
@@ -62,7 +60,7 @@ TEST(SoftmaxCrossEntropy, StepwiseScaledLossesAddUpToTheSequenceTokenMean) {
 TEST(SoftmaxCrossEntropy, ColumnWeightsScaleEachColumnsLossAndGradient) {
   Rng rng(4);
   Mat<double> l = random_mat(6, 4, rng, 2.0);
-  const std::vector<int> t = {2, 5, -1, 0};          // column 2 is padding
+  const std::vector<int> t = {2, 5, -1, 0};             // column 2 is padding
   const std::vector<double> w = {0.5, -1.5, 7.0, 2.0};  // negative: a policy gradient's push down
   Mat<double> d, d1;
   const auto r = softmax_cross_entropy<double>(l, t, -1, 0.25, &d, w);
@@ -72,7 +70,8 @@ TEST(SoftmaxCrossEntropy, ColumnWeightsScaleEachColumnsLossAndGradient) {
   for (Index j : {0, 1, 3}) {
     Mat<double> one = l.col(j);
     const std::vector<int> tj = {t[static_cast<std::size_t>(j)]};
-    expected += w[static_cast<std::size_t>(j)] * softmax_cross_entropy<double>(one, tj, -1, 1.0, nullptr).loss_sum;
+    expected +=
+        w[static_cast<std::size_t>(j)] * softmax_cross_entropy<double>(one, tj, -1, 1.0, nullptr).loss_sum;
     EXPECT_LT((d.col(j) - w[static_cast<std::size_t>(j)] * d1.col(j)).cwiseAbs().maxCoeff(), 1e-15);
   }
   EXPECT_NEAR(r.loss_sum, expected, 1e-12);

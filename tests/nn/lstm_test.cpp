@@ -98,8 +98,10 @@ void check_all(LstmFixture& fx, const std::function<double()>& loss, const std::
     auto rb = check_gradient(loss, fx.lstm.bias(l).value(), db);
     EXPECT_TRUE(rw.ok()) << "layer " << l << " weight: " << rw.describe();
     EXPECT_TRUE(rb.ok()) << "layer " << l << " bias: " << rb.describe();
-    auto rh = check_gradient(loss, fx.init.h[static_cast<std::size_t>(l)], dinit.h[static_cast<std::size_t>(l)]);
-    auto rc = check_gradient(loss, fx.init.c[static_cast<std::size_t>(l)], dinit.c[static_cast<std::size_t>(l)]);
+    auto rh =
+        check_gradient(loss, fx.init.h[static_cast<std::size_t>(l)], dinit.h[static_cast<std::size_t>(l)]);
+    auto rc =
+        check_gradient(loss, fx.init.c[static_cast<std::size_t>(l)], dinit.c[static_cast<std::size_t>(l)]);
     EXPECT_TRUE(rh.ok()) << "layer " << l << " h0: " << rh.describe();
     EXPECT_TRUE(rc.ok()) << "layer " << l << " c0: " << rc.describe();
   }
@@ -117,7 +119,8 @@ TEST(Lstm, SequenceGradientsMatchCentralDifferences) {
   fx.store.zero_grad();
   LstmState<double> dstate = fx.final_grad();
   const auto dxs = fx.lstm.backward(fx.rs, dstate, cache);
-  check_all(fx, [&] { return fx.sequence_loss(); }, dxs, dstate);
+  check_all(
+      fx, [&] { return fx.sequence_loss(); }, dxs, dstate);
 }
 
 TEST(Lstm, StepByStepBpttGradientsMatchCentralDifferences) {
@@ -132,7 +135,8 @@ TEST(Lstm, StepByStepBpttGradientsMatchCentralDifferences) {
   LstmState<double> dstate = fx.final_grad();
   std::vector<Mat<double>> dxs(fx.xs.size());
   for (std::size_t t = fx.xs.size(); t-- > 0;) dxs[t] = fx.lstm.step_backward(fx.rs[t], dstate, caches[t]);
-  check_all(fx, [&] { return fx.step_loss(); }, dxs, dstate);
+  check_all(
+      fx, [&] { return fx.step_loss(); }, dxs, dstate);
 }
 
 TEST(Lstm, StepByStepEqualsTheSequenceVersion) {

@@ -61,7 +61,7 @@ TEST(BatchNorm, NormalisesPerRowAndUpdatesRunningStatistics) {
 }
 
 TEST(Pooling, GlobalAveragePoolValuesAndGradient) {
-  Mat<double> x(2, 6);  // 3 pixels, 2 samples
+  Mat<double> x(2, 6);    // 3 pixels, 2 samples
   x << 1, 2, 3, 4, 5, 6,  //
       0, 0, 3, 1, 1, 1;
   const Mat<double> y = global_avg_pool_forward(x, 3);

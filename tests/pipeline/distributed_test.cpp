@@ -20,16 +20,21 @@ const std::map<std::string, std::string>& short_lease() {
 }
 
 TEST_F(PipelineTest, TwoEncodersTwoDecodersShareTheLoadAndSurviveAKilledDecoder) {
-  Child& metrics = start("aben-metrics", {"--out", (dir_ / "metrics").string(), "--runs", "1", "--threads", "1"},
-                         "metrics", short_lease());
-  Child& e1 = start("aben-encoder", {"--backbone", backbone_.string(), "--instance", "encoder#1", "--dead-after", "1.5"},
+  Child& metrics =
+      start("aben-metrics", {"--out", (dir_ / "metrics").string(), "--runs", "1", "--threads", "1"},
+            "metrics", short_lease());
+  Child& e1 = start("aben-encoder",
+                    {"--backbone", backbone_.string(), "--instance", "encoder#1", "--dead-after", "1.5"},
                     "encoder1", short_lease());
-  Child& e2 = start("aben-encoder", {"--backbone", backbone_.string(), "--instance", "encoder#2", "--dead-after", "1.5"},
+  Child& e2 = start("aben-encoder",
+                    {"--backbone", backbone_.string(), "--instance", "encoder#2", "--dead-after", "1.5"},
                     "encoder2", short_lease());
-  Child& d1 = start("aben-decoder", {"--model", model_.string(), "--instance", "decoder#1", "--dead-after", "1.5"},
-                    "decoder1", short_lease());
-  Child& victim = start("aben-decoder", {"--model", model_.string(), "--instance", "decoder#2", "--dead-after", "1.5"},
-                        "decoder2", short_lease());
+  Child& d1 =
+      start("aben-decoder", {"--model", model_.string(), "--instance", "decoder#1", "--dead-after", "1.5"},
+            "decoder1", short_lease());
+  Child& victim =
+      start("aben-decoder", {"--model", model_.string(), "--instance", "decoder#2", "--dead-after", "1.5"},
+            "decoder2", short_lease());
   Child& capture = start("aben-capture",
                          {"--dataset", data_.string(), "--split", "train", "--run-id", "dist", "--rate", "5",
                           "--wait-for", "encoder=2,decoder=2,metrics", "--no-progress"},

@@ -28,8 +28,8 @@ TEST_F(PipelineTest, InspectListShowsEveryAbenTopicWithItsType) {
   for (const auto& [name, type] : want) {
     const json* found = nullptr;
     for (const auto& t : topics)
-      if (t.at("topic") == name && std::find(t.at("partitions").begin(), t.at("partitions").end(), partition_) !=
-                                       t.at("partitions").end())
+      if (t.at("topic") == name && std::find(t.at("partitions").begin(), t.at("partitions").end(),
+                                             partition_) != t.at("partitions").end())
         found = &t;
     ASSERT_NE(found, nullptr) << name << " missing in\n" << list.out();
     EXPECT_EQ(found->at("type"), type);
@@ -60,7 +60,8 @@ TEST_F(PipelineTest, InspectEchoRecordAndPlayCarryARunToAnotherPartition) {
   Child rec({bin("aben-inspect"), "--partition", partition_, "record", file, "--topics",
              "aben/fetch_query,aben/run_control"},
             (dir_ / "record").string());
-  Child echo({bin("aben-inspect"), "--partition", partition_, "echo", "aben/run_control", "-n", "1", "--timeout", "60"},
+  Child echo({bin("aben-inspect"), "--partition", partition_, "echo", "aben/run_control", "-n", "1",
+              "--timeout", "60"},
              (dir_ / "echo").string());
   std::this_thread::sleep_for(1500ms);  // both subscribed and matched before the run starts
   Child& capture = start_capture("rec", "train", 5, "", {"--wait-readers", "1"});
@@ -84,11 +85,13 @@ TEST_F(PipelineTest, InspectEchoRecordAndPlayCarryARunToAnotherPartition) {
       with({bin("aben-metrics"), "--out", (dir_ / "played").string(), "--runs", "1", "--threads", "1"}, p),
       (dir_ / "metrics-play").string()));
   Child& metrics = *children_.back();
-  children_.push_back(std::make_unique<Child>(with({bin("aben-encoder"), "--backbone", backbone_.string()}, p),
-                                              (dir_ / "encoder-play").string()));
+  children_.push_back(std::make_unique<Child>(
+      with({bin("aben-encoder"), "--backbone", backbone_.string()}, p), (dir_ / "encoder-play").string()));
   children_.push_back(std::make_unique<Child>(with({bin("aben-decoder"), "--model", model_.string()}, p),
                                               (dir_ / "decoder-play").string()));
-  Child play(with({bin("aben-inspect"), "play", file, "--speed", "0", "--wait-readers", "aben/fetch_query=2,aben/run_control=1"}, p),
+  Child play(with({bin("aben-inspect"), "play", file, "--speed", "0", "--wait-readers",
+                   "aben/fetch_query=2,aben/run_control=1"},
+                  p),
              (dir_ / "play").string());
   ASSERT_EQ(play.wait_for(60s), 0) << play.describe();
   EXPECT_NE(play.out().find("played=7"), std::string::npos) << play.out();

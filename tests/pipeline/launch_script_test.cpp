@@ -1,8 +1,7 @@
 // launch_scripts/pipeline.sh end to end with the tiny fixtures (no build, no shipped model),
 // and its trap: on Ctrl-C every process it started is gone.
-#include <gtest/gtest.h>
-
 #include <dirent.h>
+#include <gtest/gtest.h>
 
 #include <chrono>
 #include <set>
@@ -15,12 +14,14 @@ namespace {
 using namespace std::chrono_literals;
 
 std::map<std::string, std::string> script_env(const PipelineTest& t, const std::filesystem::path& data,
-                                              const std::filesystem::path& model, const std::filesystem::path& backbone,
+                                              const std::filesystem::path& model,
+                                              const std::filesystem::path& backbone,
                                               const std::filesystem::path& out) {
   (void)t;
-  return {{"ABEN_SKIP_BUILD", "1"},   {"ABEN_BUILD", ABEN_BINARY_DIR}, {"DATA", data.string()},
-          {"MODEL", model.string()},  {"BACKBONE", backbone.string()}, {"SPLIT", "train"},
-          {"OUT", out.string()},      {"VIZ_COUNT", "1"}};
+  return {{"ABEN_SKIP_BUILD", "1"},        {"ABEN_BUILD", ABEN_BINARY_DIR},
+          {"DATA", data.string()},         {"MODEL", model.string()},
+          {"BACKBONE", backbone.string()}, {"SPLIT", "train"},
+          {"OUT", out.string()},           {"VIZ_COUNT", "1"}};
 }
 
 // Children of `pid` (from /proc/<n>/stat).
@@ -43,7 +44,10 @@ std::set<int> children_of(int pid) {
   return out;
 }
 
-bool alive(int pid) { return ::kill(pid, 0) == 0 && read_file("/proc/" + std::to_string(pid) + "/stat").find(") Z") == std::string::npos; }
+bool alive(int pid) {
+  return ::kill(pid, 0) == 0 &&
+         read_file("/proc/" + std::to_string(pid) + "/stat").find(") Z") == std::string::npos;
+}
 
 TEST_F(PipelineTest, PipelineScriptPrintsExamplesTableAndPictures) {
   auto env = script_env(*this, data_, model_, backbone_, dir_ / "run");
@@ -70,8 +74,8 @@ TEST_F(PipelineTest, PipelineScriptStopsEveryProcessOnCtrlC) {
   while (std::chrono::steady_clock::now() < deadline) {
     kids = children_of(script.pid());
     // The capture's info lines go to its log only (the console shows its progress and warnings).
-    if (kids.size() >= 4 && read_file((dir_ / "run/capture.log").string()).find("waiting for components") !=
-                                std::string::npos)
+    if (kids.size() >= 4 &&
+        read_file((dir_ / "run/capture.log").string()).find("waiting for components") != std::string::npos)
       break;
     std::this_thread::sleep_for(100ms);
   }

@@ -3,7 +3,6 @@
 //   DIR/data/ (a small simulated data set), DIR/backbone.ckpt (random tiny native backbone),
 //   DIR/model.ckpt (random tiny-preset ABEN for that backbone).
 #include <CLI/CLI.hpp>
-
 #include <iostream>
 
 #include "../components/fixtures.hpp"
@@ -17,7 +16,8 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     std::filesystem::create_directories(dir);
-    if (!std::filesystem::exists(dir / "data" / "annotations.json")) aben::testing::make_dataset(dir / "data", images);
+    if (!std::filesystem::exists(dir / "data" / "annotations.json"))
+      aben::testing::make_dataset(dir / "data", images);
     const auto ds = aben::data::load_dataset(dir / "data");
     aben::testing::make_tiny_backbone(dir / "backbone.ckpt", ds);
     aben::testing::make_tiny_model(dir / "model.ckpt", dir / "backbone.ckpt", ds);

@@ -36,17 +36,16 @@ struct NetnsPair {
       return;
     }
     const std::string va = "abva" + std::to_string(tag), vb = "abvb" + std::to_string(tag);
-    const std::vector<std::string> cmds = {
-        "ip netns add " + b,
-        "ip link add " + va + " type veth peer name " + vb,
-        "ip link set " + va + " netns " + a,
-        "ip link set " + vb + " netns " + b,
-        "ip -n " + a + " addr add " + addr_a + "/24 dev " + va,
-        "ip -n " + b + " addr add " + addr_b + "/24 dev " + vb,
-        "ip -n " + a + " link set " + va + " up",
-        "ip -n " + b + " link set " + vb + " up",
-        "ip -n " + a + " link set lo up",
-        "ip -n " + b + " link set lo up"};
+    const std::vector<std::string> cmds = {"ip netns add " + b,
+                                           "ip link add " + va + " type veth peer name " + vb,
+                                           "ip link set " + va + " netns " + a,
+                                           "ip link set " + vb + " netns " + b,
+                                           "ip -n " + a + " addr add " + addr_a + "/24 dev " + va,
+                                           "ip -n " + b + " addr add " + addr_b + "/24 dev " + vb,
+                                           "ip -n " + a + " link set " + va + " up",
+                                           "ip -n " + b + " link set " + vb + " up",
+                                           "ip -n " + a + " link set lo up",
+                                           "ip -n " + b + " link set lo up"};
     for (const auto& c : cmds)
       if (sh(c) != 0) {
         why = "`" + c + "` failed";
@@ -63,7 +62,8 @@ struct NetnsPair {
 std::string config_for(const std::string& self, const std::string& p1, const std::string& p2) {
   std::string t = read_file(std::string(ABEN_SOURCE_DIR) + "/launch_scripts/cyclonedds-multihost.xml");
   auto replace = [&](const std::string& from, const std::string& to) {
-    for (auto pos = t.find(from); pos != std::string::npos; pos = t.find(from, pos + to.size())) t.replace(pos, from.size(), to);
+    for (auto pos = t.find(from); pos != std::string::npos; pos = t.find(from, pos + to.size()))
+      t.replace(pos, from.size(), to);
   };
   replace("@SELF@", self);
   replace("@PEER1@", p1);
@@ -86,14 +86,16 @@ TEST_F(PipelineTest, TwoNetworkNamespacesRunThePipelineOverUnicast) {
     children_.push_back(std::make_unique<Child>(argv, (dir_ / log).string(), env));
     return *children_.back();
   };
-  Child& metrics = in_ns(ns.a, "aben-metrics", {"--out", (dir_ / "metrics").string(), "--runs", "1", "--threads", "1"},
-                         "metrics", env_a);
+  Child& metrics =
+      in_ns(ns.a, "aben-metrics", {"--out", (dir_ / "metrics").string(), "--runs", "1", "--threads", "1"},
+            "metrics", env_a);
   Child& encoder = in_ns(ns.b, "aben-encoder", {"--backbone", backbone_.string()}, "encoder", env_b);
   Child& decoder = in_ns(ns.b, "aben-decoder", {"--model", model_.string()}, "decoder", env_b);
-  Child& capture = in_ns(ns.a, "aben-capture",
-                         {"--dataset", data_.string(), "--split", "train", "--limit", "8", "--run-id", "netns",
-                          "--wait-for", "encoder,decoder,metrics", "--wait-timeout", "60", "--no-progress"},
-                         "capture", env_a);
+  Child& capture =
+      in_ns(ns.a, "aben-capture",
+            {"--dataset", data_.string(), "--split", "train", "--limit", "8", "--run-id", "netns",
+             "--wait-for", "encoder,decoder,metrics", "--wait-timeout", "60", "--no-progress"},
+            "capture", env_a);
   ASSERT_EQ(capture.wait_for(120s), 0) << capture.describe();
   ASSERT_EQ(metrics.wait_for(120s), 0) << metrics.describe();
   const auto rows = results("netns");

@@ -6,11 +6,10 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "../components/fixtures.hpp"
 #include "support/child_process.hpp"
@@ -50,8 +49,8 @@ class PipelineTest : public ::testing::Test {
     return *children_.back();
   }
   Child& start_metrics(std::vector<std::string> extra = {}) {
-    std::vector<std::string> a{"--out", (dir_ / "metrics").string(), "--runs", "1", "--threads", "1",
-                               "--instance", "metrics#1"};
+    std::vector<std::string> a{
+        "--out", (dir_ / "metrics").string(), "--runs", "1", "--threads", "1", "--instance", "metrics#1"};
     a.insert(a.end(), extra.begin(), extra.end());
     return start("aben-metrics", a, "metrics");
   }
@@ -65,10 +64,11 @@ class PipelineTest : public ::testing::Test {
     a.insert(a.end(), extra.begin(), extra.end());
     return start("aben-decoder", a, id);
   }
-  Child& start_capture(const std::string& run_id, const std::string& split, int limit, const std::string& wait_for,
-                       std::vector<std::string> extra = {}) {
-    std::vector<std::string> a{"--dataset", data_.string(), "--split", split, "--limit", std::to_string(limit),
-                               "--run-id", run_id, "--wait-for", wait_for, "--no-progress", "--instance", "capture#1"};
+  Child& start_capture(const std::string& run_id, const std::string& split, int limit,
+                       const std::string& wait_for, std::vector<std::string> extra = {}) {
+    std::vector<std::string> a{"--dataset",           data_.string(), "--split",  split,        "--limit",
+                               std::to_string(limit), "--run-id",     run_id,     "--wait-for", wait_for,
+                               "--no-progress",       "--instance",   "capture#1"};
     a.insert(a.end(), extra.begin(), extra.end());
     return start("aben-capture", a, "capture");
   }

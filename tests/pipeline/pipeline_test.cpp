@@ -44,8 +44,8 @@ TEST_F(PipelineTest, FullPipelineScoresEveryQueryOnceAndAgreesWithAbenEval) {
 
   // aben-eval on the same predictions gives the same numbers, to the last bit.
   const auto jsonl = (run_dir("full") / "results.jsonl").string();
-  Child eval({bin("aben-eval"), "--predictions", jsonl, "--references", jsonl, "--format", "json", "--threads", "1",
-              "--quiet"},
+  Child eval({bin("aben-eval"), "--predictions", jsonl, "--references", jsonl, "--format", "json",
+              "--threads", "1", "--quiet"},
              (dir_ / "eval").string());
   ASSERT_EQ(eval.wait_for(120s), 0) << eval.describe();
   const auto want = nlohmann::json::parse(eval.out());
@@ -65,7 +65,8 @@ TEST_F(PipelineTest, MalformedSamplesAreCountedAndEveryComponentKeepsRunning) {
   Child& metrics = start_metrics();
   Child& encoder = start_encoder("encoder#1");
   Child& decoder = start_decoder("decoder#1");
-  Child& capture = start_capture("faults", "train", 6, "encoder,decoder,metrics", {"--inject-faults", "image,box,features"});
+  Child& capture = start_capture("faults", "train", 6, "encoder,decoder,metrics",
+                                 {"--inject-faults", "image,box,features"});
   ASSERT_EQ(capture.wait_for(120s), 0) << capture.describe();
   EXPECT_EQ(summary_fields(capture.out(), "faults").at("faults"), "3");
   ASSERT_EQ(metrics.wait_for(120s), 0) << metrics.describe();

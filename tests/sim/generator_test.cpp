@@ -87,7 +87,8 @@ TEST(Writer, EveryReferencePassesAndTheyDiffer) {
 TEST(Writer, UniqueDescriptionsReallyAreUnique) {
   const Scene s = generate_scene(77);
   for (const auto& o : s.graph.objects)
-    for (const auto& d : unique_descriptions(s.graph, o.id)) EXPECT_EQ(evaluate(s.graph, d), std::vector<int>{o.id});
+    for (const auto& d : unique_descriptions(s.graph, o.id))
+      EXPECT_EQ(evaluate(s.graph, d), std::vector<int>{o.id});
 }
 
 TEST(Writer, ThreeLabelerStyles) {
@@ -105,7 +106,8 @@ TEST(Writer, ThreeLabelerStyles) {
       }
   }
   for (const auto& w : first_words[0]) EXPECT_TRUE(w == "bring" || w == "fetch" || w == "please") << w;
-  for (const auto& w : first_words[1]) EXPECT_TRUE(w == "go" || w == "grab" || w == "take" || w == "pick") << w;
+  for (const auto& w : first_words[1])
+    EXPECT_TRUE(w == "go" || w == "grab" || w == "take" || w == "pick") << w;
   for (const auto& w : first_words[2]) EXPECT_TRUE(w == "i" || w == "can" || w == "please") << w;
 }
 

@@ -7,8 +7,8 @@
 namespace aben::sim {
 namespace {
 
-Object obj(int id, std::string kind, std::string colour, std::string size, int furniture, int level, int order,
-           Box box) {
+Object obj(int id, std::string kind, std::string colour, std::string size, int furniture, int level,
+           int order, Box box) {
   Object o;
   o.id = id;
   o.kind = std::move(kind);

@@ -28,7 +28,8 @@ inline std::string read_file(const std::string& path) {
 
 class Child {
  public:
-  Child(std::vector<std::string> argv, const std::string& log_prefix, const std::map<std::string, std::string>& env = {})
+  Child(std::vector<std::string> argv, const std::string& log_prefix,
+        const std::map<std::string, std::string>& env = {})
       : argv0_(argv.at(0)), out_path_(log_prefix + ".out"), err_path_(log_prefix + ".err") {
     std::vector<char*> args;
     for (auto& a : argv) args.push_back(a.data());
@@ -96,7 +97,9 @@ class Child {
   }
   std::string out() const { return read_file(out_path_); }
   std::string err() const { return read_file(err_path_); }
-  std::string describe() const { return argv0_ + " (pid " + std::to_string(pid_) + ")\n--- stderr:\n" + err(); }
+  std::string describe() const {
+    return argv0_ + " (pid " + std::to_string(pid_) + ")\n--- stderr:\n" + err();
+  }
 
  private:
   std::string argv0_, out_path_, err_path_;

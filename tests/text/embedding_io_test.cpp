@@ -75,7 +75,8 @@ TEST_F(EmbeddingIo, NpyFloat64AndVersion2AndBigEndian) {
   EXPECT_EQ(load_npy_matrix(p8), (Eigen::MatrixXf(1, 3) << 0.5f, -1.25f, 3.f).finished());
   std::string be = raw<float>({1.5f});
   std::reverse(be.begin(), be.end());
-  const std::string pb = write("b.npy", npy("{\"descr\": \">f4\", \"fortran_order\": False, \"shape\": (1, 1)}", be));
+  const std::string pb =
+      write("b.npy", npy("{\"descr\": \">f4\", \"fortran_order\": False, \"shape\": (1, 1)}", be));
   EXPECT_EQ(load_npy_matrix(pb)(0, 0), 1.5f);
 }
 
@@ -89,14 +90,30 @@ TEST_F(EmbeddingIo, NpySaveLoadRoundTrip) {
 TEST_F(EmbeddingIo, NpyCorruptionsGiveClearErrors) {
   const std::string ok_dict = "{'descr': '<f4', 'fortran_order': False, 'shape': (3, 2), }";
   const std::string data = raw<float>({0, 1, 2, 3, 4, 5});
-  expect_error([&] { load_npy_matrix(write("f.npy", npy("{'descr': '<f4', 'fortran_order': True, 'shape': (3, 2), }", data))); },
-               "Fortran order");
-  expect_error([&] { load_npy_matrix(write("i.npy", npy("{'descr': '<i4', 'fortran_order': False, 'shape': (3, 2), }", data))); },
-               "dtype '<i4'");
-  expect_error([&] { load_npy_matrix(write("h.npy", npy("{'descr': '<f2', 'fortran_order': False, 'shape': (3, 2), }", data))); },
-               "dtype '<f2'");
-  expect_error([&] { load_npy_matrix(write("r.npy", npy("{'descr': '<f4', 'fortran_order': False, 'shape': (6,), }", data))); },
-               "1-D");
+  expect_error(
+      [&] {
+        load_npy_matrix(
+            write("f.npy", npy("{'descr': '<f4', 'fortran_order': True, 'shape': (3, 2), }", data)));
+      },
+      "Fortran order");
+  expect_error(
+      [&] {
+        load_npy_matrix(
+            write("i.npy", npy("{'descr': '<i4', 'fortran_order': False, 'shape': (3, 2), }", data)));
+      },
+      "dtype '<i4'");
+  expect_error(
+      [&] {
+        load_npy_matrix(
+            write("h.npy", npy("{'descr': '<f2', 'fortran_order': False, 'shape': (3, 2), }", data)));
+      },
+      "dtype '<f2'");
+  expect_error(
+      [&] {
+        load_npy_matrix(
+            write("r.npy", npy("{'descr': '<f4', 'fortran_order': False, 'shape': (6,), }", data)));
+      },
+      "1-D");
   expect_error([&] { load_npy_matrix(write("t.npy", npy(ok_dict, data.substr(0, 20)))); }, "truncated");
   expect_error([&] { load_npy_matrix(write("x.npy", npy(ok_dict, data + "xyzw"))); }, "4 bytes after");
   expect_error([&] { load_npy_matrix(write("m.npy", "PK\x03\x04 not numpy")); }, "bad magic");
@@ -108,7 +125,8 @@ TEST_F(EmbeddingIo, NpyCorruptionsGiveClearErrors) {
   expect_error([&] { load_npy_matrix(write("n.npy", npy(ok_dict, nan))); }, "row 1, column 1");
   expect_error([&] { load_npy_matrix((dir_ / "absent.npy").string()); }, "cannot be opened");
   // Row count must match the vocabulary; the message names both and the file.
-  const std::string p = write("v.npy", npy("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3), }", data));
+  const std::string p =
+      write("v.npy", npy("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3), }", data));
   expect_error([&] { load_embeddings(p, vocab3_); }, "has 2 rows but the vocabulary has 3 tokens");
   expect_error([&] { load_embeddings(p, vocab3_); }, "v.npy");
 }
@@ -148,9 +166,12 @@ TEST_F(EmbeddingIo, Word2VecCorruptionsGiveClearErrors) {
                "line 3: expected a word and 3 values, got 2");
   expect_error([&] { load_word2vec_text(write("v.txt", "1 2\ncup 1 x\n")); }, "value 2 ('x')");
   expect_error([&] { load_word2vec_text(write("n.txt", "1 2\ncup 1 nan\n")); }, "not a finite number");
-  expect_error([&] { load_word2vec_text(write("d.txt", "2 1\ncup 1\ncup 2\n")); }, "already appeared on line 2");
-  expect_error([&] { load_word2vec_text(write("t.txt", "3 1\ncup 1\nglass 2\n")); }, "has 2 vectors but the header announces 3");
-  expect_error([&] { load_word2vec_text(write("l.txt", "1 1\ncup 1\nglass 2\n")); }, "more than the 1 vectors");
+  expect_error([&] { load_word2vec_text(write("d.txt", "2 1\ncup 1\ncup 2\n")); },
+               "already appeared on line 2");
+  expect_error([&] { load_word2vec_text(write("t.txt", "3 1\ncup 1\nglass 2\n")); },
+               "has 2 vectors but the header announces 3");
+  expect_error([&] { load_word2vec_text(write("l.txt", "1 1\ncup 1\nglass 2\n")); },
+               "more than the 1 vectors");
 }
 
 }  // namespace

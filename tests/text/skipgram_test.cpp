@@ -39,7 +39,8 @@ TEST(WordVocab, SpecialsThenWordsByCountWithMinCount) {
   WordVocabOptions opt;
   opt.min_count = 2;
   const Vocabulary v = build_word_vocab({"The cup, the GLASS.", "the cup", "a teapot"}, opt);
-  EXPECT_EQ(v.tokens(), (std::vector<std::string>{"[PAD]", "[UNK]", "[CLS]", "[SEP]", "[MASK]", "the", "cup"}));
+  EXPECT_EQ(v.tokens(),
+            (std::vector<std::string>{"[PAD]", "[UNK]", "[CLS]", "[SEP]", "[MASK]", "the", "cup"}));
   opt.min_count = 1;
   opt.max_size = 7;
   EXPECT_EQ(build_word_vocab({"b b a c c"}, opt).tokens().back(), "c");  // b, c (count 2) before a; cut at 7

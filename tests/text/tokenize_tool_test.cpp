@@ -94,9 +94,8 @@ std::string run_command(const std::string& cmd, int& status) {
 TEST(TokenizeTool, BinaryPipesIntoItsOwnDetokenize) {
   const std::string bin = std::string(ABEN_BIN_DIR) + "/aben-tokenize";
   int status = -1;
-  const std::string out = run_command(bin + " --vocab " + kVocab +
-                                          " --text 'Bring me the cup, please!' | " + bin + " --vocab " + kVocab +
-                                          " --detokenize",
+  const std::string out = run_command(bin + " --vocab " + kVocab + " --text 'Bring me the cup, please!' | " +
+                                          bin + " --vocab " + kVocab + " --detokenize",
                                       status);
   ASSERT_EQ(status, 0) << out;
   EXPECT_EQ(json::parse(out)["text"], "bring me the cup, please!");

@@ -11,10 +11,10 @@ using Tokens = std::vector<std::string>;
 
 Vocabulary small_vocab() {
   // The vocabulary of google-research/bert's tokenization_test.py, plus a few more.
-  return Vocabulary(std::vector<std::string>{"[PAD]", "[UNK]", "[CLS]", "[SEP]", "[MASK]", "want", "##want", "##ed",
-                                             "wa", "un", "runn", "##ing", ",", ".", "!", "a", "ab", "abc", "##d",
-                                             "##cd", "hello", "world", "cafe", "\u676f", "\u5b50", "[", "]", "cl",
-                                             "##s", "x", "##x"});
+  return Vocabulary(std::vector<std::string>{
+      "[PAD]", "[UNK]",  "[CLS]",  "[SEP]", "[MASK]", "want", "##want", "##ed", "wa",   "un",    "runn",
+      "##ing", ",",      ".",      "!",     "a",      "ab",   "abc",    "##d",  "##cd", "hello", "world",
+      "cafe",  "\u676f", "\u5b50", "[",     "]",      "cl",   "##s",    "x",    "##x"});
 }
 
 TEST(BasicTokenizer, ReferenceExamples) {
@@ -34,8 +34,11 @@ TEST(BasicTokenizer, SplitsCjkIdeographsButNotKana) {
 
 TEST(BasicTokenizer, DropsControlCharactersAndNormalisesWhitespace) {
   const BasicTokenizer t;
-  EXPECT_EQ(t.tokenize(std::string("a\0b", 3) + "\x01" "c\u200bd\ufffde"), (Tokens{"abcde"}));
-  EXPECT_EQ(t.tokenize("one\u00a0two\u3000three\u2028four\r\nfive"), (Tokens{"one", "two", "three", "four", "five"}));
+  EXPECT_EQ(t.tokenize(std::string("a\0b", 3) + "\x01"
+                                                "c\u200bd\ufffde"),
+            (Tokens{"abcde"}));
+  EXPECT_EQ(t.tokenize("one\u00a0two\u3000three\u2028four\r\nfive"),
+            (Tokens{"one", "two", "three", "four", "five"}));
   EXPECT_EQ(t.tokenize(std::string("\0\x01\x02", 3)), Tokens{});
   EXPECT_EQ(t.tokenize(""), Tokens{});
 }
@@ -44,7 +47,8 @@ TEST(BasicTokenizer, PunctuationAndAccents) {
   const BasicTokenizer t;
   EXPECT_EQ(t.tokenize("top-right,robot's (cup)"),
             (Tokens{"top", "-", "right", ",", "robot", "'", "s", "(", "cup", ")"}));
-  EXPECT_EQ(t.tokenize("\u00bfD\u00f3nde\u2014est\u00e1?"), (Tokens{"\u00bf", "donde", "\u2014", "esta", "?"}));
+  EXPECT_EQ(t.tokenize("\u00bfD\u00f3nde\u2014est\u00e1?"),
+            (Tokens{"\u00bf", "donde", "\u2014", "esta", "?"}));
   EXPECT_EQ(t.tokenize("45\u00b0 \u20ac5"), (Tokens{"45\u00b0", "\u20ac5"}));  // symbols are not punctuation
   EXPECT_EQ(t.tokenize("[CLS]"), (Tokens{"[", "cls", "]"}));
 }
@@ -108,18 +112,21 @@ TEST(FullTokenizer, ErrorsNameWhatWasWrong) {
 }
 
 TEST(Detokenize, JoinsContinuationsAndSkipsSpecials) {
-  EXPECT_EQ(detokenize({"[CLS]", "un", "##want", "##ed", "runn", "##ing", "[SEP]", "[PAD]"}), "unwanted running");
+  EXPECT_EQ(detokenize({"[CLS]", "un", "##want", "##ed", "runn", "##ing", "[SEP]", "[PAD]"}),
+            "unwanted running");
   EXPECT_EQ(detokenize({"##ed", "x", "[UNK]"}), "ed x [UNK]");
   EXPECT_EQ(detokenize({"[CLS]", "a", "[SEP]"}, {.skip_special_tokens = false, .rejoin_punctuation = true}),
             "[CLS] a [SEP]");
-  EXPECT_EQ(detokenize({"top", "-", "right", "."}, {.skip_special_tokens = true, .rejoin_punctuation = false}),
-            "top - right .");
+  EXPECT_EQ(
+      detokenize({"top", "-", "right", "."}, {.skip_special_tokens = true, .rejoin_punctuation = false}),
+      "top - right .");
 }
 
 TEST(Detokenize, RejoinsPunctuation) {
   EXPECT_EQ(detokenize({"hello", ",", "world", "!"}), "hello, world!");
   EXPECT_EQ(detokenize({"the", "robot", "'", "s", "top", "-", "right", "cup"}), "the robot's top-right cup");
-  EXPECT_EQ(detokenize({"(", "the", "red", "one", ")", "costs", "$", "3", ".", "50"}), "(the red one) costs $3.50");
+  EXPECT_EQ(detokenize({"(", "the", "red", "one", ")", "costs", "$", "3", ".", "50"}),
+            "(the red one) costs $3.50");
   EXPECT_EQ(detokenize({"at", "3", ":", "45", ",", "then", "1", ",", "000", "items", "."}),
             "at 3:45, then 1,000 items.");
   EXPECT_EQ(detokenize({"cup", "-", "-", "glass"}), "cup - - glass");  // dashes not between words stay spaced
@@ -127,12 +134,12 @@ TEST(Detokenize, RejoinsPunctuation) {
 
 TEST(Detokenize, RoundTripsLowercaseAsciiSentencesThroughBertVocab) {
   const FullTokenizer tok(std::string(ABEN_SHARED_DIR) + "/bert/vocab-bert-base-uncased.txt");
-  for (const std::string s : {"bring me the blue glass next to the teddy bear on the metal wagon.",
-                              "pick up the top-right object, please!",
-                              "put the robot's cup (the red one) on the second shelf.",
-                              "it costs $3.50 at 3:45; the sprayer is in the lower-left corner.",
-                              "move the sprayer to the topright object",
-                              "grayis pinkish bluish things are on the 2nd shelf? yes."}) {
+  for (const std::string s :
+       {"bring me the blue glass next to the teddy bear on the metal wagon.",
+        "pick up the top-right object, please!", "put the robot's cup (the red one) on the second shelf.",
+        "it costs $3.50 at 3:45; the sprayer is in the lower-left corner.",
+        "move the sprayer to the topright object",
+        "grayis pinkish bluish things are on the 2nd shelf? yes."}) {
     EXPECT_EQ(tok.decode(tok.encode(s)), s);
   }
 }

@@ -14,12 +14,20 @@ TEST(Utf8, RoundTripsEveryPlane) {
 }
 
 TEST(Utf8, DropsInvalidBytesLikePythonIgnore) {
-  EXPECT_EQ(utf8_decode("a\xff" "b"), U"ab");              // invalid lead byte
-  EXPECT_EQ(utf8_decode("\xe2\x82" "a"), U"a");            // truncated 3-byte sequence
-  EXPECT_EQ(utf8_decode("x\xed\xa0\x80y"), U"xy");         // encoded surrogate
-  EXPECT_EQ(utf8_decode("\xc0\xaf" "z"), U"z");            // overlong '/'
-  EXPECT_EQ(utf8_decode("\xf4\x90\x80\x80!"), U"!");       // above U+10FFFF
-  EXPECT_EQ(utf8_decode("\x80\x80" "ok\xe2"), U"ok");      // stray continuations, truncated end
+  EXPECT_EQ(utf8_decode("a\xff"
+                        "b"),
+            U"ab");  // invalid lead byte
+  EXPECT_EQ(utf8_decode("\xe2\x82"
+                        "a"),
+            U"a");                                  // truncated 3-byte sequence
+  EXPECT_EQ(utf8_decode("x\xed\xa0\x80y"), U"xy");  // encoded surrogate
+  EXPECT_EQ(utf8_decode("\xc0\xaf"
+                        "z"),
+            U"z");                                    // overlong '/'
+  EXPECT_EQ(utf8_decode("\xf4\x90\x80\x80!"), U"!");  // above U+10FFFF
+  EXPECT_EQ(utf8_decode("\x80\x80"
+                        "ok\xe2"),
+            U"ok");  // stray continuations, truncated end
 }
 
 TEST(Utf8, EncodeRejectsSurrogatesAndOutOfRange) {
@@ -41,7 +49,8 @@ TEST(UnicodeClasses, PythonSpaceIsExactlyStrIsspace) {
 
 TEST(UnicodeClasses, AsciiPunctuationRangesAndUnicodeP) {
   for (char32_t c = 0; c < 128; ++c) {
-    const bool want = (c >= 33 && c <= 47) || (c >= 58 && c <= 64) || (c >= 91 && c <= 96) || (c >= 123 && c <= 126);
+    const bool want =
+        (c >= 33 && c <= 47) || (c >= 58 && c <= 64) || (c >= 91 && c <= 96) || (c >= 123 && c <= 126);
     EXPECT_EQ(is_bert_punctuation(c), want) << "code point " << static_cast<int>(c);
   }
   for (char32_t c : {U'\u00bf', U'\u2014', U'\u201c', U'\u3001', U'\u2026', U'\uff01', U'\u203d'})
@@ -54,7 +63,8 @@ TEST(UnicodeClasses, ControlAndWhitespace) {
   EXPECT_FALSE(is_bert_control(U'\t'));
   EXPECT_FALSE(is_bert_control(U'\n'));
   EXPECT_FALSE(is_bert_control(U'\r'));
-  for (char32_t c : {U'\x01', U'\x7f', U'\u0085', U'\u00ad', U'\u200b', U'\u200d', U'\u2060', U'\ufeff', U'\u180e'})
+  for (char32_t c :
+       {U'\x01', U'\x7f', U'\u0085', U'\u00ad', U'\u200b', U'\u200d', U'\u2060', U'\ufeff', U'\u180e'})
     EXPECT_TRUE(is_bert_control(c)) << static_cast<int>(c);
   EXPECT_FALSE(is_bert_control(U'a'));
   EXPECT_TRUE(is_bert_whitespace(U'\u00a0'));
@@ -75,10 +85,10 @@ TEST(UnicodeClasses, CjkBlocksOnly) {
 TEST(UnicodeCase, LowerUsesFullMappingAndFinalSigma) {
   EXPECT_EQ(to_lower(U"BRING Me"), U"bring me");
   EXPECT_EQ(to_lower(U"\u00c0\u00c9"), U"\u00e0\u00e9");
-  EXPECT_EQ(to_lower(U"\u0130"), U"i\u0307");                  // İ -> i + combining dot
+  EXPECT_EQ(to_lower(U"\u0130"), U"i\u0307");                                     // İ -> i + combining dot
   EXPECT_EQ(to_lower(U"\u039f\u0394\u039f\u03a3"), U"\u03bf\u03b4\u03bf\u03c2");  // final sigma
-  EXPECT_EQ(to_lower(U"\u03a3\u039f"), U"\u03c3\u03bf");       // not final
-  EXPECT_EQ(to_lower(U"\u1e9e"), U"\u00df");                   // capital sharp s
+  EXPECT_EQ(to_lower(U"\u03a3\u039f"), U"\u03c3\u03bf");                          // not final
+  EXPECT_EQ(to_lower(U"\u1e9e"), U"\u00df");                                      // capital sharp s
 }
 
 TEST(UnicodeCase, StripAccentsDecomposesAndDropsMn) {
@@ -86,7 +96,8 @@ TEST(UnicodeCase, StripAccentsDecomposesAndDropsMn) {
   EXPECT_EQ(strip_accents(U"cafe\u0301"), U"cafe");
   EXPECT_EQ(strip_accents(U"\u00c5ngstr\u00f6m"), U"Angstrom");
   EXPECT_EQ(strip_accents(U"\u0142\u00f8\u00e6"), U"\u0142\u00f8\u00e6");  // no decomposition
-  EXPECT_EQ(strip_accents(U"\u0928\u092e\u0938\u094d\u0924\u0947"), U"\u0928\u092e\u0938\u0924");  // Devanagari Mn
+  EXPECT_EQ(strip_accents(U"\u0928\u092e\u0938\u094d\u0924\u0947"),
+            U"\u0928\u092e\u0938\u0924");  // Devanagari Mn
 }
 
 }  // namespace

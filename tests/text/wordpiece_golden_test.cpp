@@ -29,7 +29,8 @@ TEST(WordpieceGolden, ReproducesEveryReferenceCaseTokensAndIds) {
     const auto want_tokens = item.at("tokens").get<std::vector<std::string>>();
     const auto want_ids = item.at("ids").get<std::vector<int>>();
     const Encoding got = tok.encode_with_tokens(text);
-    EXPECT_EQ(got.tokens, want_tokens) << "case " << item.at("id") << " (" << item.at("category") << "): " << text;
+    EXPECT_EQ(got.tokens, want_tokens)
+        << "case " << item.at("id") << " (" << item.at("category") << "): " << text;
     EXPECT_EQ(got.ids, want_ids) << "case " << item.at("id") << " (" << item.at("category") << "): " << text;
     EXPECT_EQ(tok.tokenize(text), want_tokens);
     if (got.tokens != want_tokens || got.ids != want_ids) ++failures;

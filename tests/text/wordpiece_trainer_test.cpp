@@ -15,10 +15,11 @@ namespace {
 std::vector<std::string> corpus() {
   // Fetching instructions in the style of the data set, with the colour words the paper's
   // misspelling example needs ("gray", and "-ish" colours that teach "##is").
-  const std::vector<std::string> colours = {"gray", "bluish", "pinkish", "reddish", "greenish",
-                                            "whitish", "yellowish", "brown", "black"};
+  const std::vector<std::string> colours = {"gray",    "bluish",    "pinkish", "reddish", "greenish",
+                                            "whitish", "yellowish", "brown",   "black"};
   const std::vector<std::string> objects = {"cup", "glass", "bottle", "sponge", "teddy bear", "box", "doll"};
-  const std::vector<std::string> places = {"on the shelf", "on the metal wagon", "in the box", "on the table"};
+  const std::vector<std::string> places = {"on the shelf", "on the metal wagon", "in the box",
+                                           "on the table"};
   std::vector<std::string> out;
   for (const auto& c : colours)
     for (const auto& o : objects)
@@ -31,7 +32,8 @@ TEST(WordpieceTrainer, SpecialTokensFirstThenAlphabetThenMerges) {
   opt.vocab_size = 120;
   const Vocabulary v = train_wordpiece(corpus(), opt);
   ASSERT_EQ(v.size(), 120);
-  for (std::size_t i = 0; i < kSpecialTokens.size(); ++i) EXPECT_EQ(v.token(static_cast<int>(i)), kSpecialTokens[i]);
+  for (std::size_t i = 0; i < kSpecialTokens.size(); ++i)
+    EXPECT_EQ(v.token(static_cast<int>(i)), kSpecialTokens[i]);
   const SpecialIds ids = special_ids(v);
   EXPECT_EQ(ids.pad, 0);
   EXPECT_EQ(ids.unk, 1);
@@ -105,8 +107,8 @@ TEST(WordpieceTrainer, StopsWhenNothingIsLeftToMergeAndKeepsTheAlphabet) {
   WordpieceTrainerOptions opt;
   opt.vocab_size = 1000;
   const Vocabulary v = train_wordpiece({"ab ab"}, opt);
-  EXPECT_EQ(v.tokens(), (std::vector<std::string>{"[PAD]", "[UNK]", "[CLS]", "[SEP]", "[MASK]", "a", "b", "##a",
-                                                  "##b", "ab"}));
+  EXPECT_EQ(v.tokens(), (std::vector<std::string>{"[PAD]", "[UNK]", "[CLS]", "[SEP]", "[MASK]", "a", "b",
+                                                  "##a", "##b", "ab"}));
   opt.vocab_size = 3;  // smaller than specials + alphabet: all kept
   EXPECT_EQ(train_wordpiece({"ab ab"}, opt).size(), 9);
 }

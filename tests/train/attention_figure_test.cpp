@@ -46,7 +46,7 @@ TEST(AttentionFigure, HasTheRequestedSizeAndAHeatmap) {
 
 TEST(AttentionFigure, ContextLabelsPointAtEarlierSubwords) {
   const std::vector<std::string> toks = {"bring", "me", "the", "glass"};
-  EXPECT_EQ(aben::train::context_label(toks, 3, 9, 10), "the");    // most recent slot = previous step
+  EXPECT_EQ(aben::train::context_label(toks, 3, 9, 10), "the");  // most recent slot = previous step
   EXPECT_EQ(aben::train::context_label(toks, 3, 7, 10), "bring");
   EXPECT_EQ(aben::train::context_label(toks, 3, 6, 10), "[x_f]");  // before the sentence
   EXPECT_EQ(aben::train::default_visual_steps(10, 4), (std::vector<int>{0, 3, 6, 9}));

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-
 #include <opencv2/imgcodecs.hpp>
 
 #include "aben/train/trainer.hpp"
@@ -105,8 +104,9 @@ TEST(Viz, WritesAPngOfTheExpectedSize) {
   const auto test = aben::train::split_samples(w.ds, aben::data::Split::kTest);
   ASSERT_FALSE(test.empty());
   const fs::path out = w.root / "viz.png";
-  const std::string cmd = std::string(ABEN_BIN_DIR) + "/aben-viz --model " + (opt.out_dir / "best.ckpt").string() +
-                          " --data " + w.data_dir.string() + " --backbone " + w.backbone.string() + " --features " +
+  const std::string cmd = std::string(ABEN_BIN_DIR) + "/aben-viz --model " +
+                          (opt.out_dir / "best.ckpt").string() + " --data " + w.data_dir.string() +
+                          " --backbone " + w.backbone.string() + " --features " +
                           (w.root / "features.bin").string() + " --sample " + w.ds.samples()[test[0]].id +
                           " --width 1000 --height 760 --out " + out.string();
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
@@ -115,8 +115,9 @@ TEST(Viz, WritesAPngOfTheExpectedSize) {
   EXPECT_EQ(img.cols, 1000);
   EXPECT_EQ(img.rows, 760);
   // An unknown sample is a clear error (non-zero exit).
-  const std::string bad = std::string(ABEN_BIN_DIR) + "/aben-viz --model " + (opt.out_dir / "best.ckpt").string() +
-                          " --data " + w.data_dir.string() + " --backbone " + w.backbone.string() +
-                          " --sample no_such_sample --out " + out.string() + " 2>/dev/null";
+  const std::string bad = std::string(ABEN_BIN_DIR) + "/aben-viz --model " +
+                          (opt.out_dir / "best.ckpt").string() + " --data " + w.data_dir.string() +
+                          " --backbone " + w.backbone.string() + " --sample no_such_sample --out " +
+                          out.string() + " 2>/dev/null";
   EXPECT_NE(std::system(bad.c_str()), 0);
 }

@@ -4,10 +4,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 
 #include "aben/train/loss_plot.hpp"
-
-#include <opencv2/imgcodecs.hpp>
 
 namespace fs = std::filesystem;
 using aben::train::EpochRecord;
@@ -120,7 +119,8 @@ TEST(TrainLossPlot, NiceTicksCoverTheRange) {
   for (std::size_t i = 1; i < t.size(); ++i) EXPECT_NEAR(t[i] - t[i - 1], t[1] - t[0], 1e-9);
   const double step = t[1] - t[0];
   const double mantissa = step / std::pow(10.0, std::floor(std::log10(step)));
-  EXPECT_TRUE(std::abs(mantissa - 1) < 1e-9 || std::abs(mantissa - 2) < 1e-9 || std::abs(mantissa - 5) < 1e-9);
+  EXPECT_TRUE(std::abs(mantissa - 1) < 1e-9 || std::abs(mantissa - 2) < 1e-9 ||
+              std::abs(mantissa - 5) < 1e-9);
 }
 
 TEST(TrainLossPlot, WritesAValidPngWithBothCurves) {

@@ -86,11 +86,13 @@ TEST(WeighDraws, KeepsTheDrawsWithAnAdvantageWeightedByIt) {
   };
   const std::string ref = w.ds.samples()[a].references[0];
   const std::vector<std::size_t> sample_of = {a, a, a, b, b, b};
-  const std::vector<model::Generation> draws = {draw(ref, true), draw("bring me the thing", true), draw(ref, false),
-                                                draw("fetch it", true), draw("fetch it", true), draw("fetch it", true)};
+  const std::vector<model::Generation> draws = {draw(ref, true),        draw("bring me the thing", true),
+                                                draw(ref, false),       draw("fetch it", true),
+                                                draw("fetch it", true), draw("fetch it", true)};
   std::vector<double> rewards;
   for (std::size_t i = 0; i < draws.size(); ++i)
-    rewards.push_back(draws[i].ended ? referential_reward(w.ds, sample_of[i], t.codec().decode(draws[i].ids)) : 0.0);
+    rewards.push_back(draws[i].ended ? referential_reward(w.ds, sample_of[i], t.codec().decode(draws[i].ids))
+                                     : 0.0);
   ASSERT_EQ(rewards, (std::vector<double>{1, 0, 0, 0, 0, 0})) << "the decoded reference must still pass";
   const BatchMaker batches(w.ds, w.features);
   const auto sc = weigh_draws(batches, sample_of, draws, rewards, 3, 2.0);
@@ -142,7 +144,8 @@ TEST(SelfCriticalBatch, DrawsScoresAndWeighsTheModelsOwnSentences) {
     EXPECT_TRUE(std::isfinite(l.total()));
   }
   o.samples = 1;
-  EXPECT_THROW(self_critical_batch(t.model(), batches, t.codec(), w.ds, samples, o, 17), std::invalid_argument);
+  EXPECT_THROW(self_critical_batch(t.model(), batches, t.codec(), w.ds, samples, o, 17),
+               std::invalid_argument);
 }
 
 TEST(Trainer, SelfCriticalEpochsRecordTheirRewardAndResumeBitExactly) {

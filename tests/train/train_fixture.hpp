@@ -42,7 +42,8 @@ struct TinyWorld {
     cnn.blocks = {{8, 2}, {8, 2}};
     cnn.scene_size = 32;
     cnn.crop_size = 16;
-    vision::CropClassifier classifier(cnn, ds.object_kinds(), ds.colours(), vision::Normalization::centred(), 5);
+    vision::CropClassifier classifier(cnn, ds.object_kinds(), ds.colours(), vision::Normalization::centred(),
+                                      5);
     backbone = root / "backbone.ckpt";
     classifier.save(backbone);
     FeatureSourceOptions fo;

@@ -4,7 +4,6 @@
 
 #include <cstring>
 #include <fstream>
-
 #include <opencv2/imgcodecs.hpp>
 
 #include "aben/model/aben.hpp"
@@ -22,7 +21,8 @@ bool same_values(const aben::nn::ParamStore<float>& a, const aben::nn::ParamStor
   for (aben::nn::Index id = 0; id < static_cast<aben::nn::Index>(a.entries().size()); ++id) {
     const auto va = a.value(id), vb = b.value(id);
     if (a.entry(id).name != b.entry(id).name || va.size() != vb.size()) return false;
-    if (std::memcmp(va.data(), vb.data(), sizeof(float) * static_cast<std::size_t>(va.size())) != 0) return false;
+    if (std::memcmp(va.data(), vb.data(), sizeof(float) * static_cast<std::size_t>(va.size())) != 0)
+      return false;
   }
   return std::memcmp(a.adam_m(), b.adam_m(), sizeof(float) * static_cast<std::size_t>(a.size())) == 0 &&
          std::memcmp(a.adam_v(), b.adam_v(), sizeof(float) * static_cast<std::size_t>(a.size())) == 0;
@@ -188,10 +188,10 @@ TEST(Trainer, CorruptedCheckpointGivesAClearError) {
 TEST(FeatureStatistics, MeanAndPopulationStdPerRowOverTheGivenSamples) {
   aben::train::FeatureTable t;
   t.target.resize(2, 3);
-  t.target << 1, 3, 100,   // row 0 over samples {0, 1}: mean 2, std 1
-      5, 5, 100;           // row 1: a constant row gets std 1, never 0
+  t.target << 1, 3, 100,  // row 0 over samples {0, 1}: mean 2, std 1
+      5, 5, 100;          // row 1: a constant row gets std 1, never 0
   t.source.resize(1, 3);
-  t.source << 0, 4, -7;    // mean 2, std 2
+  t.source << 0, 4, -7;  // mean 2, std 2
   const auto st = aben::train::feature_statistics(t, {0, 1});
   ASSERT_EQ(st.mean.size(), 3);
   EXPECT_FLOAT_EQ(st.mean(0), 2.0f);

@@ -19,8 +19,9 @@ std::string error_of(const Box& b) {
 TEST(Box, AcceptsABoxInsideTheImage) { EXPECT_EQ(error_of({0, 0, 640, 480}), ""); }
 
 TEST(Box, RejectsNaNOutsideAndEmptyNamingTheField) {
-  EXPECT_NE(error_of({std::numeric_limits<float>::quiet_NaN(), 0, 1, 1}).find("target_box: box has a non-finite"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of({std::numeric_limits<float>::quiet_NaN(), 0, 1, 1}).find("target_box: box has a non-finite"),
+      std::string::npos);
   EXPECT_NE(error_of({600, 0, 50, 10}).find("outside the 640x480 image"), std::string::npos);
   EXPECT_NE(error_of({10, 10, 0, 5}).find("non-positive size"), std::string::npos);
 }

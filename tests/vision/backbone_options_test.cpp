@@ -1,8 +1,8 @@
 #include "aben/vision/backbone_options.hpp"
 
-#include <CLI/CLI.hpp>
 #include <gtest/gtest.h>
 
+#include <CLI/CLI.hpp>
 #include <string>
 #include <vector>
 
@@ -31,8 +31,9 @@ TEST(BackboneOptions, DefaultsAreTheNativeBackboneAt224) {
 }
 
 TEST(BackboneOptions, EveryOptionReachesTheSpec) {
-  const BackboneSpec s = parse({"--backbone", "resnet50.onnx", "--backbone-layer", "onnx_node!/layer4/layer4.0/relu_1/Relu",
-                                "--backbone-size", "256", "--backbone-bgr"});
+  const BackboneSpec s =
+      parse({"--backbone", "resnet50.onnx", "--backbone-layer", "onnx_node!/layer4/layer4.0/relu_1/Relu",
+             "--backbone-size", "256", "--backbone-bgr"});
   EXPECT_EQ(s.path, "resnet50.onnx");
   EXPECT_EQ(s.layer, "onnx_node!/layer4/layer4.0/relu_1/Relu");
   EXPECT_EQ(s.size, 256);

@@ -7,8 +7,8 @@
 #include <fstream>
 
 #include "aben/nn/checkpoint.hpp"
-#include "synthetic_shapes.hpp"
 #include "aben/vision/native_backbone.hpp"
+#include "synthetic_shapes.hpp"
 
 namespace aben::vision {
 namespace {

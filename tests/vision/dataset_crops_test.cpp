@@ -3,7 +3,6 @@
 #include "aben/vision/dataset_crops.hpp"
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <algorithm>
@@ -33,10 +32,12 @@ TEST(DatasetCrops, FurnitureLabelsNameTheLevelsWhereAKindsPiecesDiffer) {
     if (kind == "shelf") shelf_levels.insert(levels);
   EXPECT_EQ(shelf_levels, (std::set<int>{3, 4})) << "simulated shelves have 3 or 4 levels";
   EXPECT_NE(std::find(labels.kinds.begin(), labels.kinds.end(), "shelf (4 levels)"), labels.kinds.end());
-  EXPECT_NE(std::find(labels.kinds.begin(), labels.kinds.end(), "table"), labels.kinds.end()) << "one level: plain";
+  EXPECT_NE(std::find(labels.kinds.begin(), labels.kinds.end(), "table"), labels.kinds.end())
+      << "one level: plain";
 
   const CropSet set = dataset_crops(ds, {data::Split::kTrain, data::Split::kVal, data::Split::kTest}, labels);
-  ASSERT_NO_THROW(set.validate(static_cast<int>(labels.kinds.size()), static_cast<int>(labels.colours.size())));
+  ASSERT_NO_THROW(
+      set.validate(static_cast<int>(labels.kinds.size()), static_cast<int>(labels.colours.size())));
   std::size_t furniture = 0, image = 0;
   std::size_t seen_in_image = 0;
   for (const auto& im : ds.images()) {

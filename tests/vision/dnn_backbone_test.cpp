@@ -5,7 +5,6 @@
 #include "aben/vision/dnn_backbone.hpp"
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <cstdint>
@@ -48,14 +47,15 @@ TinyDarknet write_tiny_darknet(const std::string& tag) {
   w.write(reinterpret_cast<const char*>(header), sizeof header);
   w.write(reinterpret_cast<const char*>(&seen), sizeof seen);
   for (const auto* v : {&t.b0, &t.w0, &t.b1, &t.w1})
-    w.write(reinterpret_cast<const char*>(v->data()), static_cast<std::streamsize>(v->size() * sizeof(float)));
+    w.write(reinterpret_cast<const char*>(v->data()),
+            static_cast<std::streamsize>(v->size() * sizeof(float)));
   return t;
 }
 
 // Hand computation: conv0 (3x3, pad 1) + leaky ReLU (0.1), then conv1 (1x1). x[c][y][x] is the
 // normalised input in the model's channel order. Returns out[g][y*W + x].
-std::vector<std::vector<double>> reference(const TinyDarknet& t, const std::vector<std::vector<double>>& x, int h,
-                                           int w) {
+std::vector<std::vector<double>> reference(const TinyDarknet& t, const std::vector<std::vector<double>>& x,
+                                           int h, int w) {
   std::vector<std::vector<double>> y0(2, std::vector<double>(static_cast<std::size_t>(h * w)));
   for (int f = 0; f < 2; ++f)
     for (int yy = 0; yy < h; ++yy)
@@ -118,7 +118,8 @@ TEST(DnnBackbone, DarknetOutputMatchesHandComputation) {
     for (int g = 0; g < 4; ++g) {
       double mean = 0;
       for (int p = 0; p < 64; ++p) {
-        EXPECT_NEAR(f.map(g, b * 64 + p), ref[g][p], 1e-4) << "sample " << b << " channel " << g << " pixel " << p;
+        EXPECT_NEAR(f.map(g, b * 64 + p), ref[g][p], 1e-4)
+            << "sample " << b << " channel " << g << " pixel " << p;
         mean += ref[g][p] / 64;
       }
       EXPECT_NEAR(f.pooled(g, b), mean, 1e-4);

@@ -1,7 +1,6 @@
 #include "aben/vision/feature_cache.hpp"
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
@@ -55,9 +54,11 @@ FeatureCacheOptions quiet() {
 }
 
 TEST(FeatureCacheFileName, KeepsNativeIdsAndMakesDnnIdsOneFileName) {
-  EXPECT_EQ(default_cache_file_name("native-cnn@942ce812be040138"), "features_native-cnn@942ce812be040138.bin");
+  EXPECT_EQ(default_cache_file_name("native-cnn@942ce812be040138"),
+            "features_native-cnn@942ce812be040138.bin");
   // An OpenCV DNN id holds the layer name, with '/', ':' and '!'.
-  const std::string name = default_cache_file_name("dnn:resnet50.onnx:onnx_node!/layer4/layer4.0/relu_1/Relu@0a1b");
+  const std::string name =
+      default_cache_file_name("dnn:resnet50.onnx:onnx_node!/layer4/layer4.0/relu_1/Relu@0a1b");
   EXPECT_EQ(name, "features_dnn_resnet50.onnx_onnx_node__layer4_layer4.0_relu_1_Relu@0a1b.bin");
   EXPECT_EQ(fs::path(name).filename().string(), name);
 }

@@ -138,8 +138,7 @@ TEST(NativeBackbone, PooledIsMeanOfMapAndIdFollowsWeights) {
   const Features f = bb.forward(imgs, InputKind::kScene);
   ASSERT_EQ(f.map.cols(), 49 * 3);
   ASSERT_EQ(f.pooled.cols(), 3);
-  for (Index b = 0; b < 3; ++b)
-    EXPECT_LT((f.pooled.col(b) - f.map_of(b).rowwise().mean()).norm(), 1e-5);
+  for (Index b = 0; b < 3; ++b) EXPECT_LT((f.pooled.col(b) - f.map_of(b).rowwise().mean()).norm(), 1e-5);
   const Features one = bb.forward(imgs[1], InputKind::kScene);
   EXPECT_LT((one.map - f.map_of(1)).norm(), 1e-4 * (1 + one.map.norm()));
   const std::vector<Box> boxes{{0, 0, 30, 20}, {10, 10, 60, 39}};

@@ -2,9 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include <opencv2/imgproc.hpp>
-
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
 namespace aben::vision {
@@ -27,7 +26,8 @@ TEST(Preprocess, PackNormalisesPerChannelInPixelOrder) {
     for (int x = 0; x < 4; ++x) {
       const auto px = img.at<cv::Vec3b>(y, x);
       for (int c = 0; c < 3; ++c)
-        EXPECT_NEAR(out(c, y * 4 + x), (px[c] / 255.0 - n.mean[c]) / n.std[c], 1e-5) << y << "," << x << "," << c;
+        EXPECT_NEAR(out(c, y * 4 + x), (px[c] / 255.0 - n.mean[c]) / n.std[c], 1e-5)
+            << y << "," << x << "," << c;
     }
 }
 
@@ -67,7 +67,8 @@ TEST(Preprocess, BadBoxesThrowNamingTheField) {
     }
     return std::string("no throw");
   };
-  EXPECT_NE(message({10.f, 0.f, 2.f, 2.f}).find("sample 7 target_box"), std::string::npos);  // entirely outside
+  EXPECT_NE(message({10.f, 0.f, 2.f, 2.f}).find("sample 7 target_box"),
+            std::string::npos);  // entirely outside
   EXPECT_NE(message({0.f, 0.f, 0.f, 2.f}).find("non-positive"), std::string::npos);
   EXPECT_NE(message({NAN, 0.f, 1.f, 1.f}).find("non-finite"), std::string::npos);
   EXPECT_NE(message({1.f, 1.f, -1.f, 1.f}).find("sample 7 target_box"), std::string::npos);
@@ -106,7 +107,7 @@ TEST(Preprocess, ResizeUpscalesBilinearly) {
 
 TEST(Preprocess, CropsToTensorBatchesInSampleOrder) {
   cv::Mat img(20, 20, CV_8UC3, cv::Scalar(0, 0, 0));
-  img(cv::Rect(0, 0, 10, 10)).setTo(cv::Scalar(255, 0, 0));   // red top-left
+  img(cv::Rect(0, 0, 10, 10)).setTo(cv::Scalar(255, 0, 0));    // red top-left
   img(cv::Rect(10, 10, 10, 10)).setTo(cv::Scalar(0, 0, 255));  // blue bottom-right
   const std::vector<Box> boxes{{0, 0, 10, 10}, {10, 10, 10, 10}};
   const InputSpec spec{4, 4, Normalization::unit()};

@@ -35,8 +35,9 @@ inline CropSet make_shapes(int images, std::uint64_t seed) {
         std::vector<cv::Point> tri{{x0 + size / 2, y0}, {x0, y0 + size - 1}, {x0 + size - 1, y0 + size - 1}};
         cv::fillConvexPoly(img, tri, c, cv::LINE_AA);
       }
-      set.examples.push_back({i, Box{static_cast<float>(x0), static_cast<float>(y0), static_cast<float>(size),
-                                     static_cast<float>(size)},
+      set.examples.push_back({i,
+                              Box{static_cast<float>(x0), static_cast<float>(y0), static_cast<float>(size),
+                                  static_cast<float>(size)},
                               kind, colour});
     }
     set.images.push_back(img);

@@ -1,6 +1,5 @@
 // aben-features: computes (or reuses) the feature cache of a data set for a backbone.
 #include <CLI/CLI.hpp>
-
 #include <iostream>
 
 #include "aben/data/dataset.hpp"
@@ -26,7 +25,9 @@ int main(int argc, char** argv) {
   app.add_flag("--list-layers", list_layers, "print the layer names of an OpenCV DNN model and exit");
   app.add_option("--out", out, "feature cache file");
   app.add_flag("--rebuild", opt.rebuild, "recompute even if the cache is valid (or corrupt)");
-  app.add_option("--batch", opt.batch, "crops per backbone call")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--batch", opt.batch, "crops per backbone call")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--log-level", level, "debug, info, warn, error")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
@@ -43,9 +44,10 @@ int main(int argc, char** argv) {
     auto backbone = vision::open_backbone(spec);
     const data::Dataset ds = data::load_dataset(data_dir);
     const auto cache = vision::load_or_build(ds, *backbone, out, opt);
-    std::cout << "{\"out\": \"" << out << "\", \"backbone\": \"" << cache.backbone_id << "\", \"samples\": "
-              << cache.size() << ", \"images\": " << cache.image_ids.size() << ", \"channels\": " << cache.channels
-              << ", \"scene_map\": [" << cache.scene_size.h << ", " << cache.scene_size.w << "]}\n";
+    std::cout << "{\"out\": \"" << out << "\", \"backbone\": \"" << cache.backbone_id
+              << "\", \"samples\": " << cache.size() << ", \"images\": " << cache.image_ids.size()
+              << ", \"channels\": " << cache.channels << ", \"scene_map\": [" << cache.scene_size.h << ", "
+              << cache.scene_size.w << "]}\n";
   } catch (const std::exception& e) {
     std::cerr << "aben-features: " << e.what() << "\n";
     return 1;

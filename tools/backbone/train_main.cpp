@@ -1,20 +1,19 @@
 // aben-backbone-train: pre-trains the native backbone on the object and furniture crops of a
 // data set (kind + colour heads), reports held-out accuracy and writes the checkpoint.
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
-
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "aben/data/dataset.hpp"
 #include "aben/nn/gemm.hpp"
 #include "aben/util/log.hpp"
 #include "aben/vision/backbone_trainer.hpp"
-#include "aben/vision/native_backbone.hpp"
 #include "aben/vision/dataset_crops.hpp"
 #include "aben/vision/feature_cache.hpp"
+#include "aben/vision/native_backbone.hpp"
 
 namespace {
 
@@ -46,14 +45,18 @@ int main(int argc, char** argv) {
   int threads = 2;
   app.add_option("--data", data_dir, "data set folder (annotations.json + images/); required to train");
   app.add_option("--out", out, "checkpoint to write")->capture_default_str();
-  app.add_option("--epochs", cfg.epochs, "training epochs")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--epochs", cfg.epochs, "training epochs")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--batch", cfg.batch, "crops per step")->check(CLI::Range(2, 4096))->capture_default_str();
   app.add_option("--lr", cfg.lr, "Adam learning rate (cosine decay)")->capture_default_str();
   app.add_option("--weight-decay", cfg.weight_decay, "L2 weight decay")->capture_default_str();
   app.add_option("--jitter", cfg.jitter, "box jitter (fraction of the box size)")->capture_default_str();
   app.add_option("--brightness", cfg.brightness, "brightness jitter (fraction)")->capture_default_str();
   app.add_option("--seed", cfg.seed, "initialisation and shuffling seed")->capture_default_str();
-  app.add_option("--stem", cnn.stem_channels, "stem channels")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--stem", cnn.stem_channels, "stem channels")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--blocks", channels, "channels of the residual blocks (strides 2,2,2,1,1,...)")
       ->capture_default_str();
   app.add_option("--crop-size", cnn.crop_size, "crop input size")->capture_default_str();
@@ -70,8 +73,8 @@ int main(int argc, char** argv) {
     log::set_level(log::parse_level(level));
     if (!rescale_from.empty()) {
       write_backbone_with_scene_size(rescale_from, out, cnn.scene_size);
-      std::cout << "{\"out\": \"" << out << "\", \"scene_size\": " << cnn.scene_size
-                << ", \"id\": \"" << NativeBackbone::load(out)->id() << "\"}\n";
+      std::cout << "{\"out\": \"" << out << "\", \"scene_size\": " << cnn.scene_size << ", \"id\": \""
+                << NativeBackbone::load(out)->id() << "\"}\n";
       return 0;
     }
     nn::set_gemm_threads(threads);
@@ -98,9 +101,9 @@ int main(int argc, char** argv) {
 
     CropClassifier model(cnn, labels.kinds, labels.colours, Normalization::centred(), cfg.seed);
     const auto history = train_classifier(model, train, held, cfg, [](const EpochStats& e) {
-      log::info("epoch ", e.epoch, ": loss ", e.loss, ", train kind ", e.train.kind, " colour ", e.train.colour,
-                ", held-out kind ", e.held_out.kind, " colour ", e.held_out.colour, ", ", e.samples_per_second,
-                " samples/s");
+      log::info("epoch ", e.epoch, ": loss ", e.loss, ", train kind ", e.train.kind, " colour ",
+                e.train.colour, ", held-out kind ", e.held_out.kind, " colour ", e.held_out.colour, ", ",
+                e.samples_per_second, " samples/s");
     });
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

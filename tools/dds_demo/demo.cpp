@@ -9,12 +9,11 @@
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
-
-#include <opencv2/imgproc.hpp>
 
 #include "aben/dds/dds.hpp"
 #include "aben/util/log.hpp"
@@ -27,11 +26,14 @@ using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
 std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
 
-dds_domainid_t domain_of(int domain) { return domain < 0 ? DDS_DOMAIN_DEFAULT : static_cast<dds_domainid_t>(domain); }
+dds_domainid_t domain_of(int domain) {
+  return domain < 0 ? DDS_DOMAIN_DEFAULT : static_cast<dds_domainid_t>(domain);
+}
 
 std::vector<std::string> partitions_of(const std::string& p) {
   return p.empty() ? std::vector<std::string>{} : std::vector<std::string>{p};
@@ -39,7 +41,8 @@ std::vector<std::string> partitions_of(const std::string& p) {
 
 // A colour from the sample number (RGB order), bright enough to see.
 cv::Scalar palette(std::uint64_t seq, int salt) {
-  const std::uint64_t h = (seq + 1) * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(salt) * 0xBF58476D1CE4E5B9ULL;
+  const std::uint64_t h =
+      (seq + 1) * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(salt) * 0xBF58476D1CE4E5B9ULL;
   return cv::Scalar(64 + (h >> 8) % 192, 64 + (h >> 24) % 192, 64 + (h >> 40) % 192);
 }
 
@@ -47,8 +50,8 @@ cv::Scalar palette(std::uint64_t seq, int salt) {
 
 cv::Mat synthesize_scene(std::uint64_t seq, int width, int height, Box* target, Box* source) {
   if (width < 64 || height < 48)
-    throw std::invalid_argument("synthesize_scene: image " + std::to_string(width) + "x" + std::to_string(height) +
-                                " is smaller than 64x48");
+    throw std::invalid_argument("synthesize_scene: image " + std::to_string(width) + "x" +
+                                std::to_string(height) + " is smaller than 64x48");
   cv::Mat img(height, width, CV_8UC3);
   // Wall: vertical gradient between two colours of this sample; floor below 2/3.
   const cv::Scalar top = palette(seq, 1), bottom = palette(seq, 2);
@@ -69,8 +72,8 @@ cv::Mat synthesize_scene(std::uint64_t seq, int width, int height, Box* target, 
   const int obj_w = std::max(8, wagon_w / 4), obj_h = std::max(8, height / 8);
   const cv::Rect object(wagon_x + wagon_w / 2 - obj_w / 2, wagon_y - obj_h, obj_w, obj_h);
   cv::rectangle(img, object, palette(seq, 4), cv::FILLED);
-  cv::circle(img, {object.x + obj_w / 2, object.y + obj_h / 3}, std::max(2, obj_w / 5), cv::Scalar(250, 250, 250),
-             cv::FILLED);
+  cv::circle(img, {object.x + obj_w / 2, object.y + obj_h / 3}, std::max(2, obj_w / 5),
+             cv::Scalar(250, 250, 250), cv::FILLED);
   // A few distractors and the sample number on the wall.
   for (int k = 0; k < 4; ++k) {
     const std::uint64_t h = (seq + 11) * (k + 3) * 2654435761ULL;
@@ -130,14 +133,16 @@ PublisherSummary run_publisher(const PublisherConfig& c) {
   dds::Topic<msg::FetchQuery> query_topic(participant);
   dds::Topic<msg::RunControl> control_topic(participant);
   dds::Writer<msg::FetchQuery> queries(participant, query_topic, dds::qos_reliable_keep_all(), parts);
-  dds::Writer<msg::RunControl> control(participant, control_topic, dds::qos_reliable_keep_all_transient_local(), parts);
+  dds::Writer<msg::RunControl> control(participant, control_topic,
+                                       dds::qos_reliable_keep_all_transient_local(), parts);
   PublisherSummary s;
   auto stop = [&] { return shutdown && shutdown->requested(); };
 
-  const auto wait = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(c.wait_seconds));
+  const auto wait =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(c.wait_seconds));
   if (c.wait_readers > 0) {
-    log::info("waiting for ", c.wait_readers, " reader(s) on '", query_topic.name(), "' partition '", c.partition,
-              "'");
+    log::info("waiting for ", c.wait_readers, " reader(s) on '", query_topic.name(), "' partition '",
+              c.partition, "'");
     if (!queries.wait_for_readers(c.wait_readers, wait) || !control.wait_for_readers(c.wait_readers, wait))
       throw std::runtime_error("no " + std::to_string(c.wait_readers) + " reader(s) matched within " +
                                std::to_string(c.wait_seconds) + " s (partition '" + c.partition + "')");
@@ -153,19 +158,24 @@ PublisherSummary run_publisher(const PublisherConfig& c) {
   std::unique_ptr<ProgressBar> bar;
   if (c.progress) bar = std::make_unique<ProgressBar>("publish", static_cast<std::int64_t>(c.count));
   const auto start = Clock::now();
-  const auto period = c.rate_hz > 0 ? std::chrono::duration<double>(1.0 / c.rate_hz) : std::chrono::duration<double>(0);
+  const auto period =
+      c.rate_hz > 0 ? std::chrono::duration<double>(1.0 / c.rate_hz) : std::chrono::duration<double>(0);
   for (std::uint64_t seq = 0; seq < c.count && !stop(); ++seq) {
     if (c.rate_hz > 0)
-      std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(period * static_cast<double>(seq)));
+      std::this_thread::sleep_until(
+          start + std::chrono::duration_cast<Clock::duration>(period * static_cast<double>(seq)));
     const auto q = make_demo_query(c.run_id, seq, c.width, c.height);
     s.readers = std::max(s.readers, queries.matched_readers());  // before the write: the reader needs it
-    if (c.unregister) queries.write_and_unregister(q);
-    else queries.write(q);
+    if (c.unregister)
+      queries.write_and_unregister(q);
+    else
+      queries.write(q);
     ++s.sent;
     s.bytes += q.image.total() * q.image.elemSize();
     if (seq == 0) {
       for (Malformed m : c.malformed) {  // raw samples the receiver must reject
-        auto raw = dds::to_msg(make_demo_query(c.run_id + "-bad", 1000000 + s.malformed_sent, c.width, c.height));
+        auto raw =
+            dds::to_msg(make_demo_query(c.run_id + "-bad", 1000000 + s.malformed_sent, c.width, c.height));
         if (m == Malformed::kByteLength) {
           std::vector<unsigned char> bytes(static_cast<std::size_t>(c.width) * c.height * 3 - 3, 0);
           dds::set_bytes(raw->image.data, bytes.data(), bytes.size());
@@ -198,30 +208,35 @@ SubscriberSummary run_subscriber(const SubscriberConfig& c) {
   const auto parts = partitions_of(c.partition);
   dds::Topic<msg::FetchQuery> query_topic(participant);
   dds::Topic<msg::RunControl> control_topic(participant);
-  const dds::Qos query_qos =
-      dds::qos_reliable_keep_all(dds::kDefaultMaxBlockingTime, c.max_samples > 0 ? c.max_samples : DDS_LENGTH_UNLIMITED);
+  const dds::Qos query_qos = dds::qos_reliable_keep_all(
+      dds::kDefaultMaxBlockingTime, c.max_samples > 0 ? c.max_samples : DDS_LENGTH_UNLIMITED);
   dds::Reader<msg::FetchQuery> queries(participant, query_topic, query_qos, parts);
-  dds::Reader<msg::RunControl> control(participant, control_topic, dds::qos_reliable_keep_all_transient_local(), parts);
+  dds::Reader<msg::RunControl> control(participant, control_topic,
+                                       dds::qos_reliable_keep_all_transient_local(), parts);
   enum : dds_attach_t { kQueries = 1, kControl = 2, kShutdown = 3 };
   dds::WaitSet ws(participant);
   ws.attach(queries.data_condition(), kQueries);
   ws.attach(control.data_condition(), kControl);
   if (shutdown) ws.attach(shutdown->condition(), kShutdown);
-  log::info("listening on '", query_topic.name(), "' partition '", c.partition, "' domain ", participant.domain());
+  log::info("listening on '", query_topic.name(), "' partition '", c.partition, "' domain ",
+            participant.domain());
 
   SubscriberSummary s;
   s.expected = c.count;
   std::optional<std::uint64_t> last_seq;
   Clock::time_point first{}, last{};
   auto last_traffic = Clock::now();
-  const auto idle = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(c.idle_seconds));
+  const auto idle =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(c.idle_seconds));
   auto done = [&] {
     if (c.count > 0) return s.received >= c.count;
     return s.end_of_run && s.received >= s.end_of_run_count;
   };
   while (!done()) {
-    auto timeout = c.idle_seconds > 0 ? std::chrono::duration_cast<std::chrono::nanoseconds>(last_traffic + idle - Clock::now())
-                                      : std::chrono::nanoseconds(DDS_INFINITY);
+    auto timeout =
+        c.idle_seconds > 0
+            ? std::chrono::duration_cast<std::chrono::nanoseconds>(last_traffic + idle - Clock::now())
+            : std::chrono::nanoseconds(DDS_INFINITY);
     if (timeout <= std::chrono::nanoseconds(0)) {
       log::warn("no traffic for ", c.idle_seconds, " s: stopping");
       break;
@@ -255,8 +270,10 @@ SubscriberSummary run_subscriber(const SubscriberConfig& c) {
         last = now;
         ++s.received;
         s.bytes += q.image.total() * q.image.elemSize();
-        if ((!last_seq && q.seq == 0) || (last_seq && q.seq == *last_seq + 1)) ++s.in_order;
-        else log::warn("out of order: seq ", q.seq, " after ", last_seq ? std::to_string(*last_seq) : "none");
+        if ((!last_seq && q.seq == 0) || (last_seq && q.seq == *last_seq + 1))
+          ++s.in_order;
+        else
+          log::warn("out of order: seq ", q.seq, " after ", last_seq ? std::to_string(*last_seq) : "none");
         last_seq = q.seq;
         if (c.verify) {
           const cv::Mat expected = synthesize_scene(q.seq, q.image.cols, q.image.rows);
@@ -293,7 +310,8 @@ std::string format_summary(const PublisherSummary& s) {
                 s.seconds > 0 ? static_cast<double>(s.sent) / s.seconds : 0.0,
                 s.seconds > 0 ? static_cast<double>(s.bytes) / 1e6 / s.seconds : 0.0);
   o << "sent=" << s.sent << " malformed_sent=" << s.malformed_sent << " bytes=" << s.bytes << buf
-    << " readers=" << s.readers << " acked=" << (s.acked ? 1 : 0) << " interrupted=" << (s.interrupted ? 1 : 0);
+    << " readers=" << s.readers << " acked=" << (s.acked ? 1 : 0)
+    << " interrupted=" << (s.interrupted ? 1 : 0);
   return o.str();
 }
 

@@ -3,10 +3,9 @@
 // verified end to end. The transport check of aben until the real pipeline runs, and the
 // processes of the DDS integration tests.
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "aben/msg/fetch_query.hpp"
 
@@ -15,7 +14,8 @@ namespace aben::demo {
 // A recognisable synthetic scene, different per `seq` and deterministic: a coloured
 // gradient room, a wagon (the source box), an object on it (the target box) and the
 // sample number written on the wall. CV_8UC3 in RGB order.
-cv::Mat synthesize_scene(std::uint64_t seq, int width, int height, Box* target = nullptr, Box* source = nullptr);
+cv::Mat synthesize_scene(std::uint64_t seq, int width, int height, Box* target = nullptr,
+                         Box* source = nullptr);
 
 // The demo query `seq` of run `run_id` (request id "<run_id>/<seq>", rgb8 image).
 msg::FetchQuery make_demo_query(const std::string& run_id, std::uint64_t seq, int width, int height);
@@ -60,25 +60,25 @@ PublisherSummary run_publisher(const PublisherConfig& config);
 struct SubscriberConfig {
   int domain = -1;
   std::string partition;
-  std::uint64_t count = 0;     // stop after this many good samples (0: on RUN_END / idle)
-  double idle_seconds = 0;     // stop after this long without traffic (0: never)
-  bool verify = true;          // regenerate each image and compare checksums
+  std::uint64_t count = 0;  // stop after this many good samples (0: on RUN_END / idle)
+  double idle_seconds = 0;  // stop after this long without traffic (0: never)
+  bool verify = true;       // regenerate each image and compare checksums
   // Reader resource limit (samples held before the writer is throttled); <= 0: unlimited.
   int max_samples = 16;
   bool handle_signals = true;  // SIGINT / SIGTERM stop the run cleanly
 };
 
 struct SubscriberSummary {
-  std::uint64_t received = 0;      // good samples
-  std::uint64_t in_order = 0;      // received with seq == previous + 1 (first: 0)
-  std::uint64_t corrupt = 0;       // checksum differs from the regenerated image
-  std::uint64_t rejected = 0;      // malformed samples (logged, dropped)
-  std::uint64_t bytes = 0;         // image bytes of the good samples
+  std::uint64_t received = 0;          // good samples
+  std::uint64_t in_order = 0;          // received with seq == previous + 1 (first: 0)
+  std::uint64_t corrupt = 0;           // checksum differs from the regenerated image
+  std::uint64_t rejected = 0;          // malformed samples (logged, dropped)
+  std::uint64_t bytes = 0;             // image bytes of the good samples
   std::uint64_t end_of_run_count = 0;  // query_count of RUN_END, 0 when not seen
   bool end_of_run = false;
-  bool interrupted = false;        // stopped by SIGINT / SIGTERM
-  double seconds = 0;              // first to last good sample
-  std::uint64_t expected = 0;      // config count, else RUN_END's count, else 0
+  bool interrupted = false;    // stopped by SIGINT / SIGTERM
+  double seconds = 0;          // first to last good sample
+  std::uint64_t expected = 0;  // config count, else RUN_END's count, else 0
   // Everything expected arrived, in order and intact.
   bool ok() const { return corrupt == 0 && in_order == received && received >= expected; }
 };

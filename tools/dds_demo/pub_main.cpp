@@ -1,13 +1,12 @@
 // aben-demo-pub: publishes demo fetch queries (640x480 rgb8 scenes) over DDS.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
-#include "demo.hpp"
 #include "aben/util/log.hpp"
+#include "demo.hpp"
 
 int main(int argc, char** argv) {
   aben::demo::PublisherConfig c;

@@ -1,12 +1,11 @@
 // aben-demo-sub: receives and verifies demo fetch queries, then prints a summary.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 #include <string>
 
-#include <CLI/CLI.hpp>
-
-#include "demo.hpp"
 #include "aben/util/log.hpp"
+#include "demo.hpp"
 
 int main(int argc, char** argv) {
   aben::demo::SubscriberConfig c;

@@ -5,7 +5,6 @@
 //   aben-eval -p P -r R --scenes scenes.jsonl    # + referential success (common/sim's check)
 //   aben-eval -p P -r R --data data/aben-sim     # scenes of a data set, by sample id
 #include <CLI/CLI.hpp>
-
 #include <fstream>
 #include <iostream>
 
@@ -37,8 +36,9 @@ int run(const EvalConfig& cfg) {
     std::vector<std::string> unused;
     items = join_predictions(preds, refs, cfg.references, &unused);
     if (!unused.empty() && !cfg.quiet)
-      aben::log::warn("aben-eval: ", unused.size(), " reference id(s) without a prediction are not scored (first: \"",
-                      unused.front(), "\"); CIDEr's document frequencies use the scored items only");
+      aben::log::warn("aben-eval: ", unused.size(),
+                      " reference id(s) without a prediction are not scored (first: \"", unused.front(),
+                      "\"); CIDEr's document frequencies use the scored items only");
   }
   // Scenes for the referential check, read before scoring so a bad file fails fast.
   SceneTable scenes;
@@ -77,7 +77,8 @@ int run(const EvalConfig& cfg) {
     aben::log::info("aben-eval: ", kParaphraseNote);
   write_corpus_report(std::cout, scores, format);
   if (!cfg.per_item.empty()) {
-    const bool csv = cfg.per_item.size() >= 4 && cfg.per_item.compare(cfg.per_item.size() - 4, 4, ".csv") == 0;
+    const bool csv =
+        cfg.per_item.size() >= 4 && cfg.per_item.compare(cfg.per_item.size() - 4, 4, ".csv") == 0;
     if (cfg.per_item == "-") {
       write_per_item(std::cout, scores, false);
     } else {
@@ -94,27 +95,32 @@ int run(const EvalConfig& cfg) {
 
 int main(int argc, char** argv) {
   EvalConfig cfg;
-  CLI::App app{"aben-eval: BLEU-1..4, METEOR, ROUGE-L and CIDEr-D of generated instructions (coco-caption "
-               "compatible; METEOR 1.5 semantics by default, --meteor nltk for NLTK 3.8's meteor_score)"};
-  auto* golden = app.add_option("--golden", cfg.golden, "Golden-format file: items with id, candidate, references")
-                     ->check(CLI::ExistingFile);
-  auto* preds = app.add_option("--predictions,-p", cfg.predictions,
-                               "Predictions (JSON, JSON array or JSON Lines): objects with id and candidate/text")
-                    ->check(CLI::ExistingFile);
+  CLI::App app{
+      "aben-eval: BLEU-1..4, METEOR, ROUGE-L and CIDEr-D of generated instructions (coco-caption "
+      "compatible; METEOR 1.5 semantics by default, --meteor nltk for NLTK 3.8's meteor_score)"};
+  auto* golden =
+      app.add_option("--golden", cfg.golden, "Golden-format file: items with id, candidate, references")
+          ->check(CLI::ExistingFile);
+  auto* preds =
+      app.add_option("--predictions,-p", cfg.predictions,
+                     "Predictions (JSON, JSON array or JSON Lines): objects with id and candidate/text")
+          ->check(CLI::ExistingFile);
   auto* refs = app.add_option("--references,-r", cfg.references,
                               "References (JSON or JSON Lines): objects with id and a references list")
                    ->check(CLI::ExistingFile);
   preds->needs(refs);
   refs->needs(preds);
   golden->excludes(preds)->excludes(refs);
-  auto* scenes = app.add_option("--scenes", cfg.scenes,
-                                 "Scenes for the referential success: JSON array or JSON Lines of {id, target_id, "
-                                 "scene} (scene: the simulator's scene-graph object)")
-                      ->check(CLI::ExistingFile);
-  auto* data = app.add_option("--data", cfg.data_dir,
-                              "Data set folder (annotations.json): referential success with its scene graphs, "
-                              "looked up by sample id")
-                   ->check(CLI::ExistingDirectory);
+  auto* scenes =
+      app.add_option("--scenes", cfg.scenes,
+                     "Scenes for the referential success: JSON array or JSON Lines of {id, target_id, "
+                     "scene} (scene: the simulator's scene-graph object)")
+          ->check(CLI::ExistingFile);
+  auto* data =
+      app.add_option("--data", cfg.data_dir,
+                     "Data set folder (annotations.json): referential success with its scene graphs, "
+                     "looked up by sample id")
+          ->check(CLI::ExistingDirectory);
   scenes->excludes(data);
   app.add_option("--format,-f", cfg.format, "Output: text, json or csv")
       ->check(CLI::IsMember({"text", "json", "csv"}))
@@ -123,7 +129,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"1.5", "nltk"}))
       ->capture_default_str();
   app.add_flag("--no-meteor", cfg.no_meteor, "Skip METEOR");
-  app.add_option("--per-item", cfg.per_item, "Write per-item scores to FILE (.csv: CSV, else JSON Lines; - = stdout)");
+  app.add_option("--per-item", cfg.per_item,
+                 "Write per-item scores to FILE (.csv: CSV, else JSON Lines; - = stdout)");
   app.add_option("--threads,-j", cfg.threads, "Worker threads (0: one per core)")->capture_default_str();
   app.add_option("--wordnet", cfg.wordnet_dir, "WordNet 3.0 database folder")->capture_default_str();
   app.add_flag("--progress", cfg.progress, "Always show a progress bar (default: from 2000 items)");

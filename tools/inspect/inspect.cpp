@@ -12,11 +12,11 @@
 #include <thread>
 #include <type_traits>
 
+#include "aben/dds/dds.hpp"
+#include "aben/util/log.hpp"
 #include "common/msg_json.hpp"
 #include "common/node.hpp"
 #include "common/status.hpp"
-#include "aben/dds/dds.hpp"
-#include "aben/util/log.hpp"
 
 namespace aben::inspect {
 namespace {
@@ -91,7 +91,8 @@ void read_all(dds_entity_t reader, F&& f) {
   dds_sample_info_t info[kMax];
   const dds_return_t n = dds::check(dds_read(reader, buf, info, kMax, kMax), "dds_read (built-in topic)");
   for (dds_return_t i = 0; i < n; ++i)
-    if (info[i].valid_data && info[i].instance_state == DDS_ALIVE_INSTANCE_STATE) f(*static_cast<const S*>(buf[i]));
+    if (info[i].valid_data && info[i].instance_state == DDS_ALIVE_INSTANCE_STATE)
+      f(*static_cast<const S*>(buf[i]));
   if (n > 0) (void)dds_return_loan(reader, buf, n);
 }
 
@@ -111,8 +112,8 @@ auto with_type(const std::string& topic, F&& f) {
 template <typename T>
 constexpr bool kLatched = std::is_same_v<T, msg::MetricReport> || std::is_same_v<T, msg::ComponentStatus>;
 template <typename T>
-constexpr bool kPerRequest =
-    std::is_same_v<T, msg::FetchQuery> || std::is_same_v<T, msg::EncodedFeatures> || std::is_same_v<T, msg::Instruction>;
+constexpr bool kPerRequest = std::is_same_v<T, msg::FetchQuery> || std::is_same_v<T, msg::EncodedFeatures> ||
+                             std::is_same_v<T, msg::Instruction>;
 
 // QoS of a tool's readers and of play's writers: the latched topics transient-local (late
 // joiners see the last sample per instance), run markers as the pipeline has them; the rest
@@ -127,10 +128,14 @@ dds::Qos topic_qos(bool lossless) {
 
 template <typename T>
 std::int64_t stamp_of(const T& m) {
-  if constexpr (std::is_same_v<T, msg::MetricReport>) return m.report_time_ns;
-  else if constexpr (std::is_same_v<T, msg::ComponentStatus>) return m.status_time_ns;
-  else if constexpr (std::is_same_v<T, msg::RunControl>) return m.time_ns;
-  else return m.capture_time_ns;
+  if constexpr (std::is_same_v<T, msg::MetricReport>)
+    return m.report_time_ns;
+  else if constexpr (std::is_same_v<T, msg::ComponentStatus>)
+    return m.status_time_ns;
+  else if constexpr (std::is_same_v<T, msg::RunControl>)
+    return m.time_ns;
+  else
+    return m.capture_time_ns;
 }
 
 struct AnyReader {
@@ -143,7 +148,8 @@ struct AnyReader {
 
 template <typename T>
 struct TypedReader : AnyReader {
-  TypedReader(dds::Participant& p, const std::string& name, const std::vector<std::string>& parts, bool lossless)
+  TypedReader(dds::Participant& p, const std::string& name, const std::vector<std::string>& parts,
+              bool lossless)
       : topic_(p, name), reader_(p, topic_, topic_qos<T>(lossless), parts) {}
   dds_entity_t condition() const override { return reader_.data_condition(); }
   const std::string& topic() const override { return topic_.name(); }
@@ -180,14 +186,15 @@ struct AnyWriter {
 template <typename T>
 struct TypedWriter : AnyWriter {
   TypedWriter(dds::Participant& p, const std::string& name, const std::vector<std::string>& parts)
-      : topic_(p, name),
-        writer_(p, topic_, topic_qos<T>(/*lossless=*/true), parts) {}
+      : topic_(p, name), writer_(p, topic_, topic_qos<T>(/*lossless=*/true), parts) {}
   void write(const json& sample) override {
     const T m = component::from_json<T>(sample);
     for (;;) {
       try {
-        if constexpr (kPerRequest<T>) writer_.write_and_unregister(m);
-        else writer_.write(m);
+        if constexpr (kPerRequest<T>)
+          writer_.write_and_unregister(m);
+        else
+          writer_.write(m);
         return;
       } catch (const dds::Error& e) {
         if (e.code() != DDS_RETCODE_TIMEOUT) throw;
@@ -195,7 +202,9 @@ struct TypedWriter : AnyWriter {
       }
     }
   }
-  bool wait_readers(std::uint32_t n, std::chrono::nanoseconds t) override { return writer_.wait_for_readers(n, t); }
+  bool wait_readers(std::uint32_t n, std::chrono::nanoseconds t) override {
+    return writer_.wait_for_readers(n, t);
+  }
   bool wait_acks(std::chrono::nanoseconds t) override { return writer_.wait_for_acks(t); }
   dds::Topic<T> topic_;
   dds::Writer<T> writer_;
@@ -216,16 +225,14 @@ std::chrono::nanoseconds seconds(double s) {
 }  // namespace
 
 json TopicInfo::to_json() const {
-  return json{{"topic", name},   {"type", type},
-              {"writers", writers}, {"readers", readers},
-              {"hosts", hosts},  {"qos", qos},
-              {"partitions", partitions}};
+  return json{{"topic", name},  {"type", type}, {"writers", writers},      {"readers", readers},
+              {"hosts", hosts}, {"qos", qos},   {"partitions", partitions}};
 }
 
 const std::vector<std::string>& aben_topics() {
   namespace t = dds::topics;
-  static const std::vector<std::string> v{std::string(t::kFetchQuery),    std::string(t::kEncodedFeatures),
-                                          std::string(t::kInstruction),   std::string(t::kMetricReport),
+  static const std::vector<std::string> v{std::string(t::kFetchQuery),      std::string(t::kEncodedFeatures),
+                                          std::string(t::kInstruction),     std::string(t::kMetricReport),
                                           std::string(t::kComponentStatus), std::string(t::kRunControl)};
   return v;
 }
@@ -242,12 +249,15 @@ std::vector<TopicInfo> list_topics(const InspectOptions& o, std::chrono::millise
   dds::Participant part(domain_of(o.domain));
   dds_guid_t self;
   dds::check(dds_get_guid(part.handle(), &self), "dds_get_guid");
-  dds::Entity pubs(dds::check(dds_create_reader(part.handle(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr),
-                              "dds_create_reader DCPSPublication"));
-  dds::Entity subs(dds::check(dds_create_reader(part.handle(), DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr),
-                              "dds_create_reader DCPSSubscription"));
-  dds::Entity pps(dds::check(dds_create_reader(part.handle(), DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr),
-                             "dds_create_reader DCPSParticipant"));
+  dds::Entity pubs(
+      dds::check(dds_create_reader(part.handle(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr),
+                 "dds_create_reader DCPSPublication"));
+  dds::Entity subs(
+      dds::check(dds_create_reader(part.handle(), DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr),
+                 "dds_create_reader DCPSSubscription"));
+  dds::Entity pps(
+      dds::check(dds_create_reader(part.handle(), DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr),
+                 "dds_create_reader DCPSParticipant"));
   std::this_thread::sleep_for(wait);  // discovery is asynchronous: give it time
 
   std::map<std::string, std::string> hosts;  // participant guid -> "host (process pid)"
@@ -271,8 +281,10 @@ std::vector<TopicInfo> list_topics(const InspectOptions& o, std::chrono::millise
     t.qos.insert((writer ? "W: " : "R: ") + qos_text(e.qos));
     for (auto& p : partitions_of(e.qos)) t.partitions.insert(p);
   };
-  read_all<dds_builtintopic_endpoint_t>(pubs.handle(), [&](const dds_builtintopic_endpoint_t& e) { add(e, true); });
-  read_all<dds_builtintopic_endpoint_t>(subs.handle(), [&](const dds_builtintopic_endpoint_t& e) { add(e, false); });
+  read_all<dds_builtintopic_endpoint_t>(pubs.handle(),
+                                        [&](const dds_builtintopic_endpoint_t& e) { add(e, true); });
+  read_all<dds_builtintopic_endpoint_t>(subs.handle(),
+                                        [&](const dds_builtintopic_endpoint_t& e) { add(e, false); });
   std::vector<TopicInfo> out;
   for (auto& [n, t] : topics) out.push_back(std::move(t));
   return out;
@@ -289,7 +301,8 @@ void print_topics(std::ostream& out, const std::vector<TopicInfo>& topics) {
     for (const auto& h : t.hosts) hs += (hs.empty() ? "" : ", ") + h;
     out << "    hosts: " << hs << "\n";
     std::string ps;
-    for (const auto& p : t.partitions) ps += (ps.empty() ? "" : ", ") + (p.empty() ? std::string("(default)") : p);
+    for (const auto& p : t.partitions)
+      ps += (ps.empty() ? "" : ", ") + (p.empty() ? std::string("(default)") : p);
     out << "    partitions: " << ps << "\n";
     for (const auto& q : t.qos) out << "    qos " << q << "\n";
   }
@@ -306,10 +319,11 @@ std::size_t echo(const InspectOptions& o, const std::string& topic, const EchoOp
   const auto deadline = e.timeout_s > 0 ? Clock::now() + seconds(e.timeout_s) : Clock::time_point::max();
   std::size_t n = 0;
   while (!stop.requested() && (e.count == 0 || n < e.count) && Clock::now() < deadline) {
-    ws.wait(std::min<std::chrono::nanoseconds>(std::chrono::milliseconds(500),
-                                               deadline == Clock::time_point::max()
-                                                   ? std::chrono::nanoseconds(std::chrono::milliseconds(500))
-                                                   : std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now())));
+    ws.wait(std::min<std::chrono::nanoseconds>(
+        std::chrono::milliseconds(500),
+        deadline == Clock::time_point::max()
+            ? std::chrono::nanoseconds(std::chrono::milliseconds(500))
+            : std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now())));
     for (auto& j : reader->take_json(e.full ? JsonDetail::kFull : JsonDetail::kSummary, nullptr)) {
       out << j.dump() << "\n" << std::flush;
       if (e.count && ++n >= e.count) break;
@@ -370,8 +384,8 @@ HzStats hz(const InspectOptions& o, const std::string& topic, const HzOptions& h
                  std::chrono::duration<double>(arrivals.back() - arrivals.front()).count();
         total.rate_hz = rate;
         out << std::fixed << std::setprecision(2) << topic << ": rate " << rate << " Hz  latency mean "
-            << (period_n ? period_lat_sum / static_cast<double>(period_n) : 0.0) << " ms max " << period_lat_max
-            << " ms  (" << period_n << " new, " << total.samples << " total)\n"
+            << (period_n ? period_lat_sum / static_cast<double>(period_n) : 0.0) << " ms max "
+            << period_lat_max << " ms  (" << period_n << " new, " << total.samples << " total)\n"
             << std::flush;
         period_n = 0;
         period_lat_sum = period_lat_max = 0;
@@ -405,7 +419,8 @@ std::size_t record(const InspectOptions& o, const std::filesystem::path& file, c
     ws.wait(std::chrono::milliseconds(200));
     for (auto& rd : readers)
       for (auto& j : rd->take_json(JsonDetail::kFull, nullptr)) {
-        outf << json{{"topic", rd->topic()}, {"t_ns", component::now_ns()}, {"sample", std::move(j)}}.dump() << "\n";
+        outf << json{{"topic", rd->topic()}, {"t_ns", component::now_ns()}, {"sample", std::move(j)}}.dump()
+             << "\n";
         ++n;
       }
   }

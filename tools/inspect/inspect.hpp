@@ -12,25 +12,24 @@
 #include <filesystem>
 #include <iosfwd>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace aben::inspect {
 
 struct InspectOptions {
   int domain = -1;
-  std::string partition;     // for echo / hz / record / play
+  std::string partition;  // for echo / hz / record / play
 };
 
 struct TopicInfo {
   std::string name, type;
   int writers = 0, readers = 0;
-  std::set<std::string> hosts;        // "host (process pid)" of every endpoint's participant
-  std::set<std::string> qos;          // "reliable keep_all volatile" of every endpoint
-  std::set<std::string> partitions;   // partitions of every endpoint ("" = default)
+  std::set<std::string> hosts;       // "host (process pid)" of every endpoint's participant
+  std::set<std::string> qos;         // "reliable keep_all volatile" of every endpoint
+  std::set<std::string> partitions;  // partitions of every endpoint ("" = default)
   nlohmann::json to_json() const;
 };
 
@@ -45,21 +44,22 @@ const std::vector<std::string>& aben_topics();
 void require_aben_topic(const std::string& name);
 
 struct EchoOptions {
-  std::size_t count = 0;       // stop after N samples (0: until stopped)
-  double timeout_s = 0;        // stop after S seconds (0: never)
-  bool full = false;           // every value, images base64
+  std::size_t count = 0;  // stop after N samples (0: until stopped)
+  double timeout_s = 0;   // stop after S seconds (0: never)
+  bool full = false;      // every value, images base64
 };
 // Prints one JSON object per sample; returns how many were printed.
-std::size_t echo(const InspectOptions& options, const std::string& topic, const EchoOptions& echo, std::ostream& out);
+std::size_t echo(const InspectOptions& options, const std::string& topic, const EchoOptions& echo,
+                 std::ostream& out);
 
 struct HzOptions {
-  double period_s = 1.0;       // one line per period
-  double duration_s = 0;       // 0: until stopped
-  std::size_t window = 100;    // samples the rate is computed over
+  double period_s = 1.0;     // one line per period
+  double duration_s = 0;     // 0: until stopped
+  std::size_t window = 100;  // samples the rate is computed over
 };
 struct HzStats {
   std::size_t samples = 0;
-  double rate_hz = 0;                 // over the last `window` samples
+  double rate_hz = 0;                              // over the last `window` samples
   double latency_mean_ms = 0, latency_max_ms = 0;  // now - time stamp of the sample
 };
 // Prints "rate 12.3 Hz  latency mean 4.5 ms max 9.1 ms  (n samples)" per period; returns the
@@ -72,10 +72,11 @@ struct RecordOptions {
   double duration_s = 0;            // 0: until stopped
 };
 // Returns the number of samples recorded.
-std::size_t record(const InspectOptions& options, const std::filesystem::path& file, const RecordOptions& record);
+std::size_t record(const InspectOptions& options, const std::filesystem::path& file,
+                   const RecordOptions& record);
 
 struct PlayOptions {
-  double speed = 1.0;                 // 2 = twice as fast; 0 = as fast as the readers take them
+  double speed = 1.0;  // 2 = twice as fast; 0 = as fast as the readers take them
   // Matched readers before playing: "N" for every topic, or per topic
   // "aben/fetch_query=2,aben/run_control=1" (topics not named: 0).
   std::string wait_readers;

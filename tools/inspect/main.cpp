@@ -1,10 +1,9 @@
 // aben-inspect: list / echo / hz / record / play of the aben topics (see inspect.hpp).
 #include <CLI/CLI.hpp>
-
 #include <iostream>
 
-#include "inspect/inspect.hpp"
 #include "aben/util/log.hpp"
+#include "inspect/inspect.hpp"
 
 int main(int argc, char** argv) {
   using namespace aben::inspect;
@@ -12,7 +11,8 @@ int main(int argc, char** argv) {
   std::string level = "warn";
   CLI::App app{"aben-inspect: the aben topics on a DDS domain, in the spirit of `ros2 topic`"};
   app.set_config("--config", "", "Read options from a TOML/INI file");
-  app.add_option("--domain", o.domain, "DDS domain id (-1: the domain of CYCLONEDDS_URI)")->capture_default_str();
+  app.add_option("--domain", o.domain, "DDS domain id (-1: the domain of CYCLONEDDS_URI)")
+      ->capture_default_str();
   app.add_option("--partition", o.partition, "Partition (echo, hz, record, play)");
   app.add_option("--log-level", level, "debug, info, warn, error, off")->capture_default_str();
   app.require_subcommand(1);
@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
 
   double wait = 1.5;
   bool as_json = false;
-  auto* list = app.add_subcommand("list", "Every topic with its type, writers, readers, hosts, partitions and QoS");
+  auto* list =
+      app.add_subcommand("list", "Every topic with its type, writers, readers, hosts, partitions and QoS");
   list->add_option("--wait", wait, "Seconds of discovery before printing")->capture_default_str();
   list->add_flag("--json", as_json, "One JSON array instead of the table");
 
@@ -50,7 +51,8 @@ int main(int argc, char** argv) {
   PlayOptions po;
   auto* play_cmd = app.add_subcommand("play", "Publish a recorded file with its timing");
   play_cmd->add_option("file", file, "Recorded file")->required()->check(CLI::ExistingFile);
-  play_cmd->add_option("--speed", po.speed, "Speed factor (0: as fast as the readers take them)")->capture_default_str();
+  play_cmd->add_option("--speed", po.speed, "Speed factor (0: as fast as the readers take them)")
+      ->capture_default_str();
   play_cmd->add_option("--wait-readers", po.wait_readers,
                        "Matched readers before playing: N (every topic) or TOPIC=N,TOPIC=N");
   play_cmd->add_option("--wait-timeout", po.wait_timeout_s, "Seconds to wait for readers and acks")
@@ -72,8 +74,8 @@ int main(int argc, char** argv) {
       echo(o, topic, eo, std::cout);
     } else if (*hz_cmd) {
       const auto s = hz(o, topic, ho, std::cout);
-      std::cout << "samples=" << s.samples << " rate_hz=" << s.rate_hz << " latency_mean_ms=" << s.latency_mean_ms
-                << " latency_max_ms=" << s.latency_max_ms << "\n";
+      std::cout << "samples=" << s.samples << " rate_hz=" << s.rate_hz
+                << " latency_mean_ms=" << s.latency_mean_ms << " latency_max_ms=" << s.latency_max_ms << "\n";
     } else if (*rec) {
       std::cout << "recorded=" << record(o, file, ro) << "\n";
     } else if (*play_cmd) {

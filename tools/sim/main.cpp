@@ -1,7 +1,6 @@
 // aben-sim: writes the simulated data set (PNG images + annotations.json), or renders
 // annotated preview images of an existing data set.
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <iostream>
 
@@ -23,10 +22,14 @@ int main(int argc, char** argv) {
   app.add_option("--misspelling-rate", cfg.misspelling_rate, "share of sentences with one typo")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  app.add_option("--threads", cfg.threads, "worker threads")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--threads", cfg.threads, "worker threads")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--preview", preview_dir, "write annotated example images to this folder");
   app.add_option("--data", data_dir, "data set to preview (default: --out)");
-  app.add_option("--samples", samples, "number of preview images")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--samples", samples, "number of preview images")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--scale", scale, "preview scale")->check(CLI::Range(0.1, 1.0))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (out_dir.empty() && preview_dir.empty()) {
@@ -44,7 +47,8 @@ int main(int argc, char** argv) {
       const std::string dir = data_dir.empty() ? out_dir : data_dir;
       if (dir.empty()) throw std::invalid_argument("--preview needs --data DIR (or --out DIR)");
       const auto ds = aben::data::load_dataset(dir);
-      for (const auto& p : aben::data::write_previews(ds, preview_dir, samples, scale)) std::cout << p.string() << "\n";
+      for (const auto& p : aben::data::write_previews(ds, preview_dir, samples, scale))
+        std::cout << p.string() << "\n";
     }
   } catch (const std::exception& e) {
     std::cerr << "aben-sim: " << e.what() << "\n";

@@ -3,21 +3,23 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "tokenize_tool.hpp"
 #include "aben/util/log.hpp"
+#include "tokenize_tool.hpp"
 
 int main(int argc, char** argv) {
   aben::tools::TokenizeConfig config;
-  CLI::App app{"Tokenize text into BERT WordPiece tokens and ids (one JSON object per input line), "
-               "or turn ids/tokens back into text with --detokenize."};
+  CLI::App app{
+      "Tokenize text into BERT WordPiece tokens and ids (one JSON object per input line), "
+      "or turn ids/tokens back into text with --detokenize."};
   app.add_option("--vocab", config.vocab_path,
                  "vocab.txt (one token per line, id = line - 1); with --train-vocab, the file to write")
       ->required();
   app.add_option("--text", config.text, "text to process instead of the lines of stdin");
   app.add_flag("--detokenize", config.detokenize,
                "input lines are ids or tokens (whitespace-separated, a JSON array, or tokenize output)");
-  app.add_option("--train-vocab", config.train_vocab_size,
-                 "learn a WordPiece vocabulary of this many tokens from the input sentences and write it to --vocab")
+  app.add_option(
+         "--train-vocab", config.train_vocab_size,
+         "learn a WordPiece vocabulary of this many tokens from the input sentences and write it to --vocab")
       ->check(CLI::PositiveNumber);
   app.add_option("--min-count", config.min_word_count, "--train-vocab: ignore words seen fewer times")
       ->check(CLI::PositiveNumber);

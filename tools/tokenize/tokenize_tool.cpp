@@ -57,7 +57,8 @@ std::string tokenize_line(const text::FullTokenizer& tok, const std::string& lin
 namespace {
 
 // Reads ids or tokens from one --detokenize input line; returns true when they are ids.
-bool parse_detokenize_input(const std::string& line, std::vector<int>& ids, std::vector<std::string>& tokens) {
+bool parse_detokenize_input(const std::string& line, std::vector<int>& ids,
+                            std::vector<std::string>& tokens) {
   bool have_ids = true;
   const std::size_t first = line.find_first_not_of(" \t\r");
   if (first != std::string::npos && (line[first] == '[' || line[first] == '{')) {

@@ -22,7 +22,7 @@ struct TokenizeConfig {
   bool lower_case = true;
   bool rejoin_punctuation = true;
   bool keep_special_tokens = false;
-  int train_vocab_size = 0;        // > 0: learn a WordPiece vocabulary of this size instead
+  int train_vocab_size = 0;         // > 0: learn a WordPiece vocabulary of this size instead
   std::int64_t min_word_count = 1;  // for training
 };
 

@@ -1,7 +1,6 @@
 // aben-train: trains ABEN on a data set (the cpu preset by default; --preset paper for Section
 // V-B's settings), or, with --evaluate, decodes a split with a trained model and scores it.
 #include <CLI/CLI.hpp>
-
 #include <iostream>
 
 #include "aben/train/app.hpp"
@@ -16,12 +15,15 @@ int main(int argc, char** argv) {
   std::string schedule = "tf", split = "test", log_level = "info", evaluate_model;
   bool no_progress = false;
 
-  CLI::App app{"Train the Attention Branch Encoder-Decoder Network (ABEN), or evaluate a trained model "
-               "(--evaluate MODEL --split test)."};
-  app.add_option("--data", train.data_dir,
-                 "data set folder (annotations.json + images/), e.g. from aben-sim; required except with --plot")
+  CLI::App app{
+      "Train the Attention Branch Encoder-Decoder Network (ABEN), or evaluate a trained model "
+      "(--evaluate MODEL --split test)."};
+  app.add_option(
+         "--data", train.data_dir,
+         "data set folder (annotations.json + images/), e.g. from aben-sim; required except with --plot")
       ->check(CLI::ExistingDirectory);
-  app.add_option("--out", train.train.out_dir, "output folder: best.ckpt, last.ckpt, train_log.csv, loss.png");
+  app.add_option("--out", train.train.out_dir,
+                 "output folder: best.ckpt, last.ckpt, train_log.csv, loss.png");
   train.features.backbone.path = aben::util::shipped_file("models/backbone.ckpt");
   aben::vision::add_backbone_options(app, train.features.backbone);
   app.add_option("--features", train.features.cache,
@@ -55,7 +57,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--seed", train.train.seed, "seed of initialisation, data order and sampling")
       ->capture_default_str();
-  app.add_option("--resume", train.train.resume, "continue the run of this last.ckpt")->check(CLI::ExistingFile);
+  app.add_option("--resume", train.train.resume, "continue the run of this last.ckpt")
+      ->check(CLI::ExistingFile);
   app.add_option("--max-val-samples", train.train.max_val_samples,
                  "decode at most this many validation samples per epoch (0: all)")
       ->capture_default_str();
@@ -71,7 +74,8 @@ int main(int argc, char** argv) {
   app.add_option("--standardise-features", train.train.standardise_features,
                  "override the preset's standardisation of the target and source features (0 off, 1 on)")
       ->check(CLI::Range(0, 1));
-  app.add_option("--vab-pool", train.train.vab_avg_pool, "override the preset's 2x2 pooling of v_f (0 off, 1 on)")
+  app.add_option("--vab-pool", train.train.vab_avg_pool,
+                 "override the preset's 2x2 pooling of v_f (0 off, 1 on)")
       ->check(CLI::Range(0, 1));
   app.add_option("--select", train.train.select,
                  "best.ckpt by validation meteor (the paper) or referential (check share, ties by METEOR); "
@@ -87,21 +91,24 @@ int main(int argc, char** argv) {
   app.add_option("--self-critical-samples", train.train.self_critical_samples,
                  "self-critical training: sentences drawn per target (>= 2; default 4)");
   app.add_option("--self-critical-weight", train.train.self_critical_weight,
-                 "self-critical training: weight of the policy gradient against the cross-entropy (default: the preset's; cpu 20, else 1)")
+                 "self-critical training: weight of the policy gradient against the cross-entropy (default: "
+                 "the preset's; cpu 20, else 1)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--self-critical-reward", train.train.self_critical_reward,
                  "self-critical training: check (1 when the check passes) | listener (1 / number of objects "
                  "the sentence fits, when the target is one of them); default check")
       ->check(CLI::IsMember({"check", "listener"}));
   std::string plot_csv, plot_png;
-  app.add_option("--plot", plot_csv, "redraw the loss plot of this train_log.csv instead of training (--select: "
-                                     "the rule whose epoch to mark)")
+  app.add_option("--plot", plot_csv,
+                 "redraw the loss plot of this train_log.csv instead of training (--select: "
+                 "the rule whose epoch to mark)")
       ->check(CLI::ExistingFile);
   app.add_option("--plot-out", plot_png, "--plot: the PNG to write (default: loss.png beside the CSV)");
   app.add_option("--evaluate", evaluate_model, "evaluate this model file instead of training")
       ->check(CLI::ExistingFile);
   app.add_option("--split", split, "--evaluate: train | val | test")->capture_default_str();
-  app.add_option("--beam", eval.decode.beam_width, "--evaluate: beam width (1 = greedy)")->capture_default_str();
+  app.add_option("--beam", eval.decode.beam_width, "--evaluate: beam width (1 = greedy)")
+      ->capture_default_str();
   app.add_option("--length-alpha", eval.decode.length_alpha, "--evaluate: beam length normalisation")
       ->capture_default_str();
   app.add_option("--predictions", eval.predictions, "--evaluate: predictions JSONL path");
@@ -115,8 +122,9 @@ int main(int argc, char** argv) {
     aben::log::set_tag("aben-train");
     if (!plot_csv.empty()) {
       const std::filesystem::path csv = plot_csv;
-      tr::run_plot_command(csv, plot_png.empty() ? csv.parent_path() / "loss.png" : std::filesystem::path(plot_png),
-                           train.train.select.empty() ? "meteor" : train.train.select);
+      tr::run_plot_command(
+          csv, plot_png.empty() ? csv.parent_path() / "loss.png" : std::filesystem::path(plot_png),
+          train.train.select.empty() ? "meteor" : train.train.select);
       return 0;
     }
     if (train.data_dir.empty()) throw std::invalid_argument("--data is required (see --help)");

@@ -2,7 +2,6 @@
 // at chosen steps over the scene, the generated and reference sentences, and the LAB weights over
 // the preceding subwords (the paper's Fig. 6).
 #include <CLI/CLI.hpp>
-
 #include <iostream>
 
 #include "aben/train/app.hpp"
@@ -26,10 +25,12 @@ int main(int argc, char** argv) {
   aben::vision::BackboneOptionNames names;
   names.backbone_help = "the backbone the model was trained with (default: the shipped one)";
   aben::vision::add_backbone_options(app, c.features.backbone, names);
-  app.add_option("--features", c.features.cache, "feature cache file (default: <data>/features_<backbone id>.bin)");
+  app.add_option("--features", c.features.cache,
+                 "feature cache file (default: <data>/features_<backbone id>.bin)");
   app.add_option("--sample", c.sample_ids, "sample id(s), e.g. img0012_t1 (default: the first of --split)");
   app.add_option("--split", split, "train | val | test")->capture_default_str();
-  app.add_option("--count", c.count, "without --sample: how many samples of the split")->capture_default_str();
+  app.add_option("--count", c.count, "without --sample: how many samples of the split")
+      ->capture_default_str();
   app.add_option("--beam", c.decode.beam_width, "beam width (1 = greedy)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

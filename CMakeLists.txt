@@ -58,4 +58,7 @@ add_subdirectory(tests)
 if(ABEN_BUILD_BENCHMARKS)
   aben_add_child_directories(benchmarks)
 endif()
+include(AbenLayers)
+aben_check_layers()  # every include of "aben/<module>/..." is of a library the target links
+
 include(AbenInstall)  # install rules, the CMake package and the .deb (cmake/AbenInstall.cmake)

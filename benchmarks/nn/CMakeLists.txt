@@ -13,3 +13,4 @@ aben_add_executable(nn_layers_bench
   LIBS aben_nn nlohmann_json::nlohmann_json)
 aben_module_include_root(nn nn_include_root)  # nn/parallel.hpp only, header-only
 target_include_directories(nn_gemm_backends_bench PRIVATE "${nn_include_root}")
+set_target_properties(nn_gemm_backends_bench PROPERTIES ABEN_HEADER_ONLY_INCLUDES "nn/parallel")

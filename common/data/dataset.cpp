@@ -62,17 +62,17 @@ cv::Mat Dataset::load_image(const ImageEntry& image) const {
 
 RelationFeatures Dataset::relation_features(const Sample& s) const {
   const auto& im = image_of(s);
-  return data::relation_features(s.target_box, s.source_box, im.width, im.height);
+  return model::relation_features(s.target_box, s.source_box, im.width, im.height);
 }
 
 RelationFeatures Dataset::standardised_relation_features(const Sample& s) const {
-  return standardise(relation_features(s), relation_stats_);
+  return model::standardise(relation_features(s), relation_stats_);
 }
 
 RelationStats training_relation_stats(const Dataset& ds) {
   std::vector<RelationFeatures> f;
   for (const auto* s : ds.samples(Split::kTrain)) f.push_back(ds.relation_features(*s));
-  return compute_relation_stats(f);
+  return model::compute_relation_stats(f);
 }
 
 namespace {

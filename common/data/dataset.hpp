@@ -13,11 +13,16 @@
 #include <string_view>
 #include <vector>
 
-#include "aben/data/relation_features.hpp"
+#include "aben/model/relation_features.hpp"
 #include "aben/sim/scene_graph.hpp"
 #include "aben/util/box.hpp"
 
 namespace aben::data {
+
+// x_rel (Eq. 2) is the model's input (common/model); the data set computes it for its samples.
+using model::kRelationDim;
+using model::RelationFeatures;
+using model::RelationStats;
 
 class DatasetError : public std::runtime_error {
  public:

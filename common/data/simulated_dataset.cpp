@@ -266,7 +266,8 @@ SimulationSummary simulate_dataset(const SimulationConfig& cfg, const fs::path& 
                            {"target", {{"kind", o.kind}, {"colour", o.colour}, {"size", o.size}}},
                            {"source", {{"kind", f.kind}, {"finish", f.finish}, {"level", o.level}}},
                            {"references", refs}});
-        if (s == 0) train_rel.push_back(relation_features(o.box, f.box, r.graph.width, r.graph.height));
+        if (s == 0)
+          train_rel.push_back(model::relation_features(o.box, f.box, r.graph.width, r.graph.height));
         needs += cnd->needs_relation ? 1 : 0;
         ambiguous += cnd->ambiguous ? 1 : 0;
         sum.pairs[s] += nref;
@@ -283,7 +284,7 @@ SimulationSummary simulate_dataset(const SimulationConfig& cfg, const fs::path& 
   std::stable_sort(samples.begin(), samples.end(), [](const json& a, const json& b) {
     return a.at("image").get<std::string>() < b.at("image").get<std::string>();
   });
-  const RelationStats st = compute_relation_stats(train_rel);
+  const RelationStats st = model::compute_relation_stats(train_rel);
   json root = {{"format", "aben-dataset"},
                {"version", 1},
                {"generator", "aben-sim"},

@@ -5,4 +5,5 @@ aben_add_library(aben_model
     decode.cpp
     forward.cpp
     model_file.cpp
-  LIBS aben_nn nlohmann_json::nlohmann_json Eigen3::Eigen)
+    relation_features.cpp
+  LIBS aben_nn aben_util nlohmann_json::nlohmann_json Eigen3::Eigen)

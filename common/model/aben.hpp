@@ -23,6 +23,7 @@
 #include <string_view>
 #include <vector>
 
+#include "aben/model/relation_features.hpp"  // kRelationDim
 #include "aben/nn/adam.hpp"
 #include "aben/nn/params.hpp"
 #include "aben/nn/rng.hpp"
@@ -31,9 +32,6 @@
 namespace aben::model {
 
 namespace nn = aben::nn;
-
-// Width of the relation feature x_rel (paper Eq. 2: three 5-d relations).
-inline constexpr nn::Index kRelationDim = 15;
 
 struct AbenConfig {  // every size of the network; JSON round trip
   // NOTE: the agreed draft named this field `preset`, which C++ forbids beside the static function

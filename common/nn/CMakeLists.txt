@@ -14,4 +14,4 @@ aben_add_library(aben_nn
     lstm.cpp
     params.cpp
     pooling.cpp
-  LIBS Eigen3::Eigen BLAS::BLAS Threads::Threads)
+  LIBS aben_util Eigen3::Eigen BLAS::BLAS Threads::Threads)

@@ -10,6 +10,8 @@
 #include <fstream>
 #include <unordered_set>
 
+#include "aben/util/hash.hpp"
+
 namespace aben::nn {
 
 static_assert(std::endian::native == std::endian::little, "checkpoints are written little-endian");
@@ -105,16 +107,6 @@ void write_all(int fd, const char* p, std::size_t n, const std::string& path) {
 
 }  // namespace
 
-std::uint64_t fnv1a64(const void* data, std::size_t size) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < size; ++i) {
-    h ^= p[i];
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
-
 const CheckpointTensor* Checkpoint::find(const std::string& name) const {
   for (const auto& t : tensors)
     if (t.name == name) return &t;
@@ -153,7 +145,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& ck) {
   header.pod<std::uint32_t>(kCheckpointVersion);
   header.pod<std::uint32_t>(ck.has_optimizer ? kFlagOptimizer : 0);
   header.pod<std::uint64_t>(body.size());
-  header.pod<std::uint64_t>(fnv1a64(body.data(), body.size()));
+  header.pod<std::uint64_t>(util::fnv1a64(body.data(), body.size()));
 
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
@@ -216,7 +208,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   if (payload_size < present)
     hdr.fail("file has " + std::to_string(present - payload_size) + " unexpected trailing bytes");
   const char* body = data.data() + kHeaderSize;
-  if (fnv1a64(body, static_cast<std::size_t>(payload_size)) != checksum)
+  if (util::fnv1a64(body, static_cast<std::size_t>(payload_size)) != checksum)
     hdr.fail("checksum mismatch: the file is corrupted");
 
   Checkpoint ck;

@@ -50,8 +50,6 @@ struct Checkpoint {
 void write_checkpoint(const std::string& path, const Checkpoint& checkpoint);
 Checkpoint read_checkpoint(const std::string& path);
 
-std::uint64_t fnv1a64(const void* data, std::size_t size);
-
 // Every tensor of the store (parameters and buffers), with Adam's state when adam != nullptr.
 template <typename T>
 Checkpoint checkpoint_from_store(const ParamStore<T>& store, std::string config,

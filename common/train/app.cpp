@@ -45,8 +45,8 @@ ModelBundle load_model_bundle(const fs::path& path) {
       throw std::runtime_error("model file " + path.string() + ": extra[\"" + key + "\"] is missing");
     return extra.at(key);
   };
-  b.codec = std::make_unique<SentenceCodec>(
-      SentenceCodec::from_model(need("tokenizer").get<std::string>(), b.loaded.vocabulary));
+  b.codec = std::make_unique<text::SentenceCodec>(
+      text::SentenceCodec::from_model(need("tokenizer").get<std::string>(), b.loaded.vocabulary));
   b.backbone_id = need("backbone_id").get<std::string>();
   return b;
 }
@@ -97,7 +97,8 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   return r;
 }
 
-AttentionFigureInput figure_input(const data::Dataset& ds, const Prediction& p, const SentenceCodec& codec) {
+AttentionFigureInput figure_input(const data::Dataset& ds, const Prediction& p,
+                                  const text::SentenceCodec& codec) {
   const auto& s = ds.samples()[p.sample];
   AttentionFigureInput in;
   cv::Mat bgr = ds.load_image(s);

@@ -65,7 +65,7 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& command);
 // A model file with what decoding needs beside it: tokenizer, backbone id, relation statistics.
 struct ModelBundle {
   model::LoadedModel loaded;
-  std::unique_ptr<SentenceCodec> codec;
+  std::unique_ptr<text::SentenceCodec> codec;
   std::string backbone_id;
 };
 ModelBundle load_model_bundle(const std::filesystem::path& path);
@@ -85,6 +85,7 @@ struct VizCommand {
 std::vector<std::filesystem::path> run_viz_command(const VizCommand& command);
 
 // The figure input of one decoded sample (scene, boxes, tokens, attention).
-AttentionFigureInput figure_input(const data::Dataset& ds, const Prediction& p, const SentenceCodec& codec);
+AttentionFigureInput figure_input(const data::Dataset& ds, const Prediction& p,
+                                  const text::SentenceCodec& codec);
 
 }  // namespace aben::train

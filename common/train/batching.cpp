@@ -50,7 +50,7 @@ std::vector<std::size_t> split_samples(const data::Dataset& ds, data::Split spli
   return out;
 }
 
-std::vector<Pair> make_pairs(const data::Dataset& ds, data::Split split, const SentenceCodec& codec,
+std::vector<Pair> make_pairs(const data::Dataset& ds, data::Split split, const text::SentenceCodec& codec,
                              nn::Index max_length, std::size_t* truncated) {
   std::vector<Pair> pairs;
   std::size_t cut = 0;
@@ -87,7 +87,7 @@ void BatchMaker::fill(model::AbenBatch<float>& b, nn::Index col, std::size_t sam
   b.target.col(col) = features_.target.col(si);
   b.source.col(col) = features_.source.col(si);
   const auto& rel = relation_[sample];
-  for (int d = 0; d < data::kRelationDim; ++d) b.relation(d, col) = rel[static_cast<std::size_t>(d)];
+  for (int d = 0; d < model::kRelationDim; ++d) b.relation(d, col) = rel[static_cast<std::size_t>(d)];
   const nn::Index px = features_.map.pixels();
   b.scene.middleCols(col * px, px) =
       features_.scene.middleCols(static_cast<nn::Index>(features_.scene_index[sample]) * px, px);
@@ -98,7 +98,7 @@ model::AbenBatch<float> BatchMaker::samples(std::span<const std::size_t> idx) co
   const auto n = static_cast<nn::Index>(idx.size());
   b.target.resize(features_.target.rows(), n);
   b.source.resize(features_.source.rows(), n);
-  b.relation.resize(data::kRelationDim, n);
+  b.relation.resize(model::kRelationDim, n);
   b.scene.resize(features_.scene.rows(), features_.map.pixels() * n);
   for (nn::Index c = 0; c < n; ++c) fill(b, c, idx[static_cast<std::size_t>(c)]);
   return b;

@@ -12,7 +12,7 @@
 #include "aben/data/dataset.hpp"
 #include "aben/model/aben.hpp"
 #include "aben/nn/tensor.hpp"
-#include "aben/train/codec.hpp"
+#include "aben/text/sentence_codec.hpp"
 
 namespace aben::train {
 
@@ -48,7 +48,7 @@ struct Pair {
 
 // Every (sample, reference) of `split`, in data-set order. References longer than `max_length`
 // subwords are cut (counted in `truncated` when given).
-std::vector<Pair> make_pairs(const data::Dataset& ds, data::Split split, const SentenceCodec& codec,
+std::vector<Pair> make_pairs(const data::Dataset& ds, data::Split split, const text::SentenceCodec& codec,
                              nn::Index max_length, std::size_t* truncated = nullptr);
 // Indices (into Dataset::samples()) of the samples of `split`, in data-set order.
 std::vector<std::size_t> split_samples(const data::Dataset& ds, data::Split split);
@@ -66,7 +66,7 @@ class BatchMaker {
   void fill(model::AbenBatch<float>& b, nn::Index col, std::size_t sample) const;
   const data::Dataset& ds_;
   const FeatureTable& features_;
-  std::vector<data::RelationFeatures> relation_;  // (samples) standardised x_rel
+  std::vector<model::RelationFeatures> relation_;  // (samples) standardised x_rel
 };
 
 }  // namespace aben::train

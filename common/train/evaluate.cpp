@@ -11,7 +11,7 @@
 namespace aben::train {
 
 std::vector<Prediction> decode_samples(const model::Aben<float>& model, const BatchMaker& batches,
-                                       const SentenceCodec& codec, const data::Dataset& ds,
+                                       const text::SentenceCodec& codec, const data::Dataset& ds,
                                        const std::vector<std::size_t>& samples, const DecodeRun& run) {
   std::vector<Prediction> out;
   out.reserve(samples.size());
@@ -102,7 +102,7 @@ nlohmann::json EvaluationReport::to_json() const {
 }
 
 void write_predictions_jsonl(const std::filesystem::path& path, const data::Dataset& ds,
-                             const std::vector<Prediction>& predictions, const SentenceCodec& codec) {
+                             const std::vector<Prediction>& predictions, const text::SentenceCodec& codec) {
   std::ostringstream out;
   for (const auto& p : predictions) {
     const auto& s = ds.samples()[p.sample];

@@ -11,8 +11,8 @@
 #include "aben/data/dataset.hpp"
 #include "aben/metrics/corpus.hpp"
 #include "aben/model/aben.hpp"
+#include "aben/text/sentence_codec.hpp"
 #include "aben/train/batching.hpp"
-#include "aben/train/codec.hpp"
 
 namespace aben::train {
 
@@ -34,7 +34,7 @@ struct DecodeRun {
 
 // Greedy / beam decoding of `samples` (indices into Dataset::samples()).
 std::vector<Prediction> decode_samples(const model::Aben<float>& model, const BatchMaker& batches,
-                                       const SentenceCodec& codec, const data::Dataset& ds,
+                                       const text::SentenceCodec& codec, const data::Dataset& ds,
                                        const std::vector<std::size_t>& samples, const DecodeRun& run);
 
 struct DistinctStats {
@@ -65,6 +65,6 @@ DistinctStats distinct_sentences(const data::Dataset& ds, const std::vector<Pred
 // One JSON object per line: id, image, split, candidate, references, ended, referential, reason,
 // tokens (the subwords).
 void write_predictions_jsonl(const std::filesystem::path& path, const data::Dataset& ds,
-                             const std::vector<Prediction>& predictions, const SentenceCodec& codec);
+                             const std::vector<Prediction>& predictions, const text::SentenceCodec& codec);
 
 }  // namespace aben::train

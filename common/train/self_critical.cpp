@@ -47,7 +47,7 @@ double referential_reward(const data::Dataset& ds, std::size_t sample, const std
 }
 
 SelfCriticalBatch self_critical_batch(const model::Aben<float>& model, const BatchMaker& batches,
-                                      const SentenceCodec& codec, const data::Dataset& ds,
+                                      const text::SentenceCodec& codec, const data::Dataset& ds,
                                       std::span<const std::size_t> samples,
                                       const SelfCriticalOptions& options, std::uint64_t seed) {
   if (options.samples < 2)

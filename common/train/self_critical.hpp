@@ -18,8 +18,8 @@
 
 #include "aben/data/dataset.hpp"
 #include "aben/model/aben.hpp"
+#include "aben/text/sentence_codec.hpp"
 #include "aben/train/batching.hpp"
-#include "aben/train/codec.hpp"
 
 namespace aben::train {
 
@@ -70,7 +70,7 @@ SelfCriticalBatch weigh_draws(const BatchMaker& batches, std::span<const std::si
 // model (inference mode), rewards them and returns the weighted batch to train on. The draws come
 // from `seed` alone. Throws std::invalid_argument when options.samples < 2.
 SelfCriticalBatch self_critical_batch(const model::Aben<float>& model, const BatchMaker& batches,
-                                      const SentenceCodec& codec, const data::Dataset& ds,
+                                      const text::SentenceCodec& codec, const data::Dataset& ds,
                                       std::span<const std::size_t> samples,
                                       const SelfCriticalOptions& options, std::uint64_t seed);
 

@@ -227,18 +227,18 @@ void Trainer::build_fresh() {
   if (options_.embedding == "subword") {
     text::WordpieceTrainerOptions wo;
     wo.vocab_size = options_.vocab_size;
-    codec_ =
-        std::make_unique<SentenceCodec>(SentenceCodec::Kind::kWordPiece, text::train_wordpiece(refs, wo));
+    codec_ = std::make_unique<text::SentenceCodec>(text::SentenceCodec::Kind::kWordPiece,
+                                                   text::train_wordpiece(refs, wo));
     config.freeze_embedding = false;
   } else if (options_.embedding == "bert") {
     if (options_.bert_vocab.empty() || options_.bert_embeddings.empty())
       throw std::invalid_argument("--embedding bert needs --bert-vocab vocab.txt and --bert-embeddings FILE");
     auto vocab = text::Vocabulary::load(options_.bert_vocab.string());
     embedding = text::load_embeddings(options_.bert_embeddings.string(), vocab);
-    codec_ = std::make_unique<SentenceCodec>(SentenceCodec::Kind::kWordPiece, std::move(vocab));
+    codec_ = std::make_unique<text::SentenceCodec>(text::SentenceCodec::Kind::kWordPiece, std::move(vocab));
   } else if (options_.embedding == "word-skipgram") {
     auto vocab = text::build_word_vocab(refs);
-    codec_ = std::make_unique<SentenceCodec>(SentenceCodec::Kind::kWord, vocab);
+    codec_ = std::make_unique<text::SentenceCodec>(text::SentenceCodec::Kind::kWord, vocab);
     text::SkipGramOptions so;
     so.dim = static_cast<int>(config.embed);
     so.epochs = options_.skipgram_epochs;
@@ -317,8 +317,8 @@ void Trainer::restore(const fs::path& path) {
   if (requested_lr > 0) options_.lr = requested_lr;
   max_epoch_ = options_.epochs;
 
-  codec_ = std::make_unique<SentenceCodec>(
-      SentenceCodec::from_model(get_key<std::string>(lm.extra, "tokenizer", where), lm.vocabulary));
+  codec_ = std::make_unique<text::SentenceCodec>(
+      text::SentenceCodec::from_model(get_key<std::string>(lm.extra, "tokenizer", where), lm.vocabulary));
   store_ = std::move(lm.store);
   model_ = std::move(lm.model);
   nn::AdamOptions ao;

@@ -29,8 +29,8 @@
 #include "aben/model/aben.hpp"
 #include "aben/nn/adam.hpp"
 #include "aben/nn/params.hpp"
+#include "aben/text/sentence_codec.hpp"
 #include "aben/train/batching.hpp"
-#include "aben/train/codec.hpp"
 #include "aben/train/history.hpp"
 
 namespace aben::train {
@@ -135,7 +135,7 @@ class Trainer {
   const model::AbenConfig& config() const { return model_->config(); }
   const model::Aben<float>& model() const { return *model_; }
   const nn::ParamStore<float>& store() const { return *store_; }
-  const SentenceCodec& codec() const { return *codec_; }
+  const text::SentenceCodec& codec() const { return *codec_; }
   const TrainOptions& options() const { return options_; }
   // Token-mean losses of `pairs` (teacher forced, inference mode).
   model::Losses loss_of(const std::vector<Pair>& pairs) const;
@@ -153,7 +153,7 @@ class Trainer {
   const FeatureTable& features_;
   TrainOptions options_;
   BatchMaker batches_;
-  std::unique_ptr<SentenceCodec> codec_;
+  std::unique_ptr<text::SentenceCodec> codec_;
   std::unique_ptr<nn::ParamStore<float>> store_;
   std::unique_ptr<model::Aben<float>> model_;
   std::unique_ptr<nn::Adam<float>> adam_;

@@ -14,10 +14,4 @@ Features Backbone::forward_crops(const cv::Mat& rgb, std::span<const Box> boxes,
   return forward_tensor(crops_to_tensor(rgb, boxes, input_spec(InputKind::kCrop), field), InputKind::kCrop);
 }
 
-std::string hex64(std::uint64_t v) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
-
 }  // namespace aben::vision

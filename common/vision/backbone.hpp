@@ -62,7 +62,4 @@ class Backbone {
   Features forward_crops(const cv::Mat& rgb, std::span<const Box> boxes, const std::string& field = "box");
 };
 
-// 16 lowercase hex digits (ids and cache headers use nn::fnv1a64 hashes).
-std::string hex64(std::uint64_t v);
-
 }  // namespace aben::vision

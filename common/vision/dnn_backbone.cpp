@@ -7,6 +7,7 @@
 
 #include "aben/nn/checkpoint.hpp"
 #include "aben/nn/pooling.hpp"
+#include "aben/util/hash.hpp"
 #include "aben/vision/native_backbone.hpp"
 
 namespace aben::vision {
@@ -91,7 +92,7 @@ DnnBackbone::DnnBackbone(const DnnBackboneConfig& config)
   bytes += output_ + "|" + std::to_string(config.scene_size) + "|" + std::to_string(config.crop_size) + "|" +
            normalization_to_json(config.norm).dump() + (config.bgr_input ? "|bgr" : "|rgb");
   id_ = config.name + ":" + config.model.filename().string() + ":" + output_ + "@" +
-        hex64(nn::fnv1a64(bytes.data(), bytes.size()));
+        util::hex64(util::fnv1a64(bytes.data(), bytes.size()));
 }
 
 std::vector<std::string> DnnBackbone::layer_names() const { return net_.getLayerNames(); }

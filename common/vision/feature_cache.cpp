@@ -13,6 +13,7 @@
 #include <unordered_map>
 
 #include "aben/nn/checkpoint.hpp"
+#include "aben/util/hash.hpp"
 #include "aben/util/log.hpp"
 #include "aben/util/progress.hpp"
 
@@ -29,10 +30,11 @@ std::optional<std::size_t> FeatureCache::index_of(const std::string& sample_id) 
 
 std::uint64_t dataset_hash(const data::Dataset& dataset) {
   const fs::path p = dataset.root() / data::kAnnotationFile;
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw FeatureCacheError("feature cache: cannot read the annotation file " + p.string());
-  const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  return nn::fnv1a64(bytes.data(), bytes.size());
+  try {
+    return util::fnv1a64_of_file(p);
+  } catch (const std::runtime_error& e) {
+    throw FeatureCacheError(std::string("feature cache: cannot read the annotation file ") + e.what());
+  }
 }
 
 namespace {
@@ -218,8 +220,9 @@ constexpr char kMagic[8] = {'A', 'B', 'E', 'N', 'F', 'E', 'A', 'T'};
 constexpr std::size_t kPrefix = 8 + 4 + 4 + 8;
 
 nlohmann::json header_json(const FeatureCache& c) {
-  return {{"backbone_id", c.backbone_id}, {"data_hash", hex64(c.data_hash)}, {"channels", c.channels},
-          {"scene_h", c.scene_size.h},    {"scene_w", c.scene_size.w},       {"sample_ids", c.sample_ids},
+  return {{"backbone_id", c.backbone_id}, {"data_hash", util::hex64(c.data_hash)},
+          {"channels", c.channels},       {"scene_h", c.scene_size.h},
+          {"scene_w", c.scene_size.w},    {"sample_ids", c.sample_ids},
           {"image_ids", c.image_ids},     {"sample_image", c.sample_image}};
 }
 
@@ -308,7 +311,7 @@ void write_feature_cache(const FeatureCache& c, const fs::path& path) {
   put_floats(out, c.target);
   put_floats(out, c.source);
   put_floats(out, c.scenes);
-  put<std::uint64_t>(out, nn::fnv1a64(out.data(), out.size()));
+  put<std::uint64_t>(out, util::fnv1a64(out.data(), out.size()));
   if (path.has_parent_path()) fs::create_directories(path.parent_path());
   const fs::path tmp = path.string() + ".tmp";
   {
@@ -350,7 +353,7 @@ FeatureCache read_feature_cache(const fs::path& path) {
                             std::to_string(expected) + ")");
   std::uint64_t stored = 0;
   std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
-  if (stored != nn::fnv1a64(bytes.data(), bytes.size() - 8))
+  if (stored != util::fnv1a64(bytes.data(), bytes.size() - 8))
     throw FeatureCacheError("feature cache " + path.string() + ": corrupt (checksum mismatch)");
   const float* f = reinterpret_cast<const float*>(bytes.data() + p.body_offset);
   auto take = [&](nn::Mat<float>& m, Index rows, Index cols) {
@@ -377,7 +380,8 @@ FeatureCache load_or_build(const data::Dataset& ds, Backbone& backbone, const fs
     if (head.backbone_id != backbone.id()) {
       why = "it was built with backbone " + head.backbone_id + ", now " + backbone.id();
     } else if (head.data_hash != hash) {
-      why = "the data set changed (annotation hash " + hex64(head.data_hash) + ", now " + hex64(hash) + ")";
+      why = "the data set changed (annotation hash " + util::hex64(head.data_hash) + ", now " +
+            util::hex64(hash) + ")";
     } else {
       FeatureCache c = read_feature_cache(path);
       if (c.sample_ids.size() != ds.samples().size())

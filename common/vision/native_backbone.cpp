@@ -4,6 +4,7 @@
 
 #include "aben/nn/checkpoint.hpp"
 #include "aben/nn/pooling.hpp"
+#include "aben/util/hash.hpp"
 
 namespace aben::vision {
 
@@ -31,7 +32,7 @@ std::string native_backbone_id(const NativeCnnConfig& config, const Normalizatio
     const float* p = (e.trainable ? store.values() : store.buffers()) + e.offset;
     bytes.append(reinterpret_cast<const char*>(p), static_cast<std::size_t>(e.size()) * sizeof(float));
   }
-  return "native-cnn@" + hex64(nn::fnv1a64(bytes.data(), bytes.size()));
+  return "native-cnn@" + util::hex64(util::fnv1a64(bytes.data(), bytes.size()));
 }
 
 void write_backbone_with_scene_size(const std::filesystem::path& in, const std::filesystem::path& out,

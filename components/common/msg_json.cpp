@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "aben/util/hash.hpp"
+
 namespace aben::component {
 namespace {
 
@@ -77,12 +79,6 @@ msg::GridMaps grids_from(const json& j, const std::string& field) {
   g.width = j.at("width").get<int>();
   g.values = matrix_from(j, field);
   return g;
-}
-
-std::uint64_t fnv(const unsigned char* p, std::size_t n) {
-  std::uint64_t h = 14695981039346656037ULL;
-  for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ULL;
-  return h;
 }
 
 template <typename F>
@@ -161,7 +157,7 @@ json to_json(const msg::FetchQuery& m, JsonDetail d) {
              {"encoding", std::string(msg::to_string(m.encoding))}};
   if (d == JsonDetail::kSummary) {
     image["bytes"] = bytes;
-    image["fnv1a"] = img.empty() ? 0 : fnv(img.data, bytes);
+    image["fnv1a"] = img.empty() ? 0 : util::fnv1a64(img.data, bytes);
   } else {
     image["data"] = img.empty() ? std::string() : base64_encode(img.data, bytes);
   }

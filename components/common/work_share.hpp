@@ -27,9 +27,9 @@
 #include <unordered_set>
 #include <vector>
 
-namespace aben::component {
+#include "aben/util/hash.hpp"
 
-std::uint64_t fnv1a64(std::string_view s);
+namespace aben::component {
 
 struct WorkShareOptions {
   std::chrono::milliseconds dead_after{3000};    // a peer without heartbeat this long is dead
@@ -74,7 +74,7 @@ class WorkShare {
     return v;
   }
   static const std::string& owner_of(std::string_view request_id, const std::vector<std::string>& live) {
-    return live[fnv1a64(request_id) % live.size()];
+    return live[util::fnv1a64(request_id) % live.size()];
   }
   bool owns(std::string_view request_id) const { return owner_of(request_id, live()) == self_; }
 

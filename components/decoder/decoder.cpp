@@ -5,26 +5,14 @@
 #include <iterator>
 
 #include "aben/text/special_tokens.hpp"
+#include "aben/util/hash.hpp"
 #include "aben/util/log.hpp"
-#include "aben/vision/backbone.hpp"
 
 namespace aben::decoder {
 namespace {
 
 [[noreturn]] void fail(const std::string& field, const std::string& what) {
   throw std::invalid_argument(field + ": " + what);
-}
-
-std::uint64_t file_hash(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::uint64_t h = 14695981039346656037ULL;
-  char buf[1 << 16];
-  while (in) {
-    in.read(buf, sizeof buf);
-    for (std::streamsize i = 0; i < in.gcount(); ++i)
-      h = (h ^ static_cast<unsigned char>(buf[i])) * 1099511628211ULL;
-  }
-  return h;
 }
 
 }  // namespace
@@ -43,12 +31,12 @@ DecoderCore::DecoderCore(model::LoadedModel model, std::string model_id, std::st
                                     ? extra.at("tokenizer").get<std::string>()
                                     : "wordpiece";
   codec_ =
-      std::make_unique<train::SentenceCodec>(train::SentenceCodec::from_model(tokenizer, model_.vocabulary));
+      std::make_unique<text::SentenceCodec>(text::SentenceCodec::from_model(tokenizer, model_.vocabulary));
   if (extra.is_object() && extra.contains("relation_stats")) {
-    data::RelationStats st;
+    model::RelationStats st;
     const auto& j = extra.at("relation_stats");
     const auto mean = j.at("mean").get<std::vector<float>>(), sd = j.at("std").get<std::vector<float>>();
-    if (mean.size() != data::kRelationDim || sd.size() != data::kRelationDim)
+    if (mean.size() != model::kRelationDim || sd.size() != model::kRelationDim)
       throw std::invalid_argument("model file: extra[\"relation_stats\"] must hold 15 means and 15 stds");
     std::copy(mean.begin(), mean.end(), st.mean.begin());
     std::copy(sd.begin(), sd.end(), st.std.begin());
@@ -62,7 +50,7 @@ DecoderCore::DecoderCore(model::LoadedModel model, std::string model_id, std::st
 std::unique_ptr<DecoderCore> DecoderCore::from_file(const std::filesystem::path& path, std::string worker_id,
                                                     DecoderOptions options) {
   model::LoadedModel m = model::load_model(path);
-  const std::string id = path.filename().string() + "@" + vision::hex64(file_hash(path));
+  const std::string id = path.filename().string() + "@" + util::hex64(util::fnv1a64_of_file(path));
   return std::make_unique<DecoderCore>(std::move(m), id, std::move(worker_id), options);
 }
 
@@ -116,10 +104,10 @@ std::vector<component::Processed<msg::Instruction>> DecoderCore::process_batch(
     const auto& f = batch[ok[static_cast<std::size_t>(k)]];
     b.target.col(k) = f.target_feature;
     b.source.col(k) = f.source_feature;
-    data::RelationFeatures rel;
-    for (int d = 0; d < data::kRelationDim; ++d) rel[static_cast<std::size_t>(d)] = f.x_rel[d];
-    if (relation_stats_) rel = data::standardise(rel, *relation_stats_);
-    for (int d = 0; d < data::kRelationDim; ++d) b.relation(d, k) = rel[static_cast<std::size_t>(d)];
+    model::RelationFeatures rel;
+    for (int d = 0; d < model::kRelationDim; ++d) rel[static_cast<std::size_t>(d)] = f.x_rel[d];
+    if (relation_stats_) rel = model::standardise(rel, *relation_stats_);
+    for (int d = 0; d < model::kRelationDim; ++d) b.relation(d, k) = rel[static_cast<std::size_t>(d)];
     b.scene.middleCols(k * px, px) = f.scene.values;  // (C, h*w), column y*w + x: the nn layout
   }
   const auto t0 = std::chrono::steady_clock::now();

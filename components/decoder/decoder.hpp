@@ -14,11 +14,11 @@
 #include <string>
 #include <vector>
 
-#include "aben/data/relation_features.hpp"
 #include "aben/model/aben.hpp"
+#include "aben/model/relation_features.hpp"
 #include "aben/msg/encoded_features.hpp"
 #include "aben/msg/instruction.hpp"
-#include "aben/train/codec.hpp"
+#include "aben/text/sentence_codec.hpp"
 #include "common/options.hpp"
 #include "common/worker.hpp"
 
@@ -49,14 +49,14 @@ class DecoderCore {
   const model::AbenConfig& config() const { return model_.config; }
   const std::string& model_id() const { return model_id_; }
   const std::string& backbone_id() const { return backbone_id_; }
-  const train::SentenceCodec& codec() const { return *codec_; }
+  const text::SentenceCodec& codec() const { return *codec_; }
 
  private:
   model::LoadedModel model_;
   std::string model_id_, worker_id_, backbone_id_;
   DecoderOptions options_;
-  std::unique_ptr<train::SentenceCodec> codec_;
-  std::optional<data::RelationStats> relation_stats_;
+  std::unique_ptr<text::SentenceCodec> codec_;
+  std::optional<model::RelationStats> relation_stats_;
 };
 
 struct DecoderConfig {

@@ -3,7 +3,7 @@
 #include <chrono>
 #include <opencv2/imgproc.hpp>
 
-#include "aben/data/relation_features.hpp"
+#include "aben/model/relation_features.hpp"
 #include "aben/util/log.hpp"
 
 namespace aben::encoder {
@@ -26,7 +26,8 @@ msg::EncodedFeatures EncoderCore::process(const msg::FetchQuery& q) {
   const Box boxes[2] = {q.target, q.source};
   const vision::Features crops = backbone_->forward_crops(rgb, boxes, "FetchQuery.target/source");
   const vision::Features scene = backbone_->forward(rgb, vision::InputKind::kScene);
-  const data::RelationFeatures rel = data::relation_features(q.target, q.source, q.image.cols, q.image.rows);
+  const model::RelationFeatures rel =
+      model::relation_features(q.target, q.source, q.image.cols, q.image.rows);
 
   msg::EncodedFeatures f;
   f.request_id = q.request_id;
@@ -38,7 +39,7 @@ msg::EncodedFeatures EncoderCore::process(const msg::FetchQuery& q) {
   f.source = q.source;
   f.target_feature = crops.pooled.col(0);
   f.source_feature = crops.pooled.col(1);
-  f.x_rel = Eigen::Map<const Eigen::VectorXf>(rel.data(), data::kRelationDim);
+  f.x_rel = Eigen::Map<const Eigen::VectorXf>(rel.data(), model::kRelationDim);
   f.scene.height = static_cast<int>(scene.size.h);
   f.scene.width = static_cast<int>(scene.size.w);
   f.scene.values = scene.map_of(0);  // (C, h*w): row = channel, column y*w + x

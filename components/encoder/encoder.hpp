@@ -4,7 +4,7 @@
 //     ABEN), the whole scene through the backbone (the feature map v_f of the visual attention
 //     branch) -- the same calls (Backbone::forward_crops / forward) as the feature cache the
 //     model was trained on, so served features equal training features;
-//   * x_rel RAW (data::relation_features, Eq. 2). Standardisation statistics belong to the
+//   * x_rel RAW (model::relation_features, Eq. 2). Standardisation statistics belong to the
 //     trained model (the training split's statistics travel in the model file,
 //     extra["relation_stats"]): the decoder standardises, so one encoder serves any model of
 //     its backbone.

@@ -90,9 +90,9 @@ TEST(DecoderCore, RelationFeaturesAreStandardisedWithTheModelsStatistics) {
   const auto ds = data::load_dataset(testing::tiny_dataset());
   for (auto f : features(2)) {
     const auto a = with_stats->process(f);
-    data::RelationFeatures rel;
+    model::RelationFeatures rel;
     for (int d = 0; d < 15; ++d) rel[static_cast<std::size_t>(d)] = f.x_rel[d];
-    rel = data::standardise(rel, ds.relation_stats());
+    rel = model::standardise(rel, ds.relation_stats());
     for (int d = 0; d < 15; ++d) f.x_rel[d] = rel[static_cast<std::size_t>(d)];
     const auto b = without.process(f);
     EXPECT_EQ(a.tokens, b.tokens);

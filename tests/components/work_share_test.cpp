@@ -96,8 +96,6 @@ TEST(WorkShare, OwnerIsStableAcrossViewsOfTheSameSet) {
   const std::vector<std::string> live{"a", "b", "c"};
   for (int i = 0; i < 100; ++i)
     EXPECT_EQ(WorkShare<int>::owner_of(rid(i), live), WorkShare<int>::owner_of(rid(i), live));
-  EXPECT_EQ(fnv1a64(""), 14695981039346656037ULL);
-  EXPECT_EQ(fnv1a64("a"), 0xaf63dc4c8601ec8cULL);  // FNV-1a 64 test vector
 }
 
 }  // namespace

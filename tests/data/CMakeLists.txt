@@ -1,4 +1,3 @@
-aben_add_test(data_relation_features_test SOURCES relation_features_test.cpp LIBS aben_data)
 aben_add_test(data_dataset_test SOURCES dataset_test.cpp LIBS aben_data)
 # Generates the whole default data set (308 images): about a minute on 2 cores.
 aben_add_test(data_full_dataset_test SOURCES full_dataset_test.cpp LIBS aben_data TIMEOUT 600 LABELS slow)

@@ -148,12 +148,12 @@ TEST_F(SmallDataset, RelationStatisticsComeFromTrainOnly) {
     all.push_back(ds.relation_features(s));
     if (s.split != Split::kTrain) held_out.push_back(ds.relation_features(s));
   }
-  const auto everything = compute_relation_stats(all);
+  const auto everything = model::compute_relation_stats(all);
   EXPECT_FALSE(everything == ds.relation_stats()) << "statistics must not include val/test samples";
   // standardised training features are centred
   std::vector<RelationFeatures> z;
   for (const auto* s : ds.samples(Split::kTrain)) z.push_back(ds.standardised_relation_features(*s));
-  const auto zs = compute_relation_stats(z);
+  const auto zs = model::compute_relation_stats(z);
   for (int d = 0; d < kRelationDim; ++d) EXPECT_NEAR(zs.mean[static_cast<std::size_t>(d)], 0.0, 1e-4);
 }
 

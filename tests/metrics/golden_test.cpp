@@ -103,14 +103,14 @@ TEST_F(Golden, PerItemBleuRougeCiderWithin1e9) {
   }
 }
 
-TEST_F(Golden, NltkMeteorCorpusWithin001) {
+TEST_F(Golden, NltkMeteorCorpusWithin1e9) {
   const double expected = (*expected_)["corpus"]["METEOR"].get<double>();
-  EXPECT_NEAR(scores_->meteor, expected, 0.01);
+  EXPECT_NEAR(scores_->meteor, expected, 1e-9);
   std::printf("[ corpus METEOR nltk ] ours %.12f expected %.12f diff %.3g\n", scores_->meteor, expected,
               scores_->meteor - expected);
 }
 
-TEST_F(Golden, NltkMeteorPerItemDifferences) {
+TEST_F(Golden, NltkMeteorPerItemWithin1e9) {
   double max_diff = 0.0;
   int exact = 0, total = 0;
   for (const auto& p : (*expected_)["per_item"]) {
@@ -123,7 +123,7 @@ TEST_F(Golden, NltkMeteorPerItemDifferences) {
     if (d > 1e-9)
       std::printf("[ METEOR item %s ] ours %.12f expected %.12f\n", p["id"].get<std::string>().c_str(), ours,
                   theirs);
-    EXPECT_NEAR(ours, theirs, 0.05) << p["id"].get<std::string>();
+    EXPECT_NEAR(ours, theirs, 1e-9) << p["id"].get<std::string>();
   }
   std::printf("[ per-item METEOR nltk ] %d of %d within 1e-12, max |diff| %.3g\n", exact, total, max_diff);
 }

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "aben/nn/adam.hpp"
@@ -131,11 +132,18 @@ TEST(Aben, GradientsAccumulateAcrossCalls) {
   store.zero_grad();
   model.forward_backward(batch, {}, rng);
   const std::vector<double> once(store.grads(), store.grads() + store.size());
+  // A backward that wrote nothing would pass the doubling check below: most entries must move.
+  const auto nonzero = std::count_if(once.begin(), once.end(), [](double g) { return std::abs(g) > 1e-12; });
+  EXPECT_GT(nonzero, static_cast<std::ptrdiff_t>(once.size() / 2)) << nonzero << " of " << once.size();
   model.forward_backward(batch, {}, rng);
-  double max_err = 0;
-  for (nn::Index i = 0; i < store.size(); ++i)
-    max_err = std::max(max_err, std::abs(store.grads()[i] - 2 * once[static_cast<std::size_t>(i)]));
-  EXPECT_LT(max_err, 1e-9);
+  double max_err = 0, max_once = 0;
+  for (nn::Index i = 0; i < store.size(); ++i) {
+    const double g = once[static_cast<std::size_t>(i)];
+    max_err = std::max(max_err, std::abs(store.grads()[i] - 2 * g));
+    max_once = std::max(max_once, std::abs(g));
+  }
+  EXPECT_GT(max_once, 1e-3);
+  EXPECT_LT(max_err, 1e-9 * std::max(1.0, max_once));
 }
 
 TEST(Aben, AdamStepsLowerTheLoss) {

@@ -182,25 +182,28 @@ TEST(Decode, SamplingIsRepeatableVariedAndScoredByTheModel) {
 }
 
 TEST(Decode, WiderBeamFindsAtLeastAsLikelyASentenceHere) {
-  // Not a theorem for beam search in general, but with the best of W >= greedy's first choice
-  // kept at every step on this seed it holds; it guards against a beam that ignores its width.
+  // Not a theorem for beam search in general, but it holds on this seed, where greedy's choices
+  // are often not the likeliest sentence (beam 5 beats it on 4 of 8 samples): it guards against
+  // a beam that ignores its width. Seeds where EOS dominates end both at once and prove nothing.
   const AbenConfig c = tiny_config();
-  nn::ParamStore<double> store(8);
+  nn::ParamStore<double> store(7);
   Aben<double> model(c, store);
-  bias_token(store, c.eos_id, 1.5);
-  const auto batch = random_batch<double>(c, {}, 9, 4);
+  bias_token(store, c.eos_id, 0.5);
+  const auto batch = random_batch<double>(c, {}, 8, 8);
   const auto greedy = model.generate(batch, {});
   DecodeOptions o;
   o.beam_width = 5;
   const auto beam = model.generate(batch, o);
-  int better = 0;
+  int compared = 0, better = 0;
   for (std::size_t i = 0; i < greedy.size(); ++i) {
     if (greedy[i].ended && beam[i].ended) {
+      ++compared;
       EXPECT_GE(beam[i].log_prob, greedy[i].log_prob - 1e-12);
       better += beam[i].log_prob > greedy[i].log_prob + 1e-12;
     }
   }
-  (void)better;
+  ASSERT_GT(compared, 0) << "no sample ended under both decodings: the check compared nothing";
+  EXPECT_GT(better, 0) << "the width-5 beam never found a likelier sentence than greedy";
 }
 
 TEST(Decode, AttentionOutputsHaveTheDocumentedShapes) {

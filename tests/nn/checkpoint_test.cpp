@@ -10,6 +10,7 @@
 #include "aben/nn/batchnorm.hpp"
 #include "aben/nn/linear.hpp"
 #include "aben/nn/lstm.hpp"
+#include "aben/util/hash.hpp"
 
 namespace aben::nn {
 namespace {
@@ -61,7 +62,7 @@ class CheckpointTest : public ::testing::Test {
     return "<no error>";
   }
   static void refresh_checksum(std::vector<char>& b) {
-    const std::uint64_t h = fnv1a64(b.data() + 32, b.size() - 32);
+    const std::uint64_t h = util::fnv1a64(b.data() + 32, b.size() - 32);
     std::memcpy(b.data() + 24, &h, 8);
   }
 
@@ -217,12 +218,6 @@ TEST_F(CheckpointTest, MissingFileNamesThePath) {
   EXPECT_NE(err.find(p), std::string::npos) << err;
   EXPECT_NE(err.find("cannot open"), std::string::npos) << err;
   EXPECT_THROW(write_checkpoint(path("no/such/dir/x.ckpt"), Checkpoint{}), CheckpointError);
-}
-
-TEST(Fnv1a64, MatchesReferenceValues) {
-  EXPECT_EQ(fnv1a64("", 0), 0xcbf29ce484222325ULL);
-  EXPECT_EQ(fnv1a64("a", 1), 0xaf63dc4c8601ec8cULL);
-  EXPECT_EQ(fnv1a64("foobar", 6), 0x85944171f73967e8ULL);
 }
 
 }  // namespace

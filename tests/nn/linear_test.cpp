@@ -58,9 +58,13 @@ TEST(Linear, BackwardAccumulatesAcrossCalls) {
   Linear<double>::Cache cache;
   fc.forward(x, &cache);
   fc.backward(r, cache);
-  const Mat<double> once = fc.weight().grad();
+  const Mat<double> once = fc.weight().grad(), once_bias = fc.bias().grad();
+  // Both gradients are non-zero (random x and r), so doubling is a real check.
+  EXPECT_GT(once.cwiseAbs().minCoeff(), 1e-6);
+  EXPECT_GT(once_bias.cwiseAbs().minCoeff(), 1e-6);
   fc.backward(r, cache);
   EXPECT_LT((Mat<double>(fc.weight().grad()) - 2 * once).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((Mat<double>(fc.bias().grad()) - 2 * once_bias).cwiseAbs().maxCoeff(), 1e-12);
 }
 
 TEST(Linear, RejectsAWrongInputShape) {

@@ -18,3 +18,7 @@ aben_add_test(text_embedding_io_test
 aben_add_test(text_skipgram_test
   SOURCES skipgram_test.cpp
   LIBS aben_text)
+
+aben_add_test(text_sentence_codec_test
+  SOURCES sentence_codec_test.cpp
+  LIBS aben_text)

@@ -9,6 +9,7 @@
 
 #include "aben/data/dataset.hpp"
 #include "aben/nn/gemm.hpp"
+#include "aben/util/hash.hpp"
 #include "aben/util/log.hpp"
 #include "aben/vision/backbone_trainer.hpp"
 #include "aben/vision/dataset_crops.hpp"
@@ -111,7 +112,7 @@ int main(int argc, char** argv) {
     std::string command;
     for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
     record["command"] = command;
-    record["data_hash"] = hex64(dataset_hash(ds));
+    record["data_hash"] = util::hex64(dataset_hash(ds));
     record["epochs"] = cfg.epochs;
     record["train_crops"] = train.examples.size();
     record["seconds"] = seconds;

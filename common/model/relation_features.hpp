@@ -11,7 +11,7 @@
 
 #include "aben/util/box.hpp"
 
-namespace aben::data {
+namespace aben::model {
 
 inline constexpr int kRelationDim = 15;
 using RelationFeatures = std::array<float, kRelationDim>;
@@ -32,4 +32,4 @@ RelationStats compute_relation_stats(const std::vector<RelationFeatures>& featur
 // (x - mean) / std per dimension.
 RelationFeatures standardise(const RelationFeatures& x, const RelationStats& stats);
 
-}  // namespace aben::data
+}  // namespace aben::model

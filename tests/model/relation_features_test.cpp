@@ -1,8 +1,8 @@
-#include "aben/data/relation_features.hpp"
+#include "aben/model/relation_features.hpp"
 
 #include <gtest/gtest.h>
 
-namespace aben::data {
+namespace aben::model {
 namespace {
 
 TEST(RelationFeatures, MatchesEquation2OnHandComputedBoxes) {
@@ -47,4 +47,4 @@ TEST(RelationFeatures, StatisticsAndStandardisation) {
 }
 
 }  // namespace
-}  // namespace aben::data
+}  // namespace aben::model

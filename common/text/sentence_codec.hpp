@@ -1,9 +1,9 @@
 #pragma once
-// The text side of training: how reference sentences become target ids and generated ids become
-// sentences again. A thin wrapper over common/text, choosing between
-//   "wordpiece": text::FullTokenizer (a vocabulary learned on the training references, or BERT's
+// How reference sentences become target ids and generated ids become sentences again, for
+// training and decoding alike. A thin wrapper choosing between
+//   "wordpiece": FullTokenizer (a vocabulary learned on the training references, or BERT's
 //                vocab.txt) -- the paper's subword tokens;
-//   "word":      text::WordTokenizer (whole words, for the ablation with skip-gram embeddings).
+//   "word":      WordTokenizer (whole words, for the ablation with skip-gram embeddings).
 // The kind and the vocabulary travel in the model file (vocabulary + extra["tokenizer"]).
 #include <memory>
 #include <string>
@@ -14,13 +14,13 @@
 #include "aben/text/vocab.hpp"
 #include "aben/text/word_vocab.hpp"
 
-namespace aben::train {
+namespace aben::text {
 
 class SentenceCodec {
  public:
   enum class Kind { kWordPiece, kWord };
 
-  SentenceCodec(Kind kind, text::Vocabulary vocab, bool lower_case = true);
+  SentenceCodec(Kind kind, Vocabulary vocab, bool lower_case = true);
   // From a model file: extra["tokenizer"] ("wordpiece" | "word") and its vocabulary.
   static SentenceCodec from_model(const std::string& tokenizer, const std::vector<std::string>& vocabulary);
 
@@ -31,15 +31,15 @@ class SentenceCodec {
   std::string decode(const std::vector<int>& ids) const;
   // Ids -> the token strings themselves ("spray", "##er").
   std::vector<std::string> tokens(const std::vector<int>& ids) const;
-  const text::Vocabulary& vocab() const;
-  const text::SpecialIds& special() const { return special_; }
+  const Vocabulary& vocab() const;
+  const SpecialIds& special() const { return special_; }
   int vocab_size() const { return vocab().size(); }
 
  private:
   Kind kind_;
-  std::shared_ptr<const text::FullTokenizer> wordpiece_;
-  std::shared_ptr<const text::WordTokenizer> word_;
-  text::SpecialIds special_;
+  std::shared_ptr<const FullTokenizer> wordpiece_;
+  std::shared_ptr<const WordTokenizer> word_;
+  SpecialIds special_;
 };
 
-}  // namespace aben::train
+}  // namespace aben::text

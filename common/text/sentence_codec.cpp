@@ -1,22 +1,22 @@
-#include "aben/train/codec.hpp"
+#include "aben/text/sentence_codec.hpp"
 
 #include <stdexcept>
 
-namespace aben::train {
+namespace aben::text {
 
-SentenceCodec::SentenceCodec(Kind kind, text::Vocabulary vocab, bool lower_case) : kind_(kind) {
-  special_ = text::special_ids(vocab);
+SentenceCodec::SentenceCodec(Kind kind, Vocabulary vocab, bool lower_case) : kind_(kind) {
+  special_ = special_ids(vocab);
   if (kind == Kind::kWord)
-    word_ = std::make_shared<const text::WordTokenizer>(std::move(vocab), lower_case);
+    word_ = std::make_shared<const WordTokenizer>(std::move(vocab), lower_case);
   else
-    wordpiece_ = std::make_shared<const text::FullTokenizer>(std::move(vocab), lower_case);
+    wordpiece_ = std::make_shared<const FullTokenizer>(std::move(vocab), lower_case);
 }
 
 SentenceCodec SentenceCodec::from_model(const std::string& tokenizer,
                                         const std::vector<std::string>& vocabulary) {
   if (vocabulary.empty()) throw std::invalid_argument("model file: the vocabulary is empty");
-  if (tokenizer == "wordpiece") return SentenceCodec(Kind::kWordPiece, text::Vocabulary(vocabulary));
-  if (tokenizer == "word") return SentenceCodec(Kind::kWord, text::Vocabulary(vocabulary));
+  if (tokenizer == "wordpiece") return SentenceCodec(Kind::kWordPiece, Vocabulary(vocabulary));
+  if (tokenizer == "word") return SentenceCodec(Kind::kWord, Vocabulary(vocabulary));
   throw std::invalid_argument("model file: extra[\"tokenizer\"] is \"" + tokenizer +
                               "\", expected \"wordpiece\" or \"word\"");
 }
@@ -36,6 +36,6 @@ std::vector<std::string> SentenceCodec::tokens(const std::vector<int>& ids) cons
   return out;
 }
 
-const text::Vocabulary& SentenceCodec::vocab() const { return word_ ? word_->vocab() : wordpiece_->vocab(); }
+const Vocabulary& SentenceCodec::vocab() const { return word_ ? word_->vocab() : wordpiece_->vocab(); }
 
-}  // namespace aben::train
+}  // namespace aben::text

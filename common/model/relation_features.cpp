@@ -1,10 +1,10 @@
-#include "aben/data/relation_features.hpp"
+#include "aben/model/relation_features.hpp"
 
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
-namespace aben::data {
+namespace aben::model {
 
 namespace {
 void put(RelationFeatures& out, int at, float x, float y, float w, float h, float W, float H) {
@@ -55,4 +55,4 @@ RelationFeatures standardise(const RelationFeatures& x, const RelationStats& st)
   return out;
 }
 
-}  // namespace aben::data
+}  // namespace aben::model

@@ -3,9 +3,9 @@
 
 #include <stdexcept>
 
+#include "aben/features/feature_cache.hpp"
 #include "aben/train/app.hpp"
 #include "aben/util/log.hpp"
-#include "aben/vision/feature_cache.hpp"
 #include "aben/vision/open_backbone.hpp"
 
 namespace aben::train {
@@ -17,12 +17,12 @@ FeatureTable load_feature_table(const data::Dataset& ds, const FeatureSourceOpti
     throw std::invalid_argument("features: backbone file " + file.string() + " does not exist");
   auto backbone = vision::open_backbone(options.backbone);
   const std::filesystem::path path =
-      options.cache.empty() ? ds.root() / vision::default_cache_file_name(backbone->id()) : options.cache;
-  vision::FeatureCache cache = vision::load_or_build(ds, *backbone, path);
+      options.cache.empty() ? ds.root() / features::default_cache_file_name(backbone->id()) : options.cache;
+  features::FeatureCache cache = features::load_or_build(ds, *backbone, path);
   return feature_table_from_cache(std::move(cache), ds, "feature cache " + path.string());
 }
 
-FeatureTable feature_table_from_cache(vision::FeatureCache&& cache, const data::Dataset& ds,
+FeatureTable feature_table_from_cache(features::FeatureCache&& cache, const data::Dataset& ds,
                                       const std::string& source) {
   if (cache.size() != ds.samples().size())
     throw std::runtime_error(source + ": " + std::to_string(cache.size()) + " samples, the data set has " +

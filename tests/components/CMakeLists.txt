@@ -6,6 +6,6 @@ aben_add_test(capture_test SOURCES capture_test.cpp
 aben_add_test(metrics_component_test SOURCES metrics_component_test.cpp
   LIBS aben_metrics_component aben_capture aben_data aben_metrics aben_model aben_text aben_vision)
 aben_add_test(encoder_test SOURCES encoder_test.cpp
-  LIBS aben_encoder aben_capture aben_vision aben_data aben_model aben_text)
+  LIBS aben_encoder aben_capture aben_features aben_vision aben_data aben_model aben_text)
 aben_add_test(decoder_test SOURCES decoder_test.cpp
   LIBS aben_decoder aben_encoder aben_capture aben_vision aben_data aben_model aben_text)

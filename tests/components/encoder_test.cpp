@@ -4,7 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "aben/vision/feature_cache.hpp"
+#include "aben/features/feature_cache.hpp"
 #include "aben/vision/native_backbone.hpp"
 #include "capture/capture.hpp"
 #include "fixtures.hpp"
@@ -26,9 +26,9 @@ std::vector<msg::FetchQuery> train_queries(std::size_t n) {
 TEST(EncoderCore, ServedFeaturesEqualTheTrainingFeatureCache) {
   const auto ds = data::load_dataset(testing::tiny_dataset());
   auto backbone = tiny_backbone();
-  vision::FeatureCacheOptions fo;
+  features::FeatureCacheOptions fo;
   fo.progress = false;
-  const auto cache = vision::build_feature_cache(ds, *backbone, fo);
+  const auto cache = features::build_feature_cache(ds, *backbone, fo);
   EncoderCore core(tiny_backbone(), "encoder#t");
   const auto train = ds.samples(data::Split::kTrain);
   const auto queries = train_queries(4);

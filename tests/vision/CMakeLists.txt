@@ -3,8 +3,6 @@ aben_add_test(vision_native_cnn_test SOURCES native_cnn_test.cpp LIBS aben_visio
 aben_add_test(vision_backbone_trainer_test SOURCES backbone_trainer_test.cpp LIBS aben_vision)
 aben_add_test(vision_dnn_backbone_test SOURCES dnn_backbone_test.cpp LIBS aben_vision)
 aben_add_test(vision_backbone_options_test SOURCES backbone_options_test.cpp LIBS aben_vision CLI11::CLI11)
-aben_add_test(vision_feature_cache_test SOURCES feature_cache_test.cpp LIBS aben_vision aben_data)
-aben_add_test(vision_dataset_crops_test SOURCES dataset_crops_test.cpp LIBS aben_vision aben_data)
 
 # ResNet-50 exported from torchvision, read by OpenCV DNN: equal features, then trained on and
 # served over DDS (resnet50_test.py; skipped with the reason when python3-torch is missing).

@@ -3,11 +3,11 @@
 #include <iostream>
 
 #include "aben/data/dataset.hpp"
+#include "aben/features/feature_cache.hpp"
 #include "aben/util/install_paths.hpp"
 #include "aben/util/log.hpp"
 #include "aben/vision/backbone_options.hpp"
 #include "aben/vision/dnn_backbone.hpp"
-#include "aben/vision/feature_cache.hpp"
 #include "aben/vision/open_backbone.hpp"
 
 int main(int argc, char** argv) {
@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
   CLI::App app{"aben-features: backbone features of a data set, cached in one file"};
   std::string data_dir, out, level = "info";
   vision::BackboneSpec spec;
-  vision::FeatureCacheOptions opt;
+  features::FeatureCacheOptions opt;
   bool list_layers = false;
   app.add_option("--data", data_dir, "data set folder");
   spec.path = aben::util::shipped_file("models/backbone.ckpt");
@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
     if (data_dir.empty() || out.empty()) throw std::invalid_argument("--data and --out are required");
     auto backbone = vision::open_backbone(spec);
     const data::Dataset ds = data::load_dataset(data_dir);
-    const auto cache = vision::load_or_build(ds, *backbone, out, opt);
+    const auto cache = features::load_or_build(ds, *backbone, out, opt);
     std::cout << "{\"out\": \"" << out << "\", \"backbone\": \"" << cache.backbone_id
               << "\", \"samples\": " << cache.size() << ", \"images\": " << cache.image_ids.size()
               << ", \"channels\": " << cache.channels << ", \"scene_map\": [" << cache.scene_size.h << ", "

@@ -8,18 +8,19 @@
 #include <sstream>
 
 #include "aben/data/dataset.hpp"
+#include "aben/features/dataset_crops.hpp"
+#include "aben/features/feature_cache.hpp"
 #include "aben/nn/gemm.hpp"
 #include "aben/util/hash.hpp"
 #include "aben/util/log.hpp"
 #include "aben/vision/backbone_trainer.hpp"
-#include "aben/vision/dataset_crops.hpp"
-#include "aben/vision/feature_cache.hpp"
 #include "aben/vision/native_backbone.hpp"
 
 namespace {
 
 using namespace aben;
 using namespace aben::vision;
+using namespace aben::features;
 
 // Accuracy on the object crops and on the furniture crops of `set` separately.
 nlohmann::json split_accuracy(CropClassifier& model, const CropSet& set, int object_kinds) {

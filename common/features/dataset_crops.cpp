@@ -1,10 +1,13 @@
-#include "aben/vision/dataset_crops.hpp"
+#include "aben/features/dataset_crops.hpp"
 
 #include <algorithm>
 #include <map>
 #include <set>
 
-namespace aben::vision {
+namespace aben::features {
+
+using vision::bgr_to_rgb;
+using vision::CropSet;
 
 namespace {
 int index_of(const std::vector<std::string>& v, const std::string& s) {
@@ -77,4 +80,4 @@ CropSet dataset_crops(const data::Dataset& ds, const std::vector<data::Split>& s
   return set;
 }
 
-}  // namespace aben::vision
+}  // namespace aben::features

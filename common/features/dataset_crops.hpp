@@ -13,7 +13,7 @@
 #include "aben/data/dataset.hpp"
 #include "aben/vision/backbone_trainer.hpp"
 
-namespace aben::vision {
+namespace aben::features {
 
 struct CropLabels {
   std::vector<std::string> kinds, colours;
@@ -32,7 +32,7 @@ struct DatasetCropOptions {
 };
 
 // Images are loaded and converted to RGB. Throws data::DatasetError on an unreadable image.
-CropSet dataset_crops(const data::Dataset& ds, const std::vector<data::Split>& splits,
-                      const CropLabels& labels, const DatasetCropOptions& options = {});
+vision::CropSet dataset_crops(const data::Dataset& ds, const std::vector<data::Split>& splits,
+                              const CropLabels& labels, const DatasetCropOptions& options = {});
 
-}  // namespace aben::vision
+}  // namespace aben::features

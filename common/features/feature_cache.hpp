@@ -26,7 +26,7 @@
 #include "aben/nn/tensor.hpp"
 #include "aben/vision/backbone.hpp"
 
-namespace aben::vision {
+namespace aben::features {
 
 inline constexpr std::uint32_t kFeatureCacheVersion = 1;
 
@@ -70,7 +70,7 @@ std::uint64_t dataset_hash(const data::Dataset& dataset);
 
 // Computes every feature: one thread decodes and crops images while the calling thread runs
 // the backbone (which itself uses both cores through BLAS / OpenCV).
-FeatureCache build_feature_cache(const data::Dataset& dataset, Backbone& backbone,
+FeatureCache build_feature_cache(const data::Dataset& dataset, vision::Backbone& backbone,
                                  const FeatureCacheOptions& options = {});
 
 void write_feature_cache(const FeatureCache& cache, const std::filesystem::path& path);
@@ -83,7 +83,7 @@ FeatureCache read_feature_cache_header(const std::filesystem::path& path);
 // OpenCV DNN id holds the layer name ("onnx_node!/layer4/...") and must not make folders.
 std::string default_cache_file_name(const std::string& backbone_id);
 
-FeatureCache load_or_build(const data::Dataset& dataset, Backbone& backbone,
+FeatureCache load_or_build(const data::Dataset& dataset, vision::Backbone& backbone,
                            const std::filesystem::path& path, const FeatureCacheOptions& options = {});
 
-}  // namespace aben::vision
+}  // namespace aben::features

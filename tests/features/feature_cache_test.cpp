@@ -1,4 +1,4 @@
-#include "aben/vision/feature_cache.hpp"
+#include "aben/features/feature_cache.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -9,8 +9,10 @@
 #include "aben/data/simulated_dataset.hpp"
 #include "aben/vision/native_backbone.hpp"
 
-namespace aben::vision {
+namespace aben::features {
 namespace {
+
+using namespace aben::vision;  // the backbones the cache is built with
 
 namespace fs = std::filesystem;
 
@@ -168,4 +170,4 @@ TEST_F(FeatureCacheTest, CorruptFilesGiveClearErrors) {
 }
 
 }  // namespace
-}  // namespace aben::vision
+}  // namespace aben::features

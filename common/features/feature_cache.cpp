@@ -1,4 +1,4 @@
-#include "aben/vision/feature_cache.hpp"
+#include "aben/features/feature_cache.hpp"
 
 #include <cctype>
 #include <condition_variable>
@@ -17,7 +17,17 @@
 #include "aben/util/log.hpp"
 #include "aben/util/progress.hpp"
 
-namespace aben::vision {
+namespace aben::features {
+
+using vision::Backbone;
+using vision::bgr_to_rgb;
+using vision::crop_box;
+using vision::Features;
+using vision::images_to_tensor;
+using vision::InputKind;
+using vision::InputSpec;
+using vision::pack_image;
+using vision::resize_to;
 
 namespace fs = std::filesystem;
 using nn::Index;
@@ -399,4 +409,4 @@ FeatureCache load_or_build(const data::Dataset& ds, Backbone& backbone, const fs
   return c;
 }
 
-}  // namespace aben::vision
+}  // namespace aben::features

@@ -1,6 +1,6 @@
 // Pre-training crops from a simulated data set: labels of objects and furniture, furniture
 // labelled by its number of levels where a kind's pieces differ in it.
-#include "aben/vision/dataset_crops.hpp"
+#include "aben/features/dataset_crops.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -11,8 +11,10 @@
 
 #include "aben/data/simulated_dataset.hpp"
 
-namespace aben::vision {
+namespace aben::features {
 namespace {
+
+using namespace aben::vision;  // the backbones the cache is built with
 
 namespace fs = std::filesystem;
 
@@ -65,4 +67,4 @@ TEST(DatasetCrops, FurnitureLabelsNameTheLevelsWhereAKindsPiecesDiffer) {
 }
 
 }  // namespace
-}  // namespace aben::vision
+}  // namespace aben::features

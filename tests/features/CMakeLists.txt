@@ -1,0 +1,2 @@
+aben_add_test(features_feature_cache_test SOURCES feature_cache_test.cpp LIBS aben_features)
+aben_add_test(features_dataset_crops_test SOURCES dataset_crops_test.cpp LIBS aben_features)

@@ -9,7 +9,9 @@ cd "$root"
 format=clang-format-14
 command -v "$format" >/dev/null || { echo "check_format.sh: $format is missing (apt-get install -y clang-format-14)" >&2; exit 2; }
 if git rev-parse --is-inside-work-tree >/dev/null 2>&1; then
-  mapfile -t files < <(git ls-files '*.cpp' '*.hpp' '*.h')
+  # Tracked and new (not ignored) files that exist: a deleted file is not checked.
+  mapfile -t files < <(git ls-files --cached --others --exclude-standard '*.cpp' '*.hpp' '*.h' |
+                       while read -r f; do [ -f "$f" ] && echo "$f"; done | sort -u)
 else  # an unpacked source tree
   mapfile -t files < <(find common components tools tests benchmarks examples -name '*.cpp' -o -name '*.hpp' -o -name '*.h')
 fi

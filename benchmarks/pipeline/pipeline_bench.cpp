@@ -22,7 +22,7 @@
 #include "../../tests/components/fixtures.hpp"
 #include "../../tests/support/child_process.hpp"
 #include "aben/dds/dds.hpp"
-#include "common/status.hpp"
+#include "component/status.hpp"
 
 namespace {
 

@@ -28,11 +28,11 @@ namespace aben::dds {
 // Generated type -> its topic descriptor.
 template <typename Raw>
 struct RawTraits;
-// Domain type -> generated type and default topic name.
+// Domain type -> generated type and its row of the topic table (topics.hpp).
 template <typename T>
 struct MessageTraits;
 
-#define ABEN_DDS_MESSAGE(Domain, RawType, TopicName)                              \
+#define ABEN_DDS_MESSAGE(Domain, RawType, TopicRow)                               \
   template <>                                                                     \
   struct RawTraits<RawType> {                                                     \
     static const dds_topic_descriptor_t* descriptor() { return &RawType##_desc; } \
@@ -40,7 +40,8 @@ struct MessageTraits;
   template <>                                                                     \
   struct MessageTraits<Domain> {                                                  \
     using Raw = RawType;                                                          \
-    static constexpr std::string_view kTopicName = TopicName;                     \
+    static constexpr const TopicInfo& kTopic = TopicRow;                          \
+    static constexpr std::string_view kTopicName = TopicRow.name;                 \
     static constexpr std::string_view kTypeName = #Domain;                        \
   };
 ABEN_DDS_MESSAGE(msg::FetchQuery, aben_FetchQuery, topics::kFetchQuery)

@@ -13,6 +13,7 @@
 #include <unordered_map>
 
 #include "aben/nn/checkpoint.hpp"
+#include "aben/util/atomic_file.hpp"
 #include "aben/util/hash.hpp"
 #include "aben/util/log.hpp"
 #include "aben/util/progress.hpp"
@@ -322,15 +323,11 @@ void write_feature_cache(const FeatureCache& c, const fs::path& path) {
   put_floats(out, c.source);
   put_floats(out, c.scenes);
   put<std::uint64_t>(out, util::fnv1a64(out.data(), out.size()));
-  if (path.has_parent_path()) fs::create_directories(path.parent_path());
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw FeatureCacheError("feature cache " + path.string() + ": cannot write " + tmp.string());
-    f.write(out.data(), static_cast<std::streamsize>(out.size()));
-    if (!f) throw FeatureCacheError("feature cache " + path.string() + ": write failed (disk full?)");
+  try {
+    util::write_file_atomically(path, out, util::ParentFolder::kCreate);
+  } catch (const std::runtime_error& e) {
+    throw FeatureCacheError(std::string("feature cache ") + e.what());
   }
-  fs::rename(tmp, path);
 }
 
 FeatureCache read_feature_cache_header(const fs::path& path) {

@@ -4,6 +4,7 @@ aben_add_library(aben_model
     config.cpp
     decode.cpp
     forward.cpp
+    model_bundle.cpp
     model_file.cpp
     relation_features.cpp
-  LIBS aben_nn aben_util nlohmann_json::nlohmann_json Eigen3::Eigen)
+  LIBS aben_nn aben_text aben_util nlohmann_json::nlohmann_json Eigen3::Eigen)

@@ -1,8 +1,5 @@
 #include "aben/nn/checkpoint.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <bit>
 #include <cerrno>
 #include <cstring>
@@ -10,6 +7,7 @@
 #include <fstream>
 #include <unordered_set>
 
+#include "aben/util/atomic_file.hpp"
 #include "aben/util/hash.hpp"
 
 namespace aben::nn {
@@ -89,22 +87,6 @@ class Reader {
   std::string path_;
 };
 
-[[noreturn]] void io_fail(const std::string& path, const std::string& what) {
-  throw CheckpointError("checkpoint '" + path + "': " + what + ": " + std::strerror(errno));
-}
-
-void write_all(int fd, const char* p, std::size_t n, const std::string& path) {
-  while (n > 0) {
-    const ssize_t w = ::write(fd, p, n);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      io_fail(path, "write failed");
-    }
-    p += w;
-    n -= static_cast<std::size_t>(w);
-  }
-}
-
 }  // namespace
 
 const CheckpointTensor* Checkpoint::find(const std::string& name) const {
@@ -147,31 +129,11 @@ void write_checkpoint(const std::string& path, const Checkpoint& ck) {
   header.pod<std::uint64_t>(body.size());
   header.pod<std::uint64_t>(util::fnv1a64(body.data(), body.size()));
 
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) io_fail(path, "cannot create temporary file '" + tmp + "'");
   try {
-    write_all(fd, header.buffer().data(), header.buffer().size(), path);
-    write_all(fd, body.data(), body.size(), path);
-    if (::fsync(fd) != 0) io_fail(path, "fsync failed");
-  } catch (...) {
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw;
-  }
-  if (::close(fd) != 0) {
-    ::unlink(tmp.c_str());
-    io_fail(path, "close failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    ::unlink(tmp.c_str());
-    io_fail(path, "rename from '" + tmp + "' failed");
-  }
-  const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
+    util::write_file_atomically(path, {std::string_view(header.buffer().data(), header.buffer().size()),
+                                       std::string_view(body.data(), body.size())});
+  } catch (const std::runtime_error& e) {
+    throw CheckpointError(std::string("checkpoint ") + e.what());
   }
 }
 

@@ -6,8 +6,8 @@
 
 #include "aben/sim/referential.hpp"
 #include "aben/train/history.hpp"
-#include "aben/train/io.hpp"
 #include "aben/train/loss_plot.hpp"
+#include "aben/util/atomic_file.hpp"
 #include "aben/util/log.hpp"
 #include "aben/util/progress.hpp"
 
@@ -36,33 +36,18 @@ void run_plot_command(const fs::path& csv, const fs::path& png, const std::strin
   log::info("plot: ", records.size(), " epochs of ", csv.string(), " -> ", png.string());
 }
 
-ModelBundle load_model_bundle(const fs::path& path) {
-  ModelBundle b;
-  b.loaded = model::load_model(path);
-  const auto& extra = b.loaded.extra;
-  const auto need = [&](const char* key) -> const nlohmann::json& {
-    if (!extra.is_object() || !extra.contains(key) || !extra.at(key).is_string())
-      throw std::runtime_error("model file " + path.string() + ": extra[\"" + key + "\"] is missing");
-    return extra.at(key);
-  };
-  b.codec = std::make_unique<text::SentenceCodec>(
-      text::SentenceCodec::from_model(need("tokenizer").get<std::string>(), b.loaded.vocabulary));
-  b.backbone_id = need("backbone_id").get<std::string>();
-  return b;
-}
-
 namespace {
 
-void check_backbone(const ModelBundle& m, const FeatureTable& f, const fs::path& model_path) {
-  if (m.backbone_id != f.backbone_id)
+void check_backbone(const model::ModelBundle& m, const FeatureTable& f, const fs::path& model_path) {
+  if (m.record.backbone_id != f.backbone_id)
     throw std::runtime_error("model " + model_path.string() + " was trained on features of backbone " +
-                             m.backbone_id + ", but --backbone gives " + f.backbone_id);
+                             m.record.backbone_id + ", but --backbone gives " + f.backbone_id);
 }
 
 }  // namespace
 
 EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
-  ModelBundle m = load_model_bundle(c.model);
+  model::ModelBundle m = model::load_model_bundle(c.model);
   const data::Dataset ds = data::load_dataset(c.data_dir);
   const FeatureTable features = load_feature_table(ds, c.features);
   check_backbone(m, features, c.model);
@@ -76,7 +61,7 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   run.batch_size = c.batch_size;
   run.progress = c.progress;
   run.label = std::string("decode ") + data::split_name(c.split);
-  auto preds = decode_samples(*m.loaded.model, batches, *m.codec, ds, samples, run);
+  auto preds = decode_samples(m.network(), batches, *m.codec, ds, samples, run);
   metrics::ScoreOptions so;
   so.threads = 2;
   so.show_progress = c.progress;
@@ -93,7 +78,7 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   j["beam_width"] = c.decode.beam_width;
   j["unended"] =
       std::count_if(preds.begin(), preds.end(), [](const Prediction& p) { return !p.generation.ended; });
-  write_file_atomically(r.scores, j.dump(2) + "\n");
+  util::write_file_atomically(r.scores, j.dump(2) + "\n", util::ParentFolder::kCreate);
   return r;
 }
 
@@ -125,7 +110,7 @@ AttentionFigureInput figure_input(const data::Dataset& ds, const Prediction& p,
 
 std::vector<fs::path> run_viz_command(const VizCommand& c) {
   if (c.out.empty()) throw std::invalid_argument("aben-viz: no output given (--out)");
-  ModelBundle m = load_model_bundle(c.model);
+  model::ModelBundle m = model::load_model_bundle(c.model);
   const data::Dataset ds = data::load_dataset(c.data_dir);
   const FeatureTable features = load_feature_table(ds, c.features);
   check_backbone(m, features, c.model);
@@ -151,7 +136,7 @@ std::vector<fs::path> run_viz_command(const VizCommand& c) {
   }
   DecodeRun run;
   run.decode = c.decode;
-  auto preds = decode_samples(*m.loaded.model, batches, *m.codec, ds, samples, run);
+  auto preds = decode_samples(m.network(), batches, *m.codec, ds, samples, run);
   for (auto& p : preds) {
     const auto& s = ds.samples()[p.sample];
     const auto& image = ds.image_of(s);

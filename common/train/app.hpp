@@ -11,6 +11,7 @@
 
 #include "aben/data/dataset.hpp"
 #include "aben/model/aben.hpp"
+#include "aben/model/model_bundle.hpp"
 #include "aben/train/attention_figure.hpp"
 #include "aben/train/batching.hpp"
 #include "aben/train/evaluate.hpp"
@@ -61,14 +62,6 @@ struct EvaluateResult {
   std::filesystem::path predictions, scores;
 };
 EvaluateResult run_evaluate_command(const EvaluateCommand& command);
-
-// A model file with what decoding needs beside it: tokenizer, backbone id, relation statistics.
-struct ModelBundle {
-  model::LoadedModel loaded;
-  std::unique_ptr<text::SentenceCodec> codec;
-  std::string backbone_id;
-};
-ModelBundle load_model_bundle(const std::filesystem::path& path);
 
 struct VizCommand {
   std::filesystem::path model, data_dir, out;

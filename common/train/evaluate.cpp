@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "aben/sim/referential.hpp"
-#include "aben/train/io.hpp"
+#include "aben/util/atomic_file.hpp"
 #include "aben/util/progress.hpp"
 
 namespace aben::train {
@@ -123,7 +123,7 @@ void write_predictions_jsonl(const std::filesystem::path& path, const data::Data
     }
     out << j.dump() << '\n';
   }
-  write_file_atomically(path, out.str());
+  util::write_file_atomically(path, out.str(), util::ParentFolder::kCreate);
 }
 
 }  // namespace aben::train

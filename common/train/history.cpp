@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "aben/train/io.hpp"
+#include "aben/util/atomic_file.hpp"
 
 namespace aben::train {
 
@@ -119,7 +119,7 @@ void write_csv(const std::filesystem::path& path, const std::vector<EpochRecord>
     }
     out << '\n';
   }
-  write_file_atomically(path, out.str());
+  util::write_file_atomically(path, out.str(), util::ParentFolder::kCreate);
 }
 
 std::vector<EpochRecord> read_csv(const std::filesystem::path& path) {

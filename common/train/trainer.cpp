@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <numeric>
 
+#include "aben/model/model_bundle.hpp"
 #include "aben/nn/checkpoint.hpp"
 #include "aben/text/embedding_io.hpp"
 #include "aben/text/skipgram.hpp"
@@ -278,7 +279,8 @@ void Trainer::restore(const fs::path& path) {
     throw std::runtime_error(where + ": has no trainer state (extra[\"trainer\"])");
   const nlohmann::json& t = lm.extra.at("trainer");
   const nlohmann::json& o = get_key<nlohmann::json>(t, "options", where);
-  const std::string backbone = get_key<std::string>(lm.extra, "backbone_id", where);
+  const model::ModelRecord record = model::ModelRecord::from_json(lm.extra, where);
+  const std::string& backbone = record.backbone_id;
   if (backbone != features_.backbone_id)
     throw std::runtime_error(where + ": was trained on features of backbone " + backbone +
                              ", the feature table is from " + features_.backbone_id);
@@ -317,8 +319,8 @@ void Trainer::restore(const fs::path& path) {
   if (requested_lr > 0) options_.lr = requested_lr;
   max_epoch_ = options_.epochs;
 
-  codec_ = std::make_unique<text::SentenceCodec>(
-      text::SentenceCodec::from_model(get_key<std::string>(lm.extra, "tokenizer", where), lm.vocabulary));
+  codec_ =
+      std::make_unique<text::SentenceCodec>(text::SentenceCodec::from_model(record.tokenizer, lm.vocabulary));
   store_ = std::move(lm.store);
   model_ = std::move(lm.model);
   nn::AdamOptions ao;
@@ -339,11 +341,11 @@ void Trainer::restore(const fs::path& path) {
 }
 
 nlohmann::json Trainer::checkpoint_extra() const {
-  nlohmann::json extra;
-  extra["backbone_id"] = features_.backbone_id;
-  extra["tokenizer"] = codec_->kind_name();
-  const auto& st = ds_.relation_stats();
-  extra["relation_stats"] = {{"mean", st.mean}, {"std", st.std}};
+  model::ModelRecord record;
+  record.tokenizer = codec_->kind_name();
+  record.backbone_id = features_.backbone_id;
+  record.relation_stats = ds_.relation_stats();
+  nlohmann::json extra = record.to_json();
   nlohmann::json hist = nlohmann::json::array();
   for (const auto& r : history_) hist.push_back(to_json(r));
   extra["trainer"] = {

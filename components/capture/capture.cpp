@@ -16,7 +16,7 @@
 #include "aben/data/dataset.hpp"
 #include "aben/util/log.hpp"
 #include "aben/util/progress.hpp"
-#include "common/node.hpp"
+#include "component/node.hpp"
 
 namespace aben::capture {
 namespace {
@@ -338,10 +338,11 @@ CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
   dds::Topic<msg::FetchQuery> query_topic(part);
   dds::Topic<msg::RunControl> control_topic(part);
   dds::Topic<msg::EncodedFeatures> features_topic(part);
-  dds::Writer<msg::FetchQuery> queries(part, query_topic, component::qos_pipeline_writer(), parts);
-  dds::Writer<msg::RunControl> control(part, control_topic, component::qos_run_control(), parts);
+  dds::Writer<msg::FetchQuery> queries(part, query_topic, dds::writer_qos(dds::topics::kFetchQuery), parts);
+  dds::Writer<msg::RunControl> control(part, control_topic, dds::writer_qos(dds::topics::kRunControl), parts);
   std::optional<dds::Writer<msg::EncodedFeatures>> bad_features;
-  if (!c.faults.empty()) bad_features.emplace(part, features_topic, component::qos_pipeline_writer(), parts);
+  if (!c.faults.empty())
+    bad_features.emplace(part, features_topic, dds::writer_qos(dds::topics::kEncodedFeatures), parts);
 
   CaptureSummary s;
   s.run_id = c.run_id.empty() ? "run-" + std::to_string(component::now_ns() / 1000000000) + "-" +
@@ -354,7 +355,8 @@ CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
 
   if (!c.wait_for.empty()) {
     dds::Topic<msg::ComponentStatus> status_topic(part);
-    dds::Reader<msg::ComponentStatus> status(part, status_topic, dds::qos_transient_local(1), parts);
+    dds::Reader<msg::ComponentStatus> status(part, status_topic,
+                                             dds::reader_qos(dds::topics::kComponentStatus), parts);
     dds::WaitSet ws(part);
     ws.attach(status.data_condition(), 1);
     node.attach_stop(ws, 2);

@@ -21,7 +21,7 @@
 
 #include "aben/msg/fetch_query.hpp"
 #include "aben/util/box.hpp"
-#include "common/options.hpp"
+#include "component/options.hpp"
 
 namespace aben::capture {
 

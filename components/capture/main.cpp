@@ -5,7 +5,7 @@
 
 #include "aben/util/log.hpp"
 #include "capture/capture.hpp"
-#include "common/options.hpp"
+#include "component/options.hpp"
 
 int main(int argc, char** argv) {
   using namespace aben::capture;

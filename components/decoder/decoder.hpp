@@ -10,17 +10,15 @@
 // Two layers: DecoderCore::process_batch() (pure, no DDS) and run_decoder() (the worker loop).
 #include <filesystem>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include "aben/model/aben.hpp"
-#include "aben/model/relation_features.hpp"
+#include "aben/model/model_bundle.hpp"
 #include "aben/msg/encoded_features.hpp"
 #include "aben/msg/instruction.hpp"
-#include "aben/text/sentence_codec.hpp"
-#include "common/options.hpp"
-#include "common/worker.hpp"
+#include "component/options.hpp"
+#include "component/worker.hpp"
 
 namespace aben::decoder {
 
@@ -31,10 +29,9 @@ struct DecoderOptions {
 
 class DecoderCore {
  public:
-  // `model_id` names the model in every Instruction.
-  DecoderCore(model::LoadedModel model, std::string model_id, std::string worker_id,
-              DecoderOptions options = {});
-  // Reads a model file (model::load_model); model id "<file name>@<16 hex digits of its FNV-1a>".
+  // The bundle's id names the model in every Instruction.
+  DecoderCore(model::ModelBundle model, std::string worker_id, DecoderOptions options = {});
+  // Reads a model file (model::load_model_bundle: it refuses a file without its record).
   static std::unique_ptr<DecoderCore> from_file(const std::filesystem::path& path, std::string worker_id,
                                                 DecoderOptions options = {});
 
@@ -46,17 +43,15 @@ class DecoderCore {
   std::vector<component::Processed<msg::Instruction>> process_batch(
       const std::vector<msg::EncodedFeatures>& batch);
 
-  const model::AbenConfig& config() const { return model_.config; }
-  const std::string& model_id() const { return model_id_; }
-  const std::string& backbone_id() const { return backbone_id_; }
-  const text::SentenceCodec& codec() const { return *codec_; }
+  const model::AbenConfig& config() const { return model_.config(); }
+  const std::string& model_id() const { return model_.id; }
+  const std::string& backbone_id() const { return model_.record.backbone_id; }
+  const text::SentenceCodec& codec() const { return *model_.codec; }
 
  private:
-  model::LoadedModel model_;
-  std::string model_id_, worker_id_, backbone_id_;
+  model::ModelBundle model_;
+  std::string worker_id_;
   DecoderOptions options_;
-  std::unique_ptr<text::SentenceCodec> codec_;
-  std::optional<model::RelationStats> relation_stats_;
 };
 
 struct DecoderConfig {

@@ -4,7 +4,7 @@
 #include <iostream>
 
 #include "aben/util/install_paths.hpp"
-#include "common/options.hpp"
+#include "component/options.hpp"
 #include "decoder/decoder.hpp"
 
 int main(int argc, char** argv) {

@@ -71,7 +71,7 @@ component::WorkerSummary run_encoder(const EncoderConfig& c) {
   component::Node node(msg::ComponentKind::kEncoder, c.common, c.handle_signals);
   EncoderCore core(std::move(backbone), node.status().instance_id(), c.limits);
   return component::run_worker<msg::FetchQuery, msg::EncodedFeatures>(
-      node, c.worker, true, [&](const std::vector<msg::FetchQuery>& qs) { return core.process_batch(qs); });
+      node, c.worker, [&](const std::vector<msg::FetchQuery>& qs) { return core.process_batch(qs); });
 }
 
 }  // namespace aben::encoder

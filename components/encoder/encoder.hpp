@@ -18,8 +18,8 @@
 #include "aben/msg/fetch_query.hpp"
 #include "aben/vision/backbone.hpp"
 #include "aben/vision/open_backbone.hpp"
-#include "common/options.hpp"
-#include "common/worker.hpp"
+#include "component/options.hpp"
+#include "component/worker.hpp"
 
 namespace aben::encoder {
 

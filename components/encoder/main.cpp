@@ -5,7 +5,7 @@
 
 #include "aben/util/install_paths.hpp"
 #include "aben/vision/backbone_options.hpp"
-#include "common/options.hpp"
+#include "component/options.hpp"
 #include "encoder/encoder.hpp"
 
 int main(int argc, char** argv) {

@@ -5,7 +5,7 @@
 
 #include "aben/metrics/meteor.hpp"
 #include "aben/metrics/wordnet.hpp"
-#include "common/options.hpp"
+#include "component/options.hpp"
 #include "metrics/metrics_component.hpp"
 
 int main(int argc, char** argv) {

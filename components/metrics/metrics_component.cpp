@@ -10,7 +10,7 @@
 #include "aben/sim/referential.hpp"
 #include "aben/sim/scene_graph.hpp"
 #include "aben/util/log.hpp"
-#include "common/node.hpp"
+#include "component/node.hpp"
 
 namespace aben::metrics_component {
 namespace {
@@ -234,11 +234,12 @@ MetricsSummary run_metrics(const MetricsConfig& c) {
   dds::Topic<msg::Instruction> instruction_topic(part);
   dds::Topic<msg::RunControl> control_topic(part);
   dds::Topic<msg::MetricReport> report_topic(part);
-  dds::Reader<msg::FetchQuery> queries(part, query_topic, component::qos_pipeline_reader(true), parts);
-  dds::Reader<msg::Instruction> instructions(part, instruction_topic, component::qos_pipeline_reader(false),
-                                             parts);
-  dds::Reader<msg::RunControl> control(part, control_topic, component::qos_run_control(), parts);
-  dds::Writer<msg::MetricReport> reports(part, report_topic, dds::qos_transient_local(1), parts);
+  dds::Reader<msg::FetchQuery> queries(part, query_topic, dds::reader_qos(dds::topics::kFetchQuery), parts);
+  dds::Reader<msg::Instruction> instructions(part, instruction_topic,
+                                             dds::reader_qos(dds::topics::kInstruction), parts);
+  dds::Reader<msg::RunControl> control(part, control_topic, dds::reader_qos(dds::topics::kRunControl), parts);
+  dds::Writer<msg::MetricReport> reports(part, report_topic, dds::writer_qos(dds::topics::kMetricReport),
+                                         parts);
 
   enum : dds_attach_t { kQueries = 1, kInstructions, kControl, kStop };
   dds::WaitSet ws(part);

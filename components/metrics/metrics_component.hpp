@@ -22,7 +22,7 @@
 
 #include "aben/metrics/corpus.hpp"
 #include "aben/msg/messages.hpp"
-#include "common/options.hpp"
+#include "component/options.hpp"
 
 namespace aben::metrics_component {
 

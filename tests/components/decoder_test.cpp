@@ -85,8 +85,8 @@ TEST(DecoderCore, RelationFeaturesAreStandardisedWithTheModelsStatistics) {
   auto with_stats = DecoderCore::from_file(testing::tiny_model().model, "d");
   auto m = model::load_model(testing::tiny_model().model);
   ASSERT_TRUE(m.extra.contains("relation_stats"));
-  m.extra.erase("relation_stats");
-  DecoderCore without(std::move(m), "m", "d");
+  m.extra["relation_stats"] = {{"mean", std::vector<float>(15, 0.f)}, {"std", std::vector<float>(15, 1.f)}};
+  DecoderCore without(model::make_model_bundle(std::move(m), "m", "identity statistics"), "d");
   const auto ds = data::load_dataset(testing::tiny_dataset());
   for (auto f : features(2)) {
     const auto a = with_stats->process(f);
@@ -99,6 +99,24 @@ TEST(DecoderCore, RelationFeaturesAreStandardisedWithTheModelsStatistics) {
     EXPECT_EQ(a.log_prob, b.log_prob);
     EXPECT_EQ(a.linguistic_attention, b.linguistic_attention);
   }
+}
+
+TEST(DecoderCore, AModelFileWithoutItsRecordIsRefusedNamingTheKey) {
+  for (const char* key : {"tokenizer", "backbone_id", "relation_stats"}) {
+    auto m = model::load_model(testing::tiny_model().model);
+    m.extra.erase(key);
+    try {
+      model::make_model_bundle(std::move(m), "m", "model file x.ckpt");
+      FAIL() << "a model without extra[\"" << key << "\"] was accepted";
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("x.ckpt"), std::string::npos) << what;
+      EXPECT_NE(what.find(key), std::string::npos) << what;
+    }
+  }
+  auto m = model::load_model(testing::tiny_model().model);
+  m.extra["relation_stats"]["std"][3] = 0.0;
+  EXPECT_THROW(model::make_model_bundle(std::move(m), "m", "x"), std::invalid_argument);
 }
 
 }  // namespace

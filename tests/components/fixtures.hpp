@@ -11,6 +11,7 @@
 #include "aben/data/dataset.hpp"
 #include "aben/data/simulated_dataset.hpp"
 #include "aben/model/aben.hpp"
+#include "aben/model/model_bundle.hpp"
 #include "aben/nn/params.hpp"
 #include "aben/text/vocab.hpp"
 #include "aben/text/wordpiece_trainer.hpp"
@@ -83,11 +84,8 @@ inline std::filesystem::path make_tiny_model(const std::filesystem::path& path,
   cfg.eos_id = sp.eos();
   nn::ParamStore<float> store(seed);
   model::Aben<float> net(cfg, store);
-  const auto& st = ds.relation_stats();
-  nlohmann::json extra{{"backbone_id", bb->id()},
-                       {"tokenizer", "wordpiece"},
-                       {"relation_stats", {{"mean", st.mean}, {"std", st.std}}}};
-  model::save_model(path, cfg, vocab.tokens(), store, extra);
+  const model::ModelRecord record{"wordpiece", bb->id(), ds.relation_stats()};
+  model::save_model(path, cfg, vocab.tokens(), store, record.to_json());
   return path;
 }
 

@@ -1,4 +1,4 @@
-#include "common/work_share.hpp"
+#include "component/work_share.hpp"
 
 #include <gtest/gtest.h>
 

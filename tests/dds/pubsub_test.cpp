@@ -131,7 +131,7 @@ TEST(PubSub, OtherPartitionReceivesNothing) {
 
 TEST(PubSub, TransientLocalReachesLateJoiner) {
   Participant p;
-  Topic<msg::ComponentStatus> topic(p, topics::kComponentStatus, qos_transient_local());
+  Topic<msg::ComponentStatus> topic(p, topics::kComponentStatus.name, qos_transient_local());
   const std::vector<std::string> part{own_partition("late")};
   Writer<msg::ComponentStatus> writer(p, topic, qos_transient_local(), part);
   auto s = test::make_status();

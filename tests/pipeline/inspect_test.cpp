@@ -53,7 +53,7 @@ TEST_F(PipelineTest, InspectListShowsEveryAbenTopicWithItsType) {
 }
 
 // Once lost a run marker about 1 run in 4, while aben/run_control was volatile (see
-// component::qos_run_control).
+// dds::QosProfile::kRunMarkers).
 TEST_F(PipelineTest, InspectEchoRecordAndPlayCarryARunToAnotherPartition) {
   // Record the queries and run markers of a run that has no pipeline behind it ...
   const auto file = (dir_ / "run.jsonl").string();

@@ -132,9 +132,11 @@ PublisherSummary run_publisher(const PublisherConfig& c) {
   const auto parts = partitions_of(c.partition);
   dds::Topic<msg::FetchQuery> query_topic(participant);
   dds::Topic<msg::RunControl> control_topic(participant);
-  dds::Writer<msg::FetchQuery> queries(participant, query_topic, dds::qos_reliable_keep_all(), parts);
-  dds::Writer<msg::RunControl> control(participant, control_topic,
-                                       dds::qos_reliable_keep_all_transient_local(), parts);
+  dds::Writer<msg::FetchQuery> queries(
+      participant, query_topic, dds::writer_qos(dds::topics::kFetchQuery, dds::kDefaultMaxBlockingTime),
+      parts);
+  dds::Writer<msg::RunControl> control(participant, control_topic, dds::writer_qos(dds::topics::kRunControl),
+                                       parts);
   PublisherSummary s;
   auto stop = [&] { return shutdown && shutdown->requested(); };
 
@@ -208,11 +210,12 @@ SubscriberSummary run_subscriber(const SubscriberConfig& c) {
   const auto parts = partitions_of(c.partition);
   dds::Topic<msg::FetchQuery> query_topic(participant);
   dds::Topic<msg::RunControl> control_topic(participant);
-  const dds::Qos query_qos = dds::qos_reliable_keep_all(
-      dds::kDefaultMaxBlockingTime, c.max_samples > 0 ? c.max_samples : DDS_LENGTH_UNLIMITED);
+  // The demo measures the bound itself: unbounded by default, --max-samples N to set one.
+  dds::Qos query_qos = dds::reader_qos(dds::topics::kFetchQuery, dds::ReaderRole::kObserver);
+  if (c.max_samples > 0) query_qos.resource_limits({c.max_samples});
   dds::Reader<msg::FetchQuery> queries(participant, query_topic, query_qos, parts);
-  dds::Reader<msg::RunControl> control(participant, control_topic,
-                                       dds::qos_reliable_keep_all_transient_local(), parts);
+  dds::Reader<msg::RunControl> control(participant, control_topic, dds::reader_qos(dds::topics::kRunControl),
+                                       parts);
   enum : dds_attach_t { kQueries = 1, kControl = 2, kShutdown = 3 };
   dds::WaitSet ws(participant);
   ws.attach(queries.data_condition(), kQueries);

@@ -14,9 +14,9 @@
 
 #include "aben/dds/dds.hpp"
 #include "aben/util/log.hpp"
-#include "common/msg_json.hpp"
-#include "common/node.hpp"
-#include "common/status.hpp"
+#include "component/msg_json.hpp"
+#include "component/node.hpp"
+#include "component/status.hpp"
 
 namespace aben::inspect {
 namespace {
@@ -99,31 +99,27 @@ void read_all(dds_entity_t reader, F&& f) {
 template <typename F>
 auto with_type(const std::string& topic, F&& f) {
   namespace t = dds::topics;
-  if (topic == t::kFetchQuery) return f(std::type_identity<msg::FetchQuery>{});
-  if (topic == t::kEncodedFeatures) return f(std::type_identity<msg::EncodedFeatures>{});
-  if (topic == t::kInstruction) return f(std::type_identity<msg::Instruction>{});
-  if (topic == t::kMetricReport) return f(std::type_identity<msg::MetricReport>{});
-  if (topic == t::kComponentStatus) return f(std::type_identity<msg::ComponentStatus>{});
-  if (topic == t::kRunControl) return f(std::type_identity<msg::RunControl>{});
+  if (topic == t::kFetchQuery.name) return f(std::type_identity<msg::FetchQuery>{});
+  if (topic == t::kEncodedFeatures.name) return f(std::type_identity<msg::EncodedFeatures>{});
+  if (topic == t::kInstruction.name) return f(std::type_identity<msg::Instruction>{});
+  if (topic == t::kMetricReport.name) return f(std::type_identity<msg::MetricReport>{});
+  if (topic == t::kComponentStatus.name) return f(std::type_identity<msg::ComponentStatus>{});
+  if (topic == t::kRunControl.name) return f(std::type_identity<msg::RunControl>{});
   require_aben_topic(topic);  // throws
   return f(std::type_identity<msg::RunControl>{});
 }
 
 template <typename T>
-constexpr bool kLatched = std::is_same_v<T, msg::MetricReport> || std::is_same_v<T, msg::ComponentStatus>;
-template <typename T>
 constexpr bool kPerRequest = std::is_same_v<T, msg::FetchQuery> || std::is_same_v<T, msg::EncodedFeatures> ||
                              std::is_same_v<T, msg::Instruction>;
 
-// QoS of a tool's readers and of play's writers: the latched topics transient-local (late
-// joiners see the last sample per instance), run markers as the pipeline has them; the rest
-// reliable keep-all (record, play: nothing lost) or keep-last (echo / hz: never throttles
-// the pipeline).
+// QoS of a tool's readers, from the topic table: record reads every sample as an observer
+// (nothing lost, never throttling the pipeline's writers); echo and hz as a monitor (the newest
+// samples of lossless topics). play writes as the topic's writers do.
 template <typename T>
-dds::Qos topic_qos(bool lossless) {
-  if constexpr (kLatched<T>) return dds::qos_transient_local(1);
-  if constexpr (std::is_same_v<T, msg::RunControl>) return component::qos_run_control();
-  return lossless ? dds::qos_reliable_keep_all() : dds::qos_reliable_keep_last(64);
+dds::Qos reader_qos_of(bool lossless) {
+  return dds::reader_qos(dds::MessageTraits<T>::kTopic,
+                         lossless ? dds::ReaderRole::kObserver : dds::ReaderRole::kMonitor);
 }
 
 template <typename T>
@@ -150,7 +146,7 @@ template <typename T>
 struct TypedReader : AnyReader {
   TypedReader(dds::Participant& p, const std::string& name, const std::vector<std::string>& parts,
               bool lossless)
-      : topic_(p, name), reader_(p, topic_, topic_qos<T>(lossless), parts) {}
+      : topic_(p, name), reader_(p, topic_, reader_qos_of<T>(lossless), parts) {}
   dds_entity_t condition() const override { return reader_.data_condition(); }
   const std::string& topic() const override { return topic_.name(); }
   std::vector<json> take_json(JsonDetail detail, std::size_t* rejected) override {
@@ -186,7 +182,7 @@ struct AnyWriter {
 template <typename T>
 struct TypedWriter : AnyWriter {
   TypedWriter(dds::Participant& p, const std::string& name, const std::vector<std::string>& parts)
-      : topic_(p, name), writer_(p, topic_, topic_qos<T>(/*lossless=*/true), parts) {}
+      : topic_(p, name), writer_(p, topic_, dds::writer_qos(dds::MessageTraits<T>::kTopic), parts) {}
   void write(const json& sample) override {
     const T m = component::from_json<T>(sample);
     for (;;) {
@@ -230,10 +226,11 @@ json TopicInfo::to_json() const {
 }
 
 const std::vector<std::string>& aben_topics() {
-  namespace t = dds::topics;
-  static const std::vector<std::string> v{std::string(t::kFetchQuery),      std::string(t::kEncodedFeatures),
-                                          std::string(t::kInstruction),     std::string(t::kMetricReport),
-                                          std::string(t::kComponentStatus), std::string(t::kRunControl)};
+  static const std::vector<std::string> v = [] {
+    std::vector<std::string> names;
+    for (const auto& row : dds::topics::kAll) names.emplace_back(row.name);
+    return names;
+  }();
   return v;
 }
 
@@ -349,7 +346,7 @@ HzStats hz(const InspectOptions& o, const std::string& topic, const HzOptions& h
   with_type(topic, [&](auto tag) {
     using T = typename decltype(tag)::type;
     dds::Topic<T> t(part, topic);
-    dds::Reader<T> reader(part, t, topic_qos<T>(false), parts_of(o.partition));
+    dds::Reader<T> reader(part, t, reader_qos_of<T>(false), parts_of(o.partition));
     dds::WaitSet ws(part);
     ws.attach(reader.data_condition(), 1);
     ws.attach(stop.condition(), 2);

@@ -1,4 +1,4 @@
-#include "common/node.hpp"
+#include "component/node.hpp"
 
 #include <unistd.h>
 
@@ -15,7 +15,8 @@ Node::Node(msg::ComponentKind kind, const CommonOptions& options, bool handle_si
                   : options.instance_id,
               host_name(), static_cast<std::int32_t>(::getpid())),
       status_topic_(participant_),
-      status_writer_(participant_, status_topic_, dds::qos_transient_local(1), partitions_) {
+      status_writer_(participant_, status_topic_, dds::writer_qos(dds::topics::kComponentStatus),
+                     partitions_) {
   if (handle_signals) shutdown_.emplace(participant_);
 }
 
@@ -53,17 +54,6 @@ std::chrono::nanoseconds Node::heartbeat(bool force) {
 void Node::set_state(msg::ComponentState s) {
   status_.set_state(s);
   heartbeat(true);
-}
-
-dds::Qos qos_pipeline_writer(std::chrono::nanoseconds max_blocking) {
-  return dds::qos_reliable_keep_all(max_blocking);
-}
-
-dds::Qos qos_run_control() { return dds::qos_reliable_keep_all_transient_local(); }
-
-dds::Qos qos_pipeline_reader(bool large_samples) {
-  return dds::qos_reliable_keep_all(dds::kDefaultMaxBlockingTime,
-                                    large_samples ? dds::kLargeSampleReaderLimit : DDS_LENGTH_UNLIMITED);
 }
 
 }  // namespace aben::component

@@ -10,8 +10,8 @@
 
 #include "aben/dds/dds.hpp"
 #include "aben/util/log.hpp"
-#include "common/options.hpp"
-#include "common/status.hpp"
+#include "component/options.hpp"
+#include "component/status.hpp"
 
 namespace aben::component {
 
@@ -73,16 +73,5 @@ class Node {
   dds::Writer<msg::ComponentStatus> status_writer_;
   Clock::time_point next_heartbeat_{};
 };
-
-// Readers and writers of the pipeline topics with the documented QoS (docs/architecture.md,
-// "Topics"): reliable keep-all; readers of images / feature maps bounded to
-// dds::kLargeSampleReaderLimit samples, so a slow reader throttles its writers.
-dds::Qos qos_pipeline_writer(std::chrono::nanoseconds max_blocking = std::chrono::seconds(2));
-dds::Qos qos_pipeline_reader(bool large_samples);
-// aben/run_control, writers and readers: reliable keep-all and transient-local. A writer's
-// "matched" status can come before the remote reader has matched the writer in turn; a
-// volatile reader then skips what was written in that gap (a lost RUN_START). Transient-local
-// readers get those markers from the writer's history, as do readers that start late.
-dds::Qos qos_run_control();
 
 }  // namespace aben::component

@@ -1,4 +1,4 @@
-// StatusTracker and the JSON views of the messages (components/common).
+// StatusTracker and the JSON views of the messages (components/component).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -6,20 +6,20 @@
 #include <cmath>
 
 #include "aben/dds/dds.hpp"
-#include "common/msg_json.hpp"
-#include "common/node.hpp"
-#include "common/status.hpp"
+#include "component/msg_json.hpp"
+#include "component/node.hpp"
+#include "component/status.hpp"
 
 namespace aben::component {
 namespace {
 
 // Both markers of a run reach a reader that joins after they were written (the capture's
-// writer can see a reader before that reader sees the writer; see qos_run_control).
+// writer can see a reader before that reader sees the writer; see dds::QosProfile::kRunMarkers).
 TEST(RunControlQos, ALateReaderGetsBothMarkersOfARun) {
   dds::Participant p;
   dds::Topic<msg::RunControl> topic(p);
   const std::vector<std::string> part{"run-control-qos-" + std::to_string(::getpid())};
-  dds::Writer<msg::RunControl> writer(p, topic, qos_run_control(), part);
+  dds::Writer<msg::RunControl> writer(p, topic, dds::writer_qos(dds::topics::kRunControl), part);
   msg::RunControl rc;
   rc.run_id = "late";
   rc.kind = msg::RunControlKind::kStart;
@@ -27,7 +27,7 @@ TEST(RunControlQos, ALateReaderGetsBothMarkersOfARun) {
   writer.write(rc);
   rc.kind = msg::RunControlKind::kEnd;
   writer.write(rc);  // the same instance (key run_id) as RUN_START
-  dds::Reader<msg::RunControl> late(p, topic, qos_run_control(), part);
+  dds::Reader<msg::RunControl> late(p, topic, dds::reader_qos(dds::topics::kRunControl), part);
   dds::WaitSet ws(p);
   ws.attach(late.data_condition(), 1);
   std::vector<msg::RunControl> got;

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "common/node.hpp"
-#include "common/work_share.hpp"
+#include "component/node.hpp"
+#include "component/work_share.hpp"
 
 namespace aben::component {
 
@@ -41,19 +41,23 @@ inline bool alive_state(msg::ComponentState s) {
 }
 
 // `process(const std::vector<In>&) -> std::vector<Processed<Out>>` (same length). Runs until
-// a stop is requested. `large_input`: bound the input reader to kLargeSampleReaderLimit.
+// a stop is requested. QoS from the topic table (dds/topics.hpp): the inputs as their consumer,
+// the peers' outputs as an observer (seen, never throttled).
 template <typename In, typename Out, typename Process>
-WorkerSummary run_worker(Node& node, const WorkerOptions& options, bool large_input, Process&& process) {
+WorkerSummary run_worker(Node& node, const WorkerOptions& options, Process&& process) {
   using Clock = std::chrono::steady_clock;
   auto& part = node.participant();
   const auto& parts = node.partitions();
   dds::Topic<In> in_topic(part);
   dds::Topic<Out> out_topic(part);
   dds::Topic<msg::ComponentStatus> status_topic(part);
-  dds::Reader<In> inputs(part, in_topic, qos_pipeline_reader(large_input), parts);
-  dds::Reader<Out> outputs_seen(part, out_topic, qos_pipeline_reader(false), parts);
-  dds::Reader<msg::ComponentStatus> peers(part, status_topic, dds::qos_transient_local(1), parts);
-  dds::Writer<Out> writer(part, out_topic, qos_pipeline_writer(), parts);
+  const dds::TopicInfo& in_row = dds::MessageTraits<In>::kTopic;
+  const dds::TopicInfo& out_row = dds::MessageTraits<Out>::kTopic;
+  dds::Reader<In> inputs(part, in_topic, dds::reader_qos(in_row), parts);
+  dds::Reader<Out> outputs_seen(part, out_topic, dds::reader_qos(out_row, dds::ReaderRole::kObserver), parts);
+  dds::Reader<msg::ComponentStatus> peers(part, status_topic, dds::reader_qos(dds::topics::kComponentStatus),
+                                          parts);
+  dds::Writer<Out> writer(part, out_topic, dds::writer_qos(out_row), parts);
 
   enum : dds_attach_t { kInputs = 1, kSeen, kPeers, kStop };
   dds::WaitSet ws(part);

@@ -1,4 +1,4 @@
-#include "common/status.hpp"
+#include "component/status.hpp"
 
 #include <chrono>
 #include <cmath>

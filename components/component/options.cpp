@@ -1,4 +1,4 @@
-#include "common/options.hpp"
+#include "component/options.hpp"
 
 #include <unistd.h>
 

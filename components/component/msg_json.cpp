@@ -1,4 +1,4 @@
-#include "common/msg_json.hpp"
+#include "component/msg_json.hpp"
 
 #include <cmath>
 #include <cstring>

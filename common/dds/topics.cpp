@@ -1,0 +1,43 @@
+#include "aben/dds/topics.hpp"
+
+namespace aben::dds {
+
+namespace {
+constexpr std::int32_t kMonitorDepth = 64;
+}
+
+Qos writer_qos(const TopicInfo& topic, std::chrono::nanoseconds max_blocking) {
+  switch (topic.profile) {
+    case QosProfile::kLossless:
+      return qos_reliable_keep_all(max_blocking);
+    case QosProfile::kLatched:
+      return qos_transient_local(1);
+    case QosProfile::kRunMarkers:
+      return qos_reliable_keep_all_transient_local();
+  }
+  return qos_reliable_keep_all(max_blocking);
+}
+
+Qos reader_qos(const TopicInfo& topic, ReaderRole role) {
+  switch (topic.profile) {
+    case QosProfile::kLossless:
+      if (role == ReaderRole::kMonitor) return qos_reliable_keep_last(kMonitorDepth);
+      return qos_reliable_keep_all(kDefaultMaxBlockingTime,
+                                   role == ReaderRole::kConsumer && topic.large_samples
+                                       ? kLargeSampleReaderLimit
+                                       : DDS_LENGTH_UNLIMITED);
+    case QosProfile::kLatched:
+      return qos_transient_local(1);
+    case QosProfile::kRunMarkers:
+      return qos_reliable_keep_all_transient_local();
+  }
+  return qos_reliable_keep_all();
+}
+
+const TopicInfo* find_topic(std::string_view name) {
+  for (const auto& t : topics::kAll)
+    if (t.name == name) return &t;
+  return nullptr;
+}
+
+}  // namespace aben::dds

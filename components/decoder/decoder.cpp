@@ -1,11 +1,8 @@
 #include "decoder/decoder.hpp"
 
 #include <chrono>
-#include <fstream>
-#include <iterator>
 
 #include "aben/text/special_tokens.hpp"
-#include "aben/util/hash.hpp"
 #include "aben/util/log.hpp"
 
 namespace aben::decoder {

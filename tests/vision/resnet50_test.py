@@ -80,7 +80,7 @@ def export(args):
 
 
 def read_feature_cache(path):
-    """The arrays of an aben feature cache (common/vision/feature_cache.cpp's format)."""
+    """The arrays of an aben feature cache (common/features/feature_cache.cpp's format)."""
     import numpy as np
 
     raw = pathlib.Path(path).read_bytes()

@@ -62,6 +62,18 @@ class Reader {
     return out;
   }
 
+  // Takes until nothing is waiting: on_rejected(reason) for each malformed sample, then
+  // on_sample(T&&) for each valid one, batch by batch.
+  template <typename OnSample, typename OnRejected>
+  void take_all(OnSample&& on_sample, OnRejected&& on_rejected) {
+    for (;;) {
+      Taken<T> got = take();
+      if (got.samples.empty() && got.rejected.empty()) return;
+      for (const auto& reason : got.rejected) on_rejected(reason);
+      for (auto& value : got.samples) on_sample(std::move(value));
+    }
+  }
+
   // A read condition that is triggered while samples are waiting: attach it to a WaitSet.
   dds_entity_t data_condition() const { return condition_.handle(); }
 

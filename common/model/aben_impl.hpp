@@ -59,6 +59,19 @@ struct StepOutput {
   nn::Mat<T> lin_att;                    // (1, N*B)
 };
 
+// What a training pass keeps of its forward sequence for back-propagation through time.
+template <typename T>
+struct SequenceTrace {
+  std::vector<std::vector<int>> targets;  // per step (B): what the step predicts, [PAD] past the end
+  nn::Mat<T> xe;                          // (H, B) x_e
+  nn::Mat<T> vf, a0, weff, wst;           // see step(); wst = lab_wst()
+  std::vector<nn::Mat<T>> hist, q;        // top outputs h_0 = x_e, h_1..; q[j] = wst hist[j]
+  bool drop_features = false;
+  typename nn::Dropout<T>::Cache feature_drop_cache;
+  typename nn::Linear<T>::Cache enc_cache;
+  typename nn::Conv2d<T>::Cache a0_cache;
+};
+
 template <typename T>
 struct Aben<T>::Impl {
   using Mat = nn::Mat<T>;
@@ -102,6 +115,16 @@ struct Aben<T>::Impl {
                           const Mat& weff, Mat& dvf, Mat& da0, Mat& dh_prev);
 
   Losses run(const AbenBatch<T>& batch, const TrainStepOptions& options, nn::Rng& rng, bool backward);
+  // The steps of run(): the forward pass over the sequence (filling `trace`, and the step caches
+  // when `backward`), and back-propagation through time from what it kept.
+  void check_train_options(const TrainStepOptions& options) const;
+  void encode_sequence_inputs(const AbenBatch<T>& batch, bool training, nn::Rng& rng, bool backward,
+                              SequenceTrace<T>& trace);
+  Losses run_sequence(const AbenBatch<T>& batch, const TrainStepOptions& options, nn::Rng& rng, bool backward,
+                      SequenceTrace<T>& trace);
+  void backward_sequence(const SequenceTrace<T>& trace);
+  void shared_products_backward(const SequenceTrace<T>& trace, const std::vector<Mat>& dq);
+  void set_input_grads(const SequenceTrace<T>& trace, Mat dxf, const Mat& dvf);
   std::vector<Generation> generate(const AbenBatch<T>& batch, const DecodeOptions& options);
 
   void check_batch(const AbenBatch<T>& batch, bool need_tokens) const;

@@ -13,6 +13,8 @@
 namespace aben::model {
 namespace {
 
+std::size_t at(nn::Index i) { return static_cast<std::size_t>(i); }
+
 // Columns of a decoding state, one per live hypothesis.
 template <typename T>
 struct Columns {
@@ -42,11 +44,14 @@ double normalised(const Hyp& h, double alpha) {
   return alpha == 0.0 ? h.log_prob : h.log_prob / std::pow(std::max(1.0, len), alpha);
 }
 
-}  // namespace
+// A successor: extend the hypothesis of column `col` by `token`, reaching `score`.
+struct Choice {
+  nn::Index col;
+  int token;
+  double score;
+};
 
-template <typename T>
-std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const DecodeOptions& options) {
-  check_batch(batch, false);
+void check_options(const DecodeOptions& options) {
   nn::require(options.beam_width >= 1, "Aben::generate",
               "beam_width must be at least 1, got " + std::to_string(options.beam_width));
   nn::require(options.max_length >= 0, "Aben::generate",
@@ -57,38 +62,239 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
               "sampling draws one sequence per sample: beam_width must be 1");
   nn::require(!options.sample || (std::isfinite(options.temperature) && options.temperature > 0.0),
               "Aben::generate", "the sampling temperature must be positive and finite");
+}
+
+// Every sample starts with one column: h_0 = x_e in every layer and window slot, c_0 = 0.
+template <typename T>
+Columns<T> initial_columns(const nn::Mat<T>& xe, nn::Index layers, nn::Index context) {
+  Columns<T> cols;
+  cols.h_prev = xe;
+  for (nn::Index l = 0; l < layers; ++l) {
+    cols.state.h.push_back(xe);
+    cols.state.c.push_back(nn::Mat<T>::Zero(xe.rows(), xe.cols()));
+  }
+  cols.window.assign(at(context), xe);
+  for (nn::Index i = 0; i < xe.cols(); ++i) cols.sample.push_back(i);
+  return cols;
+}
+
+// The N window slots of every column side by side, column j's at j*N .. j*N+N-1.
+template <typename T>
+void fill_context(const Columns<T>& cols, nn::Index context, nn::Mat<T>& out) {
+  const nn::Index cols_n = static_cast<nn::Index>(cols.sample.size());
+  out.resize(cols.h_prev.rows(), context * cols_n);
+  for (nn::Index t = 0; t < context; ++t)
+    for (nn::Index j = 0; j < cols_n; ++j) out.col(j * context + t) = cols.window[at(t)].col(j);
+}
+
+// One token per column, drawn from softmax(logp / temperature).
+template <typename T>
+std::vector<Choice> sampled_choices(const nn::Mat<T>& logp, const std::vector<Hyp>& live, double temperature,
+                                    nn::Rng& draws) {
+  std::vector<Choice> chosen;
+  const nn::Index v = logp.rows();
+  for (nn::Index j = 0; j < logp.cols(); ++j) {
+    const auto p = ((logp.col(j).array() - logp.col(j).maxCoeff()) / static_cast<T>(temperature)).exp();
+    double u = draws.uniform() * static_cast<double>(p.sum());
+    nn::Index tok = 0;
+    for (; tok + 1 < v; ++tok) {
+      u -= static_cast<double>(p(tok));
+      if (u < 0) break;
+    }
+    while (!std::isfinite(static_cast<double>(logp(tok, j)))) --tok;  // rounding ran past the end
+    chosen.push_back({j, static_cast<int>(tok), live[at(j)].log_prob + logp(tok, j)});
+  }
+  return chosen;
+}
+
+template <typename T>
+std::vector<Choice> greedy_choices(const nn::Mat<T>& logp, const std::vector<Hyp>& live) {
+  std::vector<Choice> chosen;
+  for (nn::Index j = 0; j < logp.cols(); ++j) {
+    nn::Index best = 0;
+    logp.col(j).maxCoeff(&best);
+    chosen.push_back({j, static_cast<int>(best), live[at(j)].log_prob + logp(best, j)});
+  }
+  return chosen;
+}
+
+// The `beam` best extensions of the columns j0 .. j1-1 (one sample's hypotheses); ties go to
+// the lower token id, then to the earlier column.
+template <typename T>
+std::vector<Choice> best_extensions(const nn::Mat<T>& logp, const std::vector<Hyp>& live, nn::Index j0,
+                                    nn::Index j1, nn::Index beam) {
+  const nn::Index v = logp.rows();
+  std::vector<Choice> cand;
+  for (nn::Index j = j0; j < j1; ++j) {
+    std::vector<int> order(at(v));
+    for (nn::Index t = 0; t < v; ++t) order[at(t)] = static_cast<int>(t);
+    const nn::Index k = std::min<nn::Index>(beam, v);
+    std::partial_sort(order.begin(), order.begin() + k, order.end(), [&](int a, int c) {
+      return logp(a, j) > logp(c, j) || (logp(a, j) == logp(c, j) && a < c);
+    });
+    for (nn::Index t = 0; t < k; ++t) {
+      const int tok = order[at(t)];
+      if (!std::isfinite(static_cast<double>(logp(tok, j)))) continue;
+      cand.push_back({j, tok, live[at(j)].log_prob + logp(tok, j)});
+    }
+  }
+  std::stable_sort(cand.begin(), cand.end(),
+                   [](const Choice& a, const Choice& c) { return a.score > c.score; });
+  if (static_cast<nn::Index>(cand.size()) > beam) cand.resize(at(beam));
+  return cand;
+}
+
+template <typename T>
+std::vector<Choice> beam_choices(const nn::Mat<T>& logp, const std::vector<Hyp>& live,
+                                 const std::vector<nn::Index>& sample_of, nn::Index beam) {
+  // A sample's live columns are contiguous: columns are built sample by sample.
+  std::vector<Choice> chosen;
+  const nn::Index cols_n = logp.cols();
+  for (nn::Index j0 = 0, j1 = 0; j0 < cols_n; j0 = j1) {
+    while (j1 < cols_n && sample_of[at(j1)] == sample_of[at(j0)]) ++j1;
+    const std::vector<Choice> cand = best_extensions(logp, live, j0, j1, beam);
+    chosen.insert(chosen.end(), cand.begin(), cand.end());
+  }
+  return chosen;
+}
+
+// What the steps need to know of the model and the options.
+struct Shape {
+  nn::Index context;  // N
+  nn::Index pixels;   // P
+  nn::Index map_h, map_w;
+  nn::Index beam;
+  int eos_id;
+};
+
+// The hypotheses that go on to the next step, and the column each one extends.
+struct Survivors {
+  std::vector<Hyp> live;
+  std::vector<nn::Index> from;
+  std::vector<int> ids;
+};
+
+// Applies the choices of step s: records the attention, finishes on EOS, cuts at max_len and
+// drops the live hypotheses of samples that have `beam` finished ones.
+template <typename T>
+Survivors apply_choices(const std::vector<Choice>& chosen, const std::vector<Hyp>& live,
+                        const std::vector<nn::Index>& sample_of, const StepOutput<T>& out, const Shape& shape,
+                        bool last_step, std::vector<std::vector<Hyp>>& finished) {
+  const nn::Index n = shape.context, pixels = shape.pixels, beam = shape.beam;
+  Survivors next;
+  std::vector<char> was_cut(live.size(), 0);
+  for (const Choice& c : chosen) {
+    const Hyp& parent = live[at(c.col)];
+    auto& fin = finished[at(sample_of[at(c.col)])];
+    if (static_cast<nn::Index>(fin.size()) >= beam) continue;  // sample already complete
+    const bool eos = c.token == shape.eos_id;
+    if (last_step && !eos) {
+      // Cut: max_len ids emitted and no EOS. The parent holds them all (once per parent).
+      if (was_cut[at(c.col)]) continue;
+      was_cut[at(c.col)] = 1;
+      Hyp cut = parent;
+      cut.ended = false;
+      fin.push_back(std::move(cut));
+      continue;
+    }
+    Hyp h = parent;
+    h.log_prob = c.score;
+    std::vector<float> lin(at(n)), vis(at(pixels));
+    for (nn::Index t = 0; t < n; ++t) lin[at(t)] = static_cast<float>(out.lin_att(0, c.col * n + t));
+    for (nn::Index p = 0; p < pixels; ++p)
+      vis[at(p)] = static_cast<float>(out.vis_att(0, c.col * pixels + p));
+    h.lin.push_back(std::move(lin));
+    h.vis.push_back(std::move(vis));
+    if (eos) {
+      h.ended = true;
+      fin.push_back(std::move(h));
+    } else {
+      h.ids.push_back(c.token);
+      next.live.push_back(std::move(h));
+      next.from.push_back(c.col);
+      next.ids.push_back(c.token);
+    }
+  }
+  // Drop the live hypotheses of samples that became complete after they were extended.
+  Survivors kept;
+  for (std::size_t i = 0; i < next.live.size(); ++i) {
+    if (static_cast<nn::Index>(finished[at(sample_of[at(next.from[i])])].size()) >= beam) continue;
+    kept.live.push_back(std::move(next.live[i]));
+    kept.from.push_back(next.from[i]);
+    kept.ids.push_back(next.ids[i]);
+  }
+  return kept;
+}
+
+// The surviving columns after a step: the new h_k becomes h_prev and the window shifts by one.
+template <typename T>
+Columns<T> advance_columns(const Columns<T>& cols, const nn::Mat<T>& h_top, const nn::LstmState<T>& next,
+                           const std::vector<nn::Index>& from) {
+  Columns<T> nc;
+  nc.h_prev = gather<T>(h_top, from);
+  for (std::size_t l = 0; l < next.h.size(); ++l) {
+    nc.state.h.push_back(gather<T>(next.h[l], from));
+    nc.state.c.push_back(gather<T>(next.c[l], from));
+  }
+  const std::size_t n = cols.window.size();
+  nc.window.resize(n);
+  for (std::size_t t = 0; t + 1 < n; ++t) nc.window[t] = gather<T>(cols.window[t + 1], from);
+  nc.window[n - 1] = nc.h_prev;
+  for (nn::Index j : from) nc.sample.push_back(cols.sample[at(j)]);
+  return nc;
+}
+
+// Prefers hypotheses that ended with EOS; among them the best normalised score.
+Generation best_generation(const std::vector<Hyp>& fin, double length_alpha, const Shape& shape) {
+  const Hyp* best = nullptr;
+  for (const Hyp& h : fin) {
+    if (!best || (h.ended && !best->ended) ||
+        (h.ended == best->ended && normalised(h, length_alpha) > normalised(*best, length_alpha)))
+      best = &h;
+  }
+  Generation g;
+  g.ids = best->ids;
+  g.ended = best->ended;
+  g.log_prob = best->log_prob;
+  g.map_h = shape.map_h;
+  g.map_w = shape.map_w;
+  const nn::Index steps = static_cast<nn::Index>(best->lin.size());
+  const nn::Index n = shape.context, pixels = shape.pixels;
+  g.linguistic_attention.resize(n, steps);
+  g.visual_attention.resize(pixels, steps);
+  for (nn::Index k = 0; k < steps; ++k) {
+    for (nn::Index t = 0; t < n; ++t) g.linguistic_attention(t, k) = best->lin[at(k)][at(t)];
+    for (nn::Index p = 0; p < pixels; ++p) g.visual_attention(p, k) = best->vis[at(k)][at(p)];
+  }
+  return g;
+}
+
+}  // namespace
+
+template <typename T>
+std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const DecodeOptions& options) {
+  check_batch(batch, false);
+  check_options(options);
   nn::Rng draws(options.seed);
   const nn::Index b = batch.size();
   if (b == 0) return {};
   const nn::Index max_len = options.max_length > 0 ? options.max_length : config.max_length;
-  const nn::Index n = config.context, hid = config.hidden, beam = options.beam_width;
-  const nn::Index v = config.vocab_size;
+  const nn::Index n = config.context, beam = options.beam_width;
+  const Shape shape{n, pixels, config.vab_map_h(), config.vab_map_w(), beam, config.eos_id};
 
   const Mat xe = nn::tanh_forward<T>(enc.forward(encode_input(batch)));
   const Mat vf_all = pooled_scene(batch.scene);
   const Mat a0_all = vab_conv[0]->forward(vf_all, nn::Spatial{config.vab_map_h(), config.vab_map_w()});
   const Mat weff = vab_weff();
 
-  Columns<T> cols;
-  cols.h_prev = xe;
-  for (nn::Index l = 0; l < config.lstm_layers; ++l) {
-    cols.state.h.push_back(xe);
-    cols.state.c.push_back(Mat::Zero(hid, b));
-  }
-  cols.window.assign(static_cast<std::size_t>(n), xe);
-  for (nn::Index i = 0; i < b; ++i) cols.sample.push_back(i);
-  std::vector<Hyp> live(static_cast<std::size_t>(b));
-  std::vector<std::vector<Hyp>> finished(static_cast<std::size_t>(b));
-
+  Columns<T> cols = initial_columns<T>(xe, config.lstm_layers, n);
+  std::vector<Hyp> live(at(b));
+  std::vector<std::vector<Hyp>> finished(at(b));
+  std::vector<int> ids(at(b), config.bos_id);
   StepOutput<T> out;
   Mat context;
-  std::vector<int> ids(static_cast<std::size_t>(b), config.bos_id);
   for (nn::Index s = 0; s <= max_len && !live.empty(); ++s) {
-    const nn::Index cols_n = static_cast<nn::Index>(live.size());
-    context.resize(hid, n * cols_n);
-    for (nn::Index t = 0; t < n; ++t)
-      for (nn::Index j = 0; j < cols_n; ++j)
-        context.col(j * n + t) = cols.window[static_cast<std::size_t>(t)].col(j);
+    fill_context(cols, n, context);
     const Mat vf = gather<T>(vf_all, cols.sample, pixels);
     const Mat a0 = gather<T>(a0_all, cols.sample, pixels);
     nn::LstmState<T> next;
@@ -99,162 +305,22 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
     logp.row(config.pad_id).setConstant(-std::numeric_limits<T>::infinity());
     logp.row(config.bos_id).setConstant(-std::numeric_limits<T>::infinity());
 
-    // Choose successors: (column, token) pairs.
-    struct Choice {
-      nn::Index col;
-      int token;
-      double score;
-    };
-    std::vector<Choice> chosen;
-    if (options.sample) {
-      for (nn::Index j = 0; j < cols_n; ++j) {
-        const auto p =
-            ((logp.col(j).array() - logp.col(j).maxCoeff()) / static_cast<T>(options.temperature)).exp();
-        double u = draws.uniform() * static_cast<double>(p.sum());
-        nn::Index tok = 0;
-        for (; tok + 1 < v; ++tok) {
-          u -= static_cast<double>(p(tok));
-          if (u < 0) break;
-        }
-        while (!std::isfinite(static_cast<double>(logp(tok, j)))) --tok;  // rounding ran past the end
-        chosen.push_back(
-            {j, static_cast<int>(tok), live[static_cast<std::size_t>(j)].log_prob + logp(tok, j)});
-      }
-    } else if (beam == 1 && !options.force_beam) {
-      for (nn::Index j = 0; j < cols_n; ++j) {
-        nn::Index best = 0;
-        logp.col(j).maxCoeff(&best);
-        chosen.push_back(
-            {j, static_cast<int>(best), live[static_cast<std::size_t>(j)].log_prob + logp(best, j)});
-      }
-    } else {
-      // Group the live columns by sample (they are contiguous: columns are built sample by sample).
-      nn::Index j0 = 0;
-      while (j0 < cols_n) {
-        nn::Index j1 = j0;
-        while (j1 < cols_n &&
-               cols.sample[static_cast<std::size_t>(j1)] == cols.sample[static_cast<std::size_t>(j0)])
-          ++j1;
-        std::vector<Choice> cand;
-        for (nn::Index j = j0; j < j1; ++j) {
-          std::vector<int> order(static_cast<std::size_t>(v));
-          for (nn::Index t = 0; t < v; ++t) order[static_cast<std::size_t>(t)] = static_cast<int>(t);
-          const nn::Index k = std::min<nn::Index>(beam, v);
-          std::partial_sort(order.begin(), order.begin() + k, order.end(), [&](int a, int c) {
-            return logp(a, j) > logp(c, j) || (logp(a, j) == logp(c, j) && a < c);
-          });
-          for (nn::Index t = 0; t < k; ++t) {
-            const int tok = order[static_cast<std::size_t>(t)];
-            if (!std::isfinite(static_cast<double>(logp(tok, j)))) continue;
-            cand.push_back({j, tok, live[static_cast<std::size_t>(j)].log_prob + logp(tok, j)});
-          }
-        }
-        std::stable_sort(cand.begin(), cand.end(),
-                         [](const Choice& a, const Choice& c) { return a.score > c.score; });
-        if (static_cast<nn::Index>(cand.size()) > beam) cand.resize(static_cast<std::size_t>(beam));
-        chosen.insert(chosen.end(), cand.begin(), cand.end());
-        j0 = j1;
-      }
-    }
-
-    // Apply the choices: record attention, finish on EOS, cut at max_len.
-    std::vector<Hyp> next_live;
-    std::vector<nn::Index> from;
-    std::vector<int> next_ids;
-    std::vector<char> was_cut(static_cast<std::size_t>(cols_n), 0);
-    for (const Choice& c : chosen) {
-      const Hyp& parent = live[static_cast<std::size_t>(c.col)];
-      const nn::Index sample = cols.sample[static_cast<std::size_t>(c.col)];
-      auto& fin = finished[static_cast<std::size_t>(sample)];
-      if (static_cast<nn::Index>(fin.size()) >= beam) continue;  // sample already complete
-      Hyp h = parent;
-      h.log_prob = c.score;
-      const bool eos = c.token == config.eos_id;
-      if (s == max_len && !eos) {
-        // Cut: max_len ids emitted and no EOS. The parent holds them all (once per parent).
-        if (was_cut[static_cast<std::size_t>(c.col)]) continue;
-        was_cut[static_cast<std::size_t>(c.col)] = 1;
-        Hyp cut = parent;
-        cut.ended = false;
-        fin.push_back(std::move(cut));
-        continue;
-      }
-      std::vector<float> lin(static_cast<std::size_t>(n)), vis(static_cast<std::size_t>(pixels));
-      for (nn::Index t = 0; t < n; ++t)
-        lin[static_cast<std::size_t>(t)] = static_cast<float>(out.lin_att(0, c.col * n + t));
-      for (nn::Index p = 0; p < pixels; ++p)
-        vis[static_cast<std::size_t>(p)] = static_cast<float>(out.vis_att(0, c.col * pixels + p));
-      h.lin.push_back(std::move(lin));
-      h.vis.push_back(std::move(vis));
-      if (eos) {
-        h.ended = true;
-        fin.push_back(std::move(h));
-      } else {
-        h.ids.push_back(c.token);
-        next_live.push_back(std::move(h));
-        from.push_back(c.col);
-        next_ids.push_back(c.token);
-      }
-    }
-    // Drop the live hypotheses of samples that are complete.
-    std::vector<Hyp> kept;
-    std::vector<nn::Index> kept_from;
-    std::vector<int> kept_ids;
-    for (std::size_t i = 0; i < next_live.size(); ++i) {
-      const nn::Index sample = cols.sample[static_cast<std::size_t>(from[i])];
-      if (static_cast<nn::Index>(finished[static_cast<std::size_t>(sample)].size()) >= beam) continue;
-      kept.push_back(std::move(next_live[i]));
-      kept_from.push_back(from[i]);
-      kept_ids.push_back(next_ids[i]);
-    }
-    live = std::move(kept);
-    ids = std::move(kept_ids);
+    const std::vector<Choice> chosen =
+        options.sample                     ? sampled_choices(logp, live, options.temperature, draws)
+        : beam == 1 && !options.force_beam ? greedy_choices(logp, live)
+                                           : beam_choices(logp, live, cols.sample, beam);
+    Survivors survivors = apply_choices(chosen, live, cols.sample, out, shape, s == max_len, finished);
+    live = std::move(survivors.live);
+    ids = std::move(survivors.ids);
     if (live.empty()) break;
-    // Gather the surviving columns: the new h_k becomes h_prev, the window shifts by one.
-    Columns<T> nc;
-    nc.h_prev = gather<T>(out.h, kept_from);
-    for (std::size_t l = 0; l < next.h.size(); ++l) {
-      nc.state.h.push_back(gather<T>(next.h[l], kept_from));
-      nc.state.c.push_back(gather<T>(next.c[l], kept_from));
-    }
-    nc.window.resize(static_cast<std::size_t>(n));
-    for (nn::Index t = 0; t + 1 < n; ++t)
-      nc.window[static_cast<std::size_t>(t)] =
-          gather<T>(cols.window[static_cast<std::size_t>(t) + 1], kept_from);
-    nc.window[static_cast<std::size_t>(n) - 1] = nc.h_prev;
-    for (nn::Index j : kept_from) nc.sample.push_back(cols.sample[static_cast<std::size_t>(j)]);
-    cols = std::move(nc);
+    cols = advance_columns(cols, out.h, next, survivors.from);
   }
 
-  std::vector<Generation> result(static_cast<std::size_t>(b));
-  const nn::Index mh = config.vab_map_h(), mw = config.vab_map_w();
+  std::vector<Generation> result;
   for (nn::Index i = 0; i < b; ++i) {
-    const auto& fin = finished[static_cast<std::size_t>(i)];
-    nn::require(!fin.empty(), "Aben::generate",
+    nn::require(!finished[at(i)].empty(), "Aben::generate",
                 "internal error: sample " + std::to_string(i) + " has no hypothesis");
-    // Prefer hypotheses that ended with EOS; among them the best normalised score.
-    const Hyp* best = nullptr;
-    for (const Hyp& h : fin) {
-      if (!best || (h.ended && !best->ended) ||
-          (h.ended == best->ended &&
-           normalised(h, options.length_alpha) > normalised(*best, options.length_alpha)))
-        best = &h;
-    }
-    Generation& g = result[static_cast<std::size_t>(i)];
-    g.ids = best->ids;
-    g.ended = best->ended;
-    g.log_prob = best->log_prob;
-    g.map_h = mh;
-    g.map_w = mw;
-    const nn::Index steps = static_cast<nn::Index>(best->lin.size());
-    g.linguistic_attention.resize(n, steps);
-    g.visual_attention.resize(pixels, steps);
-    for (nn::Index k = 0; k < steps; ++k) {
-      for (nn::Index t = 0; t < n; ++t)
-        g.linguistic_attention(t, k) = best->lin[static_cast<std::size_t>(k)][static_cast<std::size_t>(t)];
-      for (nn::Index p = 0; p < pixels; ++p)
-        g.visual_attention(p, k) = best->vis[static_cast<std::size_t>(k)][static_cast<std::size_t>(p)];
-    }
+    result.push_back(best_generation(finished[at(i)], options.length_alpha, shape));
   }
   return result;
 }

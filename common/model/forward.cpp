@@ -332,110 +332,133 @@ void Aben<T>::Impl::step_backward_core(StepCache<T>& c, const Mat& dh, nn::LstmS
   dh_prev += vab_proj.backward(du, c.vab_proj);
 }
 
+namespace {
+
+// Targets of every step: the tokens, then EOS, padded. Step s predicts targets[s] from y_s
+// (y_0 = BOS); targets[s][i] is sample i's.
+std::vector<std::vector<int>> step_targets(const std::vector<std::vector<int>>& tokens, int pad_id,
+                                           int eos_id) {
+  std::size_t longest = 0;
+  for (const auto& t : tokens) longest = std::max(longest, t.size());
+  std::vector<std::vector<int>> targets(longest + 1, std::vector<int>(tokens.size(), pad_id));
+  for (std::size_t i = 0; i < tokens.size(); ++i) {
+    const auto& t = tokens[i];
+    for (std::size_t s = 0; s < t.size(); ++s) targets[s][i] = t[s];
+    targets[t.size()][i] = eos_id;
+  }
+  return targets;
+}
+
+}  // namespace
+
 template <typename T>
-Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& options, nn::Rng& rng,
-                          bool backward) {
-  check_batch(batch, true);
+void Aben<T>::Impl::check_train_options(const TrainStepOptions& options) const {
   nn::require(options.teacher_forcing >= 0.0 && options.teacher_forcing <= 1.0, "Aben::forward_backward",
               "teacher_forcing must be in [0, 1], got " + std::to_string(options.teacher_forcing));
   for (const double w : {options.branches.visual, options.branches.linguistic, options.branches.generation})
     nn::require(std::isfinite(w) && w >= 0.0, "Aben::forward_backward",
                 "branch weights must be finite and >= 0");
+}
+
+template <typename T>
+Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& options, nn::Rng& rng,
+                          bool backward) {
+  check_batch(batch, true);
+  check_train_options(options);
   const nn::Index b = batch.size();
-  Losses losses;
   if (backward) {
     input_grads.target = Mat::Zero(config.target_dim, b);
     input_grads.source = Mat::Zero(config.source_dim, b);
     input_grads.relation = Mat::Zero(kRelationDim, b);
     input_grads.scene = Mat::Zero(config.map_channels, config.map_h * config.map_w * b);
   }
-  if (b == 0) return losses;
-  // Targets: tokens then EOS, padded. Step s predicts targets[s] from input y_s (y_0 = BOS).
-  std::size_t longest = 0;
-  for (const auto& t : batch.tokens) longest = std::max(longest, t.size());
-  const nn::Index steps = static_cast<nn::Index>(longest) + 1;
-  std::vector<std::vector<int>> targets(static_cast<std::size_t>(steps), std::vector<int>(b, config.pad_id));
-  for (nn::Index i = 0; i < b; ++i) {
-    const auto& t = batch.tokens[static_cast<std::size_t>(i)];
-    for (std::size_t s = 0; s < t.size(); ++s) targets[s][static_cast<std::size_t>(i)] = t[s];
-    targets[t.size()][static_cast<std::size_t>(i)] = config.eos_id;
-  }
-  nn::Index count = 0;
-  for (const auto& t : targets) count += nn::count_tokens(t, config.pad_id);
-  losses.tokens = count;
-  const T scale = T(1) / static_cast<T>(count);
-  const auto& bw = options.branches;
-  const T scale_v = scale * static_cast<T>(bw.visual), scale_l = scale * static_cast<T>(bw.linguistic),
-          scale_g = scale * static_cast<T>(bw.generation);
-  const bool training = options.training;
+  if (b == 0) return Losses{};
+  SequenceTrace<T> trace;
+  trace.targets = step_targets(batch.tokens, config.pad_id, config.eos_id);
+  const Losses losses = run_sequence(batch, options, rng, backward, trace);
+  if (backward) backward_sequence(trace);
+  return losses;
+}
+
+template <typename T>
+void Aben<T>::Impl::encode_sequence_inputs(const AbenBatch<T>& batch, bool training, nn::Rng& rng,
+                                           bool backward, SequenceTrace<T>& trace) {
   if (training) {
     gen_drop[0].reseed(rng.next_u64());
     gen_drop[1].reseed(rng.next_u64());
   }
   // Drawn only when used, so runs without it keep their random streams.
-  const bool drop_features = training && config.feature_dropout > 0;
-  if (drop_features) feature_drop.reseed(rng.next_u64());
-
-  // ---- encoder.
+  trace.drop_features = training && config.feature_dropout > 0;
+  if (trace.drop_features) feature_drop.reseed(rng.next_u64());
   const nn::Index visual_rows = config.target_dim + config.source_dim;
   Mat xf = encode_input(batch);
-  typename nn::Dropout<T>::Cache feature_drop_cache;
-  if (drop_features)
-    xf.topRows(visual_rows) = feature_drop.forward(xf.topRows(visual_rows), true, &feature_drop_cache);
-  typename nn::Linear<T>::Cache enc_cache;
-  const Mat xe = nn::tanh_forward<T>(enc.forward(xf, backward ? &enc_cache : nullptr));
-  const Mat vf = pooled_scene(batch.scene);
-  const nn::Spatial map{config.vab_map_h(), config.vab_map_w()};
-  typename nn::Conv2d<T>::Cache a0_cache;
-  const Mat a0 = vab_conv[0]->forward(vf, map, backward ? &a0_cache : nullptr);
-  const Mat weff = vab_weff();
-  const Mat wst = lab_wst();
-  std::vector<Mat> hist(static_cast<std::size_t>(steps) + 1);
-  std::vector<Mat> q(static_cast<std::size_t>(steps) + 1);  // q[j] = Wst hist[j] (3H, B)
-  hist[0] = xe;
-  q[0] = nn::matmul<T>(wst, false, xe, false);
-  Mat lab_pre1;
+  if (trace.drop_features)
+    xf.topRows(visual_rows) = feature_drop.forward(xf.topRows(visual_rows), true, &trace.feature_drop_cache);
+  trace.xe = nn::tanh_forward<T>(enc.forward(xf, backward ? &trace.enc_cache : nullptr));
+  trace.vf = pooled_scene(batch.scene);
+  trace.a0 = vab_conv[0]->forward(trace.vf, nn::Spatial{config.vab_map_h(), config.vab_map_w()},
+                                  backward ? &trace.a0_cache : nullptr);
+  trace.weff = vab_weff();
+  trace.wst = lab_wst();
+}
+
+template <typename T>
+Losses Aben<T>::Impl::run_sequence(const AbenBatch<T>& batch, const TrainStepOptions& options, nn::Rng& rng,
+                                   bool backward, SequenceTrace<T>& trace) {
+  const nn::Index b = batch.size();
+  const auto& targets = trace.targets;
+  const nn::Index steps = static_cast<nn::Index>(targets.size());
+  nn::Index count = 0;
+  for (const auto& t : targets) count += nn::count_tokens(t, config.pad_id);
+  const T scale = T(1) / static_cast<T>(count);
+  const auto& bw = options.branches;
+  const T scale_v = scale * static_cast<T>(bw.visual), scale_l = scale * static_cast<T>(bw.linguistic),
+          scale_g = scale * static_cast<T>(bw.generation);
+  encode_sequence_inputs(batch, options.training, rng, backward, trace);
+
+  auto& hist = trace.hist;
+  auto& q = trace.q;  // q[j] = Wst hist[j] (3H, B)
+  hist.assign(static_cast<std::size_t>(steps) + 1, Mat());
+  q.assign(static_cast<std::size_t>(steps) + 1, Mat());
+  hist[0] = trace.xe;
+  q[0] = nn::matmul<T>(trace.wst, false, trace.xe, false);
   nn::LstmState<T> state;
   for (nn::Index l = 0; l < config.lstm_layers; ++l) {
-    state.h.push_back(xe);
+    state.h.push_back(trace.xe);
     state.c.push_back(Mat::Zero(config.hidden, b));
   }
   if (backward && static_cast<nn::Index>(caches.size()) < steps)
     caches.resize(static_cast<std::size_t>(steps));
   StepOutput<T> out;
-  Mat context;
+  Mat context, lab_pre1;
   std::vector<int> ids(static_cast<std::size_t>(b), config.bos_id);
   std::vector<int> argmax(static_cast<std::size_t>(b), config.bos_id);
+  const std::span<const T> wts(batch.weights);
   double sum_v = 0, sum_l = 0, sum_g = 0;
   for (nn::Index s = 0; s < steps; ++s) {
     if (s > 0) {
       const auto& label = targets[static_cast<std::size_t>(s - 1)];
-      for (nn::Index i = 0; i < b; ++i) {
-        const auto si = static_cast<std::size_t>(i);
+      for (std::size_t i = 0; i < ids.size(); ++i) {
         const bool teacher = options.teacher_forcing >= 1.0 || rng.uniform() < options.teacher_forcing;
-        ids[si] = teacher ? label[si] : argmax[si];
+        ids[i] = teacher ? label[i] : argmax[i];
       }
     }
     build_context(hist, s, context);
     lab_pre1_from_products(q, s, lab_pre1);
     StepCache<T>* cache = backward ? &caches[static_cast<std::size_t>(s)] : nullptr;
     nn::LstmState<T> next;
-    step(ids, vf, a0, weff, hist[static_cast<std::size_t>(s)], state, next, context, &lab_pre1, training,
-         cache, out);
+    step(ids, trace.vf, trace.a0, trace.weff, hist[static_cast<std::size_t>(s)], state, next, context,
+         &lab_pre1, options.training, cache, out);
     state = std::move(next);
     hist[static_cast<std::size_t>(s) + 1] = out.h;
-    q[static_cast<std::size_t>(s) + 1] = nn::matmul<T>(wst, false, out.h, false);
+    q[static_cast<std::size_t>(s) + 1] = nn::matmul<T>(trace.wst, false, out.h, false);
     const auto& tgt = targets[static_cast<std::size_t>(s)];
-    const std::span<const T> wts(batch.weights);
-    sum_v += bw.visual * nn::softmax_cross_entropy<T>(out.logit_v, tgt, config.pad_id, scale_v,
-                                                      cache ? &cache->dlogit_v : nullptr, wts)
-                             .loss_sum;
-    sum_l += bw.linguistic * nn::softmax_cross_entropy<T>(out.logit_l, tgt, config.pad_id, scale_l,
-                                                          cache ? &cache->dlogit_l : nullptr, wts)
-                                 .loss_sum;
-    sum_g += bw.generation * nn::softmax_cross_entropy<T>(out.logit_g, tgt, config.pad_id, scale_g,
-                                                          cache ? &cache->dlogit_g : nullptr, wts)
-                                 .loss_sum;
+    auto branch_loss = [&](const Mat& logit, T branch_scale, Mat* dlogit) {
+      return nn::softmax_cross_entropy<T>(logit, tgt, config.pad_id, branch_scale, dlogit, wts).loss_sum;
+    };
+    sum_v += bw.visual * branch_loss(out.logit_v, scale_v, cache ? &cache->dlogit_v : nullptr);
+    sum_l += bw.linguistic * branch_loss(out.logit_l, scale_l, cache ? &cache->dlogit_l : nullptr);
+    sum_g += bw.generation * branch_loss(out.logit_g, scale_g, cache ? &cache->dlogit_g : nullptr);
     if (options.teacher_forcing < 1.0)
       for (nn::Index i = 0; i < b; ++i) {
         nn::Index best = 0;
@@ -443,18 +466,24 @@ Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& opt
         argmax[static_cast<std::size_t>(i)] = static_cast<int>(best);
       }
   }
+  Losses losses;
+  losses.tokens = count;
   losses.visual = sum_v / static_cast<double>(count);
   losses.linguistic = sum_l / static_cast<double>(count);
   losses.generation = sum_g / static_cast<double>(count);
-  if (!backward) return losses;
+  return losses;
+}
 
-  // ---- back-propagation through time.
-  const nn::Index n = config.context;
+template <typename T>
+void Aben<T>::Impl::backward_sequence(const SequenceTrace<T>& trace) {
+  // Back-propagation through time.
+  const nn::Index n = config.context, b = trace.xe.cols();
+  const nn::Index steps = static_cast<nn::Index>(trace.targets.size());
   std::vector<Mat> dhist(static_cast<std::size_t>(steps) + 1, Mat::Zero(config.hidden, b));
   nn::LstmState<T> dstate;  // dL/d(state after step s); empty = zeros
   std::vector<Mat> dq(static_cast<std::size_t>(steps) + 1, Mat::Zero(3 * config.hidden, b));
-  Mat dvf = Mat::Zero(vf.rows(), vf.cols());
-  Mat da0 = Mat::Zero(a0.rows(), a0.cols());
+  Mat dvf = Mat::Zero(trace.vf.rows(), trace.vf.cols());
+  Mat da0 = Mat::Zero(trace.a0.rows(), trace.a0.cols());
   Mat dcontext, dlab_pre1;
   for (nn::Index s = steps - 1; s >= 0; --s) {
     auto& c = caches[static_cast<std::size_t>(s)];
@@ -466,33 +495,44 @@ Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& opt
     }
     lab_pre1_backward(dlab_pre1, s, dq);
     // Every step that reads h_{s+1} is done: add the shared LAB products' gradient.
-    nn::gemm<T>(wst, true, dq[static_cast<std::size_t>(s) + 1], false, dh, T(1), T(1));
-    step_backward_core(c, dh, dstate, vf, weff, dvf, da0, dhist[static_cast<std::size_t>(s)]);
+    nn::gemm<T>(trace.wst, true, dq[static_cast<std::size_t>(s) + 1], false, dh, T(1), T(1));
+    step_backward_core(c, dh, dstate, trace.vf, trace.weff, dvf, da0, dhist[static_cast<std::size_t>(s)]);
   }
-  nn::gemm<T>(wst, true, dq[0], false, dhist[0], T(1), T(1));
-  // Weight gradients of the shared products, one GEMM each over all steps.
-  {
-    Mat dq_all(3 * config.hidden, (steps + 1) * b), h_all(config.hidden, (steps + 1) * b);
-    for (nn::Index j = 0; j <= steps; ++j) {
-      dq_all.middleCols(j * b, b) = dq[static_cast<std::size_t>(j)];
-      h_all.middleCols(j * b, b) = hist[static_cast<std::size_t>(j)];
-    }
-    lab_wst_backward(nn::matmul<T>(dq_all, false, h_all, true));
-    const nn::Index pc = pixels * config.vab_channels;
-    Mat dp_all(pc, steps * b), u_all(config.map_channels, steps * b);
-    for (nn::Index j = 0; j < steps; ++j) {
-      const auto& c = caches[static_cast<std::size_t>(j)];
-      dp_all.middleCols(j * b, b) = nn::ConstMatMap<T>(c.vab_dpre1.data(), pc, b);
-      u_all.middleCols(j * b, b) = c.vab_u;
-    }
-    vab_weff_backward(nn::matmul<T>(dp_all, false, u_all, true));
-    dvf += vab_conv[0]->backward(da0, a0_cache);  // conv1's v_f part: weight, bias, dL/dv_f
-  }
+  nn::gemm<T>(trace.wst, true, dq[0], false, dhist[0], T(1), T(1));
+  shared_products_backward(trace, dq);
+  dvf += vab_conv[0]->backward(da0, trace.a0_cache);  // conv1's v_f part: weight, bias, dL/dv_f
   Mat dxe = dhist[0];
   for (const auto& dh0 : dstate.h) dxe += dh0;  // x_e is h_0 of every layer
-  Mat dxf = enc.backward(nn::tanh_backward<T>(dxe, xe), enc_cache);
-  if (drop_features)
-    dxf.topRows(visual_rows) = feature_drop.backward(dxf.topRows(visual_rows), feature_drop_cache);
+  set_input_grads(trace, enc.backward(nn::tanh_backward<T>(dxe, trace.xe), trace.enc_cache), dvf);
+}
+
+// Weight gradients of the products shared by the steps (Wst h_j, Weff u_k), one GEMM each.
+template <typename T>
+void Aben<T>::Impl::shared_products_backward(const SequenceTrace<T>& trace, const std::vector<Mat>& dq) {
+  const nn::Index b = trace.xe.cols();
+  const nn::Index steps = static_cast<nn::Index>(trace.targets.size());
+  Mat dq_all(3 * config.hidden, (steps + 1) * b), h_all(config.hidden, (steps + 1) * b);
+  for (nn::Index j = 0; j <= steps; ++j) {
+    dq_all.middleCols(j * b, b) = dq[static_cast<std::size_t>(j)];
+    h_all.middleCols(j * b, b) = trace.hist[static_cast<std::size_t>(j)];
+  }
+  lab_wst_backward(nn::matmul<T>(dq_all, false, h_all, true));
+  const nn::Index pc = pixels * config.vab_channels;
+  Mat dp_all(pc, steps * b), u_all(config.map_channels, steps * b);
+  for (nn::Index j = 0; j < steps; ++j) {
+    const auto& c = caches[static_cast<std::size_t>(j)];
+    dp_all.middleCols(j * b, b) = nn::ConstMatMap<T>(c.vab_dpre1.data(), pc, b);
+    u_all.middleCols(j * b, b) = c.vab_u;
+  }
+  vab_weff_backward(nn::matmul<T>(dp_all, false, u_all, true));
+}
+
+// dL/dx_f and dL/dv_f back through the feature dropout, the standardisation and the pooling.
+template <typename T>
+void Aben<T>::Impl::set_input_grads(const SequenceTrace<T>& trace, Mat dxf, const Mat& dvf) {
+  const nn::Index visual_rows = config.target_dim + config.source_dim;
+  if (trace.drop_features)
+    dxf.topRows(visual_rows) = feature_drop.backward(dxf.topRows(visual_rows), trace.feature_drop_cache);
   if (config.standardise_features)
     dxf.topRows(visual_rows) =
         dxf.topRows(visual_rows).array().colwise() / feature_std->value().col(0).array();
@@ -502,7 +542,6 @@ Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& opt
   input_grads.scene = config.vab_avg_pool
                           ? nn::avg_pool2d_backward<T>(dvf, nn::Spatial{config.map_h, config.map_w}, 2, 2)
                           : dvf;
-  return losses;
 }
 
 template <typename T>

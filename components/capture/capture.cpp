@@ -222,10 +222,6 @@ msg::ComponentKind kind_from_name(const std::string& name) {
                               "' (expected capture, encoder, decoder, metrics)");
 }
 
-bool alive_state(msg::ComponentState s) {
-  return s == msg::ComponentState::kRunning || s == msg::ComponentState::kIdle;
-}
-
 }  // namespace
 
 std::unique_ptr<CaptureSource> make_dataset_source(const std::filesystem::path& dir, const std::string& split,
@@ -330,19 +326,157 @@ std::vector<Fault> parse_faults(const std::string& text) {
   return out;
 }
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::chrono::nanoseconds until(Clock::time_point deadline) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now());
+}
+
+// Blocks until the heartbeats show the components of --wait-for serving. Returns false when a
+// stop was requested first; throws at the deadline.
+bool wait_for_components(component::Node& node, const CaptureConfig& c, Clock::time_point deadline) {
+  auto& part = node.participant();
+  dds::Topic<msg::ComponentStatus> status_topic(part);
+  dds::Reader<msg::ComponentStatus> status(part, status_topic, dds::reader_qos(dds::topics::kComponentStatus),
+                                           node.partitions());
+  dds::WaitSet ws(part);
+  ws.attach(status.data_condition(), 1);
+  node.attach_stop(ws, 2);
+  std::map<std::string, msg::ComponentStatus> seen;
+  auto satisfied = [&] {
+    for (const auto& w : c.wait_for) {
+      int n = 0;
+      for (const auto& [id, st] : seen)
+        if (msg::to_string(st.kind) == w.kind && component::is_serving(st.state)) ++n;
+      if (n < w.count) return false;
+    }
+    return true;
+  };
+  std::string wanted;
+  for (const auto& w : c.wait_for) wanted += w.kind + "=" + std::to_string(w.count) + " ";
+  log::info("waiting for components: ", wanted);
+  while (!satisfied()) {
+    if (node.stop_requested()) return false;
+    if (Clock::now() >= deadline)
+      throw std::runtime_error("the components asked for with --wait-for did not report running within " +
+                               std::to_string(c.wait_timeout_s) + " s (partition '" + c.common.partition +
+                               "')");
+    ws.wait(std::min(node.heartbeat(), until(deadline)));
+    for (auto& st : status.take().samples) seen[st.instance_id] = st;
+  }
+  return true;
+}
+
+// Heartbeats say the components run; their readers must also have matched our writers, or the
+// first samples (volatile durability) would miss them.
+void wait_for_matched_readers(const CaptureConfig& c, dds::Writer<msg::FetchQuery>& queries,
+                              dds::Writer<msg::RunControl>& control, Clock::time_point deadline) {
+  if (!c.wait_for.empty()) {
+    int query_readers = 0, control_readers = 0;
+    for (const auto& w : c.wait_for) {
+      if (w.kind == "encoder" || w.kind == "metrics") query_readers += w.count;
+      if (w.kind == "metrics") control_readers += w.count;
+    }
+    if (!queries.wait_for_readers(static_cast<std::uint32_t>(query_readers), until(deadline)) ||
+        !control.wait_for_readers(static_cast<std::uint32_t>(control_readers), until(deadline)))
+      throw std::runtime_error(
+          "the readers of the components asked for with --wait-for did not match within " +
+          std::to_string(c.wait_timeout_s) + " s");
+  }
+  if (c.wait_readers > 0) {
+    log::info("waiting for ", c.wait_readers, " reader(s) on '", queries.topic_name(), "'");
+    if (!queries.wait_for_readers(static_cast<std::uint32_t>(c.wait_readers), until(deadline)) ||
+        !control.wait_for_readers(static_cast<std::uint32_t>(c.wait_readers), until(deadline)))
+      throw std::runtime_error("no " + std::to_string(c.wait_readers) + " reader(s) matched on " +
+                               queries.topic_name() + " within " + std::to_string(c.wait_timeout_s) + " s");
+  }
+}
+
+// The malformed samples of --inject-faults, written once after the first valid query (whose
+// image size they copy) on a run id of their own, so the real run stays clean.
+class FaultInjector {
+ public:
+  FaultInjector(component::Node& node, const std::vector<Fault>& faults) : node_(node), faults_(faults) {
+    if (faults_.empty()) return;
+    features_topic_.emplace(node.participant());
+    bad_features_.emplace(node.participant(), *features_topic_,
+                          dds::writer_qos(dds::topics::kEncodedFeatures), node.partitions());
+  }
+
+  // Returns how many samples it wrote (0 after the first call).
+  std::uint64_t after_query(const msg::FetchQuery& q, dds::Writer<msg::FetchQuery>& queries) {
+    if (done_ || faults_.empty()) return 0;
+    done_ = true;
+    for (Fault f : faults_) {
+      if (f == Fault::kWrongSizeFeatures)
+        node_.write_blocking(*bad_features_, wrong_size_features(q));
+      else
+        queries.write_raw(*malformed_query(q, f));
+    }
+    log::info("injected ", faults_.size(), " malformed sample(s)");
+    return faults_.size();
+  }
+
+ private:
+  msg::EncodedFeatures wrong_size_features(const msg::FetchQuery& q) const {
+    msg::EncodedFeatures bad;
+    bad.request_id = q.run_id + "-fault/features";
+    bad.run_id = q.run_id + "-fault";
+    bad.image_width = q.image.cols;
+    bad.image_height = q.image.rows;
+    bad.target = q.target;
+    bad.source = q.source;
+    bad.target_feature = Eigen::VectorXf::Ones(3);
+    bad.source_feature = Eigen::VectorXf::Ones(3);
+    bad.x_rel = Eigen::VectorXf::Zero(15);
+    bad.backbone_id = "fault-injection";
+    bad.worker_id = node_.status().instance_id();
+    bad.capture_time_ns = component::now_ns();
+    return bad;
+  }
+
+  static dds::Sample<aben_FetchQuery> malformed_query(const msg::FetchQuery& q, Fault f) {
+    msg::FetchQuery bq = q;
+    bq.request_id = q.run_id + "-fault/" + (f == Fault::kCorruptImage ? "image" : "box");
+    bq.run_id = q.run_id + "-fault";
+    auto raw = dds::to_msg(bq);
+    if (f == Fault::kCorruptImage) {
+      std::vector<unsigned char> bytes(q.image.total() * 3 - 7, 0x5a);
+      dds::set_bytes(raw->image.data, bytes.data(), bytes.size());
+    } else {
+      raw->target.x = static_cast<float>(q.image.cols);  // starts at the right edge: outside
+    }
+    return raw;
+  }
+
+  component::Node& node_;
+  std::vector<Fault> faults_;
+  std::optional<dds::Topic<msg::EncodedFeatures>> features_topic_;
+  std::optional<dds::Writer<msg::EncodedFeatures>> bad_features_;
+  bool done_ = false;
+};
+
+// Sleeps until the index-th query is due at --rate (no pacing at rate 0).
+void pace(double rate_hz, Clock::time_point start, std::uint64_t index) {
+  if (rate_hz <= 0) return;
+  const std::chrono::duration<double> period(1.0 / rate_hz);
+  std::this_thread::sleep_until(
+      start + std::chrono::duration_cast<Clock::duration>(period * static_cast<double>(index)));
+}
+
+}  // namespace
+
 CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
-  using Clock = std::chrono::steady_clock;
   component::Node node(msg::ComponentKind::kCapture, c.common, c.handle_signals);
   auto& part = node.participant();
   const auto& parts = node.partitions();
   dds::Topic<msg::FetchQuery> query_topic(part);
   dds::Topic<msg::RunControl> control_topic(part);
-  dds::Topic<msg::EncodedFeatures> features_topic(part);
   dds::Writer<msg::FetchQuery> queries(part, query_topic, dds::writer_qos(dds::topics::kFetchQuery), parts);
   dds::Writer<msg::RunControl> control(part, control_topic, dds::writer_qos(dds::topics::kRunControl), parts);
-  std::optional<dds::Writer<msg::EncodedFeatures>> bad_features;
-  if (!c.faults.empty())
-    bad_features.emplace(part, features_topic, dds::writer_qos(dds::topics::kEncodedFeatures), parts);
+  FaultInjector faults(node, c.faults);
 
   CaptureSummary s;
   s.run_id = c.run_id.empty() ? "run-" + std::to_string(component::now_ns() / 1000000000) + "-" +
@@ -352,67 +486,11 @@ CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
   const auto wait =
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(c.wait_timeout_s));
   const auto deadline = Clock::now() + wait;
-
-  if (!c.wait_for.empty()) {
-    dds::Topic<msg::ComponentStatus> status_topic(part);
-    dds::Reader<msg::ComponentStatus> status(part, status_topic,
-                                             dds::reader_qos(dds::topics::kComponentStatus), parts);
-    dds::WaitSet ws(part);
-    ws.attach(status.data_condition(), 1);
-    node.attach_stop(ws, 2);
-    std::map<std::string, msg::ComponentStatus> seen;
-    auto satisfied = [&] {
-      for (const auto& w : c.wait_for) {
-        int n = 0;
-        for (const auto& [id, st] : seen)
-          if (msg::to_string(st.kind) == w.kind && alive_state(st.state)) ++n;
-        if (n < w.count) return false;
-      }
-      return true;
-    };
-    log::info("waiting for components: ", [&] {
-      std::string t;
-      for (const auto& w : c.wait_for) t += w.kind + "=" + std::to_string(w.count) + " ";
-      return t;
-    }());
-    while (!satisfied()) {
-      if (node.stop_requested()) {
-        s.interrupted = true;
-        return s;
-      }
-      if (Clock::now() >= deadline)
-        throw std::runtime_error("the components asked for with --wait-for did not report running within " +
-                                 std::to_string(c.wait_timeout_s) + " s (partition '" + c.common.partition +
-                                 "')");
-      ws.wait(std::min(node.heartbeat(),
-                       std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now())));
-      for (auto& st : status.take().samples) seen[st.instance_id] = st;
-    }
+  if (!c.wait_for.empty() && !wait_for_components(node, c, deadline)) {
+    s.interrupted = true;
+    return s;
   }
-  if (!c.wait_for.empty()) {
-    // Heartbeats say the components run; their readers must also have matched our writers,
-    // or the first samples (volatile durability) would miss them.
-    int query_readers = 0, control_readers = 0;
-    for (const auto& w : c.wait_for) {
-      if (w.kind == "encoder" || w.kind == "metrics") query_readers += w.count;
-      if (w.kind == "metrics") control_readers += w.count;
-    }
-    const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now());
-    if (!queries.wait_for_readers(static_cast<std::uint32_t>(query_readers), left) ||
-        !control.wait_for_readers(static_cast<std::uint32_t>(control_readers), left))
-      throw std::runtime_error(
-          "the readers of the components asked for with --wait-for did not match within " +
-          std::to_string(c.wait_timeout_s) + " s");
-  }
-  if (c.wait_readers > 0) {
-    log::info("waiting for ", c.wait_readers, " reader(s) on '", query_topic.name(), "'");
-    const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now());
-    if (!queries.wait_for_readers(static_cast<std::uint32_t>(c.wait_readers), left) ||
-        !control.wait_for_readers(static_cast<std::uint32_t>(c.wait_readers), left))
-      throw std::runtime_error("no " + std::to_string(c.wait_readers) +
-                               " reader(s) matched on aben/fetch_query within " +
-                               std::to_string(c.wait_timeout_s) + " s");
-  }
+  wait_for_matched_readers(c, queries, control, deadline);
 
   node.set_state(msg::ComponentState::kRunning);
   msg::RunControl rc;
@@ -427,16 +505,11 @@ CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
   std::unique_ptr<ProgressBar> bar;
   if (c.progress) bar = std::make_unique<ProgressBar>("capture", source.size() > 0 ? source.size() : 0);
   const auto start = Clock::now();
-  const auto period =
-      c.rate_hz > 0 ? std::chrono::duration<double>(1.0 / c.rate_hz) : std::chrono::duration<double>(0);
   std::uint64_t seq = 0, index = 0;
   while (!node.stop_requested()) {
     std::optional<CaptureItem> item = source.next();
     if (!item) break;
-    if (c.rate_hz > 0)
-      std::this_thread::sleep_until(
-          start + std::chrono::duration_cast<Clock::duration>(period * static_cast<double>(index)));
-    ++index;
+    pace(c.rate_hz, start, index++);
     const auto t0 = Clock::now();
     msg::FetchQuery q;
     try {
@@ -453,40 +526,7 @@ CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
     ++s.published;
     node.status().processed(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     node.heartbeat();
-    if (s.published == 1 && !c.faults.empty()) {
-      for (Fault f : c.faults) {
-        if (f == Fault::kWrongSizeFeatures) {
-          msg::EncodedFeatures bad;
-          bad.request_id = s.run_id + "-fault/features";
-          bad.run_id = s.run_id + "-fault";
-          bad.image_width = q.image.cols;
-          bad.image_height = q.image.rows;
-          bad.target = q.target;
-          bad.source = q.source;
-          bad.target_feature = Eigen::VectorXf::Ones(3);
-          bad.source_feature = Eigen::VectorXf::Ones(3);
-          bad.x_rel = Eigen::VectorXf::Zero(15);
-          bad.backbone_id = "fault-injection";
-          bad.worker_id = node.status().instance_id();
-          bad.capture_time_ns = component::now_ns();
-          node.write_blocking(*bad_features, bad);
-        } else {
-          msg::FetchQuery bq = q;
-          bq.request_id = s.run_id + "-fault/" + (f == Fault::kCorruptImage ? "image" : "box");
-          bq.run_id = s.run_id + "-fault";
-          auto raw = dds::to_msg(bq);
-          if (f == Fault::kCorruptImage) {
-            std::vector<unsigned char> bytes(q.image.total() * 3 - 7, 0x5a);
-            dds::set_bytes(raw->image.data, bytes.data(), bytes.size());
-          } else {
-            raw->target.x = static_cast<float>(q.image.cols);  // starts at the right edge: outside
-          }
-          queries.write_raw(*raw);
-        }
-        ++s.faults_injected;
-      }
-      log::info("injected ", s.faults_injected, " malformed sample(s)");
-    }
+    s.faults_injected += faults.after_query(q, queries);
     if (bar) bar->advance(1);
   }
   if (bar) bar->finish();

@@ -40,6 +40,17 @@ class StatusTracker {
   std::string last_error_;
 };
 
+// What a peer's heartbeat state means to others. A worker that is starting already takes its
+// share of the requests (it will serve them once its model is loaded), but the capture's
+// --wait-for waits until it serves.
+inline bool takes_work(msg::ComponentState s) {
+  return s == msg::ComponentState::kStarting || s == msg::ComponentState::kRunning ||
+         s == msg::ComponentState::kIdle;
+}
+inline bool is_serving(msg::ComponentState s) {
+  return s == msg::ComponentState::kRunning || s == msg::ComponentState::kIdle;
+}
+
 // CLOCK_REALTIME nanoseconds (the wire's timestamps).
 std::int64_t now_ns();
 

@@ -35,136 +35,157 @@ struct WorkerSummary {
   bool interrupted = false;
 };
 
-inline bool alive_state(msg::ComponentState s) {
-  return s == msg::ComponentState::kStarting || s == msg::ComponentState::kRunning ||
-         s == msg::ComponentState::kIdle;
-}
+// The state of one worker's loop: its endpoints, the work share, the local queue.
+template <typename In, typename Out>
+class WorkerLoop {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  WorkerLoop(Node& node, const WorkerOptions& options)
+      : node_(node),
+        options_(options),
+        in_topic_(node.participant()),
+        out_topic_(node.participant()),
+        status_topic_(node.participant()),
+        inputs_(node.participant(), in_topic_, dds::reader_qos(dds::MessageTraits<In>::kTopic),
+                node.partitions()),
+        outputs_seen_(node.participant(), out_topic_,
+                      dds::reader_qos(dds::MessageTraits<Out>::kTopic, dds::ReaderRole::kObserver),
+                      node.partitions()),
+        peers_(node.participant(), status_topic_, dds::reader_qos(dds::topics::kComponentStatus),
+               node.partitions()),
+        writer_(node.participant(), out_topic_, dds::writer_qos(dds::MessageTraits<Out>::kTopic),
+                node.partitions()),
+        waitset_(node.participant()),
+        kind_(node.status().kind()),
+        share_(node.status().instance_id(), options.share) {
+    waitset_.attach(inputs_.data_condition(), kInputs);
+    waitset_.attach(outputs_seen_.data_condition(), kSeen);
+    waitset_.attach(peers_.data_condition(), kPeers);
+    node.attach_stop(waitset_, kStop);
+  }
+
+  template <typename Process>
+  WorkerSummary run(Process&& process) {
+    const std::size_t batch = static_cast<std::size_t>(std::max(1, options_.batch));
+    node_.set_state(msg::ComponentState::kRunning);
+    while (!node_.stop_requested()) {
+      const auto hb = node_.heartbeat();
+      if (queue_.empty()) waitset_.wait(std::min<std::chrono::nanoseconds>(hb, options_.tick));
+      if (node_.stop_requested()) break;
+      drain_peers();
+      outputs_seen_.take_all([&](Out&& o) { share_.done(o.request_id); }, [](const std::string&) {});
+      take_inputs();
+      summary_.parked_max = std::max<std::uint64_t>(summary_.parked_max, share_.parked());
+      node_.status().set_queue_length(static_cast<std::uint32_t>(queue_.size() + share_.parked()));
+      if (queue_.empty()) continue;
+      // One batch, then back to the waitset so heartbeats, peers and stops stay current.
+      const std::size_t n = std::min(batch, queue_.size());
+      std::vector<In> work(std::make_move_iterator(queue_.begin()),
+                           std::make_move_iterator(queue_.begin() + n));
+      queue_.erase(queue_.begin(), queue_.begin() + n);
+      process_batch(work, process);
+    }
+    summary_.interrupted = node_.stop_requested();
+    return summary_;
+  }
+
+ private:
+  enum : dds_attach_t { kInputs = 1, kSeen, kPeers, kStop };
+
+  void drain_peers() {
+    bool changed = false;
+    peers_.take_all(
+        [&](msg::ComponentStatus&& st) {
+          if (st.kind == kind_) changed |= share_.observe(st.instance_id, takes_work(st.state), Clock::now());
+        },
+        [](const std::string&) {});
+    changed |= share_.expire(Clock::now());
+    if (changed) {
+      std::string view;
+      for (const auto& id : share_.live()) view += id + " ";
+      log::info("live ", msg::to_string(kind_), "s: ", view);
+    }
+  }
+
+  // Queues what this worker owns, parks what its peers own, and claims what they left.
+  void take_inputs() {
+    inputs_.take_all(
+        [&](In&& in) {
+          if (share_.is_done(in.request_id)) return;
+          if (share_.owns(in.request_id)) {
+            queue_.push_back(std::move(in));
+          } else {
+            const std::string id = in.request_id;  // not in.request_id: `in` is moved from below
+            share_.park(id, std::move(in), Clock::now());
+          }
+        },
+        [&](const std::string& reason) { reject(reason); });
+    for (auto& in : share_.claim(Clock::now())) {
+      ++summary_.claimed;
+      log::info("claiming request '", in.request_id, "' (its owner is gone or late)");
+      queue_.push_back(std::move(in));
+    }
+  }
+
+  template <typename Process>
+  void process_batch(const std::vector<In>& work, Process& process) {
+    const auto t0 = Clock::now();
+    std::vector<Processed<Out>> results = process(work);
+    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count() /
+                      static_cast<double>(work.size());
+    for (std::size_t i = 0; i < results.size() && i < work.size(); ++i) {
+      const std::string& request = work[i].request_id;
+      auto& r = results[i];
+      if (!r.output) {
+        reject("request '" + request + "' rejected: " + r.error);
+        share_.done(request);
+        continue;
+      }
+      if (writer_.matched_readers() == 0 && !writer_.wait_for_readers(1, std::chrono::seconds(10)))
+        log::warn("no reader on '", writer_.topic_name(), "' yet; writing anyway");
+      try {
+        if (!node_.write_blocking(writer_, *r.output)) return;
+      } catch (const std::invalid_argument& e) {  // the output failed its own validation
+        reject("request '" + request + "': output rejected: " + e.what());
+        share_.done(request);
+        continue;
+      }
+      share_.done(request);
+      ++summary_.processed;
+      node_.status().processed(ms);
+    }
+  }
+
+  void reject(const std::string& reason) {
+    ++summary_.rejected;
+    node_.status().rejected(reason);
+    log::warn(reason);
+  }
+
+  Node& node_;
+  WorkerOptions options_;
+  dds::Topic<In> in_topic_;
+  dds::Topic<Out> out_topic_;
+  dds::Topic<msg::ComponentStatus> status_topic_;
+  dds::Reader<In> inputs_;
+  dds::Reader<Out> outputs_seen_;  // the peers' outputs, as an observer (seen, never throttled)
+  dds::Reader<msg::ComponentStatus> peers_;
+  dds::Writer<Out> writer_;
+  dds::WaitSet waitset_;
+  msg::ComponentKind kind_;
+  WorkShare<In> share_;
+  std::vector<In> queue_;
+  WorkerSummary summary_;
+};
 
 // `process(const std::vector<In>&) -> std::vector<Processed<Out>>` (same length). Runs until
 // a stop is requested. QoS from the topic table (dds/topics.hpp): the inputs as their consumer,
 // the peers' outputs as an observer (seen, never throttled).
 template <typename In, typename Out, typename Process>
 WorkerSummary run_worker(Node& node, const WorkerOptions& options, Process&& process) {
-  using Clock = std::chrono::steady_clock;
-  auto& part = node.participant();
-  const auto& parts = node.partitions();
-  dds::Topic<In> in_topic(part);
-  dds::Topic<Out> out_topic(part);
-  dds::Topic<msg::ComponentStatus> status_topic(part);
-  const dds::TopicInfo& in_row = dds::MessageTraits<In>::kTopic;
-  const dds::TopicInfo& out_row = dds::MessageTraits<Out>::kTopic;
-  dds::Reader<In> inputs(part, in_topic, dds::reader_qos(in_row), parts);
-  dds::Reader<Out> outputs_seen(part, out_topic, dds::reader_qos(out_row, dds::ReaderRole::kObserver), parts);
-  dds::Reader<msg::ComponentStatus> peers(part, status_topic, dds::reader_qos(dds::topics::kComponentStatus),
-                                          parts);
-  dds::Writer<Out> writer(part, out_topic, dds::writer_qos(out_row), parts);
-
-  enum : dds_attach_t { kInputs = 1, kSeen, kPeers, kStop };
-  dds::WaitSet ws(part);
-  ws.attach(inputs.data_condition(), kInputs);
-  ws.attach(outputs_seen.data_condition(), kSeen);
-  ws.attach(peers.data_condition(), kPeers);
-  node.attach_stop(ws, kStop);
-
-  const msg::ComponentKind kind = node.status().kind();
-  WorkShare<In> share(node.status().instance_id(), options.share);
-  WorkerSummary summary;
-  std::vector<In> queue;
-  const std::size_t batch = static_cast<std::size_t>(std::max(1, options.batch));
-
-  auto drain_seen = [&] {
-    for (;;) {
-      auto got = outputs_seen.take();
-      if (got.samples.empty() && got.rejected.empty()) break;
-      for (const auto& o : got.samples) share.done(o.request_id);
-    }
-  };
-  auto drain_peers = [&] {
-    bool changed = false;
-    for (;;) {
-      auto got = peers.take();
-      if (got.samples.empty() && got.rejected.empty()) break;
-      for (const auto& st : got.samples)
-        if (st.kind == kind) changed |= share.observe(st.instance_id, alive_state(st.state), Clock::now());
-    }
-    changed |= share.expire(Clock::now());
-    if (changed) {
-      std::string view;
-      for (const auto& id : share.live()) view += id + " ";
-      log::info("live ", msg::to_string(kind), "s: ", view);
-    }
-  };
-
-  node.set_state(msg::ComponentState::kRunning);
-  while (!node.stop_requested()) {
-    const auto hb = node.heartbeat();
-    if (queue.empty()) ws.wait(std::min<std::chrono::nanoseconds>(hb, options.tick));
-    if (node.stop_requested()) break;
-    drain_peers();
-    drain_seen();
-    for (;;) {
-      auto got = inputs.take();
-      if (got.samples.empty() && got.rejected.empty()) break;
-      for (const auto& r : got.rejected) {
-        ++summary.rejected;
-        node.status().rejected(r);
-        log::warn(r);
-      }
-      for (auto& in : got.samples) {
-        if (share.is_done(in.request_id)) continue;
-        if (share.owns(in.request_id)) {
-          queue.push_back(std::move(in));
-        } else {
-          const std::string id = in.request_id;  // not in.request_id: `in` is moved from below
-          share.park(id, std::move(in), Clock::now());
-        }
-      }
-    }
-    for (auto& in : share.claim(Clock::now())) {
-      ++summary.claimed;
-      log::info("claiming request '", in.request_id, "' (its owner is gone or late)");
-      queue.push_back(std::move(in));
-    }
-    summary.parked_max = std::max<std::uint64_t>(summary.parked_max, share.parked());
-    node.status().set_queue_length(static_cast<std::uint32_t>(queue.size() + share.parked()));
-    if (queue.empty()) continue;
-
-    // One batch, then back to the waitset so heartbeats, peers and stops stay current.
-    const std::size_t n = std::min(batch, queue.size());
-    std::vector<In> work(std::make_move_iterator(queue.begin()), std::make_move_iterator(queue.begin() + n));
-    queue.erase(queue.begin(), queue.begin() + n);
-    const auto t0 = Clock::now();
-    std::vector<Processed<Out>> results = process(work);
-    const double ms =
-        std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / static_cast<double>(n);
-    for (std::size_t i = 0; i < results.size() && i < work.size(); ++i) {
-      auto& r = results[i];
-      if (!r.output) {
-        ++summary.rejected;
-        const std::string reason = "request '" + work[i].request_id + "' rejected: " + r.error;
-        node.status().rejected(reason);
-        log::warn(reason);
-        share.done(work[i].request_id);
-        continue;
-      }
-      if (writer.matched_readers() == 0 && !writer.wait_for_readers(1, std::chrono::seconds(10)))
-        log::warn("no reader on '", writer.topic_name(), "' yet; writing anyway");
-      try {
-        if (!node.write_blocking(writer, *r.output)) break;
-      } catch (const std::invalid_argument& e) {  // the output failed its own validation
-        ++summary.rejected;
-        node.status().rejected(e.what());
-        log::warn("request '", work[i].request_id, "': output rejected: ", e.what());
-        share.done(work[i].request_id);
-        continue;
-      }
-      share.done(work[i].request_id);
-      ++summary.processed;
-      node.status().processed(ms);
-    }
-  }
-  summary.interrupted = node.stop_requested();
-  return summary;
+  WorkerLoop<In, Out> loop(node, options);
+  return loop.run(process);
 }
 
 }  // namespace aben::component

@@ -225,166 +225,232 @@ void write_reports(const std::filesystem::path& dir, const metrics::CorpusScores
 
 // ---- the DDS loop ----------------------------------------------------------------------
 
-MetricsSummary run_metrics(const MetricsConfig& c) {
-  using Clock = std::chrono::steady_clock;
-  component::Node node(msg::ComponentKind::kMetrics, c.common, c.handle_signals);
-  auto& part = node.participant();
-  const auto& parts = node.partitions();
-  dds::Topic<msg::FetchQuery> query_topic(part);
-  dds::Topic<msg::Instruction> instruction_topic(part);
-  dds::Topic<msg::RunControl> control_topic(part);
-  dds::Topic<msg::MetricReport> report_topic(part);
-  dds::Reader<msg::FetchQuery> queries(part, query_topic, dds::reader_qos(dds::topics::kFetchQuery), parts);
-  dds::Reader<msg::Instruction> instructions(part, instruction_topic,
-                                             dds::reader_qos(dds::topics::kInstruction), parts);
-  dds::Reader<msg::RunControl> control(part, control_topic, dds::reader_qos(dds::topics::kRunControl), parts);
-  dds::Writer<msg::MetricReport> reports(part, report_topic, dds::writer_qos(dds::topics::kMetricReport),
-                                         parts);
+namespace {
 
-  enum : dds_attach_t { kQueries = 1, kInstructions, kControl, kStop };
-  dds::WaitSet ws(part);
-  ws.attach(queries.data_condition(), kQueries);
-  ws.attach(instructions.data_condition(), kInstructions);
-  ws.attach(control.data_condition(), kControl);
-  node.attach_stop(ws, kStop);
+using Clock = std::chrono::steady_clock;
 
-  MetricsCore core(c.options);
-  MetricsSummary summary;
-  std::map<std::string, std::unique_ptr<std::ofstream>> jsonl;
-  std::map<std::string, Clock::time_point> last_activity, next_report;
-  const auto period =
-      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(c.report_period_s));
-  const auto final_timeout =
-      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(c.final_timeout_s));
+Clock::duration seconds(double s) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
 
-  auto run_dir = [&](const std::string& run_id) { return c.out_dir / safe_name(run_id); };
-  auto write_item = [&](const ScoredItem& item) {
-    ++summary.scored;
-    last_activity[item.run_id] = Clock::now();
-    if (c.out_dir.empty()) return;
-    auto& f = jsonl[item.run_id];
+// <out>/<run_id>/results.jsonl, one line per scored item, flushed as it comes.
+class ResultFiles {
+ public:
+  explicit ResultFiles(std::filesystem::path out_dir) : out_dir_(std::move(out_dir)) {}
+
+  std::filesystem::path run_dir(const std::string& run_id) const { return out_dir_ / safe_name(run_id); }
+  bool enabled() const { return !out_dir_.empty(); }
+
+  void append(const ScoredItem& item) {
+    if (!enabled()) return;
+    auto& f = files_[item.run_id];
     if (!f) {
-      std::filesystem::create_directories(run_dir(item.run_id));
-      f = std::make_unique<std::ofstream>(run_dir(item.run_id) / "results.jsonl");
-      if (!*f)
-        throw std::runtime_error((run_dir(item.run_id) / "results.jsonl").string() +
-                                 ": cannot open for writing");
+      const auto path = run_dir(item.run_id) / "results.jsonl";
+      std::filesystem::create_directories(path.parent_path());
+      f = std::make_unique<std::ofstream>(path);
+      if (!*f) throw std::runtime_error(path.string() + ": cannot open for writing");
     }
     *f << item.to_json().dump() << '\n';
     f->flush();
-  };
-  auto publish = [&](const std::string& run_id, bool force_final) {
-    msg::MetricReport rep = core.report(run_id, component::now_ns());
+  }
+
+  // Closes the run's results.jsonl and writes its report.json and report.csv.
+  void finish(const std::string& run_id, const metrics::CorpusScores& scores) {
+    if (!enabled()) return;
+    if (auto it = files_.find(run_id); it != files_.end()) it->second.reset();
+    write_reports(run_dir(run_id), scores);
+  }
+
+ private:
+  std::filesystem::path out_dir_;
+  std::map<std::string, std::unique_ptr<std::ofstream>> files_;
+};
+
+void print_examples(const RunState& r, int examples) {
+  std::cout << "== examples (generated | references)\n";
+  const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(examples), r.items.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    const ScoredItem& it = r.items[k * r.items.size() / n];  // spread over the run
+    std::cout << "[" << it.sample_id << "] " << it.candidate;
+    if (it.referential) std::cout << "   (referential: " << (*it.referential ? "pass" : "fail") << ")";
+    std::cout << "\n";
+    for (const auto& ref : it.references) std::cout << "      ref: " << ref << "\n";
+  }
+}
+
+void print_table(const msg::MetricReport& rep, const RunState& r, const metrics::CorpusScores& scores) {
+  std::cout << "== aben-metrics: run " << rep.run_id << " (" << rep.sample_count << " of "
+            << rep.expected_count << " queries, model " << (rep.model_id.empty() ? "?" : rep.model_id)
+            << ")\n";
+  if (scores.n_items) metrics::write_corpus_report(std::cout, scores, metrics::ReportFormat::kText);
+  if (r.referential_checked)
+    std::cout << "referential success: " << r.referential_passed << "/" << r.referential_checked << " = "
+              << *scores.referential_success << "\n";
+  std::cout.flush();
+}
+
+class MetricsLoop {
+ public:
+  explicit MetricsLoop(const MetricsConfig& c)
+      : c_(c),
+        node_(msg::ComponentKind::kMetrics, c.common, c.handle_signals),
+        query_topic_(node_.participant()),
+        instruction_topic_(node_.participant()),
+        control_topic_(node_.participant()),
+        report_topic_(node_.participant()),
+        queries_(node_.participant(), query_topic_, dds::reader_qos(dds::topics::kFetchQuery),
+                 node_.partitions()),
+        instructions_(node_.participant(), instruction_topic_, dds::reader_qos(dds::topics::kInstruction),
+                      node_.partitions()),
+        control_(node_.participant(), control_topic_, dds::reader_qos(dds::topics::kRunControl),
+                 node_.partitions()),
+        reports_(node_.participant(), report_topic_, dds::writer_qos(dds::topics::kMetricReport),
+                 node_.partitions()),
+        waitset_(node_.participant()),
+        core_(c.options),
+        files_(c.out_dir) {
+    waitset_.attach(queries_.data_condition(), kQueries);
+    waitset_.attach(instructions_.data_condition(), kInstructions);
+    waitset_.attach(control_.data_condition(), kControl);
+    node_.attach_stop(waitset_, kStop);
+  }
+
+  MetricsSummary run() {
+    node_.set_state(msg::ComponentState::kRunning);
+    log::info("scoring instructions on partition '", c_.common.partition, "'");
+    while (!node_.stop_requested()) {
+      waitset_.wait(std::max(next_wake(), std::chrono::nanoseconds(1000000)));
+      if (node_.stop_requested()) break;
+      take_control();
+      queries_.take_all(
+          [&](msg::FetchQuery&& q) {
+            for (const auto& item : core_.add_query(q)) record(item);
+          },
+          [&](const std::string& reason) {
+            node_.status().rejected(reason);
+            log::warn(reason);
+          });
+      take_instructions();
+      node_.status().set_queue_length(static_cast<std::uint32_t>(core_.waiting()));
+      publish_due();
+      if (c_.runs > 0 && summary_.final_reports >= c_.runs) break;
+    }
+    summary_.interrupted = node_.stop_requested();
+    return summary_;
+  }
+
+ private:
+  enum : dds_attach_t { kQueries = 1, kInstructions, kControl, kStop };
+
+  // The heartbeat period, or sooner when a running report is due.
+  std::chrono::nanoseconds next_wake() {
+    auto timeout = node_.heartbeat();
+    const auto now = Clock::now();
+    for (const auto& [id, t] : next_report_)
+      timeout = std::min(timeout, std::chrono::duration_cast<std::chrono::nanoseconds>(t - now));
+    return timeout;
+  }
+
+  void take_control() {
+    for (auto& rc : control_.take().samples) {
+      core_.add_run_control(rc);
+      last_activity_[rc.run_id] = Clock::now();
+      if (rc.kind == msg::RunControlKind::kEnd)
+        log::info("run '", rc.run_id, "' ended: ", rc.query_count, " queries");
+    }
+  }
+
+  void take_instructions() {
+    instructions_.take_all(
+        [&](msg::Instruction&& ins) {
+          const auto t0 = Clock::now();
+          MetricsCore::Outcome outcome;
+          auto item = core_.add_instruction(ins, component::now_ns(), &outcome);
+          if (outcome == MetricsCore::Outcome::kDuplicate) {
+            ++summary_.duplicates;
+            log::debug("request '", ins.request_id, "' already scored: duplicate from ", ins.worker_id,
+                       " dropped");
+          }
+          if (item) {
+            record(*item);
+            node_.status().processed(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+          }
+          if (!next_report_.count(ins.run_id))
+            next_report_[ins.run_id] = Clock::now() + seconds(c_.report_period_s);
+        },
+        [&](const std::string& reason) {
+          node_.status().rejected(reason);
+          ++summary_.rejected;
+          log::warn(reason);
+        });
+  }
+
+  void record(const ScoredItem& item) {
+    ++summary_.scored;
+    last_activity_[item.run_id] = Clock::now();
+    files_.append(item);
+  }
+
+  // Final reports of complete (or, after RUN_END, silent) runs; running reports every period.
+  void publish_due() {
+    const auto now = Clock::now();
+    for (const auto& run_id : core_.run_ids()) {
+      const RunState* r = core_.run(run_id);
+      if (r->final_published) continue;
+      const bool timed_out = r->ended && c_.final_timeout_s > 0 && last_activity_.count(run_id) &&
+                             now - last_activity_[run_id] > seconds(c_.final_timeout_s);
+      if (r->complete() || timed_out) {
+        publish(run_id, timed_out);
+        next_report_.erase(run_id);
+      } else if (next_report_.count(run_id) && now >= next_report_[run_id]) {
+        publish(run_id, false);
+        next_report_[run_id] = now + seconds(c_.report_period_s);
+      }
+    }
+  }
+
+  void publish(const std::string& run_id, bool force_final) {
+    msg::MetricReport rep = core_.report(run_id, component::now_ns());
     if (force_final && !rep.final_report) {
       log::warn("run '", run_id, "': only ", rep.sample_count, " of ", rep.expected_count,
                 " results arrived; publishing the final report anyway");
       rep.final_report = true;
     }
-    reports.write(rep);
+    reports_.write(rep);
     if (!rep.final_report) return;
-    core.mark_final_published(run_id);
-    ++summary.final_reports;
-    const RunState* r = core.run(run_id);
-    const auto scores = core.scores(run_id);
-    if (!c.out_dir.empty()) {
-      if (auto it = jsonl.find(run_id); it != jsonl.end()) it->second.reset();
-      write_reports(run_dir(run_id), scores);
-    }
-    log::info("run '", run_id, "' complete: ", rep.sample_count, " scored, ", r->duplicates,
-              " duplicate(s), ", r->rejected, " rejected");
-    if (c.examples > 0 && r && !r->items.empty()) {
-      std::cout << "== examples (generated | references)\n";
-      const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(c.examples), r->items.size());
-      for (std::size_t k = 0; k < n; ++k) {
-        const ScoredItem& it = r->items[k * r->items.size() / n];  // spread over the run
-        std::cout << "[" << it.sample_id << "] " << it.candidate;
-        if (it.referential) std::cout << "   (referential: " << (*it.referential ? "pass" : "fail") << ")";
-        std::cout << "\n";
-        for (const auto& ref : it.references) std::cout << "      ref: " << ref << "\n";
-      }
-    }
-    if (c.print_table) {
-      std::cout << "== aben-metrics: run " << run_id << " (" << rep.sample_count << " of "
-                << rep.expected_count << " queries, model " << (rep.model_id.empty() ? "?" : rep.model_id)
-                << ")\n";
-      if (scores.n_items) metrics::write_corpus_report(std::cout, scores, metrics::ReportFormat::kText);
-      if (r->referential_checked)
-        std::cout << "referential success: " << r->referential_passed << "/" << r->referential_checked
-                  << " = " << *scores.referential_success << "\n";
-      std::cout.flush();
-    }
-  };
-
-  node.set_state(msg::ComponentState::kRunning);
-  log::info("scoring instructions on partition '", c.common.partition, "'");
-  while (!node.stop_requested()) {
-    auto timeout = node.heartbeat();
-    const auto now0 = Clock::now();
-    for (const auto& [id, t] : next_report)
-      timeout = std::min(timeout, std::chrono::duration_cast<std::chrono::nanoseconds>(t - now0));
-    ws.wait(std::max(timeout, std::chrono::nanoseconds(1000000)));
-    if (node.stop_requested()) break;
-
-    for (auto& rc : control.take().samples) {
-      core.add_run_control(rc);
-      last_activity[rc.run_id] = Clock::now();
-      if (rc.kind == msg::RunControlKind::kEnd)
-        log::info("run '", rc.run_id, "' ended: ", rc.query_count, " queries");
-    }
-    for (;;) {
-      auto got = queries.take();
-      if (got.samples.empty() && got.rejected.empty()) break;
-      for (const auto& r : got.rejected) {
-        node.status().rejected(r);
-        log::warn(r);
-      }
-      for (const auto& q : got.samples)
-        for (const auto& item : core.add_query(q)) write_item(item);
-    }
-    for (;;) {
-      auto got = instructions.take();
-      if (got.samples.empty() && got.rejected.empty()) break;
-      for (const auto& r : got.rejected) {
-        node.status().rejected(r);
-        ++summary.rejected;
-        log::warn(r);
-      }
-      for (const auto& ins : got.samples) {
-        const auto t0 = Clock::now();
-        MetricsCore::Outcome outcome;
-        auto item = core.add_instruction(ins, component::now_ns(), &outcome);
-        if (outcome == MetricsCore::Outcome::kDuplicate) {
-          ++summary.duplicates;
-          log::debug("request '", ins.request_id, "' already scored: duplicate from ", ins.worker_id,
-                     " dropped");
-        }
-        if (item) {
-          write_item(*item);
-          node.status().processed(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-        }
-        if (!next_report.count(ins.run_id)) next_report[ins.run_id] = Clock::now() + period;
-      }
-    }
-    node.status().set_queue_length(static_cast<std::uint32_t>(core.waiting()));
-
-    const auto now = Clock::now();
-    for (const auto& run_id : core.run_ids()) {
-      const RunState* r = core.run(run_id);
-      if (r->final_published) continue;
-      const bool timed_out = r->ended && c.final_timeout_s > 0 && last_activity.count(run_id) &&
-                             now - last_activity[run_id] > final_timeout;
-      if (r->complete() || timed_out) {
-        publish(run_id, timed_out);
-        next_report.erase(run_id);
-      } else if (next_report.count(run_id) && now >= next_report[run_id]) {
-        publish(run_id, false);
-        next_report[run_id] = now + period;
-      }
-    }
-    if (c.runs > 0 && summary.final_reports >= c.runs) break;
+    core_.mark_final_published(run_id);
+    ++summary_.final_reports;
+    const RunState& r = *core_.run(run_id);
+    const auto scores = core_.scores(run_id);
+    files_.finish(run_id, scores);
+    log::info("run '", run_id, "' complete: ", rep.sample_count, " scored, ", r.duplicates, " duplicate(s), ",
+              r.rejected, " rejected");
+    if (c_.examples > 0 && !r.items.empty()) print_examples(r, c_.examples);
+    if (c_.print_table) print_table(rep, r, scores);
   }
-  summary.interrupted = node.stop_requested();
-  return summary;
+
+  const MetricsConfig& c_;
+  component::Node node_;
+  dds::Topic<msg::FetchQuery> query_topic_;
+  dds::Topic<msg::Instruction> instruction_topic_;
+  dds::Topic<msg::RunControl> control_topic_;
+  dds::Topic<msg::MetricReport> report_topic_;
+  dds::Reader<msg::FetchQuery> queries_;
+  dds::Reader<msg::Instruction> instructions_;
+  dds::Reader<msg::RunControl> control_;
+  dds::Writer<msg::MetricReport> reports_;
+  dds::WaitSet waitset_;
+  MetricsCore core_;
+  ResultFiles files_;
+  MetricsSummary summary_;
+  std::map<std::string, Clock::time_point> last_activity_, next_report_;
+};
+
+}  // namespace
+
+MetricsSummary run_metrics(const MetricsConfig& c) {
+  MetricsLoop loop(c);
+  return loop.run();
 }
 
 }  // namespace aben::metrics_component

@@ -5,7 +5,7 @@
 # The include roots (AbenHelpers.cmake) already make such a header unfindable at compile time;
 # this check names the target, the file and the library to link before anything compiles.
 # A target that includes a header-only part of a module on purpose, without its library, says
-# so: set_target_properties(T PROPERTIES ABEN_HEADER_ONLY_INCLUDES "nn/parallel").
+# so: set_target_properties(T PROPERTIES ABEN_HEADER_ONLY_INCLUDES "<module>/<name>").
 
 # Every target defined in `dir` and below.
 function(_aben_targets_below dir out)

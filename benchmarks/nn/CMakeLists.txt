@@ -4,13 +4,10 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 # project-wide -D) and without aben_nn, so both backends are what they claim to be.
 aben_add_executable(nn_gemm_backends_bench
   SOURCES gemm_backends_bench.cpp
-  LIBS Eigen3::Eigen BLAS::BLAS OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json Threads::Threads)
+  LIBS aben_util Eigen3::Eigen BLAS::BLAS OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(nn_gemm_backends_bench PRIVATE -UEIGEN_USE_BLAS)
 
 # The layers of aben_nn at ABEN's sizes (LSTM step, Conv2d forward / backward, vocab projection).
 aben_add_executable(nn_layers_bench
   SOURCES layers_bench.cpp
   LIBS aben_nn nlohmann_json::nlohmann_json)
-aben_module_include_root(nn nn_include_root)  # nn/parallel.hpp only, header-only
-target_include_directories(nn_gemm_backends_bench PRIVATE "${nn_include_root}")
-set_target_properties(nn_gemm_backends_bench PROPERTIES ABEN_HEADER_ONLY_INCLUDES "nn/parallel")

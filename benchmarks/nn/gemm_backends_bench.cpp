@@ -21,7 +21,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "aben/nn/parallel.hpp"
+#include "aben/util/worker_pair.hpp"
 #include "bench_util.hpp"
 
 namespace {
@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
   const double peak = std::max(peak512, peak256);
   out["peak_gflops_2threads"] = peak;
 
-  aben::nn::WorkerPair pair;
+  aben::util::WorkerPair pair;
   for (const Shape& s : shapes) {
     const double flops = 2.0 * s.m * s.n * s.k;
     MatF a = MatF::Random(s.ta ? s.k : s.m, s.ta ? s.m : s.k);
@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
         c.noalias() = a.transpose() * b.transpose();
     };
     // Eigen's single-threaded kernel on both cores: C split in two halves (columns when n is the
-    // larger side, else rows), one on a persistent helper thread (nn/parallel.hpp).
+    // larger side, else rows), one on a persistent helper thread (util/worker_pair.hpp).
     auto eigen_split = [&] {
       if (s.n >= s.m) {
         const int n0 = s.n / 2;

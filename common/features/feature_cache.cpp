@@ -1,21 +1,17 @@
 #include "aben/features/feature_cache.hpp"
 
 #include <cctype>
-#include <condition_variable>
 #include <cstring>
-#include <deque>
 #include <exception>
 #include <fstream>
-#include <iterator>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
 #include <unordered_map>
 
 #include "aben/nn/checkpoint.hpp"
-#include "aben/util/atomic_file.hpp"
 #include "aben/util/hash.hpp"
 #include "aben/util/log.hpp"
+#include "aben/util/parallel.hpp"
 #include "aben/util/progress.hpp"
 
 namespace aben::features {
@@ -58,54 +54,6 @@ struct Job {
   std::vector<std::size_t> samples;           // dataset sample indices
   std::vector<int> target_crop, source_crop;  // per sample: column block of crop_x
   std::exception_ptr error;
-};
-
-class JobQueue {
- public:
-  explicit JobQueue(std::size_t capacity) : capacity_(capacity) {}
-  void push(Job job) {
-    std::unique_lock lock(mu_);
-    not_full_.wait(lock, [&] { return jobs_.size() < capacity_ || closed_; });
-    if (closed_) return;
-    jobs_.push_back(std::move(job));
-    not_empty_.notify_one();
-  }
-  // False when the queue is finished and empty.
-  bool pop(Job* job) {
-    std::unique_lock lock(mu_);
-    not_empty_.wait(lock, [&] { return !jobs_.empty() || done_ || closed_; });
-    if (jobs_.empty()) return false;
-    *job = std::move(jobs_.front());
-    jobs_.pop_front();
-    not_full_.notify_one();
-    return true;
-  }
-  bool try_pop(Job* job) {
-    std::lock_guard lock(mu_);
-    if (jobs_.empty()) return false;
-    *job = std::move(jobs_.front());
-    jobs_.pop_front();
-    not_full_.notify_one();
-    return true;
-  }
-  void finish() {
-    std::lock_guard lock(mu_);
-    done_ = true;
-    not_empty_.notify_all();
-  }
-  void close() {  // consumer gives up (error): unblock the producer
-    std::lock_guard lock(mu_);
-    closed_ = true;
-    not_full_.notify_all();
-    not_empty_.notify_all();
-  }
-
- private:
-  std::mutex mu_;
-  std::condition_variable not_full_, not_empty_;
-  std::deque<Job> jobs_;
-  std::size_t capacity_;
-  bool done_ = false, closed_ = false;
 };
 
 Job prepare(const data::Dataset& ds, std::size_t image, const std::vector<std::size_t>& samples,
@@ -172,7 +120,7 @@ FeatureCache build_feature_cache(const data::Dataset& ds, Backbone& backbone,
   const Index scene_px = static_cast<Index>(scene_spec.width) * scene_spec.height;
   const Index crop_px = static_cast<Index>(crop_spec.width) * crop_spec.height;
 
-  JobQueue queue(16);
+  util::BoundedQueue<Job> queue(16);
   std::thread loader([&] {
     for (std::size_t i = 0; i < n_images; ++i) queue.push(prepare(ds, i, by_image[i], scene_spec, crop_spec));
     queue.finish();
@@ -227,51 +175,38 @@ FeatureCache build_feature_cache(const data::Dataset& ds, Backbone& backbone,
 
 namespace {
 
-constexpr char kMagic[8] = {'A', 'B', 'E', 'N', 'F', 'E', 'A', 'T'};
-constexpr std::size_t kPrefix = 8 + 4 + 4 + 8;
+constexpr std::string_view kKind = "feature cache";
+constexpr std::string_view kFormat = "aben-feature-cache";
+constexpr char kOldMagic[8] = {'A', 'B', 'E', 'N', 'F', 'E', 'A', 'T'};  // version 1, its own container
+
+FeatureCacheError error(const fs::path& path, const std::string& what) {
+  return FeatureCacheError("feature cache '" + path.string() + "': " + what);
+}
 
 nlohmann::json header_json(const FeatureCache& c) {
-  return {{"backbone_id", c.backbone_id}, {"data_hash", util::hex64(c.data_hash)},
-          {"channels", c.channels},       {"scene_h", c.scene_size.h},
-          {"scene_w", c.scene_size.w},    {"sample_ids", c.sample_ids},
-          {"image_ids", c.image_ids},     {"sample_image", c.sample_image}};
+  return {{"format", kFormat},
+          {"version", kFeatureCacheVersion},
+          {"backbone_id", c.backbone_id},
+          {"data_hash", util::hex64(c.data_hash)},
+          {"channels", c.channels},
+          {"scene_h", c.scene_size.h},
+          {"scene_w", c.scene_size.w},
+          {"sample_ids", c.sample_ids},
+          {"image_ids", c.image_ids},
+          {"sample_image", c.sample_image}};
 }
 
-template <typename T>
-void put(std::string& out, T v) {
-  out.append(reinterpret_cast<const char*>(&v), sizeof v);
-}
-void put_floats(std::string& out, const nn::Mat<float>& m) {
-  out.append(reinterpret_cast<const char*>(m.data()), static_cast<std::size_t>(m.size()) * sizeof(float));
-}
-
-struct Parsed {
-  FeatureCache cache;
-  std::size_t body_offset = 0;  // first float
-};
-
-// Parses the prefix and header of `bytes` (the whole file or its beginning).
-Parsed parse_header(const std::string& bytes, std::size_t file_size, const std::string& name) {
-  auto fail = [&](const std::string& what) -> FeatureCacheError {
-    return FeatureCacheError("feature cache " + name + ": " + what);
-  };
-  if (file_size < kPrefix + 8) throw fail("truncated (" + std::to_string(file_size) + " bytes)");
-  if (bytes.size() < kPrefix || std::memcmp(bytes.data(), kMagic, 8) != 0)
-    throw fail("not an aben feature cache (bad magic)");
-  std::uint32_t version = 0;
-  std::uint64_t header_len = 0;
-  std::memcpy(&version, bytes.data() + 8, 4);
-  std::memcpy(&header_len, bytes.data() + 16, 8);
-  if (version != kFeatureCacheVersion)
-    throw fail("version " + std::to_string(version) + ", this build reads version " +
-               std::to_string(kFeatureCacheVersion));
-  if (header_len > file_size - kPrefix - 8) throw fail("truncated or corrupt header length");
-  if (bytes.size() < kPrefix + header_len) throw fail("truncated header");
-  Parsed p;
+// The cache without its arrays, from the container's configuration text.
+FeatureCache parse_header(const std::string& text, const fs::path& path) {
+  FeatureCache c;
   try {
-    const auto j = nlohmann::json::parse(bytes.begin() + static_cast<std::ptrdiff_t>(kPrefix),
-                                         bytes.begin() + static_cast<std::ptrdiff_t>(kPrefix + header_len));
-    auto& c = p.cache;
+    const auto j = nlohmann::json::parse(text);
+    if (!j.is_object() || j.value("format", "") != kFormat)
+      throw error(path, "not an aben feature cache (an aben file of another kind)");
+    const auto version = j.at("version").get<std::uint32_t>();
+    if (version != kFeatureCacheVersion)
+      throw error(path, "version " + std::to_string(version) + ", this build reads version " +
+                            std::to_string(kFeatureCacheVersion));
     c.backbone_id = j.at("backbone_id").get<std::string>();
     c.data_hash = std::stoull(j.at("data_hash").get<std::string>(), nullptr, 16);
     c.channels = j.at("channels").get<Index>();
@@ -279,24 +214,54 @@ Parsed parse_header(const std::string& bytes, std::size_t file_size, const std::
     c.sample_ids = j.at("sample_ids").get<std::vector<std::string>>();
     c.image_ids = j.at("image_ids").get<std::vector<std::string>>();
     c.sample_image = j.at("sample_image").get<std::vector<std::int32_t>>();
+  } catch (const FeatureCacheError&) {
+    throw;
   } catch (const std::exception& e) {
-    throw fail(std::string("corrupt header: ") + e.what());
+    throw error(path, std::string("corrupt header: ") + e.what());
   }
-  const auto& c = p.cache;
   if (c.channels <= 0 || c.scene_size.h <= 0 || c.scene_size.w <= 0 ||
       c.sample_image.size() != c.sample_ids.size())
-    throw fail("corrupt header: inconsistent sizes");
+    throw error(path, "corrupt header: inconsistent sizes");
   for (auto im : c.sample_image)
     if (im < 0 || static_cast<std::size_t>(im) >= c.image_ids.size())
-      throw fail("corrupt header: image index");
-  p.body_offset = kPrefix + header_len;
-  return p;
+      throw error(path, "corrupt header: image index");
+  return c;
 }
 
-std::string read_all(const fs::path& path) {
+bool has_old_magic(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw FeatureCacheError("feature cache " + path.string() + ": cannot open");
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  char magic[8] = {};
+  return in.read(magic, 8) && std::memcmp(magic, kOldMagic, 8) == 0;
+}
+
+// The container's header checks, with a feature cache's words for a file that is not one.
+void check_container(const fs::path& path) {
+  if (!fs::exists(path)) throw error(path, "cannot open");
+  if (has_old_magic(path))
+    throw error(path, "written by an older aben (format ABENFEAT 1): delete it or rebuild");
+  if (fs::file_size(path) >= 8 && !nn::has_checkpoint_magic(path.string()))
+    throw error(path, "not an aben feature cache (bad magic)");
+}
+
+nn::CheckpointTensor tensor_of(std::string name, const nn::Mat<float>& m) {
+  nn::CheckpointTensor t;
+  t.name = std::move(name);
+  t.rows = m.rows();
+  t.cols = m.cols();
+  t.trainable = false;
+  t.value.assign(m.data(), m.data() + m.size());
+  return t;
+}
+
+nn::Mat<float> take_tensor(const nn::Checkpoint& ck, const std::string& name, Index rows, Index cols,
+                           const fs::path& path) {
+  const nn::CheckpointTensor* t = ck.find(name);
+  if (!t) throw error(path, "has no '" + name + "' array");
+  if (t->rows != rows || t->cols != cols)
+    throw error(path, "'" + name + "' is (" + std::to_string(t->rows) + ", " + std::to_string(t->cols) +
+                          "), the header implies (" + std::to_string(rows) + ", " + std::to_string(cols) +
+                          ")");
+  return Eigen::Map<const nn::Mat<float>>(t->value.data(), rows, cols);
 }
 
 }  // namespace
@@ -313,64 +278,41 @@ std::string default_cache_file_name(const std::string& backbone_id) {
 }
 
 void write_feature_cache(const FeatureCache& c, const fs::path& path) {
-  const std::string header = header_json(c).dump();
-  std::string out(kMagic, 8);
-  put<std::uint32_t>(out, kFeatureCacheVersion);
-  put<std::uint32_t>(out, 0);
-  put<std::uint64_t>(out, header.size());
-  out += header;
-  put_floats(out, c.target);
-  put_floats(out, c.source);
-  put_floats(out, c.scenes);
-  put<std::uint64_t>(out, util::fnv1a64(out.data(), out.size()));
+  nn::Checkpoint ck;
+  ck.config = header_json(c).dump();
+  ck.tensors.push_back(tensor_of("target", c.target));
+  ck.tensors.push_back(tensor_of("source", c.source));
+  ck.tensors.push_back(tensor_of("scenes", c.scenes));
   try {
-    util::write_file_atomically(path, out, util::ParentFolder::kCreate);
-  } catch (const std::runtime_error& e) {
-    throw FeatureCacheError(std::string("feature cache ") + e.what());
+    if (!path.parent_path().empty()) fs::create_directories(path.parent_path());
+    nn::write_checkpoint(path.string(), ck, kKind);
+  } catch (const std::exception& e) {
+    throw FeatureCacheError(e.what());
   }
 }
 
 FeatureCache read_feature_cache_header(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FeatureCacheError("feature cache " + path.string() + ": cannot open");
-  const auto size = static_cast<std::size_t>(fs::file_size(path));
-  std::string prefix(std::min(size, kPrefix), '\0');
-  in.read(prefix.data(), static_cast<std::streamsize>(prefix.size()));
-  std::uint64_t header_len = 0;
-  if (prefix.size() == kPrefix) std::memcpy(&header_len, prefix.data() + 16, 8);
-  if (prefix.size() == kPrefix && header_len <= size - std::min(size, kPrefix)) {
-    std::string rest(header_len, '\0');
-    in.read(rest.data(), static_cast<std::streamsize>(header_len));
-    prefix += rest;
+  check_container(path);
+  try {
+    return parse_header(nn::read_checkpoint_config(path.string(), kKind), path);
+  } catch (const nn::CheckpointError& e) {
+    throw FeatureCacheError(e.what());
   }
-  return parse_header(prefix, size, path.string()).cache;
 }
 
 FeatureCache read_feature_cache(const fs::path& path) {
-  const std::string bytes = read_all(path);
-  Parsed p = parse_header(bytes, bytes.size(), path.string());
-  FeatureCache& c = p.cache;
-  const std::size_t n = c.sample_ids.size(), images = c.image_ids.size();
-  const std::size_t floats = static_cast<std::size_t>(c.channels) *
-                             (2 * n + images * static_cast<std::size_t>(c.scene_size.pixels()));
-  const std::size_t expected = p.body_offset + floats * sizeof(float) + 8;
-  if (bytes.size() != expected)
-    throw FeatureCacheError("feature cache " + path.string() + ": truncated or corrupt (" +
-                            std::to_string(bytes.size()) + " bytes, the header implies " +
-                            std::to_string(expected) + ")");
-  std::uint64_t stored = 0;
-  std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
-  if (stored != util::fnv1a64(bytes.data(), bytes.size() - 8))
-    throw FeatureCacheError("feature cache " + path.string() + ": corrupt (checksum mismatch)");
-  const float* f = reinterpret_cast<const float*>(bytes.data() + p.body_offset);
-  auto take = [&](nn::Mat<float>& m, Index rows, Index cols) {
-    m.resize(rows, cols);
-    std::memcpy(m.data(), f, static_cast<std::size_t>(m.size()) * sizeof(float));
-    f += m.size();
-  };
-  take(c.target, c.channels, static_cast<Index>(n));
-  take(c.source, c.channels, static_cast<Index>(n));
-  take(c.scenes, c.channels, c.scene_size.pixels() * static_cast<Index>(images));
+  check_container(path);
+  nn::Checkpoint ck;
+  try {
+    ck = nn::read_checkpoint(path.string(), kKind);
+  } catch (const nn::CheckpointError& e) {
+    throw FeatureCacheError(e.what());
+  }
+  FeatureCache c = parse_header(ck.config, path);
+  const auto n = static_cast<Index>(c.sample_ids.size()), images = static_cast<Index>(c.image_ids.size());
+  c.target = take_tensor(ck, "target", c.channels, n, path);
+  c.source = take_tensor(ck, "source", c.channels, n, path);
+  c.scenes = take_tensor(ck, "scenes", c.channels, c.scene_size.pixels() * images, path);
   return c;
 }
 
@@ -381,6 +323,8 @@ FeatureCache load_or_build(const data::Dataset& ds, Backbone& backbone, const fs
     why = "rebuild requested";
   } else if (!fs::exists(path)) {
     why = "no cache file yet";
+  } else if (has_old_magic(path)) {
+    why = "it was written by an older aben (format ABENFEAT 1)";
   } else {
     const FeatureCache head = read_feature_cache_header(path);  // throws on a corrupt file
     const std::uint64_t hash = dataset_hash(ds);

@@ -9,12 +9,11 @@
 // is not a feature cache, is truncated, or fails its checksum throws FeatureCacheError naming
 // the file and the problem (it is never silently overwritten: delete it, or pass rebuild).
 //
-// File layout (little-endian, one file):
-//   "ABENFEAT" | u32 version (1) | u32 0 | u64 header bytes | header JSON
-//   | f32 target[C*N] | f32 source[C*N] | f32 scenes[C*h*w*I]   (column-major, as in memory)
-//   | u64 FNV-1a 64 of every byte before it
-// The header JSON holds the backbone id, the data hash, C, h, w, the sample ids, the image ids
-// and each sample's image index. Written atomically (temporary file, then rename).
+// The file is aben's one container (nn/checkpoint.hpp: checksum, bounds-checked reading,
+// atomic writes). Its configuration is the header JSON: "format": "aben-feature-cache",
+// "version", the backbone id, the data hash, C, h, w, the sample ids, the image ids and each
+// sample's image index. Its tensors are "target" (C, N), "source" (C, N) and "scenes"
+// (C, h*w*I). A cache of version 1 (its own "ABENFEAT" container) is rebuilt by load_or_build.
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -28,7 +27,7 @@
 
 namespace aben::features {
 
-inline constexpr std::uint32_t kFeatureCacheVersion = 1;
+inline constexpr std::uint32_t kFeatureCacheVersion = 2;
 
 class FeatureCacheError : public std::runtime_error {
  public:

@@ -47,11 +47,10 @@ class Writer {
 // Reads from a byte range; every read is checked against what is left.
 class Reader {
  public:
-  Reader(const char* p, std::size_t n, std::string path) : p_(p), end_(p + n), path_(std::move(path)) {}
+  // `where` starts every error message: "checkpoint '<path>'".
+  Reader(const char* p, std::size_t n, std::string where) : p_(p), end_(p + n), where_(std::move(where)) {}
   std::size_t left() const { return static_cast<std::size_t>(end_ - p_); }
-  [[noreturn]] void fail(const std::string& what) const {
-    throw CheckpointError("checkpoint '" + path_ + "': " + what);
-  }
+  [[noreturn]] void fail(const std::string& what) const { throw CheckpointError(where_ + ": " + what); }
   void need(std::uint64_t n, const std::string& what) const {
     if (n > left())
       fail(what + " needs " + std::to_string(n) + " bytes but only " + std::to_string(left()) + " remain");
@@ -84,8 +83,50 @@ class Reader {
  private:
   const char* p_;
   const char* end_;
-  std::string path_;
+  std::string where_;
 };
+
+std::string where_of(std::string_view kind, const std::string& path) {
+  return std::string(kind) + " '" + path + "'";
+}
+
+struct Header {
+  std::uint32_t flags = 0;
+  std::uint64_t payload_size = 0, checksum = 0;
+};
+
+// Checks the fixed header of a file of `file_size` bytes whose first bytes are `data` (at
+// least kHeaderSize of them when the file has that many).
+Header parse_header(const char* data, std::size_t file_size, const std::string& where) {
+  Reader hdr(data, file_size, where);
+  if (file_size < kHeaderSize)
+    hdr.fail("file is truncated: " + std::to_string(file_size) + " bytes, the header alone needs " +
+             std::to_string(kHeaderSize));
+  if (std::memcmp(data, kMagic, sizeof kMagic) != 0) hdr.fail("not an aben checkpoint (wrong magic bytes)");
+  Reader h(data + 8, kHeaderSize - 8, where);
+  const auto version = h.pod<std::uint32_t>("version");
+  Header out;
+  out.flags = h.pod<std::uint32_t>("flags");
+  out.payload_size = h.pod<std::uint64_t>("payload size");
+  out.checksum = h.pod<std::uint64_t>("checksum");
+  if (version != kCheckpointVersion)
+    hdr.fail("unsupported format version " + std::to_string(version) + " (this build reads version " +
+             std::to_string(kCheckpointVersion) + ")");
+  if ((out.flags & ~kFlagOptimizer) != 0) hdr.fail("unknown flags " + std::to_string(out.flags));
+  const std::size_t present = file_size - kHeaderSize;
+  if (out.payload_size > present)
+    hdr.fail("file is truncated: the header announces a " + std::to_string(out.payload_size) +
+             "-byte payload but only " + std::to_string(present) + " bytes follow");
+  if (out.payload_size < present)
+    hdr.fail("file has " + std::to_string(present - out.payload_size) + " unexpected trailing bytes");
+  return out;
+}
+
+std::ifstream open_for_reading(const std::string& path, const std::string& where) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CheckpointError(where + ": cannot open: " + std::strerror(errno));
+  return in;
+}
 
 }  // namespace
 
@@ -95,7 +136,8 @@ const CheckpointTensor* Checkpoint::find(const std::string& name) const {
   return nullptr;
 }
 
-void write_checkpoint(const std::string& path, const Checkpoint& ck) {
+void write_checkpoint(const std::string& path, const Checkpoint& ck, std::string_view kind) {
+  const std::string where = where_of(kind, path);
   Writer payload;
   payload.str(ck.config);
   payload.pod<std::uint64_t>(ck.vocab.size());
@@ -104,9 +146,9 @@ void write_checkpoint(const std::string& path, const Checkpoint& ck) {
   for (const auto& t : ck.tensors) {
     const auto n = static_cast<std::size_t>(t.rows * t.cols);
     if (t.rows < 0 || t.cols < 0 || t.value.size() != n)
-      throw CheckpointError("checkpoint '" + path + "': tensor '" + t.name + "' has " +
-                            std::to_string(t.value.size()) + " values for shape (" + std::to_string(t.rows) +
-                            ", " + std::to_string(t.cols) + ")");
+      throw CheckpointError(where + ": tensor '" + t.name + "' has " + std::to_string(t.value.size()) +
+                            " values for shape (" + std::to_string(t.rows) + ", " + std::to_string(t.cols) +
+                            ")");
     payload.str(t.name);
     payload.pod<std::uint8_t>(t.trainable ? 1 : 0);
     payload.pod<std::uint64_t>(static_cast<std::uint64_t>(t.rows));
@@ -114,7 +156,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& ck) {
     payload.floats(t.value);
     if (ck.has_optimizer && t.trainable) {
       if (t.adam_m.size() != n || t.adam_v.size() != n)
-        throw CheckpointError("checkpoint '" + path + "': tensor '" + t.name + "' lacks its optimiser state");
+        throw CheckpointError(where + ": tensor '" + t.name + "' lacks its optimiser state");
       payload.floats(t.adam_m);
       payload.floats(t.adam_v);
     }
@@ -133,50 +175,58 @@ void write_checkpoint(const std::string& path, const Checkpoint& ck) {
     util::write_file_atomically(path, {std::string_view(header.buffer().data(), header.buffer().size()),
                                        std::string_view(body.data(), body.size())});
   } catch (const std::runtime_error& e) {
-    throw CheckpointError(std::string("checkpoint ") + e.what());
+    throw CheckpointError(std::string(kind) + " " + e.what());
   }
 }
 
-Checkpoint read_checkpoint(const std::string& path) {
+bool has_checkpoint_magic(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw CheckpointError("checkpoint '" + path + "': cannot open: " + std::strerror(errno));
+  char magic[sizeof kMagic] = {};
+  return in.read(magic, sizeof magic) && std::memcmp(magic, kMagic, sizeof kMagic) == 0;
+}
+
+std::string read_checkpoint_config(const std::string& path, std::string_view kind) {
+  const std::string where = where_of(kind, path);
+  std::ifstream in = open_for_reading(path, where);
+  std::error_code ec;
+  const auto size = static_cast<std::size_t>(std::filesystem::file_size(path, ec));
+  if (ec) throw CheckpointError(where + ": cannot determine the file size");
+  std::vector<char> head(std::min(size, kHeaderSize + 8));
+  if (!in.read(head.data(), static_cast<std::streamsize>(head.size())))
+    throw CheckpointError(where + ": read failed");
+  const Header h = parse_header(head.data(), size, where);
+  Reader r(head.data() + kHeaderSize, head.size() - kHeaderSize, where);
+  const auto length = r.pod<std::uint64_t>("configuration length");
+  if (h.payload_size < 8 || length > h.payload_size - 8)
+    r.fail("configuration needs " + std::to_string(length) + " bytes but only " +
+           std::to_string(h.payload_size < 8 ? 0 : h.payload_size - 8) + " remain");
+  std::string config(static_cast<std::size_t>(length), '\0');
+  if (!in.read(config.data(), static_cast<std::streamsize>(length)))
+    throw CheckpointError(where + ": read failed");
+  return config;
+}
+
+Checkpoint read_checkpoint(const std::string& path, std::string_view kind) {
+  const std::string where = where_of(kind, path);
+  std::ifstream in = open_for_reading(path, where);
   in.seekg(0, std::ios::end);
   const std::streamoff size = in.tellg();
   in.seekg(0, std::ios::beg);
-  if (size < 0) throw CheckpointError("checkpoint '" + path + "': cannot determine the file size");
+  if (size < 0) throw CheckpointError(where + ": cannot determine the file size");
   std::vector<char> data(static_cast<std::size_t>(size));
-  if (size > 0 && !in.read(data.data(), size))
-    throw CheckpointError("checkpoint '" + path + "': read failed");
+  if (size > 0 && !in.read(data.data(), size)) throw CheckpointError(where + ": read failed");
 
-  Reader hdr(data.data(), data.size(), path);
-  if (data.size() < kHeaderSize)
-    hdr.fail("file is truncated: " + std::to_string(data.size()) + " bytes, the header alone needs " +
-             std::to_string(kHeaderSize));
-  if (std::memcmp(data.data(), kMagic, sizeof kMagic) != 0)
-    hdr.fail("not an aben checkpoint (wrong magic bytes)");
-  Reader h(data.data() + 8, kHeaderSize - 8, path);
-  const auto version = h.pod<std::uint32_t>("version");
-  const auto flags = h.pod<std::uint32_t>("flags");
-  const auto payload_size = h.pod<std::uint64_t>("payload size");
-  const auto checksum = h.pod<std::uint64_t>("checksum");
-  if (version != kCheckpointVersion)
-    hdr.fail("unsupported format version " + std::to_string(version) + " (this build reads version " +
-             std::to_string(kCheckpointVersion) + ")");
-  if ((flags & ~kFlagOptimizer) != 0) hdr.fail("unknown flags " + std::to_string(flags));
-  const std::size_t present = data.size() - kHeaderSize;
-  if (payload_size > present)
-    hdr.fail("file is truncated: the header announces a " + std::to_string(payload_size) +
-             "-byte payload but only " + std::to_string(present) + " bytes follow");
-  if (payload_size < present)
-    hdr.fail("file has " + std::to_string(present - payload_size) + " unexpected trailing bytes");
+  const Header h = parse_header(data.data(), data.size(), where);
   const char* body = data.data() + kHeaderSize;
-  if (util::fnv1a64(body, static_cast<std::size_t>(payload_size)) != checksum)
-    hdr.fail("checksum mismatch: the file is corrupted");
+  if (util::fnv1a64(body, static_cast<std::size_t>(h.payload_size)) != h.checksum)
+    Reader(body, 0, where).fail("checksum mismatch: the file is corrupted");
+  const std::uint32_t flags = h.flags;
+  const std::uint64_t payload_size = h.payload_size;
 
   Checkpoint ck;
   ck.source = path;
   ck.has_optimizer = (flags & kFlagOptimizer) != 0;
-  Reader r(body, static_cast<std::size_t>(payload_size), path);
+  Reader r(body, static_cast<std::size_t>(payload_size), where);
   ck.config = r.str("configuration");
   const auto n_vocab = r.pod<std::uint64_t>("vocabulary size");
   if (n_vocab > r.left() / 8)

@@ -1,6 +1,8 @@
 #pragma once
-// One versioned binary checkpoint file: a configuration (JSON text), a vocabulary (strings) and
-// all named tensors (float data), plus Adam's moments and step count when asked.
+// One versioned binary container, aben's only one: a configuration (JSON text), a vocabulary
+// (strings) and named tensors (float data), plus Adam's moments and step count when asked. Model
+// files, backbones and feature caches are all written in it; `kind` ("checkpoint", "feature
+// cache") only names the file in error messages.
 //
 // Layout (little-endian):
 //   header  "ABENCKPT" | u32 version (1) | u32 flags (bit 0: optimiser state)
@@ -14,6 +16,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "aben/nn/adam.hpp"
@@ -47,8 +50,14 @@ struct Checkpoint {
   const CheckpointTensor* find(const std::string& name) const;
 };
 
-void write_checkpoint(const std::string& path, const Checkpoint& checkpoint);
-Checkpoint read_checkpoint(const std::string& path);
+void write_checkpoint(const std::string& path, const Checkpoint& checkpoint,
+                      std::string_view kind = "checkpoint");
+Checkpoint read_checkpoint(const std::string& path, std::string_view kind = "checkpoint");
+// Only the configuration text: checks the header (magic, version, the file's length) but reads
+// none of the tensors, so not the checksum either. For deciding whether a large file is stale.
+std::string read_checkpoint_config(const std::string& path, std::string_view kind = "checkpoint");
+// Whether the file exists and starts with the container's magic bytes.
+bool has_checkpoint_magic(const std::string& path);
 
 // Every tensor of the store (parameters and buffers), with Adam's state when adam != nullptr.
 template <typename T>

@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "aben/nn/parallel.hpp"
+#include "aben/util/worker_pair.hpp"
 
 namespace aben::nn {
 namespace {
@@ -29,8 +29,8 @@ constexpr double kSplitMinFlops = 4e6;
 // they stay on Eigen even where OpenBLAS wins. From a few columns on (beam 5) OpenBLAS wins.
 constexpr Index kNarrowMaxSide = 1;
 
-WorkerPair& worker_pair() {
-  static WorkerPair pair;
+util::WorkerPair& worker_pair() {
+  static util::WorkerPair pair;
   return pair;
 }
 

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "aben/msg/messages.hpp"
+#include "support/expect_rejected.hpp"
 
 namespace aben::test {
 
@@ -139,7 +140,7 @@ inline bool same_bytes(const cv::Mat& a, const cv::Mat& b) {
   return true;
 }
 
-inline void expect_same_grids(const msg::GridMaps& a, const msg::GridMaps& b) {
+inline void expect_same_value(const msg::GridMaps& a, const msg::GridMaps& b) {
   EXPECT_EQ(a.height, b.height);
   EXPECT_EQ(a.width, b.width);
   ASSERT_EQ(a.values.rows(), b.values.rows());
@@ -147,103 +148,61 @@ inline void expect_same_grids(const msg::GridMaps& a, const msg::GridMaps& b) {
     EXPECT_EQ(a.values, b.values);  // exact floats
   }
 }
+inline void expect_same_value(const cv::Mat& a, const cv::Mat& b) { EXPECT_TRUE(same_bytes(a, b)); }
+template <typename Scalar, int R, int C>
+void expect_same_value(const Eigen::Matrix<Scalar, R, C>& a, const Eigen::Matrix<Scalar, R, C>& b) {
+  ASSERT_EQ(a.rows(), b.rows());
+  ASSERT_EQ(a.cols(), b.cols());
+  EXPECT_EQ(a, b);  // exact floats
+}
+template <typename V>
+void expect_same_value(const V& a, const V& b) {
+  EXPECT_EQ(a, b);
+}
+
+// Expects the listed members of a and b to be equal, exactly.
+template <typename T, typename... Members>
+void expect_same_members(const T& a, const T& b, Members T::*... members) {
+  (expect_same_value(a.*members, b.*members), ...);
+}
 
 inline void expect_same(const msg::FetchQuery& a, const msg::FetchQuery& b) {
-  EXPECT_EQ(a.request_id, b.request_id);
-  EXPECT_EQ(a.run_id, b.run_id);
-  EXPECT_EQ(a.seq, b.seq);
-  EXPECT_EQ(a.sample_id, b.sample_id);
-  EXPECT_TRUE(same_bytes(a.image, b.image));
-  EXPECT_EQ(a.encoding, b.encoding);
-  EXPECT_EQ(a.target, b.target);
-  EXPECT_EQ(a.source, b.source);
-  EXPECT_EQ(a.references, b.references);
-  EXPECT_EQ(a.scene_graph_json, b.scene_graph_json);
-  EXPECT_EQ(a.capture_time_ns, b.capture_time_ns);
+  using M = msg::FetchQuery;
+  expect_same_members(a, b, &M::request_id, &M::run_id, &M::seq, &M::sample_id, &M::image, &M::encoding,
+                      &M::target, &M::source, &M::references, &M::scene_graph_json, &M::capture_time_ns);
 }
 
 inline void expect_same(const msg::EncodedFeatures& a, const msg::EncodedFeatures& b) {
-  EXPECT_EQ(a.request_id, b.request_id);
-  EXPECT_EQ(a.run_id, b.run_id);
-  EXPECT_EQ(a.seq, b.seq);
-  EXPECT_EQ(a.image_width, b.image_width);
-  EXPECT_EQ(a.image_height, b.image_height);
-  EXPECT_EQ(a.target, b.target);
-  EXPECT_EQ(a.source, b.source);
-  EXPECT_EQ(a.target_feature, b.target_feature);
-  EXPECT_EQ(a.source_feature, b.source_feature);
-  EXPECT_EQ(a.x_rel, b.x_rel);
-  expect_same_grids(a.scene, b.scene);
-  EXPECT_EQ(a.backbone_id, b.backbone_id);
-  EXPECT_EQ(a.worker_id, b.worker_id);
-  EXPECT_EQ(a.encode_ms, b.encode_ms);
-  EXPECT_EQ(a.capture_time_ns, b.capture_time_ns);
+  using M = msg::EncodedFeatures;
+  expect_same_members(a, b, &M::request_id, &M::run_id, &M::seq, &M::image_width, &M::image_height,
+                      &M::target, &M::source, &M::target_feature, &M::source_feature, &M::x_rel, &M::scene,
+                      &M::backbone_id, &M::worker_id, &M::encode_ms, &M::capture_time_ns);
 }
 
 inline void expect_same(const msg::Instruction& a, const msg::Instruction& b) {
-  EXPECT_EQ(a.request_id, b.request_id);
-  EXPECT_EQ(a.run_id, b.run_id);
-  EXPECT_EQ(a.seq, b.seq);
-  EXPECT_EQ(a.text, b.text);
-  EXPECT_EQ(a.tokens, b.tokens);
-  ASSERT_EQ(a.linguistic_attention.rows(), b.linguistic_attention.rows());
-  ASSERT_EQ(a.linguistic_attention.cols(), b.linguistic_attention.cols());
-  EXPECT_EQ(a.linguistic_attention, b.linguistic_attention);
-  expect_same_grids(a.visual_attention, b.visual_attention);
-  EXPECT_EQ(a.log_prob, b.log_prob);
-  EXPECT_EQ(a.model_id, b.model_id);
-  EXPECT_EQ(a.worker_id, b.worker_id);
-  EXPECT_EQ(a.encode_ms, b.encode_ms);
-  EXPECT_EQ(a.decode_ms, b.decode_ms);
-  EXPECT_EQ(a.capture_time_ns, b.capture_time_ns);
+  using M = msg::Instruction;
+  expect_same_members(a, b, &M::request_id, &M::run_id, &M::seq, &M::text, &M::tokens,
+                      &M::linguistic_attention, &M::visual_attention, &M::log_prob, &M::model_id,
+                      &M::worker_id, &M::encode_ms, &M::decode_ms, &M::capture_time_ns);
 }
 
 inline void expect_same(const msg::MetricReport& a, const msg::MetricReport& b) {
-  EXPECT_EQ(a.run_id, b.run_id);
-  EXPECT_EQ(a.sample_count, b.sample_count);
-  EXPECT_EQ(a.expected_count, b.expected_count);
-  EXPECT_EQ(a.rejected_count, b.rejected_count);
-  EXPECT_EQ(a.bleu, b.bleu);
-  EXPECT_EQ(a.rouge_l, b.rouge_l);
-  EXPECT_EQ(a.meteor, b.meteor);
-  EXPECT_EQ(a.cider, b.cider);
-  EXPECT_EQ(a.referential_success, b.referential_success);
-  EXPECT_EQ(a.final_report, b.final_report);
-  EXPECT_EQ(a.model_id, b.model_id);
-  EXPECT_EQ(a.report_time_ns, b.report_time_ns);
+  using M = msg::MetricReport;
+  expect_same_members(a, b, &M::run_id, &M::sample_count, &M::expected_count, &M::rejected_count, &M::bleu,
+                      &M::rouge_l, &M::meteor, &M::cider, &M::referential_success, &M::final_report,
+                      &M::model_id, &M::report_time_ns);
 }
 
 inline void expect_same(const msg::ComponentStatus& a, const msg::ComponentStatus& b) {
-  EXPECT_EQ(a.kind, b.kind);
-  EXPECT_EQ(a.instance_id, b.instance_id);
-  EXPECT_EQ(a.host, b.host);
-  EXPECT_EQ(a.pid, b.pid);
-  EXPECT_EQ(a.state, b.state);
-  EXPECT_EQ(a.processed_count, b.processed_count);
-  EXPECT_EQ(a.rejected_count, b.rejected_count);
-  EXPECT_EQ(a.queue_length, b.queue_length);
-  EXPECT_EQ(a.mean_latency_ms, b.mean_latency_ms);
-  EXPECT_EQ(a.last_error, b.last_error);
-  EXPECT_EQ(a.status_time_ns, b.status_time_ns);
+  using M = msg::ComponentStatus;
+  expect_same_members(a, b, &M::kind, &M::instance_id, &M::host, &M::pid, &M::state, &M::processed_count,
+                      &M::rejected_count, &M::queue_length, &M::mean_latency_ms, &M::last_error,
+                      &M::status_time_ns);
 }
 
 inline void expect_same(const msg::RunControl& a, const msg::RunControl& b) {
-  EXPECT_EQ(a.run_id, b.run_id);
-  EXPECT_EQ(a.kind, b.kind);
-  EXPECT_EQ(a.query_count, b.query_count);
-  EXPECT_EQ(a.description, b.description);
-  EXPECT_EQ(a.time_ns, b.time_ns);
-}
-
-// Expects `fn` to throw std::invalid_argument whose message starts with `field`.
-template <typename Fn>
-void expect_rejected(Fn fn, const std::string& field) {
-  try {
-    fn();
-    ADD_FAILURE() << "expected std::invalid_argument naming " << field;
-  } catch (const std::invalid_argument& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(field, 0), 0u) << "message was: " << e.what();
-  }
+  using M = msg::RunControl;
+  expect_same_members(a, b, &M::run_id, &M::kind, &M::query_count, &M::description, &M::time_ns);
 }
 
 }  // namespace aben::test

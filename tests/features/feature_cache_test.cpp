@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "aben/data/simulated_dataset.hpp"
+#include "aben/nn/checkpoint.hpp"
 #include "aben/vision/native_backbone.hpp"
 
 namespace aben::features {
@@ -124,6 +125,26 @@ TEST_F(FeatureCacheTest, ReusedWhenUnchangedRebuiltWhenBackboneOrDataChange) {
   load_or_build(edited, bb, path_, quiet());
   EXPECT_EQ(read_feature_cache_header(path_).data_hash, dataset_hash(edited));
   fs::remove_all(copy);
+}
+
+TEST_F(FeatureCacheTest, OldFormatIsRebuiltAndOtherAbenFilesAreRefused) {
+  NativeBackbone bb(small_cnn());
+  std::ofstream(path_, std::ios::binary | std::ios::trunc) << "ABENFEAT" << std::string(64, '\0');
+  EXPECT_THROW(read_feature_cache(path_), FeatureCacheError);
+  const FeatureCache rebuilt = load_or_build(ds_, bb, path_, quiet());  // stale derived data: rebuilt
+  EXPECT_EQ(read_feature_cache(path_).target, rebuilt.target);
+  EXPECT_EQ(read_feature_cache_header(path_).sample_ids, rebuilt.sample_ids);
+
+  // A model checkpoint is the same container but not a feature cache.
+  nn::Checkpoint other;
+  other.config = R"({"config": {}})";
+  nn::write_checkpoint(path_.string(), other);
+  try {
+    read_feature_cache_header(path_);
+    ADD_FAILURE() << "a checkpoint was read as a feature cache";
+  } catch (const FeatureCacheError& e) {
+    EXPECT_NE(std::string(e.what()).find("not an aben feature cache"), std::string::npos) << e.what();
+  }
 }
 
 std::string error_of(const fs::path& p) {

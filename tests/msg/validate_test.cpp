@@ -7,20 +7,12 @@
 #include <string>
 
 #include "aben/msg/messages.hpp"
+#include "support/expect_rejected.hpp"
 
 namespace aben::msg {
 namespace {
 
-// Expects `fn` to throw std::invalid_argument whose message starts with `field`.
-template <typename Fn>
-void expect_rejected(Fn fn, const std::string& field) {
-  try {
-    fn();
-    ADD_FAILURE() << "expected std::invalid_argument naming " << field;
-  } catch (const std::invalid_argument& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(field, 0), 0u) << "message was: " << e.what();
-  }
-}
+using test::expect_rejected;
 
 FetchQuery good_query() {
   FetchQuery q;

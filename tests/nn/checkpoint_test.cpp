@@ -69,6 +69,28 @@ class CheckpointTest : public ::testing::Test {
   fs::path dir_;
 };
 
+TEST_F(CheckpointTest, ConfigAloneIsReadWithoutTheTensorsButWithTheHeaderChecks) {
+  const std::string p = path("config.ckpt");
+  std::vector<char> bytes = small_file(p);
+  EXPECT_TRUE(has_checkpoint_magic(p));
+  EXPECT_EQ(read_checkpoint_config(p), R"({"hidden": 4})");
+  bytes.back() ^= 0x10;  // a tensor byte: the checksum is not read here
+  write_bytes(p, bytes);
+  EXPECT_EQ(read_checkpoint_config(p, "feature cache"), R"({"hidden": 4})");
+  EXPECT_THROW(read_checkpoint(p), CheckpointError);
+  bytes.pop_back();  // a truncated file is still refused
+  write_bytes(p, bytes);
+  try {
+    read_checkpoint_config(p, "feature cache");
+    ADD_FAILURE() << "a truncated file was accepted";
+  } catch (const CheckpointError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("feature cache '" + p + "': file is truncated", 0), 0u) << e.what();
+  }
+  write_bytes(p, {'n', 'o', 't', ' ', 'o', 'n', 'e', '!', 'x'});
+  EXPECT_FALSE(has_checkpoint_magic(p));
+  EXPECT_THROW(read_checkpoint_config(p), CheckpointError);
+}
+
 TEST_F(CheckpointTest, RoundTripIsBitExactWithOptimiserState) {
   Model a(1);
   Adam<float> adam_a(a.store, {.lr = 1e-2});

@@ -80,22 +80,43 @@ def export(args):
 
 
 def read_feature_cache(path):
-    """The arrays of an aben feature cache (common/features/feature_cache.cpp's format)."""
+    """The arrays of an aben feature cache: aben's container (common/nn/checkpoint.hpp) whose
+    configuration is the cache's header JSON and whose tensors are target, source and scenes."""
     import numpy as np
 
     raw = pathlib.Path(path).read_bytes()
-    if raw[:8] != b"ABENFEAT":
+    if raw[:8] != b"ABENCKPT":
+        sys.exit(f"FAIL: {path} is not an aben container")
+    at = 32  # magic, u32 version, u32 flags, u64 payload size, u64 checksum
+
+    def u64():
+        nonlocal at
+        (v,) = struct.unpack_from("<Q", raw, at)
+        at += 8
+        return v
+
+    def text():
+        nonlocal at
+        n = u64()
+        at += n
+        return raw[at - n:at].decode()
+
+    header = json.loads(text())
+    if header.get("format") != "aben-feature-cache":
         sys.exit(f"FAIL: {path} is not an aben feature cache")
-    (header_len,) = struct.unpack_from("<Q", raw, 16)
-    header = json.loads(raw[24:24 + header_len])
-    c, n = header["channels"], len(header["sample_ids"])
+    for _ in range(u64()):  # vocabulary (empty)
+        text()
+    arrays = {}
+    for _ in range(u64()):
+        name = text()
+        at += 1  # trainable flag
+        rows, cols = u64(), u64()
+        # Column-major (rows, cols): each column's rows floats are contiguous.
+        arrays[name] = np.frombuffer(raw, dtype="<f4", offset=at, count=rows * cols).reshape(cols, rows)
+        at += 4 * rows * cols
     h, w, images = header["scene_h"], header["scene_w"], len(header["image_ids"])
-    floats = np.frombuffer(raw, dtype="<f4", offset=24 + header_len, count=c * (2 * n + h * w * images))
-    # Column-major (C, columns): each column's C floats are contiguous.
-    target = floats[:c * n].reshape(n, c)
-    source = floats[c * n:2 * c * n].reshape(n, c)
-    scenes = floats[2 * c * n:].reshape(images, h, w, c).transpose(0, 3, 1, 2)
-    return header, target, source, scenes
+    scenes = arrays["scenes"].reshape(images, h, w, header["channels"]).transpose(0, 3, 1, 2)
+    return header, arrays["target"], arrays["source"], scenes
 
 
 def to_input(rgb, size):

@@ -9,7 +9,7 @@
 #include <mutex>
 #include <thread>
 
-namespace aben::nn {
+namespace aben::util {
 
 class WorkerPair {
  public:
@@ -88,4 +88,4 @@ class WorkerPair {
   std::thread helper_;
 };
 
-}  // namespace aben::nn
+}  // namespace aben::util

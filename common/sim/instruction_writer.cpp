@@ -34,8 +34,7 @@ std::vector<ObjectPhrase> phrases_for(const Object& o, bool with_size) {
 
 // A category noun ("fruit", "toy") is vaguer than the kind: it costs one attribute.
 int phrase_cost(const ObjectPhrase& p) {
-  return (p.colour.empty() ? 0 : 1) + (p.size.empty() ? 0 : 1) +
-         (p.kind == "fruit" || p.kind == "toy" ? 1 : 0);
+  return (p.colour.empty() ? 0 : 1) + (p.size.empty() ? 0 : 1) + (is_category(p.kind) ? 1 : 0);
 }
 
 }  // namespace

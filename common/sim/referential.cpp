@@ -10,18 +10,30 @@
 namespace aben::sim {
 namespace {
 
+// The words of a label: "teddy bear" -> "teddy", "bear".
+std::vector<std::string> words_of(const std::string& label) {
+  std::vector<std::string> out;
+  std::size_t i = 0;
+  while (i < label.size()) {
+    const std::size_t j = std::min(label.find(' ', i), label.size());
+    out.push_back(label.substr(i, j - i));
+    i = j + 1;
+  }
+  return out;
+}
+
 // Every word the reader knows, mapped to its canonical form. Multi-word kinds are joined
 // later from their parts ("teddy" "bear").
 const std::map<std::string, std::string>& lexicon() {
   static const std::map<std::string, std::string> m = [] {
     std::map<std::string, std::string> w;
-    for (const char* s : {"bottle", "can",    "cup",     "glass", "bowl", "apple",  "banana", "lemon",
-                          "teddy",  "bear",   "toy",     "car",   "ball", "rubber", "duck",   "box",
-                          "book",   "sponge", "sprayer", "spray", "doll", "fruit"})
-      w[s] = s;
+    for (const auto& kind : object_kinds())
+      for (const auto& part : words_of(kind)) w[part] = part;
+    for (const auto& c : categories()) w[c] = c;
+    w["spray"] = "spray";  // "spray bottle"
+    w["doll"] = "doll";    // "bear doll"
     w["mug"] = "cup";
     w["tumbler"] = "glass";
-    w["sprayer"] = "sprayer";
     for (const auto& c : colours()) w[c] = c;
     w["grey"] = w["grayish"] = w["greyish"] = "gray";
     w["reddish"] = "red";
@@ -127,6 +139,9 @@ std::string canonical(const std::string& w) {
 }
 
 bool is_colour(const std::string& w) { return index_of(colours(), w) >= 0; }
+bool is_size(const std::string& w) { return index_of(sizes(), w) >= 0; }
+// Read after the colours: the finishes that are no colour ("wooden", "metal").
+bool is_finish(const std::string& w) { return index_of(finishes(), w) >= 0; }
 bool is_furniture(const std::string& w) { return index_of(furniture_kinds(), w) >= 0; }
 bool is_level(const std::string& w) {
   return w == "top" || w == "second" || w == "third" || w == "bottom" || w == "middle";
@@ -137,6 +152,255 @@ struct Token {
   Tok type;
   std::string value;
   Relation relation = Relation::kNone;
+};
+
+// The normalised words of a sentence; reading past the end gives "".
+class Words {
+ public:
+  explicit Words(std::vector<std::string> words) : words_(std::move(words)) {}
+  std::size_t size() const { return words_.size(); }
+  const std::string& at(std::size_t i) const {
+    static const std::string none;
+    return i < words_.size() ? words_[i] : none;
+  }
+  // True when word i is one of `options`, in the lexicon or not ("of" is not).
+  bool raw_is(std::size_t i, std::initializer_list<const char*> options) const {
+    const std::string& w = at(i);
+    for (const char* o : options)
+      if (w == o || w == std::string("?") + o) return true;
+    return false;
+  }
+
+ private:
+  std::vector<std::string> words_;
+};
+
+// Reads an object noun at word i, joining multi-word kinds ("teddy bear", "toy car",
+// "spray bottle") and moving i to their last word. False when word i names no object; true
+// also for the words that only look like one ("can you ...", "toy" before a kind).
+bool read_object(const Words& words, std::size_t& i, std::vector<Token>& toks) {
+  const std::string& w = words.at(i);
+  const auto next_is = [&](std::initializer_list<const char*> options) {
+    for (const char* o : options)
+      if (words.at(i + 1) == o) return true;
+    return false;
+  };
+  if (w == "teddy" || w == "bear" || w == "doll") {
+    while (next_is({"bear", "doll", "teddy"})) ++i;
+    toks.push_back({Tok::kObject, "teddy bear"});
+  } else if (w == "toy") {
+    if (next_is({"car"})) {
+      ++i;
+      toks.push_back({Tok::kObject, "toy car"});
+    } else if (!next_is({"duck", "bear", "teddy", "ball"})) {  // "toy duck": the next noun names the kind
+      toks.push_back({Tok::kObject, "toy"});
+    }
+  } else if (w == "car") {
+    toks.push_back({Tok::kObject, "toy car"});
+  } else if (w == "rubber" || w == "duck") {
+    if (w == "rubber" && next_is({"duck"})) ++i;
+    toks.push_back({Tok::kObject, "rubber duck"});
+  } else if (w == "spray" || w == "sprayer") {
+    if (next_is({"bottle"})) ++i;
+    toks.push_back({Tok::kObject, "sprayer"});
+  } else if (w == "can") {
+    if (!words.raw_is(i + 1, {"you", "i", "we", "u"}))
+      toks.push_back({Tok::kObject, "can"});  // "can you get me"
+  } else if (is_category(w) || index_of(object_kinds(), w) >= 0) {
+    toks.push_back({Tok::kObject, w});
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// "left" or "right" at word i: a relation ("left of the cup", "to the right-hand side of"),
+// the side of the furniture named next ("the left side table") or of the one just named
+// ("the table on the left").
+void read_left_right(const Words& words, std::size_t& i, std::vector<Token>& toks) {
+  const std::string& w = words.at(i);
+  const Relation rel = w == "left" ? Relation::kLeftOf : Relation::kRightOf;
+  const std::size_t j = i + 1;
+  if (words.at(j) == "hand" || words.at(j) == "side") {
+    if (words.at(j + 1) == "of" || words.raw_is(j + 1, {"of"})) {
+      toks.push_back({Tok::kRelation, w, rel});
+      i = j + 1;
+    } else {
+      toks.push_back({Tok::kSide, w});
+      i = j;
+    }
+  } else if (words.raw_is(j, {"of"})) {
+    toks.push_back({Tok::kRelation, w, rel});
+    i = j;
+  } else {
+    toks.push_back({Tok::kSide, w + "#post"});
+  }
+}
+
+// Relation words that stand alone.
+const std::map<std::string, Relation>& relation_words() {
+  static const std::map<std::string, Relation> m = {{"next", Relation::kNextTo},
+                                                    {"beside", Relation::kNextTo},
+                                                    {"between", Relation::kBetween},
+                                                    {"above", Relation::kAbove},
+                                                    {"below", Relation::kBelow}};
+  return m;
+}
+
+// The tokens of a sentence's words; words outside the vocabulary go to `unknown`.
+std::vector<Token> tokenise(const Words& words, std::vector<std::string>& unknown) {
+  std::vector<Token> toks;
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    const std::string& w = words.at(i);
+    if (w[0] == '?') {
+      const std::string bare = w.substr(1);
+      if (!stopwords().count(bare) && bare.size() > 2) unknown.push_back(bare);
+      continue;
+    }
+    if (read_object(words, i, toks)) continue;
+    if (is_colour(w)) {
+      toks.push_back({Tok::kColour, w});
+    } else if (is_size(w)) {
+      toks.push_back({Tok::kSize, w});
+    } else if (is_finish(w)) {
+      toks.push_back({Tok::kFinish, w});
+    } else if (w == "left-hand" || w == "right-hand") {
+      toks.push_back({Tok::kSide, w == "left-hand" ? "left" : "right"});
+    } else if (w == "left" || w == "right") {
+      read_left_right(words, i, toks);
+    } else if (const auto r = relation_words().find(w); r != relation_words().end()) {
+      toks.push_back({Tok::kRelation, w, r->second});
+    } else if (w == "same") {
+      if (words.at(i + 1) == "level" || words.at(i + 1) == "shelf") ++i;
+      toks.push_back({Tok::kRelation, w, Relation::kSameLevel});
+    } else if (is_level(w)) {
+      toks.push_back({Tok::kLevel, w});
+      if (words.at(i + 1) == "shelf") {
+        ++i;
+        toks.push_back({Tok::kWeakShelf, "shelf"});
+      }
+    } else if (is_furniture(w)) {
+      toks.push_back({Tok::kFurniture, w});
+    }
+    // "level", "hand", "side" alone carry nothing
+  }
+  return toks;
+}
+
+// Reads tokens left to right into a Description. Colour, size, finish and side wait for the
+// noun they qualify; the first object is the target, the next the landmarks of a relation.
+class Reader {
+ public:
+  void read(const Token& t) {
+    switch (t.type) {
+      case Tok::kColour:
+        colour_ = t.value;
+        break;
+      case Tok::kSize:
+        size_ = t.value;
+        break;
+      case Tok::kFinish:
+        finish_ = t.value;
+        break;
+      case Tok::kLevel:
+        res_.description.level = t.value;
+        break;
+      case Tok::kWeakShelf:
+        weak_shelf_ = true;
+        break;
+      case Tok::kSide:
+        read_side(t.value);
+        break;
+      case Tok::kRelation:
+        if (res_.description.relation == Relation::kNone) {
+          res_.description.relation = t.relation;
+          landmarks_wanted_ = t.relation == Relation::kBetween ? 2 : 1;
+        }
+        break;
+      case Tok::kObject:
+        read_object_phrase(t.value);
+        break;
+      case Tok::kFurniture:
+        read_furniture(t.value);
+        break;
+    }
+  }
+
+  ParseResult finish() && {
+    Description& d = res_.description;
+    if (weak_shelf_ && !have_source_) d.source = SourcePhrase{"shelf", "", ""};
+    if (d.relation != Relation::kNone && d.landmarks.size() != (d.relation == Relation::kBetween ? 2u : 1u)) {
+      res_.error = std::string("relation '") + relation_name(d.relation) + "' without its landmark";
+      d.relation = Relation::kNone;
+      d.landmarks.clear();
+    }
+    if (!have_target_) {
+      res_.error = "no object kind named";
+      res_.ok = false;
+      return std::move(res_);
+    }
+    if (several_objects_ && res_.error.empty()) res_.error = "names several objects without relating them";
+    res_.ok = res_.error.empty();
+    return std::move(res_);
+  }
+
+  ParseResult& result() { return res_; }
+
+ private:
+  void read_side(const std::string& value) {
+    Description& d = res_.description;
+    if (value.ends_with("#post")) {
+      if (have_source_ && d.source.side.empty()) d.source.side = value.substr(0, value.size() - 5);
+    } else {
+      side_ = value;
+    }
+  }
+
+  void read_object_phrase(const std::string& kind) {
+    Description& d = res_.description;
+    ObjectPhrase p{kind, colour_, size_};
+    colour_.clear();
+    size_.clear();
+    if (landmarks_wanted_ > 0) {
+      d.landmarks.push_back(p);
+      --landmarks_wanted_;
+    } else if (!have_target_) {
+      d.target = p;
+      have_target_ = true;
+    } else {
+      several_objects_ = true;
+    }
+  }
+
+  void read_furniture(const std::string& kind) {
+    Description& d = res_.description;
+    if (landmarks_wanted_ > 0 && d.landmarks.empty()) {
+      // "next to the sofa": a relation to furniture is read as the source
+      d.relation = Relation::kNone;
+      landmarks_wanted_ = 0;
+    }
+    std::string fin = finish_.empty() ? colour_ : finish_;
+    if (!have_source_) {
+      d.source = SourcePhrase{kind, fin, side_};
+      have_source_ = true;
+    } else if (d.source.kind == kind) {
+      if (d.source.finish.empty()) d.source.finish = fin;
+      if (d.source.side.empty()) d.source.side = side_;
+    } else {
+      res_.error = "names two pieces of furniture (" + d.source.kind + ", " + kind + ")";
+    }
+    finish_.clear();
+    side_.clear();
+    if (!fin.empty() && fin == colour_) colour_.clear();
+  }
+
+  ParseResult res_;
+  bool have_target_ = false;
+  bool have_source_ = false;
+  bool weak_shelf_ = false;
+  bool several_objects_ = false;
+  int landmarks_wanted_ = 0;
+  std::string colour_, size_, finish_, side_;
 };
 
 }  // namespace
@@ -177,191 +441,10 @@ std::vector<std::string> normalise_words(std::string_view sentence) {
 }
 
 ParseResult parse_instruction(std::string_view sentence) {
-  ParseResult res;
-  const auto words = normalise_words(sentence);
-  auto at = [&](std::size_t i) -> const std::string& {
-    static const std::string none;
-    return i < words.size() ? words[i] : none;
-  };
-  auto raw_is = [&](std::size_t i, std::initializer_list<const char*> options) {
-    const std::string& w = at(i);
-    for (const char* o : options)
-      if (w == o || w == std::string("?") + o) return true;
-    return false;
-  };
-
-  std::vector<Token> toks;
-  for (std::size_t i = 0; i < words.size(); ++i) {
-    const std::string& w = words[i];
-    if (w[0] == '?') {
-      const std::string bare = w.substr(1);
-      if (!stopwords().count(bare) && bare.size() > 2) res.unknown_words.push_back(bare);
-      continue;
-    }
-    if (w == "teddy" || w == "bear" || w == "doll") {
-      while (at(i + 1) == "bear" || at(i + 1) == "doll" || at(i + 1) == "teddy") ++i;
-      toks.push_back({Tok::kObject, "teddy bear"});
-    } else if (w == "toy") {
-      if (at(i + 1) == "car") {
-        ++i;
-        toks.push_back({Tok::kObject, "toy car"});
-      } else if (at(i + 1) == "duck" || at(i + 1) == "bear" || at(i + 1) == "teddy" || at(i + 1) == "ball") {
-        continue;  // "toy duck": the next noun names the kind
-      } else {
-        toks.push_back({Tok::kObject, "toy"});
-      }
-    } else if (w == "car") {
-      toks.push_back({Tok::kObject, "toy car"});
-    } else if (w == "rubber" || w == "duck") {
-      if (w == "rubber" && at(i + 1) == "duck") ++i;
-      toks.push_back({Tok::kObject, "rubber duck"});
-    } else if (w == "spray" || w == "sprayer") {
-      if (at(i + 1) == "bottle") ++i;
-      toks.push_back({Tok::kObject, "sprayer"});
-    } else if (w == "can") {
-      if (raw_is(i + 1, {"you", "i", "we", "u"})) continue;  // "can you get me ..."
-      toks.push_back({Tok::kObject, "can"});
-    } else if (w == "fruit") {
-      toks.push_back({Tok::kObject, "fruit"});
-    } else if (index_of(object_kinds(), w) >= 0) {
-      toks.push_back({Tok::kObject, w});
-    } else if (is_colour(w)) {
-      toks.push_back({Tok::kColour, w});
-    } else if (w == "small" || w == "big") {
-      toks.push_back({Tok::kSize, w});
-    } else if (w == "wooden" || w == "metal") {
-      toks.push_back({Tok::kFinish, w});
-    } else if (w == "left-hand" || w == "right-hand") {
-      toks.push_back({Tok::kSide, w == "left-hand" ? "left" : "right"});
-    } else if (w == "left" || w == "right") {
-      std::size_t j = i + 1;
-      if (at(j) == "hand" || at(j) == "side") {
-        if (at(j + 1) == "of" || raw_is(j + 1, {"of"})) {
-          toks.push_back({Tok::kRelation, w, w == "left" ? Relation::kLeftOf : Relation::kRightOf});
-          i = j + 1;
-        } else {
-          toks.push_back({Tok::kSide, w});
-          i = j;
-        }
-      } else if (raw_is(j, {"of"})) {
-        toks.push_back({Tok::kRelation, w, w == "left" ? Relation::kLeftOf : Relation::kRightOf});
-        i = j;
-      } else {
-        // "the table on the left": a side of the furniture just named
-        toks.push_back({Tok::kSide, w + "#post"});
-      }
-    } else if (w == "next" || w == "beside") {
-      toks.push_back({Tok::kRelation, w, Relation::kNextTo});
-    } else if (w == "between") {
-      toks.push_back({Tok::kRelation, w, Relation::kBetween});
-    } else if (w == "above") {
-      toks.push_back({Tok::kRelation, w, Relation::kAbove});
-    } else if (w == "below") {
-      toks.push_back({Tok::kRelation, w, Relation::kBelow});
-    } else if (w == "same") {
-      if (at(i + 1) == "level" || at(i + 1) == "shelf") ++i;
-      toks.push_back({Tok::kRelation, w, Relation::kSameLevel});
-    } else if (is_level(w)) {
-      toks.push_back({Tok::kLevel, w});
-      if (at(i + 1) == "shelf") {
-        ++i;
-        toks.push_back({Tok::kWeakShelf, "shelf"});
-      }
-    } else if (is_furniture(w)) {
-      toks.push_back({Tok::kFurniture, w});
-    }
-    // "level", "hand", "side" alone carry nothing
-  }
-
-  Description& d = res.description;
-  bool have_target = false;
-  bool have_source = false;
-  bool weak_shelf = false;
-  int landmarks_wanted = 0;
-  std::string colour, size, finish, side;
-  bool several_objects = false;
-  for (const auto& t : toks) {
-    switch (t.type) {
-      case Tok::kColour:
-        colour = t.value;
-        break;
-      case Tok::kSize:
-        size = t.value;
-        break;
-      case Tok::kFinish:
-        finish = t.value;
-        break;
-      case Tok::kLevel:
-        d.level = t.value;
-        break;
-      case Tok::kWeakShelf:
-        weak_shelf = true;
-        break;
-      case Tok::kSide:
-        if (t.value.ends_with("#post")) {
-          if (have_source && d.source.side.empty()) d.source.side = t.value.substr(0, t.value.size() - 5);
-        } else {
-          side = t.value;
-        }
-        break;
-      case Tok::kRelation:
-        if (d.relation == Relation::kNone) {
-          d.relation = t.relation;
-          landmarks_wanted = t.relation == Relation::kBetween ? 2 : 1;
-        }
-        break;
-      case Tok::kObject: {
-        ObjectPhrase p{t.value, colour, size};
-        colour.clear();
-        size.clear();
-        if (landmarks_wanted > 0) {
-          d.landmarks.push_back(p);
-          --landmarks_wanted;
-        } else if (!have_target) {
-          d.target = p;
-          have_target = true;
-        } else {
-          several_objects = true;
-        }
-        break;
-      }
-      case Tok::kFurniture: {
-        if (landmarks_wanted > 0 && d.landmarks.empty()) {
-          // "next to the sofa": a relation to furniture is read as the source
-          d.relation = Relation::kNone;
-          landmarks_wanted = 0;
-        }
-        std::string fin = finish.empty() ? colour : finish;
-        if (!have_source) {
-          d.source = SourcePhrase{t.value, fin, side};
-          have_source = true;
-        } else if (d.source.kind == t.value) {
-          if (d.source.finish.empty()) d.source.finish = fin;
-          if (d.source.side.empty()) d.source.side = side;
-        } else {
-          res.error = "names two pieces of furniture (" + d.source.kind + ", " + t.value + ")";
-        }
-        finish.clear();
-        side.clear();
-        if (!fin.empty() && fin == colour) colour.clear();
-        break;
-      }
-    }
-  }
-  if (weak_shelf && !have_source) d.source = SourcePhrase{"shelf", "", ""};
-  if (d.relation != Relation::kNone && d.landmarks.size() != (d.relation == Relation::kBetween ? 2u : 1u)) {
-    res.error = std::string("relation '") + relation_name(d.relation) + "' without its landmark";
-    d.relation = Relation::kNone;
-    d.landmarks.clear();
-  }
-  if (!have_target) {
-    res.error = "no object kind named";
-    res.ok = false;
-    return res;
-  }
-  if (several_objects && res.error.empty()) res.error = "names several objects without relating them";
-  res.ok = res.error.empty();
-  return res;
+  Reader reader;
+  const auto toks = tokenise(Words(normalise_words(sentence)), reader.result().unknown_words);
+  for (const auto& t : toks) reader.read(t);
+  return std::move(reader).finish();
 }
 
 ReferentialResult check_reference(const SceneGraph& graph, int target_id, std::string_view sentence) {

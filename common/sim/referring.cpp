@@ -2,36 +2,23 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 #include "aben/sim/vocabulary.hpp"
 
 namespace aben::sim {
 
 const char* relation_name(Relation r) {
-  switch (r) {
-    case Relation::kNone:
-      return "none";
-    case Relation::kNextTo:
-      return "next to";
-    case Relation::kLeftOf:
-      return "left of";
-    case Relation::kRightOf:
-      return "right of";
-    case Relation::kBetween:
-      return "between";
-    case Relation::kAbove:
-      return "above";
-    case Relation::kBelow:
-      return "below";
-    case Relation::kSameLevel:
-      return "same level as";
-  }
-  return "?";
+  static constexpr const char* kNames[] = {"none",  "next to", "left of",      "right of", "between",
+                                           "above", "below",   "same level as"};  // indexed by Relation
+  static_assert(std::size(kNames) == static_cast<std::size_t>(Relation::kSameLevel) + 1);
+  const auto i = static_cast<std::size_t>(r);
+  return i < std::size(kNames) ? kNames[i] : "?";
 }
 
 bool object_matches(const SceneGraph&, const Object& o, const ObjectPhrase& p) {
   if (p.kind.empty()) return false;
-  if (p.kind == "fruit" || p.kind == "toy") {
+  if (is_category(p.kind)) {
     if (category_of(o.kind) != p.kind) return false;
   } else if (o.kind != p.kind) {
     return false;

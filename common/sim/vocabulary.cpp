@@ -1,13 +1,53 @@
 #include "aben/sim/vocabulary.hpp"
 
-#include <map>
+#include <algorithm>
 
 namespace aben::sim {
+namespace {
+
+// The one table of object kinds: the other lists and look-ups of this file derive from it.
+struct KindEntry {
+  std::string kind;
+  std::string category;  // "" when the kind has none
+  std::vector<std::string> colours;
+};
+
+const std::vector<KindEntry>& kind_table() {
+  static const std::vector<KindEntry> t = {
+      {"bottle", "", {"green", "blue", "white", "brown", "red"}},
+      {"can", "", {"red", "blue", "green", "yellow", "gray"}},
+      {"cup", "", {"red", "blue", "white", "pink", "yellow", "green", "black"}},
+      {"glass", "", {"blue", "green", "pink", "purple", "gray"}},
+      {"bowl", "", {"white", "red", "blue", "green", "yellow", "black"}},
+      {"apple", "fruit", {"red", "green", "yellow"}},
+      {"banana", "fruit", {"yellow", "green"}},
+      {"lemon", "fruit", {"yellow", "green"}},
+      {"teddy bear", "toy", {"brown", "white", "pink", "gray", "yellow"}},
+      {"toy car", "toy", {"red", "blue", "yellow", "green", "black"}},
+      {"ball", "toy", {"red", "blue", "yellow", "green", "white", "pink"}},
+      {"rubber duck", "toy", {"yellow", "pink", "blue"}},
+      {"box", "", {"brown", "white", "red", "blue", "green"}},
+      {"book", "", {"red", "blue", "green", "black", "yellow", "purple"}},
+      {"sponge", "", {"yellow", "green", "pink", "blue"}},
+      {"sprayer", "", {"white", "blue", "green", "pink", "purple"}},
+  };
+  return t;
+}
+
+const KindEntry* find_kind(std::string_view kind) {
+  for (const auto& e : kind_table())
+    if (e.kind == kind) return &e;
+  return nullptr;
+}
+
+}  // namespace
 
 const std::vector<std::string>& object_kinds() {
-  static const std::vector<std::string> k = {
-      "bottle",     "can",     "cup",  "glass",       "bowl", "apple", "banana", "lemon",
-      "teddy bear", "toy car", "ball", "rubber duck", "box",  "book",  "sponge", "sprayer"};
+  static const std::vector<std::string> k = [] {
+    std::vector<std::string> out;
+    for (const auto& e : kind_table()) out.push_back(e.kind);
+    return out;
+  }();
   return k;
 }
 
@@ -34,34 +74,27 @@ const std::vector<std::string>& finishes() {
 }
 
 const std::vector<std::string>& colours_of(std::string_view kind) {
-  static const std::map<std::string, std::vector<std::string>, std::less<>> m = {
-      {"bottle", {"green", "blue", "white", "brown", "red"}},
-      {"can", {"red", "blue", "green", "yellow", "gray"}},
-      {"cup", {"red", "blue", "white", "pink", "yellow", "green", "black"}},
-      {"glass", {"blue", "green", "pink", "purple", "gray"}},
-      {"bowl", {"white", "red", "blue", "green", "yellow", "black"}},
-      {"apple", {"red", "green", "yellow"}},
-      {"banana", {"yellow", "green"}},
-      {"lemon", {"yellow", "green"}},
-      {"teddy bear", {"brown", "white", "pink", "gray", "yellow"}},
-      {"toy car", {"red", "blue", "yellow", "green", "black"}},
-      {"ball", {"red", "blue", "yellow", "green", "white", "pink"}},
-      {"rubber duck", {"yellow", "pink", "blue"}},
-      {"box", {"brown", "white", "red", "blue", "green"}},
-      {"book", {"red", "blue", "green", "black", "yellow", "purple"}},
-      {"sponge", {"yellow", "green", "pink", "blue"}},
-      {"sprayer", {"white", "blue", "green", "pink", "purple"}},
-  };
   static const std::vector<std::string> none;
-  const auto it = m.find(kind);
-  return it == m.end() ? none : it->second;
+  const KindEntry* e = find_kind(kind);
+  return e ? e->colours : none;
 }
 
 std::string category_of(std::string_view kind) {
-  if (kind == "apple" || kind == "banana" || kind == "lemon") return "fruit";
-  if (kind == "teddy bear" || kind == "toy car" || kind == "ball" || kind == "rubber duck") return "toy";
-  return {};
+  const KindEntry* e = find_kind(kind);
+  return e ? e->category : std::string();
 }
+
+const std::vector<std::string>& categories() {
+  static const std::vector<std::string> k = [] {
+    std::vector<std::string> out;
+    for (const auto& e : kind_table())
+      if (!e.category.empty() && index_of(out, e.category) < 0) out.push_back(e.category);
+    return out;
+  }();
+  return k;
+}
+
+bool is_category(std::string_view word) { return index_of(categories(), word) >= 0; }
 
 int index_of(const std::vector<std::string>& list, std::string_view label) {
   for (std::size_t i = 0; i < list.size(); ++i)

@@ -1,6 +1,8 @@
 #pragma once
 // The closed vocabulary of the simulator: object kinds, colours, sizes, furniture kinds and
-// finishes. The data set stores these lists; a label's id is its index in its list.
+// finishes. The data set stores these lists; a label's id is its index in its list. This is
+// the one source of the vocabulary: the renderer's tables, the instruction writer and the
+// referential check look their kinds, colours and categories up here.
 #include <string>
 #include <string_view>
 #include <vector>
@@ -22,6 +24,9 @@ const std::vector<std::string>& colours_of(std::string_view kind);
 // Category nouns a reader accepts for a kind: "fruit" (apple, banana, lemon) and
 // "toy" (teddy bear, toy car, ball, rubber duck); empty when the kind has none.
 std::string category_of(std::string_view kind);
+// The category nouns, "fruit" and "toy", and whether `word` is one.
+const std::vector<std::string>& categories();
+bool is_category(std::string_view word);
 
 // Index of `label` in `list`, or -1.
 int index_of(const std::vector<std::string>& list, std::string_view label);

@@ -91,34 +91,16 @@ std::vector<int> distribute(int total, const std::vector<int>& caps, int lo, sim
   return out;
 }
 
-}  // namespace
+// How many images, targets and pairs each split gets, indexed by Split.
+struct SplitPlan {
+  int images[3];
+  int targets[3];
+  int pairs[3];
+};
 
-std::string SimulationSummary::to_string() const {
-  std::ostringstream o;
-  const char* names[] = {"train", "val", "test"};
-  int ti = 0, tt = 0, tp = 0;
-  for (int s = 0; s < 3; ++s) {
-    ti += images[s];
-    tt += targets[s];
-    tp += pairs[s];
-  }
-  o << "images " << ti << ", targets " << tt << ", image-sentence pairs " << tp << "\n";
-  for (int s = 0; s < 3; ++s)
-    o << "  " << names[s] << ": images " << images[s] << ", targets " << targets[s] << ", pairs " << pairs[s]
-      << "\n";
-  char buf[256];
-  std::snprintf(
-      buf, sizeof buf,
-      "objects per scene %.2f; targets needing a relation to be unique %.1f%%; targets whose type alone is "
-      "ambiguous %.1f%%; %.1f s",
-      objects_per_scene, 100 * needs_relation_share, 100 * type_ambiguous_share, seconds);
-  o << buf;
-  return o.str();
-}
-
-SimulationSummary simulate_dataset(const SimulationConfig& cfg, const fs::path& out_dir,
-                                   const std::function<void(int, int)>& progress) {
-  const auto t0 = std::chrono::steady_clock::now();
+// Images 80/10/10, pairs in the paper's proportions 2295/264/306, targets in proportion to
+// the pairs. Throws std::invalid_argument when the counts admit no valid plan.
+SplitPlan plan_splits(const SimulationConfig& cfg) {
   const int N = cfg.images;
   if (N < 3)
     throw std::invalid_argument("simulate_dataset: need at least 3 images (one per split), got " +
@@ -129,39 +111,44 @@ SimulationSummary simulate_dataset(const SimulationConfig& cfg, const fs::path& 
     throw std::invalid_argument("simulate_dataset: need images <= targets <= pairs <= 3 * targets (got " +
                                 std::to_string(N) + ", " + std::to_string(T) + ", " + std::to_string(P) +
                                 ")");
-  // split sizes: images 80/10/10, pairs in the paper's proportions 2295/264/306
-  int n_img[3];
-  n_img[1] = std::max(1, static_cast<int>(std::lround(N * 0.1)));
-  n_img[2] = std::max(1, static_cast<int>(std::lround(N * 0.1)));
-  n_img[0] = N - n_img[1] - n_img[2];
-  int n_pairs[3], n_targets[3];
-  n_pairs[1] = static_cast<int>(std::lround(P * 264.0 / 2865.0));
-  n_pairs[2] = static_cast<int>(std::lround(P * 306.0 / 2865.0));
-  n_pairs[0] = P - n_pairs[1] - n_pairs[2];
-  n_targets[1] = static_cast<int>(std::lround(static_cast<double>(T) * n_pairs[1] / P));
-  n_targets[2] = static_cast<int>(std::lround(static_cast<double>(T) * n_pairs[2] / P));
-  n_targets[0] = T - n_targets[1] - n_targets[2];
+  SplitPlan p;
+  p.images[1] = std::max(1, static_cast<int>(std::lround(N * 0.1)));
+  p.images[2] = std::max(1, static_cast<int>(std::lround(N * 0.1)));
+  p.images[0] = N - p.images[1] - p.images[2];
+  p.pairs[1] = static_cast<int>(std::lround(P * 264.0 / 2865.0));
+  p.pairs[2] = static_cast<int>(std::lround(P * 306.0 / 2865.0));
+  p.pairs[0] = P - p.pairs[1] - p.pairs[2];
+  p.targets[1] = static_cast<int>(std::lround(static_cast<double>(T) * p.pairs[1] / P));
+  p.targets[2] = static_cast<int>(std::lround(static_cast<double>(T) * p.pairs[2] / P));
+  p.targets[0] = T - p.targets[1] - p.targets[2];
   for (int s = 0; s < 3; ++s) {
-    n_targets[s] = std::clamp(n_targets[s], n_img[s], std::max(n_img[s], n_pairs[s]));
-    if (n_pairs[s] < n_targets[s] || n_pairs[s] > 3 * n_targets[s])
+    p.targets[s] = std::clamp(p.targets[s], p.images[s], std::max(p.images[s], p.pairs[s]));
+    if (p.pairs[s] < p.targets[s] || p.pairs[s] > 3 * p.targets[s])
       throw std::invalid_argument("simulate_dataset: the split sizes leave no valid plan for these counts");
   }
-  if (n_targets[0] + n_targets[1] + n_targets[2] != T)
+  if (p.targets[0] + p.targets[1] + p.targets[2] != T)
     throw std::invalid_argument("simulate_dataset: too few targets for the images of each split");
+  return p;
+}
 
-  fs::create_directories(out_dir / "images");
-  sim::Rng plan(sim::derive_seed(cfg.seed, 0xABE5u));
+// The split of every image: the images shuffled, the first share to train, then val, then test.
+std::vector<Split> assign_splits(const SplitPlan& p, int N, sim::Rng& plan) {
   std::vector<int> order(static_cast<std::size_t>(N));
   for (int i = 0; i < N; ++i) order[static_cast<std::size_t>(i)] = i;
   plan.shuffle(order);
   std::vector<Split> split_of(static_cast<std::size_t>(N));
   for (int k = 0; k < N; ++k)
-    split_of[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])] = k < n_img[0] ? Split::kTrain
-                                                                             : k < n_img[0] + n_img[1]
+    split_of[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])] = k < p.images[0] ? Split::kTrain
+                                                                             : k < p.images[0] + p.images[1]
                                                                                  ? Split::kVal
                                                                                  : Split::kTest;
+  return split_of;
+}
 
-  // Phase 1 (parallel): render, write PNG, write candidate references.
+// Phase 1 (parallel): render, write PNG, write candidate references.
+std::vector<Rendered> render_all(const SimulationConfig& cfg, const fs::path& image_dir,
+                                 const std::function<void(int, int)>& progress) {
+  const int N = cfg.images;
   std::vector<Rendered> rendered(static_cast<std::size_t>(N));
   std::atomic<int> next{0};
   int done = 0;
@@ -173,7 +160,7 @@ SimulationSummary simulate_dataset(const SimulationConfig& cfg, const fs::path& 
       const int i = next.fetch_add(1);
       if (i >= N) break;
       try {
-        rendered[static_cast<std::size_t>(i)] = render_one(cfg, i, out_dir / "images");
+        rendered[static_cast<std::size_t>(i)] = render_one(cfg, i, image_dir);
       } catch (...) {
         std::lock_guard lk(mu);
         if (!error) error = std::current_exception();
@@ -206,110 +193,175 @@ SimulationSummary simulate_dataset(const SimulationConfig& cfg, const fs::path& 
   }
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
+  return rendered;
+}
 
-  // Phase 2 (serial): targets per image, references per target, exactly the planned counts.
-  SimulationSummary sum;
+// `count` targets of one image, drawn without replacement; a target whose kind alone is
+// ambiguous is three times as likely, since it needs a referring expression. In id order.
+std::vector<const Rendered::Candidate*> choose_targets(const Rendered& r, int count, sim::Rng& pick) {
+  std::vector<const Rendered::Candidate*> chosen;
+  std::vector<double> w;
+  for (const auto& cnd : r.candidates) w.push_back(cnd.ambiguous ? 3.0 : 1.0);
+  for (int t = 0; t < count; ++t) {
+    const std::size_t c = pick.weighted(w);
+    w[c] = 0;
+    chosen.push_back(&r.candidates[c]);
+  }
+  std::sort(chosen.begin(), chosen.end(), [](auto* a, auto* b) { return a->id < b->id; });
+  return chosen;
+}
+
+json image_record(const std::string& id, const sim::SceneGraph& g, Split split) {
+  return {{"id", id},           {"file", "images/" + id + ".png"}, {"width", g.width},
+          {"height", g.height}, {"split", split_name(split)},      {"scene", g}};
+}
+
+json sample_record(const std::string& image_id, const sim::Object& o, const sim::Furniture& f, Split split,
+                   const std::vector<std::string>& refs) {
+  return {{"id", image_id + "_t" + std::to_string(o.id)},
+          {"image", image_id},
+          {"split", split_name(split)},
+          {"target_id", o.id},
+          {"source_id", f.id},
+          {"target_box", sim::box_to_json(o.box)},
+          {"source_box", sim::box_to_json(f.box)},
+          {"target", {{"kind", o.kind}, {"colour", o.colour}, {"size", o.size}}},
+          {"source", {{"kind", f.kind}, {"finish", f.finish}, {"level", o.level}}},
+          {"references", refs}};
+}
+
+// What phase 2 writes (image and sample records) and counts.
+struct Annotations {
   json images = json::array(), samples = json::array();
-  std::vector<RelationFeatures> train_rel;
+  std::vector<RelationFeatures> train_rel;  // x_rel of the training samples
   double objects = 0;
   int needs = 0, ambiguous = 0;
-  for (int s = 0; s < 3; ++s) {
-    std::vector<int> idx;
-    for (int i = 0; i < N; ++i)
-      if (static_cast<int>(split_of[static_cast<std::size_t>(i)]) == s) idx.push_back(i);
-    std::vector<int> caps;
-    for (int i : idx)
-      caps.push_back(std::min(kMaxTargetsPerImage,
-                              static_cast<int>(rendered[static_cast<std::size_t>(i)].candidates.size())));
-    for (std::size_t k = 0; k < idx.size(); ++k)
-      if (caps[k] < 1)
-        throw std::runtime_error("simulate_dataset: image " + image_name(idx[k]) +
-                                 " has no describable object");
-    const auto per_image = distribute(n_targets[s], caps, 1, plan, "targets");
-    const auto per_target =
-        distribute(n_pairs[s], std::vector<int>(static_cast<std::size_t>(n_targets[s]), 3), 1, plan, "pairs");
-    std::size_t tk = 0;
-    for (std::size_t k = 0; k < idx.size(); ++k) {
-      const int i = idx[k];
-      Rendered& r = rendered[static_cast<std::size_t>(i)];
-      sim::Rng pick(sim::derive_seed(cfg.seed, 0x7A46E7u + static_cast<std::uint64_t>(i)));
-      // prefer targets whose kind alone is ambiguous: they need referring expressions
-      std::vector<const Rendered::Candidate*> chosen;
-      std::vector<double> w;
-      for (const auto& cnd : r.candidates) w.push_back(cnd.ambiguous ? 3.0 : 1.0);
-      for (int t = 0; t < per_image[k]; ++t) {
-        const std::size_t c = pick.weighted(w);
-        w[c] = 0;
-        chosen.push_back(&r.candidates[c]);
-      }
-      std::sort(chosen.begin(), chosen.end(), [](auto* a, auto* b) { return a->id < b->id; });
-      const std::string id = image_name(i);
-      images.push_back({{"id", id},
-                        {"file", "images/" + id + ".png"},
-                        {"width", r.graph.width},
-                        {"height", r.graph.height},
-                        {"split", split_name(static_cast<Split>(s))},
-                        {"scene", r.graph}});
-      objects += static_cast<double>(r.graph.objects.size());
-      for (const auto* cnd : chosen) {
-        const sim::Object& o = r.graph.object(cnd->id);
-        const sim::Furniture& f = r.graph.furniture_of(o.furniture);
-        const int nref = per_target[tk++];
-        std::vector<std::string> refs(cnd->refs.begin(), cnd->refs.begin() + nref);
-        samples.push_back({{"id", id + "_t" + std::to_string(o.id)},
-                           {"image", id},
-                           {"split", split_name(static_cast<Split>(s))},
-                           {"target_id", o.id},
-                           {"source_id", f.id},
-                           {"target_box", sim::box_to_json(o.box)},
-                           {"source_box", sim::box_to_json(f.box)},
-                           {"target", {{"kind", o.kind}, {"colour", o.colour}, {"size", o.size}}},
-                           {"source", {{"kind", f.kind}, {"finish", f.finish}, {"level", o.level}}},
-                           {"references", refs}});
-        if (s == 0)
-          train_rel.push_back(model::relation_features(o.box, f.box, r.graph.width, r.graph.height));
-        needs += cnd->needs_relation ? 1 : 0;
-        ambiguous += cnd->ambiguous ? 1 : 0;
-        sum.pairs[s] += nref;
-      }
-      sum.targets[s] += per_image[k];
+};
+
+// Phase 2 (serial) for one split: targets per image, references per target, exactly the
+// planned counts.
+void annotate_split(Split split, const SplitPlan& p, const std::vector<Split>& split_of,
+                    const std::vector<Rendered>& rendered, const SimulationConfig& cfg, sim::Rng& plan,
+                    Annotations& out, SimulationSummary& sum) {
+  const int s = static_cast<int>(split);
+  std::vector<int> idx;
+  for (int i = 0; i < static_cast<int>(split_of.size()); ++i)
+    if (split_of[static_cast<std::size_t>(i)] == split) idx.push_back(i);
+  std::vector<int> caps;
+  for (int i : idx)
+    caps.push_back(std::min(kMaxTargetsPerImage,
+                            static_cast<int>(rendered[static_cast<std::size_t>(i)].candidates.size())));
+  for (std::size_t k = 0; k < idx.size(); ++k)
+    if (caps[k] < 1)
+      throw std::runtime_error("simulate_dataset: image " + image_name(idx[k]) +
+                               " has no describable object");
+  const auto per_image = distribute(p.targets[s], caps, 1, plan, "targets");
+  const auto per_target =
+      distribute(p.pairs[s], std::vector<int>(static_cast<std::size_t>(p.targets[s]), 3), 1, plan, "pairs");
+  std::size_t tk = 0;
+  for (std::size_t k = 0; k < idx.size(); ++k) {
+    const int i = idx[k];
+    const Rendered& r = rendered[static_cast<std::size_t>(i)];
+    sim::Rng pick(sim::derive_seed(cfg.seed, 0x7A46E7u + static_cast<std::uint64_t>(i)));
+    const auto chosen = choose_targets(r, per_image[k], pick);
+    const std::string id = image_name(i);
+    out.images.push_back(image_record(id, r.graph, split));
+    out.objects += static_cast<double>(r.graph.objects.size());
+    for (const auto* cnd : chosen) {
+      const sim::Object& o = r.graph.object(cnd->id);
+      const sim::Furniture& f = r.graph.furniture_of(o.furniture);
+      const int nref = per_target[tk++];
+      out.samples.push_back(sample_record(
+          id, o, f, split, std::vector<std::string>(cnd->refs.begin(), cnd->refs.begin() + nref)));
+      if (split == Split::kTrain)
+        out.train_rel.push_back(model::relation_features(o.box, f.box, r.graph.width, r.graph.height));
+      out.needs += cnd->needs_relation ? 1 : 0;
+      out.ambiguous += cnd->ambiguous ? 1 : 0;
+      sum.pairs[s] += nref;
     }
-    sum.images[s] = static_cast<int>(idx.size());
+    sum.targets[s] += per_image[k];
   }
-  // images and samples in image order
-  auto by_id = [](const json& a, const json& b) {
-    return a.at("id").get<std::string>() < b.at("id").get<std::string>();
+  sum.images[s] = static_cast<int>(idx.size());
+}
+
+// The annotation file's content: images and samples in image order.
+json annotation_root(const SimulationConfig& cfg, Annotations& a) {
+  auto by_id = [](const json& x, const json& y) {
+    return x.at("id").get<std::string>() < y.at("id").get<std::string>();
   };
-  std::sort(images.begin(), images.end(), by_id);
-  std::stable_sort(samples.begin(), samples.end(), [](const json& a, const json& b) {
-    return a.at("image").get<std::string>() < b.at("image").get<std::string>();
+  std::sort(a.images.begin(), a.images.end(), by_id);
+  std::stable_sort(a.samples.begin(), a.samples.end(), [](const json& x, const json& y) {
+    return x.at("image").get<std::string>() < y.at("image").get<std::string>();
   });
-  const RelationStats st = model::compute_relation_stats(train_rel);
-  json root = {{"format", "aben-dataset"},
-               {"version", 1},
-               {"generator", "aben-sim"},
-               {"seed", cfg.seed},
-               {"misspelling_rate", cfg.misspelling_rate},
-               {"colour_order", "PNG files are ordinary RGB PNGs; Dataset::load_image returns BGR (OpenCV)"},
-               {"vocabulary",
-                {{"object_kinds", sim::object_kinds()},
-                 {"colours", sim::colours()},
-                 {"sizes", sim::sizes()},
-                 {"furniture_kinds", sim::furniture_kinds()},
-                 {"finishes", sim::finishes()}}},
-               {"relation_stats", {{"split", "train"}, {"mean", st.mean}, {"std", st.std}}},
-               {"images", images},
-               {"samples", samples}};
-  const fs::path ann = out_dir / kAnnotationFile;
+  const RelationStats st = model::compute_relation_stats(a.train_rel);
+  return {{"format", "aben-dataset"},
+          {"version", 1},
+          {"generator", "aben-sim"},
+          {"seed", cfg.seed},
+          {"misspelling_rate", cfg.misspelling_rate},
+          {"colour_order", "PNG files are ordinary RGB PNGs; Dataset::load_image returns BGR (OpenCV)"},
+          {"vocabulary",
+           {{"object_kinds", sim::object_kinds()},
+            {"colours", sim::colours()},
+            {"sizes", sim::sizes()},
+            {"furniture_kinds", sim::furniture_kinds()},
+            {"finishes", sim::finishes()}}},
+          {"relation_stats", {{"split", "train"}, {"mean", st.mean}, {"std", st.std}}},
+          {"images", a.images},
+          {"samples", a.samples}};
+}
+
+void write_annotations(const fs::path& ann, const json& root) {
   std::ofstream out(ann, std::ios::binary);
   if (!out) throw std::runtime_error(ann.string() + ": cannot write the annotation file");
   out << root.dump(1) << "\n";
   if (!out) throw std::runtime_error(ann.string() + ": write failed");
+}
+
+}  // namespace
+
+std::string SimulationSummary::to_string() const {
+  std::ostringstream o;
+  int ti = 0, tt = 0, tp = 0;
+  for (int s = 0; s < 3; ++s) {
+    ti += images[s];
+    tt += targets[s];
+    tp += pairs[s];
+  }
+  o << "images " << ti << ", targets " << tt << ", image-sentence pairs " << tp << "\n";
+  for (const Split split : kAllSplits) {
+    const int s = static_cast<int>(split);
+    o << "  " << split_name(split) << ": images " << images[s] << ", targets " << targets[s] << ", pairs "
+      << pairs[s] << "\n";
+  }
+  char buf[256];
+  std::snprintf(
+      buf, sizeof buf,
+      "objects per scene %.2f; targets needing a relation to be unique %.1f%%; targets whose type alone is "
+      "ambiguous %.1f%%; %.1f s",
+      objects_per_scene, 100 * needs_relation_share, 100 * type_ambiguous_share, seconds);
+  o << buf;
+  return o.str();
+}
+
+SimulationSummary simulate_dataset(const SimulationConfig& cfg, const fs::path& out_dir,
+                                   const std::function<void(int, int)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const SplitPlan p = plan_splits(cfg);
+  fs::create_directories(out_dir / "images");
+  sim::Rng plan(sim::derive_seed(cfg.seed, 0xABE5u));
+  const std::vector<Split> split_of = assign_splits(p, cfg.images, plan);
+  const std::vector<Rendered> rendered = render_all(cfg, out_dir / "images", progress);
+
+  SimulationSummary sum;
+  Annotations a;
+  for (const Split split : kAllSplits) annotate_split(split, p, split_of, rendered, cfg, plan, a, sum);
+  write_annotations(out_dir / kAnnotationFile, annotation_root(cfg, a));
 
   const int tt = sum.targets[0] + sum.targets[1] + sum.targets[2];
-  sum.objects_per_scene = objects / N;
-  sum.needs_relation_share = static_cast<double>(needs) / tt;
-  sum.type_ambiguous_share = static_cast<double>(ambiguous) / tt;
+  sum.objects_per_scene = a.objects / cfg.images;
+  sum.needs_relation_share = static_cast<double>(a.needs) / tt;
+  sum.type_ambiguous_share = static_cast<double>(a.ambiguous) / tt;
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return sum;
 }

@@ -205,32 +205,6 @@ std::string join(const std::vector<std::string>& parts) {
 }
 
 // A misspelling a human might make, for words of the sentence that have one.
-const std::map<std::string, std::vector<std::string>>& typos() {
-  static const std::map<std::string, std::vector<std::string>> m = {
-      {"green", {"grean", "gren"}},
-      {"yellow", {"yelow", "yello"}},
-      {"bottle", {"botle", "bottel"}},
-      {"glass", {"glas"}},
-      {"banana", {"bananna"}},
-      {"between", {"beetween", "betwen"}},
-      {"purple", {"purpel"}},
-      {"grayish", {"grayis"}},
-      {"teddy", {"tedy"}},
-      {"apple", {"aple"}},
-      {"lemon", {"lemmon"}},
-      {"rubber", {"ruber"}},
-      {"black", {"balck"}},
-      {"table", {"tabel"}},
-      {"wagon", {"wagen"}},
-      {"cabinet", {"cabinett"}},
-      {"sponge", {"spunge"}},
-      {"sprayer", {"sprayr"}},
-      {"wooden", {"wodden"}},
-      {"brown", {"bown"}},
-  };
-  return m;
-}
-
 std::string misspell(const std::string& sentence, Rng& rng) {
   std::vector<std::string> words;
   std::size_t i = 0;
@@ -241,10 +215,10 @@ std::string misspell(const std::string& sentence, Rng& rng) {
   }
   std::vector<std::size_t> candidates;
   for (std::size_t k = 0; k < words.size(); ++k)
-    if (typos().count(words[k])) candidates.push_back(k);
+    if (labeler_typos().count(words[k])) candidates.push_back(k);
   if (candidates.empty()) return sentence;
   const std::size_t k = rng.pick(candidates);
-  words[k] = rng.pick(typos().at(words[k]));
+  words[k] = rng.pick(labeler_typos().at(words[k]));
   return join(words);
 }
 

@@ -76,18 +76,18 @@ const std::map<std::string, std::string>& lexicon() {
   return m;
 }
 
-// Typos of the simulator's labelers (and a few more) a reader recognises at a glance.
+// Typos a reader recognises at a glance: the simulated labelers' (labeler_typos()) and a few
+// more. A typo maps to the word it misspells.
 const std::map<std::string, std::string>& known_typos() {
-  static const std::map<std::string, std::string> m = {
-      {"grean", "green"},      {"gren", "green"},     {"yelow", "yellow"},   {"yello", "yellow"},
-      {"botle", "bottle"},     {"bottel", "bottle"},  {"glas", "glass"},     {"bananna", "banana"},
-      {"beetween", "between"}, {"betwen", "between"}, {"purpel", "purple"},  {"grayis", "gray"},
-      {"greyis", "gray"},      {"tedy", "teddy"},     {"aple", "apple"},     {"lemmon", "lemon"},
-      {"ruber", "rubber"},     {"balck", "black"},    {"tabel", "table"},    {"wagen", "wagon"},
-      {"cabinett", "cabinet"}, {"spunge", "sponge"},  {"sprayr", "sprayer"}, {"shelve", "shelf"},
-      {"bown", "brown"},       {"wodden", "wooden"},  {"metl", "metal"},     {"blu", "blue"},
-      {"pnik", "pink"},        {"bokk", "book"},      {"sofà", "sofa"},      {"nxt", "next"},
-  };
+  static const std::map<std::string, std::string> m = [] {
+    std::map<std::string, std::string> typos = {
+        {"greyis", "gray"}, {"shelve", "shelf"}, {"metl", "metal"}, {"blu", "blue"},
+        {"pnik", "pink"},   {"bokk", "book"},    {"sofà", "sofa"},  {"nxt", "next"},
+    };
+    for (const auto& [word, misspellings] : labeler_typos())
+      for (const auto& typo : misspellings) typos[typo] = word;
+    return typos;
+  }();
   return m;
 }
 

@@ -1,6 +1,7 @@
 #include "aben/sim/vocabulary.hpp"
 
 #include <algorithm>
+#include <map>
 
 namespace aben::sim {
 namespace {
@@ -40,14 +41,17 @@ const KindEntry* find_kind(std::string_view kind) {
   return nullptr;
 }
 
+// One column of the kind table, in table order.
+std::vector<std::string> kind_column(std::string KindEntry::*field) {
+  std::vector<std::string> out;
+  for (const auto& e : kind_table()) out.push_back(e.*field);
+  return out;
+}
+
 }  // namespace
 
 const std::vector<std::string>& object_kinds() {
-  static const std::vector<std::string> k = [] {
-    std::vector<std::string> out;
-    for (const auto& e : kind_table()) out.push_back(e.kind);
-    return out;
-  }();
+  static const std::vector<std::string> k = kind_column(&KindEntry::kind);
   return k;
 }
 
@@ -87,11 +91,37 @@ std::string category_of(std::string_view kind) {
 const std::vector<std::string>& categories() {
   static const std::vector<std::string> k = [] {
     std::vector<std::string> out;
-    for (const auto& e : kind_table())
-      if (!e.category.empty() && index_of(out, e.category) < 0) out.push_back(e.category);
+    for (const auto& c : kind_column(&KindEntry::category))
+      if (!c.empty() && index_of(out, c) < 0) out.push_back(c);
     return out;
   }();
   return k;
+}
+
+const std::map<std::string, std::vector<std::string>>& labeler_typos() {
+  static const std::map<std::string, std::vector<std::string>> m = {
+      {"green", {"grean", "gren"}},
+      {"yellow", {"yelow", "yello"}},
+      {"bottle", {"botle", "bottel"}},
+      {"glass", {"glas"}},
+      {"banana", {"bananna"}},
+      {"between", {"beetween", "betwen"}},
+      {"purple", {"purpel"}},
+      {"grayish", {"grayis"}},
+      {"teddy", {"tedy"}},
+      {"apple", {"aple"}},
+      {"lemon", {"lemmon"}},
+      {"rubber", {"ruber"}},
+      {"black", {"balck"}},
+      {"table", {"tabel"}},
+      {"wagon", {"wagen"}},
+      {"cabinet", {"cabinett"}},
+      {"sponge", {"spunge"}},
+      {"sprayer", {"sprayr"}},
+      {"wooden", {"wodden"}},
+      {"brown", {"bown"}},
+  };
+  return m;
 }
 
 bool is_category(std::string_view word) { return index_of(categories(), word) >= 0; }

@@ -3,6 +3,7 @@
 // finishes. The data set stores these lists; a label's id is its index in its list. This is
 // the one source of the vocabulary: the renderer's tables, the instruction writer and the
 // referential check look their kinds, colours and categories up here.
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -27,6 +28,10 @@ std::string category_of(std::string_view kind);
 // The category nouns, "fruit" and "toy", and whether `word` is one.
 const std::vector<std::string>& categories();
 bool is_category(std::string_view word);
+
+// The misspellings the simulated labelers make, by the word they misspell ("green" ->
+// "grean", "gren"): the instruction writer draws from them, the referential check reads them.
+const std::map<std::string, std::vector<std::string>>& labeler_typos();
 
 // Index of `label` in `list`, or -1.
 int index_of(const std::vector<std::string>& list, std::string_view label);

@@ -366,10 +366,10 @@ SimulationSummary simulate_dataset(const SimulationConfig& cfg, const fs::path& 
   return sum;
 }
 
-std::vector<fs::path> write_previews(const Dataset& ds, const fs::path& out_dir, int count, double scale) {
-  fs::create_directories(out_dir);
-  std::vector<fs::path> out;
-  // one sample per image, images with several objects of the target's kind first
+namespace {
+
+// Up to `count` samples with three references, one per image, whose kind alone is ambiguous.
+std::vector<const Sample*> preview_samples(const Dataset& ds, int count) {
   std::vector<const Sample*> picks;
   for (const auto& s : ds.samples()) {
     if (static_cast<int>(picks.size()) >= count) break;
@@ -381,45 +381,63 @@ std::vector<fs::path> write_previews(const Dataset& ds, const fs::path& out_dir,
     if (im.scene && !sim::type_ambiguous(*im.scene, s.target_id)) continue;
     picks.push_back(&s);
   }
-  for (std::size_t k = 0; k < picks.size(); ++k) {
-    const Sample& s = *picks[k];
-    const ImageEntry& im = ds.image_of(s);
-    cv::Mat img = ds.load_image(im);
-    cv::Mat small;
-    cv::resize(img, small, cv::Size(), scale, scale, cv::INTER_AREA);
-    sim::SceneGraph g = im.scene ? *im.scene : sim::SceneGraph{};
-    auto sc = [&](Box b) {
-      return Box{b.x * static_cast<float>(scale), b.y * static_cast<float>(scale),
-                 b.w * static_cast<float>(scale), b.h * static_cast<float>(scale)};
-    };
-    for (auto& o : g.objects) o.box = sc(o.box);
-    for (auto& f : g.furniture) f.box = sc(f.box);
-    const cv::Mat shown = sim::draw_annotations(small, g, s.target_id, {}, false);
-    // references under the image, wrapped to its width
-    std::vector<std::string> lines;
-    for (std::size_t r = 0; r < s.references.size(); ++r) {
-      std::string line = std::to_string(r + 1) + ". ";
-      std::istringstream words(s.references[r]);
-      std::string w;
-      while (words >> w) {
-        int base = 0;
-        const auto size = cv::getTextSize(line + w, cv::FONT_HERSHEY_SIMPLEX, 0.38, 1, &base);
-        if (size.width > shown.cols - 8 && line.size() > 4) {
-          lines.push_back(line);
-          line = "   ";
-        }
-        line += w + " ";
+  return picks;
+}
+
+// The numbered references, wrapped to `width` pixels.
+std::vector<std::string> reference_lines(const std::vector<std::string>& references, int width) {
+  std::vector<std::string> lines;
+  for (std::size_t r = 0; r < references.size(); ++r) {
+    std::string line = std::to_string(r + 1) + ". ";
+    std::istringstream words(references[r]);
+    std::string w;
+    while (words >> w) {
+      int base = 0;
+      const auto size = cv::getTextSize(line + w, cv::FONT_HERSHEY_SIMPLEX, 0.38, 1, &base);
+      if (size.width > width - 8 && line.size() > 4) {
+        lines.push_back(line);
+        line = "   ";
       }
-      lines.push_back(line);
+      line += w + " ";
     }
-    cv::Mat canvas(shown.rows + 16 * static_cast<int>(lines.size()) + 6, shown.cols, CV_8UC3,
-                   cv::Scalar(255, 255, 255));
-    shown.copyTo(canvas(cv::Rect(0, 0, shown.cols, shown.rows)));
-    for (std::size_t l = 0; l < lines.size(); ++l)
-      cv::putText(canvas, lines[l], cv::Point(4, shown.rows + 14 + 16 * static_cast<int>(l)),
-                  cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+    lines.push_back(line);
+  }
+  return lines;
+}
+
+// The image downscaled by `scale`, target and source boxed, the references below.
+cv::Mat preview_image(const Dataset& ds, const Sample& s, double scale) {
+  const ImageEntry& im = ds.image_of(s);
+  cv::Mat img = ds.load_image(im);
+  cv::Mat small;
+  cv::resize(img, small, cv::Size(), scale, scale, cv::INTER_AREA);
+  sim::SceneGraph g = im.scene ? *im.scene : sim::SceneGraph{};
+  auto sc = [&](Box b) {
+    return Box{b.x * static_cast<float>(scale), b.y * static_cast<float>(scale),
+               b.w * static_cast<float>(scale), b.h * static_cast<float>(scale)};
+  };
+  for (auto& o : g.objects) o.box = sc(o.box);
+  for (auto& f : g.furniture) f.box = sc(f.box);
+  const cv::Mat shown = sim::draw_annotations(small, g, s.target_id, {}, false);
+  const std::vector<std::string> lines = reference_lines(s.references, shown.cols);
+  cv::Mat canvas(shown.rows + 16 * static_cast<int>(lines.size()) + 6, shown.cols, CV_8UC3,
+                 cv::Scalar(255, 255, 255));
+  shown.copyTo(canvas(cv::Rect(0, 0, shown.cols, shown.rows)));
+  for (std::size_t l = 0; l < lines.size(); ++l)
+    cv::putText(canvas, lines[l], cv::Point(4, shown.rows + 14 + 16 * static_cast<int>(l)),
+                cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+  return canvas;
+}
+
+}  // namespace
+
+std::vector<fs::path> write_previews(const Dataset& ds, const fs::path& out_dir, int count, double scale) {
+  fs::create_directories(out_dir);
+  std::vector<fs::path> out;
+  const auto picks = preview_samples(ds, count);
+  for (std::size_t k = 0; k < picks.size(); ++k) {
     const fs::path p = out_dir / ("preview_" + std::to_string(k) + ".png");
-    if (!cv::imwrite(p.string(), canvas, {cv::IMWRITE_PNG_COMPRESSION, 9}))
+    if (!cv::imwrite(p.string(), preview_image(ds, *picks[k], scale), {cv::IMWRITE_PNG_COMPRESSION, 9}))
       throw std::runtime_error(p.string() + ": cannot write the preview");
     out.push_back(p);
   }

@@ -143,9 +143,7 @@ bool is_size(const std::string& w) { return index_of(sizes(), w) >= 0; }
 // Read after the colours: the finishes that are no colour ("wooden", "metal").
 bool is_finish(const std::string& w) { return index_of(finishes(), w) >= 0; }
 bool is_furniture(const std::string& w) { return index_of(furniture_kinds(), w) >= 0; }
-bool is_level(const std::string& w) {
-  return w == "top" || w == "second" || w == "third" || w == "bottom" || w == "middle";
-}
+bool is_level(const std::string& w) { return index_of(level_words(), w) >= 0; }
 
 enum class Tok { kObject, kColour, kSize, kFurniture, kFinish, kSide, kLevel, kRelation, kWeakShelf };
 struct Token {

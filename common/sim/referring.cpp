@@ -36,6 +36,11 @@ bool source_matches(const SceneGraph& g, const Furniture& f, const SourcePhrase&
   return true;
 }
 
+const std::vector<std::string>& level_words() {
+  static const std::vector<std::string> k = {"top", "second", "third", "middle", "bottom"};
+  return k;
+}
+
 bool level_matches(const SceneGraph& g, const Object& o, const std::string& level) {
   if (level.empty()) return true;
   const Furniture& f = g.furniture_of(o.furniture);

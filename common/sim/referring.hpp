@@ -40,6 +40,8 @@ struct Description {
 };
 
 const char* relation_name(Relation r);
+// The level words a Description can hold: "top", "second", "third", "middle", "bottom".
+const std::vector<std::string>& level_words();
 
 bool object_matches(const SceneGraph& g, const Object& o, const ObjectPhrase& p);
 bool source_matches(const SceneGraph& g, const Furniture& f, const SourcePhrase& p);

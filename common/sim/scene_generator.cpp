@@ -556,7 +556,8 @@ std::vector<Surface> paint_sofa(Item& it, const Furniture& f, const Geometry& g,
 }
 
 // The renderer's side of a furniture kind: its finishes, its size range (cm) and its
-// painter. The rows follow furniture_kinds(); furniture_specs() checks that they cover it.
+// painter. The rows follow furniture_kinds(); furniture_specs() checks that they cover it
+// and that their finishes are finishes().
 using FurniturePainter = std::vector<Surface> (*)(Item&, const Furniture&, const Geometry&, V3 col, Rng&);
 struct FurnitureSpec {
   std::string kind;
@@ -575,7 +576,13 @@ const std::vector<FurnitureSpec>& furniture_specs() {
         {"sofa", {"blue", "red", "green", "gray", "brown"}, 130, 165, 80, 90, paint_sofa},
     };
     std::set<std::string> kinds;
-    for (const auto& spec : specs) kinds.insert(spec.kind);
+    for (const auto& spec : specs) {
+      kinds.insert(spec.kind);
+      for (const auto& finish : spec.finishes)
+        if (index_of(finishes(), finish) < 0)
+          throw std::logic_error(std::string("scene generator: finish '").append(finish).append("' of the ") +
+                                 spec.kind + " is not in finishes()");
+    }
     require_one_row_per_label(kinds, furniture_kinds(), "furniture kind");
     return specs;
   }();

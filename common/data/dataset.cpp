@@ -10,14 +10,14 @@
 #include <sstream>
 
 #include "aben/sim/vocabulary.hpp"
+#include "aben/util/enum_names.hpp"
 
 namespace aben::data {
 
 const char* split_name(Split s) {
   static constexpr const char* kNames[] = {"train", "val", "test"};  // indexed by Split
   static_assert(std::size(kNames) == static_cast<std::size_t>(Split::kTest) + 1);
-  const auto i = static_cast<std::size_t>(s);
-  return i < std::size(kNames) ? kNames[i] : "?";
+  return util::enum_name(s, kNames);
 }
 
 Split parse_split(std::string_view name) {

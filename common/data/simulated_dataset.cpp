@@ -1,23 +1,20 @@
 #include "aben/data/simulated_dataset.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstdio>
 #include <fstream>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
-#include <thread>
 
 #include "aben/sim/instruction_writer.hpp"
 #include "aben/sim/rng.hpp"
 #include "aben/sim/scene_generator.hpp"
 #include "aben/sim/vocabulary.hpp"
+#include "aben/util/parallel.hpp"
 
 namespace aben::data {
 namespace {
@@ -148,51 +145,17 @@ std::vector<Split> assign_splits(const SplitPlan& p, int N, sim::Rng& plan) {
 // Phase 1 (parallel): render, write PNG, write candidate references.
 std::vector<Rendered> render_all(const SimulationConfig& cfg, const fs::path& image_dir,
                                  const std::function<void(int, int)>& progress) {
-  const int N = cfg.images;
-  std::vector<Rendered> rendered(static_cast<std::size_t>(N));
-  std::atomic<int> next{0};
-  int done = 0;
-  std::mutex mu;
-  std::condition_variable cv;
-  std::exception_ptr error;
-  auto worker = [&] {
-    for (;;) {
-      const int i = next.fetch_add(1);
-      if (i >= N) break;
-      try {
-        rendered[static_cast<std::size_t>(i)] = render_one(cfg, i, image_dir);
-      } catch (...) {
-        std::lock_guard lk(mu);
-        if (!error) error = std::current_exception();
-        next = N;
-      }
-      {
-        std::lock_guard lk(mu);
-        ++done;
-      }
-      cv.notify_one();
-    }
-  };
-  const int nthreads = std::max(1, std::min(cfg.threads, N));
-  std::vector<std::thread> pool;
-  for (int t = 0; t < nthreads; ++t) pool.emplace_back(worker);
-  {
-    std::unique_lock lk(mu);
-    int reported = 0;
-    while (reported < N && !error) {
-      cv.wait(lk, [&] { return done > reported || error; });
-      while (reported < done) {
-        ++reported;
-        if (progress) {
-          lk.unlock();
-          progress(reported, N);
-          lk.lock();
-        }
-      }
-    }
-  }
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  const auto n = static_cast<std::size_t>(cfg.images);
+  std::vector<Rendered> rendered(n);
+  int reported = 0;
+  util::parallel_for(
+      n, std::max(1, cfg.threads),
+      [&](std::size_t i) { rendered[i] = render_one(cfg, static_cast<int>(i), image_dir); },
+      [&](std::size_t done) {
+        reported += static_cast<int>(done);
+        if (progress) progress(reported, cfg.images);
+      },
+      /*block=*/1);
   return rendered;
 }
 

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "aben/msg/messages.hpp"
+#include "aben/util/enum_names.hpp"
 
 namespace aben::msg {
 namespace {
@@ -39,39 +40,16 @@ PixelEncoding parse_pixel_encoding(std::string_view name) {
 }
 
 std::string_view to_string(ComponentKind k) {
-  switch (k) {
-    case ComponentKind::kCapture:
-      return "capture";
-    case ComponentKind::kEncoder:
-      return "encoder";
-    case ComponentKind::kDecoder:
-      return "decoder";
-    case ComponentKind::kMetrics:
-      return "metrics";
-    case ComponentKind::kInspect:
-      return "inspect";
-    case ComponentKind::kDemo:
-      return "demo";
-    default:
-      return "other";
-  }
+  static constexpr const char* kNames[] = {"other",   "capture", "encoder", "decoder",
+                                           "metrics", "inspect", "demo"};
+  static_assert(std::size(kNames) == static_cast<std::size_t>(ComponentKind::kDemo) + 1);
+  return util::enum_name(k, kNames, "other");
 }
 
 std::string_view to_string(ComponentState s) {
-  switch (s) {
-    case ComponentState::kStarting:
-      return "starting";
-    case ComponentState::kRunning:
-      return "running";
-    case ComponentState::kIdle:
-      return "idle";
-    case ComponentState::kDraining:
-      return "draining";
-    case ComponentState::kStopped:
-      return "stopped";
-    default:
-      return "failed";
-  }
+  static constexpr const char* kNames[] = {"starting", "running", "idle", "draining", "stopped", "failed"};
+  static_assert(std::size(kNames) == static_cast<std::size_t>(ComponentState::kFailed) + 1);
+  return util::enum_name(s, kNames, "failed");
 }
 
 void validate(const GridMaps& g, const char* field) {

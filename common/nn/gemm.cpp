@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "aben/util/enum_names.hpp"
 #include "aben/util/worker_pair.hpp"
 
 namespace aben::nn {
@@ -111,17 +112,10 @@ void eigen_gemm(const ConstMatRef<T>& a, bool ta, const ConstMatRef<T>& b, bool 
 bool eigen_kernels_are_native() { return kEigenNative; }
 
 const char* gemm_backend_name(GemmBackend backend) {
-  switch (backend) {
-    case GemmBackend::kAuto:
-      return "auto";
-    case GemmBackend::kBlas:
-      return "openblas";
-    case GemmBackend::kEigen:
-      return kEigenNative ? "eigen" : "eigen(openblas)";
-    case GemmBackend::kEigenSplit:
-      return kEigenNative ? "eigen-split" : "eigen-split(openblas)";
-  }
-  return "?";
+  static constexpr const char* kNames[] = {"auto", "openblas", kEigenNative ? "eigen" : "eigen(openblas)",
+                                           kEigenNative ? "eigen-split" : "eigen-split(openblas)"};
+  static_assert(std::size(kNames) == static_cast<std::size_t>(GemmBackend::kEigenSplit) + 1);
+  return util::enum_name(backend, kNames);
 }
 
 namespace {

@@ -5,6 +5,7 @@
 #include <iterator>
 
 #include "aben/sim/vocabulary.hpp"
+#include "aben/util/enum_names.hpp"
 
 namespace aben::sim {
 
@@ -12,8 +13,7 @@ const char* relation_name(Relation r) {
   static constexpr const char* kNames[] = {"none",  "next to", "left of",      "right of", "between",
                                            "above", "below",   "same level as"};  // indexed by Relation
   static_assert(std::size(kNames) == static_cast<std::size_t>(Relation::kSameLevel) + 1);
-  const auto i = static_cast<std::size_t>(r);
-  return i < std::size(kNames) ? kNames[i] : "?";
+  return util::enum_name(r, kNames);
 }
 
 bool object_matches(const SceneGraph&, const Object& o, const ObjectPhrase& p) {

@@ -7,24 +7,17 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "aben/util/enum_names.hpp"
+
 namespace aben::log {
 namespace {
 std::atomic<Level> g_level{Level::kInfo};
 std::mutex g_mutex;
 std::string g_tag;
 const char* name_of(Level l) {
-  switch (l) {
-    case Level::kDebug:
-      return "debug";
-    case Level::kInfo:
-      return "info";
-    case Level::kWarn:
-      return "warn";
-    case Level::kError:
-      return "error";
-    default:
-      return "off";
-  }
+  static constexpr const char* kNames[] = {"debug", "info", "warn", "error", "off"};
+  static_assert(std::size(kNames) == static_cast<std::size_t>(Level::kOff) + 1);
+  return util::enum_name(l, kNames, "off");
 }
 }  // namespace
 

@@ -241,6 +241,21 @@ std::unique_ptr<CaptureSource> make_image_source(const std::filesystem::path& im
   return std::make_unique<ImageSource>(image, target, source, repeat);
 }
 
+std::unique_ptr<CaptureSource> open_source(const SourceChoice& c) {
+  if (!c.dataset.empty()) return make_dataset_source(c.dataset, c.split, c.limit, c.offset);
+  if (!c.folder.empty()) {
+    if (c.boxes.empty()) throw std::invalid_argument("--folder needs --boxes FILE");
+    return make_folder_source(c.folder, c.boxes);
+  }
+  if (c.video.empty() && c.camera.empty() && c.image.empty())
+    throw std::invalid_argument("give one input: --dataset, --folder, --video, --camera or --image");
+  if (c.target.empty() || c.source.empty())
+    throw std::invalid_argument("--video/--camera/--image need --target and --source");
+  const Box target = parse_box(c.target, "--target"), source = parse_box(c.source, "--source");
+  if (!c.image.empty()) return make_image_source(c.image, target, source, c.repeat);
+  return make_video_source(c.video.empty() ? c.camera : c.video, target, source, c.limit, c.every);
+}
+
 msg::FetchQuery make_query(const CaptureItem& item, const std::string& run_id, std::uint64_t seq,
                            std::int64_t time_ns, const QueryLimits& limits) {
   if (item.image_bgr.empty())
@@ -284,12 +299,22 @@ Box parse_box(const std::string& text, const std::string& field) {
   return Box{v[0], v[1], v[2], v[3]};
 }
 
+namespace {
+
+// The non-empty parts of "a,b,,c".
+std::vector<std::string> comma_list(const std::string& text) {
+  std::vector<std::string> parts;
+  std::stringstream ss(text);
+  for (std::string part; std::getline(ss, part, ',');)
+    if (!part.empty()) parts.push_back(part);
+  return parts;
+}
+
+}  // namespace
+
 std::vector<WaitFor> parse_wait_for(const std::string& text) {
   std::vector<WaitFor> out;
-  std::stringstream ss(text);
-  std::string part;
-  while (std::getline(ss, part, ',')) {
-    if (part.empty()) continue;
+  for (const std::string& part : comma_list(text)) {
     WaitFor w;
     const auto eq = part.find('=');
     w.kind = part.substr(0, eq);
@@ -309,10 +334,7 @@ std::vector<WaitFor> parse_wait_for(const std::string& text) {
 
 std::vector<Fault> parse_faults(const std::string& text) {
   std::vector<Fault> out;
-  std::stringstream ss(text);
-  std::string part;
-  while (std::getline(ss, part, ',')) {
-    if (part.empty()) continue;
+  for (const std::string& part : comma_list(text)) {
     if (part == "image")
       out.push_back(Fault::kCorruptImage);
     else if (part == "box")

@@ -62,6 +62,18 @@ std::unique_ptr<CaptureSource> make_video_source(const std::string& path_or_devi
 std::unique_ptr<CaptureSource> make_image_source(const std::filesystem::path& image, const Box& target,
                                                  const Box& source, std::size_t repeat = 1);
 
+// The input the command line names: exactly one of dataset, folder, video, camera, image.
+struct SourceChoice {
+  std::string dataset, split = "test";  // --dataset DIR --split S
+  std::string folder, boxes;            // --folder DIR --boxes FILE
+  std::string video, camera, image;     // with target and source "x,y,w,h"
+  std::string target, source;
+  std::size_t limit = 0, offset = 0, repeat = 1;
+  int every = 1;
+};
+// The source of the choice. Throws std::invalid_argument when no input or a needed box is missing.
+std::unique_ptr<CaptureSource> open_source(const SourceChoice& choice);
+
 struct QueryLimits {
   int max_side = 8192;  // an image side above this is rejected as oversized
 };

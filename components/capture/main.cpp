@@ -10,27 +10,26 @@
 int main(int argc, char** argv) {
   using namespace aben::capture;
   CaptureConfig cfg;
-  std::string dataset, split = "test", folder, boxes, video, camera, image, target, source, wait_for, faults;
-  std::size_t limit = 0, offset = 0, repeat = 1;
-  int every = 1;
+  SourceChoice in;
+  std::string wait_for, faults;
   bool no_progress = false;
   CLI::App app{
       "aben-capture: publishes fetch queries (aben/fetch_query) and the run markers (aben/run_control)"};
   aben::component::add_common_options(app, cfg.common);
-  auto* o_ds = app.add_option("--dataset", dataset, "Data set folder (annotations.json): publish a split");
-  app.add_option("--split", split, "Split of --dataset: train, val or test")->capture_default_str();
-  auto* o_folder = app.add_option("--folder", folder, "Folder of images; --boxes lists the queries");
-  app.add_option("--boxes", boxes, "JSON Lines box file for --folder ({\"image\",\"target\",\"source\"})");
+  auto* o_ds = app.add_option("--dataset", in.dataset, "Data set folder (annotations.json): publish a split");
+  app.add_option("--split", in.split, "Split of --dataset: train, val or test")->capture_default_str();
+  auto* o_folder = app.add_option("--folder", in.folder, "Folder of images; --boxes lists the queries");
+  app.add_option("--boxes", in.boxes, "JSON Lines box file for --folder ({\"image\",\"target\",\"source\"})");
   auto* o_video =
-      app.add_option("--video", video, "Video file (OpenCV VideoCapture); boxes from --target/--source");
-  auto* o_cam = app.add_option("--camera", camera, "Camera index or device (e.g. 0, /dev/video0)");
-  auto* o_image = app.add_option("--image", image, "One image file; boxes from --target/--source");
-  app.add_option("--target", target, "Target box x,y,w,h in pixels (--video, --camera, --image)");
-  app.add_option("--source", source, "Source box x,y,w,h in pixels (--video, --camera, --image)");
-  app.add_option("--limit", limit, "Publish at most N queries (0: all)")->capture_default_str();
-  app.add_option("--offset", offset, "Skip the first N samples of the split")->capture_default_str();
-  app.add_option("--repeat", repeat, "Publish --image N times")->capture_default_str();
-  app.add_option("--every", every, "Use every N-th video frame")
+      app.add_option("--video", in.video, "Video file (OpenCV VideoCapture); boxes from --target/--source");
+  auto* o_cam = app.add_option("--camera", in.camera, "Camera index or device (e.g. 0, /dev/video0)");
+  auto* o_image = app.add_option("--image", in.image, "One image file; boxes from --target/--source");
+  app.add_option("--target", in.target, "Target box x,y,w,h in pixels (--video, --camera, --image)");
+  app.add_option("--source", in.source, "Source box x,y,w,h in pixels (--video, --camera, --image)");
+  app.add_option("--limit", in.limit, "Publish at most N queries (0: all)")->capture_default_str();
+  app.add_option("--offset", in.offset, "Skip the first N samples of the split")->capture_default_str();
+  app.add_option("--repeat", in.repeat, "Publish --image N times")->capture_default_str();
+  app.add_option("--every", in.every, "Use every N-th video frame")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--rate", cfg.rate_hz, "Queries per second (0: as fast as the readers take them)")
@@ -53,35 +52,16 @@ int main(int argc, char** argv) {
   o_video->excludes(o_cam)->excludes(o_image);
   o_cam->excludes(o_image);
   CLI11_PARSE(app, argc, argv);
-  try {
+  return aben::component::run_main("aben-capture", [&] {
     aben::component::apply_common_options(cfg.common, "capture");
     cfg.progress = !no_progress;
     cfg.wait_for = parse_wait_for(wait_for);
     cfg.faults = parse_faults(faults);
-    std::unique_ptr<CaptureSource> src;
-    if (!dataset.empty()) {
-      src = make_dataset_source(dataset, split, limit, offset);
-    } else if (!folder.empty()) {
-      if (boxes.empty()) throw std::invalid_argument("--folder needs --boxes FILE");
-      src = make_folder_source(folder, boxes);
-    } else if (!video.empty() || !camera.empty() || !image.empty()) {
-      if (target.empty() || source.empty())
-        throw std::invalid_argument("--video/--camera/--image need --target and --source");
-      const auto t = parse_box(target, "--target"), s = parse_box(source, "--source");
-      if (!image.empty())
-        src = make_image_source(image, t, s, repeat);
-      else
-        src = make_video_source(video.empty() ? camera : video, t, s, limit, every);
-    } else {
-      throw std::invalid_argument("give one input: --dataset, --folder, --video, --camera or --image");
-    }
+    const std::unique_ptr<CaptureSource> src = open_source(in);
     const CaptureSummary s = run_capture(*src, cfg);
     std::cout << "run_id=" << s.run_id << " published=" << s.published << " rejected=" << s.rejected
               << " faults=" << s.faults_injected << " acked=" << (s.acked ? 1 : 0)
               << " interrupted=" << (s.interrupted ? 1 : 0) << " seconds=" << s.seconds << std::endl;
     return s.interrupted ? 130 : 0;
-  } catch (const std::exception& e) {
-    std::cerr << "aben-capture: error: " << e.what() << std::endl;
-    return 1;
-  }
+  });
 }

@@ -3,8 +3,11 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <chrono>
+#include <iostream>
 
 #include "aben/util/log.hpp"
+#include "component/work_share.hpp"
 
 namespace aben::component {
 
@@ -26,6 +29,24 @@ void apply_common_options(CommonOptions& o, std::string_view kind) {
   log::set_level(log::parse_level(o.log_level));
   if (o.instance_id.empty()) o.instance_id = std::string(kind) + "#" + std::to_string(::getpid());
   log::set_tag(o.instance_id);
+}
+
+void add_work_share_options(CLI::App& app, WorkShareOptions& share, std::string_view kind) {
+  const std::string peers(kind);
+  auto seconds_to = [](std::chrono::milliseconds& out) {
+    return [&out](double s) { out = std::chrono::milliseconds(static_cast<long>(s * 1000)); };
+  };
+  auto seconds_of = [](std::chrono::milliseconds ms) { return CLI::detail::to_string(ms.count() / 1000.0); };
+  app.add_option_function<double>("--dead-after", seconds_to(share.dead_after),
+                                  "Seconds without heartbeat before a peer " + peers + " counts as dead")
+      ->default_str(seconds_of(share.dead_after));
+  app.add_option_function<double>("--stale-after", seconds_to(share.stale_after),
+                                  "Seconds before a request parked for a peer is claimed (0: never)")
+      ->default_str(seconds_of(share.stale_after));
+}
+
+void print_error(std::string_view program, const std::exception& e) {
+  std::cerr << program << ": error: " << e.what() << std::endl;
 }
 
 std::string host_name() {

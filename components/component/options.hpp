@@ -3,8 +3,10 @@
 // heartbeat period, --config FILE) and how they reach CLI11.
 #include <dds/dds.h>
 
+#include <exception>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 namespace CLI {
@@ -12,6 +14,8 @@ class App;
 }
 
 namespace aben::component {
+
+struct WorkShareOptions;
 
 struct CommonOptions {
   int domain = -1;          // -1: the domain of CYCLONEDDS_URI (0 unless configured)
@@ -36,6 +40,27 @@ void add_common_options(CLI::App& app, CommonOptions& options);
 // Throws std::invalid_argument on an unknown level.
 void apply_common_options(CommonOptions& options, std::string_view kind);
 
+// Adds --dead-after and --stale-after (seconds) of the work share among the workers of `kind`.
+void add_work_share_options(CLI::App& app, WorkShareOptions& share, std::string_view kind);
+
+void print_error(std::string_view program, const std::exception& e);
+
+// The body of a component's main(): returns its exit code (what the body returns, 0 for a
+// void body), or 1 after printing "<program>: error: <what>" for an exception.
+template <typename Body>
+int run_main(std::string_view program, Body&& body) {
+  try {
+    if constexpr (std::is_void_v<std::invoke_result_t<Body>>) {
+      body();
+      return 0;
+    } else {
+      return body();
+    }
+  } catch (const std::exception& e) {
+    print_error(program, e);
+    return 1;
+  }
+}
 // "<host>" of this machine (gethostname), "unknown" when it fails.
 std::string host_name();
 

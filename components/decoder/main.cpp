@@ -10,7 +10,6 @@
 int main(int argc, char** argv) {
   using namespace aben::decoder;
   DecoderConfig cfg;
-  double dead_after = 3.0, stale_after = 60.0;
   bool any_backbone = false;
   CLI::App app{"aben-decoder: EncodedFeatures -> Instruction (ABEN, greedy or beam search)"};
   aben::component::add_common_options(app, cfg.common);
@@ -29,23 +28,13 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_flag("--any-backbone", any_backbone, "Accept features of another backbone than the model's");
-  app.add_option("--dead-after", dead_after, "Seconds without heartbeat before a peer decoder counts as dead")
-      ->capture_default_str();
-  app.add_option("--stale-after", stale_after,
-                 "Seconds before a request parked for a peer is claimed (0: never)")
-      ->capture_default_str();
+  aben::component::add_work_share_options(app, cfg.worker.share, "decoder");
   CLI11_PARSE(app, argc, argv);
-  try {
+  return aben::component::run_main("aben-decoder", [&] {
     aben::component::apply_common_options(cfg.common, "decoder");
     cfg.options.check_backbone = !any_backbone;
-    cfg.worker.share.dead_after = std::chrono::milliseconds(static_cast<long>(dead_after * 1000));
-    cfg.worker.share.stale_after = std::chrono::milliseconds(static_cast<long>(stale_after * 1000));
     const auto s = run_decoder(cfg);
     std::cerr << "aben-decoder: processed=" << s.processed << " rejected=" << s.rejected
               << " claimed=" << s.claimed << std::endl;
-    return 0;
-  } catch (const std::exception& e) {
-    std::cerr << "aben-decoder: error: " << e.what() << std::endl;
-    return 1;
-  }
+  });
 }

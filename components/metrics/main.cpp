@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--no-table", no_table, "Do not print the metric table when a run completes");
   CLI11_PARSE(app, argc, argv);
-  try {
+  return aben::component::run_main("aben-metrics", [&] {
     aben::component::apply_common_options(cfg.common, "metrics");
     cfg.options.score.compute_meteor = !no_meteor;
     cfg.options.score.meteor = aben::metrics::MeteorOptions::by_name(meteor);
@@ -47,9 +47,5 @@ int main(int argc, char** argv) {
     const MetricsSummary s = run_metrics(cfg);
     std::cerr << "aben-metrics: final_reports=" << s.final_reports << " scored=" << s.scored
               << " duplicates=" << s.duplicates << " rejected=" << s.rejected << std::endl;
-    return 0;
-  } catch (const std::exception& e) {
-    std::cerr << "aben-metrics: error: " << e.what() << std::endl;
-    return 1;
-  }
+  });
 }

@@ -58,19 +58,29 @@ void dotted_line(cv::Mat& img, cv::Point a, cv::Point b, const cv::Scalar& colou
   }
 }
 
-}  // namespace
+const cv::Scalar kBlack(0, 0, 0), kGrid(225, 225, 225), kTrainColour(180, 100, 30), kValColour(20, 120, 240),
+    kBestColour(60, 160, 60);
 
-cv::Mat draw_loss_plot(const std::vector<EpochRecord>& records, const LossPlotOptions& options) {
-  if (options.width < 200 || options.height < 150)
-    throw std::invalid_argument("draw_loss_plot: picture " + std::to_string(options.width) + "x" +
-                                std::to_string(options.height) + " is too small (at least 200x150)");
-  cv::Mat img(options.height, options.width, CV_8UC3, cv::Scalar(255, 255, 255));
-  const cv::Scalar black(0, 0, 0), grid(225, 225, 225), train_colour(180, 100, 30), val_colour(20, 120, 240),
-      best_colour(60, 160, 60);
+// The plotting area and the data ranges it maps, with their ticks.
+struct PlotAxes {
+  cv::Rect area;
+  double x_lo = 0, x_hi = 1, y_lo = 0, y_hi = 1;
+  std::vector<double> xt, yt;
+
+  int px(double x) const {
+    return area.x + static_cast<int>(std::lround((x - x_lo) / (x_hi - x_lo) * area.width));
+  }
+  int py(double y) const {
+    return area.y + area.height - static_cast<int>(std::lround((y - y_lo) / (y_hi - y_lo) * area.height));
+  }
+};
+
+// The y range covers every finite loss (from 0 or a little below the lowest, widened to the
+// ticks); the x range covers the epochs (one epoch of room for a single record).
+PlotAxes plot_axes(const std::vector<EpochRecord>& records, const LossPlotOptions& options) {
   const int left = 70, right = 20, top = 40, bottom = 55;
-  const cv::Rect area(left, top, options.width - left - right, options.height - top - bottom);
-
-  // Data ranges.
+  PlotAxes ax;
+  ax.area = cv::Rect(left, top, options.width - left - right, options.height - top - bottom);
   double y_lo = INFINITY, y_hi = -INFINITY;
   for (const auto& r : records)
     for (double v : {r.train_total(), r.val_total()})
@@ -85,104 +95,129 @@ cv::Mat draw_loss_plot(const std::vector<EpochRecord>& records, const LossPlotOp
   y_lo = std::max(0.0, y_lo - 0.05 * (y_hi - y_lo));
   const int max_epoch = records.empty() ? 1 : std::max(1, records.back().epoch);
   const int min_epoch = records.empty() ? 0 : std::min(records.front().epoch, max_epoch);
-  const double x_lo = records.size() <= 1 ? min_epoch - 1 : min_epoch,
-               x_hi = std::max<double>(max_epoch, x_lo + 1);
-  std::vector<double> yt = nice_ticks(y_lo, y_hi, 6);
-  if (yt.size() >= 2) {
-    y_lo = std::min(y_lo, yt.front());
-    y_hi = std::max(y_hi, yt.back());
+  ax.x_lo = records.size() <= 1 ? min_epoch - 1 : min_epoch;
+  ax.x_hi = std::max<double>(max_epoch, ax.x_lo + 1);
+  ax.yt = nice_ticks(y_lo, y_hi, 6);
+  if (ax.yt.size() >= 2) {
+    y_lo = std::min(y_lo, ax.yt.front());
+    y_hi = std::max(y_hi, ax.yt.back());
   }
-  std::vector<double> xt = nice_ticks(x_lo, x_hi, 8);
-  const auto px = [&](double x) {
-    return area.x + static_cast<int>(std::lround((x - x_lo) / (x_hi - x_lo) * area.width));
-  };
-  const auto py = [&](double y) {
-    return area.y + area.height - static_cast<int>(std::lround((y - y_lo) / (y_hi - y_lo) * area.height));
-  };
+  ax.y_lo = y_lo;
+  ax.y_hi = y_hi;
+  ax.xt = nice_ticks(ax.x_lo, ax.x_hi, 8);
+  return ax;
+}
 
-  // Grid, ticks and labels.
-  const double ystep = yt.size() >= 2 ? yt[1] - yt[0] : 1.0;
-  for (double t : yt) {
-    if (t < y_lo - 1e-9 || t > y_hi + 1e-9) continue;
-    const int y = py(t);
-    cv::line(img, {area.x, y}, {area.x + area.width, y}, grid, 1);
-    cv::line(img, {area.x - 5, y}, {area.x, y}, black, 1);
-    put_text(img, format_tick(t, ystep), {area.x - 8, y + 5}, 0.45, black, 1, false, true);
+// Grid lines, ticks and their labels (whole epochs only on x), the frame and the x label.
+void draw_grid(cv::Mat& img, const PlotAxes& ax) {
+  const cv::Rect& area = ax.area;
+  const double ystep = ax.yt.size() >= 2 ? ax.yt[1] - ax.yt[0] : 1.0;
+  for (double t : ax.yt) {
+    if (t < ax.y_lo - 1e-9 || t > ax.y_hi + 1e-9) continue;
+    const int y = ax.py(t);
+    cv::line(img, {area.x, y}, {area.x + area.width, y}, kGrid, 1);
+    cv::line(img, {area.x - 5, y}, {area.x, y}, kBlack, 1);
+    put_text(img, format_tick(t, ystep), {area.x - 8, y + 5}, 0.45, kBlack, 1, false, true);
   }
-  for (double t : xt) {
-    if (t < x_lo - 1e-9 || t > x_hi + 1e-9 || std::abs(t - std::round(t)) > 1e-9) continue;
-    const int x = px(t);
-    cv::line(img, {x, area.y}, {x, area.y + area.height}, grid, 1);
-    cv::line(img, {x, area.y + area.height}, {x, area.y + area.height + 5}, black, 1);
-    put_text(img, format_tick(t, 1.0), {x, area.y + area.height + 20}, 0.45, black, 1, true);
+  for (double t : ax.xt) {
+    if (t < ax.x_lo - 1e-9 || t > ax.x_hi + 1e-9 || std::abs(t - std::round(t)) > 1e-9) continue;
+    const int x = ax.px(t);
+    cv::line(img, {x, area.y}, {x, area.y + area.height}, kGrid, 1);
+    cv::line(img, {x, area.y + area.height}, {x, area.y + area.height + 5}, kBlack, 1);
+    put_text(img, format_tick(t, 1.0), {x, area.y + area.height + 20}, 0.45, kBlack, 1, true);
   }
-  cv::rectangle(img, area, black, 1);
-  put_text(img, "epoch", {area.x + area.width / 2, options.height - 12}, 0.55, black, 1, true);
-  {
-    // Vertical y label: draw on a small canvas and rotate it.
-    const std::string label = "loss (L_v + L_l + L_g)";
-    int base = 0;
-    const cv::Size s = cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, 0.55, 1, &base);
-    cv::Mat canvas(s.height + base + 4, s.width + 4, CV_8UC3, cv::Scalar(255, 255, 255));
-    cv::putText(canvas, label, {2, s.height + 1}, cv::FONT_HERSHEY_SIMPLEX, 0.55, black, 1, cv::LINE_AA);
-    cv::Mat rotated;
-    cv::rotate(canvas, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
-    const int x0 = 4, y0 = area.y + area.height / 2 - rotated.rows / 2;
-    if (y0 >= 0 && y0 + rotated.rows <= img.rows && x0 + rotated.cols <= img.cols)
-      rotated.copyTo(img(cv::Rect(x0, y0, rotated.cols, rotated.rows)));
-  }
-  put_text(img, options.title, {options.width / 2, 26}, 0.6, black, 1, true);
+  cv::rectangle(img, area, kBlack, 1);
+  put_text(img, "epoch", {area.x + area.width / 2, img.rows - 12}, 0.55, kBlack, 1, true);
+}
 
-  // Best METEOR epoch.
-  if (options.self_critical_from > 0 && !records.empty() &&
-      options.self_critical_from <= records.back().epoch) {
-    const int x = px(options.self_critical_from);
-    const cv::Scalar sc_colour(120, 120, 120);
-    dotted_line(img, {x, area.y}, {x, area.y + area.height}, sc_colour);
-    put_text(img, "self-critical ->", {x - 4, area.y + 16}, 0.42, sc_colour, 1, false,
-             true);  // left of the line: the legend sits top right
-  }
-  if (options.mark_best_meteor && !records.empty()) {
-    auto best = std::max_element(records.begin(), records.end(),
-                                 [](const auto& a, const auto& b) { return a.val_meteor < b.val_meteor; });
-    std::string label = "best val METEOR";
-    if (options.marked_epoch > 0) {
-      best = std::find_if(records.begin(), records.end(),
-                          [&](const auto& r) { return r.epoch == options.marked_epoch; });
-      label = options.marked_label.empty() ? "epoch " + std::to_string(options.marked_epoch)
-                                           : options.marked_label;
-    }
-    if (best != records.end() && (best->val_meteor > 0 || options.marked_epoch > 0)) {
-      const int x = px(best->epoch);
-      dotted_line(img, {x, area.y}, {x, area.y + area.height}, best_colour);
-      char buf[96];
-      std::snprintf(buf, sizeof buf, "%s, METEOR %.3f", label.c_str(), best->val_meteor);
-      const bool room_right = x + 300 < area.x + area.width;
-      put_text(img, buf, {room_right ? x + 4 : x - 4, area.y + area.height - 8}, 0.42, best_colour, 1, false,
-               !room_right);
-    }
-  }
+// OpenCV draws no vertical text: the label is drawn on a small canvas and rotated.
+void draw_y_label(cv::Mat& img, const cv::Rect& area) {
+  const std::string label = "loss (L_v + L_l + L_g)";
+  int base = 0;
+  const cv::Size s = cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, 0.55, 1, &base);
+  cv::Mat canvas(s.height + base + 4, s.width + 4, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::putText(canvas, label, {2, s.height + 1}, cv::FONT_HERSHEY_SIMPLEX, 0.55, kBlack, 1, cv::LINE_AA);
+  cv::Mat rotated;
+  cv::rotate(canvas, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
+  const int x0 = 4, y0 = area.y + area.height / 2 - rotated.rows / 2;
+  if (y0 >= 0 && y0 + rotated.rows <= img.rows && x0 + rotated.cols <= img.cols)
+    rotated.copyTo(img(cv::Rect(x0, y0, rotated.cols, rotated.rows)));
+}
 
-  // Curves.
-  const auto curve = [&](auto value, const cv::Scalar& colour) {
-    std::vector<cv::Point> pts;
-    for (const auto& r : records)
-      if (std::isfinite(value(r))) pts.emplace_back(px(r.epoch), py(value(r)));
-    if (pts.size() >= 2) cv::polylines(img, pts, false, colour, 2, cv::LINE_AA);
-    for (const auto& p : pts)
-      if (pts.size() < 40) cv::circle(img, p, 3, colour, cv::FILLED, cv::LINE_AA);
-  };
-  curve([](const EpochRecord& r) { return r.train_total(); }, train_colour);
-  curve([](const EpochRecord& r) { return r.val_total(); }, val_colour);
+void draw_self_critical_marker(cv::Mat& img, const PlotAxes& ax, int epoch) {
+  const int x = ax.px(epoch);
+  const cv::Scalar sc_colour(120, 120, 120);
+  dotted_line(img, {x, ax.area.y}, {x, ax.area.y + ax.area.height}, sc_colour);
+  put_text(img, "self-critical ->", {x - 4, ax.area.y + 16}, 0.42, sc_colour, 1, false,
+           true);  // left of the line: the legend sits top right
+}
 
-  // Legend (top right inside the axes).
+// The epoch with the best val METEOR, or options.marked_epoch: a dotted line and its METEOR.
+void draw_best_marker(cv::Mat& img, const PlotAxes& ax, const std::vector<EpochRecord>& records,
+                      const LossPlotOptions& options) {
+  auto best = std::max_element(records.begin(), records.end(),
+                               [](const auto& a, const auto& b) { return a.val_meteor < b.val_meteor; });
+  std::string label = "best val METEOR";
+  if (options.marked_epoch > 0) {
+    best = std::find_if(records.begin(), records.end(),
+                        [&](const auto& r) { return r.epoch == options.marked_epoch; });
+    label =
+        options.marked_label.empty() ? "epoch " + std::to_string(options.marked_epoch) : options.marked_label;
+  }
+  if (best == records.end() || (!(best->val_meteor > 0) && options.marked_epoch <= 0)) return;
+  const cv::Rect& area = ax.area;
+  const int x = ax.px(best->epoch);
+  dotted_line(img, {x, area.y}, {x, area.y + area.height}, kBestColour);
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%s, METEOR %.3f", label.c_str(), best->val_meteor);
+  const bool room_right = x + 300 < area.x + area.width;
+  put_text(img, buf, {room_right ? x + 4 : x - 4, area.y + area.height - 8}, 0.42, kBestColour, 1, false,
+           !room_right);
+}
+
+// A polyline through the finite values, with dots while there are few epochs.
+template <typename Value>
+void draw_curve(cv::Mat& img, const PlotAxes& ax, const std::vector<EpochRecord>& records, Value value,
+                const cv::Scalar& colour) {
+  std::vector<cv::Point> pts;
+  for (const auto& r : records)
+    if (std::isfinite(value(r))) pts.emplace_back(ax.px(r.epoch), ax.py(value(r)));
+  if (pts.size() >= 2) cv::polylines(img, pts, false, colour, 2, cv::LINE_AA);
+  for (const auto& p : pts)
+    if (pts.size() < 40) cv::circle(img, p, 3, colour, cv::FILLED, cv::LINE_AA);
+}
+
+// Top right inside the axes.
+void draw_legend(cv::Mat& img, const cv::Rect& area) {
   const int lw = 150, lh = 50, lx = area.x + area.width - lw - 10, ly = area.y + 10;
   cv::rectangle(img, cv::Rect(lx, ly, lw, lh), cv::Scalar(255, 255, 255), cv::FILLED);
   cv::rectangle(img, cv::Rect(lx, ly, lw, lh), cv::Scalar(150, 150, 150), 1);
-  cv::line(img, {lx + 10, ly + 16}, {lx + 40, ly + 16}, train_colour, 2, cv::LINE_AA);
-  put_text(img, "training", {lx + 48, ly + 21}, 0.48, black);
-  cv::line(img, {lx + 10, ly + 36}, {lx + 40, ly + 36}, val_colour, 2, cv::LINE_AA);
-  put_text(img, "validation", {lx + 48, ly + 41}, 0.48, black);
+  cv::line(img, {lx + 10, ly + 16}, {lx + 40, ly + 16}, kTrainColour, 2, cv::LINE_AA);
+  put_text(img, "training", {lx + 48, ly + 21}, 0.48, kBlack);
+  cv::line(img, {lx + 10, ly + 36}, {lx + 40, ly + 36}, kValColour, 2, cv::LINE_AA);
+  put_text(img, "validation", {lx + 48, ly + 41}, 0.48, kBlack);
+}
+
+}  // namespace
+
+cv::Mat draw_loss_plot(const std::vector<EpochRecord>& records, const LossPlotOptions& options) {
+  if (options.width < 200 || options.height < 150)
+    throw std::invalid_argument("draw_loss_plot: picture " + std::to_string(options.width) + "x" +
+                                std::to_string(options.height) + " is too small (at least 200x150)");
+  cv::Mat img(options.height, options.width, CV_8UC3, cv::Scalar(255, 255, 255));
+  const PlotAxes ax = plot_axes(records, options);
+  draw_grid(img, ax);
+  draw_y_label(img, ax.area);
+  put_text(img, options.title, {options.width / 2, 26}, 0.6, kBlack, 1, true);
+  if (options.self_critical_from > 0 && !records.empty() &&
+      options.self_critical_from <= records.back().epoch)
+    draw_self_critical_marker(img, ax, options.self_critical_from);
+  if (options.mark_best_meteor && !records.empty()) draw_best_marker(img, ax, records, options);
+  draw_curve(
+      img, ax, records, [](const EpochRecord& r) { return r.train_total(); }, kTrainColour);
+  draw_curve(
+      img, ax, records, [](const EpochRecord& r) { return r.val_total(); }, kValColour);
+  draw_legend(img, ax.area);
   return img;
 }
 

@@ -82,6 +82,29 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   return r;
 }
 
+void run_train_tool(TrainToolCommand c, std::ostream& out) {
+  if (!c.plot_csv.empty()) {
+    run_plot_command(c.plot_csv, c.plot_png.empty() ? c.plot_csv.parent_path() / "loss.png" : c.plot_png,
+                     c.train.train.select.empty() ? "meteor" : c.train.train.select);
+    return;
+  }
+  if (c.train.data_dir.empty()) throw std::invalid_argument("--data is required (see --help)");
+  if (!c.evaluate.model.empty()) {
+    c.evaluate.data_dir = c.train.data_dir;
+    c.evaluate.features = c.train.features;
+    c.evaluate.split = data::parse_split(c.split);
+    c.evaluate.progress = c.progress;
+    const auto r = run_evaluate_command(c.evaluate);
+    out << r.report.to_json().dump(2) << "\n";
+    log::info("predictions: ", r.predictions.string(), ", scores: ", r.scores.string());
+    return;
+  }
+  if (c.train.train.out_dir.empty()) throw std::invalid_argument("--out is required for training");
+  c.train.train.schedule = parse_schedule(c.schedule);
+  c.train.train.progress = c.progress;
+  run_train_command(c.train);
+}
+
 AttentionFigureInput figure_input(const data::Dataset& ds, const Prediction& p,
                                   const text::SentenceCodec& codec) {
   const auto& s = ds.samples()[p.sample];

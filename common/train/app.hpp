@@ -6,6 +6,7 @@
 //   evaluate:  model file + data set -> decode a split -> predictions JSONL + scores JSON
 //   visualise: model file + data set + sample -> attention picture PNG (attention_figure.hpp)
 #include <filesystem>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,21 @@ struct EvaluateResult {
   std::filesystem::path predictions, scores;
 };
 EvaluateResult run_evaluate_command(const EvaluateCommand& command);
+
+// aben-train's modes, chosen by the options it was given: with plot_csv, redraw a loss plot
+// (run_plot_command); with evaluate.model, score a model (run_evaluate_command, the data set and
+// backbone of `train`); else train (run_train_command).
+struct TrainToolCommand {
+  TrainCommand train;
+  EvaluateCommand evaluate;                  // model, decode and output paths; the rest comes from `train`
+  std::string schedule = "tf";               // train: "tf" | "ss" (parse_schedule)
+  std::string split = "test";                // evaluate: "train" | "val" | "test"
+  std::filesystem::path plot_csv, plot_png;  // plot: train_log.csv; the PNG (default: loss.png beside it)
+  bool progress = true;
+};
+// Runs the chosen mode; the evaluation report goes to `out` as JSON. Throws std::invalid_argument
+// when an option the mode needs is missing, else what the command throws.
+void run_train_tool(TrainToolCommand command, std::ostream& out);
 
 struct VizCommand {
   std::filesystem::path model, data_dir, out;

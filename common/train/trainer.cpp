@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <type_traits>
 
 #include "aben/model/model_bundle.hpp"
 #include "aben/nn/checkpoint.hpp"
@@ -62,27 +63,36 @@ std::uint64_t epoch_seed(std::uint64_t seed, int epoch, int stream) {
 
 namespace {
 
+// The options a checkpoint records and a resume takes back as they are, in the order a resume
+// reads them; `visit(key, member)` is called for each. The schedules and the self-critical and
+// validation settings have rules of their own (see restore()).
+template <typename Options, typename Visit>
+void visit_stored_options(Options& o, Visit&& visit) {
+  visit("preset", o.preset);
+  visit("epochs", o.epochs);
+  visit("batch_size", o.batch_size);
+  visit("lr", o.lr);
+  visit("beta1", o.beta1);
+  visit("beta2", o.beta2);
+  visit("clip_norm", o.clip_norm);
+  visit("embedding", o.embedding);
+  visit("freeze_embedding", o.freeze_embedding);
+  visit("vocab_size", o.vocab_size);
+  visit("seed", o.seed);
+  visit("max_val_samples", o.max_val_samples);
+}
+
 nlohmann::json options_to_json(const TrainOptions& o) {
-  return {{"preset", o.preset},
-          {"epochs", o.epochs},
-          {"batch_size", o.batch_size},
-          {"lr", o.lr},
-          {"beta1", o.beta1},
-          {"beta2", o.beta2},
-          {"clip_norm", o.clip_norm},
-          {"lr_schedule", o.lr_schedule},
-          {"schedule", schedule_name(o.schedule)},
-          {"embedding", o.embedding},
-          {"freeze_embedding", o.freeze_embedding},
-          {"vocab_size", o.vocab_size},
-          {"seed", o.seed},
-          {"max_val_samples", o.max_val_samples},
-          {"val_beam_width", o.val_beam_width},
-          {"select", o.select},
-          {"self_critical_epochs", o.self_critical_epochs},
-          {"self_critical_samples", o.self_critical_samples},
-          {"self_critical_weight", o.self_critical_weight},
-          {"self_critical_reward", o.self_critical_reward}};
+  nlohmann::json j = {{"lr_schedule", o.lr_schedule},
+                      {"schedule", schedule_name(o.schedule)},
+                      {"val_beam_width", o.val_beam_width},
+                      {"select", o.select},
+                      {"self_critical_epochs", o.self_critical_epochs},
+                      {"self_critical_samples", o.self_critical_samples},
+                      {"self_critical_weight", o.self_critical_weight},
+                      {"self_critical_reward", o.self_critical_reward}};
+  visit_stored_options(o, [&](const char* key, const auto& value) { j[key] = value; });
+  return j;
 }
 
 template <typename T>
@@ -287,21 +297,12 @@ void Trainer::restore(const fs::path& path) {
   // The run's settings come from the checkpoint; --epochs may extend it, --lr may change it.
   const int requested_epochs = options_.epochs;
   const double requested_lr = options_.lr;
-  options_.preset = get_key<std::string>(o, "preset", where);
-  options_.epochs = get_key<int>(o, "epochs", where);
-  options_.batch_size = get_key<int>(o, "batch_size", where);
-  options_.lr = get_key<double>(o, "lr", where);
-  options_.beta1 = get_key<double>(o, "beta1", where);
-  options_.beta2 = get_key<double>(o, "beta2", where);
-  options_.clip_norm = get_key<double>(o, "clip_norm", where);
+  visit_stored_options(options_, [&](const char* key, auto& value) {
+    value = get_key<std::remove_reference_t<decltype(value)>>(o, key, where);
+  });
   options_.lr_schedule =
       o.contains("lr_schedule") ? get_key<std::string>(o, "lr_schedule", where) : "constant";
   options_.schedule = parse_schedule(get_key<std::string>(o, "schedule", where));
-  options_.embedding = get_key<std::string>(o, "embedding", where);
-  options_.freeze_embedding = get_key<bool>(o, "freeze_embedding", where);
-  options_.vocab_size = get_key<int>(o, "vocab_size", where);
-  options_.seed = get_key<std::uint64_t>(o, "seed", where);
-  options_.max_val_samples = get_key<int>(o, "max_val_samples", where);
   // Self-critical settings: absent in checkpoints of older runs (off); the command line may set them.
   if (options_.self_critical_epochs < 0)
     options_.self_critical_epochs =
@@ -370,90 +371,89 @@ model::Losses Trainer::loss_of(const std::vector<Pair>& pairs) const {
   return sum.mean();
 }
 
-EpochRecord Trainer::run_epoch() {
-  const auto t0 = std::chrono::steady_clock::now();
-  const int e = epoch_;  // 0-based index of this epoch
-  EpochRecord rec;
-  rec.epoch = e + 1;
-  rec.teacher_forcing = teacher_forcing_probability(options_.schedule, e, max_epoch_);
+// What the optimiser steps of one epoch's training pass share and add up.
+struct Trainer::EpochPass {
+  int epoch = 0;  // 1-based
+  double lr = 0;
+  nn::Rng rng;  // scheduled-sampling coins, dropout, self-critical draws
+  model::TrainStepOptions step;
+  std::optional<SelfCriticalOptions> self_critical;  // set in the self-critical epochs
+  LossSum sum;
+  std::size_t drawn = 0;  // self-critical sentences drawn, and their rewards
+  double reward_sum = 0;
+};
 
+void Trainer::fail(int epoch, const std::string& what) const {
+  const std::string last_good = history_.empty() ? std::string("none (no epoch completed)")
+                                                 : (options_.out_dir / "last.ckpt").string() + " (epoch " +
+                                                       std::to_string(history_.back().epoch) + ")";
+  throw TrainingError("training stopped at epoch " + std::to_string(epoch) + ", step " +
+                      std::to_string(step_ + 1) + ": " + what + "; the last good checkpoint is " + last_good);
+}
+
+// Adds to the gradients the policy gradient of sentences drawn for the batch's targets.
+void Trainer::add_self_critical_gradient(std::span<const std::size_t> chunk, EpochPass& pass) {
+  std::vector<std::size_t> targets;
+  for (std::size_t i : chunk) targets.push_back(train_pairs_[i].sample);
+  std::sort(targets.begin(), targets.end());
+  targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
+  const SelfCriticalBatch sc =
+      self_critical_batch(*model_, batches_, *codec_, ds_, targets, *pass.self_critical, pass.rng.next_u64());
+  model::TrainStepOptions policy;
+  policy.branches = {0.0, 0.0, 1.0};  // the drawn sentences train P_g, the policy, alone
+  const model::Losses pg = model_->forward_backward(sc.batch, policy, pass.rng);
+  if (!std::isfinite(pg.total()))
+    fail(pass.epoch, "non-finite self-critical loss (" + format_losses(pg) + ")");
+  pass.drawn += sc.drawn;
+  pass.reward_sum += sc.reward_sum;
+}
+
+// One optimiser step on the pairs train_pairs_[chunk]; stops the run on a non-finite value.
+void Trainer::train_step(std::span<const std::size_t> chunk, EpochPass& pass) {
+  const auto batch = batches_.pairs(train_pairs_, chunk);
+  store_->zero_grad();
+  const model::Losses l = model_->forward_backward(batch, pass.step, pass.rng);
+  if (!std::isfinite(l.visual) || !std::isfinite(l.linguistic) || !std::isfinite(l.generation))
+    fail(pass.epoch, "non-finite loss (" + format_losses(l) + ")");
+  if (pass.self_critical) add_self_critical_gradient(chunk, pass);
+  const double norm =
+      options_.clip_norm > 0 ? nn::clip_grad_norm(*store_, options_.clip_norm) : store_->grad_norm();
+  if (!std::isfinite(norm)) fail(pass.epoch, "non-finite gradient norm");
+  adam_->step();
+  ++step_;
+  if (const std::string bad = first_non_finite(*store_); !bad.empty())
+    fail(pass.epoch, "parameter " + bad + " became non-finite after the optimiser step (learning rate " +
+                         std::to_string(pass.lr) + ")");
+  pass.sum.add(l);
+}
+
+void Trainer::train_pass(EpochPass& pass) {
+  const int e = pass.epoch - 1;
   std::vector<std::size_t> order(train_pairs_.size());
   std::iota(order.begin(), order.end(), 0);
   nn::Rng shuffle(epoch_seed(options_.seed, e, 0));
   for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[shuffle.below(i)]);
-  nn::Rng rng(epoch_seed(options_.seed, e, 1));
-  const double lr = learning_rate(options_.lr_schedule, options_.lr, e, max_epoch_);
-  adam_->set_lr(lr);
-
-  const std::string last_good = history_.empty() ? std::string("none (no epoch completed)")
-                                                 : (options_.out_dir / "last.ckpt").string() + " (epoch " +
-                                                       std::to_string(history_.back().epoch) + ")";
-  const auto fail = [&](const std::string& what) {
-    throw TrainingError("training stopped at epoch " + std::to_string(rec.epoch) + ", step " +
-                        std::to_string(step_ + 1) + ": " + what + "; the last good checkpoint is " +
-                        last_good);
-  };
-
-  const bool self_critical = e >= max_epoch_ - options_.self_critical_epochs;
-  SelfCriticalOptions sco;
-  sco.samples = options_.self_critical_samples;
-  sco.weight = options_.self_critical_weight;
-  sco.reward = parse_reward(options_.self_critical_reward);
-  std::size_t drawn = 0;
-  double reward_sum = 0;
-  LossSum sum;
-  {
-    std::unique_ptr<ProgressBar> bar;
-    if (options_.progress)
-      bar = std::make_unique<ProgressBar>(
-          "epoch " + std::to_string(rec.epoch) + "/" + std::to_string(max_epoch_),
-          static_cast<std::int64_t>(order.size()));
-    model::TrainStepOptions so;
-    so.teacher_forcing = rec.teacher_forcing;
-    so.training = true;
-    const std::size_t bs = static_cast<std::size_t>(options_.batch_size);
-    for (std::size_t first = 0; first < order.size(); first += bs) {
-      const std::size_t n = std::min(bs, order.size() - first);
-      const auto batch = batches_.pairs(train_pairs_, std::span<const std::size_t>(order.data() + first, n));
-      store_->zero_grad();
-      const model::Losses l = model_->forward_backward(batch, so, rng);
-      if (!std::isfinite(l.visual) || !std::isfinite(l.linguistic) || !std::isfinite(l.generation))
-        fail("non-finite loss (" + format_losses(l) + ")");
-      std::string reward_note;
-      if (self_critical) {
-        std::vector<std::size_t> targets;
-        for (std::size_t i = first; i < first + n; ++i) targets.push_back(train_pairs_[order[i]].sample);
-        std::sort(targets.begin(), targets.end());
-        targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
-        const SelfCriticalBatch sc =
-            self_critical_batch(*model_, batches_, *codec_, ds_, targets, sco, rng.next_u64());
-        model::TrainStepOptions policy;
-        policy.branches = {0.0, 0.0, 1.0};  // the drawn sentences train P_g, the policy, alone
-        const model::Losses pg = model_->forward_backward(sc.batch, policy, rng);
-        if (!std::isfinite(pg.total())) fail("non-finite self-critical loss (" + format_losses(pg) + ")");
-        drawn += sc.drawn;
-        reward_sum += sc.reward_sum;
-        reward_note = " reward " + std::to_string(reward_sum / static_cast<double>(drawn)).substr(0, 5);
-      }
-      const double norm =
-          options_.clip_norm > 0 ? nn::clip_grad_norm(*store_, options_.clip_norm) : store_->grad_norm();
-      if (!std::isfinite(norm)) fail("non-finite gradient norm");
-      adam_->step();
-      ++step_;
-      if (const std::string bad = first_non_finite(*store_); !bad.empty())
-        fail("parameter " + bad + " became non-finite after the optimiser step (learning rate " +
-             std::to_string(lr) + ")");
-      sum.add(l);
-      if (bar) bar->advance(static_cast<std::int64_t>(n), format_losses(sum.mean()) + reward_note);
-    }
+  std::unique_ptr<ProgressBar> bar;
+  if (options_.progress)
+    bar = std::make_unique<ProgressBar>(
+        "epoch " + std::to_string(pass.epoch) + "/" + std::to_string(max_epoch_),
+        static_cast<std::int64_t>(order.size()));
+  const std::size_t bs = static_cast<std::size_t>(options_.batch_size);
+  for (std::size_t first = 0; first < order.size(); first += bs) {
+    const std::size_t n = std::min(bs, order.size() - first);
+    train_step(std::span<const std::size_t>(order.data() + first, n), pass);
+    if (!bar) continue;
+    const std::string reward_note =
+        pass.self_critical
+            ? " reward " + std::to_string(pass.reward_sum / static_cast<double>(pass.drawn)).substr(0, 5)
+            : std::string();
+    bar->advance(static_cast<std::int64_t>(n), format_losses(pass.sum.mean()) + reward_note);
   }
-  const model::Losses train_mean = sum.mean();
-  rec.train_visual = train_mean.visual;
-  rec.train_linguistic = train_mean.linguistic;
-  rec.train_generation = train_mean.generation;
-  rec.train_reward = drawn ? reward_sum / static_cast<double>(drawn) : 0.0;
+}
 
-  // Validation: loss (teacher forced) and greedy decoding scored with METEOR, BLEU-4, CIDEr.
+// Validation: loss (teacher forced) and beam decoding scored with METEOR, BLEU-4, CIDEr and the
+// referential check.
+void Trainer::validate(EpochRecord& rec) const {
   if (!val_pairs_.empty()) {
     const model::Losses v = loss_of(val_pairs_);
     rec.val_visual = v.visual;
@@ -473,12 +473,11 @@ EpochRecord Trainer::run_epoch() {
     rec.val_cider = report.scores.cider;
     rec.val_referential = report.referential_share();
   }
-  rec.step = step_;
-  rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
-  ++epoch_;
-  history_.push_back(rec);
-  save_checkpoints(rec);
+// The checkpoints, train_log.csv and loss.png after the latest epoch of history_.
+void Trainer::write_epoch_outputs() {
+  save_checkpoints(history_.back());
   write_csv(options_.out_dir / "train_log.csv", history_);
   LossPlotOptions plot;
   plot.marked_epoch = best_epoch(history_, options_.select);
@@ -486,6 +485,43 @@ EpochRecord Trainer::run_epoch() {
   plot.self_critical_from =
       options_.self_critical_epochs > 0 ? max_epoch_ - options_.self_critical_epochs + 1 : 0;
   save_loss_plot(options_.out_dir / "loss.png", history_, plot);
+}
+
+EpochRecord Trainer::run_epoch() {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int e = epoch_;  // 0-based index of this epoch
+  EpochRecord rec;
+  rec.epoch = e + 1;
+  rec.teacher_forcing = teacher_forcing_probability(options_.schedule, e, max_epoch_);
+
+  EpochPass pass;
+  pass.epoch = rec.epoch;
+  pass.rng = nn::Rng(epoch_seed(options_.seed, e, 1));
+  pass.lr = learning_rate(options_.lr_schedule, options_.lr, e, max_epoch_);
+  adam_->set_lr(pass.lr);
+  pass.step.teacher_forcing = rec.teacher_forcing;
+  pass.step.training = true;
+  const bool self_critical = e >= max_epoch_ - options_.self_critical_epochs;
+  if (self_critical) {
+    SelfCriticalOptions sco;
+    sco.samples = options_.self_critical_samples;
+    sco.weight = options_.self_critical_weight;
+    sco.reward = parse_reward(options_.self_critical_reward);
+    pass.self_critical = sco;
+  }
+  train_pass(pass);
+  const model::Losses train_mean = pass.sum.mean();
+  rec.train_visual = train_mean.visual;
+  rec.train_linguistic = train_mean.linguistic;
+  rec.train_generation = train_mean.generation;
+  rec.train_reward = pass.drawn ? pass.reward_sum / static_cast<double>(pass.drawn) : 0.0;
+
+  validate(rec);
+  rec.step = step_;
+  rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ++epoch_;
+  history_.push_back(rec);
+  write_epoch_outputs();
   log::info("epoch ", rec.epoch, "/", max_epoch_, ": train ", rec.train_total(), " (",
             format_losses(train_mean), "), val ", rec.val_total(), ", val METEOR ", rec.val_meteor,
             ", BLEU-4 ", rec.val_bleu4, ", CIDEr ", rec.val_cider, ", referential ", rec.val_referential,

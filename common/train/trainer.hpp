@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -145,8 +146,17 @@ class Trainer {
   nlohmann::json checkpoint_extra() const;
 
  private:
+  struct EpochPass;  // trainer.cpp
+
   void build_fresh();
   void restore(const std::filesystem::path& path);
+  void train_pass(EpochPass& pass);
+  void train_step(std::span<const std::size_t> chunk, EpochPass& pass);
+  void add_self_critical_gradient(std::span<const std::size_t> chunk, EpochPass& pass);
+  // Throws TrainingError naming the epoch, the step, `what` and the last good checkpoint.
+  [[noreturn]] void fail(int epoch, const std::string& what) const;
+  void validate(EpochRecord& rec) const;
+  void write_epoch_outputs();
   void save_checkpoints(const EpochRecord& r);
 
   const data::Dataset& ds_;

@@ -398,98 +398,21 @@ std::vector<MeteorMatch> beam_search(const Edges& edges, int m, const std::array
 
 }  // namespace
 
-MeteorStats MeteorScorer::align_encoded(const Lexicon& lex, std::span<const std::uint32_t> test,
-                                        std::span<const std::uint32_t> ref,
-                                        std::vector<MeteorMatch>* matches_out) const {
-  const int n = static_cast<int>(test.size()), m = static_cast<int>(ref.size());
-  const bool use_stem = options_.stemmer != MeteorStemmer::kNone;
-  auto is_synonym = [&](std::uint32_t a, std::uint32_t b) {
-    switch (options_.synonyms) {
-      case MeteorSynonyms::kSharedSynset:
-        return sorted_intersect(lex.synsets[a], lex.synsets[b]);
-      case MeteorSynonyms::kNltkLemmaNames:
-        return std::binary_search(lex.names[a].begin(), lex.names[a].end(), lex.stem[b]);
-      case MeteorSynonyms::kNone:
-        break;
-    }
-    return false;
-  };
+namespace {
 
-  std::vector<MeteorMatch> matches;
-  if (n > 0 && m > 0) {
-    if (options_.alignment == MeteorAlignment::kNltkGreedy) {
-      // NLTK: stage by stage, each remaining candidate word from the last to the first takes
-      // the last remaining reference word that matches it.
-      std::vector<int> test_left(static_cast<std::size_t>(n)), ref_left(static_cast<std::size_t>(m));
-      for (int i = 0; i < n; ++i) test_left[static_cast<std::size_t>(i)] = i;
-      for (int j = 0; j < m; ++j) ref_left[static_cast<std::size_t>(j)] = j;
-      auto stage = [&](std::size_t module, auto&& pred) {
-        for (std::size_t ii = test_left.size(); ii-- > 0;) {
-          const int i = test_left[ii];
-          for (std::size_t jj = ref_left.size(); jj-- > 0;) {
-            const int j = ref_left[jj];
-            if (pred(test[static_cast<std::size_t>(i)], ref[static_cast<std::size_t>(j)])) {
-              matches.push_back({i, j, module});
-              test_left.erase(test_left.begin() + static_cast<std::ptrdiff_t>(ii));
-              ref_left.erase(ref_left.begin() + static_cast<std::ptrdiff_t>(jj));
-              break;
-            }
-          }
-        }
-      };
-      stage(kModuleExact, [](std::uint32_t a, std::uint32_t b) { return a == b; });
-      if (use_stem)
-        stage(kModuleStem, [&](std::uint32_t a, std::uint32_t b) { return lex.stem[a] == lex.stem[b]; });
-      if (options_.synonyms != MeteorSynonyms::kNone) stage(kModuleSynonym, is_synonym);
-    } else {
-      std::vector<std::vector<MeteorMatch>> edges(static_cast<std::size_t>(n));
-      for (int i = 0; i < n; ++i) {
-        const auto a = test[static_cast<std::size_t>(i)];
-        for (int j = 0; j < m; ++j) {
-          const auto b = ref[static_cast<std::size_t>(j)];
-          if (a == b)
-            edges[static_cast<std::size_t>(i)].push_back({i, j, kModuleExact});
-          else if (use_stem && lex.stem[a] == lex.stem[b])
-            edges[static_cast<std::size_t>(i)].push_back({i, j, kModuleStem});
-          else if (is_synonym(a, b))
-            edges[static_cast<std::size_t>(i)].push_back({i, j, kModuleSynonym});
-        }
-      }
-      SearchState s;
-      s.edges = &edges;
-      s.weights = &options_.weights;
-      s.used.assign(static_cast<std::size_t>(m), 0);
-      s.free_edges.assign(static_cast<std::size_t>(n), 0);
-      s.ref_to_test.resize(static_cast<std::size_t>(m));
-      for (int i = 0; i < n; ++i) {
-        for (const auto& e : edges[static_cast<std::size_t>(i)]) {
-          ++s.free_edges[static_cast<std::size_t>(i)];
-          s.ref_to_test[static_cast<std::size_t>(e.ref)].push_back(i);
-        }
-      }
-      s.matched_ref.assign(static_cast<std::size_t>(n), -1);
-      s.node_limit = options_.search_node_limit;
-      search(s, 0, Objective{0, 0, 0, 0.0});
-      matches = std::move(s.best_matches);
-      if (s.exhausted) {
-        Objective beam_obj;
-        auto beam = beam_search(edges, m, options_.weights, options_.beam_width, &beam_obj);
-        if (beam_obj.better_than(s.best)) matches = std::move(beam);
-      }
-    }
-  }
-  std::sort(matches.begin(), matches.end(),
-            [](const MeteorMatch& a, const MeteorMatch& b) { return a.test < b.test; });
-
+// Lengths, function-word counts, matches per module and chunks of an alignment; `matches` are
+// sorted by test position.
+MeteorStats alignment_stats(const std::vector<char>& function_word, std::span<const std::uint32_t> test,
+                            std::span<const std::uint32_t> ref, const std::vector<MeteorMatch>& matches) {
   MeteorStats st;
-  st.test_length = n;
-  st.ref_length = m;
-  for (auto t : test) st.test_function_words += lex.function[t] ? 1 : 0;
-  for (auto r : ref) st.ref_function_words += lex.function[r] ? 1 : 0;
+  st.test_length = static_cast<int>(test.size());
+  st.ref_length = static_cast<int>(ref.size());
+  for (auto t : test) st.test_function_words += function_word[t] ? 1 : 0;
+  for (auto r : ref) st.ref_function_words += function_word[r] ? 1 : 0;
   for (const auto& mt : matches) {
     const auto t = test[static_cast<std::size_t>(mt.test)], r = ref[static_cast<std::size_t>(mt.ref)];
-    (lex.function[t] ? st.test_function : st.test_content)[mt.module] += 1;
-    (lex.function[r] ? st.ref_function : st.ref_content)[mt.module] += 1;
+    (function_word[t] ? st.test_function : st.test_content)[mt.module] += 1;
+    (function_word[r] ? st.ref_function : st.ref_content)[mt.module] += 1;
   }
   st.test_matched = st.ref_matched = static_cast<double>(matches.size());
   if (!matches.empty()) {
@@ -498,6 +421,104 @@ MeteorStats MeteorScorer::align_encoded(const Lexicon& lex, std::span<const std:
       if (!(matches[k + 1].test == matches[k].test + 1 && matches[k + 1].ref == matches[k].ref + 1)) ++chunks;
     st.chunks = chunks;
   }
+  return st;
+}
+
+}  // namespace
+
+bool MeteorScorer::synonyms(const Lexicon& lex, std::uint32_t a, std::uint32_t b) const {
+  switch (options_.synonyms) {
+    case MeteorSynonyms::kSharedSynset:
+      return sorted_intersect(lex.synsets[a], lex.synsets[b]);
+    case MeteorSynonyms::kNltkLemmaNames:
+      return std::binary_search(lex.names[a].begin(), lex.names[a].end(), lex.stem[b]);
+    case MeteorSynonyms::kNone:
+      break;
+  }
+  return false;
+}
+
+std::vector<MeteorMatch> MeteorScorer::align_greedy(const Lexicon& lex, std::span<const std::uint32_t> test,
+                                                    std::span<const std::uint32_t> ref) const {
+  const int n = static_cast<int>(test.size()), m = static_cast<int>(ref.size());
+  std::vector<MeteorMatch> matches;
+  std::vector<int> test_left(static_cast<std::size_t>(n)), ref_left(static_cast<std::size_t>(m));
+  for (int i = 0; i < n; ++i) test_left[static_cast<std::size_t>(i)] = i;
+  for (int j = 0; j < m; ++j) ref_left[static_cast<std::size_t>(j)] = j;
+  auto stage = [&](std::size_t module, auto&& pred) {
+    for (std::size_t ii = test_left.size(); ii-- > 0;) {
+      const int i = test_left[ii];
+      for (std::size_t jj = ref_left.size(); jj-- > 0;) {
+        const int j = ref_left[jj];
+        if (pred(test[static_cast<std::size_t>(i)], ref[static_cast<std::size_t>(j)])) {
+          matches.push_back({i, j, module});
+          test_left.erase(test_left.begin() + static_cast<std::ptrdiff_t>(ii));
+          ref_left.erase(ref_left.begin() + static_cast<std::ptrdiff_t>(jj));
+          break;
+        }
+      }
+    }
+  };
+  stage(kModuleExact, [](std::uint32_t a, std::uint32_t b) { return a == b; });
+  if (options_.stemmer != MeteorStemmer::kNone)
+    stage(kModuleStem, [&](std::uint32_t a, std::uint32_t b) { return lex.stem[a] == lex.stem[b]; });
+  if (options_.synonyms != MeteorSynonyms::kNone)
+    stage(kModuleSynonym, [&](std::uint32_t a, std::uint32_t b) { return synonyms(lex, a, b); });
+  return matches;
+}
+
+std::vector<MeteorMatch> MeteorScorer::align_exact(const Lexicon& lex, std::span<const std::uint32_t> test,
+                                                   std::span<const std::uint32_t> ref) const {
+  const int n = static_cast<int>(test.size()), m = static_cast<int>(ref.size());
+  const bool use_stem = options_.stemmer != MeteorStemmer::kNone;
+  // Every (test, reference) pair that some module matches, by the first module that does.
+  Edges edges(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const auto a = test[static_cast<std::size_t>(i)];
+    for (int j = 0; j < m; ++j) {
+      const auto b = ref[static_cast<std::size_t>(j)];
+      if (a == b)
+        edges[static_cast<std::size_t>(i)].push_back({i, j, kModuleExact});
+      else if (use_stem && lex.stem[a] == lex.stem[b])
+        edges[static_cast<std::size_t>(i)].push_back({i, j, kModuleStem});
+      else if (synonyms(lex, a, b))
+        edges[static_cast<std::size_t>(i)].push_back({i, j, kModuleSynonym});
+    }
+  }
+  SearchState s;
+  s.edges = &edges;
+  s.weights = &options_.weights;
+  s.used.assign(static_cast<std::size_t>(m), 0);
+  s.free_edges.assign(static_cast<std::size_t>(n), 0);
+  s.ref_to_test.resize(static_cast<std::size_t>(m));
+  for (int i = 0; i < n; ++i) {
+    for (const auto& e : edges[static_cast<std::size_t>(i)]) {
+      ++s.free_edges[static_cast<std::size_t>(i)];
+      s.ref_to_test[static_cast<std::size_t>(e.ref)].push_back(i);
+    }
+  }
+  s.matched_ref.assign(static_cast<std::size_t>(n), -1);
+  s.node_limit = options_.search_node_limit;
+  search(s, 0, Objective{0, 0, 0, 0.0});
+  std::vector<MeteorMatch> matches = std::move(s.best_matches);
+  if (s.exhausted) {
+    Objective beam_obj;
+    auto beam = beam_search(edges, m, options_.weights, options_.beam_width, &beam_obj);
+    if (beam_obj.better_than(s.best)) matches = std::move(beam);
+  }
+  return matches;
+}
+
+MeteorStats MeteorScorer::align_encoded(const Lexicon& lex, std::span<const std::uint32_t> test,
+                                        std::span<const std::uint32_t> ref,
+                                        std::vector<MeteorMatch>* matches_out) const {
+  std::vector<MeteorMatch> matches;
+  if (!test.empty() && !ref.empty())
+    matches = options_.alignment == MeteorAlignment::kNltkGreedy ? align_greedy(lex, test, ref)
+                                                                 : align_exact(lex, test, ref);
+  std::sort(matches.begin(), matches.end(),
+            [](const MeteorMatch& a, const MeteorMatch& b) { return a.test < b.test; });
+  MeteorStats st = alignment_stats(lex.function, test, ref, matches);
   if (matches_out) *matches_out = std::move(matches);
   return st;
 }

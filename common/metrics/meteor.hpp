@@ -123,6 +123,14 @@ class MeteorScorer {
   std::unique_ptr<Lexicon> build_lexicon(const std::vector<std::string>& vocabulary) const;
   MeteorStats align_encoded(const Lexicon& lex, std::span<const std::uint32_t> test,
                             std::span<const std::uint32_t> ref, std::vector<MeteorMatch>* matches) const;
+  // NLTK: stage by stage (exact, stem, synonym), each remaining candidate word from the last to
+  // the first takes the last remaining reference word that matches it.
+  std::vector<MeteorMatch> align_greedy(const Lexicon& lex, std::span<const std::uint32_t> test,
+                                        std::span<const std::uint32_t> ref) const;
+  // kMinChunks: the best alignment by branch and bound (and beam search where that runs out of nodes).
+  std::vector<MeteorMatch> align_exact(const Lexicon& lex, std::span<const std::uint32_t> test,
+                                       std::span<const std::uint32_t> ref) const;
+  bool synonyms(const Lexicon& lex, std::uint32_t a, std::uint32_t b) const;  // by options.synonyms
 
   MeteorOptions options_;
   std::shared_ptr<const WordNet> wordnet_;

@@ -16,10 +16,7 @@ namespace aben::metrics {
 
 inline constexpr double kCiderSigma = 6.0;
 
-struct CiderResult {
-  double corpus = 0.0;
-  std::vector<double> per_item;
-};
+using CiderResult = MetricScores;
 
 CiderResult cider_d_score(const EncodedCorpus& corpus, int threads = 0, double sigma = kCiderSigma);
 CiderResult cider_d_score(const std::vector<TokenizedItem>& items, int threads = 0,

@@ -9,6 +9,29 @@
 
 namespace aben::metrics {
 
+namespace {
+
+// The member of `s` (ItemScores or CorpusScores) that holds the metric called `name`, or nullptr.
+template <typename Scores>
+const double* metric_member(const Scores& s, std::string_view name) {
+  if (name == "Bleu_1") return &s.bleu[0];
+  if (name == "Bleu_2") return &s.bleu[1];
+  if (name == "Bleu_3") return &s.bleu[2];
+  if (name == "Bleu_4") return &s.bleu[3];
+  if (name == "METEOR") return &s.meteor;
+  if (name == "ROUGE_L") return &s.rouge_l;
+  if (name == "CIDEr") return &s.cider;
+  return nullptr;
+}
+
+}  // namespace
+
+double ItemScores::get(std::string_view metric) const {
+  if (const double* v = metric_member(*this, metric)) return *v;
+  throw std::invalid_argument("ItemScores::get: unknown metric '" + std::string(metric) +
+                              "' (expected Bleu_1..Bleu_4, METEOR, ROUGE_L, CIDEr)");
+}
+
 TokenizedItem tokenize_item(const CaptionItem& item) {
   TokenizedItem t;
   t.candidate = tokenize(item.candidate);
@@ -18,13 +41,7 @@ TokenizedItem tokenize_item(const CaptionItem& item) {
 }
 
 double CorpusScores::get(std::string_view metric) const {
-  if (metric == "Bleu_1") return bleu[0];
-  if (metric == "Bleu_2") return bleu[1];
-  if (metric == "Bleu_3") return bleu[2];
-  if (metric == "Bleu_4") return bleu[3];
-  if (metric == "METEOR") return meteor;
-  if (metric == "ROUGE_L") return rouge_l;
-  if (metric == "CIDEr") return cider;
+  if (const double* v = metric_member(*this, metric)) return *v;
   throw std::invalid_argument("CorpusScores::get: unknown metric '" + std::string(metric) +
                               "' (expected Bleu_1..Bleu_4, METEOR, ROUGE_L, CIDEr)");
 }

@@ -38,6 +38,9 @@ struct ItemScores {
   // picks out the target and only it, 0 otherwise; absent for an item without a scene.
   std::optional<double> referential_success;
   std::string referential_reason;  // check_reference's reason ("unique", "ambiguous: 3 candidates", ...)
+
+  // The value of `metric` (one of kMetricNames); throws std::invalid_argument on another name.
+  double get(std::string_view metric) const;
 };
 
 struct CorpusScores {

@@ -27,16 +27,6 @@ std::string csv_field(const std::string& s) {
   return out + "\"";
 }
 
-double item_metric(const ItemScores& s, std::string_view name) {
-  if (name == "Bleu_1") return s.bleu[0];
-  if (name == "Bleu_2") return s.bleu[1];
-  if (name == "Bleu_3") return s.bleu[2];
-  if (name == "Bleu_4") return s.bleu[3];
-  if (name == "METEOR") return s.meteor;
-  if (name == "ROUGE_L") return s.rouge_l;
-  return s.cider;
-}
-
 }  // namespace
 
 ReportFormat parse_report_format(std::string_view name) {
@@ -118,7 +108,7 @@ void write_per_item(std::ostream& out, const CorpusScores& s, bool csv) {
     if (csv) {
       out << csv_field(item.id);
       for (auto name : kMetricNames)
-        if (name != "METEOR" || has_meteor) out << "," << number(item_metric(item, name));
+        if (name != "METEOR" || has_meteor) out << "," << number(item.get(name));
       if (has_referential)
         out << "," << (item.referential_success ? number(*item.referential_success) : "") << ","
             << (item.referential_success ? csv_field(item.referential_reason) : "");
@@ -127,7 +117,7 @@ void write_per_item(std::ostream& out, const CorpusScores& s, bool csv) {
       nlohmann::ordered_json j;
       j["id"] = item.id;
       for (auto name : kMetricNames)
-        if (name != "METEOR" || has_meteor) j[std::string(name)] = item_metric(item, name);
+        if (name != "METEOR" || has_meteor) j[std::string(name)] = item.get(name);
       if (item.referential_success) {
         j[std::string(kReferentialName)] = *item.referential_success;
         j["referential_reason"] = item.referential_reason;

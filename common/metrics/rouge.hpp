@@ -14,10 +14,7 @@ namespace aben::metrics {
 
 inline constexpr double kRougeBeta = 1.2;
 
-struct RougeResult {
-  double corpus = 0.0;
-  std::vector<double> per_item;
-};
+using RougeResult = MetricScores;
 
 // Length of the longest common subsequence.
 std::size_t lcs_length(std::span<const std::uint32_t> a, std::span<const std::uint32_t> b);

@@ -20,4 +20,10 @@ struct TokenizedItem {
 
 TokenizedItem tokenize_item(const CaptionItem& item);
 
+// A metric over a corpus: the corpus value and one value per item, in item order.
+struct MetricScores {
+  double corpus = 0.0;
+  std::vector<double> per_item;
+};
+
 }  // namespace aben::metrics

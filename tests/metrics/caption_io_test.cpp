@@ -1,10 +1,11 @@
 #include "aben/metrics/caption_io.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+
+#include "support/scratch_dir.hpp"
 
 namespace aben::metrics {
 namespace {
@@ -13,17 +14,10 @@ namespace fs = std::filesystem;
 
 class CaptionIo : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("aben_caption_io_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name) << text;
-    return (dir_ / name).string();
+    return dir_.write(name, text).string();
   }
-  fs::path dir_;
+  aben::test::ScratchDir dir_{"aben_caption_io"};
 };
 
 TEST_F(CaptionIo, IntegerIdsAndItemsObject) {

@@ -11,6 +11,7 @@
 #include "aben/data/dataset.hpp"
 #include "aben/data/simulated_dataset.hpp"
 #include "hand_scene.hpp"
+#include "support/scratch_dir.hpp"
 
 namespace {
 
@@ -35,18 +36,7 @@ std::string slurp(const fs::path& p) {
 
 class EvalCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("aben_eval_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  fs::path write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p;
-  }
+  fs::path write(const std::string& name, const std::string& text) { return dir_.write(name, text); }
 
   CliResult run(const std::string& args) {
     const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
@@ -59,7 +49,14 @@ class EvalCli : public ::testing::Test {
     return r;
   }
 
-  fs::path dir_;
+  // aben-eval's stderr on predictions `p` against references `r`, which it must refuse.
+  std::string failure_of(const fs::path& p, const fs::path& r) {
+    const CliResult x = run("-p " + p.string() + " -r " + r.string());
+    EXPECT_NE(x.code, 0) << "aben-eval accepted " << p << " against " << r;
+    return x.err;
+  }
+
+  aben::test::ScratchDir dir_{"aben_eval_cli"};
 };
 
 json golden_items() {
@@ -136,20 +133,17 @@ TEST_F(EvalCli, MissingIdInReferencesIsNamed) {
   const auto p = write(
       "p.jsonl", "{\"id\": \"a\", \"candidate\": \"take the cup\"}\n{\"id\": \"b\", \"candidate\": \"x\"}\n");
   const auto r = write("r.jsonl", "{\"id\": \"a\", \"references\": [\"take the cup\"]}\n");
-  const CliResult run_ = run("-p " + p.string() + " -r " + r.string());
-  EXPECT_NE(run_.code, 0);
-  EXPECT_NE(run_.err.find("p.jsonl:2"), std::string::npos) << run_.err;
-  EXPECT_NE(run_.err.find("\"b\" has no references in"), std::string::npos) << run_.err;
-  EXPECT_NE(run_.err.find("r.jsonl"), std::string::npos) << run_.err;
+  const std::string err = failure_of(p, r);
+  EXPECT_NE(err.find("p.jsonl:2"), std::string::npos) << err;
+  EXPECT_NE(err.find("\"b\" has no references in"), std::string::npos) << err;
+  EXPECT_NE(err.find("r.jsonl"), std::string::npos) << err;
 }
 
 TEST_F(EvalCli, ItemWithoutReferencesIsNamed) {
   const auto p = write("p.json", R"([{"id": "a", "candidate": "take the cup"}])");
   const auto r = write("r.json", R"([{"id": "a", "references": []}])");
-  const CliResult x = run("-p " + p.string() + " -r " + r.string());
-  EXPECT_NE(x.code, 0);
-  EXPECT_NE(x.err.find("r.json: item 0 (id \"a\"): field \"references\" is empty"), std::string::npos)
-      << x.err;
+  const std::string x = failure_of(p, r);
+  EXPECT_NE(x.find("r.json: item 0 (id \"a\"): field \"references\" is empty"), std::string::npos) << x;
   const auto g = write("g.json", R"({"items": [{"id": "q", "candidate": "take"}]})");
   const CliResult y = run("--golden " + g.string());
   EXPECT_NE(y.code, 0);
@@ -161,44 +155,38 @@ TEST_F(EvalCli, MissingFieldsAreNamed) {
   const auto p = write("p.jsonl", "{\"id\": \"a\", \"candidate\": \"x\"}\n{\"id\": \"b\"}\n");
   const auto r = write(
       "r.jsonl", "{\"id\": \"a\", \"references\": [\"x\"]}\n{\"id\": \"b\", \"references\": [\"x\"]}\n");
-  const CliResult x = run("-p " + p.string() + " -r " + r.string());
-  EXPECT_NE(x.code, 0);
-  EXPECT_NE(x.err.find("p.jsonl:2 (id \"b\"): missing field \"candidate\""), std::string::npos) << x.err;
+  const std::string x = failure_of(p, r);
+  EXPECT_NE(x.find("p.jsonl:2 (id \"b\"): missing field \"candidate\""), std::string::npos) << x;
   const auto q = write("q.jsonl", "{\"candidate\": \"x\"}\n");
-  const CliResult y = run("-p " + q.string() + " -r " + r.string());
-  EXPECT_NE(y.err.find("q.jsonl:1: missing field \"id\""), std::string::npos) << y.err;
+  const std::string y = failure_of(q, r);
+  EXPECT_NE(y.find("q.jsonl:1: missing field \"id\""), std::string::npos) << y;
   const auto ok = write("ok.jsonl", "{\"id\": \"a\", \"candidate\": \"x\"}\n");
   const auto s = write("s.jsonl", "{\"id\": \"a\", \"references\": [\"x\", 3]}\n");
-  const CliResult z = run("-p " + ok.string() + " -r " + s.string());
-  EXPECT_NE(z.code, 0);
-  EXPECT_NE(z.err.find("references[1] must be a string"), std::string::npos) << z.err;
+  const std::string z = failure_of(ok, s);
+  EXPECT_NE(z.find("references[1] must be a string"), std::string::npos) << z;
 }
 
 TEST_F(EvalCli, MalformedJsonNamesFileLineAndColumn) {
   const auto p = write(
       "bad.json", "[\n  {\"id\": \"a\", \"candidate\": \"x\"},\n  {\"id\": \"b\" \"candidate\": \"y\"}\n]\n");
   const auto r = write("r.jsonl", "{\"id\": \"a\", \"references\": [\"x\"]}\n");
-  const CliResult x = run("-p " + p.string() + " -r " + r.string());
-  EXPECT_NE(x.code, 0);
-  EXPECT_NE(x.err.find("bad.json:3:"), std::string::npos) << x.err;
-  EXPECT_NE(x.err.find("malformed JSON"), std::string::npos) << x.err;
+  const std::string x = failure_of(p, r);
+  EXPECT_NE(x.find("bad.json:3:"), std::string::npos) << x;
+  EXPECT_NE(x.find("malformed JSON"), std::string::npos) << x;
   const auto l = write("bad.jsonl", "{\"id\": \"a\", \"candidate\": \"x\"}\n{\"id\": \"b\", \n");
-  const CliResult y = run("-p " + l.string() + " -r " + r.string());
-  EXPECT_NE(y.code, 0);
-  EXPECT_NE(y.err.find("bad.jsonl:2: malformed JSON"), std::string::npos) << y.err;
+  const std::string y = failure_of(l, r);
+  EXPECT_NE(y.find("bad.jsonl:2: malformed JSON"), std::string::npos) << y;
 }
 
 TEST_F(EvalCli, DuplicateIdsAndEmptyFiles) {
   const auto p =
       write("p.jsonl", "{\"id\": \"a\", \"candidate\": \"x\"}\n{\"id\": \"a\", \"candidate\": \"y\"}\n");
   const auto r = write("r.jsonl", "{\"id\": \"a\", \"references\": [\"x\"]}\n");
-  const CliResult x = run("-p " + p.string() + " -r " + r.string());
-  EXPECT_NE(x.code, 0);
-  EXPECT_NE(x.err.find("duplicate id \"a\""), std::string::npos) << x.err;
+  const std::string x = failure_of(p, r);
+  EXPECT_NE(x.find("duplicate id \"a\""), std::string::npos) << x;
   const auto e = write("empty.json", "  \n");
-  const CliResult y = run("-p " + e.string() + " -r " + r.string());
-  EXPECT_NE(y.code, 0);
-  EXPECT_NE(y.err.find("empty.json: no items"), std::string::npos) << y.err;
+  const std::string y = failure_of(e, r);
+  EXPECT_NE(y.find("empty.json: no items"), std::string::npos) << y;
 }
 
 TEST_F(EvalCli, UsageErrors) {
@@ -319,7 +307,8 @@ TEST_F(EvalCliScenes, BadScenesFilesAreNamed) {
   const CliResult e = run(base() + "--scenes " + malformed.string());
   EXPECT_EQ(e.code, 1);
   EXPECT_NE(e.err.find("x.jsonl:2: malformed JSON"), std::string::npos) << e.err;
-  EXPECT_NE(run(base() + "--scenes " + scenes_ + " --data " + dir_.string()).code, 0);  // one or the other
+  EXPECT_NE(run(base() + "--scenes " + scenes_ + " --data " + dir_.path().string()).code,
+            0);  // one or the other
   EXPECT_NE(run(base() + "--scenes " + (dir_ / "none.jsonl").string()).code, 0);
 }
 

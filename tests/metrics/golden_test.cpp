@@ -46,17 +46,6 @@ std::vector<CaptionItem>* Golden::items_ = nullptr;
 nlohmann::json* Golden::expected_ = nullptr;
 CorpusScores* Golden::scores_ = nullptr;
 
-double item_value(const ItemScores& s, const std::string& name) {
-  if (name == "Bleu_1") return s.bleu[0];
-  if (name == "Bleu_2") return s.bleu[1];
-  if (name == "Bleu_3") return s.bleu[2];
-  if (name == "Bleu_4") return s.bleu[3];
-  if (name == "ROUGE_L") return s.rouge_l;
-  if (name == "CIDEr") return s.cider;
-  if (name == "METEOR") return s.meteor;
-  throw std::invalid_argument(name);
-}
-
 TEST_F(Golden, ItemCountMatches) {
   ASSERT_EQ(items_->size(), (*expected_)["n_items"].get<std::size_t>());
   EXPECT_EQ(scores_->n_items, items_->size());
@@ -98,7 +87,7 @@ TEST_F(Golden, PerItemBleuRougeCiderWithin1e9) {
     const auto& s = scores_->items[index];
     EXPECT_EQ(s.id, p["id"].get<std::string>());
     for (const char* name : {"Bleu_1", "Bleu_2", "Bleu_3", "Bleu_4", "ROUGE_L", "CIDEr"}) {
-      EXPECT_NEAR(item_value(s, name), p[name].get<double>(), 1e-9) << s.id << " " << name;
+      EXPECT_NEAR(s.get(name), p[name].get<double>(), 1e-9) << s.id << " " << name;
     }
   }
 }

@@ -1,7 +1,6 @@
 #include "aben/metrics/referential_success.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -13,6 +12,8 @@
 #include "aben/metrics/report.hpp"
 #include "aben/metrics/scene_targets.hpp"
 #include "hand_scene.hpp"
+#include "support/error_message.hpp"
+#include "support/scratch_dir.hpp"
 
 namespace aben::metrics {
 namespace {
@@ -30,6 +31,14 @@ std::vector<CaptionItem> hand_items() {
           {"colour", "take the blue glass", {"take the glass on the wagon"}}};
 }
 
+// Per-item scores of `items` without METEOR (the referential check needs no WordNet).
+CorpusScores per_item_scores(const std::vector<CaptionItem>& items) {
+  ScoreOptions opt;
+  opt.per_item = true;
+  opt.compute_meteor = false;
+  return score_corpus(items, opt);
+}
+
 SceneTable hand_table() {
   SceneTable t;
   t["type-only"] = {hand_scene(), 0, "hand:1"};
@@ -40,10 +49,7 @@ SceneTable hand_table() {
 
 TEST(ReferentialSuccess, TypeOfADuplicatedObjectFailsColourAndRelationPass) {
   const auto items = hand_items();
-  ScoreOptions opt;
-  opt.per_item = true;
-  opt.compute_meteor = false;
-  CorpusScores s = score_corpus(items, opt);
+  CorpusScores s = per_item_scores(items);
   EXPECT_EQ(add_referential_success(s, items, hand_table(), 1), 3u);
   ASSERT_EQ(s.items.size(), 4u);
   ASSERT_TRUE(s.items[0].referential_success.has_value());
@@ -103,10 +109,7 @@ TEST(ReferentialSuccess, TargetNotInItsSceneIsNamed) {
 
 TEST(ReferentialSuccess, PerItemScoresMustMatchTheItems) {
   auto items = hand_items();
-  ScoreOptions opt;
-  opt.per_item = true;
-  opt.compute_meteor = false;
-  CorpusScores s = score_corpus(items, opt);
+  CorpusScores s = per_item_scores(items);
   std::swap(items[0], items[1]);
   EXPECT_THROW(add_referential_success(s, items, hand_table()), std::invalid_argument);
   items.pop_back();
@@ -115,10 +118,7 @@ TEST(ReferentialSuccess, PerItemScoresMustMatchTheItems) {
 
 TEST(ReferentialSuccess, ReportsNameItReferential) {
   const auto items = hand_items();
-  ScoreOptions opt;
-  opt.per_item = true;
-  opt.compute_meteor = false;
-  CorpusScores s = score_corpus(items, opt);
+  CorpusScores s = per_item_scores(items);
   add_referential_success(s, items, hand_table());
   std::ostringstream js, csv, text, jl, icsv;
   write_corpus_report(js, s, ReportFormat::kJson);
@@ -154,25 +154,13 @@ TEST(ReferentialSuccess, ReportsNameItReferential) {
 
 class SceneFiles : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("aben_refsucc_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name) << text;
-    return (dir_ / name).string();
+    return dir_.write(name, text).string();
   }
   std::string error_of(const std::string& path) {
-    try {
-      read_scene_targets(path);
-    } catch (const CaptionInputError& e) {
-      return e.what();
-    }
-    return "no error";
+    return aben::test::error_message<CaptionInputError>([&] { read_scene_targets(path); });
   }
-  fs::path dir_;
+  aben::test::ScratchDir dir_{"aben_refsucc"};
 };
 
 TEST_F(SceneFiles, JsonLinesAndArrayRoundTrip) {
@@ -229,12 +217,12 @@ TEST_F(SceneFiles, ErrorsNameFileLineAndField) {
 }
 
 TEST(SceneTargetsFromDataset, EverySampleWithASceneAndItsReferencesPass) {
-  const fs::path dir = fs::temp_directory_path() / ("aben_refsucc_ds_" + std::to_string(::getpid()));
+  const aben::test::ScratchDir dir("aben_refsucc_ds");
   data::SimulationConfig cfg;
   cfg.seed = 7;
   cfg.images = 6;
-  data::simulate_dataset(cfg, dir);
-  const data::Dataset ds = data::load_dataset(dir);
+  data::simulate_dataset(cfg, dir.path());
+  const data::Dataset ds = data::load_dataset(dir.path());
   const SceneTable t = scene_targets_from_dataset(ds);
   EXPECT_EQ(t.size(), ds.samples().size());
   std::vector<CaptionItem> items;
@@ -248,7 +236,6 @@ TEST(SceneTargetsFromDataset, EverySampleWithASceneAndItsReferencesPass) {
   CorpusScores scores = score_corpus(items, {});
   EXPECT_EQ(add_referential_success(scores, items, t), ds.samples().size());
   EXPECT_EQ(scores.referential_success, 1.0);  // the simulator's references are unique by construction
-  fs::remove_all(dir);
 }
 
 }  // namespace

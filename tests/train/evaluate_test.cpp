@@ -13,12 +13,7 @@ namespace fs = std::filesystem;
 
 TEST(Evaluate, DecodesASplitAndWritesPredictionsAndScores) {
   TinyWorld w("evaluate");
-  auto opt = w.options("run");
-  opt.epochs = 1;
-  {
-    aben::train::Trainer t(w.ds, w.features, opt);
-    t.run();
-  }
+  const auto opt = w.trained_run("run");
   aben::train::EvaluateCommand c;
   c.model = opt.out_dir / "best.ckpt";
   c.data_dir = w.data_dir;
@@ -95,12 +90,7 @@ TEST(Evaluate, DistinctSentencesCountsTargetsOfTheSameImage) {
 
 TEST(Viz, WritesAPngOfTheExpectedSize) {
   TinyWorld w("viz");
-  auto opt = w.options("run");
-  opt.epochs = 1;
-  {
-    aben::train::Trainer t(w.ds, w.features, opt);
-    t.run();
-  }
+  const auto opt = w.trained_run("run");
   const auto test = aben::train::split_samples(w.ds, aben::data::Split::kTest);
   ASSERT_FALSE(test.empty());
   const fs::path out = w.root / "viz.png";

@@ -64,6 +64,15 @@ struct TinyWorld {
     o.seed = 3;
     return o;
   }
+
+  // Trains `epochs` epochs into <root>/<out> (best.ckpt, last.ckpt, train_log.csv) and returns
+  // the options of that run.
+  TrainOptions trained_run(const std::string& out, int epochs = 1) const {
+    TrainOptions o = options(out);
+    o.epochs = epochs;
+    Trainer(ds, features, o).run();
+    return o;
+  }
 };
 
 }  // namespace aben::train::testing

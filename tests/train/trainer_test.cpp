@@ -112,12 +112,7 @@ TEST(Trainer, ResumeContinuesBitExactly) {
 
 TEST(Trainer, NonFiniteLossStopsAndKeepsTheLastGoodCheckpoint) {
   TinyWorld w("nan");
-  auto opt = w.options("run");
-  opt.epochs = 1;
-  {
-    Trainer t(w.ds, w.features, opt);
-    t.run();
-  }
+  const auto opt = w.trained_run("run");
   const auto before = aben::model::load_model(opt.out_dir / "last.ckpt");
   auto bad = w.options("run");
   bad.resume = opt.out_dir / "last.ckpt";
@@ -141,12 +136,7 @@ TEST(Trainer, NonFiniteLossStopsAndKeepsTheLastGoodCheckpoint) {
 
 TEST(Trainer, CorruptedCheckpointGivesAClearError) {
   TinyWorld w("corrupt");
-  auto opt = w.options("run");
-  opt.epochs = 1;
-  {
-    Trainer t(w.ds, w.features, opt);
-    t.run();
-  }
+  const auto opt = w.trained_run("run");
   const fs::path ckpt = opt.out_dir / "last.ckpt";
   std::string bytes;
   {

@@ -51,7 +51,6 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   const data::Dataset ds = data::load_dataset(c.data_dir);
   const FeatureTable features = load_feature_table(ds, c.features);
   check_backbone(m, features, c.model);
-  BatchMaker batches(ds, features);
   const auto samples = split_samples(ds, c.split);
   if (samples.empty())
     throw std::invalid_argument(std::string("evaluate: the data set has no ") + data::split_name(c.split) +
@@ -61,7 +60,7 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   run.batch_size = c.batch_size;
   run.progress = c.progress;
   run.label = std::string("decode ") + data::split_name(c.split);
-  auto preds = decode_samples(m.network(), batches, *m.codec, ds, samples, run);
+  auto preds = decode_samples(m, ds, features, samples, run);
   metrics::ScoreOptions so;
   so.threads = 2;
   so.show_progress = c.progress;
@@ -137,7 +136,6 @@ std::vector<fs::path> run_viz_command(const VizCommand& c) {
   const data::Dataset ds = data::load_dataset(c.data_dir);
   const FeatureTable features = load_feature_table(ds, c.features);
   check_backbone(m, features, c.model);
-  BatchMaker batches(ds, features);
 
   std::vector<std::size_t> samples;
   if (!c.sample_ids.empty()) {
@@ -159,7 +157,7 @@ std::vector<fs::path> run_viz_command(const VizCommand& c) {
   }
   DecodeRun run;
   run.decode = c.decode;
-  auto preds = decode_samples(m.network(), batches, *m.codec, ds, samples, run);
+  auto preds = decode_samples(m, ds, features, samples, run);
   for (auto& p : preds) {
     const auto& s = ds.samples()[p.sample];
     const auto& image = ds.image_of(s);

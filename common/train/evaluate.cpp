@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 
 #include "aben/sim/referential.hpp"
 #include "aben/util/atomic_file.hpp"
@@ -10,9 +11,41 @@
 
 namespace aben::train {
 
-std::vector<Prediction> decode_samples(const model::Aben<float>& model, const BatchMaker& batches,
-                                       const text::SentenceCodec& codec, const data::Dataset& ds,
-                                       const std::vector<std::size_t>& samples, const DecodeRun& run) {
+namespace {
+
+// One sample's features, copied out of the table for a DecodeInput to refer to.
+struct SampleFeatures {
+  Eigen::VectorXf target, source;
+  Eigen::MatrixXf scene;  // (map_channels, h*w)
+};
+
+model::AbenBatch<float> decode_batch_of(const model::ModelBundle& model, const data::Dataset& ds,
+                                        const FeatureTable& features, std::span<const std::size_t> samples) {
+  const nn::Index px = features.map.pixels();
+  std::vector<SampleFeatures> held;
+  held.reserve(samples.size());
+  for (std::size_t i : samples) {
+    if (i >= ds.samples().size())
+      throw std::out_of_range("decode: sample index " + std::to_string(i) + " outside the data set (" +
+                              std::to_string(ds.samples().size()) + " samples)");
+    const auto c = static_cast<nn::Index>(i);
+    held.push_back({features.target.col(c), features.source.col(c),
+                    features.scene.middleCols(static_cast<nn::Index>(features.scene_index[i]) * px, px)});
+  }
+  std::vector<model::DecodeInput> inputs;
+  inputs.reserve(samples.size());
+  for (std::size_t k = 0; k < samples.size(); ++k)
+    inputs.push_back(
+        {held[k].target, held[k].source, held[k].scene, ds.relation_features(ds.samples()[samples[k]])});
+  return model.decode_batch(inputs);
+}
+
+}  // namespace
+
+std::vector<Prediction> decode_samples(const model::ModelBundle& model, const data::Dataset& ds,
+                                       const FeatureTable& features, const std::vector<std::size_t>& samples,
+                                       const DecodeRun& run) {
+  features.validate(ds.samples().size());
   std::vector<Prediction> out;
   out.reserve(samples.size());
   const std::size_t bs = static_cast<std::size_t>(std::max(1, run.batch_size));
@@ -21,7 +54,7 @@ std::vector<Prediction> decode_samples(const model::Aben<float>& model, const Ba
   for (std::size_t first = 0; first < samples.size(); first += bs) {
     const std::size_t n = std::min(bs, samples.size() - first);
     const std::span<const std::size_t> chunk(samples.data() + first, n);
-    auto gens = model.generate(batches.samples(chunk), run.decode);
+    auto gens = model.network().generate(decode_batch_of(model, ds, features, chunk), run.decode);
     if (gens.size() != n)
       throw std::logic_error("decode: the model returned " + std::to_string(gens.size()) +
                              " generations for " + std::to_string(n) + " samples");
@@ -29,7 +62,7 @@ std::vector<Prediction> decode_samples(const model::Aben<float>& model, const Ba
       Prediction p;
       p.sample = chunk[i];
       p.id = ds.samples()[chunk[i]].id;
-      p.text = codec.decode(gens[i].ids);
+      p.text = model.codec->decode(gens[i].ids);
       p.generation = std::move(gens[i]);
       out.push_back(std::move(p));
     }

@@ -11,6 +11,7 @@
 #include "aben/data/dataset.hpp"
 #include "aben/metrics/corpus.hpp"
 #include "aben/model/aben.hpp"
+#include "aben/model/model_bundle.hpp"
 #include "aben/text/sentence_codec.hpp"
 #include "aben/train/batching.hpp"
 
@@ -32,10 +33,12 @@ struct DecodeRun {
   std::string label = "decode";
 };
 
-// Greedy / beam decoding of `samples` (indices into Dataset::samples()).
-std::vector<Prediction> decode_samples(const model::Aben<float>& model, const BatchMaker& batches,
-                                       const text::SentenceCodec& codec, const data::Dataset& ds,
-                                       const std::vector<std::size_t>& samples, const DecodeRun& run);
+// Greedy / beam decoding of `samples` (indices into Dataset::samples()) with their features in
+// `features` (which must cover `ds`). The batches come from the model's own decode_batch(), as
+// in aben-decoder, so x_rel is standardised with the statistics the model was trained with.
+std::vector<Prediction> decode_samples(const model::ModelBundle& model, const data::Dataset& ds,
+                                       const FeatureTable& features, const std::vector<std::size_t>& samples,
+                                       const DecodeRun& run);
 
 struct DistinctStats {
   std::size_t images = 0;           // images with >= 2 decoded targets

@@ -63,9 +63,9 @@ std::uint64_t epoch_seed(std::uint64_t seed, int epoch, int stream) {
 
 namespace {
 
-// The options a checkpoint records and a resume takes back as they are, in the order a resume
-// reads them; `visit(key, member)` is called for each. The schedules and the self-critical and
-// validation settings have rules of their own (see restore()).
+// The options a checkpoint records and a resume takes back as they are: visit(key, member), or,
+// for a key that checkpoints of older runs lack, visit(key, member, what those runs did). The
+// schedule and the self-critical settings have rules of their own (Trainer::restore_options()).
 template <typename Options, typename Visit>
 void visit_stored_options(Options& o, Visit&& visit) {
   visit("preset", o.preset);
@@ -75,24 +75,89 @@ void visit_stored_options(Options& o, Visit&& visit) {
   visit("beta1", o.beta1);
   visit("beta2", o.beta2);
   visit("clip_norm", o.clip_norm);
+  visit("lr_schedule", o.lr_schedule, std::string("constant"));
   visit("embedding", o.embedding);
   visit("freeze_embedding", o.freeze_embedding);
   visit("vocab_size", o.vocab_size);
   visit("seed", o.seed);
   visit("max_val_samples", o.max_val_samples);
+  visit("val_beam_width", o.val_beam_width, 1);  // greedy
+  visit("select", o.select, std::string("meteor"));
 }
 
 nlohmann::json options_to_json(const TrainOptions& o) {
-  nlohmann::json j = {{"lr_schedule", o.lr_schedule},
-                      {"schedule", schedule_name(o.schedule)},
-                      {"val_beam_width", o.val_beam_width},
-                      {"select", o.select},
+  nlohmann::json j = {{"schedule", schedule_name(o.schedule)},
                       {"self_critical_epochs", o.self_critical_epochs},
                       {"self_critical_samples", o.self_critical_samples},
                       {"self_critical_weight", o.self_critical_weight},
                       {"self_critical_reward", o.self_critical_reward}};
-  visit_stored_options(o, [&](const char* key, const auto& value) { j[key] = value; });
+  visit_stored_options(o, [&](const char* key, const auto& value, const auto&...) { j[key] = value; });
   return j;
+}
+
+nn::AdamOptions adam_options(const TrainOptions& o) {
+  nn::AdamOptions ao;
+  ao.lr = o.lr;
+  ao.beta1 = o.beta1;
+  ao.beta2 = o.beta2;
+  return ao;
+}
+
+// The preset's network with the options' overrides, sized to the features.
+model::AbenConfig model_config(const TrainOptions& o, const FeatureTable& f) {
+  model::AbenConfig config = model::AbenConfig::preset(o.preset);
+  if (o.hidden > 0) config.hidden = o.hidden;
+  if (o.embed > 0) config.embed = o.embed;
+  if (o.gen_hidden > 0) config.gen_hidden = o.gen_hidden;
+  if (o.vab_channels > 0) config.vab_channels = o.vab_channels;
+  if (o.lstm_layers > 0) config.lstm_layers = o.lstm_layers;
+  if (o.context > 0) config.context = o.context;
+  if (o.dropout >= 0) config.dropout = o.dropout;
+  if (o.feature_dropout >= 0) config.feature_dropout = o.feature_dropout;
+  if (o.standardise_features >= 0) config.standardise_features = o.standardise_features != 0;
+  if (o.vab_avg_pool >= 0) config.vab_avg_pool = o.vab_avg_pool != 0;
+  config.target_dim = f.target.rows();
+  config.source_dim = f.source.rows();
+  config.map_channels = f.scene.rows();
+  config.map_h = f.map.h;
+  config.map_w = f.map.w;
+  config.embedding = o.embedding;
+  config.freeze_embedding = o.freeze_embedding;
+  return config;
+}
+
+// The tokenizer of a fresh run and, for "bert" and "word-skipgram", its embedding matrix.
+struct TextModel {
+  std::unique_ptr<text::SentenceCodec> codec;
+  std::optional<Eigen::MatrixXf> embedding;
+};
+
+TextModel make_text_model(const TrainOptions& o, const std::vector<std::string>& refs, nn::Index embed) {
+  TextModel t;
+  if (o.embedding == "subword") {
+    text::WordpieceTrainerOptions wo;
+    wo.vocab_size = o.vocab_size;
+    t.codec = std::make_unique<text::SentenceCodec>(text::SentenceCodec::Kind::kWordPiece,
+                                                    text::train_wordpiece(refs, wo));
+  } else if (o.embedding == "bert") {
+    if (o.bert_vocab.empty() || o.bert_embeddings.empty())
+      throw std::invalid_argument("--embedding bert needs --bert-vocab vocab.txt and --bert-embeddings FILE");
+    auto vocab = text::Vocabulary::load(o.bert_vocab.string());
+    t.embedding = text::load_embeddings(o.bert_embeddings.string(), vocab);
+    t.codec = std::make_unique<text::SentenceCodec>(text::SentenceCodec::Kind::kWordPiece, std::move(vocab));
+  } else if (o.embedding == "word-skipgram") {
+    auto vocab = text::build_word_vocab(refs);
+    t.codec = std::make_unique<text::SentenceCodec>(text::SentenceCodec::Kind::kWord, vocab);
+    text::SkipGramOptions so;
+    so.dim = static_cast<int>(embed);
+    so.epochs = o.skipgram_epochs;
+    so.seed = o.seed;
+    t.embedding = text::train_skipgram(text::WordTokenizer(vocab), refs, so);
+  } else {
+    throw std::invalid_argument("--embedding \"" + o.embedding +
+                                "\": expected \"subword\", \"bert\" or \"word-skipgram\"");
+  }
+  return t;
 }
 
 template <typename T>
@@ -183,10 +248,10 @@ Trainer::Trainer(const data::Dataset& ds, const FeatureTable& features, TrainOpt
   if (options_.self_critical_epochs > max_epoch_)
     throw std::invalid_argument("training: " + std::to_string(options_.self_critical_epochs) +
                                 " self-critical epochs of a " + std::to_string(max_epoch_) + "-epoch run");
-  const nn::Index max_len = model_->config().max_length;
+  const nn::Index max_len = network().config().max_length;
   std::size_t cut_train = 0, cut_val = 0;
-  train_pairs_ = make_pairs(ds_, data::Split::kTrain, *codec_, max_len, &cut_train);
-  val_pairs_ = make_pairs(ds_, data::Split::kVal, *codec_, max_len, &cut_val);
+  train_pairs_ = make_pairs(ds_, data::Split::kTrain, codec(), max_len, &cut_train);
+  val_pairs_ = make_pairs(ds_, data::Split::kVal, codec(), max_len, &cut_val);
   if (train_pairs_.empty()) throw std::invalid_argument("training: the data set has no training pairs");
   if (cut_train + cut_val > 0)
     log::warn("training: ", cut_train + cut_val, " references longer than ", max_len, " subwords were cut");
@@ -194,10 +259,10 @@ Trainer::Trainer(const data::Dataset& ds, const FeatureTable& features, TrainOpt
   if (options_.max_val_samples > 0 &&
       val_samples_.size() > static_cast<std::size_t>(options_.max_val_samples))
     val_samples_.resize(static_cast<std::size_t>(options_.max_val_samples));
-  codec_->vocab().save((options_.out_dir / "vocab.txt").string());
+  codec().vocab().save((options_.out_dir / "vocab.txt").string());
   log::info("training: ", train_pairs_.size(), " training pairs, ", val_pairs_.size(), " validation pairs, ",
-            val_samples_.size(), " validation samples decoded per epoch; vocabulary ", codec_->vocab_size(),
-            " tokens (", options_.embedding, "); ", store_->trainable_count(),
+            val_samples_.size(), " validation samples decoded per epoch; vocabulary ", codec().vocab_size(),
+            " tokens (", options_.embedding, "); ", params().trainable_count(),
             " trainable parameters; epochs ", epoch_, " -> ", max_epoch_);
 }
 
@@ -214,94 +279,39 @@ void Trainer::build_fresh() {
   (void)learning_rate(options_.lr_schedule, 1.0, 0, 1);  // validates the name
   max_epoch_ = options_.epochs;
 
-  model::AbenConfig config = model::AbenConfig::preset(options_.preset);
-  if (options_.hidden > 0) config.hidden = options_.hidden;
-  if (options_.embed > 0) config.embed = options_.embed;
-  if (options_.gen_hidden > 0) config.gen_hidden = options_.gen_hidden;
-  if (options_.vab_channels > 0) config.vab_channels = options_.vab_channels;
-  if (options_.lstm_layers > 0) config.lstm_layers = options_.lstm_layers;
-  if (options_.context > 0) config.context = options_.context;
-  if (options_.dropout >= 0) config.dropout = options_.dropout;
-  if (options_.feature_dropout >= 0) config.feature_dropout = options_.feature_dropout;
-  if (options_.standardise_features >= 0) config.standardise_features = options_.standardise_features != 0;
-  if (options_.vab_avg_pool >= 0) config.vab_avg_pool = options_.vab_avg_pool != 0;
-  config.target_dim = features_.target.rows();
-  config.source_dim = features_.source.rows();
-  config.map_channels = features_.scene.rows();
-  config.map_h = features_.map.h;
-  config.map_w = features_.map.w;
-  config.embedding = options_.embedding;
-  config.freeze_embedding = options_.freeze_embedding;
-
-  std::optional<Eigen::MatrixXf> embedding;
-  const auto refs = training_references(ds_);
-  if (options_.embedding == "subword") {
-    text::WordpieceTrainerOptions wo;
-    wo.vocab_size = options_.vocab_size;
-    codec_ = std::make_unique<text::SentenceCodec>(text::SentenceCodec::Kind::kWordPiece,
-                                                   text::train_wordpiece(refs, wo));
-    config.freeze_embedding = false;
-  } else if (options_.embedding == "bert") {
-    if (options_.bert_vocab.empty() || options_.bert_embeddings.empty())
-      throw std::invalid_argument("--embedding bert needs --bert-vocab vocab.txt and --bert-embeddings FILE");
-    auto vocab = text::Vocabulary::load(options_.bert_vocab.string());
-    embedding = text::load_embeddings(options_.bert_embeddings.string(), vocab);
-    codec_ = std::make_unique<text::SentenceCodec>(text::SentenceCodec::Kind::kWordPiece, std::move(vocab));
-  } else if (options_.embedding == "word-skipgram") {
-    auto vocab = text::build_word_vocab(refs);
-    codec_ = std::make_unique<text::SentenceCodec>(text::SentenceCodec::Kind::kWord, vocab);
-    text::SkipGramOptions so;
-    so.dim = static_cast<int>(config.embed);
-    so.epochs = options_.skipgram_epochs;
-    so.seed = options_.seed;
-    embedding = text::train_skipgram(text::WordTokenizer(vocab), refs, so);
-  } else {
-    throw std::invalid_argument("--embedding \"" + options_.embedding +
-                                "\": expected \"subword\", \"bert\" or \"word-skipgram\"");
-  }
-  config.vocab_size = codec_->vocab_size();
-  config.pad_id = codec_->special().pad;
-  config.bos_id = codec_->special().bos();
-  config.eos_id = codec_->special().eos();
-  if (embedding && embedding->rows() != config.embed) config.embedding_dim = embedding->rows();
+  model::AbenConfig config = model_config(options_, features_);
+  const TextModel text = make_text_model(options_, training_references(ds_), config.embed);
+  if (options_.embedding == "subword") config.freeze_embedding = false;  // nothing given to keep fixed
+  config.vocab_size = text.codec->vocab_size();
+  config.pad_id = text.codec->special().pad;
+  config.bos_id = text.codec->special().bos();
+  config.eos_id = text.codec->special().eos();
+  if (text.embedding && text.embedding->rows() != config.embed) config.embedding_dim = text.embedding->rows();
   config.validate();
 
-  store_ = std::make_unique<nn::ParamStore<float>>(options_.seed);
-  model_ = std::make_unique<model::Aben<float>>(config, *store_);
-  if (embedding) model_->set_embedding(*embedding, config.freeze_embedding);
+  model::LoadedModel net;
+  net.store = std::make_unique<nn::ParamStore<float>>(options_.seed);
+  net.model = std::make_unique<model::Aben<float>>(config, *net.store);
+  if (text.embedding) net.model->set_embedding(*text.embedding, config.freeze_embedding);
   if (config.standardise_features) {
     const FeatureStatistics st = feature_statistics(features_, split_samples(ds_, data::Split::kTrain));
-    model_->set_feature_statistics(st.mean, st.std);
+    net.model->set_feature_statistics(st.mean, st.std);
   }
-  nn::AdamOptions ao;
-  ao.lr = options_.lr;
-  ao.beta1 = options_.beta1;
-  ao.beta2 = options_.beta2;
-  adam_ = std::make_unique<nn::Adam<float>>(*store_, ao);
+  net.config = net.model->config();
+  net.vocabulary = text.codec->vocab().tokens();
+  net.extra = model_record(*text.codec).to_json();
+  bundle_ = model::make_model_bundle(std::move(net), "", "training");
+  adam_ = std::make_unique<nn::Adam<float>>(params(), adam_options(options_));
 }
 
-void Trainer::restore(const fs::path& path) {
-  model::LoadedModel lm = model::load_model(path);
-  const std::string where = "resume checkpoint " + path.string();
-  if (!lm.has_optimizer_state)
-    throw std::runtime_error(where + ": has no optimiser state (resume from last.ckpt, not best.ckpt)");
-  if (!lm.extra.contains("trainer"))
-    throw std::runtime_error(where + ": has no trainer state (extra[\"trainer\"])");
-  const nlohmann::json& t = lm.extra.at("trainer");
-  const nlohmann::json& o = get_key<nlohmann::json>(t, "options", where);
-  const model::ModelRecord record = model::ModelRecord::from_json(lm.extra, where);
-  const std::string& backbone = record.backbone_id;
-  if (backbone != features_.backbone_id)
-    throw std::runtime_error(where + ": was trained on features of backbone " + backbone +
-                             ", the feature table is from " + features_.backbone_id);
+void Trainer::restore_options(const nlohmann::json& o, const std::string& where) {
   // The run's settings come from the checkpoint; --epochs may extend it, --lr may change it.
   const int requested_epochs = options_.epochs;
   const double requested_lr = options_.lr;
-  visit_stored_options(options_, [&](const char* key, auto& value) {
-    value = get_key<std::remove_reference_t<decltype(value)>>(o, key, where);
+  visit_stored_options(options_, [&](const char* key, auto& value, const auto&... older_runs) {
+    using T = std::remove_reference_t<decltype(value)>;
+    value = o.contains(key) || sizeof...(older_runs) == 0 ? get_key<T>(o, key, where) : T(older_runs...);
   });
-  options_.lr_schedule =
-      o.contains("lr_schedule") ? get_key<std::string>(o, "lr_schedule", where) : "constant";
   options_.schedule = parse_schedule(get_key<std::string>(o, "schedule", where));
   // Self-critical settings: absent in checkpoints of older runs (off); the command line may set them.
   if (options_.self_critical_epochs < 0)
@@ -313,23 +323,28 @@ void Trainer::restore(const fs::path& path) {
     options_.self_critical_weight = get_key<double>(o, "self_critical_weight", where);
   if (options_.self_critical_reward.empty() && o.contains("self_critical_reward"))
     options_.self_critical_reward = get_key<std::string>(o, "self_critical_reward", where);
-  // Absent in checkpoints of older runs: what those runs did (greedy validation, METEOR).
-  options_.val_beam_width = o.contains("val_beam_width") ? get_key<int>(o, "val_beam_width", where) : 1;
-  options_.select = o.contains("select") ? get_key<std::string>(o, "select", where) : "meteor";
   if (requested_epochs > 0) options_.epochs = requested_epochs;
   if (requested_lr > 0) options_.lr = requested_lr;
   max_epoch_ = options_.epochs;
+}
 
-  codec_ =
-      std::make_unique<text::SentenceCodec>(text::SentenceCodec::from_model(record.tokenizer, lm.vocabulary));
-  store_ = std::move(lm.store);
-  model_ = std::move(lm.model);
-  nn::AdamOptions ao;
-  ao.lr = options_.lr;
-  ao.beta1 = options_.beta1;
-  ao.beta2 = options_.beta2;
-  adam_ = std::make_unique<nn::Adam<float>>(*store_, ao);
-  adam_->set_steps(lm.adam_steps);
+void Trainer::restore(const fs::path& path) {
+  model::LoadedModel lm = model::load_model(path);
+  const std::string where = "resume checkpoint " + path.string();
+  if (!lm.has_optimizer_state)
+    throw std::runtime_error(where + ": has no optimiser state (resume from last.ckpt, not best.ckpt)");
+  if (!lm.extra.contains("trainer"))
+    throw std::runtime_error(where + ": has no trainer state (extra[\"trainer\"])");
+  const nlohmann::json t = lm.extra.at("trainer");
+  const nlohmann::json o = get_key<nlohmann::json>(t, "options", where);
+  const model::ModelRecord record = model::ModelRecord::from_json(lm.extra, where);
+  if (record.backbone_id != features_.backbone_id)
+    throw std::runtime_error(where + ": was trained on features of backbone " + record.backbone_id +
+                             ", the feature table is from " + features_.backbone_id);
+  restore_options(o, where);
+  bundle_ = model::make_model_bundle(std::move(lm), "", where);
+  adam_ = std::make_unique<nn::Adam<float>>(params(), adam_options(options_));
+  adam_->set_steps(bundle_.loaded.adam_steps);
   epoch_ = get_key<int>(t, "epoch", where);
   step_ = get_key<std::int64_t>(t, "step", where);
   history_.clear();
@@ -341,12 +356,16 @@ void Trainer::restore(const fs::path& path) {
   log::info("training: resumed ", path.string(), " at epoch ", epoch_, ", step ", step_);
 }
 
-nlohmann::json Trainer::checkpoint_extra() const {
+model::ModelRecord Trainer::model_record(const text::SentenceCodec& codec) const {
   model::ModelRecord record;
-  record.tokenizer = codec_->kind_name();
+  record.tokenizer = codec.kind_name();
   record.backbone_id = features_.backbone_id;
   record.relation_stats = ds_.relation_stats();
-  nlohmann::json extra = record.to_json();
+  return record;
+}
+
+nlohmann::json Trainer::checkpoint_extra() const {
+  nlohmann::json extra = model_record(codec()).to_json();
   nlohmann::json hist = nlohmann::json::array();
   for (const auto& r : history_) hist.push_back(to_json(r));
   extra["trainer"] = {
@@ -366,7 +385,7 @@ model::Losses Trainer::loss_of(const std::vector<Pair>& pairs) const {
   std::iota(order.begin(), order.end(), 0);
   for (std::size_t first = 0; first < pairs.size(); first += bs) {
     const std::size_t n = std::min(bs, pairs.size() - first);
-    sum.add(model_->evaluate(batches_.pairs(pairs, std::span<const std::size_t>(order.data() + first, n))));
+    sum.add(network().evaluate(batches_.pairs(pairs, std::span<const std::size_t>(order.data() + first, n))));
   }
   return sum.mean();
 }
@@ -397,11 +416,11 @@ void Trainer::add_self_critical_gradient(std::span<const std::size_t> chunk, Epo
   for (std::size_t i : chunk) targets.push_back(train_pairs_[i].sample);
   std::sort(targets.begin(), targets.end());
   targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
-  const SelfCriticalBatch sc =
-      self_critical_batch(*model_, batches_, *codec_, ds_, targets, *pass.self_critical, pass.rng.next_u64());
+  const SelfCriticalBatch sc = self_critical_batch(network(), batches_, codec(), ds_, targets,
+                                                   *pass.self_critical, pass.rng.next_u64());
   model::TrainStepOptions policy;
   policy.branches = {0.0, 0.0, 1.0};  // the drawn sentences train P_g, the policy, alone
-  const model::Losses pg = model_->forward_backward(sc.batch, policy, pass.rng);
+  const model::Losses pg = network().forward_backward(sc.batch, policy, pass.rng);
   if (!std::isfinite(pg.total()))
     fail(pass.epoch, "non-finite self-critical loss (" + format_losses(pg) + ")");
   pass.drawn += sc.drawn;
@@ -411,17 +430,17 @@ void Trainer::add_self_critical_gradient(std::span<const std::size_t> chunk, Epo
 // One optimiser step on the pairs train_pairs_[chunk]; stops the run on a non-finite value.
 void Trainer::train_step(std::span<const std::size_t> chunk, EpochPass& pass) {
   const auto batch = batches_.pairs(train_pairs_, chunk);
-  store_->zero_grad();
-  const model::Losses l = model_->forward_backward(batch, pass.step, pass.rng);
+  params().zero_grad();
+  const model::Losses l = network().forward_backward(batch, pass.step, pass.rng);
   if (!std::isfinite(l.visual) || !std::isfinite(l.linguistic) || !std::isfinite(l.generation))
     fail(pass.epoch, "non-finite loss (" + format_losses(l) + ")");
   if (pass.self_critical) add_self_critical_gradient(chunk, pass);
   const double norm =
-      options_.clip_norm > 0 ? nn::clip_grad_norm(*store_, options_.clip_norm) : store_->grad_norm();
+      options_.clip_norm > 0 ? nn::clip_grad_norm(params(), options_.clip_norm) : params().grad_norm();
   if (!std::isfinite(norm)) fail(pass.epoch, "non-finite gradient norm");
   adam_->step();
   ++step_;
-  if (const std::string bad = first_non_finite(*store_); !bad.empty())
+  if (const std::string bad = first_non_finite(params()); !bad.empty())
     fail(pass.epoch, "parameter " + bad + " became non-finite after the optimiser step (learning rate " +
                          std::to_string(pass.lr) + ")");
   pass.sum.add(l);
@@ -464,7 +483,7 @@ void Trainer::validate(EpochRecord& rec) const {
     DecodeRun run;
     run.batch_size = options_.eval_batch_size;
     run.decode.beam_width = options_.val_beam_width;
-    auto preds = decode_samples(*model_, batches_, *codec_, ds_, val_samples_, run);
+    auto preds = decode_samples(bundle_, ds_, features_, val_samples_, run);
     metrics::ScoreOptions so;
     so.threads = 2;
     const EvaluationReport report = evaluate_predictions(ds_, preds, so);
@@ -534,10 +553,10 @@ EpochRecord Trainer::run_epoch() {
 void Trainer::save_checkpoints(const EpochRecord& r) {
   const bool best = best_epoch(history_, options_.select) == r.epoch;
   const nlohmann::json extra = checkpoint_extra();
-  const auto& vocab = codec_->vocab().tokens();
+  const auto& vocab = codec().vocab().tokens();
   if (best)
-    model::save_model(options_.out_dir / "best.ckpt", model_->config(), vocab, *store_, extra, nullptr);
-  model::save_model(options_.out_dir / "last.ckpt", model_->config(), vocab, *store_, extra, adam_.get());
+    model::save_model(options_.out_dir / "best.ckpt", network().config(), vocab, params(), extra, nullptr);
+  model::save_model(options_.out_dir / "last.ckpt", network().config(), vocab, params(), extra, adam_.get());
 }
 
 TrainSummary Trainer::run() {

@@ -28,6 +28,7 @@
 
 #include "aben/data/dataset.hpp"
 #include "aben/model/aben.hpp"
+#include "aben/model/model_bundle.hpp"
 #include "aben/nn/adam.hpp"
 #include "aben/nn/params.hpp"
 #include "aben/text/sentence_codec.hpp"
@@ -133,10 +134,10 @@ class Trainer {
   int max_epoch() const { return max_epoch_; }
   std::int64_t step() const { return step_; }
   const std::vector<EpochRecord>& history() const { return history_; }
-  const model::AbenConfig& config() const { return model_->config(); }
-  const model::Aben<float>& model() const { return *model_; }
-  const nn::ParamStore<float>& store() const { return *store_; }
-  const text::SentenceCodec& codec() const { return *codec_; }
+  const model::AbenConfig& config() const { return network().config(); }
+  const model::Aben<float>& model() const { return network(); }
+  const nn::ParamStore<float>& store() const { return params(); }
+  const text::SentenceCodec& codec() const { return *bundle_.codec; }
   const TrainOptions& options() const { return options_; }
   // Token-mean losses of `pairs` (teacher forced, inference mode).
   model::Losses loss_of(const std::vector<Pair>& pairs) const;
@@ -150,6 +151,11 @@ class Trainer {
 
   void build_fresh();
   void restore(const std::filesystem::path& path);
+  void restore_options(const nlohmann::json& options, const std::string& where);
+  // The record beside the network in this run's model files (tokenizer, backbone, x_rel statistics).
+  model::ModelRecord model_record(const text::SentenceCodec& codec) const;
+  model::Aben<float>& network() const { return bundle_.network(); }
+  nn::ParamStore<float>& params() const { return *bundle_.loaded.store; }
   void train_pass(EpochPass& pass);
   void train_step(std::span<const std::size_t> chunk, EpochPass& pass);
   void add_self_critical_gradient(std::span<const std::size_t> chunk, EpochPass& pass);
@@ -163,9 +169,9 @@ class Trainer {
   const FeatureTable& features_;
   TrainOptions options_;
   BatchMaker batches_;
-  std::unique_ptr<text::SentenceCodec> codec_;
-  std::unique_ptr<nn::ParamStore<float>> store_;
-  std::unique_ptr<model::Aben<float>> model_;
+  // The network, its parameters, vocabulary and record: what a model file of the run holds, and
+  // what the validation decodes with (decode_samples(), as aben-decoder does).
+  model::ModelBundle bundle_;
   std::unique_ptr<nn::Adam<float>> adam_;
   std::vector<Pair> train_pairs_, val_pairs_;
   std::vector<std::size_t> val_samples_;

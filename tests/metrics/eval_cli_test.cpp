@@ -7,6 +7,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "aben/data/dataset.hpp"
 #include "aben/data/simulated_dataset.hpp"
@@ -129,64 +131,88 @@ TEST_F(EvalCli, PerItemFileCsvAndJsonLines) {
   EXPECT_NEAR(first.at("METEOR").get<double>(), 0.9084673899488714, 1e-9);
 }
 
-TEST_F(EvalCli, MissingIdInReferencesIsNamed) {
-  const auto p = write(
-      "p.jsonl", "{\"id\": \"a\", \"candidate\": \"take the cup\"}\n{\"id\": \"b\", \"candidate\": \"x\"}\n");
-  const auto r = write("r.jsonl", "{\"id\": \"a\", \"references\": [\"take the cup\"]}\n");
-  const std::string err = failure_of(p, r);
-  EXPECT_NE(err.find("p.jsonl:2"), std::string::npos) << err;
-  EXPECT_NE(err.find("\"b\" has no references in"), std::string::npos) << err;
-  EXPECT_NE(err.find("r.jsonl"), std::string::npos) << err;
+// Inputs aben-eval refuses, and what its message must name (the file, the line or item, the field).
+struct RefusedInput {
+  std::string name;
+  std::string predictions_file, predictions, references_file, references;
+  std::vector<std::string> named;
+};
+
+const std::string kReferencesOfA = "{\"id\": \"a\", \"references\": [\"x\"]}\n";
+const std::string kReferencesOfAB = kReferencesOfA + "{\"id\": \"b\", \"references\": [\"x\"]}\n";
+
+const RefusedInput kRefusedInputs[] = {
+    {"missing_id_in_references",
+     "p.jsonl",
+     "{\"id\": \"a\", \"candidate\": \"take the cup\"}\n{\"id\": \"b\", \"candidate\": \"x\"}\n",
+     "r.jsonl",
+     "{\"id\": \"a\", \"references\": [\"take the cup\"]}\n",
+     {"p.jsonl:2", "\"b\" has no references in", "r.jsonl"}},
+    {"item_without_references",
+     "p.json",
+     R"([{"id": "a", "candidate": "take the cup"}])",
+     "r.json",
+     R"([{"id": "a", "references": []}])",
+     {"r.json: item 0 (id \"a\"): field \"references\" is empty"}},
+    {"missing_candidate",
+     "p.jsonl",
+     "{\"id\": \"a\", \"candidate\": \"x\"}\n{\"id\": \"b\"}\n",
+     "r.jsonl",
+     kReferencesOfAB,
+     {"p.jsonl:2 (id \"b\"): missing field \"candidate\""}},
+    {"missing_id",
+     "q.jsonl",
+     "{\"candidate\": \"x\"}\n",
+     "r.jsonl",
+     kReferencesOfAB,
+     {"q.jsonl:1: missing field \"id\""}},
+    {"reference_not_a_string",
+     "ok.jsonl",
+     "{\"id\": \"a\", \"candidate\": \"x\"}\n",
+     "s.jsonl",
+     "{\"id\": \"a\", \"references\": [\"x\", 3]}\n",
+     {"references[1] must be a string"}},
+    {"malformed_json",
+     "bad.json",
+     "[\n  {\"id\": \"a\", \"candidate\": \"x\"},\n  {\"id\": \"b\" \"candidate\": \"y\"}\n]\n",
+     "r.jsonl",
+     kReferencesOfA,
+     {"bad.json:3:", "malformed JSON"}},
+    {"malformed_json_lines",
+     "bad.jsonl",
+     "{\"id\": \"a\", \"candidate\": \"x\"}\n{\"id\": \"b\", \n",
+     "r.jsonl",
+     kReferencesOfA,
+     {"bad.jsonl:2: malformed JSON"}},
+    {"duplicate_id",
+     "p.jsonl",
+     "{\"id\": \"a\", \"candidate\": \"x\"}\n{\"id\": \"a\", \"candidate\": \"y\"}\n",
+     "r.jsonl",
+     kReferencesOfA,
+     {"duplicate id \"a\""}},
+    {"empty_file", "empty.json", "  \n", "r.jsonl", kReferencesOfA, {"empty.json: no items"}},
+};
+
+class EvalCliRefuses : public EvalCli, public ::testing::WithParamInterface<RefusedInput> {};
+
+TEST_P(EvalCliRefuses, NamingTheFileAndTheFault) {
+  const RefusedInput& in = GetParam();
+  const std::string err =
+      failure_of(write(in.predictions_file, in.predictions), write(in.references_file, in.references));
+  for (const auto& part : in.named) EXPECT_NE(err.find(part), std::string::npos) << part << "\n" << err;
 }
 
-TEST_F(EvalCli, ItemWithoutReferencesIsNamed) {
-  const auto p = write("p.json", R"([{"id": "a", "candidate": "take the cup"}])");
-  const auto r = write("r.json", R"([{"id": "a", "references": []}])");
-  const std::string x = failure_of(p, r);
-  EXPECT_NE(x.find("r.json: item 0 (id \"a\"): field \"references\" is empty"), std::string::npos) << x;
+INSTANTIATE_TEST_SUITE_P(BadInputs, EvalCliRefuses, ::testing::ValuesIn(kRefusedInputs),
+                         [](const ::testing::TestParamInfo<RefusedInput>& input) {
+                           return input.param.name;
+                         });
+
+TEST_F(EvalCli, GoldenItemWithoutReferencesIsNamed) {
   const auto g = write("g.json", R"({"items": [{"id": "q", "candidate": "take"}]})");
   const CliResult y = run("--golden " + g.string());
   EXPECT_NE(y.code, 0);
   EXPECT_NE(y.err.find("g.json: item 0 (id \"q\"): missing field \"references\""), std::string::npos)
       << y.err;
-}
-
-TEST_F(EvalCli, MissingFieldsAreNamed) {
-  const auto p = write("p.jsonl", "{\"id\": \"a\", \"candidate\": \"x\"}\n{\"id\": \"b\"}\n");
-  const auto r = write(
-      "r.jsonl", "{\"id\": \"a\", \"references\": [\"x\"]}\n{\"id\": \"b\", \"references\": [\"x\"]}\n");
-  const std::string x = failure_of(p, r);
-  EXPECT_NE(x.find("p.jsonl:2 (id \"b\"): missing field \"candidate\""), std::string::npos) << x;
-  const auto q = write("q.jsonl", "{\"candidate\": \"x\"}\n");
-  const std::string y = failure_of(q, r);
-  EXPECT_NE(y.find("q.jsonl:1: missing field \"id\""), std::string::npos) << y;
-  const auto ok = write("ok.jsonl", "{\"id\": \"a\", \"candidate\": \"x\"}\n");
-  const auto s = write("s.jsonl", "{\"id\": \"a\", \"references\": [\"x\", 3]}\n");
-  const std::string z = failure_of(ok, s);
-  EXPECT_NE(z.find("references[1] must be a string"), std::string::npos) << z;
-}
-
-TEST_F(EvalCli, MalformedJsonNamesFileLineAndColumn) {
-  const auto p = write(
-      "bad.json", "[\n  {\"id\": \"a\", \"candidate\": \"x\"},\n  {\"id\": \"b\" \"candidate\": \"y\"}\n]\n");
-  const auto r = write("r.jsonl", "{\"id\": \"a\", \"references\": [\"x\"]}\n");
-  const std::string x = failure_of(p, r);
-  EXPECT_NE(x.find("bad.json:3:"), std::string::npos) << x;
-  EXPECT_NE(x.find("malformed JSON"), std::string::npos) << x;
-  const auto l = write("bad.jsonl", "{\"id\": \"a\", \"candidate\": \"x\"}\n{\"id\": \"b\", \n");
-  const std::string y = failure_of(l, r);
-  EXPECT_NE(y.find("bad.jsonl:2: malformed JSON"), std::string::npos) << y;
-}
-
-TEST_F(EvalCli, DuplicateIdsAndEmptyFiles) {
-  const auto p =
-      write("p.jsonl", "{\"id\": \"a\", \"candidate\": \"x\"}\n{\"id\": \"a\", \"candidate\": \"y\"}\n");
-  const auto r = write("r.jsonl", "{\"id\": \"a\", \"references\": [\"x\"]}\n");
-  const std::string x = failure_of(p, r);
-  EXPECT_NE(x.find("duplicate id \"a\""), std::string::npos) << x;
-  const auto e = write("empty.json", "  \n");
-  const std::string y = failure_of(e, r);
-  EXPECT_NE(y.find("empty.json: no items"), std::string::npos) << y;
 }
 
 TEST_F(EvalCli, UsageErrors) {

@@ -137,6 +137,7 @@ struct RefusedInput {
   std::string predictions_file, predictions, references_file, references;
   std::vector<std::string> named;
 };
+void PrintTo(const RefusedInput& in, std::ostream* os) { *os << in.name; }  // gtest names a failing case
 
 const std::string kReferencesOfA = "{\"id\": \"a\", \"references\": [\"x\"]}\n";
 const std::string kReferencesOfAB = kReferencesOfA + "{\"id\": \"b\", \"references\": [\"x\"]}\n";

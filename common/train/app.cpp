@@ -51,7 +51,6 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   const data::Dataset ds = data::load_dataset(c.data_dir);
   const FeatureTable features = load_feature_table(ds, c.features);
   check_backbone(m, features, c.model);
-  BatchMaker batches(ds, features);
   const auto samples = split_samples(ds, c.split);
   if (samples.empty())
     throw std::invalid_argument(std::string("evaluate: the data set has no ") + data::split_name(c.split) +
@@ -61,7 +60,7 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   run.batch_size = c.batch_size;
   run.progress = c.progress;
   run.label = std::string("decode ") + data::split_name(c.split);
-  auto preds = decode_samples(m.network(), batches, *m.codec, ds, samples, run);
+  auto preds = decode_samples(m, ds, features, samples, run);
   metrics::ScoreOptions so;
   so.threads = 2;
   so.show_progress = c.progress;
@@ -80,6 +79,29 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
       std::count_if(preds.begin(), preds.end(), [](const Prediction& p) { return !p.generation.ended; });
   util::write_file_atomically(r.scores, j.dump(2) + "\n", util::ParentFolder::kCreate);
   return r;
+}
+
+void run_train_tool(TrainToolCommand c, std::ostream& out) {
+  if (!c.plot_csv.empty()) {
+    run_plot_command(c.plot_csv, c.plot_png.empty() ? c.plot_csv.parent_path() / "loss.png" : c.plot_png,
+                     c.train.train.select.empty() ? "meteor" : c.train.train.select);
+    return;
+  }
+  if (c.train.data_dir.empty()) throw std::invalid_argument("--data is required (see --help)");
+  if (!c.evaluate.model.empty()) {
+    c.evaluate.data_dir = c.train.data_dir;
+    c.evaluate.features = c.train.features;
+    c.evaluate.split = data::parse_split(c.split);
+    c.evaluate.progress = c.progress;
+    const auto r = run_evaluate_command(c.evaluate);
+    out << r.report.to_json().dump(2) << "\n";
+    log::info("predictions: ", r.predictions.string(), ", scores: ", r.scores.string());
+    return;
+  }
+  if (c.train.train.out_dir.empty()) throw std::invalid_argument("--out is required for training");
+  c.train.train.schedule = parse_schedule(c.schedule);
+  c.train.train.progress = c.progress;
+  run_train_command(c.train);
 }
 
 AttentionFigureInput figure_input(const data::Dataset& ds, const Prediction& p,
@@ -114,7 +136,6 @@ std::vector<fs::path> run_viz_command(const VizCommand& c) {
   const data::Dataset ds = data::load_dataset(c.data_dir);
   const FeatureTable features = load_feature_table(ds, c.features);
   check_backbone(m, features, c.model);
-  BatchMaker batches(ds, features);
 
   std::vector<std::size_t> samples;
   if (!c.sample_ids.empty()) {
@@ -136,7 +157,7 @@ std::vector<fs::path> run_viz_command(const VizCommand& c) {
   }
   DecodeRun run;
   run.decode = c.decode;
-  auto preds = decode_samples(m.network(), batches, *m.codec, ds, samples, run);
+  auto preds = decode_samples(m, ds, features, samples, run);
   for (auto& p : preds) {
     const auto& s = ds.samples()[p.sample];
     const auto& image = ds.image_of(s);

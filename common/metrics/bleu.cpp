@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "aben/metrics/parallel.hpp"
+#include "aben/util/parallel.hpp"
 
 namespace aben::metrics {
 
@@ -72,7 +72,7 @@ BleuResult bleu_score(const EncodedCorpus& corpus, int threads) {
   BleuResult r;
   r.item_stats.resize(n);
   r.per_item.resize(n);
-  parallel_for(n, threads, [&](std::size_t i) {
+  util::parallel_for(n, threads, [&](std::size_t i) {
     r.item_stats[i] = bleu_item_stats(corpus.candidates[i], corpus.references[i]);
     r.per_item[i] = bleu_from_stats(r.item_stats[i]);
   });

@@ -6,7 +6,7 @@
 #include <unordered_map>
 
 #include "aben/metrics/numeric.hpp"
-#include "aben/metrics/parallel.hpp"
+#include "aben/util/parallel.hpp"
 
 namespace aben::metrics {
 namespace {
@@ -47,7 +47,7 @@ CiderResult cider_d_score(const EncodedCorpus& corpus, int threads, double sigma
   // Counts of every reference and candidate.
   std::vector<std::vector<NGramCounts>> ref_counts(n_items);
   std::vector<NGramCounts> cand_counts(n_items);
-  parallel_for(n_items, threads, [&](std::size_t i) {
+  util::parallel_for(n_items, threads, [&](std::size_t i) {
     cand_counts[i] = NGramCounts(corpus.candidates[i]);
     for (const auto& ref : corpus.references[i]) ref_counts[i].emplace_back(ref);
   });
@@ -68,7 +68,7 @@ CiderResult cider_d_score(const EncodedCorpus& corpus, int threads, double sigma
   const double two_sigma_sq = 2 * std::pow(sigma, 2);
   constexpr double kE = 2.718281828459045;  // numpy's np.e, raised with pow as the code does
 
-  parallel_for(n_items, threads, [&](std::size_t i) {
+  util::parallel_for(n_items, threads, [&](std::size_t i) {
     const auto& refs = ref_counts[i];
     if (refs.empty()) return;
     const TfIdf hyp = counts2vec(cand_counts[i], df, ref_len);

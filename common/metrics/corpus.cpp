@@ -3,9 +3,9 @@
 #include <stdexcept>
 
 #include "aben/metrics/cider.hpp"
-#include "aben/metrics/parallel.hpp"
 #include "aben/metrics/rouge.hpp"
 #include "aben/metrics/tokenizer.hpp"
+#include "aben/util/parallel.hpp"
 
 namespace aben::metrics {
 
@@ -54,7 +54,7 @@ CorpusScores score_corpus(const std::vector<CaptionItem>& items, const ScoreOpti
                                   "') has no references");
   }
   std::vector<TokenizedItem> tokenized(n);
-  parallel_for(n, options.threads, [&](std::size_t i) { tokenized[i] = tokenize_item(items[i]); });
+  util::parallel_for(n, options.threads, [&](std::size_t i) { tokenized[i] = tokenize_item(items[i]); });
   const EncodedCorpus corpus = encode_corpus(tokenized);
 
   CorpusScores out;

@@ -8,8 +8,8 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "aben/metrics/parallel.hpp"
 #include "aben/metrics/porter_stemmer.hpp"
+#include "aben/util/parallel.hpp"
 #include "aben/util/progress.hpp"
 
 namespace aben::metrics {
@@ -533,7 +533,7 @@ MeteorResult MeteorScorer::score(const EncodedCorpus& corpus, int threads, bool 
   std::unique_ptr<ProgressBar> bar;
   if (show_progress)
     bar = std::make_unique<ProgressBar>("METEOR " + options_.name, static_cast<std::int64_t>(n));
-  parallel_for(
+  util::parallel_for(
       n, threads,
       [&](std::size_t i) {
         double best = -1.0;

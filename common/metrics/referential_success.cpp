@@ -4,8 +4,8 @@
 #include <optional>
 #include <stdexcept>
 
-#include "aben/metrics/parallel.hpp"
 #include "aben/sim/referential.hpp"
+#include "aben/util/parallel.hpp"
 
 namespace aben::metrics {
 
@@ -45,7 +45,7 @@ std::size_t add_referential_success(CorpusScores& scores, const std::vector<Capt
   }
 
   std::vector<std::optional<sim::ReferentialResult>> results(items.size());
-  parallel_for(items.size(), threads, [&](std::size_t i) {
+  util::parallel_for(items.size(), threads, [&](std::size_t i) {
     if (target[i])
       results[i] = sim::check_reference(target[i]->scene, target[i]->target_id, items[i].candidate);
   });

@@ -3,7 +3,7 @@
 #include <algorithm>
 
 #include "aben/metrics/numeric.hpp"
-#include "aben/metrics/parallel.hpp"
+#include "aben/util/parallel.hpp"
 
 namespace aben::metrics {
 
@@ -38,7 +38,7 @@ RougeResult rouge_l_score(const EncodedCorpus& corpus, int threads) {
   const std::size_t n = corpus.candidates.size();
   RougeResult r;
   r.per_item.resize(n);
-  parallel_for(n, threads, [&](std::size_t i) {
+  util::parallel_for(n, threads, [&](std::size_t i) {
     r.per_item[i] = rouge_l_item(corpus.candidates[i], corpus.references[i]);
   });
   r.corpus = numpy_mean(r.per_item);

@@ -9,6 +9,7 @@
 #include "aben/data/simulated_dataset.hpp"
 #include "aben/nn/checkpoint.hpp"
 #include "aben/vision/native_backbone.hpp"
+#include "support/error_message.hpp"
 
 namespace aben::features {
 namespace {
@@ -148,12 +149,7 @@ TEST_F(FeatureCacheTest, OldFormatIsRebuiltAndOtherAbenFilesAreRefused) {
 }
 
 std::string error_of(const fs::path& p) {
-  try {
-    read_feature_cache(p);
-  } catch (const FeatureCacheError& e) {
-    return e.what();
-  }
-  return "no error";
+  return test::error_message<FeatureCacheError>([&] { read_feature_cache(p); });
 }
 
 TEST_F(FeatureCacheTest, CorruptFilesGiveClearErrors) {

@@ -3,23 +3,12 @@
 #include <gtest/gtest.h>
 
 #include "aben/sim/scene_graph.hpp"
+#include "support/scene_object.hpp"
 
 namespace aben::sim {
 namespace {
 
-Object obj(int id, std::string kind, std::string colour, std::string size, int furniture, int level,
-           int order, Box box) {
-  Object o;
-  o.id = id;
-  o.kind = std::move(kind);
-  o.colour = std::move(colour);
-  o.size = std::move(size);
-  o.furniture = furniture;
-  o.level = level;
-  o.order = order;
-  o.box = box;
-  return o;
-}
+using test::scene_object;
 
 // Furniture 0: a metal wagon with 2 levels on the left; 1 and 2: two wooden tables.
 //  wagon top:    red cup(0) | apple(1) | red cup(2)
@@ -32,14 +21,14 @@ SceneGraph scene() {
   g.furniture = {Furniture{0, "wagon", "metal", 2, Box{10, 100, 150, 200}, {150, 250}},
                  Furniture{1, "table", "wooden", 1, Box{200, 200, 180, 150}, {220}},
                  Furniture{2, "table", "wooden", 1, Box{420, 200, 180, 150}, {220}}};
-  g.objects = {obj(0, "cup", "red", "small", 0, 0, 0, Box{20, 120, 20, 25}),
-               obj(1, "apple", "red", "small", 0, 0, 1, Box{70, 125, 20, 20}),
-               obj(2, "cup", "red", "small", 0, 0, 2, Box{120, 120, 20, 25}),
-               obj(3, "glass", "blue", "big", 0, 1, 0, Box{65, 210, 22, 35}),
-               obj(4, "cup", "red", "big", 1, 0, 0, Box{220, 180, 25, 30}),
-               obj(5, "teddy bear", "brown", "big", 1, 0, 1, Box{300, 150, 50, 60}),
-               obj(6, "bottle", "green", "small", 2, 0, 0, Box{440, 160, 20, 55}),
-               obj(7, "bottle", "green", "big", 2, 0, 1, Box{500, 140, 25, 75})};
+  g.objects = {scene_object(0, "cup", "red", "small", 0, 0, 0, Box{20, 120, 20, 25}),
+               scene_object(1, "apple", "red", "small", 0, 0, 1, Box{70, 125, 20, 20}),
+               scene_object(2, "cup", "red", "small", 0, 0, 2, Box{120, 120, 20, 25}),
+               scene_object(3, "glass", "blue", "big", 0, 1, 0, Box{65, 210, 22, 35}),
+               scene_object(4, "cup", "red", "big", 1, 0, 0, Box{220, 180, 25, 30}),
+               scene_object(5, "teddy bear", "brown", "big", 1, 0, 1, Box{300, 150, 50, 60}),
+               scene_object(6, "bottle", "green", "small", 2, 0, 0, Box{440, 160, 20, 55}),
+               scene_object(7, "bottle", "green", "big", 2, 0, 1, Box{500, 140, 25, 75})};
   g.validate();
   return g;
 }

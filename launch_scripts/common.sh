@@ -107,3 +107,19 @@ aben_trap_cleanup() {
   trap 'exit 130' INT
   trap 'exit 143' TERM
 }
+
+# The start of the pipeline scripts: the build (unless ABEN_SKIP_BUILD=1) and the defaults of the
+# inputs they share, each of which the environment may set.
+aben_pipeline_setup() {
+  if [ "${ABEN_SKIP_BUILD:-0}" != "1" ]; then
+    aben_install_packages
+    aben_build
+  fi
+  DATA="${DATA:-$ABEN_WORK/data/sim}"
+  MODEL="${MODEL:-$ABEN_ROOT/models/aben-cpu.ckpt}"
+  BACKBONE="${BACKBONE:-$ABEN_ROOT/models/backbone.ckpt}"
+  SPLIT="${SPLIT:-test}"
+  LIMIT="${LIMIT:-0}"
+  BEAM="${BEAM:-3}"
+  RATE="${RATE:-0}"
+}

@@ -18,18 +18,7 @@
 # Extra arguments go to aben-capture.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
-if [ "${ABEN_SKIP_BUILD:-0}" != "1" ]; then
-  aben_install_packages
-  aben_build
-fi
-
-DATA="${DATA:-$ABEN_WORK/data/sim}"
-MODEL="${MODEL:-$ABEN_ROOT/models/aben-cpu.ckpt}"
-BACKBONE="${BACKBONE:-$ABEN_ROOT/models/backbone.ckpt}"
-SPLIT="${SPLIT:-test}"
-LIMIT="${LIMIT:-0}"
-BEAM="${BEAM:-3}"
-RATE="${RATE:-0}"
+aben_pipeline_setup
 VIZ_COUNT="${VIZ_COUNT:-3}"
 ENCODERS="${ENCODERS:-1}"
 DECODERS="${DECODERS:-1}"

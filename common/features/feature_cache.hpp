@@ -22,16 +22,17 @@
 #include <vector>
 
 #include "aben/data/dataset.hpp"
+#include "aben/nn/checkpoint.hpp"
 #include "aben/nn/tensor.hpp"
 #include "aben/vision/backbone.hpp"
 
 namespace aben::features {
 
-inline constexpr std::uint32_t kFeatureCacheVersion = 2;
+inline constexpr std::uint32_t kFeatureCacheVersion = 2;  // of the header; the container has its own
 
-class FeatureCacheError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
+// A feature cache file is a checkpoint container, so its errors are container errors.
+struct FeatureCacheError : nn::CheckpointError {
+  using nn::CheckpointError::CheckpointError;
 };
 
 struct FeatureCache {

@@ -84,6 +84,8 @@ struct Aben<T>::Impl {
   // kernel taps that fall inside the map at p: one (P*C, Cm) x (Cm, B) product per step.
   Mat vab_weff() const;                      // (P*C, Cm) rows p*C..p*C+C-1 = Weff_p
   void vab_weff_backward(const Mat& dweff);  // accumulates dWeff into conv1's weight gradient
+  template <typename Tap>
+  void for_each_inside_tap(Tap&& tap) const;
   // The LAB's first Conv1d over the sliding context: its output at slot t is
   // sum_m W_m c(t - 1 + m), so the products W_m h_j (stacked: Wst h_j, Wst (3H, H)) are computed
   // once per h_j and shared by the N steps whose window holds h_j.

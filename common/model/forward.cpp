@@ -131,36 +131,38 @@ void Aben<T>::Impl::build_context(const std::vector<Mat>& hist, nn::Index s, Mat
   }
 }
 
+// Calls tap(p, k) for every pixel p of the VAB's map and every 3x3 kernel tap k that falls inside
+// the map there (pad 1): Weff_p is the sum of conv1's weight blocks k over those taps.
 template <typename T>
-nn::Mat<T> Aben<T>::Impl::vab_weff() const {
-  const nn::Index c = config.vab_channels, cm = config.map_channels;
+template <typename Tap>
+void Aben<T>::Impl::for_each_inside_tap(Tap&& tap) const {
   const nn::Index mh = config.vab_map_h(), mw = config.vab_map_w();
-  const auto w = vab_conv[0]->weight().value();  // (C, 9*Cm), column (ky*3 + kx)*Cm + c_in
-  Mat weff = Mat::Zero(pixels * c, cm);
   for (nn::Index y = 0; y < mh; ++y)
     for (nn::Index x = 0; x < mw; ++x)
       for (nn::Index ky = 0; ky < 3; ++ky)
         for (nn::Index kx = 0; kx < 3; ++kx) {
           const nn::Index iy = y - 1 + ky, ix = x - 1 + kx;
           if (iy < 0 || iy >= mh || ix < 0 || ix >= mw) continue;
-          weff.middleRows((y * mw + x) * c, c) += w.middleCols((ky * 3 + kx) * cm, cm);
+          tap(y * mw + x, ky * 3 + kx);
         }
+}
+
+template <typename T>
+nn::Mat<T> Aben<T>::Impl::vab_weff() const {
+  const nn::Index c = config.vab_channels, cm = config.map_channels;
+  const auto w = vab_conv[0]->weight().value();  // (C, 9*Cm), column (ky*3 + kx)*Cm + c_in
+  Mat weff = Mat::Zero(pixels * c, cm);
+  for_each_inside_tap(
+      [&](nn::Index p, nn::Index k) { weff.middleRows(p * c, c) += w.middleCols(k * cm, cm); });
   return weff;
 }
 
 template <typename T>
 void Aben<T>::Impl::vab_weff_backward(const Mat& dweff) {
   const nn::Index c = config.vab_channels, cm = config.map_channels;
-  const nn::Index mh = config.vab_map_h(), mw = config.vab_map_w();
   auto g = vab_conv[0]->weight().grad();
-  for (nn::Index y = 0; y < mh; ++y)
-    for (nn::Index x = 0; x < mw; ++x)
-      for (nn::Index ky = 0; ky < 3; ++ky)
-        for (nn::Index kx = 0; kx < 3; ++kx) {
-          const nn::Index iy = y - 1 + ky, ix = x - 1 + kx;
-          if (iy < 0 || iy >= mh || ix < 0 || ix >= mw) continue;
-          g.middleCols((ky * 3 + kx) * cm, cm) += dweff.middleRows((y * mw + x) * c, c);
-        }
+  for_each_inside_tap(
+      [&](nn::Index p, nn::Index k) { g.middleCols(k * cm, cm) += dweff.middleRows(p * c, c); });
 }
 
 template <typename T>

@@ -134,33 +134,36 @@ ConstMatMap<T> ParamStore<T>::value(Index id) const {
   return ConstMatMap<T>((e.trainable ? values_.data() : buffers_.data()) + e.offset, e.rows, e.cols);
 }
 template <typename T>
-MatMap<T> ParamStore<T>::grad(Index id) {
+const typename ParamStore<T>::Entry& ParamStore<T>::trainable_entry(Index id, const char* what) const {
   const Entry& e = entry(id);
-  if (!e.trainable) throw std::logic_error("ParamStore::grad: '" + e.name + "' is a non-trainable buffer");
+  if (!e.trainable)
+    throw std::logic_error(std::string("ParamStore::") + what + ": '" + e.name +
+                           "' is a non-trainable buffer");
+  return e;
+}
+template <typename T>
+MatMap<T> ParamStore<T>::grad(Index id) {
+  const Entry& e = trainable_entry(id, "grad");
   return MatMap<T>(grads_.data() + e.offset, e.rows, e.cols);
 }
 template <typename T>
 MatMap<T> ParamStore<T>::adam_m(Index id) {
-  const Entry& e = entry(id);
-  if (!e.trainable) throw std::logic_error("ParamStore::adam_m: '" + e.name + "' is a non-trainable buffer");
+  const Entry& e = trainable_entry(id, "adam_m");
   return MatMap<T>(adam_m_.data() + e.offset, e.rows, e.cols);
 }
 template <typename T>
 MatMap<T> ParamStore<T>::adam_v(Index id) {
-  const Entry& e = entry(id);
-  if (!e.trainable) throw std::logic_error("ParamStore::adam_v: '" + e.name + "' is a non-trainable buffer");
+  const Entry& e = trainable_entry(id, "adam_v");
   return MatMap<T>(adam_v_.data() + e.offset, e.rows, e.cols);
 }
 template <typename T>
 ConstMatMap<T> ParamStore<T>::adam_m(Index id) const {
-  const Entry& e = entry(id);
-  if (!e.trainable) throw std::logic_error("ParamStore::adam_m: '" + e.name + "' is a non-trainable buffer");
+  const Entry& e = trainable_entry(id, "adam_m");
   return ConstMatMap<T>(adam_m_.data() + e.offset, e.rows, e.cols);
 }
 template <typename T>
 ConstMatMap<T> ParamStore<T>::adam_v(Index id) const {
-  const Entry& e = entry(id);
-  if (!e.trainable) throw std::logic_error("ParamStore::adam_v: '" + e.name + "' is a non-trainable buffer");
+  const Entry& e = trainable_entry(id, "adam_v");
   return ConstMatMap<T>(adam_v_.data() + e.offset, e.rows, e.cols);
 }
 

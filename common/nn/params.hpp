@@ -120,6 +120,9 @@ class ParamStore {
  private:
   using Buffer = std::vector<T, Eigen::aligned_allocator<T>>;
   Param<T> add_entry(const std::string& name, Index rows, Index cols, const Init& init, bool trainable);
+  // The entry's segment of a trainable-only buffer (grads, Adam moments); `what` names the
+  // accessor when the entry is a non-trainable buffer.
+  const Entry& trainable_entry(Index id, const char* what) const;
 
   std::vector<Entry> entries_;
   std::unordered_map<std::string, Index> by_name_;

@@ -36,16 +36,27 @@ Taken<T> take_n(const Participant& p, Reader<T>& reader, std::size_t count,
   return all;
 }
 
+// A reliable keep-all writer and reader of T's topic on a partition of their own.
+template <typename T>
+struct Loopback {
+  explicit Loopback(const std::string& tag)
+      : topic(p),
+        writer(p, topic, qos_reliable_keep_all(), {own_partition(tag)}),
+        reader(p, topic, qos_reliable_keep_all(), {own_partition(tag)}) {}
+  Taken<T> take(std::size_t count) { return take_n(p, reader, count, 10s); }
+
+  Participant p;
+  Topic<T> topic;
+  Writer<T> writer;
+  Reader<T> reader;
+};
+
 template <typename T>
 void round_trip(const std::vector<T>& values, const std::string& tag) {
-  Participant p;
-  Topic<T> topic(p);
-  const std::vector<std::string> part{own_partition(tag)};
-  Writer<T> writer(p, topic, qos_reliable_keep_all(), part);
-  Reader<T> reader(p, topic, qos_reliable_keep_all(), part);
-  ASSERT_TRUE(writer.wait_for_readers(1, 5s));
-  for (const auto& v : values) writer.write(v);
-  auto got = take_n(p, reader, values.size(), 10s);
+  Loopback<T> loop(tag);
+  ASSERT_TRUE(loop.writer.wait_for_readers(1, 5s));
+  for (const auto& v : values) loop.writer.write(v);
+  auto got = loop.take(values.size());
   EXPECT_TRUE(got.rejected.empty());
   ASSERT_EQ(got.samples.size(), values.size());
   for (std::size_t i = 0; i < values.size(); ++i) test::expect_same(values[i], got.samples[i]);
@@ -70,11 +81,8 @@ TEST(PubSub, RunControlRoundTrip) {
 }
 
 TEST(PubSub, MalformedRawSampleIsRejectedAndTheNextOneArrives) {
-  Participant p;
-  Topic<msg::FetchQuery> topic(p);
-  const std::vector<std::string> part{own_partition("malformed")};
-  Writer<msg::FetchQuery> writer(p, topic, qos_reliable_keep_all(), part);
-  Reader<msg::FetchQuery> reader(p, topic, qos_reliable_keep_all(), part);
+  Loopback<msg::FetchQuery> loop("malformed");
+  auto& writer = loop.writer;
   ASSERT_TRUE(writer.wait_for_readers(1, 5s));
   auto bad = to_msg(test::make_query(1));
   std::vector<unsigned char> bytes(100, 1);
@@ -84,7 +92,7 @@ TEST(PubSub, MalformedRawSampleIsRejectedAndTheNextOneArrives) {
   nan_box->source.x = std::nanf("");
   writer.write_raw(*nan_box);
   writer.write(test::make_query(3));
-  auto got = take_n(p, reader, 3, 10s);
+  auto got = loop.take(3);
   ASSERT_EQ(got.rejected.size(), 2u);
   EXPECT_NE(got.rejected[0].find("FetchQuery.image.data"), std::string::npos) << got.rejected[0];
   EXPECT_NE(got.rejected[0].find("run-a/1"), std::string::npos) << got.rejected[0];
@@ -94,17 +102,13 @@ TEST(PubSub, MalformedRawSampleIsRejectedAndTheNextOneArrives) {
 }
 
 TEST(PubSub, WriteAndUnregisterDeliversEverySample) {
-  Participant p;
-  Topic<msg::Instruction> topic(p);
-  const std::vector<std::string> part{own_partition("unregister")};
-  Writer<msg::Instruction> writer(p, topic, qos_reliable_keep_all(), part);
-  Reader<msg::Instruction> reader(p, topic, qos_reliable_keep_all(), part);
-  ASSERT_TRUE(writer.wait_for_readers(1, 5s));
-  for (std::uint64_t i = 0; i < 5; ++i) writer.write_and_unregister(test::make_instruction(i));
-  auto got = take_n(p, reader, 5, 10s);
+  Loopback<msg::Instruction> loop("unregister");
+  ASSERT_TRUE(loop.writer.wait_for_readers(1, 5s));
+  for (std::uint64_t i = 0; i < 5; ++i) loop.writer.write_and_unregister(test::make_instruction(i));
+  auto got = loop.take(5);
   ASSERT_EQ(got.samples.size(), 5u);
   for (std::uint64_t i = 0; i < 5; ++i) EXPECT_EQ(got.samples[i].seq, i);
-  EXPECT_TRUE(reader.take().samples.empty());  // only the unregister notifications were left
+  EXPECT_TRUE(loop.reader.take().samples.empty());  // only the unregister notifications were left
 }
 
 TEST(PubSub, WriterRefusesMalformedDomainValue) {

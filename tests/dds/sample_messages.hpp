@@ -30,12 +30,19 @@ inline Eigen::VectorXf random_vector(std::mt19937& rng, int n) {
   return v;
 }
 
+// A message of request `seq` of run "run-a", its other fields default.
+template <typename M>
+M of_request(std::uint64_t seq) {
+  M m;
+  m.request_id = "run-a/" + std::to_string(seq);
+  m.run_id = "run-a";
+  m.seq = seq;
+  return m;
+}
+
 inline msg::FetchQuery make_query(std::uint64_t seq, int width = 64, int height = 48) {
   std::mt19937 rng(static_cast<unsigned>(seq) + 1);
-  msg::FetchQuery q;
-  q.request_id = "run-a/" + std::to_string(seq);
-  q.run_id = "run-a";
-  q.seq = seq;
+  auto q = of_request<msg::FetchQuery>(seq);
   q.sample_id = "scene_" + std::to_string(seq);
   q.image.create(height, width, CV_8UC3);
   cv::randu(q.image, cv::Scalar::all(0), cv::Scalar::all(256));
@@ -50,10 +57,7 @@ inline msg::FetchQuery make_query(std::uint64_t seq, int width = 64, int height 
 
 inline msg::EncodedFeatures make_features(std::uint64_t seq) {
   std::mt19937 rng(static_cast<unsigned>(seq) + 100);
-  msg::EncodedFeatures f;
-  f.request_id = "run-a/" + std::to_string(seq);
-  f.run_id = "run-a";
-  f.seq = seq;
+  auto f = of_request<msg::EncodedFeatures>(seq);
   f.image_width = 640;
   f.image_height = 480;
   f.target = {100.5f, 200.25f, 30, 40};
@@ -71,10 +75,7 @@ inline msg::EncodedFeatures make_features(std::uint64_t seq) {
 
 inline msg::Instruction make_instruction(std::uint64_t seq) {
   std::mt19937 rng(static_cast<unsigned>(seq) + 200);
-  msg::Instruction i;
-  i.request_id = "run-a/" + std::to_string(seq);
-  i.run_id = "run-a";
-  i.seq = seq;
+  auto i = of_request<msg::Instruction>(seq);
   i.text = "bring me the blue glass next to the teddy bear";
   i.tokens = {"bring", "me", "the", "blue", "glass", "next", "to", "the", "teddy", "bear"};
   i.linguistic_attention.resize(10, 3);

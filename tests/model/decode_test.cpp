@@ -38,17 +38,35 @@ AbenBatch<double> column(const AbenConfig& c, const AbenBatch<double>& batch, nn
   return one;
 }
 
-TEST(Decode, BeamWidthOneEqualsGreedy) {
+// A tiny double model (parameters drawn from `store_seed`) whose EOS bias is `eos_bias`, and a
+// random batch of `samples` feature columns without tokens (drawn from `batch_seed`).
+struct BiasedModel {
+  BiasedModel(std::uint64_t store_seed, double eos_bias, std::uint64_t batch_seed, nn::Index samples)
+      : store(store_seed), model(c, store) {
+    bias_token(store, c.eos_id, eos_bias);
+    batch = random_batch<double>(c, {}, batch_seed, samples);
+  }
+
+  // Expects the generation `g` of column i to score as the teacher-forced generation loss of its
+  // own tokens: log_prob is the model's log P_g of the sequence.
+  void expect_teacher_forced_log_prob(nn::Index i, const Generation& g) {
+    const Losses l = model.evaluate(column(c, batch, i, g.ids));
+    EXPECT_NEAR(-l.generation * static_cast<double>(l.tokens), g.log_prob, 1e-9);
+  }
+
   const AbenConfig c = tiny_config();
+  nn::ParamStore<double> store;
+  Aben<double> model;
+  AbenBatch<double> batch;
+};
+
+TEST(Decode, BeamWidthOneEqualsGreedy) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    nn::ParamStore<double> store(seed);
-    Aben<double> model(c, store);
-    bias_token(store, c.eos_id, 1.5);  // some samples end early, some not
-    const auto batch = random_batch<double>(c, {}, seed + 10, 4);
-    const auto greedy = model.generate(batch, {});
+    BiasedModel m(seed, 1.5, seed + 10, 4);  // some samples end early, some not
+    const auto greedy = m.model.generate(m.batch, {});
     DecodeOptions beam1;
     beam1.force_beam = true;
-    const auto beam = model.generate(batch, beam1);
+    const auto beam = m.model.generate(m.batch, beam1);
     ASSERT_EQ(greedy.size(), 4u);
     ASSERT_EQ(beam.size(), 4u);
     for (std::size_t i = 0; i < greedy.size(); ++i) expect_same(greedy[i], beam[i]);
@@ -56,17 +74,13 @@ TEST(Decode, BeamWidthOneEqualsGreedy) {
 }
 
 TEST(Decode, BatchedEqualsOneByOne) {
-  const AbenConfig c = tiny_config();
-  nn::ParamStore<double> store(4);
-  Aben<double> model(c, store);
-  bias_token(store, c.eos_id, 1.0);
-  const auto batch = random_batch<double>(c, {}, 5, 3);
+  BiasedModel m(4, 1.0, 5, 3);
   for (int width : {1, 3}) {
     DecodeOptions o;
     o.beam_width = width;
-    const auto all = model.generate(batch, o);
+    const auto all = m.model.generate(m.batch, o);
     for (nn::Index i = 0; i < 3; ++i) {
-      const auto single = model.generate(column(c, batch, i, {}), o);
+      const auto single = m.model.generate(column(m.c, m.batch, i, {}), o);
       ASSERT_EQ(single.size(), 1u);
       expect_same(all[static_cast<std::size_t>(i)], single[0]);
     }
@@ -74,18 +88,14 @@ TEST(Decode, BatchedEqualsOneByOne) {
 }
 
 TEST(Decode, NeverEndingModelIsCutAtMaxLength) {
-  const AbenConfig c = tiny_config();
-  nn::ParamStore<double> store(5);
-  Aben<double> model(c, store);
-  bias_token(store, c.eos_id, -1e6);
-  const auto batch = random_batch<double>(c, {}, 6, 2);
+  BiasedModel m(5, -1e6, 6, 2);
   for (int width : {1, 4}) {
     for (nn::Index max_len : {nn::Index(0), nn::Index(3)}) {
       DecodeOptions o;
       o.beam_width = width;
       o.max_length = max_len;
-      const auto out = model.generate(batch, o);
-      const nn::Index expect_len = max_len > 0 ? max_len : c.max_length;
+      const auto out = m.model.generate(m.batch, o);
+      const nn::Index expect_len = max_len > 0 ? max_len : m.c.max_length;
       ASSERT_EQ(out.size(), 2u);
       for (const auto& g : out) {
         EXPECT_FALSE(g.ended);
@@ -93,9 +103,9 @@ TEST(Decode, NeverEndingModelIsCutAtMaxLength) {
         EXPECT_EQ(g.linguistic_attention.cols(), expect_len);
         EXPECT_EQ(g.visual_attention.cols(), expect_len);
         for (int id : g.ids) {
-          EXPECT_NE(id, c.pad_id);
-          EXPECT_NE(id, c.bos_id);
-          EXPECT_NE(id, c.eos_id);
+          EXPECT_NE(id, m.c.pad_id);
+          EXPECT_NE(id, m.c.bos_id);
+          EXPECT_NE(id, m.c.eos_id);
         }
       }
     }
@@ -103,15 +113,11 @@ TEST(Decode, NeverEndingModelIsCutAtMaxLength) {
 }
 
 TEST(Decode, ForcedEosGivesAnEmptyEndedSentence) {
-  const AbenConfig c = tiny_config();
-  nn::ParamStore<double> store(6);
-  Aben<double> model(c, store);
-  bias_token(store, c.eos_id, 1e3);
-  const auto batch = random_batch<double>(c, {}, 7, 2);
+  BiasedModel m(6, 1e3, 7, 2);
   for (int width : {1, 3}) {
     DecodeOptions o;
     o.beam_width = width;
-    for (const auto& g : model.generate(batch, o)) {
+    for (const auto& g : m.model.generate(m.batch, o)) {
       EXPECT_TRUE(g.ended);
       EXPECT_TRUE(g.ids.empty());
       EXPECT_EQ(g.linguistic_attention.cols(), 1);
@@ -121,63 +127,52 @@ TEST(Decode, ForcedEosGivesAnEmptyEndedSentence) {
 }
 
 TEST(Decode, LogProbMatchesTheTeacherForcedGenerationLoss) {
-  const AbenConfig c = tiny_config();
-  nn::ParamStore<double> store(7);
-  Aben<double> model(c, store);
-  bias_token(store, c.eos_id, 2.0);
-  const auto batch = random_batch<double>(c, {}, 8, 3);
+  BiasedModel m(7, 2.0, 8, 3);
   for (int width : {1, 3}) {
     DecodeOptions o;
     o.beam_width = width;
     o.length_alpha = width == 3 ? 0.7 : 0.0;
-    const auto out = model.generate(batch, o);
+    const auto out = m.model.generate(m.batch, o);
     int ended = 0;
     for (nn::Index i = 0; i < 3; ++i) {
       const auto& g = out[static_cast<std::size_t>(i)];
       if (!g.ended) continue;
       ++ended;
-      const Losses l = model.evaluate(column(c, batch, i, g.ids));
-      EXPECT_NEAR(-l.generation * static_cast<double>(l.tokens), g.log_prob, 1e-9);
+      m.expect_teacher_forced_log_prob(i, g);
     }
     EXPECT_GT(ended, 0);
   }
 }
 
 TEST(Decode, SamplingIsRepeatableVariedAndScoredByTheModel) {
-  const AbenConfig c = tiny_config();
-  nn::ParamStore<double> store(12);
-  Aben<double> model(c, store);
-  bias_token(store, c.eos_id, 1.0);
-  const auto batch = random_batch<double>(c, {}, 13, 3);
+  BiasedModel m(12, 1.0, 13, 3);
   DecodeOptions o;
   o.sample = true;
   o.seed = 99;
-  const auto a = model.generate(batch, o);
-  const auto b = model.generate(batch, o);
+  const auto a = m.model.generate(m.batch, o);
+  const auto b = m.model.generate(m.batch, o);
   ASSERT_EQ(a.size(), 3u);
   for (std::size_t i = 0; i < a.size(); ++i) expect_same(a[i], b[i]);
   std::set<std::vector<int>> seen;
   for (std::uint64_t seed = 0; seed < 20; ++seed) {
     o.seed = seed;
-    const auto g = model.generate(batch, o);
+    const auto g = m.model.generate(m.batch, o);
     seen.insert(g[0].ids);
     for (nn::Index i = 0; i < 3; ++i) {
       const auto& gi = g[static_cast<std::size_t>(i)];
       for (int id : gi.ids) {
-        EXPECT_NE(id, c.pad_id);
-        EXPECT_NE(id, c.bos_id);
+        EXPECT_NE(id, m.c.pad_id);
+        EXPECT_NE(id, m.c.bos_id);
       }
       if (!gi.ended) continue;
-      // log_prob is the model's own log P_g of the drawn sequence, as teacher forcing scores it.
-      const Losses l = model.evaluate(column(c, batch, i, gi.ids));
-      EXPECT_NEAR(-l.generation * static_cast<double>(l.tokens), gi.log_prob, 1e-9);
+      m.expect_teacher_forced_log_prob(i, gi);  // also for a drawn sequence
     }
   }
   EXPECT_GE(seen.size(), 5u) << "an untrained model's samples should differ from seed to seed";
   // A temperature near 0 sharpens the distribution to its argmax: greedy decoding.
   o.temperature = 1e-4;
-  const auto cold = model.generate(batch, o);
-  const auto greedy = model.generate(batch, {});
+  const auto cold = m.model.generate(m.batch, o);
+  const auto greedy = m.model.generate(m.batch, {});
   for (std::size_t i = 0; i < cold.size(); ++i) expect_same(cold[i], greedy[i]);
 }
 
@@ -185,15 +180,11 @@ TEST(Decode, WiderBeamFindsAtLeastAsLikelyASentenceHere) {
   // Not a theorem for beam search in general, but it holds on this seed, where greedy's choices
   // are often not the likeliest sentence (beam 5 beats it on 4 of 8 samples): it guards against
   // a beam that ignores its width. Seeds where EOS dominates end both at once and prove nothing.
-  const AbenConfig c = tiny_config();
-  nn::ParamStore<double> store(7);
-  Aben<double> model(c, store);
-  bias_token(store, c.eos_id, 0.5);
-  const auto batch = random_batch<double>(c, {}, 8, 8);
-  const auto greedy = model.generate(batch, {});
+  BiasedModel m(7, 0.5, 8, 8);
+  const auto greedy = m.model.generate(m.batch, {});
   DecodeOptions o;
   o.beam_width = 5;
-  const auto beam = model.generate(batch, o);
+  const auto beam = m.model.generate(m.batch, o);
   int compared = 0, better = 0;
   for (std::size_t i = 0; i < greedy.size(); ++i) {
     if (greedy[i].ended && beam[i].ended) {

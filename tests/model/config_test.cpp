@@ -30,30 +30,31 @@ TEST(AbenConfig, PaperPresetIsTableOne) {
 }
 
 TEST(AbenConfig, JsonRoundTripKeepsEveryField) {
-  AbenConfig c = AbenConfig::preset("cpu");
-  c.target_dim = 11;
-  c.source_dim = 12;
-  c.map_channels = 13;
-  c.map_h = 5;
-  c.map_w = 6;
-  c.vab_avg_pool = false;
-  c.hidden = 14;
-  c.embed = 15;
-  c.gen_hidden = 16;
-  c.vab_channels = 17;
-  c.lstm_layers = 2;
-  c.context = 4;
-  c.vocab_size = 99;
-  c.max_length = 21;
-  c.pad_id = 0;
-  c.bos_id = 7;
-  c.eos_id = 8;
-  c.embedding = "bert";
-  c.freeze_embedding = true;
-  c.embedding_dim = 33;
-  c.dropout = 0.25;
-  c.feature_dropout = 0.125;
-  c.standardise_features = false;
+  // Every field (preset_name as preset("cpu") sets it).
+  const AbenConfig c{.preset_name = "cpu",
+                     .target_dim = 11,
+                     .source_dim = 12,
+                     .map_channels = 13,
+                     .map_h = 5,
+                     .map_w = 6,
+                     .vab_avg_pool = false,
+                     .hidden = 14,
+                     .embed = 15,
+                     .gen_hidden = 16,
+                     .vab_channels = 17,
+                     .lstm_layers = 2,
+                     .context = 4,
+                     .vocab_size = 99,
+                     .max_length = 21,
+                     .pad_id = 0,
+                     .bos_id = 7,
+                     .eos_id = 8,
+                     .embedding = "bert",
+                     .freeze_embedding = true,
+                     .embedding_dim = 33,
+                     .dropout = 0.25,
+                     .standardise_features = false,
+                     .feature_dropout = 0.125};
   const AbenConfig d = AbenConfig::from_json(nlohmann::json::parse(c.to_json().dump()));
   EXPECT_EQ(d.to_json(), c.to_json());
   EXPECT_EQ(d.bos_id, 7);

@@ -25,30 +25,17 @@ std::vector<std::string> two_topic_corpus(int n) {
 }
 
 SkipGramOptions small_options() {
-  SkipGramOptions o;
-  o.dim = 16;
-  o.window = 3;
-  o.negatives = 4;
-  o.epochs = 5;
-  o.seed = 42;
-  o.subsample = 0;
-  return o;
+  return {.dim = 16, .window = 3, .negatives = 4, .epochs = 5, .seed = 42, .subsample = 0};
 }
 
 TEST(WordVocab, SpecialsThenWordsByCountWithMinCount) {
-  WordVocabOptions opt;
-  opt.min_count = 2;
-  const Vocabulary v = build_word_vocab({"The cup, the GLASS.", "the cup", "a teapot"}, opt);
+  const Vocabulary v = build_word_vocab({"The cup, the GLASS.", "the cup", "a teapot"}, {.min_count = 2});
   EXPECT_EQ(v.tokens(),
             (std::vector<std::string>{"[PAD]", "[UNK]", "[CLS]", "[SEP]", "[MASK]", "the", "cup"}));
-  opt.min_count = 1;
-  opt.max_size = 7;
-  EXPECT_EQ(build_word_vocab({"b b a c c"}, opt).tokens().back(), "c");  // b, c (count 2) before a; cut at 7
-  opt.max_size = 3;
-  EXPECT_THROW(build_word_vocab({"a"}, opt), std::invalid_argument);
-  opt.max_size = 0;
-  opt.min_count = 0;
-  EXPECT_THROW(build_word_vocab({"a"}, opt), std::invalid_argument);
+  // b, c (count 2) before a; cut at 7
+  EXPECT_EQ(build_word_vocab({"b b a c c"}, {.min_count = 1, .max_size = 7}).tokens().back(), "c");
+  EXPECT_THROW(build_word_vocab({"a"}, {.min_count = 1, .max_size = 3}), std::invalid_argument);
+  EXPECT_THROW(build_word_vocab({"a"}, {.min_count = 0, .max_size = 0}), std::invalid_argument);
 }
 
 TEST(WordVocab, TokenizerMapsUnknownWordsToUnk) {

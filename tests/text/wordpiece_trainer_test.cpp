@@ -114,17 +114,11 @@ TEST(WordpieceTrainer, StopsWhenNothingIsLeftToMergeAndKeepsTheAlphabet) {
 }
 
 TEST(WordpieceTrainer, MinCountAndOptionErrors) {
-  WordpieceTrainerOptions opt;
-  opt.vocab_size = 100;
-  opt.min_word_count = 2;
-  const Vocabulary v = train_wordpiece({"cup cup zebra"}, opt);
+  const Vocabulary v = train_wordpiece({"cup cup zebra"}, {.vocab_size = 100, .min_word_count = 2});
   EXPECT_TRUE(v.contains("c"));
   EXPECT_FALSE(v.contains("z"));
-  opt.vocab_size = 0;
-  EXPECT_THROW(train_wordpiece({"a"}, opt), std::invalid_argument);
-  opt.vocab_size = 10;
-  opt.min_word_count = 0;
-  EXPECT_THROW(train_wordpiece({"a"}, opt), std::invalid_argument);
+  EXPECT_THROW(train_wordpiece({"a"}, {.vocab_size = 0, .min_word_count = 2}), std::invalid_argument);
+  EXPECT_THROW(train_wordpiece({"a"}, {.vocab_size = 10, .min_word_count = 0}), std::invalid_argument);
 }
 
 TEST(WordpieceTrainer, SavedVocabularyReloadsAndTokenizesTheCorpusWithoutUnk) {

@@ -12,6 +12,14 @@ using namespace std::chrono_literals;
 
 std::string rid(int i) { return "run/" + std::to_string(i); }
 
+// The requests rid(0) .. rid(n - 1) that `share` leaves to its peers.
+std::vector<int> requests_of_others(const WorkShare<int>& share, int n) {
+  std::vector<int> out;
+  for (int i = 0; i < n; ++i)
+    if (!share.owns(rid(i))) out.push_back(i);
+  return out;
+}
+
 TEST(WorkShare, AloneItOwnsEverything) {
   WorkShare<int> w("decoder#1");
   for (int i = 0; i < 100; ++i) EXPECT_TRUE(w.owns(rid(i)));
@@ -36,17 +44,13 @@ TEST(WorkShare, TwoWorkersSplitTheRequestsDisjointlyAndCompletely) {
 
 TEST(WorkShare, ADeadPeersParkedRequestsAreClaimedOnce) {
   auto now = Clock::now();
-  WorkShareOptions opt;
-  opt.dead_after = 1000ms;
-  opt.stale_after = 0ms;
-  WorkShare<int> a("a", opt);
+  WorkShare<int> a("a", {.dead_after = 1000ms, .stale_after = 0ms});
   a.observe("b", true, now);
   std::set<int> theirs;
-  for (int i = 0; i < 50; ++i)
-    if (!a.owns(rid(i))) {
-      a.park(rid(i), i, now);
-      theirs.insert(i);
-    }
+  for (int i : requests_of_others(a, 50)) {
+    a.park(rid(i), i, now);
+    theirs.insert(i);
+  }
   ASSERT_FALSE(theirs.empty());
   // b finishes two of them, then dies.
   const int done1 = *theirs.begin(), done2 = *std::next(theirs.begin());
@@ -78,15 +82,11 @@ TEST(WorkShare, AStoppedPeerLeavesAtOnceAndDoneRequestsAreNotParked) {
 
 TEST(WorkShare, StaleParkedRequestsAreClaimedEvenWhenTheOwnerLives) {
   auto now = Clock::now();
-  WorkShareOptions opt;
-  opt.dead_after = 100000ms;
-  opt.stale_after = 2000ms;
-  WorkShare<int> a("a", opt);
+  WorkShare<int> a("a", {.dead_after = 100000ms, .stale_after = 2000ms});
   a.observe("b", true, now);
-  int theirs = -1;
-  for (int i = 0; i < 20 && theirs < 0; ++i)
-    if (!a.owns(rid(i))) theirs = i;
-  ASSERT_GE(theirs, 0);
+  const std::vector<int> others = requests_of_others(a, 20);
+  ASSERT_FALSE(others.empty());
+  const int theirs = others.front();
   a.park(rid(theirs), theirs, now);
   EXPECT_TRUE(a.claim(now + 1000ms).empty());
   EXPECT_EQ(a.claim(now + 3000ms), std::vector<int>{theirs});

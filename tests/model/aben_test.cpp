@@ -168,22 +168,23 @@ TEST(Aben, AdamStepsLowerTheLoss) {
   EXPECT_LT(model.evaluate(batch).total(), before);
 }
 
-TEST(Aben, ScheduledSamplingWithTeacherForcingOneIsTeacherForcing) {
+// One double model and one batch of kTokens, shared by the scheduled-sampling tests.
+class ScheduledSampling : public ::testing::Test {
+ protected:
   const AbenConfig c = tiny_config();
-  nn::ParamStore<double> store(3);
-  Aben<double> model(c, store);
-  const auto batch = random_batch<double>(c, kTokens, 9);
+  nn::ParamStore<double> store{3};
+  Aben<double> model{c, store};
+  const AbenBatch<double> batch = random_batch<double>(c, kTokens, 9);
+};
+
+TEST_F(ScheduledSampling, WithTeacherForcingOneIsTeacherForcing) {
   nn::Rng r1(1), r2(77);
   const Losses a = model.loss(batch, step_options(1.0, true), r1);
   const Losses b = model.loss(batch, step_options(1.0, true), r2);
   EXPECT_DOUBLE_EQ(a.total(), b.total());  // no randomness used at epsilon = 1 (dropout 0)
 }
 
-TEST(Aben, ScheduledSamplingWithTeacherForcingZeroFeedsTheModelsOwnArgmax) {
-  const AbenConfig c = tiny_config();
-  nn::ParamStore<double> store(3);
-  Aben<double> model(c, store);
-  const auto batch = random_batch<double>(c, kTokens, 9);
+TEST_F(ScheduledSampling, WithTeacherForcingZeroFeedsTheModelsOwnArgmax) {
   nn::Rng r1(1), r2(2);
   const Losses tf = model.loss(batch, step_options(1.0, false), r1);
   const Losses ss1 = model.loss(batch, step_options(0.0, false), r1);
@@ -206,11 +207,16 @@ TEST(Aben, ScheduledSamplingWithTeacherForcingZeroFeedsTheModelsOwnArgmax) {
   EXPECT_GT(store.grad_norm(), 0.0);
 }
 
-TEST(Aben, EmptyBatchAndEmptyTokenLists) {
+// A float model of the tiny configuration and a generator, for the tests of inputs and losses.
+class TinyFloatModel : public ::testing::Test {
+ protected:
   const AbenConfig c = tiny_config();
-  nn::ParamStore<float> store(3);
-  Aben<float> model(c, store);
-  nn::Rng rng(1);
+  nn::ParamStore<float> store{3};
+  Aben<float> model{c, store};
+  nn::Rng rng{1};
+};
+
+TEST_F(TinyFloatModel, EmptyBatchAndEmptyTokenLists) {
   const auto empty = random_batch<float>(c, {}, 1, 0);
   const Losses l = model.forward_backward(empty, {}, rng);
   EXPECT_EQ(l.tokens, 0);
@@ -223,11 +229,7 @@ TEST(Aben, EmptyBatchAndEmptyTokenLists) {
   EXPECT_GT(l2.total(), 0.0);
 }
 
-TEST(Aben, BadBatchesThrowNamingTheField) {
-  const AbenConfig c = tiny_config();
-  nn::ParamStore<float> store(3);
-  Aben<float> model(c, store);
-  nn::Rng rng(1);
+TEST_F(TinyFloatModel, BadBatchesThrowNamingTheField) {
   auto batch = random_batch<float>(c, {{5}, {6}}, 1);
   auto bad = batch;
   bad.scene.resize(c.map_channels, 3);
@@ -251,11 +253,7 @@ TEST(Aben, BadBatchesThrowNamingTheField) {
   EXPECT_THROW(model.forward_backward(batch, step_options(1.5, true), rng), std::invalid_argument);
 }
 
-TEST(Aben, SequenceWeightsScaleEachSamplesLoss) {
-  const AbenConfig c = tiny_config();
-  nn::ParamStore<float> store(3);
-  Aben<float> model(c, store);
-  nn::Rng rng(1);
+TEST_F(TinyFloatModel, SequenceWeightsScaleEachSamplesLoss) {
   auto batch = random_batch<float>(c, kTokens, 2);
   const TrainStepOptions inference = step_options(1.0, false);
   const double plain = model.loss(batch, inference, rng).total();
@@ -288,12 +286,8 @@ TEST(Aben, SequenceWeightsScaleEachSamplesLoss) {
   EXPECT_THROW(model.loss(batch, inference, rng), std::invalid_argument);
 }
 
-TEST(Aben, EvaluateLeavesRunningStatisticsAlone) {
-  const AbenConfig c = tiny_config();
-  nn::ParamStore<float> store(3);
-  Aben<float> model(c, store);
+TEST_F(TinyFloatModel, EvaluateLeavesRunningStatisticsAlone) {
   const auto batch = random_batch<float>(c, kTokens, 2);
-  nn::Rng rng(1);
   const double a = model.evaluate(batch).total();
   model.loss(batch, step_options(1.0, true), rng);
   EXPECT_DOUBLE_EQ(model.evaluate(batch).total(), a);

@@ -2,13 +2,13 @@
 
 #include <gtest/gtest.h>
 
-#include "aben/nn/gradcheck.hpp"
+#include "layer_gradient.hpp"
 #include "test_util.hpp"
 
 namespace aben::nn {
 namespace {
 
-using testing::project;
+using testing::expect_layer_gradients_match;
 using testing::random_mat;
 
 TEST(Conv2d, ForwardMatchesHandComputedValues) {
@@ -49,19 +49,10 @@ TEST_P(Conv2dGrad, GradientsMatchCentralDifferences) {
   Mat<double> x = random_mat(p.in_c, p.h * p.w * p.batch, rng);
   const Spatial out = conv.output_size({p.h, p.w});
   const Mat<double> r = random_mat(p.out_c, out.pixels() * p.batch, rng);
-  Conv2d<double>::Cache cache;
-  const Mat<double> y = conv.forward(x, {p.h, p.w}, &cache);
-  ASSERT_EQ(y.cols(), out.pixels() * p.batch);
-  store.zero_grad();
-  const Mat<double> dx = conv.backward(r, cache);
-  auto loss = [&] { return project(conv.forward(x, {p.h, p.w}), r); };
-  const Mat<double> dw = conv.weight().grad(), db = conv.bias().grad();
-  auto rw = check_gradient(loss, conv.weight().value(), dw);
-  auto rb = check_gradient(loss, conv.bias().value(), db);
-  auto rx = check_gradient(loss, x, dx);
-  EXPECT_TRUE(rw.ok()) << rw.describe();
-  EXPECT_TRUE(rb.ok()) << rb.describe();
-  EXPECT_TRUE(rx.ok()) << rx.describe();
+  ASSERT_EQ(conv.forward(x, {p.h, p.w}).cols(), out.pixels() * p.batch);
+  expect_layer_gradients_match<Conv2d<double>>(store, conv, x, r, [&](const Mat<double>& in, auto* cache) {
+    return conv.forward(in, {p.h, p.w}, cache);
+  });
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, Conv2dGrad,
@@ -78,18 +69,8 @@ TEST(Conv1d, GradientsMatchCentralDifferences) {
   Mat<double> x = random_mat(3, length * batch, rng);
   ASSERT_EQ(conv.output_length(length), length);
   const Mat<double> r = random_mat(4, length * batch, rng);
-  Conv1d<double>::Cache cache;
-  conv.forward(x, length, &cache);
-  store.zero_grad();
-  const Mat<double> dx = conv.backward(r, cache);
-  auto loss = [&] { return project(conv.forward(x, length), r); };
-  const Mat<double> dw = conv.weight().grad(), db = conv.bias().grad();
-  auto rw = check_gradient(loss, conv.weight().value(), dw);
-  auto rb = check_gradient(loss, conv.bias().value(), db);
-  auto rx = check_gradient(loss, x, dx);
-  EXPECT_TRUE(rw.ok()) << rw.describe();
-  EXPECT_TRUE(rb.ok()) << rb.describe();
-  EXPECT_TRUE(rx.ok()) << rx.describe();
+  expect_layer_gradients_match<Conv1d<double>>(
+      store, conv, x, r, [&](const Mat<double>& in, auto* cache) { return conv.forward(in, length, cache); });
 }
 
 TEST(Conv1d, ForwardMatchesHandComputedValuesAndKeepsSamplesApart) {

@@ -2,13 +2,13 @@
 
 #include <gtest/gtest.h>
 
-#include "aben/nn/gradcheck.hpp"
+#include "layer_gradient.hpp"
 #include "test_util.hpp"
 
 namespace aben::nn {
 namespace {
 
-using testing::project;
+using testing::expect_layer_gradients_match;
 using testing::random_mat;
 
 TEST(Linear, ForwardMatchesHandComputedValues) {
@@ -36,18 +36,8 @@ TEST(Linear, GradientsMatchCentralDifferences) {
   Rng rng(3);
   Mat<double> x = random_mat(7, 4, rng);
   const Mat<double> r = random_mat(5, 4, rng);
-  Linear<double>::Cache cache;
-  fc.forward(x, &cache);
-  store.zero_grad();
-  const Mat<double> dx = fc.backward(r, cache);
-  auto loss = [&] { return project(fc.forward(x), r); };
-  const Mat<double> dw = fc.weight().grad(), db = fc.bias().grad();
-  auto rw = check_gradient(loss, fc.weight().value(), dw);
-  auto rb = check_gradient(loss, fc.bias().value(), db);
-  auto rx = check_gradient(loss, x, dx);
-  EXPECT_TRUE(rw.ok()) << rw.describe();
-  EXPECT_TRUE(rb.ok()) << rb.describe();
-  EXPECT_TRUE(rx.ok()) << rx.describe();
+  expect_layer_gradients_match<Linear<double>>(
+      store, fc, x, r, [&](const Mat<double>& in, auto* cache) { return fc.forward(in, cache); });
 }
 
 TEST(Linear, BackwardAccumulatesAcrossCalls) {

@@ -5,11 +5,13 @@
 #include "aben/nn/embedding.hpp"
 #include "aben/nn/gradcheck.hpp"
 #include "aben/nn/pooling.hpp"
+#include "layer_gradient.hpp"
 #include "test_util.hpp"
 
 namespace aben::nn {
 namespace {
 
+using testing::expect_layer_gradients_match;
 using testing::project;
 using testing::random_mat;
 
@@ -23,18 +25,8 @@ void check_bn(bool training) {
   bn.running_var().value() = random_mat(3, 1, rng) + Mat<double>::Constant(3, 1, 2.0);
   Mat<double> x = random_mat(3, 8, rng, 2.0);  // e.g. (C, H*W*B) with 4 pixels and B = 2
   const Mat<double> r = random_mat(3, 8, rng);
-  BatchNorm<double>::Cache cache;
-  bn.forward(x, training, &cache);
-  store.zero_grad();
-  const Mat<double> dx = bn.backward(r, cache);
-  auto loss = [&] { return project(bn.forward(x, training), r); };
-  const Mat<double> dg = bn.weight().grad(), db = bn.bias().grad();
-  auto rg = check_gradient(loss, bn.weight().value(), dg);
-  auto rb = check_gradient(loss, bn.bias().value(), db);
-  auto rx = check_gradient(loss, x, dx);
-  EXPECT_TRUE(rg.ok()) << rg.describe();
-  EXPECT_TRUE(rb.ok()) << rb.describe();
-  EXPECT_TRUE(rx.ok()) << rx.describe();
+  expect_layer_gradients_match<BatchNorm<double>>(
+      store, bn, x, r, [&](const Mat<double>& in, auto* cache) { return bn.forward(in, training, cache); });
 }
 
 TEST(BatchNorm, TrainingModeGradientsMatchCentralDifferences) { check_bn(true); }

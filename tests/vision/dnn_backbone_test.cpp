@@ -94,14 +94,17 @@ std::vector<std::vector<double>> normalised(const cv::Mat& rgb, const Normalizat
   return x;
 }
 
+// Expects the first sample's map in `f` to be `ref` (the hand computation), pixel by pixel.
+void expect_first_map_near(const Features& f, const std::vector<std::vector<double>>& ref) {
+  for (int g = 0; g < 4; ++g)
+    for (std::size_t p = 0; p < ref[g].size(); ++p)
+      EXPECT_NEAR(f.map(g, static_cast<nn::Index>(p)), ref[g][p], 1e-4) << "channel " << g << " pixel " << p;
+}
+
 TEST(DnnBackbone, DarknetOutputMatchesHandComputation) {
   const TinyDarknet t = write_tiny_darknet("hand");
-  DnnBackboneConfig cfg;
-  cfg.model = t.weights;
-  cfg.config = t.cfg;
-  cfg.layer = "conv_1";
-  cfg.scene_size = 8;
-  cfg.crop_size = 6;
+  const DnnBackboneConfig cfg{
+      .model = t.weights, .config = t.cfg, .layer = "conv_1", .scene_size = 8, .crop_size = 6};
   DnnBackbone bb(cfg);
   EXPECT_EQ(bb.channels(), 4);
   EXPECT_EQ(bb.map_size(InputKind::kScene), (nn::Spatial{8, 8}));
@@ -129,26 +132,23 @@ TEST(DnnBackbone, DarknetOutputMatchesHandComputation) {
   const cv::Mat big = random_image(20, 30, 3);
   const Box box{4, 5, 6, 6};
   const Features c = bb.forward_crops(big, std::vector<Box>{box}, "target_box");
-  const auto ref = reference(t, normalised(big(cv::Rect(4, 5, 6, 6)), cfg.norm, false), 6, 6);
-  for (int g = 0; g < 4; ++g)
-    for (int p = 0; p < 36; ++p) EXPECT_NEAR(c.map(g, p), ref[g][p], 1e-4);
+  expect_first_map_near(c, reference(t, normalised(big(cv::Rect(4, 5, 6, 6)), cfg.norm, false), 6, 6));
   fs::remove_all(t.dir);
 }
 
 TEST(DnnBackbone, BgrModelsGetSwappedChannels) {
   const TinyDarknet t = write_tiny_darknet("bgr");
-  DnnBackboneConfig cfg;
-  cfg.model = t.weights;
-  cfg.config = t.cfg;
-  cfg.scene_size = cfg.crop_size = 8;
-  cfg.norm = Normalization{{0.1f, 0.5f, 0.9f}, {0.2f, 0.3f, 0.4f}};
-  cfg.bgr_input = true;
-  DnnBackbone bb(cfg);  // empty layer: the network's output, conv_1
+  DnnBackboneConfig cfg{.model = t.weights,
+                        .config = t.cfg,
+                        .layer = "",  // the network's output, conv_1
+                        .scene_size = 8,
+                        .crop_size = 8,
+                        .norm = Normalization{{0.1f, 0.5f, 0.9f}, {0.2f, 0.3f, 0.4f}},
+                        .bgr_input = true};
+  DnnBackbone bb(cfg);
   const cv::Mat img = random_image(8, 8, 4);
-  const Features f = bb.forward(img, InputKind::kScene);
-  const auto ref = reference(t, normalised(img, cfg.norm, true), 8, 8);
-  for (int g = 0; g < 4; ++g)
-    for (int p = 0; p < 64; ++p) EXPECT_NEAR(f.map(g, p), ref[g][p], 1e-4);
+  expect_first_map_near(bb.forward(img, InputKind::kScene),
+                        reference(t, normalised(img, cfg.norm, true), 8, 8));
   cfg.bgr_input = false;
   EXPECT_NE(DnnBackbone(cfg).id(), bb.id());
   fs::remove_all(t.dir);
@@ -156,10 +156,7 @@ TEST(DnnBackbone, BgrModelsGetSwappedChannels) {
 
 TEST(DnnBackbone, ErrorsNameTheFileOrLayer) {
   const TinyDarknet t = write_tiny_darknet("err");
-  DnnBackboneConfig cfg;
-  cfg.model = t.weights;
-  cfg.config = t.cfg;
-  cfg.layer = "layer3";
+  DnnBackboneConfig cfg{.model = t.weights, .config = t.cfg, .layer = "layer3"};
   try {
     DnnBackbone bb(cfg);
     FAIL();

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include "aben/nn/gradcheck.hpp"
 #include "aben/nn/rng.hpp"
 #include "aben/vision/native_backbone.hpp"
@@ -52,6 +54,15 @@ TEST(NativeCnn, ConfigValidationAndJsonRoundTrip) {
   EXPECT_THROW(bad.validate(), std::invalid_argument);
 }
 
+// Checks the gradient that backward accumulated in the parameter `name` of `store`.
+void expect_param_gradient_matches(const std::function<double()>& loss, nn::ParamStore<double>& store,
+                                   const std::string& name, const nn::GradCheckOptions& opt) {
+  auto p = store.find(name);
+  const Mat<double> analytic = p.grad();
+  auto res = nn::check_gradient(loss, p.value(), analytic, opt);
+  EXPECT_TRUE(res.ok()) << name << ": " << res.describe();
+}
+
 // Gradient check of one residual block in double precision, training-mode BN, with the
 // projection shortcut (stride 2, channel change) and with the identity shortcut.
 void check_block(Index in_c, Index out_c, Index stride) {
@@ -77,22 +88,12 @@ void check_block(Index in_c, Index out_c, Index stride) {
   block.forward(x, in, true, &cache);
   const Mat<double> dx = block.backward(r, cache);
 
-  nn::GradCheckOptions opt;
-  opt.max_entries = 120;
+  const nn::GradCheckOptions opt{.max_entries = 120};
   auto rx = nn::check_gradient(loss, x, dx, opt);
   EXPECT_TRUE(rx.ok()) << "dx: " << rx.describe();
-  for (const std::string name : {"blk.conv1.weight", "blk.conv2.weight", "blk.bn1.weight", "blk.bn2.bias"}) {
-    auto p = store.find(name);
-    const Mat<double> analytic = p.grad();
-    auto res = nn::check_gradient(loss, p.value(), analytic, opt);
-    EXPECT_TRUE(res.ok()) << name << ": " << res.describe();
-  }
-  if (block.has_projection()) {
-    auto p = store.find("blk.proj.weight");
-    const Mat<double> analytic = p.grad();
-    auto res = nn::check_gradient(loss, p.value(), analytic, opt);
-    EXPECT_TRUE(res.ok()) << "proj: " << res.describe();
-  }
+  for (const std::string name : {"blk.conv1.weight", "blk.conv2.weight", "blk.bn1.weight", "blk.bn2.bias"})
+    expect_param_gradient_matches(loss, store, name, opt);
+  if (block.has_projection()) expect_param_gradient_matches(loss, store, "blk.proj.weight", opt);
 }
 
 TEST(NativeCnn, ResidualBlockGradientWithProjection) { check_block(3, 4, 2); }
@@ -113,14 +114,10 @@ TEST(NativeCnn, WholeNetworkInputGradient) {
   typename NativeCnn<double>::Cache cache;
   cnn.forward(x, in, true, &cache);
   const Mat<double> dx = cnn.backward(r, cache);
-  nn::GradCheckOptions opt;
-  opt.max_entries = 100;
+  const nn::GradCheckOptions opt{.max_entries = 100};
   auto res = nn::check_gradient(loss, x, dx, opt);
   EXPECT_TRUE(res.ok()) << res.describe();
-  auto w = store.find("bb.stem.conv.weight");
-  const Mat<double> gw = w.grad();
-  auto rw = nn::check_gradient(loss, w.value(), gw, opt);
-  EXPECT_TRUE(rw.ok()) << rw.describe();
+  expect_param_gradient_matches(loss, store, "bb.stem.conv.weight", opt);
 }
 
 TEST(NativeBackbone, PooledIsMeanOfMapAndIdFollowsWeights) {

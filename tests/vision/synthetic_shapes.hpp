@@ -46,12 +46,7 @@ inline CropSet make_shapes(int images, std::uint64_t seed) {
 }
 
 inline NativeCnnConfig tiny_cnn() {
-  NativeCnnConfig cfg;
-  cfg.stem_channels = 8;
-  cfg.blocks = {{16, 2}, {24, 2}, {24, 1}};
-  cfg.crop_size = 32;
-  cfg.scene_size = 48;
-  return cfg;
+  return {.stem_channels = 8, .blocks = {{16, 2}, {24, 2}, {24, 1}}, .scene_size = 48, .crop_size = 32};
 }
 
 }  // namespace aben::vision::testing

@@ -90,30 +90,17 @@ TEST_F(EmbeddingIo, NpySaveLoadRoundTrip) {
 TEST_F(EmbeddingIo, NpyCorruptionsGiveClearErrors) {
   const std::string ok_dict = "{'descr': '<f4', 'fortran_order': False, 'shape': (3, 2), }";
   const std::string data = raw<float>({0, 1, 2, 3, 4, 5});
-  expect_error(
-      [&] {
-        load_npy_matrix(
-            write("f.npy", npy("{'descr': '<f4', 'fortran_order': True, 'shape': (3, 2), }", data)));
-      },
-      "Fortran order");
-  expect_error(
-      [&] {
-        load_npy_matrix(
-            write("i.npy", npy("{'descr': '<i4', 'fortran_order': False, 'shape': (3, 2), }", data)));
-      },
-      "dtype '<i4'");
-  expect_error(
-      [&] {
-        load_npy_matrix(
-            write("h.npy", npy("{'descr': '<f2', 'fortran_order': False, 'shape': (3, 2), }", data)));
-      },
-      "dtype '<f2'");
-  expect_error(
-      [&] {
-        load_npy_matrix(
-            write("r.npy", npy("{'descr': '<f4', 'fortran_order': False, 'shape': (6,), }", data)));
-      },
-      "1-D");
+  // Headers of a layout or type it does not read: the file, its header, the error it gives.
+  const struct {
+    const char *file, *dict, *error;
+  } bad_headers[] = {
+      {"f.npy", "{'descr': '<f4', 'fortran_order': True, 'shape': (3, 2), }", "Fortran order"},
+      {"i.npy", "{'descr': '<i4', 'fortran_order': False, 'shape': (3, 2), }", "dtype '<i4'"},
+      {"h.npy", "{'descr': '<f2', 'fortran_order': False, 'shape': (3, 2), }", "dtype '<f2'"},
+      {"r.npy", "{'descr': '<f4', 'fortran_order': False, 'shape': (6,), }", "1-D"},
+  };
+  for (const auto& bad : bad_headers)
+    expect_error([&] { load_npy_matrix(write(bad.file, npy(bad.dict, data))); }, bad.error);
   expect_error([&] { load_npy_matrix(write("t.npy", npy(ok_dict, data.substr(0, 20)))); }, "truncated");
   expect_error([&] { load_npy_matrix(write("x.npy", npy(ok_dict, data + "xyzw"))); }, "4 bytes after");
   expect_error([&] { load_npy_matrix(write("m.npy", "PK\x03\x04 not numpy")); }, "bad magic");

@@ -38,6 +38,18 @@ std::vector<std::string> pub_args(const std::string& part, std::vector<std::stri
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+// Sends SIGTERM to `child` (the demo's `role`) and expects a clean exit within a second; `seconds`
+// receives how long it took. Fatal when the child does not exit at all.
+void stop_with_sigterm(Child& child, const std::string& role, double& seconds) {
+  const auto t0 = Clock::now();
+  child.signal(SIGTERM);
+  const auto rc = child.wait_for(5s);
+  seconds = seconds_since(t0);
+  ASSERT_TRUE(rc.has_value()) << role << " ignored SIGTERM\n" << child.err();
+  EXPECT_EQ(*rc, 0) << child.err();
+  EXPECT_LT(seconds, 1.0);
+}
+
 TEST(DdsDemo, ThousandLargeImagesArriveIntactAndInOrder) {
   const auto part = partition("thousand");
   Child sub(sub_args(part, {"--count", "1000", "--idle-timeout", "30"}), log_prefix("thousand-sub"));
@@ -100,22 +112,11 @@ TEST(DdsDemo, SigtermStopsBothChildesWithinOneSecond) {
   Child pub(pub_args(part, {"--count", "100000", "--rate", "100"}), log_prefix("term-pub"));
   ASSERT_TRUE(pub.wait_for_log("waiting for", 10s)) << pub.err();
   std::this_thread::sleep_for(700ms);
-  auto t0 = Clock::now();
-  pub.signal(SIGTERM);
-  const auto pub_rc = pub.wait_for(5s);
-  const double pub_s = seconds_since(t0);
-  ASSERT_TRUE(pub_rc.has_value()) << "publisher ignored SIGTERM\n" << pub.err();
-  EXPECT_EQ(*pub_rc, 0) << pub.err();
-  EXPECT_LT(pub_s, 1.0);
+  double pub_s = 0, sub_s = 0;
+  ASSERT_NO_FATAL_FAILURE(stop_with_sigterm(pub, "publisher", pub_s));
   EXPECT_EQ(summary_fields(pub.out(), "sent")["interrupted"], "1") << pub.out();
 
-  t0 = Clock::now();
-  sub.signal(SIGTERM);
-  const auto sub_rc = sub.wait_for(5s);
-  const double sub_s = seconds_since(t0);
-  ASSERT_TRUE(sub_rc.has_value()) << "subscriber ignored SIGTERM\n" << sub.err();
-  EXPECT_EQ(*sub_rc, 0) << sub.err();
-  EXPECT_LT(sub_s, 1.0);
+  ASSERT_NO_FATAL_FAILURE(stop_with_sigterm(sub, "subscriber", sub_s));
   auto s = summary_fields(sub.out(), "received");
   EXPECT_EQ(s["interrupted"], "1");
   EXPECT_GT(std::stoull(s["received"]), 0u) << "the paced run should have delivered some queries";

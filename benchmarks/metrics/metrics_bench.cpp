@@ -18,6 +18,7 @@
 #include "aben/metrics/meteor.hpp"
 #include "aben/metrics/rouge.hpp"
 #include "aben/metrics/tokenizer.hpp"
+#include "bench_util.hpp"
 
 namespace {
 
@@ -64,12 +65,6 @@ std::vector<CaptionItem> make_items(int n, int refs, unsigned seed) {
   return items;
 }
 
-double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
 struct Timing {
   double wall = 1e300, cpu = 1e300;  // best of the repetitions, seconds
 };
@@ -79,22 +74,13 @@ struct Timing {
 Timing best_of(const std::function<void()>& fn, int reps) {
   Timing t;
   for (int r = 0; r < reps; ++r) {
-    const double c0 = cpu_seconds();
+    const double c0 = aben::bench::cpu_seconds();
     const auto a = std::chrono::steady_clock::now();
     fn();
     t.wall = std::min(t.wall, std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
-    t.cpu = std::min(t.cpu, cpu_seconds() - c0);
+    t.cpu = std::min(t.cpu, aben::bench::cpu_seconds() - c0);
   }
   return t;
-}
-
-double load_average() {
-  double l = -1;
-  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
-    if (std::fscanf(f, "%lf", &l) != 1) l = -1;
-    std::fclose(f);
-  }
-  return l;
 }
 
 }  // namespace
@@ -115,7 +101,7 @@ int main(int argc, char** argv) {
   nlohmann::ordered_json out;
   out["items"] = n;
   out["references_per_item"] = refs;
-  out["load_average_1min_before"] = load_average();
+  out["load_average_1min_before"] = aben::bench::load_average();
   const auto wn0 = std::chrono::steady_clock::now();
   MeteorScorer m15(MeteorOptions::meteor15());
   MeteorScorer mnltk(MeteorOptions::nltk());
@@ -157,7 +143,7 @@ int main(int argc, char** argv) {
     o.threads = t;
     sink = sink + score_corpus(items, o).cider;
   });
-  out["load_average_1min_after"] = load_average();
+  out["load_average_1min_after"] = aben::bench::load_average();
   std::cout << out.dump(1) << std::endl;
   return 0;
 }

@@ -23,6 +23,7 @@
 #include "aben/nn/adam.hpp"
 #include "aben/nn/conv.hpp"
 #include "aben/nn/gemm.hpp"
+#include "bench_util.hpp"
 
 namespace {
 
@@ -32,29 +33,11 @@ using model::AbenConfig;
 using nn::Index;
 using nn::Mat;
 
-struct Timing {
-  double best = 0, median = 0;  // wall seconds per call
-  double cpu_best = 0;          // process CPU seconds of the call with the best CPU time: with
-                                // OPENBLAS_NUM_THREADS=1 the load-independent work figure
-  int reps = 0;
-};
+using bench::Timing;
 
+// At most 100 timed calls: a training step at the paper's sizes takes seconds.
 Timing time_call(const std::function<void()>& fn, double min_seconds, int min_reps) {
-  fn();  // warm-up (allocations, OpenBLAS threads)
-  std::vector<double> t;
-  double cpu_best = 1e300;
-  const auto start = std::chrono::steady_clock::now();
-  while (static_cast<int>(t.size()) < min_reps ||
-         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < min_seconds) {
-    const auto a = std::chrono::steady_clock::now();
-    const std::clock_t c0 = std::clock();
-    fn();
-    cpu_best = std::min(cpu_best, static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
-    if (t.size() >= 100) break;
-  }
-  std::sort(t.begin(), t.end());
-  return {t.front(), t[t.size() / 2], cpu_best, static_cast<int>(t.size())};
+  return bench::time_call(fn, min_seconds, min_reps, 100);
 }
 
 nlohmann::json to_json(const Timing& t) {
@@ -65,15 +48,6 @@ Mat<float> random(Index r, Index c, nn::Rng& rng) {
   Mat<float> m(r, c);
   for (Index i = 0; i < m.size(); ++i) m.data()[i] = static_cast<float>(rng.uniform(-1, 1));
   return m;
-}
-
-double load_average() {
-  double l = -1;
-  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
-    if (std::fscanf(f, "%lf", &l) != 1) l = -1;
-    std::fclose(f);
-  }
-  return l;
 }
 
 // Multiply-add FLOPs of the GEMMs of one forward step (x3 for forward + both backward products).
@@ -210,7 +184,7 @@ int main(int argc, char** argv) {
   }
   nlohmann::json out;
   out["benchmark"] = "model";
-  out["load_average_1min_before"] = load_average();
+  out["load_average_1min_before"] = bench::load_average();
   out["gemm_threads"] = nn::gemm_threads();
   out["gemm_backend"] = nn::eigen_kernels_chosen() ? "eigen" : "openblas";
   AbenConfig paper = AbenConfig::preset("paper");
@@ -231,7 +205,7 @@ int main(int argc, char** argv) {
     c.vab_avg_pool = pool;
     out["results"].push_back(bench_config("custom", c, quick));
   }
-  out["load_average_1min_after"] = load_average();
+  out["load_average_1min_after"] = bench::load_average();
   std::cout << out.dump(2) << std::endl;
   return 0;
 }

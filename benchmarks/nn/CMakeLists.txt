@@ -11,3 +11,5 @@ target_compile_options(nn_gemm_backends_bench PRIVATE -UEIGEN_USE_BLAS)
 aben_add_executable(nn_layers_bench
   SOURCES layers_bench.cpp
   LIBS aben_nn nlohmann_json::nlohmann_json)
+target_include_directories(nn_gemm_backends_bench PRIVATE "${CMAKE_SOURCE_DIR}/benchmarks")  # bench_util.hpp
+target_include_directories(nn_layers_bench PRIVATE "${CMAKE_SOURCE_DIR}/benchmarks")  # bench_util.hpp

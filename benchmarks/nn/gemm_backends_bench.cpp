@@ -23,6 +23,7 @@
 
 #include "aben/util/worker_pair.hpp"
 #include "bench_util.hpp"
+#include "fma_peak.hpp"
 
 namespace {
 

@@ -31,45 +31,20 @@
 #include "aben/nn/rng.hpp"
 #include "aben/vision/dnn_backbone.hpp"
 #include "aben/vision/native_backbone.hpp"
+#include "bench_util.hpp"
 
 namespace {
 
 using namespace aben;
 using namespace aben::vision;
 
-struct Timing {
-  double best = 0, median = 0;
-};
+using bench::cpu_name;
+using bench::load_average;
+using bench::Timing;
 
+// At least 3 and at most 100 timed calls.
 Timing time_call(const std::function<void()>& fn, double min_seconds) {
-  fn();
-  std::vector<double> t;
-  const auto start = std::chrono::steady_clock::now();
-  while (t.size() < 3 ||
-         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < min_seconds) {
-    const auto a = std::chrono::steady_clock::now();
-    fn();
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
-    if (t.size() >= 100) break;
-  }
-  std::sort(t.begin(), t.end());
-  return {t.front(), t[t.size() / 2]};
-}
-
-double load_average() {
-  double l = -1;
-  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
-    if (std::fscanf(f, "%lf", &l) != 1) l = -1;
-    std::fclose(f);
-  }
-  return l;
-}
-
-std::string cpu_name() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown";
+  return bench::time_call(fn, min_seconds, 3, 100);
 }
 
 // One aben-encoder query on `backbone`: target and source crops, then the scene.

@@ -1,49 +1,14 @@
 #pragma once
-// Timing helpers shared by the nn benchmarks: median wall time of repeated calls, and the
-// machine's measured FMA peak (independent FMA chains, per thread), so figures can be given as
-// a share of what the cores can do.
+// The machine's measured FMA peak (independent FMA chains, per thread), so GEMM figures can be
+// given as a share of what the cores can do.
 #include <immintrin.h>
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
-#include <functional>
 #include <thread>
 #include <vector>
 
 namespace aben::bench {
-
-struct Timing {
-  double best = 0, median = 0;  // seconds per call
-};
-
-// Runs fn once to warm up, then repeats it until `min_seconds` have passed (at least
-// `min_reps` times). The machine is shared, so the BEST time is the figure to compare (the one
-// least disturbed by other processes); the median is kept to show the spread.
-inline Timing time_call(const std::function<void()>& fn, double min_seconds = 0.4, int min_reps = 3) {
-  fn();
-  std::vector<double> t;
-  const auto start = std::chrono::steady_clock::now();
-  while (static_cast<int>(t.size()) < min_reps ||
-         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < min_seconds) {
-    const auto a = std::chrono::steady_clock::now();
-    fn();
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
-    if (t.size() >= 200) break;
-  }
-  std::sort(t.begin(), t.end());
-  return {t.front(), t[t.size() / 2]};
-}
-
-// The 1-minute load average, recorded beside every run.
-inline double load_average() {
-  double l = -1;
-  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
-    if (std::fscanf(f, "%lf", &l) != 1) l = -1;
-    std::fclose(f);
-  }
-  return l;
-}
 
 // FP32 FMA throughput of one thread: 12 independent accumulators of 16 (AVX-512) or 8 (AVX2)
 // floats. Each kernel is compiled for its own ISA (function-level target) and only called after

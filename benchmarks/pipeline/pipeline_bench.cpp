@@ -137,14 +137,8 @@ int main(int argc, char** argv) {
         const auto vocab = aben::text::train_wordpiece(refs, vo);
         const auto sp = aben::text::special_ids(vocab);
         auto cfg = aben::model::AbenConfig::preset("cpu");
-        cfg.target_dim = cfg.source_dim = cfg.map_channels = bb->channels();
-        const auto map = bb->map_size(aben::vision::InputKind::kScene);
-        cfg.map_h = map.h;
-        cfg.map_w = map.w;
-        cfg.vocab_size = vocab.size();
-        cfg.pad_id = sp.pad;
-        cfg.bos_id = sp.bos();
-        cfg.eos_id = sp.eos();
+        cfg.fit_backbone(bb->channels(), bb->map_size(aben::vision::InputKind::kScene));
+        cfg.fit_vocabulary(vocab.size(), sp);
         aben::nn::ParamStore<float> store(5);
         aben::model::Aben<float> net(cfg, store);
         const auto& st = ds.relation_stats();

@@ -28,6 +28,7 @@
 #include "aben/nn/params.hpp"
 #include "aben/nn/rng.hpp"
 #include "aben/nn/tensor.hpp"
+#include "aben/text/vocab.hpp"
 
 namespace aben::model {
 
@@ -72,6 +73,11 @@ struct AbenConfig {  // every size of the network; JSON round trip
   // "paper" (H=E=G=768, C=512, 3 layers, N=10), "cpu" (sized so the full default training takes
   // about 30 minutes on 2 cores), "tiny" (tests). Feature sizes are filled in by the caller.
   static AbenConfig preset(std::string_view name);
+  // The sizes a backbone fixes: target and source crops and the scene map of `channels`, the
+  // scene map of `map` cells.
+  void fit_backbone(nn::Index channels, nn::Spatial map);
+  // The sizes and ids a vocabulary fixes: V, [PAD], BOS ([CLS]) and EOS ([SEP]).
+  void fit_vocabulary(nn::Index size, const text::SpecialIds& special);
   // Throws std::invalid_argument naming the first bad field (sizes, ids, embedding kind).
   void validate() const;
   nn::Index table_dim() const { return embedding_dim > 0 ? embedding_dim : embed; }

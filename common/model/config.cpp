@@ -142,6 +142,19 @@ AbenConfig AbenConfig::preset(std::string_view name) {
   return c;
 }
 
+void AbenConfig::fit_backbone(nn::Index channels, nn::Spatial map) {
+  target_dim = source_dim = map_channels = channels;
+  map_h = map.h;
+  map_w = map.w;
+}
+
+void AbenConfig::fit_vocabulary(nn::Index size, const text::SpecialIds& special) {
+  vocab_size = size;
+  pad_id = special.pad;
+  bos_id = special.bos();
+  eos_id = special.eos();
+}
+
 void AbenConfig::validate() const {
   auto positive = [](nn::Index v, const char* key) {
     if (v <= 0) bad(key, "must be positive, got " + std::to_string(v));

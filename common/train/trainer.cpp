@@ -282,10 +282,7 @@ void Trainer::build_fresh() {
   model::AbenConfig config = model_config(options_, features_);
   const TextModel text = make_text_model(options_, training_references(ds_), config.embed);
   if (options_.embedding == "subword") config.freeze_embedding = false;  // nothing given to keep fixed
-  config.vocab_size = text.codec->vocab_size();
-  config.pad_id = text.codec->special().pad;
-  config.bos_id = text.codec->special().bos();
-  config.eos_id = text.codec->special().eos();
+  config.fit_vocabulary(text.codec->vocab_size(), text.codec->special());
   if (text.embedding && text.embedding->rows() != config.embed) config.embedding_dim = text.embedding->rows();
   config.validate();
 

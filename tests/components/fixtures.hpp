@@ -74,14 +74,8 @@ inline std::filesystem::path make_tiny_model(const std::filesystem::path& path,
   const text::Vocabulary vocab = text::train_wordpiece(refs, vo);
   const text::SpecialIds sp = text::special_ids(vocab);
   model::AbenConfig cfg = model::AbenConfig::preset("tiny");
-  cfg.target_dim = cfg.source_dim = cfg.map_channels = bb->channels();
-  const auto map = bb->map_size(vision::InputKind::kScene);
-  cfg.map_h = map.h;
-  cfg.map_w = map.w;
-  cfg.vocab_size = vocab.size();
-  cfg.pad_id = sp.pad;
-  cfg.bos_id = sp.bos();
-  cfg.eos_id = sp.eos();
+  cfg.fit_backbone(bb->channels(), bb->map_size(vision::InputKind::kScene));
+  cfg.fit_vocabulary(vocab.size(), sp);
   nn::ParamStore<float> store(seed);
   model::Aben<float> net(cfg, store);
   const model::ModelRecord record{"wordpiece", bb->id(), ds.relation_stats()};

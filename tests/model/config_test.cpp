@@ -117,5 +117,25 @@ TEST(AbenConfig, ValidateNamesTheBadField) {
   EXPECT_THROW(Aben<float>(bad, store), std::invalid_argument);
 }
 
+TEST(AbenConfig, FitsTheBackboneAndTheVocabulary) {
+  AbenConfig c = AbenConfig::preset("tiny");
+  c.fit_backbone(48, nn::Spatial{5, 6});
+  EXPECT_EQ(c.target_dim, 48);
+  EXPECT_EQ(c.source_dim, 48);
+  EXPECT_EQ(c.map_channels, 48);
+  EXPECT_EQ(c.map_h, 5);
+  EXPECT_EQ(c.map_w, 6);
+  text::SpecialIds special;
+  special.pad = 4;
+  special.cls = 9;
+  special.sep = 11;
+  c.fit_vocabulary(321, special);
+  EXPECT_EQ(c.vocab_size, 321);
+  EXPECT_EQ(c.pad_id, 4);
+  EXPECT_EQ(c.bos_id, 9);
+  EXPECT_EQ(c.eos_id, 11);
+  EXPECT_NO_THROW(c.validate());
+}
+
 }  // namespace
 }  // namespace aben::model

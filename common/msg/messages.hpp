@@ -7,3 +7,4 @@
 #include "aben/msg/instruction.hpp"
 #include "aben/msg/metric_report.hpp"
 #include "aben/msg/run_control.hpp"
+#include "aben/msg/run_id.hpp"

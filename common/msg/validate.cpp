@@ -1,8 +1,10 @@
+#include <cctype>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include "aben/msg/messages.hpp"
+#include "aben/msg/run_id.hpp"
 #include "aben/util/enum_names.hpp"
 
 namespace aben::msg {
@@ -30,6 +32,19 @@ void require_finite_non_negative(double v, const char* field) {
 }
 
 }  // namespace
+
+void validate_run_id(std::string_view run_id, const char* field) {
+  std::string shown(1, '\'');  // appended, not "'" + ...: GCC 12 warns falsely (-Wrestrict)
+  shown.append(run_id.substr(0, 40)).append(run_id.size() > 40 ? "...'" : "'");
+  if (run_id.empty()) fail(field, "must not be empty");
+  if (run_id.size() > kMaxRunIdLength)
+    fail(field, "has " + std::to_string(run_id.size()) + " characters, at most " +
+                    std::to_string(kMaxRunIdLength) + " allowed (" + shown + ")");
+  for (const char c : run_id)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-'))
+      fail(field, shown + " holds a character outside [A-Za-z0-9._-]");
+  if (run_id == "." || run_id == "..") fail(field, shown + " is not a run id");
+}
 
 std::string_view to_string(PixelEncoding e) { return e == PixelEncoding::kBgr8 ? "bgr8" : "rgb8"; }
 
@@ -64,6 +79,7 @@ void validate(const GridMaps& g, const char* field) {
 
 void validate(const FetchQuery& q) {
   require_non_empty(q.request_id, "FetchQuery.request_id");
+  validate_run_id(q.run_id, "FetchQuery.run_id");
   if (q.image.empty()) fail("FetchQuery.image", "is empty");
   if (q.image.type() != CV_8UC3 || q.image.dims != 2)
     fail("FetchQuery.image", "must be a 2-D CV_8UC3 image, got type " + std::to_string(q.image.type()) +
@@ -74,6 +90,7 @@ void validate(const FetchQuery& q) {
 
 void validate(const EncodedFeatures& f) {
   require_non_empty(f.request_id, "EncodedFeatures.request_id");
+  validate_run_id(f.run_id, "EncodedFeatures.run_id");
   if (f.image_width <= 0 || f.image_height <= 0)
     fail("EncodedFeatures.image_width", "image size must be positive, got " + std::to_string(f.image_width) +
                                             "x" + std::to_string(f.image_height));
@@ -91,6 +108,7 @@ void validate(const EncodedFeatures& f) {
 
 void validate(const Instruction& i) {
   require_non_empty(i.request_id, "Instruction.request_id");
+  validate_run_id(i.run_id, "Instruction.run_id");
   require_finite(i.linguistic_attention, "Instruction.linguistic_attention");
   validate(i.visual_attention, "Instruction.visual_attention");
   if (std::isnan(i.log_prob)) fail("Instruction.log_prob", "is NaN");
@@ -99,7 +117,7 @@ void validate(const Instruction& i) {
 }
 
 void validate(const MetricReport& r) {
-  require_non_empty(r.run_id, "MetricReport.run_id");
+  validate_run_id(r.run_id, "MetricReport.run_id");
   static const char* const kBleu[4] = {"MetricReport.bleu_1", "MetricReport.bleu_2", "MetricReport.bleu_3",
                                        "MetricReport.bleu_4"};
   for (int n = 0; n < 4; ++n) require_finite_non_negative(r.bleu[n], kBleu[n]);
@@ -117,6 +135,6 @@ void validate(const ComponentStatus& s) {
   require_finite_non_negative(s.mean_latency_ms, "ComponentStatus.mean_latency_ms");
 }
 
-void validate(const RunControl& r) { require_non_empty(r.run_id, "RunControl.run_id"); }
+void validate(const RunControl& r) { validate_run_id(r.run_id, "RunControl.run_id"); }
 
 }  // namespace aben::msg

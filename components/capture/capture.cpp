@@ -504,6 +504,7 @@ CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
   s.run_id = c.run_id.empty() ? "run-" + std::to_string(component::now_ns() / 1000000000) + "-" +
                                     std::to_string(::getpid())
                               : c.run_id;
+  msg::validate_run_id(s.run_id, "--run-id");
   node.set_state(msg::ComponentState::kStarting);
   const auto wait =
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(c.wait_timeout_s));

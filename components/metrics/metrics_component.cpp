@@ -324,7 +324,9 @@ class MetricsLoop {
       take_control();
       queries_.take_all(
           [&](msg::FetchQuery&& q) {
-            for (const auto& item : core_.add_query(q)) record(item);
+            isolated("query '" + q.request_id + "'", [&] {
+              for (const auto& item : core_.add_query(q)) record(item);
+            });
           },
           [&](const std::string& reason) {
             node_.status().rejected(reason);
@@ -352,37 +354,52 @@ class MetricsLoop {
   }
 
   void take_control() {
-    for (auto& rc : control_.take().samples) {
-      core_.add_run_control(rc);
-      last_activity_[rc.run_id] = Clock::now();
-      if (rc.kind == msg::RunControlKind::kEnd)
-        log::info("run '", rc.run_id, "' ended: ", rc.query_count, " queries");
-    }
+    control_.take_all(
+        [&](msg::RunControl&& rc) {
+          core_.add_run_control(rc);
+          last_activity_[rc.run_id] = Clock::now();
+          if (rc.kind == msg::RunControlKind::kEnd)
+            log::info("run '", rc.run_id, "' ended: ", rc.query_count, " queries");
+        },
+        [&](const std::string& reason) { reject(reason); });
+  }
+
+  void reject(const std::string& reason) {
+    ++summary_.rejected;
+    node_.status().rejected(reason);
+    log::warn(reason);
   }
 
   void take_instructions() {
     instructions_.take_all(
-        [&](msg::Instruction&& ins) {
-          const auto t0 = Clock::now();
-          MetricsCore::Outcome outcome;
-          auto item = core_.add_instruction(ins, component::now_ns(), &outcome);
-          if (outcome == MetricsCore::Outcome::kDuplicate) {
-            ++summary_.duplicates;
-            log::debug("request '", ins.request_id, "' already scored: duplicate from ", ins.worker_id,
-                       " dropped");
-          }
-          if (item) {
-            record(*item);
-            node_.status().processed(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-          }
-          if (!next_report_.count(ins.run_id))
-            next_report_[ins.run_id] = Clock::now() + seconds(c_.report_period_s);
-        },
-        [&](const std::string& reason) {
-          node_.status().rejected(reason);
-          ++summary_.rejected;
-          log::warn(reason);
-        });
+        [&](msg::Instruction&& ins) { isolated("instruction '" + ins.request_id + "'", [&] { add(ins); }); },
+        [&](const std::string& reason) { reject(reason); });
+  }
+
+  void add(const msg::Instruction& ins) {
+    const auto t0 = Clock::now();
+    MetricsCore::Outcome outcome;
+    auto item = core_.add_instruction(ins, component::now_ns(), &outcome);
+    if (outcome == MetricsCore::Outcome::kDuplicate) {
+      ++summary_.duplicates;
+      log::debug("request '", ins.request_id, "' already scored: duplicate from ", ins.worker_id, " dropped");
+    }
+    if (item) {
+      record(*item);
+      node_.status().processed(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    }
+    if (!next_report_.count(ins.run_id))
+      next_report_[ins.run_id] = Clock::now() + seconds(c_.report_period_s);
+  }
+
+  // One sample's or one run's work: what goes wrong there is its own, never the loop's.
+  template <typename Work>
+  void isolated(const std::string& what, Work&& work) {
+    try {
+      work();
+    } catch (const std::exception& e) {
+      reject(what + ": " + e.what());
+    }
   }
 
   void record(const ScoredItem& item) {
@@ -400,10 +417,10 @@ class MetricsLoop {
       const bool timed_out = r->ended && c_.final_timeout_s > 0 && last_activity_.count(run_id) &&
                              now - last_activity_[run_id] > seconds(c_.final_timeout_s);
       if (r->complete() || timed_out) {
-        publish(run_id, timed_out);
+        isolated("run '" + run_id + "'", [&] { publish(run_id, timed_out); });
         next_report_.erase(run_id);
       } else if (next_report_.count(run_id) && now >= next_report_[run_id]) {
-        publish(run_id, false);
+        isolated("run '" + run_id + "'", [&] { publish(run_id, false); });
         next_report_[run_id] = now + seconds(c_.report_period_s);
       }
     }

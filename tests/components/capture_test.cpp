@@ -133,6 +133,26 @@ TEST(FolderSource, ReadsTheBoxFileAndNamesBadLines) {
   }
 }
 
+TEST(RunCapture, RefusesAnUnsafeRunIdBeforePublishing) {
+  const auto dir = testing::temp_dir("capture-runid");
+  const auto png = dir / "one.png";
+  cv::imwrite(png.string(), cv::Mat(8, 8, CV_8UC3, cv::Scalar(1, 2, 3)));
+  for (const std::string& bad : std::vector<std::string>{"..", "a/b", std::string(300, 'r')}) {
+    auto source = make_image_source(png, Box{1, 1, 4, 4}, Box{0, 0, 8, 8});
+    CaptureConfig c;
+    c.run_id = bad;
+    c.progress = false;
+    c.handle_signals = false;
+    c.common.partition = "capture-runid";
+    try {
+      run_capture(*source, c);
+      ADD_FAILURE() << "run id '" << bad << "' was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("--run-id", 0), 0u) << e.what();
+    }
+  }
+}
+
 TEST(ImageAndVideoSources, RepeatAndFrames) {
   const auto dir = testing::temp_dir("capture-video");
   cv::imwrite((dir / "one.png").string(), cv::Mat(24, 32, CV_8UC3, cv::Scalar(5, 6, 7)));

@@ -17,6 +17,7 @@ using test::expect_rejected;
 FetchQuery good_query() {
   FetchQuery q;
   q.request_id = "run/0";
+  q.run_id = "run";
   q.image = cv::Mat(48, 64, CV_8UC3, cv::Scalar(1, 2, 3));
   q.target = {1, 2, 10, 10};
   q.source = {0, 0, 64, 48};
@@ -56,6 +57,7 @@ TEST(PixelEncoding, ParsesAndPrints) {
 EncodedFeatures good_features() {
   EncodedFeatures f;
   f.request_id = "run/1";
+  f.run_id = "run";
   f.image_width = 64;
   f.image_height = 48;
   f.target = {1, 1, 5, 5};
@@ -92,6 +94,7 @@ TEST(EncodedFeaturesValidate, RejectsEachMalformedField) {
 TEST(InstructionValidate, RejectsEachMalformedField) {
   Instruction i;
   i.request_id = "run/2";
+  i.run_id = "run";
   i.linguistic_attention = Eigen::MatrixXf::Constant(3, 4, 0.25f);
   EXPECT_NO_THROW(validate(i));
   i.linguistic_attention(1, 2) = std::nanf("");
@@ -140,6 +143,23 @@ TEST(ComponentStatusValidate, RejectsEachMalformedField) {
   s.mean_latency_ms = 0;
   s.instance_id.clear();
   expect_rejected([&] { validate(s); }, "ComponentStatus.instance_id");
+}
+
+TEST(RunIdValidate, AcceptsSafeIdsAndRejectsEmptyLongUnsafeAndDotIds) {
+  EXPECT_NO_THROW(validate_run_id("pipeline-1797524617-32326", "run_id"));
+  EXPECT_NO_THROW(validate_run_id("run_A.2", "run_id"));
+  EXPECT_NO_THROW(validate_run_id(std::string(kMaxRunIdLength, 'r'), "run_id"));
+  for (const std::string& bad :
+       {std::string(), std::string("."), std::string(".."), std::string(300, 'r'), std::string("../x"),
+        std::string("a/b"), std::string("run 1"), std::string("r\n")})
+    expect_rejected([&] { validate_run_id(bad, "FetchQuery.run_id"); }, "FetchQuery.run_id");
+  // Every message that carries a run id checks it.
+  FetchQuery q = good_query();
+  q.run_id = "..";
+  expect_rejected([&] { validate(q); }, "FetchQuery.run_id");
+  RunControl r;
+  r.run_id = std::string(129, 'x');
+  expect_rejected([&] { validate(r); }, "RunControl.run_id");
 }
 
 TEST(RunControlValidate, RejectsEmptyRunId) {

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "aben/data/dataset.hpp"
+#include "aben/dds/dds.hpp"
 #include "pipeline_fixture.hpp"
 
 namespace aben::pipeline_test {
@@ -86,6 +87,54 @@ TEST_F(PipelineTest, MalformedSamplesAreCountedAndEveryComponentKeepsRunning) {
   EXPECT_NE(decoder.err().find("EncodedFeatures.target_feature"), std::string::npos) << decoder.err();
   const auto met = summary_fields(metrics.err(), "final_reports");
   EXPECT_EQ(met.at("scored"), "6");
+}
+
+TEST_F(PipelineTest, BadRunIdsAreRejectedAndMetricsWritesOnlyUnderItsFolder) {
+  Child& metrics = start_metrics();
+  Child& encoder = start_encoder("encoder#1");
+  Child& decoder = start_decoder("decoder#1");
+  // Instructions and run markers whose run ids are empty, "..", or 300 characters long, written
+  // raw (their own validation would refuse them) on the run's partition before the run.
+  dds::Participant p;
+  dds::Topic<msg::Instruction> instruction_topic(p);
+  dds::Topic<msg::RunControl> control_topic(p);
+  dds::Writer<msg::Instruction> forged(p, instruction_topic, dds::writer_qos(dds::topics::kInstruction),
+                                       {partition_});
+  dds::Writer<msg::RunControl> forged_end(p, control_topic, dds::writer_qos(dds::topics::kRunControl),
+                                          {partition_});
+  ASSERT_TRUE(forged.wait_for_readers(1, 60s));
+  ASSERT_TRUE(forged_end.wait_for_readers(1, 60s));
+  const std::vector<std::string> bad{"", "..", std::string(300, 'r')};
+  for (const std::string& run : bad) {
+    msg::Instruction i;
+    i.request_id = "forged/0";
+    i.run_id = "forged";
+    i.text = "bring me the cup";
+    auto raw = dds::to_msg(i);
+    dds::set_string(raw->run_id, run);
+    forged.write_raw(*raw);
+    msg::RunControl end;
+    end.run_id = "forged";
+    end.kind = msg::RunControlKind::kEnd;
+    auto raw_end = dds::to_msg(end);
+    dds::set_string(raw_end->run_id, run);
+    forged_end.write_raw(*raw_end);
+  }
+  ASSERT_TRUE(forged.wait_for_acks(30s));
+  Child& capture = start_capture("honest", "train", 4, "encoder,decoder,metrics");
+  ASSERT_EQ(capture.wait_for(120s), 0) << capture.describe();
+  ASSERT_EQ(metrics.wait_for(120s), 0) << metrics.describe();  // alive until the honest run's report
+  EXPECT_EQ(results("honest").size(), 4u);
+  EXPECT_NE(metrics.err().find("Instruction.run_id"), std::string::npos) << metrics.err();
+  EXPECT_NE(metrics.err().find("RunControl.run_id"), std::string::npos) << metrics.err();
+  EXPECT_GE(std::stoi(summary_fields(metrics.err(), "final_reports").at("rejected")), 3);
+  // Nothing outside <out>: "<out>/.." is the test folder, which holds no results of its own.
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "results.jsonl"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "report.json"));
+  for (const auto& entry : std::filesystem::directory_iterator(dir_ / "metrics"))
+    EXPECT_EQ(entry.path().filename(), "honest") << entry.path();
+  ASSERT_EQ(encoder.stop(), 0);
+  ASSERT_EQ(decoder.stop(), 0);
 }
 
 }  // namespace

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "aben/util/log.hpp"
+
 namespace aben::dds {
 namespace {
 
@@ -21,6 +23,9 @@ constexpr std::uint32_t kMaxImageSide = 1u << 15;
 std::string str(const char* s) { return s ? std::string(s) : std::string(); }
 
 char* dup(const std::string& s) { return dds_string_dup(s.c_str()); }
+
+// A peer's string as a log line shows it (cut at 200 bytes).
+std::string shown(const char* s) { return log::clip(str(s)); }
 
 template <typename T>
 T* alloc_array(std::size_t n) {
@@ -207,7 +212,9 @@ msg::FetchQuery from_msg(const aben_FetchQuery& in) {
   return q;
 }
 
-std::string describe(const aben_FetchQuery& in) { return "FetchQuery request '" + str(in.request_id) + "'"; }
+std::string describe(const aben_FetchQuery& in) {
+  return "FetchQuery request '" + shown(in.request_id) + "'";
+}
 
 // ---- EncodedFeatures -------------------------------------------------------------------
 
@@ -262,7 +269,7 @@ msg::EncodedFeatures from_msg(const aben_EncodedFeatures& in) {
 }
 
 std::string describe(const aben_EncodedFeatures& in) {
-  return "EncodedFeatures request '" + str(in.request_id) + "'";
+  return "EncodedFeatures request '" + shown(in.request_id) + "'";
 }
 
 // ---- Instruction -----------------------------------------------------------------------
@@ -308,7 +315,7 @@ msg::Instruction from_msg(const aben_Instruction& in) {
 }
 
 std::string describe(const aben_Instruction& in) {
-  return "Instruction request '" + str(in.request_id) + "'";
+  return "Instruction request '" + shown(in.request_id) + "'";
 }
 
 // ---- MetricReport ----------------------------------------------------------------------
@@ -355,7 +362,7 @@ msg::MetricReport from_msg(const aben_MetricReport& in) {
   return r;
 }
 
-std::string describe(const aben_MetricReport& in) { return "MetricReport run '" + str(in.run_id) + "'"; }
+std::string describe(const aben_MetricReport& in) { return "MetricReport run '" + shown(in.run_id) + "'"; }
 
 // ---- ComponentStatus -------------------------------------------------------------------
 
@@ -400,7 +407,7 @@ msg::ComponentStatus from_msg(const aben_ComponentStatus& in) {
 }
 
 std::string describe(const aben_ComponentStatus& in) {
-  return "ComponentStatus instance '" + str(in.instance_id) + "'";
+  return "ComponentStatus instance '" + shown(in.instance_id) + "'";
 }
 
 // ---- RunControl ------------------------------------------------------------------------
@@ -431,7 +438,7 @@ msg::RunControl from_msg(const aben_RunControl& in) {
   return r;
 }
 
-std::string describe(const aben_RunControl& in) { return "RunControl run '" + str(in.run_id) + "'"; }
+std::string describe(const aben_RunControl& in) { return "RunControl run '" + shown(in.run_id) + "'"; }
 
 }  // namespace aben::dds
 

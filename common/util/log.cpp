@@ -21,6 +21,13 @@ const char* name_of(Level l) {
 }
 }  // namespace
 
+std::string clip(std::string_view value, std::size_t max) {
+  if (value.size() <= max) return std::string(value);
+  std::string out(value.substr(0, max));
+  out.append("... (").append(std::to_string(value.size())).append(" bytes)");
+  return out;
+}
+
 void set_level(Level l) { g_level = l; }
 Level level() { return g_level; }
 

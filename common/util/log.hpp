@@ -17,6 +17,10 @@ void set_tag(std::string tag);
 
 void write(Level level, std::string_view message);
 
+// A value from outside (a request id, a peer's text) as a log line may show it: unchanged up to
+// `max` bytes, else its first `max` bytes, "..." and its length, so a 10 MB id stays one short line.
+std::string clip(std::string_view value, std::size_t max = 200);
+
 template <typename... Args>
 void emit(Level lvl, const Args&... args) {
   if (lvl < level()) return;

@@ -203,6 +203,12 @@ TEST(ConvertReject, MetricReportOutOfRange) {
 TEST(ConvertDescribe, NamesTheKey) {
   EXPECT_EQ(describe(*to_msg(test::make_query(9))), "FetchQuery request 'run-a/9'");
   EXPECT_EQ(describe(*to_msg(test::make_status())), "ComponentStatus instance 'decoder#3'");
+  // A 10 MB id from a peer stays a short log line that says how long it was.
+  auto raw = to_msg(test::make_query(9));
+  set_string(raw->request_id, std::string(10'000'000, 'x'));
+  const std::string line = describe(*raw);
+  EXPECT_LT(line.size(), 260u);
+  EXPECT_NE(line.find("... (10000000 bytes)"), std::string::npos) << line;
 }
 
 }  // namespace

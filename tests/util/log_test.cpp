@@ -5,6 +5,13 @@
 namespace aben::log {
 namespace {
 
+TEST(Log, ClipKeepsShortValuesAndCutsLongOnesSayingTheirLength) {
+  EXPECT_EQ(clip("run-a/7"), "run-a/7");
+  EXPECT_EQ(clip(std::string(200, 'a')), std::string(200, 'a'));
+  EXPECT_EQ(clip(std::string(201, 'a')), std::string(200, 'a') + "... (201 bytes)");
+  EXPECT_EQ(clip("abcdef", 3), "abc... (6 bytes)");
+}
+
 TEST(Log, ParsesEveryLevelName) {
   EXPECT_EQ(parse_level("debug"), Level::kDebug);
   EXPECT_EQ(parse_level("info"), Level::kInfo);

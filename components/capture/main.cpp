@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "aben/util/cli_checks.hpp"
 #include "aben/util/log.hpp"
 #include "capture/capture.hpp"
 #include "component/options.hpp"
@@ -26,23 +27,32 @@ int main(int argc, char** argv) {
   auto* o_image = app.add_option("--image", in.image, "One image file; boxes from --target/--source");
   app.add_option("--target", in.target, "Target box x,y,w,h in pixels (--video, --camera, --image)");
   app.add_option("--source", in.source, "Source box x,y,w,h in pixels (--video, --camera, --image)");
-  app.add_option("--limit", in.limit, "Publish at most N queries (0: all)")->capture_default_str();
-  app.add_option("--offset", in.offset, "Skip the first N samples of the split")->capture_default_str();
-  app.add_option("--repeat", in.repeat, "Publish --image N times")->capture_default_str();
+  app.add_option("--limit", in.limit, "Publish at most N queries (0: all)")
+      ->check(aben::util::finite_in(0))
+      ->capture_default_str();
+  app.add_option("--offset", in.offset, "Skip the first N samples of the split")
+      ->check(aben::util::finite_in(0))
+      ->capture_default_str();
+  app.add_option("--repeat", in.repeat, "Publish --image N times")
+      ->check(aben::util::finite_in(1))
+      ->capture_default_str();
   app.add_option("--every", in.every, "Use every N-th video frame")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--rate", cfg.rate_hz, "Queries per second (0: as fast as the readers take them)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(aben::util::finite_in(0, 1e6))
       ->capture_default_str();
   app.add_option("--run-id", cfg.run_id, "Run id (default: run-<unix time>-<pid>)");
   app.add_option("--wait-for", wait_for,
                  "Wait for running heartbeats first, e.g. encoder=2,decoder=2,metrics");
   app.add_option("--wait-readers", cfg.wait_readers, "Wait for N matched readers on aben/fetch_query")
+      ->check(aben::util::finite_in(0, 1000))
       ->capture_default_str();
   app.add_option("--wait-timeout", cfg.wait_timeout_s, "Seconds to wait for components/readers/acks")
+      ->check(aben::util::finite_in(0, 86400))
       ->capture_default_str();
   app.add_option("--max-side", cfg.limits.max_side, "Reject images with a side above N pixels")
+      ->check(aben::util::finite_in(1, 1 << 16))
       ->capture_default_str();
   app.add_option("--inject-faults", faults,
                  "Test: after the first query send malformed samples: image,box,features");

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <iostream>
 
+#include "aben/util/cli_checks.hpp"
 #include "aben/util/log.hpp"
 #include "component/work_share.hpp"
 
@@ -21,7 +22,7 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
       ->check(CLI::IsMember({"debug", "info", "warn", "error", "off"}))
       ->capture_default_str();
   app.add_option("--status-period", o.status_period_s, "Seconds between heartbeats on aben/component_status")
-      ->check(CLI::PositiveNumber)
+      ->check(util::finite_in(0.001, 3600))
       ->capture_default_str();
 }
 
@@ -39,9 +40,11 @@ void add_work_share_options(CLI::App& app, WorkShareOptions& share, std::string_
   auto seconds_of = [](std::chrono::milliseconds ms) { return CLI::detail::to_string(ms.count() / 1000.0); };
   app.add_option_function<double>("--dead-after", seconds_to(share.dead_after),
                                   "Seconds without heartbeat before a peer " + peers + " counts as dead")
+      ->check(util::finite_in(0.01, 86400))
       ->default_str(seconds_of(share.dead_after));
   app.add_option_function<double>("--stale-after", seconds_to(share.stale_after),
                                   "Seconds before a request parked for a peer is claimed (0: never)")
+      ->check(util::finite_in(0, 86400))
       ->default_str(seconds_of(share.stale_after));
 }
 

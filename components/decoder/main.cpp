@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "aben/util/cli_checks.hpp"
 #include "aben/util/install_paths.hpp"
 #include "component/options.hpp"
 #include "decoder/decoder.hpp"
@@ -18,11 +19,13 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile)
       ->capture_default_str();
   app.add_option("--beam", cfg.options.decode.beam_width, "Beam width (1: greedy)")
-      ->check(CLI::PositiveNumber)
+      ->check(aben::util::finite_in(1, 64))
       ->capture_default_str();
   app.add_option("--length-alpha", cfg.options.decode.length_alpha, "Beam length normalisation exponent")
+      ->check(aben::util::finite_in(0, 10))
       ->capture_default_str();
   app.add_option("--max-length", cfg.options.decode.max_length, "Decoding limit in subwords (0: the model's)")
+      ->check(aben::util::finite_in(0, 1000))
       ->capture_default_str();
   app.add_option("--batch", cfg.worker.batch, "Samples per model call")
       ->check(CLI::PositiveNumber)

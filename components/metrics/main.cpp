@@ -5,6 +5,7 @@
 
 #include "aben/metrics/meteor.hpp"
 #include "aben/metrics/wordnet.hpp"
+#include "aben/util/cli_checks.hpp"
 #include "component/options.hpp"
 #include "metrics/metrics_component.hpp"
 
@@ -17,12 +18,15 @@ int main(int argc, char** argv) {
   aben::component::add_common_options(app, cfg.common);
   app.add_option("--out", cfg.out_dir, "Write <out>/<run_id>/results.jsonl, report.json, report.csv");
   app.add_option("--runs", cfg.runs, "Exit after N complete runs (0: run until stopped)")
+      ->check(aben::util::finite_in(0))
       ->capture_default_str();
   app.add_option("--report-period", cfg.report_period_s, "Seconds between running reports")
+      ->check(aben::util::finite_in(0.01, 86400))
       ->capture_default_str();
   app.add_option(
          "--final-timeout", cfg.final_timeout_s,
          "After RUN_END, publish the final report when no result came for S seconds (0: wait forever)")
+      ->check(aben::util::finite_in(0))
       ->capture_default_str();
   app.add_option("--meteor", meteor, "METEOR setting: 1.5 or nltk (as aben-eval)")
       ->check(CLI::IsMember({"1.5", "nltk"}))
@@ -30,6 +34,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-meteor", no_meteor, "Skip METEOR");
   app.add_option("--wordnet", wordnet, "WordNet 3.0 database folder")->capture_default_str();
   app.add_option("--threads", cfg.options.score.threads, "Scoring threads (0: one per core)")
+      ->check(aben::util::finite_in(0, 256))
       ->capture_default_str();
   app.add_flag("--no-referential", no_referential, "Skip the referential check");
   app.add_option("--examples", cfg.examples,

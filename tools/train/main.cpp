@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "aben/train/app.hpp"
+#include "aben/util/cli_checks.hpp"
 #include "aben/util/install_paths.hpp"
 #include "aben/util/log.hpp"
 #include "aben/vision/backbone_options.hpp"
@@ -122,8 +123,10 @@ void add_plot_and_evaluate_options(CLI::App& app, tr::TrainToolCommand& c) {
       ->check(CLI::ExistingFile);
   app.add_option("--split", c.split, "--evaluate: train | val | test")->capture_default_str();
   app.add_option("--beam", c.evaluate.decode.beam_width, "--evaluate: beam width (1 = greedy)")
+      ->check(aben::util::finite_in(1, 64))
       ->capture_default_str();
   app.add_option("--length-alpha", c.evaluate.decode.length_alpha, "--evaluate: beam length normalisation")
+      ->check(aben::util::finite_in(0, 10))
       ->capture_default_str();
   app.add_option("--predictions", c.evaluate.predictions, "--evaluate: predictions JSONL path");
   app.add_option("--scores", c.evaluate.scores, "--evaluate: scores JSON path");

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "aben/train/app.hpp"
+#include "aben/util/cli_checks.hpp"
 #include "aben/util/install_paths.hpp"
 #include "aben/util/log.hpp"
 #include "aben/vision/backbone_options.hpp"
@@ -32,7 +33,7 @@ int main(int argc, char** argv) {
   app.add_option("--count", c.count, "without --sample: how many samples of the split")
       ->capture_default_str();
   app.add_option("--beam", c.decode.beam_width, "beam width (1 = greedy)")
-      ->check(CLI::PositiveNumber)
+      ->check(aben::util::finite_in(1, 64))
       ->capture_default_str();
   app.add_option("--visual-steps", visual_steps, "1-based steps for the four VAB panels");
   app.add_option("--linguistic-steps", linguistic_steps, "1-based steps for the LAB rows");

@@ -219,14 +219,12 @@ Checkpoint read_checkpoint(const std::string& path, std::string_view kind) {
   const Header h = parse_header(data.data(), data.size(), where);
   const char* body = data.data() + kHeaderSize;
   if (util::fnv1a64(body, static_cast<std::size_t>(h.payload_size)) != h.checksum)
-    Reader(body, 0, where).fail("checksum mismatch: the file is corrupted");
-  const std::uint32_t flags = h.flags;
-  const std::uint64_t payload_size = h.payload_size;
+    throw CheckpointError(where + ": checksum mismatch: the file is corrupted");
 
   Checkpoint ck;
   ck.source = path;
-  ck.has_optimizer = (flags & kFlagOptimizer) != 0;
-  Reader r(body, static_cast<std::size_t>(payload_size), where);
+  ck.has_optimizer = (h.flags & kFlagOptimizer) != 0;
+  Reader r(body, static_cast<std::size_t>(h.payload_size), where);
   ck.config = r.str("configuration");
   const auto n_vocab = r.pod<std::uint64_t>("vocabulary size");
   if (n_vocab > r.left() / 8)

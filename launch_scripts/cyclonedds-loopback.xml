@@ -9,9 +9,12 @@
      runs), the defaults were the fastest and cheapest: ~1 s and 0.4-0.6 s CPU per
      process, against 2-13 s with a 4 MiB socket buffer plus a 4 MiB WhcHigh (bursts
      overflow the receiver and cost retransmissions) and 2-5 s with 62 KB fragments.
-     Memory stays bounded by QoS instead: keep-all readers of large samples set
-     max_samples (dds::kLargeSampleReaderLimit), so a slow reader throttles the writer
-     and nothing is lost. -->
+     Memory is bounded by the application, not by reader resource limits (a full reader
+     can stall a reliable writer in Cyclone 0.10): the capture keeps at most its --window
+     of queries unanswered (docs/reliability.md, "Flow control").
+
+     The components build this file in (common/dds/builtin_config.hpp.in) and use it when
+     CYCLONEDDS_URI is not set. -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain Id="any">
     <General>

@@ -4,10 +4,9 @@
 // Profiles (see docs/architecture.md, "Topics", for which topic uses which):
 //   qos_reliable_keep_all()       evaluation traffic: every sample must arrive; a writer
 //                                 blocks (up to max_blocking_time) instead of dropping.
-//                                 Readers of large samples should pass max_samples (e.g.
-//                                 kLargeSampleReaderLimit): a full reader refuses new
-//                                 samples, the writer retransmits them later, so memory
-//                                 stays bounded and nothing is lost.
+//                                 max_samples bounds a reader, but aben's readers leave it
+//                                 unlimited: a full reader can stall a reliable writer
+//                                 for good in Cyclone 0.10 (see topics.hpp, kLossless).
 //   qos_reliable_keep_last(depth) live streams where only the newest samples matter.
 //   qos_transient_local(depth)    late joiners get the last `depth` samples per instance
 //                                 (model descriptions, component status).
@@ -73,8 +72,6 @@ class Qos {
 };
 
 inline constexpr std::chrono::seconds kDefaultMaxBlockingTime{10};
-// Samples a reader of images / feature maps holds before throttling its writers.
-inline constexpr std::int32_t kLargeSampleReaderLimit = 16;
 
 Qos qos_reliable_keep_all(std::chrono::nanoseconds max_blocking_time = kDefaultMaxBlockingTime,
                           std::int32_t max_samples = DDS_LENGTH_UNLIMITED);

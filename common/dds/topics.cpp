@@ -22,10 +22,7 @@ Qos reader_qos(const TopicInfo& topic, ReaderRole role) {
   switch (topic.profile) {
     case QosProfile::kLossless:
       if (role == ReaderRole::kMonitor) return qos_reliable_keep_last(kMonitorDepth);
-      return qos_reliable_keep_all(kDefaultMaxBlockingTime,
-                                   role == ReaderRole::kConsumer && topic.large_samples
-                                       ? kLargeSampleReaderLimit
-                                       : DDS_LENGTH_UNLIMITED);
+      return qos_reliable_keep_all(kDefaultMaxBlockingTime);
     case QosProfile::kLatched:
       return qos_transient_local(1);
     case QosProfile::kRunMarkers:

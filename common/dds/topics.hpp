@@ -13,8 +13,10 @@ namespace aben::dds {
 
 enum class QosProfile {
   // Pipeline data, every sample must arrive: reliable, KEEP_ALL, volatile. Writers block up to
-  // kPipelineMaxBlocking; consumers of large samples (images, feature maps) hold at most
-  // kLargeSampleReaderLimit samples, so a slow consumer throttles its writers.
+  // kPipelineMaxBlocking. Readers have no resource limits: a full KEEP_ALL reader can stall a
+  // reliable writer for good in Cyclone 0.10 (cyclonedds#1912, #1280). Memory is bounded by the
+  // application instead: the capture keeps at most --window queries unanswered, and workers
+  // cap what they hold per run (docs/reliability.md, "Flow control").
   kLossless,
   // State whose latest value matters to late joiners: reliable, transient-local, the last
   // sample per instance (component heartbeats, metric reports).
@@ -29,13 +31,12 @@ struct TopicInfo {
   std::string_view name;  // "aben/fetch_query"
   std::string_view type;  // the IDL type, "aben::FetchQuery"
   QosProfile profile;
-  bool large_samples = false;  // images or feature maps: consumers are bounded
 };
 
 namespace topics {
-inline constexpr TopicInfo kFetchQuery{"aben/fetch_query", "aben::FetchQuery", QosProfile::kLossless, true};
+inline constexpr TopicInfo kFetchQuery{"aben/fetch_query", "aben::FetchQuery", QosProfile::kLossless};
 inline constexpr TopicInfo kEncodedFeatures{"aben/encoded_features", "aben::EncodedFeatures",
-                                            QosProfile::kLossless, true};
+                                            QosProfile::kLossless};
 inline constexpr TopicInfo kInstruction{"aben/instruction", "aben::Instruction", QosProfile::kLossless};
 inline constexpr TopicInfo kMetricReport{"aben/metric_report", "aben::MetricReport", QosProfile::kLatched};
 inline constexpr TopicInfo kComponentStatus{"aben/component_status", "aben::ComponentStatus",
@@ -48,7 +49,7 @@ inline constexpr std::array<TopicInfo, 6> kAll{kFetchQuery,   kEncodedFeatures, 
 // How long a pipeline writer blocks on a full reader before dds::Error TIMEOUT.
 inline constexpr std::chrono::seconds kPipelineMaxBlocking{2};
 
-// Who reads: the consumer of the data (bounded where the samples are large), an observer that
+// Who reads: the consumer of the data, an observer that
 // must see every sample without ever throttling the writers (a worker watching its peers'
 // outputs: KEEP_ALL, unbounded), or a monitor that wants the newest samples only (aben-inspect
 // echo: KEEP_LAST 64 on lossless topics; state and run markers as a consumer reads them).

@@ -16,6 +16,7 @@
 #include "aben/data/dataset.hpp"
 #include "aben/util/log.hpp"
 #include "aben/util/progress.hpp"
+#include "component/in_flight.hpp"
 #include "component/node.hpp"
 
 namespace aben::capture {
@@ -391,18 +392,80 @@ bool wait_for_components(component::Node& node, const CaptureConfig& c, Clock::t
   return true;
 }
 
+// The answers (Instructions) that free the slots of the in-flight window. Read as an observer:
+// every answer is seen, and reading never throttles the decoders.
+class AnswerWatch {
+ public:
+  AnswerWatch(component::Node& node, const CaptureConfig& c)
+      : node_(node),
+        topic_(node.participant()),
+        answers_(node.participant(), topic_,
+                 dds::reader_qos(dds::topics::kInstruction, dds::ReaderRole::kObserver), node.partitions()),
+        waitset_(node.participant()),
+        window_(c.window, std::chrono::duration_cast<std::chrono::milliseconds>(
+                              std::chrono::duration<double>(c.answer_timeout_s))),
+        answer_timeout_s_(c.answer_timeout_s) {
+    waitset_.attach(answers_.data_condition(), kAnswers);
+    node.attach_stop(waitset_, kStop);
+  }
+
+  const dds::Reader<msg::Instruction>& reader() const { return answers_; }
+  void sent(const std::string& request_id) { window_.sent(request_id, Clock::now()); }
+
+  // Blocks while the window is full. Returns false when a stop was requested first.
+  bool wait_for_slot() {
+    take_answers();
+    while (window_.full()) {
+      if (node_.stop_requested()) return false;
+      const auto expiry =
+          std::chrono::duration_cast<std::chrono::nanoseconds>(window_.until_next_expiry(Clock::now()));
+      waitset_.wait(
+          std::min({node_.heartbeat(), expiry, std::chrono::nanoseconds(std::chrono::milliseconds(250))}));
+      take_answers();
+    }
+    return true;
+  }
+  std::uint64_t unanswered() const { return unanswered_; }
+  std::size_t in_flight() const { return window_.size(); }
+
+ private:
+  enum : dds_attach_t { kAnswers = 1, kStop };
+
+  void take_answers() {
+    answers_.take_all([&](msg::Instruction&& i) { window_.answered(i.request_id); },
+                      [](const std::string&) {});  // a malformed answer is the metrics' to count
+    for (const auto& id : window_.expire(Clock::now())) {
+      ++unanswered_;
+      log::warn("query '", id, "' unanswered after ", answer_timeout_s_,
+                " s: freeing its window slot (--answer-timeout)");
+    }
+  }
+
+  component::Node& node_;
+  dds::Topic<msg::Instruction> topic_;
+  dds::Reader<msg::Instruction> answers_;
+  dds::WaitSet waitset_;
+  component::InFlightWindow window_;
+  double answer_timeout_s_;
+  std::uint64_t unanswered_ = 0;
+};
+
 // Heartbeats say the components run; their readers must also have matched our writers, or the
-// first samples (volatile durability) would miss them.
+// first samples (volatile durability) would miss them. Likewise the decoders' writers must have
+// matched our reader of answers, or the first answers would not free their slots.
 void wait_for_matched_readers(const CaptureConfig& c, dds::Writer<msg::FetchQuery>& queries,
-                              dds::Writer<msg::RunControl>& control, Clock::time_point deadline) {
+                              dds::Writer<msg::RunControl>& control, const AnswerWatch& answers,
+                              Clock::time_point deadline) {
   if (!c.wait_for.empty()) {
-    int query_readers = 0, control_readers = 0;
+    int query_readers = 0, control_readers = 0, answer_writers = 0;
     for (const auto& w : c.wait_for) {
       if (w.kind == "encoder" || w.kind == "metrics") query_readers += w.count;
       if (w.kind == "metrics") control_readers += w.count;
+      if (w.kind == "decoder") answer_writers += w.count;
     }
     if (!queries.wait_for_readers(static_cast<std::uint32_t>(query_readers), until(deadline)) ||
-        !control.wait_for_readers(static_cast<std::uint32_t>(control_readers), until(deadline)))
+        !control.wait_for_readers(static_cast<std::uint32_t>(control_readers), until(deadline)) ||
+        !answers.reader().wait_for_writers(static_cast<std::uint32_t>(answer_writers), until(deadline)))
       throw std::runtime_error(
           "the readers of the components asked for with --wait-for did not match within " +
           std::to_string(c.wait_timeout_s) + " s");
@@ -499,6 +562,7 @@ CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
   dds::Writer<msg::FetchQuery> queries(part, query_topic, dds::writer_qos(dds::topics::kFetchQuery), parts);
   dds::Writer<msg::RunControl> control(part, control_topic, dds::writer_qos(dds::topics::kRunControl), parts);
   FaultInjector faults(node, c.faults);
+  AnswerWatch answers(node, c);
 
   CaptureSummary s;
   s.run_id = c.run_id.empty() ? "run-" + std::to_string(component::now_ns() / 1000000000) + "-" +
@@ -513,7 +577,7 @@ CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
     s.interrupted = true;
     return s;
   }
-  wait_for_matched_readers(c, queries, control, deadline);
+  wait_for_matched_readers(c, queries, control, answers, deadline);
 
   node.set_state(msg::ComponentState::kRunning);
   msg::RunControl rc;
@@ -544,7 +608,8 @@ CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
       if (bar) bar->advance(1);
       continue;
     }
-    if (!node.write_blocking(queries, q)) break;
+    if (!answers.wait_for_slot() || !node.write_blocking(queries, q)) break;
+    answers.sent(q.request_id);
     ++seq;
     ++s.published;
     node.status().processed(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
@@ -560,6 +625,7 @@ CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
   node.write_blocking(control, rc, false);
   s.acked = queries.wait_for_acks(wait) && control.wait_for_acks(wait);
   s.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  s.unanswered = answers.unanswered();
   node.set_state(msg::ComponentState::kStopped);
   log::info("run '", s.run_id, "': published ", s.published, " queries (", s.rejected, " rejected) in ",
             s.seconds, " s", s.interrupted ? " (interrupted)" : "");

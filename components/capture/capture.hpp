@@ -5,9 +5,10 @@
 // Sources (CaptureSource): a data-set split (with references and the scene-graph JSON, for
 // evaluation), a folder of images with a box file, a video file or camera (OpenCV
 // VideoCapture) with fixed boxes, or one image with boxes from the command line.
-// Pacing: --rate HZ, or as fast as the readers take them (reliable keep-all; readers of
-// images hold at most dds::kLargeSampleReaderLimit samples, so a slow pipeline blocks the
-// writer instead of losing queries).
+// Pacing: --rate HZ, or as fast as the pipeline answers: at most --window queries are
+// published and not yet answered by an Instruction (component::InFlightWindow), which bounds
+// every reader's and worker's memory; a query nobody answers frees its slot after
+// --answer-timeout.
 //
 // Two layers: make_query() is the pure step (item -> validated FetchQuery, no DDS) and
 // run_capture() the DDS loop.
@@ -108,6 +109,8 @@ struct CaptureConfig {
   std::vector<WaitFor> wait_for;
   int wait_readers = 0;  // matched readers on aben/fetch_query before starting
   double wait_timeout_s = 60;
+  std::size_t window = 32;       // queries published and not yet answered (0: unlimited)
+  double answer_timeout_s = 60;  // an unanswered query frees its window slot after this long
   std::vector<Fault> faults;
   QueryLimits limits;
   bool progress = true;
@@ -119,6 +122,7 @@ struct CaptureSummary {
   std::uint64_t published = 0;
   std::uint64_t rejected = 0;
   std::uint64_t faults_injected = 0;
+  std::uint64_t unanswered = 0;  // window slots freed by --answer-timeout, not by an answer
   bool interrupted = false;
   bool acked = false;
   double seconds = 0;

@@ -42,6 +42,14 @@ int main(int argc, char** argv) {
   app.add_option("--rate", cfg.rate_hz, "Queries per second (0: as fast as the readers take them)")
       ->check(aben::util::finite_in(0, 1e6))
       ->capture_default_str();
+  app.add_option("--window", cfg.window,
+                 "Flow control: at most N queries published and not yet answered (0: unlimited)")
+      ->check(aben::util::finite_in(0, 1000000))
+      ->capture_default_str();
+  app.add_option("--answer-timeout", cfg.answer_timeout_s,
+                 "Seconds after which an unanswered query frees its --window slot")
+      ->check(aben::util::finite_in(0.1, 86400))
+      ->capture_default_str();
   app.add_option("--run-id", cfg.run_id, "Run id (default: run-<unix time>-<pid>)");
   app.add_option("--wait-for", wait_for,
                  "Wait for running heartbeats first, e.g. encoder=2,decoder=2,metrics");
@@ -70,8 +78,9 @@ int main(int argc, char** argv) {
     const std::unique_ptr<CaptureSource> src = open_source(in);
     const CaptureSummary s = run_capture(*src, cfg);
     std::cout << "run_id=" << s.run_id << " published=" << s.published << " rejected=" << s.rejected
-              << " faults=" << s.faults_injected << " acked=" << (s.acked ? 1 : 0)
-              << " interrupted=" << (s.interrupted ? 1 : 0) << " seconds=" << s.seconds << std::endl;
+              << " faults=" << s.faults_injected << " unanswered=" << s.unanswered
+              << " acked=" << (s.acked ? 1 : 0) << " interrupted=" << (s.interrupted ? 1 : 0)
+              << " seconds=" << s.seconds << std::endl;
     return s.interrupted ? 130 : 0;
   });
 }

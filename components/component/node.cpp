@@ -18,9 +18,25 @@ Node::Node(msg::ComponentKind kind, const CommonOptions& options, bool handle_si
       status_writer_(participant_, status_topic_, dds::writer_qos(dds::topics::kComponentStatus),
                      partitions_) {
   if (handle_signals) shutdown_.emplace(participant_);
+  heartbeat_thread_ = std::thread([this] {
+    std::unique_lock lock(heartbeat_mutex_);
+    while (!heartbeat_wake_.wait_for(lock, heartbeat(), [this] { return closing_; })) {
+      try {
+        status_writer_.write(status_.snapshot(now_ns()));
+      } catch (const std::exception& e) {
+        log::warn("heartbeat not published: ", e.what());
+      }
+    }
+  });
 }
 
 Node::~Node() {
+  {
+    const std::lock_guard lock(heartbeat_mutex_);
+    closing_ = true;
+  }
+  heartbeat_wake_.notify_all();
+  heartbeat_thread_.join();
   try {
     status_.set_state(status_.state() == msg::ComponentState::kFailed ? msg::ComponentState::kFailed
                                                                       : msg::ComponentState::kStopped);
@@ -41,14 +57,9 @@ bool Node::stop_requested() const { return (shutdown_ && shutdown_->requested())
 void Node::request_stop() { stop_.set(true); }
 
 std::chrono::nanoseconds Node::heartbeat(bool force) {
-  const auto now = Clock::now();
-  const auto period =
-      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.status_period_s));
-  if (force || now >= next_heartbeat_) {
-    status_writer_.write(status_.snapshot(now_ns()));
-    next_heartbeat_ = now + period;
-  }
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(next_heartbeat_ - now);
+  if (force) status_writer_.write(status_.snapshot(now_ns()));
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double>(options_.status_period_s));
 }
 
 void Node::set_state(msg::ComponentState s) {

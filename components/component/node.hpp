@@ -2,10 +2,15 @@
 // The DDS side every component shares: one participant, the stop conditions (SIGINT/SIGTERM
 // through dds::ShutdownSignal, and a guard condition for request_stop()), the heartbeat
 // writer, and a helper that writes under flow control without giving up on a slow reader.
+// Heartbeats go out from a thread of their own, every status period, so a worker busy with a
+// long batch is never taken for dead by its peers.
 #include <chrono>
+#include <condition_variable>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "aben/dds/dds.hpp"
@@ -37,7 +42,8 @@ class Node {
   void request_stop();
   int stop_signal() const { return shutdown_ ? shutdown_->signal_number() : 0; }
 
-  // Publishes the heartbeat when it is due (or `force`); returns the time until the next one.
+  // Publishes the heartbeat now when `force` (the thread publishes it every period); returns
+  // the status period, a bound for the component's waits.
   std::chrono::nanoseconds heartbeat(bool force = false);
   void set_state(msg::ComponentState s);  // and publishes at once
 
@@ -71,7 +77,10 @@ class Node {
   StatusTracker status_;
   dds::Topic<msg::ComponentStatus> status_topic_;
   dds::Writer<msg::ComponentStatus> status_writer_;
-  Clock::time_point next_heartbeat_{};
+  std::mutex heartbeat_mutex_;
+  std::condition_variable heartbeat_wake_;
+  bool closing_ = false;
+  std::thread heartbeat_thread_;  // last member: it starts once everything it uses exists
 };
 
 }  // namespace aben::component

@@ -46,6 +46,11 @@ void add_work_share_options(CLI::App& app, WorkShareOptions& share, std::string_
                                   "Seconds before a request parked for a peer is claimed (0: never)")
       ->check(util::finite_in(0, 86400))
       ->default_str(seconds_of(share.stale_after));
+  app.add_option_function<double>("--stall-after", seconds_to(share.stall_after),
+                                  "Seconds a live peer " + peers +
+                                      " may show no output before its parked requests are claimed (0: never)")
+      ->check(util::finite_in(0, 86400))
+      ->default_str(seconds_of(share.stall_after));
 }
 
 void print_error(std::string_view program, const std::exception& e) {

@@ -40,7 +40,7 @@ void add_common_options(CLI::App& app, CommonOptions& options);
 // Throws std::invalid_argument on an unknown level.
 void apply_common_options(CommonOptions& options, std::string_view kind);
 
-// Adds --dead-after and --stale-after (seconds) of the work share among the workers of `kind`.
+// Adds --dead-after, --stale-after and --stall-after (seconds) of the work share among the workers of `kind`.
 void add_work_share_options(CLI::App& app, WorkShareOptions& share, std::string_view kind);
 
 void print_error(std::string_view program, const std::exception& e);

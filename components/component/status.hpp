@@ -1,7 +1,9 @@
 #pragma once
 // What a component reports in its heartbeat (aben/component_status): counts, queue length,
-// mean latency, state, the last error. Pure bookkeeping, no DDS.
+// mean latency, state, the last error. Pure bookkeeping, no DDS. Thread-safe: the heartbeat
+// thread takes snapshots while the component's loop counts.
 #include <cstdint>
+#include <mutex>
 #include <string>
 
 #include "aben/msg/component_status.hpp"
@@ -14,15 +16,13 @@ class StatusTracker {
 
   void processed(double latency_ms);         // one sample handled successfully
   void rejected(const std::string& reason);  // one sample dropped (reason becomes last_error)
-  void set_queue_length(std::uint32_t n) { queue_length_ = n; }
-  void set_state(msg::ComponentState s) { state_ = s; }
+  void set_queue_length(std::uint32_t n);
+  void set_state(msg::ComponentState s);
 
-  std::uint64_t processed_count() const { return processed_; }
-  std::uint64_t rejected_count() const { return rejected_; }
-  double mean_latency_ms() const {
-    return processed_ ? latency_sum_ms_ / static_cast<double>(processed_) : 0.0;
-  }
-  msg::ComponentState state() const { return state_; }
+  std::uint64_t processed_count() const;
+  std::uint64_t rejected_count() const;
+  double mean_latency_ms() const;
+  msg::ComponentState state() const;
   const std::string& instance_id() const { return instance_id_; }
   msg::ComponentKind kind() const { return kind_; }
 
@@ -30,6 +30,9 @@ class StatusTracker {
   msg::ComponentStatus snapshot(std::int64_t time_ns) const;
 
  private:
+  double mean_latency_locked() const;
+
+  mutable std::mutex mutex_;  // guards everything below but the constant identity
   msg::ComponentKind kind_;
   std::string instance_id_, host_;
   std::int32_t pid_;

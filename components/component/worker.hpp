@@ -3,8 +3,9 @@
 // share them with the peers of the same kind (WorkShare), call the component's pure
 // process step on what this worker owns, write the outputs, publish heartbeats.
 //
-//   readers: In (bounded: images / feature maps), Out (to see which requests are done),
-//            ComponentStatus (the peers' heartbeats); writer: Out.
+//   readers: In, Out (to see which requests are done), ComponentStatus (the peers'
+//            heartbeats); writer: Out. No reader has resource limits: the capture's window
+//            bounds what honest writers send, and the caps below bound the rest.
 // One waitset holds their data conditions and the stop conditions; it wakes at least every
 // `tick` to expire silent peers.
 #include <chrono>
@@ -28,10 +29,18 @@ struct WorkerOptions {
   WorkShareOptions share;
   int batch = 1;  // inputs per process() call
   std::chrono::milliseconds tick{250};
+  // Inputs held (queued or parked) per run and in all: beyond them new inputs are dropped and
+  // counted. An honest capture holds at most its --window (32) unanswered queries per run, so
+  // only writers that ignore flow control reach these.
+  std::size_t max_pending_per_run = 1024;
+  std::size_t max_pending = 4096;
 };
 
 struct WorkerSummary {
   std::uint64_t processed = 0, rejected = 0, claimed = 0, parked_max = 0;
+  std::uint64_t dropped_over_cap = 0;  // inputs beyond max_pending(_per_run)
+  std::uint64_t foreign_outputs = 0;   // outputs of unknown workers, not taken as done
+  std::uint64_t malformed_heartbeats = 0;
   bool interrupted = false;
 };
 
@@ -74,7 +83,7 @@ class WorkerLoop {
       if (queue_.empty()) waitset_.wait(std::min<std::chrono::nanoseconds>(hb, options_.tick));
       if (node_.stop_requested()) break;
       drain_peers();
-      outputs_seen_.take_all([&](Out&& o) { share_.done(o.request_id); }, [](const std::string&) {});
+      take_outputs_seen();
       take_inputs();
       summary_.parked_max = std::max<std::uint64_t>(summary_.parked_max, share_.parked());
       node_.status().set_queue_length(static_cast<std::uint32_t>(queue_.size() + share_.parked()));
@@ -99,7 +108,10 @@ class WorkerLoop {
         [&](msg::ComponentStatus&& st) {
           if (st.kind == kind_) changed |= share_.observe(st.instance_id, takes_work(st.state), Clock::now());
         },
-        [](const std::string&) {});
+        [&](const std::string& reason) {
+          ++summary_.malformed_heartbeats;
+          reject("malformed heartbeat: " + reason);
+        });
     changed |= share_.expire(Clock::now());
     if (changed) {
       std::string view;
@@ -108,11 +120,42 @@ class WorkerLoop {
     }
   }
 
+  // Outputs of known workers mark their requests done; others are counted and ignored (a
+  // forger must not make the real workers skip their work).
+  void take_outputs_seen() {
+    outputs_seen_.take_all(
+        [&](Out&& o) {
+          if (share_.knows(o.worker_id)) {
+            share_.done(o.request_id, o.worker_id, Clock::now());
+          } else {
+            ++summary_.foreign_outputs;
+            log::debug("output of request '", log::clip(o.request_id), "' from unknown worker '",
+                       log::clip(o.worker_id), "' not taken as done");
+          }
+        },
+        [](const std::string&) {});  // malformed outputs are their consumer's to count
+  }
+
+  // Whether another input of `run_id` fits under the caps.
+  bool has_room_for(const std::string& run_id) const {
+    if (queue_.size() + share_.parked() >= options_.max_pending) return false;
+    std::size_t held = share_.parked_if([&](const In& in) { return in.run_id == run_id; });
+    for (const auto& in : queue_) held += in.run_id == run_id ? 1 : 0;
+    return held < options_.max_pending_per_run;
+  }
+
   // Queues what this worker owns, parks what its peers own, and claims what they left.
   void take_inputs() {
     inputs_.take_all(
         [&](In&& in) {
           if (share_.is_done(in.request_id)) return;
+          if (!has_room_for(in.run_id)) {
+            ++summary_.dropped_over_cap;
+            reject("request '" + log::clip(in.request_id) + "' dropped: over the cap of inputs held (" +
+                   std::to_string(options_.max_pending_per_run) + " per run, " +
+                   std::to_string(options_.max_pending) + " in all); its writer ignores flow control");
+            return;
+          }
           if (share_.owns(in.request_id)) {
             queue_.push_back(std::move(in));
           } else {

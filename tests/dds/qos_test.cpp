@@ -22,9 +22,9 @@ TEST(QosProfiles, ReliableKeepAll) {
   EXPECT_FALSE(q.is_transient_local());
   EXPECT_EQ(q.max_blocking_time(), kDefaultMaxBlockingTime);
   EXPECT_EQ(q.resource_limits(), ResourceLimits{});
-  const Qos bounded = qos_reliable_keep_all(250ms, kLargeSampleReaderLimit);
+  const Qos bounded = qos_reliable_keep_all(250ms, 16);
   EXPECT_EQ(bounded.max_blocking_time(), 250ms);
-  EXPECT_EQ(bounded.resource_limits().max_samples, kLargeSampleReaderLimit);
+  EXPECT_EQ(bounded.resource_limits().max_samples, 16);
   EXPECT_TRUE(bounded.is_keep_all());
 }
 

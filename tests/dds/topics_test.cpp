@@ -25,7 +25,7 @@ TEST(TopicTable, EveryMessageTypeHasItsRowAndNamesAreUnique) {
   EXPECT_EQ(&MessageTraits<msg::RunControl>::kTopic, &topics::kRunControl);
 }
 
-TEST(TopicTable, LosslessTopicsKeepAllAndBoundOnlyConsumersOfLargeSamples) {
+TEST(TopicTable, LosslessTopicsKeepAllAndNoReaderHasResourceLimits) {
   for (const TopicInfo* row : {&topics::kFetchQuery, &topics::kEncodedFeatures, &topics::kInstruction}) {
     const Qos w = writer_qos(*row);
     EXPECT_TRUE(w.is_reliable());
@@ -34,17 +34,13 @@ TEST(TopicTable, LosslessTopicsKeepAllAndBoundOnlyConsumersOfLargeSamples) {
     EXPECT_FALSE(w.is_transient_local());
     const Qos consumer = reader_qos(*row);
     EXPECT_TRUE(consumer.is_keep_all());
-    EXPECT_EQ(consumer.resource_limits().max_samples,
-              row->large_samples ? kLargeSampleReaderLimit : DDS_LENGTH_UNLIMITED)
-        << row->name;
+    // A full reader stalls reliable writers in Cyclone 0.10; the capture's window bounds memory.
+    EXPECT_EQ(consumer.resource_limits(), ResourceLimits{}) << row->name;
     EXPECT_EQ(reader_qos(*row, ReaderRole::kObserver).resource_limits().max_samples, DDS_LENGTH_UNLIMITED);
     const Qos monitor = reader_qos(*row, ReaderRole::kMonitor);
     EXPECT_FALSE(monitor.is_keep_all());
     EXPECT_EQ(monitor.history_depth(), 64);
   }
-  EXPECT_TRUE(topics::kFetchQuery.large_samples);
-  EXPECT_TRUE(topics::kEncodedFeatures.large_samples);
-  EXPECT_FALSE(topics::kInstruction.large_samples);
 }
 
 TEST(TopicTable, StateIsLatchedAndRunMarkersAreKeptForLateReaders) {

@@ -63,8 +63,9 @@ struct SubscriberConfig {
   std::uint64_t count = 0;  // stop after this many good samples (0: on RUN_END / idle)
   double idle_seconds = 0;  // stop after this long without traffic (0: never)
   bool verify = true;       // regenerate each image and compare checksums
-  // Reader resource limit (samples held before the writer is throttled); <= 0: unlimited.
-  int max_samples = 16;
+  // Reader resource limit (samples held before the writer is throttled); <= 0: unlimited, the
+  // default (a full reader can stall a reliable writer in Cyclone 0.10).
+  int max_samples = 0;
   bool handle_signals = true;  // SIGINT / SIGTERM stop the run cleanly
 };
 

@@ -3,6 +3,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "aben/msg/bounds.hpp"
 #include "aben/msg/messages.hpp"
 #include "aben/msg/run_id.hpp"
 #include "aben/util/enum_names.hpp"
@@ -16,6 +17,18 @@ namespace {
 
 void require_non_empty(const std::string& value, const char* field) {
   if (value.empty()) fail(field, "must not be empty");
+}
+
+void require_at_most(std::size_t size, std::size_t bound, const char* field, const char* unit) {
+  if (size > bound)
+    fail(field,
+         "has " + std::to_string(size) + " " + unit + ", at most " + std::to_string(bound) + " allowed");
+}
+void require_id(const std::string& value, const char* field) {
+  require_at_most(value.size(), bounds::kId, field, "bytes");
+}
+void require_text(const std::string& value, const char* field) {
+  require_at_most(value.size(), bounds::kText, field, "bytes");
 }
 
 template <typename Derived>
@@ -68,6 +81,7 @@ std::string_view to_string(ComponentState s) {
 }
 
 void validate(const GridMaps& g, const char* field) {
+  require_at_most(static_cast<std::size_t>(g.values.size()), bounds::kGridValues, field, "values");
   if (g.height < 0 || g.width < 0)
     fail(field, "negative grid size " + std::to_string(g.height) + "x" + std::to_string(g.width));
   if (g.values.rows() == 0) return;
@@ -79,7 +93,12 @@ void validate(const GridMaps& g, const char* field) {
 
 void validate(const FetchQuery& q) {
   require_non_empty(q.request_id, "FetchQuery.request_id");
+  require_id(q.request_id, "FetchQuery.request_id");
   validate_run_id(q.run_id, "FetchQuery.run_id");
+  require_id(q.sample_id, "FetchQuery.sample_id");
+  require_at_most(q.references.size(), bounds::kReferences, "FetchQuery.references", "items");
+  for (const std::string& r : q.references) require_text(r, "FetchQuery.references[]");
+  require_at_most(q.scene_graph_json.size(), bounds::kSceneGraph, "FetchQuery.scene_graph_json", "bytes");
   if (q.image.empty()) fail("FetchQuery.image", "is empty");
   if (q.image.type() != CV_8UC3 || q.image.dims != 2)
     fail("FetchQuery.image", "must be a 2-D CV_8UC3 image, got type " + std::to_string(q.image.type()) +
@@ -90,7 +109,14 @@ void validate(const FetchQuery& q) {
 
 void validate(const EncodedFeatures& f) {
   require_non_empty(f.request_id, "EncodedFeatures.request_id");
+  require_id(f.request_id, "EncodedFeatures.request_id");
   validate_run_id(f.run_id, "EncodedFeatures.run_id");
+  require_id(f.backbone_id, "EncodedFeatures.backbone_id");
+  require_id(f.worker_id, "EncodedFeatures.worker_id");
+  require_at_most(static_cast<std::size_t>(f.target_feature.size()), bounds::kFeature,
+                  "EncodedFeatures.target_feature", "values");
+  require_at_most(static_cast<std::size_t>(f.source_feature.size()), bounds::kFeature,
+                  "EncodedFeatures.source_feature", "values");
   if (f.image_width <= 0 || f.image_height <= 0)
     fail("EncodedFeatures.image_width", "image size must be positive, got " + std::to_string(f.image_width) +
                                             "x" + std::to_string(f.image_height));
@@ -108,7 +134,19 @@ void validate(const EncodedFeatures& f) {
 
 void validate(const Instruction& i) {
   require_non_empty(i.request_id, "Instruction.request_id");
+  require_id(i.request_id, "Instruction.request_id");
   validate_run_id(i.run_id, "Instruction.run_id");
+  require_text(i.text, "Instruction.text");
+  require_at_most(i.tokens.size(), bounds::kSteps, "Instruction.tokens", "items");
+  for (const std::string& t : i.tokens) require_id(t, "Instruction.tokens[]");
+  require_at_most(static_cast<std::size_t>(i.linguistic_attention.rows()), bounds::kSteps,
+                  "Instruction.linguistic_attention", "rows");
+  require_at_most(static_cast<std::size_t>(i.linguistic_attention.cols()), bounds::kAttended,
+                  "Instruction.linguistic_attention", "columns");
+  require_at_most(static_cast<std::size_t>(i.visual_attention.values.rows()), bounds::kSteps,
+                  "Instruction.visual_attention", "maps");
+  require_id(i.model_id, "Instruction.model_id");
+  require_id(i.worker_id, "Instruction.worker_id");
   require_finite(i.linguistic_attention, "Instruction.linguistic_attention");
   validate(i.visual_attention, "Instruction.visual_attention");
   if (std::isnan(i.log_prob)) fail("Instruction.log_prob", "is NaN");
@@ -118,6 +156,7 @@ void validate(const Instruction& i) {
 
 void validate(const MetricReport& r) {
   validate_run_id(r.run_id, "MetricReport.run_id");
+  require_id(r.model_id, "MetricReport.model_id");
   static const char* const kBleu[4] = {"MetricReport.bleu_1", "MetricReport.bleu_2", "MetricReport.bleu_3",
                                        "MetricReport.bleu_4"};
   for (int n = 0; n < 4; ++n) require_finite_non_negative(r.bleu[n], kBleu[n]);
@@ -132,9 +171,15 @@ void validate(const MetricReport& r) {
 
 void validate(const ComponentStatus& s) {
   require_non_empty(s.instance_id, "ComponentStatus.instance_id");
+  require_id(s.instance_id, "ComponentStatus.instance_id");
+  require_id(s.host, "ComponentStatus.host");
+  require_text(s.last_error, "ComponentStatus.last_error");
   require_finite_non_negative(s.mean_latency_ms, "ComponentStatus.mean_latency_ms");
 }
 
-void validate(const RunControl& r) { validate_run_id(r.run_id, "RunControl.run_id"); }
+void validate(const RunControl& r) {
+  validate_run_id(r.run_id, "RunControl.run_id");
+  require_text(r.description, "RunControl.description");
+}
 
 }  // namespace aben::msg

@@ -42,7 +42,12 @@ class DatasetSource : public CaptureSource {
     const data::ImageEntry& im = ds_.image_of(s);
     CaptureItem item;
     item.sample_id = s.id;
-    item.image_bgr = cached_image(im);
+    try {
+      item.image_bgr = cached_image(im);
+    } catch (const data::DatasetError& e) {
+      // One unreadable image must not end the run: the empty item is rejected and counted.
+      item.image_error = e.what();
+    }
     item.target = s.target_box;
     item.source = s.source_box;
     item.references = s.references;
@@ -259,6 +264,8 @@ std::unique_ptr<CaptureSource> open_source(const SourceChoice& c) {
 
 msg::FetchQuery make_query(const CaptureItem& item, const std::string& run_id, std::uint64_t seq,
                            std::int64_t time_ns, const QueryLimits& limits) {
+  if (!item.image_error.empty())
+    throw std::invalid_argument("FetchQuery.image: sample '" + item.sample_id + "': " + item.image_error);
   if (item.image_bgr.empty())
     throw std::invalid_argument("FetchQuery.image: sample '" + item.sample_id +
                                 "' has no image (unreadable file?)");

@@ -33,14 +33,15 @@ struct CaptureItem {
   Box target, source;
   std::vector<std::string> references;
   std::string scene_graph_json;
+  std::string image_error;  // why the image could not be read (the item is then rejected)
 };
 
 class CaptureSource {
  public:
   virtual ~CaptureSource() = default;
   // The next item, or nullopt at the end. Throws std::runtime_error naming the file on an
-  // unreadable input that should stop the run (setup errors); a bad single item is returned
-  // as is and rejected by make_query.
+  // unreadable input that should stop the run (setup errors); a bad single item (an
+  // unreadable image) is returned as is and rejected by make_query, and the run goes on.
   virtual std::optional<CaptureItem> next() = 0;
   // Number of items when known, -1 otherwise (live camera).
   virtual std::int64_t size() const = 0;

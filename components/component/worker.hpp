@@ -37,7 +37,8 @@ struct WorkerOptions {
 };
 
 struct WorkerSummary {
-  std::uint64_t processed = 0, rejected = 0, claimed = 0, parked_max = 0;
+  std::uint64_t processed = 0, rejected = 0, claimed = 0;
+  std::uint64_t held_max = 0;          // most inputs held at once (queued + parked)
   std::uint64_t dropped_over_cap = 0;  // inputs beyond max_pending(_per_run)
   std::uint64_t foreign_outputs = 0;   // outputs of unknown workers, not taken as done
   std::uint64_t malformed_heartbeats = 0;
@@ -85,7 +86,7 @@ class WorkerLoop {
       drain_peers();
       take_outputs_seen();
       take_inputs();
-      summary_.parked_max = std::max<std::uint64_t>(summary_.parked_max, share_.parked());
+      summary_.held_max = std::max<std::uint64_t>(summary_.held_max, queue_.size() + share_.parked());
       node_.status().set_queue_length(static_cast<std::uint32_t>(queue_.size() + share_.parked()));
       if (queue_.empty()) continue;
       // One batch, then back to the waitset so heartbeats, peers and stops stay current.
@@ -221,6 +222,15 @@ class WorkerLoop {
   std::vector<In> queue_;
   WorkerSummary summary_;
 };
+
+// The summary line a worker prints at exit: "processed=N rejected=N claimed=N held_max=N ...".
+inline std::string describe(const WorkerSummary& s) {
+  return "processed=" + std::to_string(s.processed) + " rejected=" + std::to_string(s.rejected) +
+         " claimed=" + std::to_string(s.claimed) + " held_max=" + std::to_string(s.held_max) +
+         " dropped_over_cap=" + std::to_string(s.dropped_over_cap) +
+         " foreign_outputs=" + std::to_string(s.foreign_outputs) +
+         " malformed_heartbeats=" + std::to_string(s.malformed_heartbeats);
+}
 
 // `process(const std::vector<In>&) -> std::vector<Processed<Out>>` (same length). Runs until
 // a stop is requested. QoS from the topic table (dds/topics.hpp): the inputs as their consumer,

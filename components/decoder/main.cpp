@@ -37,7 +37,6 @@ int main(int argc, char** argv) {
     aben::component::apply_common_options(cfg.common, "decoder");
     cfg.options.check_backbone = !any_backbone;
     const auto s = run_decoder(cfg);
-    std::cerr << "aben-decoder: processed=" << s.processed << " rejected=" << s.rejected
-              << " claimed=" << s.claimed << std::endl;
+    std::cerr << "aben-decoder: " << aben::component::describe(s) << std::endl;
   });
 }

@@ -22,7 +22,6 @@ int main(int argc, char** argv) {
   return aben::component::run_main("aben-encoder", [&] {
     aben::component::apply_common_options(cfg.common, "encoder");
     const auto s = run_encoder(cfg);
-    std::cerr << "aben-encoder: processed=" << s.processed << " rejected=" << s.rejected
-              << " claimed=" << s.claimed << std::endl;
+    std::cerr << "aben-encoder: " << aben::component::describe(s) << std::endl;
   });
 }

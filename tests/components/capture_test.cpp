@@ -10,6 +10,7 @@
 #include "aben/data/dataset.hpp"
 #include "aben/sim/scene_graph.hpp"
 #include "fixtures.hpp"
+#include "support/expect_rejected.hpp"
 
 namespace aben::capture {
 namespace {
@@ -96,6 +97,31 @@ TEST(DatasetSource, PublishesTheSplitWithReferencesAndSceneGraphs) {
   EXPECT_EQ(limited->size(), 3);
   EXPECT_EQ(limited->next()->sample_id, expected[2]->id);
   EXPECT_THROW(make_dataset_source(dir, "holdout"), std::invalid_argument);
+}
+
+TEST(DatasetSource, AnUndecodableImageIsRejectedAndTheRunGoesOn) {
+  const auto dir = testing::temp_dir("capture-bad-png");
+  std::filesystem::remove_all(dir);
+  std::filesystem::copy(testing::tiny_dataset(), dir, std::filesystem::copy_options::recursive);
+  const auto ds = data::load_dataset(dir);
+  const auto samples = ds.samples(data::Split::kTrain);
+  ASSERT_GE(samples.size(), 3u);
+  const auto bad_path = ds.image_of(*samples[1]).path;
+  std::ofstream(bad_path, std::ios::binary | std::ios::trunc) << "\x89PNG not really";
+  auto src = make_dataset_source(dir, "train");
+  std::size_t good = 0, bad = 0;
+  while (auto item = src->next()) {
+    const bool shares_bad_image = ds.image_of(*samples[good + bad]).path == bad_path;
+    if (shares_bad_image) {
+      ++bad;
+      test::expect_rejected([&] { make_query(*item, "run", 0, 0); }, bad_path.string());
+    } else {
+      ++good;
+      EXPECT_NO_THROW(make_query(*item, "run", 0, 0));
+    }
+  }
+  EXPECT_GE(bad, 1u);
+  EXPECT_EQ(good + bad, samples.size());  // every sample after the bad one still came
 }
 
 TEST(FolderSource, ReadsTheBoxFileAndNamesBadLines) {

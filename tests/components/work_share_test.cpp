@@ -92,6 +92,43 @@ TEST(WorkShare, StaleParkedRequestsAreClaimedEvenWhenTheOwnerLives) {
   EXPECT_EQ(a.claim(now + 3000ms), std::vector<int>{theirs});
 }
 
+TEST(WorkShare, OnlySelfAndLivePeersAreKnown) {
+  const auto now = Clock::now();
+  WorkShare<int> a("a", {.dead_after = 1000ms});
+  EXPECT_TRUE(a.knows("a"));
+  EXPECT_FALSE(a.knows("forger"));  // its outputs must not count as done
+  a.observe("b", true, now);
+  EXPECT_TRUE(a.knows("b"));
+  a.expire(now + 2000ms);
+  EXPECT_FALSE(a.knows("b"));
+}
+
+TEST(WorkShare, ALivePeerThatShowsNoOutputIsPassedOverAfterStallAfter) {
+  const auto t = Clock::now();
+  WorkShare<int> a("a", {.dead_after = 100000ms, .stale_after = 0ms, .stall_after = 5000ms});
+  a.observe("idle", true, t);  // heartbeats, as a forged one would, but never outputs
+  const std::vector<int> others = requests_of_others(a, 20);
+  ASSERT_FALSE(others.empty());
+  for (int i : others) a.park(rid(i), i, t);
+  a.observe("idle", true, t + 4000ms);
+  EXPECT_TRUE(a.claim(t + 4000ms).empty());
+  a.observe("idle", true, t + 6000ms);  // still heartbeating: alive, yet passed over
+  const std::vector<int> claimed = a.claim(t + 6000ms);
+  EXPECT_EQ(std::set<int>(claimed.begin(), claimed.end()), std::set<int>(others.begin(), others.end()));
+}
+
+TEST(WorkShare, APeerShowingOutputKeepsItsParkedRequests) {
+  const auto t = Clock::now();
+  WorkShare<int> a("a", {.dead_after = 100000ms, .stale_after = 0ms, .stall_after = 5000ms});
+  a.observe("busy", true, t);
+  const std::vector<int> others = requests_of_others(a, 20);
+  ASSERT_GE(others.size(), 2u);
+  for (int i : others) a.park(rid(i), i, t);
+  a.done(rid(others[0]), "busy", t + 4000ms);                // its first output
+  EXPECT_TRUE(a.claim(t + 8000ms).empty());                  // 4 s since its last output: not stalled
+  EXPECT_EQ(a.claim(t + 9500ms).size(), others.size() - 1);  // 5.5 s without output
+}
+
 TEST(WorkShare, OwnerIsStableAcrossViewsOfTheSameSet) {
   const std::vector<std::string> live{"a", "b", "c"};
   for (int i = 0; i < 100; ++i)

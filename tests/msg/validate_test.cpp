@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "aben/msg/bounds.hpp"
 #include "aben/msg/messages.hpp"
 #include "support/expect_rejected.hpp"
 
@@ -45,6 +46,57 @@ TEST(FetchQueryValidate, RejectsEachMalformedField) {
   q = good_query();
   q.target.w = 0;
   expect_rejected([&] { validate(q); }, "FetchQuery.target");
+}
+
+TEST(FetchQueryValidate, EveryStringAndSequenceIsBounded) {
+  auto q = good_query();
+  q.scene_graph_json.assign(bounds::kSceneGraph, ' ');
+  EXPECT_NO_THROW(validate(q));  // at the bound
+  q.scene_graph_json.push_back(' ');
+  expect_rejected([&] { validate(q); }, "FetchQuery.scene_graph_json: has 1048577 bytes, at most 1048576");
+  q = good_query();
+  q.request_id.assign(bounds::kId + 1, 'x');
+  expect_rejected([&] { validate(q); }, "FetchQuery.request_id: has 257 bytes");
+  q = good_query();
+  q.sample_id.assign(10 << 20, 'x');  // a 10 MB id
+  expect_rejected([&] { validate(q); }, "FetchQuery.sample_id");
+  q = good_query();
+  q.references.assign(bounds::kReferences + 1, "a reference");
+  expect_rejected([&] { validate(q); }, "FetchQuery.references: has 65 items");
+  q = good_query();
+  q.references = {std::string(bounds::kText + 1, 'w')};
+  expect_rejected([&] { validate(q); }, "FetchQuery.references[]");
+}
+
+TEST(InstructionValidate, EveryStringAndSequenceIsBounded) {
+  Instruction i;
+  i.request_id = "run/2";
+  i.run_id = "run";
+  i.text = "bring me the cup";
+  EXPECT_NO_THROW(validate(i));
+  i.tokens.assign(bounds::kSteps + 1, "cup");
+  expect_rejected([&] { validate(i); }, "Instruction.tokens: has 513 items");
+  i.tokens.clear();
+  i.text.assign(bounds::kText + 1, 'a');
+  expect_rejected([&] { validate(i); }, "Instruction.text");
+  i.text.clear();
+  i.worker_id.assign(bounds::kId + 1, 'd');
+  expect_rejected([&] { validate(i); }, "Instruction.worker_id");
+  i.worker_id.clear();
+  i.linguistic_attention = Eigen::MatrixXf::Zero(bounds::kSteps + 1, 1);
+  expect_rejected([&] { validate(i); }, "Instruction.linguistic_attention: has 513 rows");
+}
+
+TEST(ComponentStatusAndRunControlValidate, StringsAreBounded) {
+  ComponentStatus s;
+  s.instance_id = "decoder#1";
+  EXPECT_NO_THROW(validate(s));
+  s.host.assign(bounds::kId + 1, 'h');
+  expect_rejected([&] { validate(s); }, "ComponentStatus.host");
+  RunControl r;
+  r.run_id = "run";
+  r.description.assign(bounds::kText + 1, 'd');
+  expect_rejected([&] { validate(r); }, "RunControl.description");
 }
 
 TEST(PixelEncoding, ParsesAndPrints) {

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <thread>
 
 #include "pipeline_fixture.hpp"
 
@@ -104,6 +105,52 @@ TEST_F(PipelineTest, TwoNetworkNamespacesRunThePipelineOverUnicast) {
   EXPECT_EQ(encoder.stop(), 0);
   EXPECT_EQ(decoder.stop(), 0);
   EXPECT_EQ(summary_fields(decoder.err(), "processed").at("processed"), "8");
+}
+
+// One private namespace with only lo, multicast enabled on it: there Cyclone's defaults join
+// their discovery group, so the test can see whether a configuration uses multicast.
+struct LoopbackNetns {
+  std::string name = "abenL" + std::to_string(::getpid() % 10000);
+  bool ok = false;
+  LoopbackNetns() {
+    ok = ::geteuid() == 0 && sh("ip netns add " + name) == 0 &&
+         sh("ip -n " + name + " link set lo up") == 0 &&
+         sh("ip -n " + name + " link set lo multicast on") == 0;
+  }
+  ~LoopbackNetns() { sh("ip netns del " + name); }
+  // Whether a socket in the namespace joined 239.255.0.1 (Cyclone's default discovery group;
+  // /proc/net/igmp prints it as 0100FFEF).
+  bool joined_default_multicast() const {
+    return sh("ip netns exec " + name + " grep -q 0100FFEF /proc/net/igmp") == 0;
+  }
+};
+
+TEST_F(PipelineTest, WithoutCycloneddsUriComponentsUseTheBuiltInLoopbackConfiguration) {
+  LoopbackNetns ns;
+  if (!ns.ok) GTEST_SKIP() << "needs root and `ip netns` (CAP_NET_ADMIN)";
+  // Runs aben-metrics in the namespace with CYCLONEDDS_URI = uri (empty: unset) and reports
+  // whether it joined the multicast group while it ran.
+  auto joins_multicast = [&](const std::string& uri, const std::string& log) {
+    std::vector<std::string> argv{
+        "ip",         "netns", "exec", ns.name, bin("aben-metrics"), "--out", (dir_ / log).string(),
+        "--instance", log};
+    children_.push_back(std::make_unique<Child>(argv, (dir_ / log).string(),
+                                                std::map<std::string, std::string>{{"CYCLONEDDS_URI", uri}}));
+    Child& metrics = *children_.back();
+    bool joined = false;
+    for (int i = 0; i < 30 && !joined; ++i) {
+      std::this_thread::sleep_for(100ms);
+      joined = ns.joined_default_multicast();
+    }
+    EXPECT_EQ(metrics.stop(), 0) << metrics.describe();
+    return std::make_pair(joined, metrics.err());
+  };
+  const auto [defaults_joined, defaults_log] = joins_multicast("<CycloneDDS/>", "defaults");
+  EXPECT_TRUE(defaults_joined)
+      << "Cyclone's defaults should join 239.255.0.1: the check cannot see multicast";
+  const auto [builtin_joined, builtin_log] = joins_multicast("", "builtin");
+  EXPECT_FALSE(builtin_joined) << "without CYCLONEDDS_URI a component joined the multicast group";
+  EXPECT_NE(builtin_log.find("built-in loopback configuration"), std::string::npos) << builtin_log;
 }
 
 }  // namespace

@@ -123,3 +123,6 @@ aben_pipeline_setup() {
   BEAM="${BEAM:-3}"
   RATE="${RATE:-0}"
 }
+
+# DDS Security (SECURE=1): aben_security_setup, aben_security_uri.
+source "$ABEN_ROOT/launch_scripts/security.sh"

@@ -19,6 +19,7 @@
 #   ROLE=all|coordinator|workers  ENCODERS=2  DECODERS=2  ENCODERS_HERE  DECODERS_HERE
 #   LEASE=3s (DDS participant lease: how fast a killed process is forgotten)
 #   DEAD_AFTER=2 (seconds without heartbeat before a peer worker counts as dead)
+#   SECURE=1 [SECURITY_DIR=...]: DDS Security, each process with its role's identity (docs/security.md)
 # Extra arguments go to aben-capture.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
@@ -50,6 +51,10 @@ if [ "$ROLE" != "workers" ] && [ ! -f "$DATA/annotations.json" ]; then
   "$ABEN_BIN/aben-sim" --out "$DATA"
 fi
 mkdir -p "$OUT"
+# SECURE=1 (security.sh): credentials are made here only on a single host (ROLE=all); the hosts of
+# a multi-host deployment share one CA, copied to each (docs/security.md).
+[ "$ROLE" = workers ] && sec_roles=(encoder decoder) || sec_roles=(capture encoder decoder metrics)
+aben_security_setup $([ "$ROLE" = all ] || echo --no-generate) "${sec_roles[@]}"
 
 aben_trap_cleanup  # common.sh: stops every process in PIDS on exit, Ctrl-C or failure
 
@@ -57,13 +62,13 @@ common=(--partition "$PARTITION")
 share=(--dead-after "$DEAD_AFTER")
 echo "distributed_eval.sh: role $ROLE on $HOST, partition $PARTITION, $ENCODERS encoder(s) and $DECODERS decoder(s) in all; logs in $OUT"
 for i in $(seq "$ENCODERS_HERE"); do
-  "$ABEN_BIN/aben-encoder" "${common[@]}" "${share[@]}" --instance "encoder#$HOST-$i" --backbone "$BACKBONE" \
+  CYCLONEDDS_URI="$(aben_security_uri encoder)" "$ABEN_BIN/aben-encoder" "${common[@]}" "${share[@]}" --instance "encoder#$HOST-$i" --backbone "$BACKBONE" \
     2>"$OUT/encoder$i.log" &
   PIDS+=($!)
 done
 DECODER_PIDS=()
 for i in $(seq "$DECODERS_HERE"); do
-  "$ABEN_BIN/aben-decoder" "${common[@]}" "${share[@]}" --instance "decoder#$HOST-$i" --model "$MODEL" --beam "$BEAM" \
+  CYCLONEDDS_URI="$(aben_security_uri decoder)" "$ABEN_BIN/aben-decoder" "${common[@]}" "${share[@]}" --instance "decoder#$HOST-$i" --model "$MODEL" --beam "$BEAM" \
     2>"$OUT/decoder$i.log" &
   PIDS+=($!)
   DECODER_PIDS+=($!)
@@ -74,11 +79,11 @@ if [ "$ROLE" = "workers" ]; then
   exit 0
 fi
 
-"$ABEN_BIN/aben-metrics" "${common[@]}" --instance metrics#1 --out "$OUT" --runs 1 --examples 5 \
+CYCLONEDDS_URI="$(aben_security_uri metrics)" "$ABEN_BIN/aben-metrics" "${common[@]}" --instance metrics#1 --out "$OUT" --runs 1 --examples 5 \
   >"$OUT/metrics.out" 2>"$OUT/metrics.log" &
 METRICS_PID=$!
 PIDS+=("$METRICS_PID")
-"$ABEN_BIN/aben-capture" "${common[@]}" --instance capture#1 --dataset "$DATA" --split "$SPLIT" \
+CYCLONEDDS_URI="$(aben_security_uri capture)" "$ABEN_BIN/aben-capture" "${common[@]}" --instance capture#1 --dataset "$DATA" --split "$SPLIT" \
   --limit "$LIMIT" --rate "$RATE" --run-id "$RUN_ID" \
   --wait-for "encoder=$ENCODERS,decoder=$DECODERS,metrics" "$@" 2> >(tee "$OUT/capture.log" >&2) >"$OUT/capture.out" &
 CAPTURE_PID=$!

@@ -13,6 +13,7 @@
 #   DATA=data/sim  MODEL=models/aben-cpu.ckpt  BACKBONE=models/backbone.ckpt  SPLIT=test
 #   LIMIT=0 (all queries)  BEAM=3  OUT=runs/pipeline-<time>  VIZ_COUNT=3  RATE=0 (as fast as possible)
 #   DECODERS=1  ENCODERS=1
+#   SECURE=1 [SECURITY_DIR=...]: DDS Security, each process with its role's identity (docs/security.md)
 #   BACKBONE_LAYER, BACKBONE_CONFIG: for an OpenCV DNN backbone (BACKBONE=resnet50.onnx), the
 #   layer and configuration file the model was trained with (aben-train --backbone-layer ...)
 # Extra arguments go to aben-capture.
@@ -36,6 +37,7 @@ if [ ! -f "$DATA/annotations.json" ]; then
   "$ABEN_BIN/aben-sim" --out "$DATA"
 fi
 mkdir -p "$OUT"
+aben_security_setup capture encoder decoder metrics  # SECURE=1 (security.sh): the roles' credentials
 backbone=(--backbone "$BACKBONE")
 [ -z "${BACKBONE_LAYER:-}" ] || backbone+=(--backbone-layer "$BACKBONE_LAYER")
 [ -z "${BACKBONE_CONFIG:-}" ] || backbone+=(--backbone-config "$BACKBONE_CONFIG")
@@ -44,22 +46,22 @@ aben_trap_cleanup  # common.sh: stops every process in PIDS on exit, Ctrl-C or f
 
 common=(--partition "$PARTITION")
 echo "pipeline.sh: run $RUN_ID, split $SPLIT of $DATA, model $MODEL; logs in $OUT"
-"$ABEN_BIN/aben-metrics" "${common[@]}" --instance metrics#1 --out "$OUT" --runs 1 --examples 5 \
+CYCLONEDDS_URI="$(aben_security_uri metrics)" "$ABEN_BIN/aben-metrics" "${common[@]}" --instance metrics#1 --out "$OUT" --runs 1 --examples 5 \
   >"$OUT/metrics.out" 2>"$OUT/metrics.log" &
 METRICS_PID=$!
 PIDS+=("$METRICS_PID")
 for i in $(seq "$ENCODERS"); do
-  "$ABEN_BIN/aben-encoder" "${common[@]}" --instance "encoder#$i" "${backbone[@]}" 2>"$OUT/encoder$i.log" &
+  CYCLONEDDS_URI="$(aben_security_uri encoder)" "$ABEN_BIN/aben-encoder" "${common[@]}" --instance "encoder#$i" "${backbone[@]}" 2>"$OUT/encoder$i.log" &
   PIDS+=($!)
 done
 for i in $(seq "$DECODERS"); do
-  "$ABEN_BIN/aben-decoder" "${common[@]}" --instance "decoder#$i" --model "$MODEL" --beam "$BEAM" \
+  CYCLONEDDS_URI="$(aben_security_uri decoder)" "$ABEN_BIN/aben-decoder" "${common[@]}" --instance "decoder#$i" --model "$MODEL" --beam "$BEAM" \
     2>"$OUT/decoder$i.log" &
   PIDS+=($!)
 done
 
 # The capture waits for the others' heartbeats, publishes the split, then RUN_END.
-"$ABEN_BIN/aben-capture" "${common[@]}" --instance capture#1 --dataset "$DATA" --split "$SPLIT" \
+CYCLONEDDS_URI="$(aben_security_uri capture)" "$ABEN_BIN/aben-capture" "${common[@]}" --instance capture#1 --dataset "$DATA" --split "$SPLIT" \
   --limit "$LIMIT" --rate "$RATE" --run-id "$RUN_ID" \
   --wait-for "encoder=$ENCODERS,decoder=$DECODERS,metrics" "$@" \
   2> >(tee "$OUT/capture.log" | grep --line-buffered -v '^[0-9:.]* info ' >&2) >"$OUT/capture.out" &

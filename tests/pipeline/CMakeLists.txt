@@ -12,3 +12,9 @@ add_dependencies(launch_script_test aben-viz aben-sim)
 
 aben_add_executable(aben-test-fixtures SOURCES make_fixtures_main.cpp
   LIBS aben_data aben_vision aben_model aben_text CLI11::CLI11)
+
+# DDS Security end to end (SECURE=1 through launch_scripts/pipeline.sh, an attacker without
+# credentials, identities publishing what is not theirs): a shell script over real processes.
+add_test(NAME security_test COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/security_test.sh")
+set_tests_properties(security_test PROPERTIES TIMEOUT 300 LABELS integration
+  ENVIRONMENT "CYCLONEDDS_URI=${ABEN_CYCLONEDDS_URI};ABEN_SOURCE_DIR=${CMAKE_SOURCE_DIR};ABEN_BIN_DIR=${CMAKE_BINARY_DIR}/bin")

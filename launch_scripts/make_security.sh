@@ -8,40 +8,39 @@
 #                                 subject "CN=aben-<role>,O=aben", signed by the CA
 #   DIR/<role>/permissions.xml, .p7s   what that role may publish and subscribe, signed
 #
+#   DIR/roles.txt                 the role table the permissions were made from
+#
 #   bash launch_scripts/make_security.sh DIR [--days N] [--protection ENCRYPT|SIGN|NONE] [--force]
+#   bash launch_scripts/make_security.sh DIR --update-permissions [--days N]
+#   bash launch_scripts/make_security.sh --print-roles
 #
 # --protection sets the governance's discovery, liveliness, metadata and data protection
 # (default ENCRYPT: AES-GCM with per-endpoint keys; SIGN: authenticated but readable; NONE:
 # access control only). --days: validity of the certificates and permissions (default 365).
 # --force replaces what DIR already holds (by default an existing deployment is never touched:
-# a new CA would lock out every host that holds the old one).
+# a new CA would lock out every host that holds the old one). --update-permissions re-signs only
+# the permissions (with DIR/ca.key, from this script's role table), for when the topics a role
+# reads or writes changed: CA, identities and governance stay. --print-roles prints the table.
 set -euo pipefail
 
 usage() { sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//' >&2; exit 2; }
-DIR="" DAYS=365 PROTECTION=ENCRYPT FORCE=0
+DIR="" DAYS=365 PROTECTION=ENCRYPT FORCE=0 UPDATE=0 PRINT=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --days) DAYS="${2:?--days needs a number}"; shift 2;;
     --protection) PROTECTION="${2:?--protection needs ENCRYPT, SIGN or NONE}"; shift 2;;
     --force) FORCE=1; shift;;
+    --update-permissions) UPDATE=1; shift;;
+    --print-roles) PRINT=1; shift;;
     -h|--help) usage;;
     -*) echo "make_security.sh: unknown option '$1'" >&2; usage;;
     *) [ -z "$DIR" ] || { echo "make_security.sh: one DIR only (got '$DIR' and '$1')" >&2; exit 2; }
        DIR="$1"; shift;;
   esac
 done
-[ -n "$DIR" ] || { echo "make_security.sh: the output folder DIR is missing" >&2; usage; }
-[[ $DAYS =~ ^[1-9][0-9]{0,4}$ ]] || { echo "make_security.sh: --days must be a whole number of days from 1 to 99999, not '$DAYS'" >&2; exit 2; }
-case "$PROTECTION" in ENCRYPT|SIGN|NONE) ;;
-  *) echo "make_security.sh: --protection must be ENCRYPT, SIGN or NONE, not '$PROTECTION'" >&2; exit 2;; esac
-command -v openssl >/dev/null || { echo "make_security.sh: openssl is not installed (apt-get install openssl)" >&2; exit 1; }
-if [ -e "$DIR/ca.pem" ] && [ "$FORCE" != 1 ]; then
-  echo "make_security.sh: $DIR already holds a deployment CA (ca.pem); keeping it. Use another DIR, or --force to replace it (every host must then get the new files)" >&2
-  exit 1
-fi
-
 # The roles and their topics (common/dds/topics.hpp; who reads what: docs/security.md). Every
-# component writes its heartbeat on aben/component_status. aben-inspect only observes: it
+# component writes its heartbeat on aben/component_status; the capture reads the instructions
+# to keep its window of unanswered queries. aben-inspect only observes: it
 # publishes nothing (a replay with `aben-inspect play` runs under the identity of the role
 # that owns the recorded topics, e.g. capture for queries and run markers).
 ROLES=(capture encoder decoder metrics inspect)
@@ -53,12 +52,33 @@ declare -A PUBLISH=(
   [inspect]=""
 )
 declare -A SUBSCRIBE=(
-  [capture]="aben/component_status"
+  [capture]="aben/component_status aben/instruction"
   [encoder]="aben/fetch_query aben/encoded_features aben/component_status"
   [decoder]="aben/encoded_features aben/instruction aben/component_status"
   [metrics]="aben/fetch_query aben/instruction aben/run_control aben/component_status"
   [inspect]="aben/*"
 )
+
+# One line per role: "role publish: ... subscribe: ...".
+print_roles() {
+  local role
+  for role in "${ROLES[@]}"; do echo "$role publish: ${PUBLISH[$role]} subscribe: ${SUBSCRIBE[$role]}"; done
+}
+if [ "$PRINT" = 1 ]; then print_roles; exit 0; fi
+
+[ -n "$DIR" ] || { echo "make_security.sh: the output folder DIR is missing" >&2; usage; }
+[[ $DAYS =~ ^[1-9][0-9]{0,4}$ ]] || { echo "make_security.sh: --days must be a whole number of days from 1 to 99999, not '$DAYS'" >&2; exit 2; }
+case "$PROTECTION" in ENCRYPT|SIGN|NONE) ;;
+  *) echo "make_security.sh: --protection must be ENCRYPT, SIGN or NONE, not '$PROTECTION'" >&2; exit 2;; esac
+command -v openssl >/dev/null || { echo "make_security.sh: openssl is not installed (apt-get install openssl)" >&2; exit 1; }
+if [ "$UPDATE" = 1 ]; then
+  for f in "$DIR/ca.pem" "$DIR/ca.key"; do
+    [ -r "$f" ] || { echo "make_security.sh: --update-permissions needs $f (the CA that signed the deployment)" >&2; exit 1; }
+  done
+elif [ -e "$DIR/ca.pem" ] && [ "$FORCE" != 1 ]; then
+  echo "make_security.sh: $DIR already holds a deployment CA (ca.pem); keeping it. Use another DIR, or --force to replace it (every host must then get the new files)" >&2
+  exit 1
+fi
 
 mkdir -p "$DIR"
 DIR="$(cd "$DIR" && pwd)"
@@ -78,6 +98,7 @@ openssl_q() { openssl "$@" 2>"$TMP/openssl.err" || { echo "make_security.sh: ope
 sign() { openssl_q smime -sign -text -in "$1" -out "$2" -signer "$DIR/ca.pem" -inkey "$DIR/ca.key"; }
 
 # The CA: EC prime256v1 (one of the two key types Cyclone's authentication plugin accepts).
+make_ca_and_governance() {
 openssl_q genpkey -algorithm EC -pkeyopt ec_paramgen_curve:prime256v1 -out "$DIR/ca.key"
 openssl_q req -x509 -new -key "$DIR/ca.key" -sha256 -days "$DAYS" -subj "/O=aben/CN=aben deployment CA" \
   -addext "basicConstraints=critical,CA:TRUE" -addext "keyUsage=critical,keyCertSign,cRLSign,digitalSignature" -out "$DIR/ca.pem"
@@ -111,6 +132,7 @@ cat >"$DIR/governance.xml" <<EOF
 </dds>
 EOF
 sign "$DIR/governance.xml" "$DIR/governance.p7s"
+}
 
 # <topics> of a rule, or nothing when the role has none.
 topics_xml() {
@@ -122,13 +144,18 @@ topics_xml() {
   echo "        <$kind><topics>$out</topics><partitions><partition>*</partition></partitions></$kind>"
 }
 
-for role in "${ROLES[@]}"; do
-  d="$DIR/$role"
+make_identity() {  # make_identity ROLE: key and CA-signed certificate
+  local d="$DIR/$1"
   mkdir -p "$d"
   openssl_q genpkey -algorithm EC -pkeyopt ec_paramgen_curve:prime256v1 -out "$d/key.pem"
-  openssl_q req -new -key "$d/key.pem" -subj "/O=aben/CN=aben-$role" -out "$TMP/$role.csr"
-  openssl_q x509 -req -in "$TMP/$role.csr" -CA "$DIR/ca.pem" -CAkey "$DIR/ca.key" -set_serial "0x$(openssl rand -hex 8)" \
+  openssl_q req -new -key "$d/key.pem" -subj "/O=aben/CN=aben-$1" -out "$TMP/$1.csr"
+  openssl_q x509 -req -in "$TMP/$1.csr" -CA "$DIR/ca.pem" -CAkey "$DIR/ca.key" -set_serial "0x$(openssl rand -hex 8)" \
     -sha256 -days "$DAYS" -out "$d/cert.pem"
+}
+
+make_permissions() {  # make_permissions ROLE: the role's grant, signed
+  local role="$1" d="$DIR/$1"
+  mkdir -p "$d"
   # shellcheck disable=SC2086  # the topic lists split on spaces
   {
     cat <<EOF
@@ -154,6 +181,18 @@ EOF
 EOF
   } >"$d/permissions.xml"
   sign "$d/permissions.xml" "$d/permissions.p7s"
-done
-chmod 644 "$DIR"/*.pem "$DIR"/*.xml "$DIR"/*.p7s "$DIR"/*/cert.pem "$DIR"/*/permissions.*
-echo "make_security.sh: deployment CA, governance ($PROTECTION) and identities of ${ROLES[*]} in $DIR (valid $DAYS days)"
+}
+
+if [ "$UPDATE" = 0 ]; then
+  make_ca_and_governance
+  for role in "${ROLES[@]}"; do make_identity "$role"; done
+fi
+for role in "${ROLES[@]}"; do make_permissions "$role"; done
+print_roles >"$DIR/roles.txt"
+chmod 644 "$DIR"/*.pem "$DIR"/*.xml "$DIR"/*.p7s "$DIR"/roles.txt "$DIR"/*/permissions.*
+chmod 644 "$DIR"/*/cert.pem 2>/dev/null || true  # (--update-permissions: only the roles present)
+if [ "$UPDATE" = 1 ]; then
+  echo "make_security.sh: permissions of ${ROLES[*]} re-signed in $DIR (valid $DAYS days); copy each role's permissions.p7s to the hosts that run it"
+else
+  echo "make_security.sh: deployment CA, governance ($PROTECTION) and identities of ${ROLES[*]} in $DIR (valid $DAYS days)"
+fi

@@ -63,6 +63,19 @@ aben_security_setup() {
   else
     echo "aben: SECURE=1: DDS Security credentials from $dir"
   fi
+  # Permissions made for an older role table (a component now reads or writes another topic)
+  # would refuse that topic: re-signed here for the cached deployment, else an error.
+  local want
+  want="$(bash "$ABEN_ROOT/launch_scripts/make_security.sh" --print-roles)"
+  if [ "$want" != "$(cat "$dir/roles.txt" 2>/dev/null)" ]; then
+    if [ -z "${SECURITY_DIR:-}" ] && [ -r "$dir/ca.key" ]; then
+      bash "$ABEN_ROOT/launch_scripts/make_security.sh" "$dir" --update-permissions >/dev/null || return 1
+      echo "aben: SECURE=1: the permissions in $dir were made for other topics; re-signed them"
+    else
+      echo "aben: SECURE=1: the permissions in $dir were made for other topics than this aben's (compare $dir/roles.txt with: launch_scripts/make_security.sh --print-roles); re-sign them with: bash launch_scripts/make_security.sh $dir --update-permissions (on the host holding ca.key), then copy each role's permissions.p7s" >&2
+      return 1
+    fi
+  fi
   for role in "$@"; do aben_security_check_role "$dir" "$role" || return 1; done
 }
 

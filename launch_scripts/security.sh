@@ -63,6 +63,7 @@ aben_security_setup() {
   else
     echo "aben: SECURE=1: DDS Security credentials from $dir"
   fi
+  for role in "$@"; do aben_security_check_role "$dir" "$role" || return 1; done
   # Permissions made for an older role table (a component now reads or writes another topic)
   # would refuse that topic: re-signed here for the cached deployment, else an error.
   local want
@@ -76,7 +77,6 @@ aben_security_setup() {
       return 1
     fi
   fi
-  for role in "$@"; do aben_security_check_role "$dir" "$role" || return 1; done
 }
 
 # aben_security_uri ROLE: the CYCLONEDDS_URI of a process of ROLE: the current one, plus (with

@@ -227,7 +227,7 @@ done
 
 # A credentials folder missing a role's files: the script stops before starting anything.
 mkdir -p "$WORK/partial"
-cp "$WORK/creds/ca.pem" "$WORK/creds/governance.p7s" "$WORK/partial/"
+cp "$WORK/creds/ca.pem" "$WORK/creds/governance.p7s" "$WORK/creds/roles.txt" "$WORK/partial/"
 if SECURE=1 SECURITY_DIR="$WORK/partial" OUT="$WORK/partial-run" bash "$SRC/launch_scripts/pipeline.sh" >"$WORK/partial.out" 2>&1; then
   fail "SECURE=1 with incomplete credentials: pipeline.sh succeeded"
 elif ! grep -q "partial/capture/cert.pem is missing" "$WORK/partial.out"; then

@@ -53,9 +53,9 @@ fi
 mkdir -p "$OUT"
 # SECURE=1 (security.sh): credentials are made here only on a single host (ROLE=all); the hosts of
 # a multi-host deployment share one CA, copied to each (docs/security.md).
-sec_roles=(); [ "$ROLE" = workers ] || sec_roles=(capture metrics)
-[ "$ENCODERS_HERE" -gt 0 ] && sec_roles+=(encoder); [ "$DECODERS_HERE" -gt 0 ] && sec_roles+=(decoder)
-aben_security_setup $([ "$ROLE" = all ] || echo --no-generate) "${sec_roles[@]}"
+sec=(); [ "$ROLE" = all ] || sec=(--no-generate); [ "$ROLE" = workers ] || sec+=(capture metrics)
+[ "$ENCODERS_HERE" -gt 0 ] && sec+=(encoder); [ "$DECODERS_HERE" -gt 0 ] && sec+=(decoder)
+aben_security_setup "${sec[@]}"  # the roles that run here
 
 aben_trap_cleanup  # common.sh: stops every process in PIDS on exit, Ctrl-C or failure
 

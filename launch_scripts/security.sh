@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Sourced by launch_scripts/common.sh: DDS Security for the launch scripts, off unless SECURE=1
 # (docs/security.md).
 #   SECURE=1            every process gets its role's identity, the CA, governance and
@@ -55,7 +56,7 @@ aben_security_setup() {
   done
   if [ ! -e "$dir/ca.pem" ]; then
     if [ "$generate" = 0 ]; then
-      echo "aben: SECURE=1: no credentials in $dir; copy the deployment's (ca.pem, governance.p7s and one folder per role run here) from the host that made them, and set SECURITY_DIR" >&2
+      echo "aben: SECURE=1: no credentials in $dir; copy the deployment's (ca.pem, governance.p7s, roles.txt and one folder per role run here) from the host that made them, and set SECURITY_DIR" >&2
       return 1
     fi
     bash "$ABEN_ROOT/launch_scripts/make_security.sh" "$dir" >/dev/null || return 1

@@ -25,6 +25,7 @@ command -v openssl >/dev/null || { echo "security_test: openssl is not installed
 WORK="$(mktemp -d "${TMPDIR:-/tmp}/aben-security-test.XXXXXX")"
 FAILED=0
 BG=()  # attackers and scripts started here, stopped by pid on exit
+# shellcheck disable=SC2317  # run by the EXIT trap
 finish() {
   local pid
   for pid in "${BG[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
@@ -46,7 +47,8 @@ elif [ -z "${DATA:-}" ]; then
   DATA="$WORK/fixtures/data" MODEL="$WORK/fixtures/model.ckpt" BACKBONE="$WORK/fixtures/backbone.ckpt" SPLIT="${SPLIT:-train}"
 fi
 export DATA MODEL BACKBONE SPLIT LIMIT
-export ABEN_SKIP_BUILD=1 ABEN_BUILD="$(dirname "$BIN")" VIZ_COUNT=0
+ABEN_BUILD="$(dirname "$BIN")"
+export ABEN_SKIP_BUILD=1 ABEN_BUILD VIZ_COUNT=0
 log "data $DATA (split $SPLIT, $LIMIT queries), work folder $WORK"
 
 # run NAME [VAR=value...]: pipeline.sh in the background as $WORK/NAME (run id NAME, the same

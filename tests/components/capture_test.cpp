@@ -10,7 +10,7 @@
 #include "aben/data/dataset.hpp"
 #include "aben/sim/scene_graph.hpp"
 #include "fixtures.hpp"
-#include "support/expect_rejected.hpp"
+#include "support/error_message.hpp"
 
 namespace aben::capture {
 namespace {
@@ -114,7 +114,10 @@ TEST(DatasetSource, AnUndecodableImageIsRejectedAndTheRunGoesOn) {
     const bool shares_bad_image = ds.image_of(*samples[good + bad]).path == bad_path;
     if (shares_bad_image) {
       ++bad;
-      test::expect_rejected([&] { make_query(*item, "run", 0, 0); }, bad_path.string());
+      EXPECT_NE(test::error_message<std::invalid_argument>([&] {
+                  make_query(*item, "run", 0, 0);
+                }).find(bad_path.string()),
+                std::string::npos);  // the message names the file
     } else {
       ++good;
       EXPECT_NO_THROW(make_query(*item, "run", 0, 0));

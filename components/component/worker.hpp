@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "aben/util/rate_limit.hpp"
 #include "component/node.hpp"
 #include "component/work_share.hpp"
 
@@ -86,6 +87,7 @@ class WorkerLoop {
       drain_peers();
       take_outputs_seen();
       take_inputs();
+      log_held_back_rejections();
       summary_.held_max = std::max<std::uint64_t>(summary_.held_max, queue_.size() + share_.parked());
       node_.status().set_queue_length(static_cast<std::uint32_t>(queue_.size() + share_.parked()));
       if (queue_.empty()) continue;
@@ -111,7 +113,7 @@ class WorkerLoop {
         },
         [&](const std::string& reason) {
           ++summary_.malformed_heartbeats;
-          reject("malformed heartbeat: " + reason);
+          reject("malformed heartbeat", "malformed heartbeat: " + reason);
         });
     changed |= share_.expire(Clock::now());
     if (changed) {
@@ -152,9 +154,10 @@ class WorkerLoop {
           if (share_.is_done(in.request_id)) return;
           if (!has_room_for(in.run_id)) {
             ++summary_.dropped_over_cap;
-            reject("request '" + log::clip(in.request_id) + "' dropped: over the cap of inputs held (" +
-                   std::to_string(options_.max_pending_per_run) + " per run, " +
-                   std::to_string(options_.max_pending) + " in all); its writer ignores flow control");
+            reject("over the cap",
+                   "request '" + log::clip(in.request_id) + "' dropped: over the cap of inputs held (" +
+                       std::to_string(options_.max_pending_per_run) + " per run, " +
+                       std::to_string(options_.max_pending) + " in all); its writer ignores flow control");
             return;
           }
           if (share_.owns(in.request_id)) {
@@ -164,12 +167,13 @@ class WorkerLoop {
             share_.park(id, std::move(in), Clock::now());
           }
         },
-        [&](const std::string& reason) { reject(reason); });
-    for (auto& in : share_.claim(Clock::now())) {
-      ++summary_.claimed;
-      log::info("claiming request '", in.request_id, "' (its owner is gone or late)");
-      queue_.push_back(std::move(in));
-    }
+        [&](const std::string& reason) { reject(field_of(reason), reason); });
+    std::vector<In> claimed = share_.claim(Clock::now());
+    if (claimed.empty()) return;
+    log::info("claiming ", claimed.size(), " request(s), from '", log::clip(claimed.front().request_id),
+              "' (their owner is gone, late or stalled)");
+    summary_.claimed += claimed.size();
+    for (auto& in : claimed) queue_.push_back(std::move(in));
   }
 
   template <typename Process>
@@ -182,7 +186,7 @@ class WorkerLoop {
       const std::string& request = work[i].request_id;
       auto& r = results[i];
       if (!r.output) {
-        reject("request '" + request + "' rejected: " + r.error);
+        reject("rejected input", "request '" + log::clip(request) + "' rejected: " + r.error);
         share_.done(request);
         continue;
       }
@@ -191,7 +195,7 @@ class WorkerLoop {
       try {
         if (!node_.write_blocking(writer_, *r.output)) return;
       } catch (const std::invalid_argument& e) {  // the output failed its own validation
-        reject("request '" + request + "': output rejected: " + e.what());
+        reject("rejected output", "request '" + log::clip(request) + "': output rejected: " + e.what());
         share_.done(request);
         continue;
       }
@@ -201,10 +205,27 @@ class WorkerLoop {
     }
   }
 
-  void reject(const std::string& reason) {
+  // Counts every rejection; logs at most one line per class a second (a flood of bad samples
+  // must not become a flood of log lines), with the count of those held back.
+  void reject(std::string_view reason_class, const std::string& reason) {
     ++summary_.rejected;
     node_.status().rejected(reason);
-    log::warn(reason);
+    if (const auto d = log_limiter_.admit(reason_class); d.emit)
+      log::warn(reason, util::RateLimiter::more_like_it(d.suppressed));
+  }
+  // The field a reader's rejection names ("... rejected: FetchQuery.target: ..." ->
+  // "FetchQuery.target"), so each kind of malformed input gets its own line a second. The
+  // field names are our validation's, never a peer's text.
+  static std::string field_of(const std::string& reason) {
+    const auto at = reason.rfind("rejected: ");
+    if (at == std::string::npos) return "malformed input";
+    const auto start = at + 10, end = reason.find(':', start);
+    return end == std::string::npos ? "malformed input"
+                                    : reason.substr(start, std::min<std::size_t>(end - start, 64));
+  }
+  void log_held_back_rejections() {
+    for (const auto& [reason_class, n] : log_limiter_.drain())
+      log::warn(reason_class, ": ", n, " more like it");
   }
 
   Node& node_;
@@ -221,6 +242,7 @@ class WorkerLoop {
   WorkShare<In> share_;
   std::vector<In> queue_;
   WorkerSummary summary_;
+  util::RateLimiter log_limiter_;
 };
 
 // The summary line a worker prints at exit: "processed=N rejected=N claimed=N held_max=N ...".

@@ -41,6 +41,23 @@ int main(int argc, char** argv) {
                  "Print N example instructions beside their references at the end")
       ->capture_default_str();
   app.add_flag("--no-table", no_table, "Do not print the metric table when a run completes");
+  app.add_option("--announce-grace", cfg.options.announce_grace_s,
+                 "Seconds an instruction of a decoder not yet announced by its heartbeat is held before it "
+                 "is rejected")
+      ->check(aben::util::finite_in(0, 3600))
+      ->capture_default_str();
+  app.add_option("--max-scene-graph", cfg.options.max_scene_graph_bytes,
+                 "Bytes: a larger scene graph is dropped and counted (the run is marked incomplete)")
+      ->check(aben::util::finite_in(1))
+      ->capture_default_str();
+  app.add_option("--max-pending-run", cfg.options.max_pending_bytes_per_run,
+                 "Bytes held per run by queries and instructions waiting for their partner")
+      ->check(aben::util::finite_in(1))
+      ->capture_default_str();
+  app.add_option("--max-pending", cfg.options.max_pending_bytes,
+                 "Bytes held in all by queries and instructions waiting for their partner")
+      ->check(aben::util::finite_in(1))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   return aben::component::run_main("aben-metrics", [&] {
     aben::component::apply_common_options(cfg.common, "metrics");
@@ -50,7 +67,10 @@ int main(int argc, char** argv) {
     cfg.options.referential = !no_referential;
     cfg.print_table = !no_table;
     const MetricsSummary s = run_metrics(cfg);
-    std::cerr << "aben-metrics: final_reports=" << s.final_reports << " scored=" << s.scored
-              << " duplicates=" << s.duplicates << " rejected=" << s.rejected << std::endl;
+    std::cerr << "aben-metrics: final_reports=" << s.final_reports << " incomplete=" << s.incomplete_reports
+              << " scored=" << s.scored << " duplicates=" << s.duplicates << " rejected=" << s.rejected
+              << " unannounced=" << s.unannounced << " max_rss_mib=" << s.max_rss_kib / 1024 << std::endl;
+    // A report that does not cover its whole run must not pass for a result.
+    return s.incomplete_reports > 0 ? kExitIncomplete : 0;
   });
 }

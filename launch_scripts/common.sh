@@ -108,6 +108,14 @@ aben_trap_cleanup() {
   trap 'exit 143' TERM
 }
 
+# aben_partition: PARTITION from the environment, else a random one (64 bits from /dev/urandom:
+# a pid repeats across hosts and reboots, and two runs sharing a partition mix their data), and
+# prints "partition <name>" as the script's first line of output, before any build message.
+aben_partition() {
+  PARTITION="${PARTITION:-aben-$(od -An -N8 -tx8 /dev/urandom | tr -d ' ')}"
+  echo "partition $PARTITION"
+}
+
 # The start of the pipeline scripts: the build (unless ABEN_SKIP_BUILD=1) and the defaults of the
 # inputs they share, each of which the environment may set.
 aben_pipeline_setup() {

@@ -15,13 +15,15 @@
 # where the coordinator's ENCODERS/DECODERS are the totals over all hosts and WORKERS_HERE
 # (default: all of them when ROLE=all) says how many run on the coordinator itself.
 #
-# Environment (all optional): DATA MODEL BACKBONE SPLIT LIMIT BEAM RATE OUT RUN_ID PARTITION
+# Environment (all optional): DATA MODEL BACKBONE SPLIT LIMIT BEAM RATE OUT RUN_ID
+#   PARTITION=aben-<random> (printed on the first line; every host of a run must set the same)
 #   ROLE=all|coordinator|workers  ENCODERS=2  DECODERS=2  ENCODERS_HERE  DECODERS_HERE
 #   LEASE=3s (DDS participant lease: how fast a killed process is forgotten)
 #   DEAD_AFTER=2 (seconds without heartbeat before a peer worker counts as dead)
 # Extra arguments go to aben-capture.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+aben_partition  # common.sh: PARTITION (default random), printed first
 aben_pipeline_setup
 ROLE="${ROLE:-all}"
 ENCODERS="${ENCODERS:-2}"
@@ -36,7 +38,6 @@ DEAD_AFTER="${DEAD_AFTER:-2}"
 KILL_DECODER_AFTER="${KILL_DECODER_AFTER:-0}"
 OUT="${OUT:-$ABEN_WORK/runs/distributed-$(date +%Y%m%d-%H%M%S)}"
 RUN_ID="${RUN_ID:-distributed-$(date +%s)-$$}"
-PARTITION="${PARTITION:-aben-distributed-$$}"
 HOST="$(hostname)"
 case "$ROLE" in all|coordinator|workers) ;; *) echo "distributed_eval.sh: ROLE must be all, coordinator or workers" >&2; exit 2;; esac
 # A killed process is forgotten by DDS after its lease; keep it short so writers that were

@@ -12,19 +12,19 @@
 # Environment (all optional):
 #   DATA=data/sim  MODEL=models/aben-cpu.ckpt  BACKBONE=models/backbone.ckpt  SPLIT=test
 #   LIMIT=0 (all queries)  BEAM=3  OUT=runs/pipeline-<time>  VIZ_COUNT=3  RATE=0 (as fast as possible)
-#   DECODERS=1  ENCODERS=1
+#   DECODERS=1  ENCODERS=1  PARTITION=aben-<random> (printed on the first line)
 #   BACKBONE_LAYER, BACKBONE_CONFIG: for an OpenCV DNN backbone (BACKBONE=resnet50.onnx), the
 #   layer and configuration file the model was trained with (aben-train --backbone-layer ...)
 # Extra arguments go to aben-capture.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+aben_partition  # common.sh: PARTITION (default random), printed first
 aben_pipeline_setup
 VIZ_COUNT="${VIZ_COUNT:-3}"
 ENCODERS="${ENCODERS:-1}"
 DECODERS="${DECODERS:-1}"
 OUT="${OUT:-$ABEN_WORK/runs/pipeline-$(date +%Y%m%d-%H%M%S)}"
 RUN_ID="${RUN_ID:-pipeline-$(date +%s)-$$}"
-PARTITION="aben-pipeline-$$"
 
 for tool in aben-capture aben-encoder aben-decoder aben-metrics; do
   [ -x "$ABEN_BIN/$tool" ] || { echo "pipeline.sh: $ABEN_BIN/$tool is missing (build first)" >&2; exit 1; }

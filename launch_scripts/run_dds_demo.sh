@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # A check of the DDS transport alone: a subscriber, then a publisher sending COUNT (default
-# 1000) fetch queries with 640x480 rgb8 images over the loopback config; prints the
-# subscriber's verified summary (order, checksums, rate). Extra arguments go to aben-demo-pub.
+# 1000) fetch queries with 640x480 rgb8 images over the loopback config (on PARTITION, default
+# random, printed on the first line); prints the subscriber's verified summary (order,
+# checksums, rate). Extra arguments go to aben-demo-pub.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+aben_partition  # common.sh: PARTITION (default random), printed first
 aben_install_packages
 aben_build
 
 COUNT="${COUNT:-1000}"
-PARTITION="aben-pipeline-$$"
 SUB_OUT="$(mktemp)"
 PIDS=()
 cleanup() {  # stop every process this script started, by pid

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <regex>
 #include <set>
 
 #include "pipeline_fixture.hpp"
@@ -44,6 +45,8 @@ std::set<int> children_of(int pid) {
   return out;
 }
 
+std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
+
 bool alive(int pid) {
   return ::kill(pid, 0) == 0 &&
          read_file("/proc/" + std::to_string(pid) + "/stat").find(") Z") == std::string::npos;
@@ -52,10 +55,12 @@ bool alive(int pid) {
 TEST_F(PipelineTest, PipelineScriptPrintsExamplesTableAndPictures) {
   auto env = script_env(*this, data_, model_, backbone_, dir_ / "run");
   env["LIMIT"] = "6";
+  env["PARTITION"] = partition_;  // taken from the environment
   Child script({"bash", std::string(ABEN_SOURCE_DIR) + "/launch_scripts/pipeline.sh", "--no-progress"},
                (dir_ / "script").string(), env);
   ASSERT_EQ(script.wait_for(240s), 0) << script.describe() << script.out();
   const std::string out = script.out();
+  EXPECT_EQ(first_line(out), "partition " + partition_) << out;
   EXPECT_NE(out.find("== examples (generated | references)"), std::string::npos) << out;
   EXPECT_NE(out.find("ref: "), std::string::npos);
   EXPECT_NE(out.find("CIDEr"), std::string::npos);
@@ -80,6 +85,9 @@ TEST_F(PipelineTest, PipelineScriptStopsEveryProcessOnCtrlC) {
     std::this_thread::sleep_for(100ms);
   }
   ASSERT_GE(kids.size(), 4u) << script.describe();
+  // No PARTITION given: a random one of 64 bits, on the first line.
+  const std::string line = first_line(script.out());
+  EXPECT_TRUE(std::regex_match(line, std::regex("partition aben-[0-9a-f]{16}"))) << line;
   std::this_thread::sleep_for(2s);
   script.signal(SIGINT);
   const auto rc = script.wait_for(30s);

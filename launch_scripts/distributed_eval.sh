@@ -93,10 +93,18 @@ if [ "$KILL_DECODER_AFTER" != "0" ] && [ "${#DECODER_PIDS[@]}" -gt 0 ]; then
 fi
 wait "$CAPTURE_PID" || { echo "distributed_eval.sh: aben-capture failed (see $OUT/capture.log)" >&2; exit 1; }
 cat "$OUT/capture.out"
-wait "$METRICS_PID" || { echo "distributed_eval.sh: aben-metrics failed (see $OUT/metrics.log)" >&2; exit 1; }
+# aben-metrics exits 3 when the report does not cover the whole run: shown, then exit 3.
+metrics_status=0
+wait "$METRICS_PID" || metrics_status=$?
+if [ "$metrics_status" -ne 0 ] && [ "$metrics_status" -ne 3 ]; then
+  echo "distributed_eval.sh: aben-metrics failed (see $OUT/metrics.log)" >&2; exit 1
+fi
 echo
 cat "$OUT/metrics.out"
 cleanup
+if [ "$metrics_status" -eq 3 ]; then
+  echo "distributed_eval.sh: the report is INCOMPLETE (see $OUT/$RUN_ID/report.json, $OUT/metrics.log)" >&2; exit 3
+fi
 echo
 echo "distributed_eval.sh: per-worker summaries"
 for f in "$OUT"/encoder*.log "$OUT"/decoder*.log; do

@@ -67,13 +67,21 @@ CAPTURE_PID=$!
 PIDS+=("$CAPTURE_PID")
 wait "$CAPTURE_PID" || { echo "pipeline.sh: aben-capture failed (see $OUT/capture.log)" >&2; exit 1; }
 cat "$OUT/capture.out"
-wait "$METRICS_PID" || { echo "pipeline.sh: aben-metrics failed (see $OUT/metrics.log)" >&2; tail -5 "$OUT/metrics.log" >&2; exit 1; }
+# aben-metrics exits 3 when the report does not cover the whole run: shown, then exit 3.
+metrics_status=0
+wait "$METRICS_PID" || metrics_status=$?
+if [ "$metrics_status" -ne 0 ] && [ "$metrics_status" -ne 3 ]; then
+  echo "pipeline.sh: aben-metrics failed (see $OUT/metrics.log)" >&2; tail -5 "$OUT/metrics.log" >&2; exit 1
+fi
 echo
 # The metric table first, then the example instructions aben-metrics printed before it.
 sed -n '/^== aben-metrics/,$p' "$OUT/metrics.out"
 echo
 sed -n '/^== aben-metrics/q;p' "$OUT/metrics.out"
 cleanup
+if [ "$metrics_status" -eq 3 ]; then
+  echo "pipeline.sh: the report is INCOMPLETE (see $OUT/$RUN_ID/report.json, $OUT/metrics.log)" >&2; exit 3
+fi
 
 RESULTS="$OUT/$RUN_ID/results.jsonl"
 echo

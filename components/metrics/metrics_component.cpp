@@ -174,13 +174,20 @@ std::vector<ScoredItem> MetricsCore::add_query(const msg::FetchQuery& q) {
     return out;
   }
   run.query_ids.insert(q.request_id);
-  QueryInfo info{q.run_id, q.sample_id, q.seq, q.references, q.scene_graph_json, q.target, 0};
-  if (info.scene_graph_json.size() > options_.max_scene_graph_bytes) {
+  const bool scene_graph_too_big = q.scene_graph_json.size() > options_.max_scene_graph_bytes;
+  // Never copied when too big: the copy alone would be the attack's memory.
+  QueryInfo info{q.run_id,
+                 q.sample_id,
+                 q.seq,
+                 q.references,
+                 scene_graph_too_big ? std::string() : q.scene_graph_json,
+                 q.target,
+                 0};
+  if (scene_graph_too_big) {
     ++run.scene_graphs_dropped;
     reject("scene-graph", "query '" + log::clip(q.request_id) + "': scene graph of " +
-                              std::to_string(info.scene_graph_json.size()) + " bytes over the limit of " +
+                              std::to_string(q.scene_graph_json.size()) + " bytes over the limit of " +
                               std::to_string(options_.max_scene_graph_bytes) + ": dropped");
-    info.scene_graph_json = std::string();
   }
   auto w = waiting_.find(q.request_id);
   if (w != waiting_.end()) {
@@ -560,6 +567,17 @@ void print_table(const msg::MetricReport& rep, const RunState& r, const metrics:
   std::cout.flush();
 }
 
+// The FetchQuery reader holds at most this many samples not taken yet: each may be a large
+// image and scene graph, and aben-metrics keeps up (a full cache only slows the capture a
+// little), so a small cache bounds what a flood of big queries costs before they are checked.
+constexpr std::int32_t kQueryReaderLimit = 4;
+
+dds::Qos query_reader_qos() {
+  dds::Qos qos = dds::reader_qos(dds::topics::kFetchQuery);
+  qos.resource_limits({kQueryReaderLimit, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED});
+  return qos;
+}
+
 class MetricsLoop {
  public:
   explicit MetricsLoop(const MetricsConfig& c)
@@ -570,8 +588,7 @@ class MetricsLoop {
         control_topic_(node_.participant()),
         status_topic_(node_.participant()),
         report_topic_(node_.participant()),
-        queries_(node_.participant(), query_topic_, dds::reader_qos(dds::topics::kFetchQuery),
-                 node_.partitions()),
+        queries_(node_.participant(), query_topic_, query_reader_qos(), node_.partitions()),
         instructions_(node_.participant(), instruction_topic_, dds::reader_qos(dds::topics::kInstruction),
                       node_.partitions()),
         control_(node_.participant(), control_topic_, dds::reader_qos(dds::topics::kRunControl),
@@ -598,16 +615,7 @@ class MetricsLoop {
       if (node_.stop_requested()) break;
       take_statuses();
       take_control();
-      queries_.take_all(
-          [&](msg::FetchQuery&& q) {
-            isolated("query '" + q.request_id + "'", [&] {
-              for (const auto& item : core_.add_query(q)) record(item);
-            });
-          },
-          [&](const std::string& reason) {
-            node_.status().rejected(reason);
-            warn_limited("malformed query", reason);
-          });
+      take_queries();
       take_instructions();
       core_.expire_held(component::now_ns());
       log_rejections();
@@ -632,6 +640,23 @@ class MetricsLoop {
     for (const auto& [id, t] : next_report_)
       timeout = std::min(timeout, std::chrono::duration_cast<std::chrono::nanoseconds>(t - now));
     return timeout;
+  }
+
+  // One at a time: a query may carry a large image and scene graph, and a batch of them
+  // converted at once was most of the memory a flood of big queries cost.
+  void take_queries() {
+    for (;;) {
+      auto got = queries_.take(1);
+      if (got.samples.empty() && got.rejected.empty()) return;
+      for (const auto& reason : got.rejected) {
+        node_.status().rejected(reason);
+        warn_limited("malformed query", reason);
+      }
+      for (const msg::FetchQuery& q : got.samples)
+        isolated("query '" + log::clip(q.request_id) + "'", [&] {
+          for (const auto& item : core_.add_query(q)) record(item);
+        });
+    }
   }
 
   void take_control() {

@@ -7,6 +7,7 @@
 #include <regex>
 #include <set>
 
+#include "aben/dds/dds.hpp"
 #include "pipeline_fixture.hpp"
 
 namespace aben::pipeline_test {
@@ -67,6 +68,34 @@ TEST_F(PipelineTest, PipelineScriptPrintsExamplesTableAndPictures) {
   EXPECT_NE(out.find("(6 of 6 queries"), std::string::npos) << out;
   EXPECT_NE(out.find("attention pictures:"), std::string::npos) << out << script.err();
   EXPECT_NE(out.find(".png"), std::string::npos);
+}
+
+// Issue #19: without SECURE=1, a forged RUN_END with a wrong count gives a report marked
+// incomplete, and the script exits non-zero.
+TEST_F(PipelineTest, PipelineScriptExitsNonZeroOnAForgedRunEnd) {
+  // Run markers are transient-local: aben-metrics, started by the script, gets this one.
+  dds::Participant p;
+  dds::Topic<msg::RunControl> topic(p);
+  dds::Writer<msg::RunControl> forged(p, topic, dds::writer_qos(dds::topics::kRunControl), {partition_});
+  msg::RunControl end;
+  end.run_id = "scripted";
+  end.kind = msg::RunControlKind::kEnd;
+  end.query_count = 1;  // the run has 4
+  forged.write(end);
+  auto env = script_env(*this, data_, model_, backbone_, dir_ / "run");
+  env["LIMIT"] = "4";
+  env["PARTITION"] = partition_;
+  env["RUN_ID"] = "scripted";
+  env["VIZ_COUNT"] = "0";
+  Child script({"bash", std::string(ABEN_SOURCE_DIR) + "/launch_scripts/pipeline.sh", "--no-progress"},
+               (dir_ / "script").string(), env);
+  const auto rc = script.wait_for(240s);
+  ASSERT_TRUE(rc.has_value()) << script.describe();
+  EXPECT_EQ(*rc, 3) << script.describe() << script.out();
+  EXPECT_NE(script.out().find("INCOMPLETE"), std::string::npos) << script.out();
+  EXPECT_NE(script.err().find("the report is INCOMPLETE"), std::string::npos) << script.err();
+  const auto report = nlohmann::json::parse(read_file((dir_ / "run/scripted/report.json").string()));
+  EXPECT_EQ(report.at("complete"), false) << report.dump();
 }
 
 TEST_F(PipelineTest, PipelineScriptStopsEveryProcessOnCtrlC) {

@@ -46,7 +46,20 @@ void check_backbone(const model::ModelBundle& m, const FeatureTable& f, const fs
 
 }  // namespace
 
+// An output of --evaluate goes exactly where its option says, into a folder that exists: checked
+// before the decode so a typo costs nothing, and never a folder made on a guess.
+void check_output_folder(const fs::path& path, const char* option) {
+  if (path.empty()) return;
+  const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(parent, ec))
+    throw std::invalid_argument(std::string(option) + " " + path.string() + ": folder " + parent.string() +
+                                " does not exist");
+}
+
 EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
+  check_output_folder(c.predictions, "--predictions");
+  check_output_folder(c.scores, "--scores");
   model::ModelBundle m = model::load_model_bundle(c.model);
   const data::Dataset ds = data::load_dataset(c.data_dir);
   const FeatureTable features = load_feature_table(ds, c.features);
@@ -66,18 +79,18 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   so.show_progress = c.progress;
   EvaluateResult r;
   r.report = evaluate_predictions(ds, preds, so);
-  const std::string stem = c.model.stem().string() + "_" + data::split_name(c.split);
-  const fs::path dir = c.model.has_parent_path() ? c.model.parent_path() : fs::path(".");
-  r.predictions = c.predictions.empty() ? dir / (stem + "_predictions.jsonl") : c.predictions;
-  r.scores = c.scores.empty() ? dir / (stem + "_scores.json") : c.scores;
-  write_predictions_jsonl(r.predictions, ds, preds, *m.codec);
+  r.predictions = c.predictions;
+  r.scores = c.scores;
+  if (!r.predictions.empty()) write_predictions_jsonl(r.predictions, ds, preds, *m.codec);
   nlohmann::json j = r.report.to_json();
   j["model"] = c.model.string();
   j["split"] = data::split_name(c.split);
   j["beam_width"] = c.decode.beam_width;
   j["unended"] =
       std::count_if(preds.begin(), preds.end(), [](const Prediction& p) { return !p.generation.ended; });
-  util::write_file_atomically(r.scores, j.dump(2) + "\n", util::ParentFolder::kCreate);
+  r.scores_json = j;
+  if (!r.scores.empty())
+    util::write_file_atomically(r.scores, j.dump(2) + "\n", util::ParentFolder::kMustExist);
   return r;
 }
 
@@ -95,7 +108,8 @@ void run_train_tool(TrainToolCommand c, std::ostream& out) {
     c.evaluate.progress = c.progress;
     const auto r = run_evaluate_command(c.evaluate);
     out << r.report.to_json().dump(2) << "\n";
-    log::info("predictions: ", r.predictions.string(), ", scores: ", r.scores.string());
+    if (!r.predictions.empty()) log::info("predictions: ", r.predictions.string());
+    if (!r.scores.empty()) log::info("scores: ", r.scores.string());
     return;
   }
   if (c.train.train.out_dir.empty()) throw std::invalid_argument("--out is required for training");

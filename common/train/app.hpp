@@ -53,14 +53,15 @@ struct EvaluateCommand {
   data::Split split = data::Split::kTest;
   model::DecodeOptions decode{model::kDefaultToolBeamWidth};
   int batch_size = 64;
-  std::filesystem::path
-      predictions;               // JSONL; default <model stem>_<split>_predictions.jsonl beside the model
-  std::filesystem::path scores;  // JSON;  default <model stem>_<split>_scores.json
+  // Written only when given, into a folder that must exist (--predictions, --scores).
+  std::filesystem::path predictions;  // JSONL, one line per sample
+  std::filesystem::path scores;       // JSON: the report with model, split, beam_width, unended
   bool progress = true;
 };
 struct EvaluateResult {
   EvaluationReport report;
-  std::filesystem::path predictions, scores;
+  std::filesystem::path predictions, scores;  // where they were written; empty when not asked for
+  nlohmann::json scores_json;                 // what --scores holds
 };
 EvaluateResult run_evaluate_command(const EvaluateCommand& command);
 

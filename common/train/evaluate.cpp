@@ -156,7 +156,7 @@ void write_predictions_jsonl(const std::filesystem::path& path, const data::Data
     }
     out << j.dump() << '\n';
   }
-  util::write_file_atomically(path, out.str(), util::ParentFolder::kCreate);
+  util::write_file_atomically(path, out.str(), util::ParentFolder::kMustExist);
 }
 
 }  // namespace aben::train

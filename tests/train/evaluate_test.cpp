@@ -21,7 +21,22 @@ TEST(Evaluate, DecodesASplitAndWritesPredictionsAndScores) {
   c.features.cache = w.root / "features.bin";
   c.split = aben::data::Split::kTest;
   c.progress = false;
+  c.predictions = w.root / "out" / "predictions.jsonl";
+  c.scores = w.root / "out" / "scores.json";
+  // A missing folder is an error naming the option and the path, found before the decode; it
+  // is not made.
+  try {
+    aben::train::run_evaluate_command(c);
+    ADD_FAILURE() << "a missing --predictions folder was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("--predictions " + c.predictions.string()), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(w.root / "out"));
+  fs::create_directories(w.root / "out");
   const auto r = aben::train::run_evaluate_command(c);
+  EXPECT_EQ(r.predictions, c.predictions);
+  EXPECT_EQ(r.scores, c.scores);
   const auto test = aben::train::split_samples(w.ds, aben::data::Split::kTest);
   ASSERT_FALSE(test.empty());
   EXPECT_EQ(r.report.scores.n_items, test.size());
@@ -45,6 +60,21 @@ TEST(Evaluate, DecodesASplitAndWritesPredictionsAndScores) {
   const auto scores = nlohmann::json::parse(std::ifstream(r.scores));
   EXPECT_TRUE(scores.contains("METEOR"));
   EXPECT_TRUE(scores.at("distinct").contains("pair_share"));
+  EXPECT_EQ(scores, r.scores_json);
+
+  // Without --predictions and --scores nothing is written anywhere (the scores are returned).
+  aben::train::EvaluateCommand quiet = c;
+  quiet.predictions.clear();
+  quiet.scores.clear();
+  const auto before =
+      std::distance(fs::recursive_directory_iterator(w.root), fs::recursive_directory_iterator{});
+  const auto q = aben::train::run_evaluate_command(quiet);
+  EXPECT_TRUE(q.predictions.empty());
+  EXPECT_TRUE(q.scores.empty());
+  EXPECT_TRUE(q.scores_json.contains("METEOR"));
+  EXPECT_EQ(std::distance(fs::recursive_directory_iterator(w.root), fs::recursive_directory_iterator{}),
+            before);
+  EXPECT_FALSE(fs::exists(c.model.parent_path() / "best_test_scores.json"));
 
   // A model evaluated with another backbone's features is refused.
   aben::train::EvaluateCommand other = c;

@@ -128,8 +128,12 @@ void add_plot_and_evaluate_options(CLI::App& app, tr::TrainToolCommand& c) {
   app.add_option("--length-alpha", c.evaluate.decode.length_alpha, "--evaluate: beam length normalisation")
       ->check(aben::util::finite_in(0, 10))
       ->capture_default_str();
-  app.add_option("--predictions", c.evaluate.predictions, "--evaluate: predictions JSONL path");
-  app.add_option("--scores", c.evaluate.scores, "--evaluate: scores JSON path");
+  app.add_option(
+      "--predictions", c.evaluate.predictions,
+      "--evaluate: write the predictions (JSONL) here; nothing is written without it, the folder must exist");
+  app.add_option(
+      "--scores", c.evaluate.scores,
+      "--evaluate: write the scores (JSON) here; nothing is written without it, the folder must exist");
 }
 
 }  // namespace

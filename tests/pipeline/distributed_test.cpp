@@ -43,8 +43,10 @@ TEST_F(PipelineTest, TwoEncodersTwoDecodersShareTheLoadAndSurviveAKilledDecoder)
   const auto deadline = std::chrono::steady_clock::now() + 60s;
   bool victim_worked = false;
   while (!victim_worked && std::chrono::steady_clock::now() < deadline && capture.running()) {
-    for (const auto& r : results("dist"))
-      if (r.at("worker_id") == "decoder#2") victim_worked = true;
+    // While the run goes on, aben-metrics writes results.jsonl.partial (renamed when final).
+    std::ifstream partial(run_dir("dist") / "results.jsonl.partial");
+    for (std::string line; std::getline(partial, line);)
+      if (!line.empty() && nlohmann::json::parse(line).at("worker_id") == "decoder#2") victim_worked = true;
     if (!victim_worked) std::this_thread::sleep_for(50ms);
   }
   ASSERT_TRUE(victim_worked) << "decoder#2 never produced a result\n" << victim.describe();

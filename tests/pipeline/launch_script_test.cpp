@@ -123,6 +123,10 @@ TEST_F(PipelineTest, PipelineScriptStopsEveryProcessOnCtrlC) {
   ASSERT_TRUE(rc.has_value()) << script.describe();
   EXPECT_NE(*rc, 0);
   for (int k : kids) EXPECT_FALSE(alive(k)) << "child " << k << " still runs";
+  // The interrupted run has no final files: only .partial ones (docs/reliability.md).
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir_ / "run"))
+    for (const char* name : {"results.jsonl", "report.json", "report.csv"})
+      EXPECT_NE(e.path().filename(), name) << e.path();
 }
 
 }  // namespace

@@ -15,7 +15,8 @@
 # where the coordinator's ENCODERS/DECODERS are the totals over all hosts and WORKERS_HERE
 # (default: all of them when ROLE=all) says how many run on the coordinator itself.
 #
-# Environment (all optional): DATA MODEL BACKBONE SPLIT LIMIT BEAM RATE OUT RUN_ID PARTITION
+# Environment (all optional): DATA MODEL BACKBONE SPLIT LIMIT BEAM RATE OUT RUN_ID
+#   PARTITION=aben-<random> (printed on the first line; every host of a run must set the same)
 #   ROLE=all|coordinator|workers  ENCODERS=2  DECODERS=2  ENCODERS_HERE  DECODERS_HERE
 #   LEASE=3s (DDS participant lease: how fast a killed process is forgotten)
 #   DEAD_AFTER=2 (seconds without heartbeat before a peer worker counts as dead)
@@ -23,6 +24,7 @@
 # Extra arguments go to aben-capture.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+aben_partition  # common.sh: PARTITION (default random), printed first
 aben_pipeline_setup
 ROLE="${ROLE:-all}"
 ENCODERS="${ENCODERS:-2}"
@@ -37,7 +39,6 @@ DEAD_AFTER="${DEAD_AFTER:-2}"
 KILL_DECODER_AFTER="${KILL_DECODER_AFTER:-0}"
 OUT="${OUT:-$ABEN_WORK/runs/distributed-$(date +%Y%m%d-%H%M%S)}"
 RUN_ID="${RUN_ID:-distributed-$(date +%s)-$$}"
-PARTITION="${PARTITION:-aben-distributed-$$}"
 HOST="$(hostname)"
 case "$ROLE" in all|coordinator|workers) ;; *) echo "distributed_eval.sh: ROLE must be all, coordinator or workers" >&2; exit 2;; esac
 # A killed process is forgotten by DDS after its lease; keep it short so writers that were
@@ -98,10 +99,18 @@ if [ "$KILL_DECODER_AFTER" != "0" ] && [ "${#DECODER_PIDS[@]}" -gt 0 ]; then
 fi
 wait "$CAPTURE_PID" || { echo "distributed_eval.sh: aben-capture failed (see $OUT/capture.log)" >&2; exit 1; }
 cat "$OUT/capture.out"
-wait "$METRICS_PID" || { echo "distributed_eval.sh: aben-metrics failed (see $OUT/metrics.log)" >&2; exit 1; }
+# aben-metrics exits 3 when the report does not cover the whole run: shown, then exit 3.
+metrics_status=0
+wait "$METRICS_PID" || metrics_status=$?
+if [ "$metrics_status" -ne 0 ] && [ "$metrics_status" -ne 3 ]; then
+  echo "distributed_eval.sh: aben-metrics failed (see $OUT/metrics.log)" >&2; exit 1
+fi
 echo
 cat "$OUT/metrics.out"
 cleanup
+if [ "$metrics_status" -eq 3 ]; then
+  echo "distributed_eval.sh: the report is INCOMPLETE (see $OUT/$RUN_ID/report.json, $OUT/metrics.log)" >&2; exit 3
+fi
 echo
 echo "distributed_eval.sh: per-worker summaries"
 for f in "$OUT"/encoder*.log "$OUT"/decoder*.log; do

@@ -12,20 +12,20 @@
 # Environment (all optional):
 #   DATA=data/sim  MODEL=models/aben-cpu.ckpt  BACKBONE=models/backbone.ckpt  SPLIT=test
 #   LIMIT=0 (all queries)  BEAM=3  OUT=runs/pipeline-<time>  VIZ_COUNT=3  RATE=0 (as fast as possible)
-#   DECODERS=1  ENCODERS=1
+#   DECODERS=1  ENCODERS=1  PARTITION=aben-<random> (printed on the first line)
 #   SECURE=1 [SECURITY_DIR=...]: DDS Security, each process with its role's identity (docs/security.md)
 #   BACKBONE_LAYER, BACKBONE_CONFIG: for an OpenCV DNN backbone (BACKBONE=resnet50.onnx), the
 #   layer and configuration file the model was trained with (aben-train --backbone-layer ...)
 # Extra arguments go to aben-capture.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+aben_partition  # common.sh: PARTITION (default random), printed first
 aben_pipeline_setup
 VIZ_COUNT="${VIZ_COUNT:-3}"
 ENCODERS="${ENCODERS:-1}"
 DECODERS="${DECODERS:-1}"
 OUT="${OUT:-$ABEN_WORK/runs/pipeline-$(date +%Y%m%d-%H%M%S)}"
 RUN_ID="${RUN_ID:-pipeline-$(date +%s)-$$}"
-PARTITION="aben-pipeline-$$"
 
 for tool in aben-capture aben-encoder aben-decoder aben-metrics; do
   [ -x "$ABEN_BIN/$tool" ] || { echo "pipeline.sh: $ABEN_BIN/$tool is missing (build first)" >&2; exit 1; }
@@ -69,13 +69,21 @@ CAPTURE_PID=$!
 PIDS+=("$CAPTURE_PID")
 wait "$CAPTURE_PID" || { echo "pipeline.sh: aben-capture failed (see $OUT/capture.log)" >&2; exit 1; }
 cat "$OUT/capture.out"
-wait "$METRICS_PID" || { echo "pipeline.sh: aben-metrics failed (see $OUT/metrics.log)" >&2; tail -5 "$OUT/metrics.log" >&2; exit 1; }
+# aben-metrics exits 3 when the report does not cover the whole run: shown, then exit 3.
+metrics_status=0
+wait "$METRICS_PID" || metrics_status=$?
+if [ "$metrics_status" -ne 0 ] && [ "$metrics_status" -ne 3 ]; then
+  echo "pipeline.sh: aben-metrics failed (see $OUT/metrics.log)" >&2; tail -5 "$OUT/metrics.log" >&2; exit 1
+fi
 echo
 # The metric table first, then the example instructions aben-metrics printed before it.
 sed -n '/^== aben-metrics/,$p' "$OUT/metrics.out"
 echo
 sed -n '/^== aben-metrics/q;p' "$OUT/metrics.out"
 cleanup
+if [ "$metrics_status" -eq 3 ]; then
+  echo "pipeline.sh: the report is INCOMPLETE (see $OUT/$RUN_ID/report.json, $OUT/metrics.log)" >&2; exit 3
+fi
 
 RESULTS="$OUT/$RUN_ID/results.jsonl"
 echo

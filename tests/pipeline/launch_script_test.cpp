@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <regex>
 #include <set>
 
+#include "aben/dds/dds.hpp"
 #include "pipeline_fixture.hpp"
 
 namespace aben::pipeline_test {
@@ -44,6 +46,8 @@ std::set<int> children_of(int pid) {
   return out;
 }
 
+std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
+
 bool alive(int pid) {
   return ::kill(pid, 0) == 0 &&
          read_file("/proc/" + std::to_string(pid) + "/stat").find(") Z") == std::string::npos;
@@ -52,16 +56,46 @@ bool alive(int pid) {
 TEST_F(PipelineTest, PipelineScriptPrintsExamplesTableAndPictures) {
   auto env = script_env(*this, data_, model_, backbone_, dir_ / "run");
   env["LIMIT"] = "6";
+  env["PARTITION"] = partition_;  // taken from the environment
   Child script({"bash", std::string(ABEN_SOURCE_DIR) + "/launch_scripts/pipeline.sh", "--no-progress"},
                (dir_ / "script").string(), env);
   ASSERT_EQ(script.wait_for(240s), 0) << script.describe() << script.out();
   const std::string out = script.out();
+  EXPECT_EQ(first_line(out), "partition " + partition_) << out;
   EXPECT_NE(out.find("== examples (generated | references)"), std::string::npos) << out;
   EXPECT_NE(out.find("ref: "), std::string::npos);
   EXPECT_NE(out.find("CIDEr"), std::string::npos);
   EXPECT_NE(out.find("(6 of 6 queries"), std::string::npos) << out;
   EXPECT_NE(out.find("attention pictures:"), std::string::npos) << out << script.err();
   EXPECT_NE(out.find(".png"), std::string::npos);
+}
+
+// Issue #19: without SECURE=1, a forged RUN_END with a wrong count gives a report marked
+// incomplete, and the script exits non-zero.
+TEST_F(PipelineTest, PipelineScriptExitsNonZeroOnAForgedRunEnd) {
+  // Run markers are transient-local: aben-metrics, started by the script, gets this one.
+  dds::Participant p;
+  dds::Topic<msg::RunControl> topic(p);
+  dds::Writer<msg::RunControl> forged(p, topic, dds::writer_qos(dds::topics::kRunControl), {partition_});
+  msg::RunControl end;
+  end.run_id = "scripted";
+  end.kind = msg::RunControlKind::kEnd;
+  end.query_count = 1;  // the run has 4
+  forged.write(end);
+  auto env = script_env(*this, data_, model_, backbone_, dir_ / "run");
+  env["LIMIT"] = "4";
+  env["PARTITION"] = partition_;
+  env["RUN_ID"] = "scripted";
+  env["VIZ_COUNT"] = "0";
+  Child script({"bash", std::string(ABEN_SOURCE_DIR) + "/launch_scripts/pipeline.sh", "--no-progress"},
+               (dir_ / "script").string(), env);
+  const auto rc = script.wait_for(240s);
+  ASSERT_TRUE(rc.has_value()) << script.describe();
+  EXPECT_EQ(*rc, 3) << script.describe() << script.out();
+  EXPECT_NE(script.out().find("INCOMPLETE"), std::string::npos) << script.out();
+  EXPECT_NE(script.err().find("the report is INCOMPLETE"), std::string::npos) << script.err();
+  const auto report = nlohmann::json::parse(read_file((dir_ / "run/scripted/report.json").string()));
+  EXPECT_EQ(report.at("complete"), false) << report.dump();
 }
 
 TEST_F(PipelineTest, PipelineScriptStopsEveryProcessOnCtrlC) {
@@ -80,12 +114,19 @@ TEST_F(PipelineTest, PipelineScriptStopsEveryProcessOnCtrlC) {
     std::this_thread::sleep_for(100ms);
   }
   ASSERT_GE(kids.size(), 4u) << script.describe();
+  // No PARTITION given: a random one of 64 bits, on the first line.
+  const std::string line = first_line(script.out());
+  EXPECT_TRUE(std::regex_match(line, std::regex("partition aben-[0-9a-f]{16}"))) << line;
   std::this_thread::sleep_for(2s);
   script.signal(SIGINT);
   const auto rc = script.wait_for(30s);
   ASSERT_TRUE(rc.has_value()) << script.describe();
   EXPECT_NE(*rc, 0);
   for (int k : kids) EXPECT_FALSE(alive(k)) << "child " << k << " still runs";
+  // The interrupted run has no final files: only .partial ones (docs/reliability.md).
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir_ / "run"))
+    for (const char* name : {"results.jsonl", "report.json", "report.csv"})
+      EXPECT_NE(e.path().filename(), name) << e.path();
 }
 
 }  // namespace

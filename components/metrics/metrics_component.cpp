@@ -511,18 +511,28 @@ void ResultFiles::append(const ScoredItem& item) {
   f->flush();
 }
 
-void ResultFiles::finish(const std::string& run_id, const std::vector<ScoredItem>& in_query_order,
-                         const metrics::CorpusScores& scores, const nlohmann::json& completeness) {
+void ResultFiles::finish(const std::string& run_id, const metrics::CorpusScores& scores,
+                         const nlohmann::json& completeness) {
   if (!enabled()) return;
-  if (auto it = files_.find(run_id); it != files_.end()) files_.erase(it);
+  if (auto it = files_.find(run_id); it != files_.end()) files_.erase(it);  // closes it
   const auto dir = run_dir(run_id);
   std::filesystem::create_directories(dir);
+  // Read back from the file, not memory: results without references (live queries) are not kept.
+  const auto partial = dir / (std::string("results.jsonl") + kPartialSuffix);
+  std::vector<std::pair<std::pair<std::uint64_t, std::string>, std::string>> rows;
+  std::ifstream in(partial);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    const json j = json::parse(line);
+    rows.push_back({{j.at("seq").get<std::uint64_t>(), j.at("id").get<std::string>()}, std::move(line)});
+  }
+  std::sort(rows.begin(), rows.end());
   std::string lines;
-  for (const ScoredItem& item : in_query_order) {
-    lines += item.to_json().dump();
+  for (const auto& [order, line] : rows) {
+    lines += line;
     lines += '\n';
   }
-  util::write_file_atomically(dir / (std::string("results.jsonl") + kPartialSuffix), lines);
+  util::write_file_atomically(partial, lines);
   write_reports(dir, scores, completeness, kPartialSuffix);
   // report.json last: its final name says the run's files are all final.
   for (const char* name : {"results.jsonl", "report.csv", "report.json"})
@@ -638,10 +648,7 @@ class MetricsLoop {
     for (;;) {
       auto got = queries_.take(1);
       if (got.samples.empty() && got.rejected.empty()) return;
-      for (const auto& reason : got.rejected) {
-        node_.status().rejected(reason);
-        warn_limited("malformed query", reason);
-      }
+      for (const auto& reason : got.rejected) reject("malformed query", reason);
       for (const msg::FetchQuery& q : got.samples)
         isolated("query '" + log::clip(q.request_id) + "'", [&] {
           for (const auto& item : core_.add_query(q)) record(item);
@@ -766,8 +773,7 @@ class MetricsLoop {
     const RunState& r = *core_.run(run_id);
     const auto items = core_.items_in_query_order(run_id);
     const auto scores = core_.scores(run_id);
-    const auto completeness = completeness_json(r);
-    files_.finish(run_id, items, scores, completeness);
+    files_.finish(run_id, scores, completeness_json(r));
     if (!r.complete()) {
       ++summary_.incomplete_reports;
       std::string why;

@@ -227,8 +227,10 @@ class ResultFiles {
   std::filesystem::path run_dir(const std::string& run_id) const;
   bool enabled() const { return !out_dir_.empty(); }
   void append(const ScoredItem& item);
-  void finish(const std::string& run_id, const std::vector<ScoredItem>& in_query_order,
-              const metrics::CorpusScores& scores, const nlohmann::json& completeness);
+  // Rewrites the run's results in query order (seq, then id), every line appended, scored or
+  // not, writes the reports, and gives all three files their final names.
+  void finish(const std::string& run_id, const metrics::CorpusScores& scores,
+              const nlohmann::json& completeness);
 
  private:
   std::filesystem::path out_dir_;

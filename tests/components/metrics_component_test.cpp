@@ -414,16 +414,16 @@ TEST(ResultFiles, OnlyPartialFilesUntilTheFinalReportThenAllInQueryOrder) {
   const auto dir = testing::temp_dir("metrics-partial");
   MetricsCore core = announced_core();
   ResultFiles files(dir);
-  for (int k : {2, 0, 1}) {
-    core.add_query(query("r", k, {"the cup"}));
+  for (int k : {2, 0, 3, 1}) {  // r/3 without references (a live query): written, not scored
+    core.add_query(query("r", k, k == 3 ? std::vector<std::string>{} : std::vector<std::string>{"the cup"}));
     files.append(*core.add_instruction(instruction("r", k, "the cup"), 0));
   }
   const auto run = dir / "r";
   EXPECT_TRUE(std::filesystem::exists(run / "results.jsonl.partial"));
   EXPECT_FALSE(std::filesystem::exists(run / "results.jsonl"));
   EXPECT_FALSE(std::filesystem::exists(run / "report.json"));
-  core.add_run_control(end_of("r", 3));
-  files.finish("r", core.items_in_query_order("r"), core.scores("r"), completeness_json(*core.run("r")));
+  core.add_run_control(end_of("r", 4));
+  files.finish("r", core.scores("r"), completeness_json(*core.run("r")));
   for (const char* name : {"results.jsonl", "report.json", "report.csv"}) {
     EXPECT_TRUE(std::filesystem::exists(run / name)) << name;
     EXPECT_FALSE(std::filesystem::exists(run / (std::string(name) + ".partial"))) << name;
@@ -432,7 +432,7 @@ TEST(ResultFiles, OnlyPartialFilesUntilTheFinalReportThenAllInQueryOrder) {
   std::string line;
   std::vector<std::string> ids;
   while (std::getline(in, line)) ids.push_back(nlohmann::json::parse(line).at("id"));
-  EXPECT_EQ(ids, (std::vector<std::string>{"r/0", "r/1", "r/2"}));
+  EXPECT_EQ(ids, (std::vector<std::string>{"r/0", "r/1", "r/2", "r/3"}));
   const auto report = nlohmann::json::parse(std::ifstream(run / "report.json"));
   EXPECT_EQ(report.at("complete"), true);
   EXPECT_EQ(report.at("scored"), 3);

@@ -53,7 +53,7 @@ TEST_F(PipelineTest, ForgedInstructionsOfAnUnannouncedWorkerAreNotScoredAndTheRe
   Child& clean = start_capture("clean", "train", 4, "encoder,decoder,metrics");
   ASSERT_EQ(clean.wait_for(120s), 0) << clean.describe();
   // The forged instructions reach aben-metrics alone (Instruction is volatile and no decoder
-  // runs now): what is shown here is metrics' rule, not the decoders' (see the DISABLED_ test).
+  // runs now): what is shown here is metrics' rule, not the decoders' (see the next test).
   ASSERT_EQ(first.stop(), 0);
   forge_instructions(partition_, "attacked", 4);
   // Held for the grace period, then rejected (and logged: one line, then the count).
@@ -88,11 +88,9 @@ TEST_F(PipelineTest, ForgedInstructionsOfAnUnannouncedWorkerAreNotScoredAndTheRe
   ASSERT_EQ(decoder.stop(), 0);
 }
 
-// Fails today: a decoder reads the Instruction topic to learn which requests are done
-// (components/component/worker.hpp, WorkShare::done) and believes forged instructions, so it
-// skips their requests and the run misses results. For the workers' flow-control work: enable
-// when workers take "done" only from announced peers.
-TEST_F(PipelineTest, DISABLED_ForgedInstructionsDoNotStopTheDecodersFromAnsweringTheirRequests) {
+// A decoder reads the Instruction topic to learn which requests are done; it takes "done" only
+// from known workers (WorkShare::knows), so forged instructions do not make it skip requests.
+TEST_F(PipelineTest, ForgedInstructionsDoNotStopTheDecodersFromAnsweringTheirRequests) {
   Child& metrics = start_metrics({"--announce-grace", "1", "--final-timeout", "10"});
   Child& encoder = start_encoder("encoder#1");
   Child& decoder = start_decoder("decoder#1");
@@ -186,9 +184,11 @@ TEST_F(PipelineTest, QueriesWithHugeSceneGraphsLeaveMetricsSmall) {
   const int rss = std::stoi(summary.at("max_rss_mib"));
   std::cerr << "aben-metrics peak RSS under " << kQueries << " x 10 MB scene graphs: " << rss << " MiB\n";
   EXPECT_LT(rss, 256);
+  // Over the wire's bound (msg::bounds::kSceneGraph, 1 MiB), each is rejected as it is taken.
+  EXPECT_EQ(summary.at("rejected"), std::to_string(kQueries)) << metrics.err();
+  EXPECT_NE(metrics.err().find("FetchQuery.scene_graph_json: has 10485760 bytes"), std::string::npos);
   const auto report = report_of(run_dir("big"));
-  EXPECT_EQ(report.at("scene_graphs_dropped"), kQueries) << report.dump();
-  EXPECT_EQ(report.at("queries_seen"), kQueries);
+  EXPECT_EQ(report.at("queries_seen"), 0) << report.dump();
   EXPECT_EQ(report.at("complete"), false);
 }
 

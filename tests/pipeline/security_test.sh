@@ -150,7 +150,7 @@ grep -qF "<subject_name>${subject#subject=}</subject_name>" "$WORK/creds/decoder
 # Control: the attack on a plain run changes its report (else the check below proves nothing).
 run control SECURE=0 RATE="$SLOW"
 attack control
-finished control || true
+wait "$RUN_PID" || true  # the forged RUN_END makes a plain run incomplete: pipeline.sh exits 3
 wait "$ATTACK_PID" || true
 if [ "$(cat "$WORK/attack-control.rc")" != 0 ]; then
   fail "control: the attacker did not get through on a plain run: $(cat "$WORK/attack-control.log")"

@@ -47,6 +47,7 @@ set(ABEN_CYCLONEDDS_URI "file://${CMAKE_SOURCE_DIR}/launch_scripts/cyclonedds-lo
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
 include(AbenHelpers)
+include(AbenSanitizers)  # ABEN_SANITIZE, ABEN_FUZZ
 
 enable_testing()
 

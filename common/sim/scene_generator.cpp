@@ -88,6 +88,8 @@ void require_one_row_per_label(const Table& table, const std::vector<std::string
 constexpr float kObjectScale = 1.3f;
 
 // Where an object stands: bottom centre (cx, by), w x h pixels, left edge x0 and top row.
+// The painters unpack it with structured bindings; a lambda that draws with them copies the ones
+// it uses (init-captures): clang before 16 cannot capture a structured binding (P1091, C++20).
 struct Stance {
   float cx, by, w, h, x0, top;
 };
@@ -129,7 +131,7 @@ void paint_cup(Item& it, V3 col, const Stance& at, Rng&) {
   const float bw = w * 0.78f, bx = x0;
   it.fill(paint::make_part(
               cv::Rect(cvFloor(bx + bw * 0.6f), cvFloor(top), cvCeil(w * 0.5f) + 2, cvCeil(h) + 2),
-              [&](cv::Mat1b& m, P2 o) {
+              [&, top = top, h = h, w = w](cv::Mat1b& m, P2 o) {
                 cv::ellipse(m, cv::Point(cvRound(bx + bw * 0.9f - o.x), cvRound(top + h * 0.48f - o.y)),
                             cv::Size(std::max(1, cvRound(w * 0.17f)), std::max(1, cvRound(h * 0.24f))), 0,
                             -90, 90, cv::Scalar(255), std::max(1, cvRound(w * 0.08f)), cv::LINE_AA);
@@ -159,7 +161,7 @@ void paint_glass(Item& it, V3 col, const Stance& at, Rng&) {
 void paint_bowl(Item& it, V3 col, const Stance& at, Rng&) {
   const auto& [cx, by, w, h, x0, top] = at;
   it.fill(paint::make_part(cv::Rect(cvFloor(x0) - 1, cvFloor(top) - 1, cvCeil(w) + 3, cvCeil(h) + 3),
-                           [&](cv::Mat1b& m, P2 o) {
+                           [&, cx = cx, top = top, h = h, w = w](cv::Mat1b& m, P2 o) {
                              cv::ellipse(m, cv::Point(cvRound(cx - o.x), cvRound(top + h * 0.2f - o.y)),
                                          cv::Size(cvRound(w / 2), cvRound(h * 0.8f)), 0, 0, 180,
                                          cv::Scalar(255), cv::FILLED, cv::LINE_AA);
@@ -254,7 +256,7 @@ void paint_ball(Item& it, V3 col, const Stance& at, Rng&) {
   const V3 stripe = col == colour_bgr("white") ? V3{60, 60, 200} : kWhite;
   it.fill(paint::make_part(
               cv::Rect(cvFloor(cx - r) - 1, cvFloor(by - 2 * r) - 1, cvCeil(2 * r) + 3, cvCeil(2 * r) + 3),
-              [&](cv::Mat1b& m, P2 o) {
+              [&, cx = cx, by = by](cv::Mat1b& m, P2 o) {
                 cv::ellipse(m, cv::Point(cvRound(cx - o.x), cvRound(by - r - o.y)),
                             cv::Size(cvRound(r * 0.95f), cvRound(r * 0.35f)), 15, 0, 360, cv::Scalar(255),
                             std::max(1, cvRound(r * 0.16f)), cv::LINE_AA);

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <unordered_set>
 
 #include "aben/util/atomic_file.hpp"
@@ -75,7 +76,8 @@ class Reader {
       fail(what + " needs " + std::to_string(count) + " floats but only " + std::to_string(left()) +
            " bytes remain");
     std::vector<float> v(static_cast<std::size_t>(count));
-    std::memcpy(v.data(), p_, static_cast<std::size_t>(count) * sizeof(float));
+    // An empty vector's data() may be null, and memcpy from or to null is undefined even for 0 bytes.
+    if (count != 0) std::memcpy(v.data(), p_, static_cast<std::size_t>(count) * sizeof(float));
     p_ += count * sizeof(float);
     return v;
   }
@@ -247,7 +249,9 @@ Checkpoint read_checkpoint(const std::string& path, std::string_view kind) {
     const auto rows = r.pod<std::uint64_t>("tensor '" + t.name + "' rows");
     const auto cols = r.pod<std::uint64_t>("tensor '" + t.name + "' cols");
     const std::uint64_t floats_left = r.left() / sizeof(float);
-    if (rows > floats_left || cols > floats_left || (rows != 0 && cols > floats_left / rows))
+    // Only the product is bounded by the bytes left: a (3, 0) tensor holds no values.
+    constexpr auto kMaxSide = static_cast<std::uint64_t>(std::numeric_limits<Index>::max());
+    if (rows > kMaxSide || cols > kMaxSide || (rows != 0 && cols > floats_left / rows))
       r.fail("tensor '" + t.name + "' claims shape (" + std::to_string(rows) + ", " + std::to_string(cols) +
              ") but only " + std::to_string(r.left()) + " bytes remain");
     t.rows = static_cast<Index>(rows);

@@ -234,6 +234,24 @@ TEST_F(CheckpointTest, AbsurdLengthsWithAValidChecksumFailWithoutAllocating) {
   EXPECT_NE(error_of(p).find("tensor 'w' claims shape"), std::string::npos) << error_of(p);
 }
 
+// Found by fuzz_checkpoint: reading an empty tensor passed a null pointer to memcpy (undefined
+// behaviour even for 0 bytes; UBSan's nonnull-attribute check fails this test without the fix).
+TEST_F(CheckpointTest, EmptyTensorsRoundTrip) {
+  Checkpoint ck;
+  ck.has_optimizer = true;
+  ck.tensors.push_back(CheckpointTensor{"empty", 0, 0, true, {}, {}, {}});
+  ck.tensors.push_back(CheckpointTensor{"no_columns", 3, 0, false, {}, {}, {}});
+  const std::string p = path("empty.ckpt");
+  write_checkpoint(p, ck);
+  const Checkpoint back = read_checkpoint(p);
+  ASSERT_EQ(back.tensors.size(), 2u);
+  EXPECT_EQ(back.tensors[0].name, "empty");
+  EXPECT_TRUE(back.tensors[0].value.empty());
+  EXPECT_TRUE(back.tensors[0].adam_m.empty());
+  EXPECT_EQ(back.tensors[1].rows, 3);
+  EXPECT_EQ(back.tensors[1].cols, 0);
+}
+
 TEST_F(CheckpointTest, MissingFileNamesThePath) {
   const std::string p = path("nope.ckpt");
   const std::string err = error_of(p);

@@ -1,6 +1,8 @@
 #include "aben/data/dataset.hpp"
 
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -99,7 +101,12 @@ struct Ctx {
   int integer(const json& j, const std::string& field) const {
     const json& v = at(j, field);
     if (!v.is_number_integer()) fail(field, "expected an integer");
-    return v.get<int>();
+    // get<int>() wraps: a width of 4294967936 would be read as 640.
+    const bool fits = v.is_number_unsigned()
+                          ? v.get<std::uint64_t>() <= INT_MAX
+                          : v.get<std::int64_t>() >= INT_MIN && v.get<std::int64_t>() <= INT_MAX;
+    if (!fits) fail(field, "integer " + v.dump() + " is out of range");
+    return static_cast<int>(v.get<std::int64_t>());
   }
   Box box(const json& j, const std::string& field, int w, int h) const {
     const json& v = at(j, field);

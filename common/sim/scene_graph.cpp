@@ -1,6 +1,8 @@
 #include "aben/sim/scene_graph.hpp"
 
 #include <algorithm>
+#include <climits>
+#include <cstdint>
 #include <stdexcept>
 
 namespace aben::sim {
@@ -81,6 +83,23 @@ void SceneGraph::validate() const {
     }
 }
 
+namespace {
+
+// j.at(key) as an int. get<int>() would cast a float (undefined behaviour for 1e30) and wrap an
+// integer beyond int, so both are refused instead.
+int int_at(const nlohmann::json& j, const char* key) {
+  const nlohmann::json& v = j.at(key);
+  const bool fits = v.is_number_unsigned() ? v.get<std::uint64_t>() <= INT_MAX
+                    : v.is_number_integer()
+                        ? v.get<std::int64_t>() >= INT_MIN && v.get<std::int64_t>() <= INT_MAX
+                        : false;
+  if (!fits)
+    throw std::invalid_argument(std::string(key) + ": expected an integer within int, got " + v.dump());
+  return static_cast<int>(v.get<std::int64_t>());
+}
+
+}  // namespace
+
 nlohmann::json box_to_json(const Box& b) { return nlohmann::json::array({b.x, b.y, b.w, b.h}); }
 
 Box box_from_json(const nlohmann::json& j, const std::string& field) {
@@ -100,10 +119,10 @@ void to_json(nlohmann::json& j, const Furniture& f) {
                      {"level_y", f.level_y}};
 }
 void from_json(const nlohmann::json& j, Furniture& f) {
-  f.id = j.at("id").get<int>();
+  f.id = int_at(j, "id");
   f.kind = j.at("kind").get<std::string>();
   f.finish = j.at("finish").get<std::string>();
-  f.levels = j.at("levels").get<int>();
+  f.levels = int_at(j, "levels");
   f.box = box_from_json(j.at("box"), "furniture " + std::to_string(f.id) + " box");
   f.level_y = j.value("level_y", std::vector<float>{});
 }
@@ -119,13 +138,13 @@ void to_json(nlohmann::json& j, const Object& o) {
                      {"occluded", o.occluded}};
 }
 void from_json(const nlohmann::json& j, Object& o) {
-  o.id = j.at("id").get<int>();
+  o.id = int_at(j, "id");
   o.kind = j.at("kind").get<std::string>();
   o.colour = j.at("colour").get<std::string>();
   o.size = j.at("size").get<std::string>();
-  o.furniture = j.at("furniture").get<int>();
-  o.level = j.at("level").get<int>();
-  o.order = j.at("order").get<int>();
+  o.furniture = int_at(j, "furniture");
+  o.level = int_at(j, "level");
+  o.order = int_at(j, "order");
   o.box = box_from_json(j.at("box"), "object " + std::to_string(o.id) + " box");
   o.occluded = j.value("occluded", 0.0f);
 }
@@ -138,8 +157,8 @@ void to_json(nlohmann::json& j, const SceneGraph& g) {
 }
 void from_json(const nlohmann::json& j, SceneGraph& g) {
   g.image_id = j.at("image_id").get<std::string>();
-  g.width = j.at("width").get<int>();
-  g.height = j.at("height").get<int>();
+  g.width = int_at(j, "width");
+  g.height = int_at(j, "height");
   g.furniture = j.at("furniture").get<std::vector<Furniture>>();
   g.objects = j.at("objects").get<std::vector<Object>>();
 }

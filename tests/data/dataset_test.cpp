@@ -216,6 +216,27 @@ TEST_F(SmallDataset, RejectsMissingOrMistypedFields) {
   EXPECT_NE(stats.find("relation_stats"), std::string::npos) << stats;
 }
 
+// Found while fuzzing the loader (tests/fuzz/fuzz_dataset.cpp): an integer beyond int was
+// wrapped (a width of 2^32 + 640 read as 640, so the data set loaded), and a float where the scene
+// graph has an integer was cast to int, which is undefined behaviour for 1e30 (UBSan fails this
+// test without the fix).
+TEST_F(SmallDataset, RejectsIntegersOutOfRangeAndFloatsForIntegers) {
+  const auto width = load_error([](nlohmann::json& j) { j["images"][0]["width"] = 4294967936ULL; });
+  EXPECT_NE(width.find("images[0]"), std::string::npos) << width;
+  EXPECT_NE(width.find("'width'"), std::string::npos) << width;
+  EXPECT_NE(width.find("out of range"), std::string::npos) << width;
+  const auto negative = load_error([](nlohmann::json& j) { j["images"][0]["height"] = -4294966816LL; });
+  EXPECT_NE(negative.find("out of range"), std::string::npos) << negative;
+
+  const auto huge_float =
+      load_error([](nlohmann::json& j) { j["images"][0]["scene"]["objects"][0]["furniture"] = 1e30; });
+  EXPECT_NE(huge_float.find("images[0]"), std::string::npos) << huge_float;
+  EXPECT_NE(huge_float.find("furniture: expected an integer"), std::string::npos) << huge_float;
+  const auto wrapped =
+      load_error([](nlohmann::json& j) { j["images"][0]["scene"]["width"] = 4294967936ULL; });
+  EXPECT_NE(wrapped.find("width: expected an integer"), std::string::npos) << wrapped;
+}
+
 TEST(SimulatedDataset, SameSeedGivesByteIdenticalFiles) {
   TempDir a("det_a"), b("det_b"), c("det_c");
   SimulationConfig cfg = small_config(4);

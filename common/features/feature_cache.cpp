@@ -1,12 +1,17 @@
 #include "aben/features/feature_cache.hpp"
 
+#include <algorithm>
 #include <cctype>
+#include <cstdint>
 #include <cstring>
 #include <exception>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <thread>
 #include <unordered_map>
+#include <utility>
 
 #include "aben/nn/checkpoint.hpp"
 #include "aben/util/hash.hpp"
@@ -196,6 +201,23 @@ nlohmann::json header_json(const FeatureCache& c) {
           {"sample_image", c.sample_image}};
 }
 
+// A JSON integer as T; a float (get<T>() would cast it: undefined behaviour for 1e30) or an
+// integer beyond T (get<T>() would wrap it) is a corrupt header.
+template <typename T>
+T integer_of(const nlohmann::json& v, const char* key) {
+  const bool fits = v.is_number_unsigned()
+                        ? v.get<std::uint64_t>() <= std::uint64_t{std::numeric_limits<T>::max()}
+                    : v.is_number_integer() ? std::in_range<T>(v.get<std::int64_t>())
+                                            : false;
+  if (!fits)
+    throw std::invalid_argument(std::string("'") + key + "' is not an integer within range: " + v.dump());
+  return static_cast<T>(v.get<std::int64_t>());
+}
+template <typename T>
+T integer_at(const nlohmann::json& j, const char* key) {
+  return integer_of<T>(j.at(key), key);
+}
+
 // The cache without its arrays, from the container's configuration text.
 FeatureCache parse_header(const std::string& text, const fs::path& path) {
   FeatureCache c;
@@ -203,17 +225,20 @@ FeatureCache parse_header(const std::string& text, const fs::path& path) {
     const auto j = nlohmann::json::parse(text);
     if (!j.is_object() || j.value("format", "") != kFormat)
       throw error(path, "not an aben feature cache (an aben file of another kind)");
-    const auto version = j.at("version").get<std::uint32_t>();
+    const auto version = integer_at<std::uint32_t>(j, "version");
     if (version != kFeatureCacheVersion)
       throw error(path, "version " + std::to_string(version) + ", this build reads version " +
                             std::to_string(kFeatureCacheVersion));
     c.backbone_id = j.at("backbone_id").get<std::string>();
     c.data_hash = std::stoull(j.at("data_hash").get<std::string>(), nullptr, 16);
-    c.channels = j.at("channels").get<Index>();
-    c.scene_size = {j.at("scene_h").get<Index>(), j.at("scene_w").get<Index>()};
+    c.channels = integer_at<Index>(j, "channels");
+    c.scene_size = {integer_at<Index>(j, "scene_h"), integer_at<Index>(j, "scene_w")};
     c.sample_ids = j.at("sample_ids").get<std::vector<std::string>>();
     c.image_ids = j.at("image_ids").get<std::vector<std::string>>();
-    c.sample_image = j.at("sample_image").get<std::vector<std::int32_t>>();
+    const nlohmann::json& sample_image = j.at("sample_image");
+    if (!sample_image.is_array()) throw error(path, "corrupt header: 'sample_image' is not an array");
+    for (const auto& im : sample_image)
+      c.sample_image.push_back(integer_of<std::int32_t>(im, "sample_image"));
   } catch (const FeatureCacheError&) {
     throw;
   } catch (const std::exception& e) {
@@ -222,6 +247,12 @@ FeatureCache parse_header(const std::string& text, const fs::path& path) {
   if (c.channels <= 0 || c.scene_size.h <= 0 || c.scene_size.w <= 0 ||
       c.sample_image.size() != c.sample_ids.size())
     throw error(path, "corrupt header: inconsistent sizes");
+  // The reader multiplies them (h * w * images columns): a product beyond Index is no real cache.
+  constexpr Index kMaxIndex = std::numeric_limits<Index>::max();
+  const auto images = std::max<Index>(1, static_cast<Index>(c.image_ids.size()));
+  if (c.scene_size.h > kMaxIndex / c.scene_size.w || c.scene_size.pixels() > kMaxIndex / images)
+    throw error(path, "corrupt header: scene maps of " + std::to_string(c.scene_size.h) + "x" +
+                          std::to_string(c.scene_size.w) + " are too large");
   for (auto im : c.sample_image)
     if (im < 0 || static_cast<std::size_t>(im) >= c.image_ids.size())
       throw error(path, "corrupt header: image index");

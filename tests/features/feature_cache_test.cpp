@@ -5,6 +5,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <utility>
+#include <vector>
 
 #include "aben/data/simulated_dataset.hpp"
 #include "aben/nn/checkpoint.hpp"
@@ -184,6 +187,35 @@ TEST_F(FeatureCacheTest, CorruptFilesGiveClearErrors) {
   EXPECT_NE(error_of(path_).find("not an aben feature cache"), std::string::npos) << error_of(path_);
   EXPECT_THROW(load_or_build(ds_, bb, path_, quiet()), FeatureCacheError);
   fs::remove(good);
+}
+
+// Found while fuzzing the reader (tests/fuzz/fuzz_feature_cache.cpp): a header with a float for
+// a size was cast to an integer (undefined for 1e30), and scene sizes whose product overflows made
+// the reader's h * w * images overflow (UBSan fails this test without the fix). Both are corrupt.
+TEST_F(FeatureCacheTest, HeaderSizesMustBeIntegersWhoseProductsFit) {
+  NativeBackbone bb(small_cnn());
+  write_feature_cache(build_feature_cache(ds_, bb, quiet()), path_);
+  const nn::Checkpoint good = nn::read_checkpoint(path_.string());
+  auto error_with = [&](const std::string& key, const nlohmann::json& value, const std::string& key2 = "",
+                        const nlohmann::json& value2 = {}) {
+    nn::Checkpoint ck = good;
+    auto header = nlohmann::json::parse(ck.config);
+    header[key] = value;
+    if (!key2.empty()) header[key2] = value2;
+    ck.config = header.dump();
+    nn::write_checkpoint(path_.string(), ck);
+    return error_of(path_) + " / " +
+           test::error_message<FeatureCacheError>([&] { read_feature_cache_header(path_); });
+  };
+  for (const auto& [key, value] : std::vector<std::pair<std::string, nlohmann::json>>{
+           {"channels", 1e30}, {"scene_h", 2.5}, {"version", -1}, {"sample_image", {0, 1e30}}}) {
+    const std::string err = error_with(key, value);
+    EXPECT_NE(err.find("corrupt header"), std::string::npos) << key << ": " << err;
+    EXPECT_EQ(err.find("no error"), std::string::npos) << key << ": " << err;
+  }
+  const std::string huge = error_with("scene_h", std::int64_t{1} << 62, "scene_w", 4);
+  EXPECT_NE(huge.find("too large"), std::string::npos) << huge;
+  EXPECT_EQ(huge.find("no error"), std::string::npos) << huge;
 }
 
 }  // namespace

@@ -28,9 +28,11 @@ ABEN_DEBIAN_PACKAGES=(
 # Only for the tests: network namespaces (iproute2), what `cpack -G DEB` runs to compute the
 # .deb's Depends (dpkg-shlibdeps from dpkg-dev, file), and torchvision's ResNet-50 with OpenCV's
 # Python binding for the check of the ONNX backbone (tests/vision/resnet50_test.py; torch is also
-# benchmarks/compare_pytorch.sh's reference), and clang-format 14 for launch_scripts/check_format.sh.
+# benchmarks/compare_pytorch.sh's reference), clang-format 14 for launch_scripts/check_format.sh,
+# and for launch_scripts/run_sanitizers.sh clang 14 with its sanitizer and libFuzzer runtimes
+# (libclang-rt-14-dev) and llvm-symbolizer (llvm-14) for readable reports.
 ABEN_TEST_DEBIAN_PACKAGES=(iproute2 dpkg-dev file python3-torch python3-torchvision python3-opencv python3-numpy
-  clang-format-14)
+  clang-format-14 clang-14 libclang-rt-14-dev llvm-14)
 
 # aben_install_packages [--tests]: installs what is missing (apt-get, as root or with sudo).
 aben_install_packages() {

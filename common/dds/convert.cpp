@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "aben/util/log.hpp"
 
@@ -126,6 +127,15 @@ msg::GridMaps read_grids(const aben_FloatGrids& in, const std::string& field) {
 
 aben_Box to_raw(const Box& b) { return aben_Box{b.x, b.y, b.w, b.h}; }
 Box from_raw(const aben_Box& b) { return Box{b.x, b.y, b.w, b.h}; }
+
+// A generated enum field as the integer it holds: loading a C++ enum outside its enumerators'
+// range is undefined (UBSan: "not a valid value"), and a raw sample may hold any 32-bit value.
+template <typename Enum>
+long long raw_value(const Enum& field) {
+  std::underlying_type_t<Enum> value;
+  std::memcpy(&value, &field, sizeof value);
+  return static_cast<long long>(value);
+}
 
 void require_key(const char* s, const char* field) {
   if (!s || !*s) fail(field, "must not be empty");
@@ -386,10 +396,10 @@ Sample<aben_ComponentStatus> to_msg(const msg::ComponentStatus& in) {
 
 msg::ComponentStatus from_msg(const aben_ComponentStatus& in) {
   require_key(in.instance_id, "ComponentStatus.instance_id");
-  if (static_cast<int>(in.kind) < aben_COMPONENT_OTHER || static_cast<int>(in.kind) > aben_COMPONENT_DEMO)
-    fail("ComponentStatus.kind", "unknown component kind " + std::to_string(static_cast<int>(in.kind)));
-  if (static_cast<int>(in.state) < aben_STATE_STARTING || static_cast<int>(in.state) > aben_STATE_FAILED)
-    fail("ComponentStatus.state", "unknown state " + std::to_string(static_cast<int>(in.state)));
+  if (raw_value(in.kind) < aben_COMPONENT_OTHER || raw_value(in.kind) > aben_COMPONENT_DEMO)
+    fail("ComponentStatus.kind", "unknown component kind " + std::to_string(raw_value(in.kind)));
+  if (raw_value(in.state) < aben_STATE_STARTING || raw_value(in.state) > aben_STATE_FAILED)
+    fail("ComponentStatus.state", "unknown state " + std::to_string(raw_value(in.state)));
   msg::ComponentStatus s;
   s.kind = static_cast<msg::ComponentKind>(in.kind);
   s.instance_id = in.instance_id;
@@ -426,8 +436,8 @@ Sample<aben_RunControl> to_msg(const msg::RunControl& in) {
 
 msg::RunControl from_msg(const aben_RunControl& in) {
   require_key(in.run_id, "RunControl.run_id");
-  if (in.kind != aben_RUN_START && in.kind != aben_RUN_END)
-    fail("RunControl.kind", "unknown kind " + std::to_string(static_cast<int>(in.kind)));
+  if (raw_value(in.kind) != aben_RUN_START && raw_value(in.kind) != aben_RUN_END)
+    fail("RunControl.kind", "unknown kind " + std::to_string(raw_value(in.kind)));
   msg::RunControl r;
   r.run_id = in.run_id;
   r.kind = in.kind == aben_RUN_END ? msg::RunControlKind::kEnd : msg::RunControlKind::kStart;

@@ -21,10 +21,16 @@ aben_install_packages --tests  # clang-14 and libclang-rt-14-dev are among the t
 # Sanitizer runtime options, for the build too: gtest_discover_tests runs every test binary.
 # halt_on_error/abort_on_error: the first report fails the test (and leaves a core-less abort);
 # detect_leaks: LeakSanitizer at exit; strict_init_order: static initialisers that read other
-# translation units' statics. No suppressions: nothing in OpenBLAS, OpenCV, ICU or Cyclone DDS has
-# tripped them (add one here, with the reason, only for a report inside a third-party library).
+# translation units' statics. No suppression file: add one here, with the reason, only for a
+# report inside a third-party library (OpenBLAS, ICU and Cyclone DDS have not tripped them).
 export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=1:check_initialization_order=1:strict_init_order=1:detect_stack_use_after_return=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:abort_on_error=1"
+# The one third-party report so far: OpenCV's gPhoto2 backend, probed by every
+# cv::VideoCapture::open (the capture tests open image sequences and video files), leaks in
+# libgphoto2's USB port plugin (libusb_get_device_list, from gp_camera_autodetect). The plugin is
+# unloaded before LeakSanitizer reports, so a suppression cannot name it; the backend is disabled
+# instead, which only skips looking for USB cameras.
+export OPENCV_VIDEOIO_PRIORITY_GPHOTO2=0
 symbolizer=/usr/lib/llvm-14/bin/llvm-symbolizer
 [ -x "$symbolizer" ] && export ASAN_SYMBOLIZER_PATH="$symbolizer" UBSAN_SYMBOLIZER_PATH="$symbolizer"
 

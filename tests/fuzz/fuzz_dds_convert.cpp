@@ -6,11 +6,12 @@
 //
 // The samples are built field by field rather than deserialised from CDR: Cyclone DDS's own
 // deserialiser is not ours to fuzz, and what it hands over always has a buffer of _length
-// elements and enum values of the IDL type, which is what this builds too.
+// elements, which is what this builds too (enum fields get any 32-bit value).
 #include <fuzzer/FuzzedDataProvider.h>
 
 #include <bit>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -83,11 +84,14 @@ class SampleFiller {
     g.width = dimension();
     floats(g.data, length(std::uint64_t{g.maps} * g.height * g.width));
   }
-  // An enum of the IDL type: any value its C++ type can hold (0..2^bits-1 of its enumerators),
-  // so values without an enumerator are tried too.
+  // An enum field: mostly one of its enumerators, else any 32-bit value, stored as the bytes a
+  // sample would hold (a static_cast to the enum would itself be undefined out of its range).
   template <typename Enum>
-  Enum enumerator(int largest_representable) {
-    return static_cast<Enum>(in_.ConsumeIntegralInRange<int>(0, largest_representable));
+  void enumerator(Enum& field, int enumerators) {
+    const auto value = in_.ConsumeBool() ? in_.ConsumeIntegralInRange<std::int32_t>(0, enumerators - 1)
+                                         : in_.ConsumeIntegral<std::int32_t>();
+    static_assert(sizeof field == sizeof value);
+    std::memcpy(&field, &value, sizeof value);
   }
 
  private:
@@ -160,11 +164,11 @@ void fill(SampleFiller& f, aben_MetricReport& s) {
 }
 
 void fill(SampleFiller& f, aben_ComponentStatus& s) {
-  s.kind = f.enumerator<aben_ComponentKind>(7);
+  f.enumerator(s.kind, 7);
   s.instance_id = f.string();
   s.host = f.string();
   s.pid = f.integer<std::int32_t>();
-  s.state = f.enumerator<aben_ComponentState>(7);
+  f.enumerator(s.state, 6);
   s.processed_count = f.integer<std::uint64_t>();
   s.rejected_count = f.integer<std::uint64_t>();
   s.queue_length = f.integer<std::uint32_t>();
@@ -175,7 +179,7 @@ void fill(SampleFiller& f, aben_ComponentStatus& s) {
 
 void fill(SampleFiller& f, aben_RunControl& s) {
   s.run_id = f.string();
-  s.kind = f.enumerator<aben_RunControlKind>(1);
+  f.enumerator(s.kind, 2);
   s.query_count = f.integer<std::uint32_t>();
   s.description = f.string();
   s.time_ns = f.integer<std::int64_t>();

@@ -155,7 +155,7 @@ json read_annotation_file(const std::filesystem::path& dir, const std::string& f
     throw DatasetError(fname + ": cannot open the annotation file (is " + dir.string() + " a data set?)");
   try {
     return json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e999
     throw DatasetError(fname + ": malformed JSON: " + e.what());
   }
 }

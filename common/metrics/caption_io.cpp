@@ -65,6 +65,8 @@ std::vector<Record> read_jsonl(const std::string& path, const std::string& text)
     } catch (const json::parse_error& e) {
       throw CaptionInputError(where + ": malformed JSON at column " + std::to_string(e.byte) + ": " +
                               short_reason(e));
+    } catch (const json::out_of_range& e) {  // a number beyond double, like 1e999
+      throw CaptionInputError(where + ": malformed JSON: " + e.what());
     }
     if (!out.back().value.is_object())
       throw CaptionInputError(where + ": expected a JSON object, got " +
@@ -83,6 +85,8 @@ std::vector<Record> read_records(const std::string& path) {
   json doc;
   try {
     doc = json::parse(text);
+  } catch (const json::out_of_range& e) {  // a number beyond double, like 1e999
+    throw CaptionInputError(path + ": malformed JSON: " + e.what());
   } catch (const json::parse_error& e) {
     // More than one object, one per line: JSON Lines.
     const auto first_nl = text.find('\n', text.find_first_not_of(" \t\r\n"));
@@ -91,7 +95,7 @@ std::vector<Record> read_records(const std::string& path) {
       bool first_is_object = false;
       try {
         first_is_object = json::parse(first_line).is_object();
-      } catch (const json::parse_error&) {
+      } catch (const json::exception&) {  // parse_error or out_of_range: not a JSON Lines file
       }
       if (first_is_object) return read_jsonl(path, text);
     }

@@ -33,7 +33,7 @@ sim::SceneGraph get_scene(const JsonRecord& r, const std::string& id) {
   if (it->is_string()) {
     try {
       parsed = json::parse(it->get<std::string>());
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e999
       throw CaptionInputError(label(r, id) + ": field \"scene\" is a string that is not JSON: " + e.what());
     }
     scene = &parsed;

@@ -169,6 +169,15 @@ TEST_F(SmallDataset, RejectsMalformedJson) {
     EXPECT_NE(std::string(e.what()).find("malformed JSON"), std::string::npos) << e.what();
   }
   EXPECT_THROW(load_dataset(broken.path() / "nowhere"), DatasetError);
+  // Found by fuzz_dataset: a number beyond double is nlohmann's out_of_range, not a parse_error,
+  // and it escaped load_dataset as an undocumented exception type.
+  std::ofstream(broken.path() / kAnnotationFile) << "{\"images\": [1e999]}";
+  try {
+    load_dataset(broken.path());
+    FAIL();
+  } catch (const DatasetError& e) {
+    EXPECT_NE(std::string(e.what()).find("malformed JSON"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(SmallDataset, RejectsMissingImage) {

@@ -68,5 +68,22 @@ TEST_F(CaptionIo, WrongTypesAreNamed) {
   EXPECT_THROW(read_predictions(write("n.json", "42")), CaptionInputError);
 }
 
+// Found by fuzz_dataset (the same parser call): nlohmann throws out_of_range, not parse_error,
+// for a number beyond double, and it escaped as an undocumented exception type.
+TEST_F(CaptionIo, NumberBeyondDoubleIsMalformedJson) {
+  for (const char* name : {"n.json", "n.jsonl"}) {
+    try {
+      read_golden(
+          write(name, "{\"id\": \"a\", \"candidate\": \"c\", \"references\": [\"r\"], \"x\": 1e999}\n"));
+      ADD_FAILURE() << name << ": accepted";
+    } catch (const CaptionInputError& e) {
+      EXPECT_NE(std::string(e.what()).find("malformed JSON"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  }
+  // Two lines, the first with the overflowing number: neither a JSON document nor JSON Lines.
+  EXPECT_THROW(read_golden(write("two.json", "{\"x\": 1e999}\n{\"id\": 1}\n")), CaptionInputError);
+}
+
 }  // namespace
 }  // namespace aben::metrics

@@ -98,6 +98,7 @@ wait_one() {  # waits for the first of the running fuzzers to end and reports it
   wait -n -p done_pid "${!pid_of[@]}" || status=$?
   name=${pid_of[$done_pid]}
   unset "pid_of[$done_pid]"
+  rm -rf "/dev/shm/aben-fuzz-$done_pid"  # the target's scratch files (tests/fuzz/fuzz_support.hpp), left by a crash
   report "$name" "$status"
 }
 for name in "${fuzzers[@]}"; do

@@ -169,6 +169,15 @@ TEST_F(SmallDataset, RejectsMalformedJson) {
     EXPECT_NE(std::string(e.what()).find("malformed JSON"), std::string::npos) << e.what();
   }
   EXPECT_THROW(load_dataset(broken.path() / "nowhere"), DatasetError);
+  // Found by fuzz_dataset: a number beyond double is nlohmann's out_of_range, not a parse_error,
+  // and it escaped load_dataset as an undocumented exception type.
+  std::ofstream(broken.path() / kAnnotationFile) << "{\"images\": [1e999]}";
+  try {
+    load_dataset(broken.path());
+    FAIL();
+  } catch (const DatasetError& e) {
+    EXPECT_NE(std::string(e.what()).find("malformed JSON"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(SmallDataset, RejectsMissingImage) {
@@ -214,6 +223,27 @@ TEST_F(SmallDataset, RejectsMissingOrMistypedFields) {
   EXPECT_NE(label.find("spaceship"), std::string::npos) << label;
   const auto stats = load_error([](nlohmann::json& j) { j["relation_stats"]["std"] = {1, 2}; });
   EXPECT_NE(stats.find("relation_stats"), std::string::npos) << stats;
+}
+
+// Found while fuzzing the loader (tests/fuzz/fuzz_dataset.cpp): an integer beyond int was
+// wrapped (a width of 2^32 + 640 read as 640, so the data set loaded), and a float where the scene
+// graph has an integer was cast to int, which is undefined behaviour for 1e30 (UBSan fails this
+// test without the fix).
+TEST_F(SmallDataset, RejectsIntegersOutOfRangeAndFloatsForIntegers) {
+  const auto width = load_error([](nlohmann::json& j) { j["images"][0]["width"] = 4294967936ULL; });
+  EXPECT_NE(width.find("images[0]"), std::string::npos) << width;
+  EXPECT_NE(width.find("'width'"), std::string::npos) << width;
+  EXPECT_NE(width.find("out of range"), std::string::npos) << width;
+  const auto negative = load_error([](nlohmann::json& j) { j["images"][0]["height"] = -4294966816LL; });
+  EXPECT_NE(negative.find("out of range"), std::string::npos) << negative;
+
+  const auto huge_float =
+      load_error([](nlohmann::json& j) { j["images"][0]["scene"]["objects"][0]["furniture"] = 1e30; });
+  EXPECT_NE(huge_float.find("images[0]"), std::string::npos) << huge_float;
+  EXPECT_NE(huge_float.find("furniture: expected an integer"), std::string::npos) << huge_float;
+  const auto wrapped =
+      load_error([](nlohmann::json& j) { j["images"][0]["scene"]["width"] = 4294967936ULL; });
+  EXPECT_NE(wrapped.find("width: expected an integer"), std::string::npos) << wrapped;
 }
 
 TEST(SimulatedDataset, SameSeedGivesByteIdenticalFiles) {

@@ -109,6 +109,9 @@ forge() {
       "$run_id" "$i" "$run_id" "$i" >>"$f"
   done
   printf '{"topic":"aben/run_control","t_ns":0,"sample":{"run_id":"%s","kind":"end","query_count":3,"description":"forged","time_ns":1}}\n' "$run_id" >>"$f"
+  # The heartbeat of a decoder that does nothing: where it gets through, the real decoder counts
+  # it as a live peer ("live decoders: ... decoder#ghost" in its log) and leaves it a share.
+  printf '{"topic":"aben/component_status","t_ns":0,"sample":{"kind":"decoder","instance_id":"decoder#ghost","host":"nowhere","pid":1,"state":"running","processed_count":0,"rejected_count":0,"queue_length":0,"mean_latency_ms":0,"last_error":"","status_time_ns":1}}\n' >>"$f"
   echo "$f"
 }
 # attack NAME CREDENTIALS...: plays the forged samples into run NAME's partition once the honest
@@ -159,6 +162,11 @@ elif [ "$(summary control 2>&1)" = "$CLEAN" ]; then
 else
   pass "control: on a plain run the same attack changes the report"
 fi
+if grep -q "decoder#ghost" "$WORK/control/decoder1.log"; then
+  pass "control: on a plain run the forged heartbeat reaches the decoder"
+else
+  fail "control: the forged heartbeat did not reach the decoder of a plain run; the attack proves nothing"
+fi
 
 # 2 and 3. Secure run under attack.
 run attacked SECURE=1 SECURITY_DIR="$WORK/creds" RATE="$SLOW"
@@ -184,6 +192,11 @@ DEC_QUERY="$(insider decoder "$WORK/forged-query.jsonl")"
 DEC_END="$(insider decoder "$WORK/forged-end.jsonl")"
 MET_QUERY="$(insider metrics "$WORK/forged-query.jsonl")"
 finished attacked && same_report attacked && pass "SECURE=1 run under attack: same report as the clean run"
+if grep -q "decoder#ghost" "$WORK/attacked/decoder1.log"; then
+  fail "SECURE=1 run under attack: the forged heartbeat reached the decoder"
+else
+  pass "SECURE=1 run under attack: the forged heartbeat did not reach the decoder"
+fi
 wait "$ATTACK_PID" || true
 if [ "$(cat "$WORK/attack-attacked.rc")" = 0 ]; then
   fail "attacker without credentials published into the secure run: $(cat "$WORK/attack-attacked.log")"

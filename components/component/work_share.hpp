@@ -42,6 +42,7 @@ struct WorkShareOptions {
   // its last output) is passed over for them (0 = never).
   std::chrono::milliseconds stall_after{10000};
   std::size_t remember_done = 100000;  // request ids remembered as done
+  std::size_t max_peers = 256;         // heartbeats of further new instances are ignored
 };
 
 template <typename T>
@@ -58,7 +59,8 @@ class WorkShare {
     if (!alive) return peers_.erase(instance) > 0;
     auto it = peers_.find(instance);
     if (it == peers_.end()) {
-      peers_.emplace(instance, Peer{now, now});  // joining counts as its first sign of progress
+      if (peers_.size() >= options_.max_peers) return false;  // a flood of forged instances stays bounded
+      peers_.emplace(instance, Peer{now, now});               // joining counts as its first sign of progress
       return true;
     }
     it->second.heard = now;

@@ -129,6 +129,14 @@ TEST(WorkShare, APeerShowingOutputKeepsItsParkedRequests) {
   EXPECT_EQ(a.claim(t + 9500ms).size(), others.size() - 1);  // 5.5 s without output
 }
 
+TEST(WorkShare, AFloodOfForgedInstancesKeepsThePeerSetBounded) {
+  const auto now = Clock::now();
+  WorkShare<int> a("a", {.max_peers = 8});
+  for (int i = 0; i < 1000; ++i) a.observe("forged#" + std::to_string(i), true, now);
+  EXPECT_EQ(a.live().size(), 9u);  // self and the first 8
+  EXPECT_FALSE(a.knows("forged#999"));
+}
+
 TEST(WorkShare, OwnerIsStableAcrossViewsOfTheSameSet) {
   const std::vector<std::string> live{"a", "b", "c"};
   for (int i = 0; i < 100; ++i)

@@ -40,12 +40,18 @@ msg::Instruction instruction(const std::string& run, int seq, const std::string&
   return i;
 }
 
-msg::RunControl end_of(const std::string& run, std::uint32_t n) {
+msg::RunControl run_marker(const std::string& run, msg::RunControlKind kind, std::uint32_t count) {
   msg::RunControl rc;
   rc.run_id = run;
-  rc.kind = msg::RunControlKind::kEnd;
-  rc.query_count = n;
+  rc.kind = kind;
+  rc.query_count = count;
   return rc;
+}
+msg::RunControl end_of(const std::string& run, std::uint32_t n) {
+  return run_marker(run, msg::RunControlKind::kEnd, n);
+}
+msg::RunControl start_of(const std::string& run, std::uint32_t planned) {
+  return run_marker(run, msg::RunControlKind::kStart, planned);
 }
 
 MetricsOptions fast() {
@@ -61,14 +67,6 @@ msg::ComponentStatus heartbeat(const std::string& id, msg::ComponentKind kind = 
   s.instance_id = id;
   s.state = state;
   return s;
-}
-
-msg::RunControl start_of(const std::string& run, std::uint32_t planned) {
-  msg::RunControl rc;
-  rc.run_id = run;
-  rc.kind = msg::RunControlKind::kStart;
-  rc.query_count = planned;
-  return rc;
 }
 
 // A core that has seen the heartbeats of the decoders "d1" and "d2".

@@ -55,9 +55,11 @@ TEST_F(FlowControlTest, ABurstOfTinyQueriesBesideAFloodCompletesEachScoredOnce) 
   Child& decoder = start_decoder("decoder#1", {"--beam", "1"});
   Child& honest = start_image_capture("capture#1", "burst", tiny, "tiny", 400,
                                       {"--wait-for", "encoder,decoder,metrics", "--window", "16"});
-  // A third-party writer of 400 valid queries on a run of its own, ignoring flow control.
+  // A third-party writer of 400 valid queries on a run of its own, ignoring flow control. It
+  // waits for metrics too: queries written before metrics' reader matched would never be seen
+  // (volatile durability), and the flood's run would end incomplete.
   Child& flood = start_image_capture("flood#1", "flood", tiny, "tiny", 400,
-                                     {"--wait-for", "encoder,decoder", "--window", "0"});
+                                     {"--wait-for", "encoder,decoder,metrics", "--window", "0"});
   ASSERT_EQ(honest.wait_for(240s), 0) << honest.describe();
   ASSERT_EQ(flood.wait_for(240s), 0) << flood.describe();
   ASSERT_EQ(metrics.wait_for(240s), 0) << metrics.describe();

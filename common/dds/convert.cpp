@@ -396,7 +396,7 @@ Sample<aben_ComponentStatus> to_msg(const msg::ComponentStatus& in) {
 
 msg::ComponentStatus from_msg(const aben_ComponentStatus& in) {
   require_key(in.instance_id, "ComponentStatus.instance_id");
-  if (raw_value(in.kind) < aben_COMPONENT_OTHER || raw_value(in.kind) > aben_COMPONENT_DEMO)
+  if (raw_value(in.kind) < aben_COMPONENT_OTHER || raw_value(in.kind) > aben_COMPONENT_GATEWAY)
     fail("ComponentStatus.kind", "unknown component kind " + std::to_string(raw_value(in.kind)));
   if (raw_value(in.state) < aben_STATE_STARTING || raw_value(in.state) > aben_STATE_FAILED)
     fail("ComponentStatus.state", "unknown state " + std::to_string(raw_value(in.state)));
@@ -461,6 +461,7 @@ static_assert(static_cast<int>(msg::ComponentKind::kDecoder) == aben_COMPONENT_D
 static_assert(static_cast<int>(msg::ComponentKind::kMetrics) == aben_COMPONENT_METRICS);
 static_assert(static_cast<int>(msg::ComponentKind::kInspect) == aben_COMPONENT_INSPECT);
 static_assert(static_cast<int>(msg::ComponentKind::kDemo) == aben_COMPONENT_DEMO);
+static_assert(static_cast<int>(msg::ComponentKind::kGateway) == aben_COMPONENT_GATEWAY);
 static_assert(static_cast<int>(msg::ComponentState::kStarting) == aben_STATE_STARTING);
 static_assert(static_cast<int>(msg::ComponentState::kRunning) == aben_STATE_RUNNING);
 static_assert(static_cast<int>(msg::ComponentState::kIdle) == aben_STATE_IDLE);

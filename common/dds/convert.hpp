@@ -16,7 +16,9 @@
 
 #include "aben/dds/topics.hpp"
 #include "aben/msg/messages.hpp"
+#include "aben_msgs.h"
 #include "component_status.h"
+#include "diagnostic_msgs.h"
 #include "encoded_features.h"
 #include "fetch_query.h"
 #include "instruction.h"
@@ -50,6 +52,11 @@ ABEN_DDS_MESSAGE(msg::Instruction, aben_Instruction, topics::kInstruction)
 ABEN_DDS_MESSAGE(msg::MetricReport, aben_MetricReport, topics::kMetricReport)
 ABEN_DDS_MESSAGE(msg::ComponentStatus, aben_ComponentStatus, topics::kComponentStatus)
 ABEN_DDS_MESSAGE(msg::RunControl, aben_RunControl, topics::kRunControl)
+ABEN_DDS_MESSAGE(msg::ros::FetchQuery, aben_msgs_msg_dds__FetchQuery_, topics::kRosFetchQuery)
+ABEN_DDS_MESSAGE(msg::ros::FetchInstruction, aben_msgs_msg_dds__FetchInstruction_,
+                 topics::kRosFetchInstruction)
+ABEN_DDS_MESSAGE(msg::ros::DiagnosticArray, diagnostic_msgs_msg_dds__DiagnosticArray_,
+                 topics::kRosDiagnostics)
 #undef ABEN_DDS_MESSAGE
 
 // Owns one generated sample (zero-initialised); its contents are released with
@@ -95,6 +102,9 @@ Sample<aben_Instruction> to_msg(const msg::Instruction& in);
 Sample<aben_MetricReport> to_msg(const msg::MetricReport& in);
 Sample<aben_ComponentStatus> to_msg(const msg::ComponentStatus& in);
 Sample<aben_RunControl> to_msg(const msg::RunControl& in);
+Sample<aben_msgs_msg_dds__FetchQuery_> to_msg(const msg::ros::FetchQuery& in);
+Sample<aben_msgs_msg_dds__FetchInstruction_> to_msg(const msg::ros::FetchInstruction& in);
+Sample<diagnostic_msgs_msg_dds__DiagnosticArray_> to_msg(const msg::ros::DiagnosticArray& in);
 
 msg::FetchQuery from_msg(const aben_FetchQuery& in);
 msg::EncodedFeatures from_msg(const aben_EncodedFeatures& in);
@@ -102,6 +112,11 @@ msg::Instruction from_msg(const aben_Instruction& in);
 msg::MetricReport from_msg(const aben_MetricReport& in);
 msg::ComponentStatus from_msg(const aben_ComponentStatus& in);
 msg::RunControl from_msg(const aben_RunControl& in);
+// The ROS face: structure and bounds only (strings, buffers); what the values mean (the image
+// encoding, step x height, boxes inside the image) is the gateway's to check.
+msg::ros::FetchQuery from_msg(const aben_msgs_msg_dds__FetchQuery_& in);
+msg::ros::FetchInstruction from_msg(const aben_msgs_msg_dds__FetchInstruction_& in);
+msg::ros::DiagnosticArray from_msg(const diagnostic_msgs_msg_dds__DiagnosticArray_& in);
 
 // A short label of a raw sample for log lines about it ("request 'run/7'").
 std::string describe(const aben_FetchQuery& in);
@@ -110,6 +125,9 @@ std::string describe(const aben_Instruction& in);
 std::string describe(const aben_MetricReport& in);
 std::string describe(const aben_ComponentStatus& in);
 std::string describe(const aben_RunControl& in);
+std::string describe(const aben_msgs_msg_dds__FetchQuery_& in);
+std::string describe(const aben_msgs_msg_dds__FetchInstruction_& in);
+std::string describe(const diagnostic_msgs_msg_dds__DiagnosticArray_& in);
 
 // Test and tool helpers that write raw buffers, so nothing else needs `_buffer`.
 void set_bytes(dds_sequence_octet& seq, const void* data, std::size_t size);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -40,8 +41,10 @@ class Reader {
                          "dds_create_readcondition '" + topic_name_ + "'")) {}
 
   // Takes up to `max_samples` (<= kMaxTake) waiting samples. Uses a reader loan, which is
-  // returned before this function returns.
-  Taken<T> take(std::uint32_t max_samples = kMaxTake) {
+  // returned before this function returns. With `keep`, samples whose info it refuses are
+  // taken and dropped unconverted.
+  Taken<T> take(std::uint32_t max_samples = kMaxTake,
+                const std::function<bool(const dds_sample_info_t&)>& keep = {}) {
     max_samples = std::clamp<std::uint32_t>(max_samples, 1, kMaxTake);
     void* buffers[kMaxTake] = {nullptr};
     dds_sample_info_t infos[kMaxTake];
@@ -52,6 +55,7 @@ class Reader {
     out.samples.reserve(static_cast<std::size_t>(n));
     for (dds_return_t i = 0; i < n; ++i) {
       if (!infos[i].valid_data) continue;  // dispose / unregister notifications
+      if (keep && !keep(infos[i])) continue;
       const Raw& raw = *static_cast<const Raw*>(buffers[i]);
       try {
         out.samples.push_back(from_msg(raw));

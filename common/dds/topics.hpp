@@ -5,6 +5,7 @@
 // docs/architecture.md, "Topics".
 #include <array>
 #include <chrono>
+#include <string>
 #include <string_view>
 
 #include "aben/dds/qos.hpp"
@@ -25,6 +26,10 @@ enum class QosProfile {
   // durability service. A writer's "matched" status can come before the remote reader has
   // matched the writer in turn; a volatile reader then skips what was written in that gap.
   kRunMarkers,
+  // The ROS 2 face (rt/...): ROS 2's default profile, reliable, volatile, KEEP_LAST 10 on both
+  // sides. A deliberate exception to KEEP_ALL: it is what ROS 2 nodes use. Behind the gateway
+  // the native topics keep their guarantees.
+  kRosDefault,
 };
 
 struct TopicInfo {
@@ -44,7 +49,30 @@ inline constexpr TopicInfo kComponentStatus{"aben/component_status", "aben::Comp
 inline constexpr TopicInfo kRunControl{"aben/run_control", "aben::RunControl", QosProfile::kRunMarkers};
 inline constexpr std::array<TopicInfo, 6> kAll{kFetchQuery,   kEncodedFeatures, kInstruction,
                                                kMetricReport, kComponentStatus, kRunControl};
+
+// The ROS 2 face (docs/ros2.md): ROS topic "/aben/fetch_query" is DDS topic
+// "rt/aben/fetch_query"; the types are named as rosidl names them. Default partition only.
+inline constexpr TopicInfo kRosFetchQuery{"rt/aben/fetch_query", "aben_msgs::msg::dds_::FetchQuery_",
+                                          QosProfile::kRosDefault};
+inline constexpr TopicInfo kRosFetchInstruction{
+    "rt/aben/fetch_instruction", "aben_msgs::msg::dds_::FetchInstruction_", QosProfile::kRosDefault};
+inline constexpr TopicInfo kRosDiagnostics{"rt/diagnostics", "diagnostic_msgs::msg::dds_::DiagnosticArray_",
+                                           QosProfile::kRosDefault};
+inline constexpr std::array<TopicInfo, 3> kRosFace{kRosFetchQuery, kRosFetchInstruction, kRosDiagnostics};
 }  // namespace topics
+
+// ROS 2's history depth of the default profile, and of the sensor-data profile.
+inline constexpr std::int32_t kRosDefaultDepth = 10;
+inline constexpr std::int32_t kRosSensorDataDepth = 5;
+
+// The ROS name of a topic of the ROS face ("rt/aben/fetch_query" -> "/aben/fetch_query"); a
+// native topic's own name.
+std::string ros_name(const TopicInfo& topic);
+bool is_ros_face(const TopicInfo& topic);
+
+// ROS 2's sensor-data profile (best effort, volatile, KEEP_LAST 5), used by camera drivers;
+// aben-gateway also reads queries with it.
+Qos ros_sensor_data_qos();
 
 // How long a pipeline writer blocks on a full reader before dds::Error TIMEOUT.
 inline constexpr std::chrono::seconds kPipelineMaxBlocking{2};
@@ -58,7 +86,7 @@ enum class ReaderRole { kConsumer, kObserver, kMonitor };
 Qos writer_qos(const TopicInfo& topic, std::chrono::nanoseconds max_blocking = kPipelineMaxBlocking);
 Qos reader_qos(const TopicInfo& topic, ReaderRole role = ReaderRole::kConsumer);
 
-// The row of `name`, nullptr for a topic that is not aben's.
+// The row of `name` (native or ROS face), nullptr for a topic that is not aben's.
 const TopicInfo* find_topic(std::string_view name);
 
 }  // namespace aben::dds

@@ -30,6 +30,8 @@ bool GuardCondition::triggered() const {
 WaitSet::WaitSet(const Participant& participant)
     : entity_(check(dds_create_waitset(participant.handle()), "dds_create_waitset")) {}
 
+WaitSet::WaitSet() : entity_(check(dds_create_waitset(DDS_CYCLONEDDS_HANDLE), "dds_create_waitset")) {}
+
 void WaitSet::attach(dds_entity_t entity, dds_attach_t token) {
   check(dds_waitset_attach(entity_.handle(), entity, token), "dds_waitset_attach");
   attached_.push_back(entity);

@@ -27,6 +27,9 @@ class GuardCondition {
 class WaitSet {
  public:
   explicit WaitSet(const Participant& participant);
+  // A waitset of the whole library, which may hold the conditions of several participants (the
+  // gateway's ROS face and native side, on two domains).
+  WaitSet();
   // Attaches a reader's data_condition(), a guard condition, an endpoint...; `token` is
   // what wait() reports when it triggers.
   void attach(dds_entity_t entity, dds_attach_t token);

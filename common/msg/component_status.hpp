@@ -6,7 +6,7 @@
 
 namespace aben::msg {
 
-enum class ComponentKind { kOther, kCapture, kEncoder, kDecoder, kMetrics, kInspect, kDemo };
+enum class ComponentKind { kOther, kCapture, kEncoder, kDecoder, kMetrics, kInspect, kDemo, kGateway };
 enum class ComponentState { kStarting, kRunning, kIdle, kDraining, kStopped, kFailed };
 std::string_view to_string(ComponentKind k);   // "capture", "encoder", ...
 std::string_view to_string(ComponentState s);  // "starting", "running", ...

@@ -6,5 +6,6 @@
 #include "aben/msg/grid_maps.hpp"
 #include "aben/msg/instruction.hpp"
 #include "aben/msg/metric_report.hpp"
+#include "aben/msg/ros.hpp"
 #include "aben/msg/run_control.hpp"
 #include "aben/msg/run_id.hpp"

@@ -69,8 +69,8 @@ PixelEncoding parse_pixel_encoding(std::string_view name) {
 
 std::string_view to_string(ComponentKind k) {
   static constexpr const char* kNames[] = {"other",   "capture", "encoder", "decoder",
-                                           "metrics", "inspect", "demo"};
-  static_assert(std::size(kNames) == static_cast<std::size_t>(ComponentKind::kDemo) + 1);
+                                           "metrics", "inspect", "demo",    "gateway"};
+  static_assert(std::size(kNames) == static_cast<std::size_t>(ComponentKind::kGateway) + 1);
   return util::enum_name(k, kNames, "other");
 }
 

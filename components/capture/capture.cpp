@@ -220,14 +220,6 @@ class ImageSource : public CaptureSource {
   std::size_t repeat_, done_ = 0;
 };
 
-msg::ComponentKind kind_from_name(const std::string& name) {
-  for (auto k : {msg::ComponentKind::kCapture, msg::ComponentKind::kEncoder, msg::ComponentKind::kDecoder,
-                 msg::ComponentKind::kMetrics, msg::ComponentKind::kInspect, msg::ComponentKind::kDemo})
-    if (msg::to_string(k) == name) return k;
-  throw std::invalid_argument("--wait-for: unknown component kind '" + name +
-                              "' (expected capture, encoder, decoder, metrics)");
-}
-
 }  // namespace
 
 std::unique_ptr<CaptureSource> make_dataset_source(const std::filesystem::path& dir, const std::string& split,
@@ -320,26 +312,6 @@ std::vector<std::string> comma_list(const std::string& text) {
 
 }  // namespace
 
-std::vector<WaitFor> parse_wait_for(const std::string& text) {
-  std::vector<WaitFor> out;
-  for (const std::string& part : comma_list(text)) {
-    WaitFor w;
-    const auto eq = part.find('=');
-    w.kind = part.substr(0, eq);
-    (void)kind_from_name(w.kind);
-    if (eq != std::string::npos) {
-      try {
-        w.count = std::stoi(part.substr(eq + 1));
-      } catch (const std::exception&) {
-        throw std::invalid_argument("--wait-for: bad count in '" + part + "'");
-      }
-      if (w.count < 1) throw std::invalid_argument("--wait-for: count must be >= 1 in '" + part + "'");
-    }
-    out.push_back(w);
-  }
-  return out;
-}
-
 std::vector<Fault> parse_faults(const std::string& text) {
   std::vector<Fault> out;
   for (const std::string& part : comma_list(text)) {
@@ -362,41 +334,6 @@ using Clock = std::chrono::steady_clock;
 
 std::chrono::nanoseconds until(Clock::time_point deadline) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now());
-}
-
-// Blocks until the heartbeats show the components of --wait-for serving. Returns false when a
-// stop was requested first; throws at the deadline.
-bool wait_for_components(component::Node& node, const CaptureConfig& c, Clock::time_point deadline) {
-  auto& part = node.participant();
-  dds::Topic<msg::ComponentStatus> status_topic(part);
-  dds::Reader<msg::ComponentStatus> status(part, status_topic, dds::reader_qos(dds::topics::kComponentStatus),
-                                           node.partitions());
-  dds::WaitSet ws(part);
-  ws.attach(status.data_condition(), 1);
-  node.attach_stop(ws, 2);
-  std::map<std::string, msg::ComponentStatus> seen;
-  auto satisfied = [&] {
-    for (const auto& w : c.wait_for) {
-      int n = 0;
-      for (const auto& [id, st] : seen)
-        if (msg::to_string(st.kind) == w.kind && component::is_serving(st.state)) ++n;
-      if (n < w.count) return false;
-    }
-    return true;
-  };
-  std::string wanted;
-  for (const auto& w : c.wait_for) wanted += w.kind + "=" + std::to_string(w.count) + " ";
-  log::info("waiting for components: ", wanted);
-  while (!satisfied()) {
-    if (node.stop_requested()) return false;
-    if (Clock::now() >= deadline)
-      throw std::runtime_error("the components asked for with --wait-for did not report running within " +
-                               std::to_string(c.wait_timeout_s) + " s (partition '" + c.common.partition +
-                               "')");
-    ws.wait(std::min(node.heartbeat(), until(deadline)));
-    for (auto& st : status.take().samples) seen[st.instance_id] = st;
-  }
-  return true;
 }
 
 // The answers (Instructions) that free the slots of the in-flight window. Read as an observer:
@@ -580,7 +517,7 @@ CaptureSummary run_capture(CaptureSource& source, const CaptureConfig& c) {
   const auto wait =
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(c.wait_timeout_s));
   const auto deadline = Clock::now() + wait;
-  if (!c.wait_for.empty() && !wait_for_components(node, c, deadline)) {
+  if (!c.wait_for.empty() && !component::wait_for_components(node, c.wait_for, deadline)) {
     s.interrupted = true;
     return s;
   }

@@ -23,6 +23,7 @@
 #include "aben/msg/fetch_query.hpp"
 #include "aben/util/box.hpp"
 #include "component/options.hpp"
+#include "component/wait_for.hpp"
 
 namespace aben::capture {
 
@@ -90,12 +91,8 @@ msg::FetchQuery make_query(const CaptureItem& item, const std::string& run_id, s
 Box parse_box(const std::string& text, const std::string& field);
 
 // Heartbeats of these kinds (e.g. {"encoder", 2}) the capture waits for before RUN_START.
-struct WaitFor {
-  std::string kind;
-  int count = 1;
-};
-// "encoder=2,decoder=1,metrics" -> [{encoder,2},{decoder,1},{metrics,1}]. Throws on a bad kind.
-std::vector<WaitFor> parse_wait_for(const std::string& text);
+using component::parse_wait_for;
+using component::WaitFor;
 
 // Raw malformed samples the capture can inject after the first query (fault tests): "image"
 // (byte length not width*height*3), "box" (target leaves the image), "features" (an

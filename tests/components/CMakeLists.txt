@@ -9,3 +9,4 @@ aben_add_test(encoder_test SOURCES encoder_test.cpp
   LIBS aben_encoder aben_capture aben_features aben_vision aben_data aben_model aben_text)
 aben_add_test(decoder_test SOURCES decoder_test.cpp
   LIBS aben_decoder aben_encoder aben_capture aben_vision aben_data aben_model aben_text)
+aben_add_test(gateway_conversion_test SOURCES gateway_conversion_test.cpp LIBS aben_gateway)

@@ -105,7 +105,12 @@ TEST(Error, RealFailureFromCyclone) {
     FAIL() << "participant on an invalid domain was created";
   } catch (const Error& e) {
     EXPECT_LT(e.code(), 0);
-    EXPECT_NE(std::string(e.what()).find("dds_create_participant"), std::string::npos);
+    // Without CYCLONEDDS_URI the domain is created first, from the built-in config, and that
+    // call is the one refused.
+    const std::string what = e.what();
+    EXPECT_TRUE(what.find("dds_create_participant") != std::string::npos ||
+                what.find("dds_create_domain") != std::string::npos)
+        << what;
   }
 }
 

@@ -19,10 +19,40 @@ TEST(TopicTable, EveryMessageTypeHasItsRowAndNamesAreUnique) {
     EXPECT_EQ(row.name.substr(0, 5), "aben/") << row.name;
     EXPECT_EQ(find_topic(row.name), &row);
   }
-  EXPECT_EQ(find_topic("rt/aben/fetch_query"), nullptr);
+  EXPECT_EQ(find_topic("aben/no_such_topic"), nullptr);
   EXPECT_EQ(&MessageTraits<msg::FetchQuery>::kTopic, &topics::kFetchQuery);
   EXPECT_EQ(MessageTraits<msg::EncodedFeatures>::kTopicName, "aben/encoded_features");
   EXPECT_EQ(&MessageTraits<msg::RunControl>::kTopic, &topics::kRunControl);
+}
+
+// The ROS face as ROS 2 sees it: rt/ names, rosidl type names, ROS 2's default QoS.
+TEST(TopicTable, TheRosFaceHasRosNamesTypesAndQos) {
+  for (const auto& row : topics::kRosFace) {
+    EXPECT_EQ(row.name.substr(0, 3), "rt/") << row.name;
+    EXPECT_EQ(find_topic(row.name), &row);
+    EXPECT_TRUE(is_ros_face(row));
+    EXPECT_EQ("rt" + ros_name(row), row.name);
+    for (const Qos& q : {writer_qos(row), reader_qos(row)}) {
+      EXPECT_TRUE(q.is_reliable()) << row.name;
+      EXPECT_FALSE(q.is_keep_all()) << row.name;
+      EXPECT_EQ(q.history_depth(), kRosDefaultDepth) << row.name;
+      EXPECT_FALSE(q.is_transient_local()) << row.name;
+    }
+  }
+  EXPECT_EQ(ros_name(topics::kRosFetchQuery), "/aben/fetch_query");
+  EXPECT_EQ(ros_name(topics::kFetchQuery), "aben/fetch_query");
+  EXPECT_FALSE(is_ros_face(topics::kFetchQuery));
+  EXPECT_EQ(MessageTraits<msg::ros::FetchQuery>::kTopicName, "rt/aben/fetch_query");
+  EXPECT_STREQ(RawTraits<aben_msgs_msg_dds__FetchQuery_>::descriptor()->m_typename,
+               "aben_msgs::msg::dds_::FetchQuery_");
+  EXPECT_STREQ(RawTraits<aben_msgs_msg_dds__FetchInstruction_>::descriptor()->m_typename,
+               "aben_msgs::msg::dds_::FetchInstruction_");
+  EXPECT_STREQ(RawTraits<diagnostic_msgs_msg_dds__DiagnosticArray_>::descriptor()->m_typename,
+               "diagnostic_msgs::msg::dds_::DiagnosticArray_");
+  // ROS 2 topics are keyless.
+  EXPECT_EQ(RawTraits<aben_msgs_msg_dds__FetchQuery_>::descriptor()->m_nkeys, 0u);
+  EXPECT_EQ(RawTraits<aben_msgs_msg_dds__FetchInstruction_>::descriptor()->m_nkeys, 0u);
+  EXPECT_FALSE(ros_sensor_data_qos().is_reliable());
 }
 
 TEST(TopicTable, LosslessTopicsKeepAllAndNoReaderHasResourceLimits) {

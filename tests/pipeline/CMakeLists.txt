@@ -2,13 +2,14 @@
 set(ABEN_PIPELINE_TOOLS aben-capture aben-encoder aben-decoder aben-metrics aben-eval)
 # Every one starts the pipeline's processes, so every one depends on them.
 foreach(test pipeline_test launch_script_test inspect_test distributed_test namespaces_test
-    flow_control_test forged_peers_test integrity_test)
+    flow_control_test forged_peers_test integrity_test gateway_test)
   aben_add_test(${test} SOURCES ${test}.cpp
     LIBS aben_data aben_vision aben_model aben_text aben_dds nlohmann_json::nlohmann_json
     TIMEOUT 300 LABELS integration)
   add_dependencies(${test} ${ABEN_PIPELINE_TOOLS})
 endforeach()
 add_dependencies(inspect_test aben-inspect)
+add_dependencies(gateway_test aben-gateway)
 target_link_libraries(forged_peers_test PRIVATE aben_component)  # component::now_ns for the forged heartbeats
 add_dependencies(launch_script_test aben-viz aben-sim)
 

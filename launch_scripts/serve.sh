@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# The long-running aben service beside a robot (docs/ros2.md): the encoder(s), the decoder(s)
+# and aben-gateway, which serves ROS 2 fetch queries (/aben/fetch_query ->
+# /aben/fetch_instruction) and publishes /diagnostics.
+#   1. installs the Debian packages and builds (launch_scripts/common.sh), unless ABEN_SKIP_BUILD=1;
+#   2. starts the workers in a partition of their own, then the gateway;
+#   3. prints "partition <name>", "run <run_id>" and, once it serves, "ready";
+#   4. runs until SIGINT or SIGTERM, then stops every process it started.
+# Environment (all optional):
+#   ENCODERS=1  DECODERS=1  MODEL=models/aben-cpu.ckpt  BACKBONE=models/backbone.ckpt  BEAM=3
+#   ROS_DOMAIN_ID=0 (the ROS face)  PARTITION=aben-<random>  RUN_ID=serve-<time>-<pid>  OUT=runs/serve-<time>
+#   CYCLONEDDS_URI: the loopback config unless set, so a robot can point it at its own network.
+# Extra arguments go to aben-gateway.
+set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+aben_partition  # common.sh: PARTITION (default random), printed first
+aben_pipeline_setup
+ENCODERS="${ENCODERS:-1}"
+DECODERS="${DECODERS:-1}"
+ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-0}"
+RUN_ID="${RUN_ID:-serve-$(date +%s)-$$}"
+OUT="${OUT:-$ABEN_WORK/runs/serve-$(date +%Y%m%d-%H%M%S)-$$}"
+
+for tool in aben-encoder aben-decoder aben-gateway; do
+  [ -x "$ABEN_BIN/$tool" ] || { echo "serve.sh: $ABEN_BIN/$tool is missing (build first)" >&2; exit 1; }
+done
+[ -f "$MODEL" ] || { echo "serve.sh: model file $MODEL not found (set MODEL=...)" >&2; exit 1; }
+[ -f "$BACKBONE" ] || { echo "serve.sh: backbone $BACKBONE not found (set BACKBONE=...)" >&2; exit 1; }
+mkdir -p "$OUT"
+echo "run $RUN_ID"
+
+aben_trap_cleanup  # common.sh: stops every process in PIDS on exit, Ctrl-C or SIGTERM
+
+common=(--partition "$PARTITION")
+for i in $(seq "$ENCODERS"); do
+  "$ABEN_BIN/aben-encoder" "${common[@]}" --instance "encoder#$i" --backbone "$BACKBONE" 2>"$OUT/encoder$i.log" &
+  PIDS+=($!)
+done
+for i in $(seq "$DECODERS"); do
+  "$ABEN_BIN/aben-decoder" "${common[@]}" --instance "decoder#$i" --model "$MODEL" --beam "$BEAM" \
+    2>"$OUT/decoder$i.log" &
+  PIDS+=($!)
+done
+# The gateway prints "run <id>" (already said above) and "ready"; its log goes to the file.
+"$ABEN_BIN/aben-gateway" "${common[@]}" --instance gateway#1 --ros-domain "$ROS_DOMAIN_ID" --run-id "$RUN_ID" \
+  --wait-for "encoder=$ENCODERS,decoder=$DECODERS" "$@" 2>"$OUT/gateway.log" > >(grep --line-buffered '^ready$') &
+GATEWAY_PID=$!
+PIDS+=("$GATEWAY_PID")
+echo "serve.sh: ROS 2 domain $ROS_DOMAIN_ID, model $MODEL, beam $BEAM, $ENCODERS encoder(s), $DECODERS decoder(s); logs in $OUT" >&2
+# Runs until a signal (the trap stops everything) or until a process of the service exits.
+wait -n "${PIDS[@]}" || true
+echo "serve.sh: a process of the service exited; stopping (see $OUT/*.log)" >&2
+exit 1

@@ -42,14 +42,17 @@ done
 # component writes its heartbeat on aben/component_status; the capture reads the instructions
 # to keep its window of unanswered queries. aben-inspect only observes: it
 # publishes nothing (a replay with `aben-inspect play` runs under the identity of the role
-# that owns the recorded topics, e.g. capture for queries and run markers).
-ROLES=(capture encoder decoder metrics inspect)
+# that owns the recorded topics, e.g. capture for queries and run markers). aben-gateway's
+# native side writes queries and reads the answers; its ROS face is on a domain of its own,
+# outside DDS Security (docs/ros2.md).
+ROLES=(capture encoder decoder metrics inspect gateway)
 declare -A PUBLISH=(
   [capture]="aben/fetch_query aben/run_control aben/component_status"
   [encoder]="aben/encoded_features aben/component_status"
   [decoder]="aben/instruction aben/component_status"
   [metrics]="aben/metric_report aben/component_status"
   [inspect]=""
+  [gateway]="aben/fetch_query aben/component_status"
 )
 declare -A SUBSCRIBE=(
   [capture]="aben/component_status aben/instruction"
@@ -57,6 +60,7 @@ declare -A SUBSCRIBE=(
   [decoder]="aben/encoded_features aben/instruction aben/component_status"
   [metrics]="aben/fetch_query aben/instruction aben/run_control aben/component_status"
   [inspect]="aben/*"
+  [gateway]="aben/instruction aben/component_status"
 )
 
 # One line per role: "role publish: ... subscribe: ...".

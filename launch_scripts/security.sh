@@ -13,7 +13,7 @@
 # Debian's Cyclone DDS 0.10 (libddsc0debian) keeps its security plugins outside the linker's
 # search path, so the config names them by file.
 ABEN_SECURITY_PLUGINS="${ABEN_SECURITY_PLUGINS:-/usr/lib/x86_64-linux-gnu/libddsc0debian}"
-ABEN_SECURITY_ROLES=(capture encoder decoder metrics inspect)
+ABEN_SECURITY_ROLES=(capture encoder decoder metrics inspect gateway)
 
 aben_secure() { [ "${SECURE:-0}" = "1" ]; }
 
@@ -80,18 +80,22 @@ aben_security_setup() {
   fi
 }
 
-# aben_security_uri ROLE: the CYCLONEDDS_URI of a process of ROLE: the current one, plus (with
-# SECURE=1) a <Security> section naming ROLE's identity and permissions. Cyclone reads a comma
-# separated list of configs and merges them, so the loopback (or multi-host) config stays as it is.
+# aben_security_uri ROLE [DOMAIN]: the CYCLONEDDS_URI of a process of ROLE: the current one, plus
+# (with SECURE=1) a <Security> section naming ROLE's identity and permissions. Cyclone reads a
+# comma separated list of configs and merges them, so the loopback (or multi-host) config stays as
+# it is. With DOMAIN, the section covers that domain only: aben-gateway's ROS face, on another
+# domain, stays open to ROS 2 nodes without credentials.
 aben_security_uri() {
-  local role="$1"
+  local role="$1" domain="${2:-}"
   if ! aben_secure; then
     echo "$CYCLONEDDS_URI"
     return 0
   fi
   local dir p="$ABEN_SECURITY_PLUGINS"
   dir="$(aben_security_dir)"
-  echo "$CYCLONEDDS_URI,<Security>\
+  local open_tag="" close_tag=""
+  [ -z "$domain" ] || { open_tag="<Domain Id=\"$domain\">"; close_tag="</Domain>"; }
+  echo "$CYCLONEDDS_URI,$open_tag<Security>\
 <Authentication>\
 <Library path=\"$p/libdds_security_auth.so\" initFunction=\"init_authentication\" finalizeFunction=\"finalize_authentication\"/>\
 <IdentityCA>file:$dir/ca.pem</IdentityCA>\
@@ -107,5 +111,5 @@ aben_security_uri() {
 <Cryptographic>\
 <Library path=\"$p/libdds_security_crypto.so\" initFunction=\"init_crypto\" finalizeFunction=\"finalize_crypto\"/>\
 </Cryptographic>\
-</Security>"
+</Security>$close_tag"
 }

@@ -10,6 +10,9 @@
 #   ENCODERS=1  DECODERS=1  MODEL=models/aben-cpu.ckpt  BACKBONE=models/backbone.ckpt  BEAM=3
 #   ROS_DOMAIN_ID=0 (the ROS face)  PARTITION=aben-<random>  RUN_ID=serve-<time>-<pid>  OUT=runs/serve-<time>
 #   CYCLONEDDS_URI: the loopback config unless set, so a robot can point it at its own network.
+#   SECURE=1 [SECURITY_DIR=...]: DDS Security on the native side, each process with its role's
+#   identity (the gateway has its own); the native side then runs on NATIVE_DOMAIN (default
+#   ROS_DOMAIN_ID + 1), since the ROS face stays open to ROS 2 nodes without credentials.
 # Extra arguments go to aben-gateway.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
@@ -28,21 +31,28 @@ done
 [ -f "$BACKBONE" ] || { echo "serve.sh: backbone $BACKBONE not found (set BACKBONE=...)" >&2; exit 1; }
 mkdir -p "$OUT"
 echo "run $RUN_ID"
+native_domain=()
+if aben_secure; then
+  NATIVE_DOMAIN="${NATIVE_DOMAIN:-$(( (ROS_DOMAIN_ID + 1) % 231 ))}"
+  [ "$NATIVE_DOMAIN" != "$ROS_DOMAIN_ID" ] || { echo "serve.sh: SECURE=1 needs NATIVE_DOMAIN other than ROS_DOMAIN_ID" >&2; exit 1; }
+  native_domain=(--domain "$NATIVE_DOMAIN")
+fi
+aben_security_setup encoder decoder gateway >&2  # SECURE=1 (security.sh): the roles' credentials
 
 aben_trap_cleanup  # common.sh: stops every process in PIDS on exit, Ctrl-C or SIGTERM
 
-common=(--partition "$PARTITION")
+common=(--partition "$PARTITION" "${native_domain[@]}")
 for i in $(seq "$ENCODERS"); do
-  "$ABEN_BIN/aben-encoder" "${common[@]}" --instance "encoder#$i" --backbone "$BACKBONE" 2>"$OUT/encoder$i.log" &
+  CYCLONEDDS_URI="$(aben_security_uri encoder)" "$ABEN_BIN/aben-encoder" "${common[@]}" --instance "encoder#$i" --backbone "$BACKBONE" 2>"$OUT/encoder$i.log" &
   PIDS+=($!)
 done
 for i in $(seq "$DECODERS"); do
-  "$ABEN_BIN/aben-decoder" "${common[@]}" --instance "decoder#$i" --model "$MODEL" --beam "$BEAM" \
+  CYCLONEDDS_URI="$(aben_security_uri decoder)" "$ABEN_BIN/aben-decoder" "${common[@]}" --instance "decoder#$i" --model "$MODEL" --beam "$BEAM" \
     2>"$OUT/decoder$i.log" &
   PIDS+=($!)
 done
 # The gateway prints "run <id>" (already said above) and "ready"; its log goes to the file.
-"$ABEN_BIN/aben-gateway" "${common[@]}" --instance gateway#1 --ros-domain "$ROS_DOMAIN_ID" --run-id "$RUN_ID" \
+CYCLONEDDS_URI="$(aben_security_uri gateway "${NATIVE_DOMAIN:-}")" "$ABEN_BIN/aben-gateway" "${common[@]}" --instance gateway#1 --ros-domain "$ROS_DOMAIN_ID" --run-id "$RUN_ID" \
   --wait-for "encoder=$ENCODERS,decoder=$DECODERS" "$@" 2>"$OUT/gateway.log" > >(grep --line-buffered '^ready$') &
 GATEWAY_PID=$!
 PIDS+=("$GATEWAY_PID")

@@ -31,9 +31,10 @@ ABEN_DEBIAN_PACKAGES=(
 # Python binding for the check of the ONNX backbone (tests/vision/resnet50_test.py; torch is also
 # benchmarks/compare_pytorch.sh's reference), clang-format 14 for launch_scripts/check_format.sh,
 # and for launch_scripts/run_sanitizers.sh clang 14 with its sanitizer and libFuzzer runtimes
-# (libclang-rt-14-dev) and llvm-symbolizer (llvm-14) for readable reports.
+# (libclang-rt-14-dev) and llvm-symbolizer (llvm-14) for readable reports; Fast DDS and its type
+# generator fastddsgen (it brings its Java runtime) for the ROS 2 peer of tests/ros2.
 ABEN_TEST_DEBIAN_PACKAGES=(iproute2 dpkg-dev file python3-torch python3-torchvision python3-opencv python3-numpy
-  clang-format-14 clang-14 libclang-rt-14-dev llvm-14)
+  clang-format-14 clang-14 libclang-rt-14-dev llvm-14 libfastrtps-dev fastddsgen)
 
 # aben_install_packages [--tests]: installs what is missing (apt-get, as root or with sudo).
 aben_install_packages() {

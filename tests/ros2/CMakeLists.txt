@@ -55,3 +55,8 @@ aben_add_executable(aben-ros2-peer
   LIBS aben_ros2_fastdds_types CLI11::CLI11 nlohmann_json::nlohmann_json
        opencv_core opencv_imgproc opencv_imgcodecs)
 
+# End to end: serve.sh (the gateway and its workers) answering this peer, checked against the
+# offline pipeline's sentences. Real processes over loopback; ROS_DOMAIN_ID private to the run.
+add_test(NAME serve_fastdds_test COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/serve_fastdds_test.sh")
+set_tests_properties(serve_fastdds_test PROPERTIES TIMEOUT 600 LABELS integration
+  ENVIRONMENT "CYCLONEDDS_URI=${ABEN_CYCLONEDDS_URI};ABEN_SOURCE_DIR=${CMAKE_SOURCE_DIR};ABEN_BIN_DIR=${CMAKE_BINARY_DIR}/bin")

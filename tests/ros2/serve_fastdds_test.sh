@@ -81,8 +81,9 @@ if [ "$READY" != 1 ]; then
   cat "$WORK/serve.out" "$WORK/serve.err" "$WORK"/serve/*.log >&2 2>/dev/null || true
   exit 1
 fi
-[ "$(head -1 "$WORK/serve.out")" = "partition $PARTITION" ] && [ -n "$PARTITION" ] ||
+if [ -z "$PARTITION" ] || [ "$(head -1 "$WORK/serve.out")" != "partition $PARTITION" ]; then
   fail "serve.sh's first line is not 'partition <name>': $(head -1 "$WORK/serve.out")"
+fi
 [ -n "$RUN" ] || fail "serve.sh said no 'run <id>' before ready"
 SERVICE_PIDS="$(pgrep -P "$SERVE_PID" -d ' ' || true)"
 for program in aben-encoder aben-decoder aben-gateway; do

@@ -67,13 +67,14 @@ fdds::DomainParticipantQos loopback_participant_qos() {
   return qos;
 }
 
-fdds::DataWriterQos query_writer_qos(QueryQos profile) {
+fdds::DataWriterQos query_writer_qos(QueryQos profile, HeartbeatPiggyback piggyback) {
   fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
   const bool sensor = profile == QueryQos::kSensorData;
   qos.reliability().kind = sensor ? fdds::BEST_EFFORT_RELIABILITY_QOS : fdds::RELIABLE_RELIABILITY_QOS;
   qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
   qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   qos.history().depth = sensor ? 5 : 10;
+  qos.reliable_writer_qos().disable_heartbeat_piggyback = piggyback == HeartbeatPiggyback::kOff;
   // Unbounded sequences (the image): payloads sized per sample, as rmw_fastrtps does.
   qos.endpoint().history_memory_policy = frtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   return qos;
@@ -96,7 +97,7 @@ void FetchPeer::ParticipantDeleter::operator()(fdds::DomainParticipant* particip
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
 }
 
-FetchPeer::FetchPeer(int domain_id, QueryQos query_qos)
+FetchPeer::FetchPeer(int domain_id, QueryQos query_qos, HeartbeatPiggyback piggyback)
     : participant_(created(fdds::DomainParticipantFactory::get_instance()->create_participant(
                                static_cast<fdds::DomainId_t>(domain_id), loopback_participant_qos()),
                            "participant")) {
@@ -115,7 +116,8 @@ FetchPeer::FetchPeer(int domain_id, QueryQos query_qos)
               "instruction topic");
   publisher_ = created(participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT), "publisher");
   subscriber_ = created(participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT), "subscriber");
-  writer_ = created(publisher_->create_datawriter(query_topic_, query_writer_qos(query_qos)), "query writer");
+  writer_ = created(publisher_->create_datawriter(query_topic_, query_writer_qos(query_qos, piggyback)),
+                    "query writer");
   reader_ = created(subscriber_->create_datareader(instruction_topic_, instruction_reader_qos()),
                     "instruction reader");
 }

@@ -29,10 +29,19 @@ inline constexpr const char* kFetchInstructionTopic = "rt/aben/fetch_instruction
 // read with the default profile.
 enum class QueryQos { kDefault, kSensorData };
 
+// Whether the reliable query writer piggybacks a HEARTBEAT on its DATA_FRAGs, as Fast DDS (and so
+// rmw_fastrtps) does by default. Cyclone 0.10 takes the first HEARTBEAT it sees from a writer as
+// where that writer's data starts: when Fast DDS's initial HEARTBEAT reaches the gateway before
+// the gateway has processed the writer's discovery data, the next one, piggybacked after the
+// first fragments of the first query, makes the gateway's readers skip that query and
+// acknowledge it, so it is never resent (about one fresh peer in three here). Off, the first
+// query's fragments all come before any HEARTBEAT and it is delivered.
+enum class HeartbeatPiggyback { kOff, kOn };
+
 class FetchPeer {
  public:
   // Throws std::runtime_error naming the entity Fast DDS refused to create.
-  FetchPeer(int domain_id, QueryQos query_qos);
+  FetchPeer(int domain_id, QueryQos query_qos, HeartbeatPiggyback piggyback);
 
   // Blocks until this peer's writer matched the gateway's query reader and its reader the
   // gateway's instruction writer; false on timeout. (The gateway may match this reader a moment

@@ -18,6 +18,7 @@
 
 namespace {
 
+using aben::ros2::HeartbeatPiggyback;
 using aben::ros2::QueryQos;
 using std_msgs::msg::dds_::Header_;
 
@@ -27,6 +28,7 @@ struct PeerConfig {
   std::size_t limit = 20;
   int domain_id = 0;
   QueryQos qos = QueryQos::kDefault;
+  bool heartbeat_piggyback = false;  // Fast DDS piggybacks by default; see HeartbeatPiggyback
   double answer_timeout_s = 60;
   double match_timeout_s = 30;
   std::string out_path;  // empty: stdout
@@ -70,7 +72,8 @@ int run_peer(const PeerConfig& config) {
   std::ostream& out = config.out_path.empty() ? std::cout : out_file;
   const char* qos_name = config.qos == QueryQos::kSensorData ? "sensor" : "default";
 
-  aben::ros2::FetchPeer peer(config.domain_id, config.qos);
+  aben::ros2::FetchPeer peer(config.domain_id, config.qos,
+                             config.heartbeat_piggyback ? HeartbeatPiggyback::kOn : HeartbeatPiggyback::kOff);
   const auto start = std::chrono::steady_clock::now();
   if (!peer.wait_for_gateway(to_ms(config.match_timeout_s))) {
     std::cerr << "aben-ros2-peer: no gateway matched on domain " << config.domain_id << " within "
@@ -150,6 +153,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--match-timeout", config.match_timeout_s, "seconds to wait for the gateway to match")
       ->capture_default_str();
+  app.add_flag("--heartbeat-piggyback", config.heartbeat_piggyback,
+               "piggyback HEARTBEATs on the query's fragments, as Fast DDS does by default (the gateway then "
+               "misses a fresh peer's first query now and then; fastdds_peer.hpp)");
   app.add_option("--out", config.out_path, "write the JSON lines here (default: stdout)");
   CLI11_PARSE(app, argc, argv);
   try {

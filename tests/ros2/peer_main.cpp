@@ -83,7 +83,8 @@ int run_peer(const PeerConfig& config) {
   std::cerr << "aben-ros2-peer: gateway matched on domain " << config.domain_id << " after "
             << std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - start)
                    .count()
-            << " ms; sending " << samples.size() << " queries (qos " << qos_name << ")\n";
+            << " ms; queries to send: " << samples.size() << " (qos " << qos_name
+            << (config.heartbeat_piggyback ? ", heartbeat piggyback" : "") << ")\n";
 
   // Query ids unique across peer runs (the pid): a gateway may well remember the ids it saw.
   const std::string id_prefix = "fastdds-" + std::to_string(::getpid()) + "-";

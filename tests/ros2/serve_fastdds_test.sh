@@ -9,6 +9,8 @@
 #      with the query's header, sentence and model id equal to the offline pipeline's;
 #   4. one query published with the sensor-data QoS (best effort) gets its answer too;
 #   5. on SIGTERM serve.sh stops and leaves none of the processes it started.
+# The peer publishes without Fast DDS's HEARTBEAT piggyback: with it, Cyclone 0.10 drops a fresh
+# peer's first query about one time in three (tests/ros2/fastdds_peer.hpp, HeartbeatPiggyback).
 # Environment: ABEN_SOURCE_DIR, ABEN_BIN_DIR (set by ctest), DATA/MODEL/BACKBONE/SPLIT (default:
 # the source tree's data/sim, made by pipeline.sh when missing, with the shipped model), LIMIT=20,
 # BEAM=3, KEEP=1 keeps the work folder.

@@ -34,15 +34,18 @@ bool has_mcap_magic(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::uint8_t head[kMagic.size()] = {};
   in.read(reinterpret_cast<char*>(head), sizeof head);
-  return in.gcount() == static_cast<std::streamsize>(sizeof head) && std::equal(kMagic.begin(), kMagic.end(), head);
+  return in.gcount() == static_cast<std::streamsize>(sizeof head) &&
+         std::equal(kMagic.begin(), kMagic.end(), head);
 }
 
-std::string Reader::at(std::uint64_t offset) const { return path_.string() + ": byte " + std::to_string(offset); }
+std::string Reader::at(std::uint64_t offset) const {
+  return path_.string() + ": byte " + std::to_string(offset);
+}
 
 Bytes Reader::read_at(std::uint64_t offset, std::uint64_t n, const std::string& what) {
   if (offset > size_ || n > size_ - offset)
-    throw FormatError(at(offset) + ": " + what + " needs " + std::to_string(n) + " byte(s) but the file ends at byte " +
-                      std::to_string(size_) + " (truncated?)");
+    throw FormatError(at(offset) + ": " + what + " needs " + std::to_string(n) +
+                      " byte(s) but the file ends at byte " + std::to_string(size_) + " (truncated?)");
   Bytes b(n);
   in_.clear();
   in_.seekg(static_cast<std::streamoff>(offset));
@@ -55,8 +58,9 @@ Reader::Record Reader::read_record(std::uint64_t offset, const char* section) {
   const Bytes prefix = read_at(offset, kRecordPrefix, std::string("the record prefix (") + section + ")");
   Record r{prefix[0], offset, {}};
   const std::uint64_t length = le64(std::span(prefix).subspan(1));
-  r.content = read_at(offset + kRecordPrefix, length, opcode_name(r.opcode) + " record of " + std::to_string(length) +
-                                                          " byte(s) (" + section + ")");
+  r.content =
+      read_at(offset + kRecordPrefix, length,
+              opcode_name(r.opcode) + " record of " + std::to_string(length) + " byte(s) (" + section + ")");
   return r;
 }
 
@@ -70,7 +74,8 @@ Reader::Reader(const std::filesystem::path& path) : path_(path), in_(path, std::
 
   const Record head = read_record(kMagic.size(), "file header");
   if (head.opcode != static_cast<std::uint8_t>(Opcode::kHeader))
-    throw FormatError(at(head.offset) + ": the first record is " + opcode_name(head.opcode) + ", not the Header");
+    throw FormatError(at(head.offset) + ": the first record is " + opcode_name(head.opcode) +
+                      ", not the Header");
   FieldReader hr(head.content, at(head.offset) + ": Header record", head.offset + kRecordPrefix);
   header_ = decode_header(hr);
   first_data_offset_ = head.offset + kRecordPrefix + head.content.size();
@@ -78,16 +83,21 @@ Reader::Reader(const std::filesystem::path& path) : path_(path), in_(path, std::
   // The end: Footer (opcode, length 20, summary_start, summary_offset_start, summary_crc), magic.
   const std::uint64_t footer_size = kRecordPrefix + kFooterContent;
   if (size_ < first_data_offset_ + footer_size + kMagic.size() ||
-      read_at(size_ - kMagic.size(), kMagic.size(), "the trailing magic") != Bytes(kMagic.begin(), kMagic.end()))
-    throw FormatError(path_.string() + ": the file ends at byte " + std::to_string(size_) +
-                      " without the Footer and the trailing magic: it is truncated (a recording stopped before it "
-                      "finished?) or not a complete MCAP file");
+      read_at(size_ - kMagic.size(), kMagic.size(), "the trailing magic") !=
+          Bytes(kMagic.begin(), kMagic.end()))
+    throw FormatError(
+        path_.string() + ": the file ends at byte " + std::to_string(size_) +
+        " without the Footer and the trailing magic: it is truncated (a recording stopped before it "
+        "finished?) or not a complete MCAP file");
   const std::uint64_t footer_offset = size_ - kMagic.size() - footer_size;
   const Bytes footer = read_at(footer_offset, footer_size, "the Footer");
-  if (footer[0] != static_cast<std::uint8_t>(Opcode::kFooter) || le64(std::span(footer).subspan(1)) != kFooterContent)
-    throw FormatError(at(footer_offset) + ": expected the Footer record (opcode 0x02, length 20) before the trailing "
-                                          "magic, found " +
-                      opcode_name(footer[0]) + " of length " + std::to_string(le64(std::span(footer).subspan(1))));
+  if (footer[0] != static_cast<std::uint8_t>(Opcode::kFooter) ||
+      le64(std::span(footer).subspan(1)) != kFooterContent)
+    throw FormatError(at(footer_offset) +
+                      ": expected the Footer record (opcode 0x02, length 20) before the trailing "
+                      "magic, found " +
+                      opcode_name(footer[0]) + " of length " +
+                      std::to_string(le64(std::span(footer).subspan(1))));
   FieldReader fr{std::span(footer).subspan(kRecordPrefix), at(footer_offset) + ": Footer record",
                  footer_offset + kRecordPrefix};
   const std::uint64_t summary_start = fr.u64("summary_start");
@@ -100,8 +110,8 @@ Reader::Reader(const std::filesystem::path& path) : path_(path), in_(path, std::
   } else {
     if (summary_start < first_data_offset_ || summary_start > footer_offset)
       throw FormatError(at(footer_offset) + ": Footer: summary_start " + std::to_string(summary_start) +
-                        " lies outside the file's records (bytes " + std::to_string(first_data_offset_) + " to " +
-                        std::to_string(footer_offset) + ")");
+                        " lies outside the file's records (bytes " + std::to_string(first_data_offset_) +
+                        " to " + std::to_string(footer_offset) + ")");
     data_end_limit_ = summary_start;
     read_summary(summary_start, footer_offset, summary_crc);
   }
@@ -117,15 +127,17 @@ void Reader::add_schema(Schema s, std::uint64_t offset) {
 
 void Reader::add_channel(Channel c, std::uint64_t offset) {
   if (c.schema_id != 0 && !schemas_.count(c.schema_id))
-    throw FormatError(at(offset) + ": Channel " + std::to_string(c.id) + " ('" + c.topic + "') refers to schema " +
-                      std::to_string(c.schema_id) + ", which no Schema record before it defines");
+    throw FormatError(at(offset) + ": Channel " + std::to_string(c.id) + " ('" + c.topic +
+                      "') refers to schema " + std::to_string(c.schema_id) +
+                      ", which no Schema record before it defines");
   auto [it, inserted] = channels_.try_emplace(c.id, c);
   if (!inserted && !same(it->second, c))
     throw FormatError(at(offset) + ": Channel " + std::to_string(c.id) + " ('" + c.topic +
                       "') differs from an earlier Channel record with the same id");
 }
 
-void Reader::read_summary(std::uint64_t summary_start, std::uint64_t footer_offset, std::uint32_t summary_crc) {
+void Reader::read_summary(std::uint64_t summary_start, std::uint64_t footer_offset,
+                          std::uint32_t summary_crc) {
   const Bytes summary = read_at(summary_start, footer_offset - summary_start, "the summary section");
   if (summary_crc != 0) {
     Crc32 crc;
@@ -139,7 +151,8 @@ void Reader::read_summary(std::uint64_t summary_start, std::uint64_t footer_offs
   while (pos < summary.size()) {
     const std::uint64_t offset = summary_start + pos;
     if (summary.size() - pos < kRecordPrefix)
-      throw FormatError(at(offset) + ": a record prefix is cut off by the Footer (malformed summary section)");
+      throw FormatError(at(offset) +
+                        ": a record prefix is cut off by the Footer (malformed summary section)");
     const std::uint8_t opcode = summary[pos];
     const std::uint64_t length = le64(std::span(summary).subspan(pos + 1));
     if (length > summary.size() - pos - kRecordPrefix)
@@ -161,9 +174,9 @@ void Reader::read_summary(std::uint64_t summary_start, std::uint64_t footer_offs
         ChunkIndex c = decode_chunk_index(r);
         if (c.chunk_start_offset < first_data_offset_ || c.chunk_length > data_end_limit_ ||
             c.chunk_start_offset > data_end_limit_ - c.chunk_length)
-          throw FormatError(at(offset) + ": Chunk Index points at bytes " + std::to_string(c.chunk_start_offset) +
-                            " to " + std::to_string(c.chunk_start_offset + c.chunk_length) +
-                            ", outside the data section");
+          throw FormatError(
+              at(offset) + ": Chunk Index points at bytes " + std::to_string(c.chunk_start_offset) + " to " +
+              std::to_string(c.chunk_start_offset + c.chunk_length) + ", outside the data section");
         chunk_indexes_.push_back(std::move(c));
         break;
       }
@@ -174,7 +187,8 @@ void Reader::read_summary(std::uint64_t summary_start, std::uint64_t footer_offs
   }
 }
 
-void Reader::walk_data(const std::function<void(std::uint8_t, std::uint64_t, std::span<const std::uint8_t>)>& on_record) {
+void Reader::walk_data(
+    const std::function<void(std::uint8_t, std::uint64_t, std::span<const std::uint8_t>)>& on_record) {
   Crc32 crc;  // of every byte before Data End, the magic and the Header included
   crc.update(read_at(0, first_data_offset_, "the magic and the Header"));
   std::uint64_t offset = first_data_offset_;
@@ -182,8 +196,9 @@ void Reader::walk_data(const std::function<void(std::uint8_t, std::uint64_t, std
     const Record r = read_record(offset, "data section");
     const std::uint64_t end = offset + kRecordPrefix + r.content.size();
     if (end > data_end_limit_)
-      throw FormatError(at(offset) + ": " + opcode_name(r.opcode) + " record of " + std::to_string(r.content.size()) +
-                        " byte(s) runs past the data section's end at byte " + std::to_string(data_end_limit_));
+      throw FormatError(
+          at(offset) + ": " + opcode_name(r.opcode) + " record of " + std::to_string(r.content.size()) +
+          " byte(s) runs past the data section's end at byte " + std::to_string(data_end_limit_));
     const std::string where = at(offset) + ": " + opcode_name(r.opcode) + " record";
     if (r.opcode == static_cast<std::uint8_t>(Opcode::kDataEnd)) {
       FieldReader fr(r.content, where, offset + kRecordPrefix);
@@ -222,13 +237,15 @@ void Reader::walk_data(const std::function<void(std::uint8_t, std::uint64_t, std
       while (pos < records.size()) {
         const std::uint64_t inner = records_offset + pos;
         if (records.size() - pos < kRecordPrefix)
-          throw FormatError(at(inner) + ": a record prefix is cut off by the end of its chunk (chunk at byte " +
+          throw FormatError(at(inner) +
+                            ": a record prefix is cut off by the end of its chunk (chunk at byte " +
                             std::to_string(offset) + ")");
         const std::uint8_t opcode = records[pos];
         const std::uint64_t length = le64(records.subspan(pos + 1));
         if (length > records.size() - pos - kRecordPrefix)
           throw FormatError(at(inner) + ": " + opcode_name(opcode) + " record of " + std::to_string(length) +
-                            " byte(s) runs past the end of its chunk (chunk at byte " + std::to_string(offset) + ")");
+                            " byte(s) runs past the end of its chunk (chunk at byte " +
+                            std::to_string(offset) + ")");
         on_record(opcode, inner, records.subspan(pos + kRecordPrefix, length));
         pos += kRecordPrefix + length;
       }

@@ -81,9 +81,9 @@ struct ChunkIndex {
   std::uint64_t chunk_start_offset = 0;  // of the Chunk record, from the start of the file
   std::uint64_t chunk_length = 0;        // of the whole record, opcode and length included
   std::map<std::uint16_t, std::uint64_t> message_index_offsets;  // channel -> its Message Index record
-  std::uint64_t message_index_length = 0;  // all Message Index records after the chunk
-  std::string compression;                 // "" = none
-  std::uint64_t compressed_size = 0;       // of the chunk's records field
+  std::uint64_t message_index_length = 0;                        // all Message Index records after the chunk
+  std::string compression;                                       // "" = none
+  std::uint64_t compressed_size = 0;                             // of the chunk's records field
   std::uint64_t uncompressed_size = 0;
 };
 

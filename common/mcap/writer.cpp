@@ -20,8 +20,9 @@ Writer::~Writer() {
 }
 
 void Writer::check_stream(const char* what) {
-  if (!out_) throw std::runtime_error(path_.string() + ": write failed at byte " + std::to_string(offset_) + " (" +
-                                      what + ")");
+  if (!out_)
+    throw std::runtime_error(path_.string() + ": write failed at byte " + std::to_string(offset_) + " (" +
+                             what + ")");
 }
 
 void Writer::emit(std::span<const std::uint8_t> bytes) {
@@ -34,7 +35,8 @@ void Writer::emit(std::span<const std::uint8_t> bytes) {
   offset_ += bytes.size();
 }
 
-std::uint16_t Writer::add_schema(const std::string& name, const std::string& encoding, const std::string& data) {
+std::uint16_t Writer::add_schema(const std::string& name, const std::string& encoding,
+                                 const std::string& data) {
   if (finished_) throw std::logic_error("mcap::Writer::add_schema after finish");
   if (schemas_.size() >= 0xFFFF) throw std::length_error(path_.string() + ": more than 65535 schemas");
   schemas_.push_back(Schema{static_cast<std::uint16_t>(schemas_.size() + 1), name, encoding, data});
@@ -142,7 +144,8 @@ void Writer::finish() {
   auto group = [&](Opcode op, auto&& write_records) {
     const std::uint64_t start = offset_;
     write_records();
-    if (offset_ > start) groups.push_back(SummaryOffset{static_cast<std::uint8_t>(op), start, offset_ - start});
+    if (offset_ > start)
+      groups.push_back(SummaryOffset{static_cast<std::uint8_t>(op), start, offset_ - start});
   };
   group(Opcode::kSchema, [&] {
     for (const auto& s : schemas_) emit(encode(s));
@@ -158,7 +161,10 @@ void Writer::finish() {
   for (const auto& g : groups) emit(encode(g));
 
   RecordBuilder footer;  // the summary CRC covers the Footer's bytes up to the CRC itself
-  footer.u8(static_cast<std::uint8_t>(Opcode::kFooter)).u64(kFooterContent).u64(summary_start).u64(summary_offset_start);
+  footer.u8(static_cast<std::uint8_t>(Opcode::kFooter))
+      .u64(kFooterContent)
+      .u64(summary_start)
+      .u64(summary_offset_start);
   emit(footer.content());
   RecordBuilder crc;
   crc.u32(summary_crc_.value());

@@ -37,11 +37,12 @@ class Writer {
 
   // Ids start at 1 and are handed out in order.
   std::uint16_t add_schema(const std::string& name, const std::string& encoding, const std::string& data);
-  std::uint16_t add_channel(std::uint16_t schema_id, const std::string& topic, const std::string& message_encoding,
+  std::uint16_t add_channel(std::uint16_t schema_id, const std::string& topic,
+                            const std::string& message_encoding,
                             const std::map<std::string, std::string>& metadata = {});
   // Times are nanoseconds (since the Unix epoch for aben). `sequence` is the channel's counter.
-  void write(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time, std::uint64_t publish_time,
-             std::span<const std::uint8_t> data);
+  void write(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time,
+             std::uint64_t publish_time, std::span<const std::uint8_t> data);
   // Closes the last chunk and writes Data End, the summary and the Footer. Idempotent.
   void finish();
 
@@ -69,7 +70,8 @@ class Writer {
   Bytes chunk_;  // the records of the open chunk
   std::uint64_t chunk_start_ = 0, chunk_end_ = 0;
   bool chunk_has_messages_ = false;
-  std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> chunk_index_;  // log_time, offset
+  std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>>
+      chunk_index_;  // log_time, offset
 };
 
 }  // namespace aben::mcap

@@ -23,7 +23,8 @@ Bytes read_file(const std::filesystem::path& p) {
   return Bytes(std::istreambuf_iterator<char>(in), {});
 }
 void write_file(const std::filesystem::path& p, const Bytes& b) {
-  std::ofstream(p, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), static_cast<long>(b.size()));
+  std::ofstream(p, std::ios::binary)
+      .write(reinterpret_cast<const char*>(b.data()), static_cast<long>(b.size()));
 }
 
 std::uint64_t le64_at(const Bytes& b, std::uint64_t at) {
@@ -35,7 +36,8 @@ std::uint64_t le64_at(const Bytes& b, std::uint64_t at) {
 // The message a test writes as message `i`: a payload whose size and bytes depend on i.
 Bytes payload(int i) {
   Bytes b(static_cast<std::size_t>(100 + 37 * i));
-  for (std::size_t k = 0; k < b.size(); ++k) b[k] = static_cast<std::uint8_t>(k * 7 + static_cast<std::size_t>(i));
+  for (std::size_t k = 0; k < b.size(); ++k)
+    b[k] = static_cast<std::uint8_t>(k * 7 + static_cast<std::size_t>(i));
   return b;
 }
 
@@ -49,7 +51,8 @@ Written write_sample(const ScratchDir& dir) {
   Written w{dir / "sample.mcap", 40};
   Writer writer(w.path, WriterOptions{"ros2", "aben test", 1024});
   const auto s1 = writer.add_schema("aben_msgs/msg/FetchQuery", "ros2msg", "string query_id\n");
-  const auto s2 = writer.add_schema("aben::Instruction", "omgidl", "module aben { struct Instruction { string text; }; };");
+  const auto s2 = writer.add_schema("aben::Instruction", "omgidl",
+                                    "module aben { struct Instruction { string text; }; };");
   const auto a = writer.add_channel(s1, "/aben/fetch_query", "cdr", {{"offered_qos_profiles", ""}});
   const auto b = writer.add_channel(s2, "aben/instruction", "cdr");
   (void)writer.add_channel(s2, "aben/unused", "cdr");
@@ -154,9 +157,7 @@ TEST(McapRoundTrip, IndexesPointAtTheirRecords) {
 
 TEST(McapRoundTrip, AFileWithoutMessagesIsValid) {
   ScratchDir dir("mcap");
-  {
-    Writer writer(dir / "empty.mcap");
-  }  // the destructor finishes it
+  { Writer writer(dir / "empty.mcap"); }  // the destructor finishes it
   Reader reader(dir / "empty.mcap");
   EXPECT_EQ(reader.header().profile, "ros2");
   EXPECT_TRUE(reader.channels().empty());
@@ -214,7 +215,8 @@ TEST(McapRejects, ACorruptSummaryAndABadMagic) {
   summary_hit[summary_start + 20] ^= 1;
   write_file(dir / "summary.mcap", summary_hit);
   const std::string e = read_error(dir / "summary.mcap");
-  EXPECT_NE(e.find("byte " + std::to_string(summary_start) + ": the summary section's CRC32"), std::string::npos)
+  EXPECT_NE(e.find("byte " + std::to_string(summary_start) + ": the summary section's CRC32"),
+            std::string::npos)
       << e;
 
   Bytes not_mcap = file;
@@ -241,7 +243,13 @@ Bytes hand_made_file(const std::string& compression) {
   inner.u16(1).u32(8).u64(12).u64(12).bytes(bytes_of("inside"));
   const Bytes records = record(Opcode::kMessage, inner.content());
   RecordBuilder chunk;
-  chunk.u64(12).u64(12).u64(records.size()).u32(crc32(records)).str(compression).u64(records.size()).bytes(records);
+  chunk.u64(12)
+      .u64(12)
+      .u64(records.size())
+      .u32(crc32(records))
+      .str(compression)
+      .u64(records.size())
+      .bytes(records);
   append(record(Opcode::kChunk, chunk.content()));
   RecordBuilder data_end;
   data_end.u32(0);

@@ -188,7 +188,7 @@ void Reader::read_summary(std::uint64_t summary_start, std::uint64_t footer_offs
 }
 
 void Reader::walk_data(
-    const std::function<void(std::uint8_t, std::uint64_t, std::span<const std::uint8_t>)>& on_record) {
+    const std::function<bool(std::uint8_t, std::uint64_t, std::span<const std::uint8_t>)>& on_record) {
   Crc32 crc;  // of every byte before Data End, the magic and the Header included
   crc.update(read_at(0, first_data_offset_, "the magic and the Header"));
   std::uint64_t offset = first_data_offset_;
@@ -246,11 +246,11 @@ void Reader::walk_data(
           throw FormatError(at(inner) + ": " + opcode_name(opcode) + " record of " + std::to_string(length) +
                             " byte(s) runs past the end of its chunk (chunk at byte " +
                             std::to_string(offset) + ")");
-        on_record(opcode, inner, records.subspan(pos + kRecordPrefix, length));
+        if (!on_record(opcode, inner, records.subspan(pos + kRecordPrefix, length))) return;
         pos += kRecordPrefix + length;
       }
     } else {
-      on_record(r.opcode, offset, r.content);
+      if (!on_record(r.opcode, offset, r.content)) return;
     }
     offset = end;
   }
@@ -262,6 +262,7 @@ void Reader::scan_definitions() {
     FieldReader r(content, at(offset) + ": " + opcode_name(opcode) + " record", offset + kRecordPrefix);
     if (opcode == static_cast<std::uint8_t>(Opcode::kSchema)) add_schema(decode_schema(r), offset);
     if (opcode == static_cast<std::uint8_t>(Opcode::kChannel)) add_channel(decode_channel(r), offset);
+    return true;
   });
 }
 
@@ -270,13 +271,13 @@ const Schema* Reader::schema_of(const Channel& c) const {
   return it == schemas_.end() ? nullptr : &it->second;
 }
 
-std::uint64_t Reader::for_each_message(const std::function<void(const MessageView&)>& on_message) {
+std::uint64_t Reader::for_each_message(const std::function<bool(const MessageView&)>& on_message) {
   std::uint64_t n = 0;
   walk_data([&](std::uint8_t opcode, std::uint64_t offset, std::span<const std::uint8_t> content) {
     FieldReader r(content, at(offset) + ": " + opcode_name(opcode) + " record", offset + kRecordPrefix);
     if (opcode == static_cast<std::uint8_t>(Opcode::kSchema)) add_schema(decode_schema(r), offset);
     if (opcode == static_cast<std::uint8_t>(Opcode::kChannel)) add_channel(decode_channel(r), offset);
-    if (opcode != static_cast<std::uint8_t>(Opcode::kMessage)) return;
+    if (opcode != static_cast<std::uint8_t>(Opcode::kMessage)) return true;
     const std::uint16_t channel_id = r.u16("channel_id");
     const std::uint32_t sequence = r.u32("sequence");
     const std::uint64_t log_time = r.u64("log_time");
@@ -285,8 +286,8 @@ std::uint64_t Reader::for_each_message(const std::function<void(const MessageVie
     if (channel == channels_.end())
       throw FormatError(at(offset) + ": Message on channel " + std::to_string(channel_id) +
                         ", which no Channel record defines");
-    on_message(MessageView{channel->second, sequence, log_time, publish_time, r.rest()});
     ++n;
+    return on_message(MessageView{channel->second, sequence, log_time, publish_time, r.rest()});
   });
   return n;
 }

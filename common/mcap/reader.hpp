@@ -40,9 +40,10 @@ class Reader {
   const std::vector<ChunkIndex>& chunk_indexes() const { return chunk_indexes_; }
   const Schema* schema_of(const Channel& c) const;
 
-  // Every Message record of the data section, in file order (for aben's files: log_time order).
-  // Also checks the data section's CRC when Data End has one. Returns the number of messages.
-  std::uint64_t for_each_message(const std::function<void(const MessageView&)>& on_message);
+  // Every Message record of the data section, in file order (for aben's files: log_time order),
+  // until on_message returns false. Also checks the data section's CRC when Data End has one
+  // (after the last message). Returns the number of messages passed to on_message.
+  std::uint64_t for_each_message(const std::function<bool(const MessageView&)>& on_message);
 
  private:
   struct Record {
@@ -59,8 +60,9 @@ class Reader {
   void scan_definitions();
   void add_schema(Schema s, std::uint64_t offset);
   void add_channel(Channel c, std::uint64_t offset);
-  // Walks the data section; on_record gets the records at top level and inside chunks.
-  void walk_data(const std::function<void(std::uint8_t opcode, std::uint64_t offset,
+  // Walks the data section; on_record gets the records at top level and inside chunks, until it
+  // returns false.
+  void walk_data(const std::function<bool(std::uint8_t opcode, std::uint64_t offset,
                                           std::span<const std::uint8_t> content)>& on_record);
 
   std::filesystem::path path_;

@@ -112,6 +112,7 @@ TEST(McapRoundTrip, EveryRecordReadsBackAsWritten) {
     const Bytes want = payload(i);
     EXPECT_TRUE(std::equal(m.data.begin(), m.data.end(), want.begin(), want.end())) << i;
     ++i;
+    return true;
   });
   EXPECT_EQ(n, 40u);
   EXPECT_EQ(i, 40);
@@ -163,7 +164,7 @@ TEST(McapRoundTrip, AFileWithoutMessagesIsValid) {
   EXPECT_TRUE(reader.channels().empty());
   ASSERT_TRUE(reader.statistics());
   EXPECT_EQ(reader.statistics()->message_count, 0u);
-  EXPECT_EQ(reader.for_each_message([](const MessageView&) {}), 0u);
+  EXPECT_EQ(reader.for_each_message([](const MessageView&) { return true; }), 0u);
   EXPECT_TRUE(has_mcap_magic(dir / "empty.mcap"));
   EXPECT_FALSE(has_mcap_magic(dir / "missing.mcap"));
 }
@@ -172,7 +173,7 @@ TEST(McapRoundTrip, AFileWithoutMessagesIsValid) {
 std::string read_error(const std::filesystem::path& path) {
   try {
     Reader reader(path);
-    reader.for_each_message([](const MessageView&) {});
+    reader.for_each_message([](const MessageView&) { return true; });
   } catch (const FormatError& e) {
     return e.what();
   }
@@ -271,6 +272,7 @@ TEST(McapReader, AFileWithoutSummaryIsReadFromItsDataSection) {
   reader.for_each_message([&](const MessageView& m) {
     got.emplace_back(m.data.begin(), m.data.end());
     EXPECT_EQ(m.channel.topic, "/top");
+    return true;
   });
   EXPECT_EQ(got, (std::vector<std::string>{"outside", "inside"}));
 }

@@ -17,6 +17,7 @@
 #include "component/msg_json.hpp"
 #include "component/node.hpp"
 #include "component/status.hpp"
+#include "inspect/topic_types.hpp"
 
 namespace aben::inspect {
 namespace {
@@ -24,11 +25,6 @@ namespace {
 using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
 using component::JsonDetail;
-
-dds_domainid_t domain_of(int d) { return d < 0 ? DDS_DOMAIN_DEFAULT : static_cast<dds_domainid_t>(d); }
-std::vector<std::string> parts_of(const std::string& p) {
-  return p.empty() ? std::vector<std::string>{} : std::vector<std::string>{p};
-}
 
 std::string guid_hex(const dds_guid_t& g) {
   static const char* d = "0123456789abcdef";
@@ -96,127 +92,7 @@ void read_all(dds_entity_t reader, F&& f) {
   if (n > 0) (void)dds_return_loan(reader, buf, n);
 }
 
-template <typename F>
-auto with_type(const std::string& topic, F&& f) {
-  namespace t = dds::topics;
-  if (topic == t::kFetchQuery.name) return f(std::type_identity<msg::FetchQuery>{});
-  if (topic == t::kEncodedFeatures.name) return f(std::type_identity<msg::EncodedFeatures>{});
-  if (topic == t::kInstruction.name) return f(std::type_identity<msg::Instruction>{});
-  if (topic == t::kMetricReport.name) return f(std::type_identity<msg::MetricReport>{});
-  if (topic == t::kComponentStatus.name) return f(std::type_identity<msg::ComponentStatus>{});
-  if (topic == t::kRunControl.name) return f(std::type_identity<msg::RunControl>{});
-  require_aben_topic(topic);  // throws
-  return f(std::type_identity<msg::RunControl>{});
-}
-
-template <typename T>
-constexpr bool kPerRequest = std::is_same_v<T, msg::FetchQuery> || std::is_same_v<T, msg::EncodedFeatures> ||
-                             std::is_same_v<T, msg::Instruction>;
-
-// QoS of a tool's readers, from the topic table: record reads every sample as an observer
-// (nothing lost, never throttling the pipeline's writers); echo and hz as a monitor (the newest
-// samples of lossless topics). play writes as the topic's writers do.
-template <typename T>
-dds::Qos reader_qos_of(bool lossless) {
-  return dds::reader_qos(dds::MessageTraits<T>::kTopic,
-                         lossless ? dds::ReaderRole::kObserver : dds::ReaderRole::kMonitor);
-}
-
-template <typename T>
-std::int64_t stamp_of(const T& m) {
-  if constexpr (std::is_same_v<T, msg::MetricReport>)
-    return m.report_time_ns;
-  else if constexpr (std::is_same_v<T, msg::ComponentStatus>)
-    return m.status_time_ns;
-  else if constexpr (std::is_same_v<T, msg::RunControl>)
-    return m.time_ns;
-  else
-    return m.capture_time_ns;
-}
-
-struct AnyReader {
-  virtual ~AnyReader() = default;
-  virtual dds_entity_t condition() const = 0;
-  virtual const std::string& topic() const = 0;
-  // Valid samples as JSON, plus how many were rejected.
-  virtual std::vector<json> take_json(JsonDetail detail, std::size_t* rejected) = 0;
-};
-
-template <typename T>
-struct TypedReader : AnyReader {
-  TypedReader(dds::Participant& p, const std::string& name, const std::vector<std::string>& parts,
-              bool lossless)
-      : topic_(p, name), reader_(p, topic_, reader_qos_of<T>(lossless), parts) {}
-  dds_entity_t condition() const override { return reader_.data_condition(); }
-  const std::string& topic() const override { return topic_.name(); }
-  std::vector<json> take_json(JsonDetail detail, std::size_t* rejected) override {
-    std::vector<json> out;
-    for (;;) {
-      auto got = reader_.take();
-      if (got.samples.empty() && got.rejected.empty()) break;
-      for (const auto& r : got.rejected) log::warn(r);
-      if (rejected) *rejected += got.rejected.size();
-      for (const auto& s : got.samples) out.push_back(component::to_json(s, detail));
-    }
-    return out;
-  }
-  dds::Topic<T> topic_;
-  dds::Reader<T> reader_;
-};
-
-std::unique_ptr<AnyReader> make_reader(dds::Participant& p, const std::string& topic,
-                                       const std::vector<std::string>& parts, bool lossless) {
-  return with_type(topic, [&](auto tag) -> std::unique_ptr<AnyReader> {
-    using T = typename decltype(tag)::type;
-    return std::make_unique<TypedReader<T>>(p, topic, parts, lossless);
-  });
-}
-
-struct AnyWriter {
-  virtual ~AnyWriter() = default;
-  virtual void write(const json& sample) = 0;  // throws std::invalid_argument
-  virtual bool wait_readers(std::uint32_t n, std::chrono::nanoseconds t) = 0;
-  virtual bool wait_acks(std::chrono::nanoseconds t) = 0;
-};
-
-template <typename T>
-struct TypedWriter : AnyWriter {
-  TypedWriter(dds::Participant& p, const std::string& name, const std::vector<std::string>& parts)
-      : topic_(p, name), writer_(p, topic_, dds::writer_qos(dds::MessageTraits<T>::kTopic), parts) {}
-  void write(const json& sample) override {
-    const T m = component::from_json<T>(sample);
-    for (;;) {
-      try {
-        if constexpr (kPerRequest<T>)
-          writer_.write_and_unregister(m);
-        else
-          writer_.write(m);
-        return;
-      } catch (const dds::Error& e) {
-        if (e.code() != DDS_RETCODE_TIMEOUT) throw;
-        log::warn("play: '", topic_.name(), "' readers are behind; retrying");
-      }
-    }
-  }
-  bool wait_readers(std::uint32_t n, std::chrono::nanoseconds t) override {
-    return writer_.wait_for_readers(n, t);
-  }
-  bool wait_acks(std::chrono::nanoseconds t) override { return writer_.wait_for_acks(t); }
-  dds::Topic<T> topic_;
-  dds::Writer<T> writer_;
-};
-
-std::unique_ptr<AnyWriter> make_writer(dds::Participant& p, const std::string& topic,
-                                       const std::vector<std::string>& parts) {
-  return with_type(topic, [&](auto tag) -> std::unique_ptr<AnyWriter> {
-    using T = typename decltype(tag)::type;
-    return std::make_unique<TypedWriter<T>>(p, topic, parts);
-  });
-}
-
-std::chrono::nanoseconds seconds(double s) {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(s));
-}
+using namespace detail;
 
 }  // namespace
 
@@ -428,6 +304,7 @@ std::size_t record(const InspectOptions& o, const std::filesystem::path& file, c
 }
 
 std::size_t play(const InspectOptions& o, const std::filesystem::path& file, const PlayOptions& p) {
+  if (is_mcap_file(file)) return play_mcap(o, file, p);
   std::ifstream in(file);
   if (!in) throw std::runtime_error(file.string() + ": cannot open (play)");
   struct Line {
@@ -455,24 +332,9 @@ std::size_t play(const InspectOptions& o, const std::filesystem::path& file, con
   std::map<std::string, std::unique_ptr<AnyWriter>> writers;
   for (const auto& l : lines)
     if (!writers.count(l.topic)) writers[l.topic] = make_writer(part, l.topic, parts_of(o.partition));
-  std::map<std::string, int> want;  // topic -> readers; "" = every topic
-  {
-    std::stringstream ss(p.wait_readers);
-    std::string item;
-    while (std::getline(ss, item, ',')) {
-      if (item.empty()) continue;
-      const auto eq = item.find('=');
-      const std::string t = eq == std::string::npos ? "" : item.substr(0, eq);
-      if (!t.empty()) require_aben_topic(t);
-      try {
-        want[t] = std::stoi(eq == std::string::npos ? item : item.substr(eq + 1));
-      } catch (const std::exception&) {
-        throw std::invalid_argument("--wait-readers: bad count in '" + item + "'");
-      }
-    }
-  }
+  const auto want = parse_wait_readers(p.wait_readers);  // topic -> readers; "" = every topic
   for (auto& [t, w] : writers) {
-    const int n = want.count(t) ? want[t] : want.count("") ? want[""] : 0;
+    const int n = readers_wanted(want, t);
     if (n > 0 && !w->wait_readers(static_cast<std::uint32_t>(n), seconds(p.wait_timeout_s)))
       throw std::runtime_error("play: no " + std::to_string(n) + " reader(s) on '" + t + "' within " +
                                std::to_string(p.wait_timeout_s) + " s");

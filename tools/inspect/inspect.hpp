@@ -6,7 +6,10 @@
 //   echo TOPIC     samples as JSON lines (images and maps summarised; --full for everything)
 //   hz TOPIC       message rate and latency (now - the sample's time stamp)
 //   record FILE    aben topics to a JSON Lines file ({"topic", "t_ns", "sample"} per line)
-//   play FILE      a recorded file back onto the topics, with the recorded timing
+//   record --mcap FILE
+//                  aben topics to an MCAP file (ROS 2 profile, the CDR bytes as received; Foxglove
+//                  and `ros2 bag` read it: mcap_record.cpp, docs/components.md)
+//   play FILE      a recorded file (either kind) back onto the topics, with the recorded timing
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -74,6 +77,13 @@ struct RecordOptions {
 // Returns the number of samples recorded.
 std::size_t record(const InspectOptions& options, const std::filesystem::path& file,
                    const RecordOptions& record);
+// The same topics to an MCAP file: one channel per topic (native topics under their names with
+// omgidl schemas, the ROS face under its ROS names with ros2msg schemas), every sample's CDR
+// bytes as received, log_time = receive time, publish_time = the writer's source timestamp.
+// Topics may be named natively ("aben/fetch_query"), by ROS name ("/aben/fetch_query") or by the
+// ROS face's DDS name ("rt/aben/fetch_query"). Returns the number of messages recorded.
+std::size_t record_mcap(const InspectOptions& options, const std::filesystem::path& file,
+                        const RecordOptions& record);
 
 struct PlayOptions {
   double speed = 1.0;  // 2 = twice as fast; 0 = as fast as the readers take them
@@ -82,6 +92,15 @@ struct PlayOptions {
   std::string wait_readers;
   double wait_timeout_s = 30;
 };
+// Plays JSON Lines, or MCAP (is_mcap_file) through play_mcap.
 std::size_t play(const InspectOptions& options, const std::filesystem::path& file, const PlayOptions& play);
+// MCAP by its magic, or by the extension .mcap (so a damaged one gets the MCAP reader's message).
+bool is_mcap_file(const std::filesystem::path& file);
+// The messages of an MCAP file's channels whose topics are aben's (and whose schema names match
+// the topic's type), decoded, validated and written in file order with the recorded log_time
+// spacing; channels of other topics are skipped with a warning, and so are messages that do
+// not decode. A malformed file throws mcap::FormatError saying what and where.
+std::size_t play_mcap(const InspectOptions& options, const std::filesystem::path& file,
+                      const PlayOptions& play);
 
 }  // namespace aben::inspect

@@ -40,17 +40,25 @@ int main(int argc, char** argv) {
   hz_cmd->add_option("--duration", ho.duration_s, "Stop after S seconds (0: never)")->capture_default_str();
   hz_cmd->add_option("--window", ho.window, "Samples the rate is computed over")->capture_default_str();
 
-  std::string file;
+  std::string file, mcap_file;
   RecordOptions ro;
-  auto* rec = app.add_subcommand("record", "Record aben topics to a JSON Lines file");
-  rec->add_option("file", file, "Output file")->required();
-  rec->add_option("--topics", ro.topics, "Topics (default: every aben topic)")->delimiter(',');
+  auto* rec = app.add_subcommand("record", "Record aben topics to a JSON Lines or an MCAP file");
+  auto* jsonl_opt = rec->add_option("file", file, "Output file (JSON Lines)");
+  auto* mcap_opt =
+      rec->add_option("--mcap", mcap_file,
+                      "Record to this MCAP file instead (ROS 2 profile; Foxglove and ros2 bag read it): "
+                      "every native topic and the ROS face");
+  jsonl_opt->excludes(mcap_opt);
+  rec->add_option("--topics", ro.topics, "Topics (default: every aben topic; with --mcap also the ROS face)")
+      ->delimiter(',');
   rec->add_option("--count,-n", ro.count, "Stop after N samples")->capture_default_str();
   rec->add_option("--duration", ro.duration_s, "Stop after S seconds (0: never)")->capture_default_str();
 
   PlayOptions po;
-  auto* play_cmd = app.add_subcommand("play", "Publish a recorded file with its timing");
-  play_cmd->add_option("file", file, "Recorded file")->required()->check(CLI::ExistingFile);
+  auto* play_cmd = app.add_subcommand("play", "Publish a recorded file (JSON Lines or MCAP) with its timing");
+  play_cmd->add_option("file", file, "Recorded file (MCAP by its magic or .mcap)")
+      ->required()
+      ->check(CLI::ExistingFile);
   play_cmd->add_option("--speed", po.speed, "Speed factor (0: as fast as the readers take them)")
       ->capture_default_str();
   play_cmd->add_option("--wait-readers", po.wait_readers,
@@ -77,7 +85,10 @@ int main(int argc, char** argv) {
       std::cout << "samples=" << s.samples << " rate_hz=" << s.rate_hz
                 << " latency_mean_ms=" << s.latency_mean_ms << " latency_max_ms=" << s.latency_max_ms << "\n";
     } else if (*rec) {
-      std::cout << "recorded=" << record(o, file, ro) << "\n";
+      if (file.empty() == mcap_file.empty())
+        throw std::invalid_argument("record: give a FILE or --mcap FILE");
+      std::cout << "recorded=" << (mcap_file.empty() ? record(o, file, ro) : record_mcap(o, mcap_file, ro))
+                << "\n";
     } else if (*play_cmd) {
       std::cout << "played=" << play(o, file, po) << "\n";
     }

@@ -4,7 +4,8 @@
 // indexes, CRCs checked) and McapStreamReader (every record in file order, CRCs checked);
 // @foxglove/rosmsg + @foxglove/rosmsg2-serialization decode ros2msg channels, and
 // @foxglove/omgidl-parser + @foxglove/omgidl-serialization decode omgidl channels.
-// The C++ test (tests/mcap/mcap_foxglove_test.cpp) checks the fields.
+// The C++ test (tests/mcap/mcap_record_test.cpp) checks the fields. A message that does not
+// decode gets "decodeError"; a schema that does not parse goes to "errors".
 "use strict";
 const fs = require("fs");
 const { McapIndexedReader, McapStreamReader } = require("@mcap/core");
@@ -98,7 +99,7 @@ async function main() {
         item.decoded = plain(value);
         item.trailingBytes = trailing;
       } catch (e) {
-        out.errors.push(`message ${m.sequence} on ${c.topic}: ${e.message}`);
+        item.decodeError = e.message;
       }
     }
     out.messages.push(item);

@@ -1,0 +1,1 @@
+aben_add_test(mcap_schemas_test SOURCES mcap_schemas_test.cpp LIBS aben_inspect)

@@ -116,7 +116,7 @@ TEST_F(McapRecordTest, FoxglovesReadersDecodeARecordedPipelineRun) {
   // channel decodes. Those two are checked here with Cyclone's own decoding of the recorded bytes.
   const std::set<std::string> foxglove_cannot_decode{"aben/fetch_query", "aben/instruction"};
   for (const auto& m : messages) {
-    if (m.contains("decodeError")) EXPECT_TRUE(foxglove_cannot_decode.count(m.at("topic"))) << m.dump();
+    EXPECT_TRUE(!m.contains("decodeError") || foxglove_cannot_decode.count(m.at("topic"))) << m.dump();
   }
   std::map<std::string, std::vector<std::vector<std::uint8_t>>> bytes_of;  // topic -> message bytes
   mcap::Reader ours(file);

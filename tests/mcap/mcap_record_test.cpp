@@ -165,5 +165,79 @@ TEST_F(McapRecordTest, FoxglovesReadersDecodeARecordedPipelineRun) {
   EXPECT_TRUE(reports.back().at("decoded").at("final_report").get<bool>());
 }
 
+// A run of queries without a pipeline behind it, recorded to MCAP, then played into another
+// partition: readers there receive every sample, valid, with the recorded spacing.
+TEST_F(McapRecordTest, PlayRepublishesTheRecordingWithItsTiming) {
+  const auto file = dir_ / "queries.mcap";
+  Child& rec = start_mcap_record(file, {"--topics", "aben/fetch_query,aben/run_control"});
+  Child& capture =
+      start_capture("replay", "train", 5, "", {"--wait-readers", "1", "--rate", "5", "--window", "0"});
+  ASSERT_EQ(capture.wait_for(60s), 0) << capture.describe();
+  std::this_thread::sleep_for(1s);
+  ASSERT_EQ(rec.stop(), 0) << rec.describe();
+  EXPECT_NE(rec.out().find("recorded=7"), std::string::npos) << rec.out();  // 5 queries, start, end
+  mcap::Reader recording(file);
+  ASSERT_TRUE(recording.statistics());
+  const double span_s = static_cast<double>(recording.statistics()->message_end_time -
+                                            recording.statistics()->message_start_time) /
+                        1e9;
+  EXPECT_GT(span_s, 0.5);  // 5 queries at 5 Hz
+
+  const std::string other = partition_ + "-play";
+  dds::Participant p;
+  dds::Topic<msg::FetchQuery> query_topic(p);
+  dds::Reader<msg::FetchQuery> queries(p, query_topic, dds::reader_qos(dds::topics::kFetchQuery), {other});
+  dds::Topic<msg::RunControl> marker_topic(p);
+  dds::Reader<msg::RunControl> markers(p, marker_topic, dds::reader_qos(dds::topics::kRunControl), {other});
+  const auto started = std::chrono::steady_clock::now();
+  Child play({bin("aben-inspect"), "--partition", other, "play", file.string(), "--wait-readers",
+              "aben/fetch_query=1,aben/run_control=1"},
+             (dir_ / "play").string());
+  ASSERT_EQ(play.wait_for(60s), 0) << play.describe();
+  const double played_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  EXPECT_NE(play.out().find("played=7"), std::string::npos) << play.out() << play.describe();
+  EXPECT_GE(played_s, 0.9 * span_s) << "play keeps the recorded spacing";
+
+  std::set<std::uint64_t> seqs;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  std::vector<msg::RunControl> got_markers;
+  while ((seqs.size() < 5 || got_markers.size() < 2) && std::chrono::steady_clock::now() < deadline) {
+    queries.take_all(
+        [&](msg::FetchQuery&& q) {
+          EXPECT_EQ(q.run_id, "replay");
+          EXPECT_FALSE(q.image.empty());
+          seqs.insert(q.seq);
+        },
+        [](const std::string& reason) { ADD_FAILURE() << reason; });
+    markers.take_all([&](msg::RunControl&& m) { got_markers.push_back(std::move(m)); },
+                     [](const std::string& reason) { ADD_FAILURE() << reason; });
+    std::this_thread::sleep_for(50ms);
+  }
+  EXPECT_EQ(seqs, (std::set<std::uint64_t>{0, 1, 2, 3, 4}));
+  ASSERT_EQ(got_markers.size(), 2u);
+  EXPECT_EQ(got_markers[0].kind, msg::RunControlKind::kStart);
+  EXPECT_EQ(got_markers[1].kind, msg::RunControlKind::kEnd);
+  EXPECT_EQ(got_markers[1].query_count, 5u);
+}
+
+// A damaged recording is refused by play with the reason and the byte where it is.
+TEST_F(McapRecordTest, PlayRefusesACorruptRecordingSayingWhatAndWhere) {
+  const auto file = dir_ / "empty.mcap";
+  Child& rec = start_mcap_record(file, {"--topics", "aben/run_control"});
+  ASSERT_EQ(rec.stop(), 0) << rec.describe();
+  std::string bytes = read_file(file.string());
+  ASSERT_GT(bytes.size(), 100u);
+  {
+    std::ofstream cut(dir_ / "cut.mcap", std::ios::binary);
+    cut << bytes.substr(0, bytes.size() - 20);
+  }
+  Child play({bin("aben-inspect"), "play", (dir_ / "cut.mcap").string()}, (dir_ / "play").string());
+  ASSERT_EQ(play.wait_for(30s), 1) << play.describe();
+  EXPECT_NE(play.err().find("cut.mcap: the file ends at byte " + std::to_string(bytes.size() - 20)),
+            std::string::npos)
+      << play.err();
+  EXPECT_NE(play.err().find("truncated"), std::string::npos) << play.err();
+}
+
 }  // namespace
 }  // namespace aben::pipeline_test

@@ -54,6 +54,23 @@ aben_install_packages() {
   fi
 }
 
+# aben_install_node: Node.js and npm for the MCAP test's Foxglove readers (tests/mcap/js, installed
+# from the npm registry by `npm ci` at test time). Debian's nodejs and npm are installed only when
+# no node is on PATH: a machine that has its own (NodeSource's node 20, which bundles npm) keeps it.
+aben_install_node() {
+  [ "$ABEN_INSTALLED" = 1 ] && return 0
+  if command -v node >/dev/null 2>&1; then
+    command -v npm >/dev/null 2>&1 ||
+      echo "aben: node is on PATH but npm is not; the MCAP test (tests/mcap) needs npm" >&2
+    return 0
+  fi
+  echo "aben: installing Debian packages: nodejs npm"
+  local sudo=""
+  [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends nodejs npm
+}
+
 # Prints "aben: build N%" at each quarter the build's "[ NN%]" lines pass (nothing when the
 # build starts complete).
 aben_build_progress() {

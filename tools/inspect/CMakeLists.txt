@@ -39,7 +39,7 @@ file(WRITE "${schema_cpp}.tmp"
 configure_file("${schema_cpp}.tmp" "${schema_cpp}" COPYONLY)  # rewritten only when it changed
 
 aben_add_library(aben_inspect
-  SOURCES inspect.cpp mcap_schemas.cpp mcap_record.cpp "${schema_cpp}"
+  SOURCES inspect.cpp mcap_schemas.cpp mcap_record.cpp ros_json.cpp "${schema_cpp}"
   LIBS aben_component aben_dds aben_mcap aben_msg aben_util nlohmann_json::nlohmann_json)
 target_include_directories(aben_inspect PUBLIC "${CMAKE_SOURCE_DIR}/tools")
 aben_add_executable(aben-inspect SOURCES main.cpp LIBS aben_inspect CLI11::CLI11)

@@ -97,8 +97,8 @@ using namespace detail;
 }  // namespace
 
 json TopicInfo::to_json() const {
-  return json{{"topic", name},  {"type", type}, {"writers", writers},      {"readers", readers},
-              {"hosts", hosts}, {"qos", qos},   {"partitions", partitions}};
+  return json{{"topic", name},      {"dds_topic", dds_name}, {"type", type}, {"writers", writers},
+              {"readers", readers}, {"hosts", hosts},        {"qos", qos},   {"partitions", partitions}};
 }
 
 const std::vector<std::string>& aben_topics() {
@@ -118,46 +118,78 @@ void require_aben_topic(const std::string& name) {
   throw std::invalid_argument("unknown topic '" + name + "' (aben topics: " + known + ")");
 }
 
-std::vector<TopicInfo> list_topics(const InspectOptions& o, std::chrono::milliseconds wait) {
-  dds::Participant part(domain_of(o.domain));
-  dds_guid_t self;
-  dds::check(dds_get_guid(part.handle(), &self), "dds_get_guid");
-  dds::Entity pubs(
-      dds::check(dds_create_reader(part.handle(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr),
-                 "dds_create_reader DCPSPublication"));
-  dds::Entity subs(
-      dds::check(dds_create_reader(part.handle(), DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr),
-                 "dds_create_reader DCPSSubscription"));
-  dds::Entity pps(
-      dds::check(dds_create_reader(part.handle(), DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr),
-                 "dds_create_reader DCPSParticipant"));
-  std::this_thread::sleep_for(wait);  // discovery is asynchronous: give it time
+namespace {
 
-  std::map<std::string, std::string> hosts;  // participant guid -> "host (process pid)"
-  read_all<dds_builtintopic_participant_t>(pps.handle(), [&](const dds_builtintopic_participant_t& s) {
-    std::string h = prop(s.qos, "__Hostname");
-    const std::string proc = prop(s.qos, "__ProcessName"), pid = prop(s.qos, "__Pid");
-    if (h.empty()) h = "?";
-    if (!proc.empty()) h += " (" + proc + (pid.empty() ? "" : " " + pid) + ")";
-    hosts[guid_hex(s.key)] = h;
-  });
+// The built-in topic readers of one domain, for list.
+struct Discovery {
+  explicit Discovery(int domain)
+      : part(domain_of(domain)),
+        pubs(dds::check(dds_create_reader(part.handle(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr),
+                        "dds_create_reader DCPSPublication")),
+        subs(
+            dds::check(dds_create_reader(part.handle(), DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr),
+                       "dds_create_reader DCPSSubscription")),
+        pps(dds::check(dds_create_reader(part.handle(), DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr),
+                       "dds_create_reader DCPSParticipant")) {}
+
+  // Adds what was discovered to `topics` (by shown name: the ROS face by its ROS name).
+  void collect(std::map<std::string, TopicInfo>& topics) {
+    dds_guid_t self;
+    dds::check(dds_get_guid(part.handle(), &self), "dds_get_guid");
+    std::map<std::string, std::string> hosts;  // participant guid -> "host (process pid)"
+    read_all<dds_builtintopic_participant_t>(pps.handle(), [&](const dds_builtintopic_participant_t& s) {
+      std::string h = prop(s.qos, "__Hostname");
+      const std::string proc = prop(s.qos, "__ProcessName"), pid = prop(s.qos, "__Pid");
+      if (h.empty()) h = "?";
+      if (!proc.empty()) h += " (" + proc + (pid.empty() ? "" : " " + pid) + ")";
+      hosts[guid_hex(s.key)] = h;
+    });
+    const std::string me = guid_hex(self);
+    auto add = [&](const dds_builtintopic_endpoint_t& e, bool writer) {
+      if (!e.topic_name || guid_hex(e.participant_key) == me) return;
+      const dds::TopicInfo* row = dds::find_topic(e.topic_name);
+      const std::string shown = row ? dds::ros_name(*row) : std::string(e.topic_name);
+      TopicInfo& t = topics[shown];
+      t.name = shown;
+      t.dds_name = e.topic_name;
+      t.type = e.type_name ? e.type_name : "";
+      (writer ? t.writers : t.readers)++;
+      const auto h = hosts.find(guid_hex(e.participant_key));
+      t.hosts.insert(h == hosts.end() ? "?" : h->second);
+      t.qos.insert((writer ? "W: " : "R: ") + qos_text(e.qos));
+      for (auto& p : partitions_of(e.qos)) t.partitions.insert(p);
+    };
+    read_all<dds_builtintopic_endpoint_t>(pubs.handle(),
+                                          [&](const dds_builtintopic_endpoint_t& e) { add(e, true); });
+    read_all<dds_builtintopic_endpoint_t>(subs.handle(),
+                                          [&](const dds_builtintopic_endpoint_t& e) { add(e, false); });
+  }
+
+  dds::Participant part;
+  dds::Entity pubs, subs, pps;
+};
+
+}  // namespace
+
+int resolve_ros_domain(int domain, bool domain_given, std::optional<int> ros_domain, const char* env) {
+  if (ros_domain) return *ros_domain;
+  if (domain_given || !env || !*env) return domain;
+  try {
+    std::size_t used = 0;
+    const int d = std::stoi(env, &used);
+    if (used == std::strlen(env)) return d;
+  } catch (const std::exception&) {
+  }
+  throw std::invalid_argument(std::string("ROS_DOMAIN_ID='") + env + "' is not a domain id");
+}
+
+std::vector<TopicInfo> list_topics(const InspectOptions& o, std::chrono::milliseconds wait) {
+  std::vector<std::unique_ptr<Discovery>> domains;  // the native domain, and the ROS face's if it differs
+  domains.push_back(std::make_unique<Discovery>(o.domain));
+  if (o.ros_domain != o.domain) domains.push_back(std::make_unique<Discovery>(o.ros_domain));
+  std::this_thread::sleep_for(wait);  // discovery is asynchronous: give it time
   std::map<std::string, TopicInfo> topics;
-  const std::string me = guid_hex(self);
-  auto add = [&](const dds_builtintopic_endpoint_t& e, bool writer) {
-    if (!e.topic_name || guid_hex(e.participant_key) == me) return;
-    TopicInfo& t = topics[e.topic_name];
-    t.name = e.topic_name;
-    t.type = e.type_name ? e.type_name : "";
-    (writer ? t.writers : t.readers)++;
-    const auto h = hosts.find(guid_hex(e.participant_key));
-    t.hosts.insert(h == hosts.end() ? "?" : h->second);
-    t.qos.insert((writer ? "W: " : "R: ") + qos_text(e.qos));
-    for (auto& p : partitions_of(e.qos)) t.partitions.insert(p);
-  };
-  read_all<dds_builtintopic_endpoint_t>(pubs.handle(),
-                                        [&](const dds_builtintopic_endpoint_t& e) { add(e, true); });
-  read_all<dds_builtintopic_endpoint_t>(subs.handle(),
-                                        [&](const dds_builtintopic_endpoint_t& e) { add(e, false); });
+  for (auto& d : domains) d->collect(topics);
   std::vector<TopicInfo> out;
   for (auto& [n, t] : topics) out.push_back(std::move(t));
   return out;
@@ -169,7 +201,8 @@ void print_topics(std::ostream& out, const std::vector<TopicInfo>& topics) {
     return;
   }
   for (const auto& t : topics) {
-    out << t.name << "  [" << t.type << "]  writers " << t.writers << "  readers " << t.readers << "\n";
+    out << t.name << "  [" << t.type << "]  writers " << t.writers << "  readers " << t.readers
+        << (t.dds_name != t.name ? "  (DDS topic " + t.dds_name + ")" : "") << "\n";
     std::string hs;
     for (const auto& h : t.hosts) hs += (hs.empty() ? "" : ", ") + h;
     out << "    hosts: " << hs << "\n";
@@ -182,10 +215,10 @@ void print_topics(std::ostream& out, const std::vector<TopicInfo>& topics) {
 }
 
 std::size_t echo(const InspectOptions& o, const std::string& topic, const EchoOptions& e, std::ostream& out) {
-  require_aben_topic(topic);
-  dds::Participant part(domain_of(o.domain));
+  const dds::TopicInfo& row = require_any_topic(topic);  // native, ROS or rt/ name
+  dds::Participant part(domain_for(o, row));
   dds::ShutdownSignal stop(part);
-  auto reader = make_reader(part, topic, parts_of(o.partition), false);
+  auto reader = make_reader(part, std::string(row.name), partitions_for(o, row), false);
   dds::WaitSet ws(part);
   ws.attach(reader->condition(), 1);
   ws.attach(stop.condition(), 2);
@@ -207,8 +240,8 @@ std::size_t echo(const InspectOptions& o, const std::string& topic, const EchoOp
 }
 
 HzStats hz(const InspectOptions& o, const std::string& topic, const HzOptions& h, std::ostream& out) {
-  require_aben_topic(topic);
-  dds::Participant part(domain_of(o.domain));
+  const dds::TopicInfo& row = require_any_topic(topic);
+  dds::Participant part(domain_for(o, row));
   dds::ShutdownSignal stop(part);
   HzStats total;
   std::deque<Clock::time_point> arrivals;
@@ -219,10 +252,10 @@ HzStats hz(const InspectOptions& o, const std::string& topic, const HzOptions& h
   const auto start = Clock::now();
   const auto end = h.duration_s > 0 ? start + seconds(h.duration_s) : Clock::time_point::max();
   auto next_print = start + seconds(h.period_s);
-  with_type(topic, [&](auto tag) {
+  with_type(std::string(row.name), [&](auto tag) {
     using T = typename decltype(tag)::type;
-    dds::Topic<T> t(part, topic);
-    dds::Reader<T> reader(part, t, reader_qos_of<T>(false), parts_of(o.partition));
+    dds::Topic<T> t(part, row.name);
+    dds::Reader<T> reader(part, t, reader_qos_of<T>(false), partitions_for(o, row));
     dds::WaitSet ws(part);
     ws.attach(reader.data_condition(), 1);
     ws.attach(stop.condition(), 2);

@@ -16,6 +16,7 @@
 #include <iosfwd>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -23,12 +24,15 @@
 namespace aben::inspect {
 
 struct InspectOptions {
-  int domain = -1;
-  std::string partition;  // for echo / hz / record / play
+  int domain = -1;        // the native topics' domain (-1: CYCLONEDDS_URI's)
+  std::string partition;  // of the native topics, for echo / hz / record / play
+  int ros_domain = -1;    // the ROS face's domain (ROS_DOMAIN_ID; -1: CYCLONEDDS_URI's); no partition
 };
 
 struct TopicInfo {
-  std::string name, type;
+  std::string name;      // the ROS face by its ROS name ("/aben/fetch_query"), others as on the wire
+  std::string dds_name;  // as on the wire ("rt/aben/fetch_query")
+  std::string type;
   int writers = 0, readers = 0;
   std::set<std::string> hosts;       // "host (process pid)" of every endpoint's participant
   std::set<std::string> qos;         // "reliable keep_all volatile" of every endpoint
@@ -36,8 +40,15 @@ struct TopicInfo {
   nlohmann::json to_json() const;
 };
 
-// Discovers for `wait` (endpoints arrive asynchronously), then returns every topic seen,
-// sorted by name; the built-in topics and this tool's own participant are left out.
+// The ROS face's domain: --ros-domain when given, else --domain when given, else ROS_DOMAIN_ID
+// when set (as aben-gateway), else the native default. Throws std::invalid_argument for a
+// ROS_DOMAIN_ID that is not a number.
+int resolve_ros_domain(int domain, bool domain_given, std::optional<int> ros_domain,
+                       const char* ros_domain_id_env);
+
+// Discovers for `wait` (endpoints arrive asynchronously) on the native domain and, when it
+// differs, the ROS face's, then returns every topic seen, sorted by name; the built-in topics and
+// this tool's own participants are left out.
 std::vector<TopicInfo> list_topics(const InspectOptions& options, std::chrono::milliseconds wait);
 void print_topics(std::ostream& out, const std::vector<TopicInfo>& topics);
 

@@ -1,6 +1,8 @@
 // aben-inspect: list / echo / hz / record / play of the aben topics (see inspect.hpp).
 #include <CLI/CLI.hpp>
+#include <cstdlib>
 #include <iostream>
+#include <optional>
 
 #include "aben/util/log.hpp"
 #include "inspect/inspect.hpp"
@@ -13,7 +15,11 @@ int main(int argc, char** argv) {
   app.set_config("--config", "", "Read options from a TOML/INI file");
   app.add_option("--domain", o.domain, "DDS domain id (-1: the domain of CYCLONEDDS_URI)")
       ->capture_default_str();
-  app.add_option("--partition", o.partition, "Partition (echo, hz, record, play)");
+  app.add_option("--partition", o.partition, "Partition of the native topics (echo, hz, record, play)");
+  std::optional<int> ros_domain;
+  app.add_option("--ros-domain", ros_domain,
+                 "Domain of the ROS face (/aben/..., /diagnostics; default: --domain if given, else "
+                 "$ROS_DOMAIN_ID, else as --domain)");
   app.add_option("--log-level", level, "debug, info, warn, error, off")->capture_default_str();
   app.require_subcommand(1);
   app.fallthrough();  // --partition etc. also after the subcommand
@@ -28,7 +34,7 @@ int main(int argc, char** argv) {
   std::string topic;
   EchoOptions eo;
   auto* echo_cmd = app.add_subcommand("echo", "Print the samples of TOPIC as JSON lines");
-  echo_cmd->add_option("topic", topic, "Topic, e.g. aben/instruction")->required();
+  echo_cmd->add_option("topic", topic, "Topic, e.g. aben/instruction or /aben/fetch_instruction")->required();
   echo_cmd->add_option("--count,-n", eo.count, "Stop after N samples")->capture_default_str();
   echo_cmd->add_option("--timeout", eo.timeout_s, "Stop after S seconds (0: never)")->capture_default_str();
   echo_cmd->add_flag("--full", eo.full, "Every value (images base64) instead of summaries");
@@ -67,6 +73,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
+    o.ros_domain =
+        resolve_ros_domain(o.domain, app.count("--domain") > 0, ros_domain, std::getenv("ROS_DOMAIN_ID"));
     aben::log::set_level(aben::log::parse_level(level));
     aben::log::set_tag("inspect");
     if (*list) {

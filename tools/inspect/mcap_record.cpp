@@ -17,32 +17,8 @@ using namespace detail;
 using Clock = std::chrono::steady_clock;
 
 // The ROS face (rt/...) is recorded under its ROS names, on the default partition.
-bool on_ros_face(const dds::TopicInfo&) { return false; }  // PENDING-ROS-FACE: dds::is_ros_face(row)
-std::string channel_topic_of(const dds::TopicInfo& row) {
-  return std::string(row.name);
-}  // PENDING: dds::ros_name
-
-std::vector<const dds::TopicInfo*> every_recordable_topic() {
-  std::vector<const dds::TopicInfo*> rows;
-  for (const auto& row : dds::topics::kAll) rows.push_back(&row);
-  // PENDING-ROS-FACE: for (const auto& row : dds::topics::kRosFace) rows.push_back(&row);
-  return rows;
-}
-
-// The row of a topic named natively, by ROS name or by DDS name; nullptr for none.
-const dds::TopicInfo* find_recordable(const std::string& name) {
-  for (const auto* row : every_recordable_topic())
-    if (row->name == name || channel_topic_of(*row) == name) return row;
-  return nullptr;
-}
-
-const dds::TopicInfo& require_recordable(const std::string& name) {
-  if (const auto* row = find_recordable(name)) return *row;
-  std::string known;
-  for (const auto* row : every_recordable_topic())
-    known += (known.empty() ? "" : ", ") + channel_topic_of(*row);
-  throw std::invalid_argument("unknown topic '" + name + "' (aben topics: " + known + ")");
-}
+bool on_ros_face(const dds::TopicInfo& row) { return dds::is_ros_face(row); }
+std::string channel_topic_of(const dds::TopicInfo& row) { return dds::ros_name(row); }
 
 struct ChannelSchema {
   std::string name, encoding, text;
@@ -64,12 +40,12 @@ bool is_mcap_file(const std::filesystem::path& file) {
 std::size_t record_mcap(const InspectOptions& o, const std::filesystem::path& file, const RecordOptions& r) {
   std::vector<const dds::TopicInfo*> rows;
   if (r.topics.empty())
-    rows = every_recordable_topic();
+    rows = every_topic();
   else
-    for (const auto& t : r.topics) rows.push_back(&require_recordable(t));
+    for (const auto& t : r.topics) rows.push_back(&require_any_topic(t));
 
-  dds::Participant part(domain_of(o.domain));
-  dds::ShutdownSignal stop(part);
+  Participants parts(o);
+  dds::ShutdownSignal stop(parts.native());
   mcap::Writer writer(file, mcap::WriterOptions{"ros2", "aben-inspect", 1u << 20});
   struct Recording {
     std::unique_ptr<dds::SerializedReader> reader;
@@ -78,7 +54,7 @@ std::size_t record_mcap(const InspectOptions& o, const std::filesystem::path& fi
   };
   std::vector<Recording> recordings;
   std::map<std::string, std::uint16_t> schema_ids;  // one Schema record per type
-  dds::WaitSet ws(part);
+  dds::WaitSet ws;  // of the library: it holds the conditions of both participants
   for (const auto* row : rows) {
     const ChannelSchema schema = schema_of(*row);
     auto [it, fresh] = schema_ids.try_emplace(schema.name, 0);
@@ -92,15 +68,15 @@ std::size_t record_mcap(const InspectOptions& o, const std::filesystem::path& fi
     // ROS face (keep-last 10 writers) with keep-all, so a slow disk loses nothing.
     const dds::Qos qos = on_ros_face(*row) ? dds::qos_reliable_keep_all(dds::kDefaultMaxBlockingTime)
                                            : dds::reader_qos(*row, dds::ReaderRole::kObserver);
-    rec.reader = std::make_unique<dds::SerializedReader>(
-        part, descriptor_of(std::string(row->name)), std::string(row->name), qos,
-        on_ros_face(*row) ? std::vector<std::string>{} : parts_of(o.partition));
+    rec.reader =
+        std::make_unique<dds::SerializedReader>(parts.of(*row), descriptor_of(std::string(row->name)),
+                                                std::string(row->name), qos, partitions_for(o, *row));
     ws.attach(rec.reader->data_condition(), static_cast<dds_attach_t>(recordings.size() + 1));
     recordings.push_back(std::move(rec));
   }
   ws.attach(stop.condition(), 0);
-  log::info("recording ", rows.size(), " topic(s) (native on partition '", o.partition, "') to MCAP ",
-            file.string());
+  log::info("recording ", rows.size(), " topic(s) (native on domain ", o.domain, " partition '", o.partition,
+            "', the ROS face on domain ", o.ros_domain, ") to MCAP ", file.string());
 
   const auto end = r.duration_s > 0 ? Clock::now() + seconds(r.duration_s) : Clock::time_point::max();
   std::size_t n = 0;
@@ -124,13 +100,12 @@ std::size_t record_mcap(const InspectOptions& o, const std::filesystem::path& fi
 
 std::size_t play_mcap(const InspectOptions& o, const std::filesystem::path& file, const PlayOptions& p) {
   mcap::Reader reader(file);
-  dds::Participant part(domain_of(o.domain));
-  dds::ShutdownSignal stop(part);
+  Participants parts(o);
+  dds::ShutdownSignal stop(parts.native());
   std::map<std::string, std::unique_ptr<AnyWriter>> writers;  // by DDS topic name
   std::map<std::uint16_t, AnyWriter*> writer_of;              // by channel id
-  std::map<std::uint16_t, std::string> topic_of;
   for (const auto& [id, channel] : reader.channels()) {
-    const dds::TopicInfo* row = find_recordable(channel.topic);
+    const dds::TopicInfo* row = find_any_topic(channel.topic);
     const mcap::Schema* schema = reader.schema_of(channel);
     if (!row) {
       log::warn(file.string(), ": channel ", id, " '", channel.topic, "' is not an aben topic; skipped");
@@ -143,11 +118,8 @@ std::size_t play_mcap(const InspectOptions& o, const std::filesystem::path& file
       continue;
     }
     const std::string name(row->name);
-    if (!writers.count(name))
-      writers[name] =
-          make_writer(part, name, on_ros_face(*row) ? std::vector<std::string>{} : parts_of(o.partition));
+    if (!writers.count(name)) writers[name] = make_writer(parts.of(*row), name, partitions_for(o, *row));
     writer_of[id] = writers[name].get();
-    topic_of[id] = name;
   }
   const auto want = parse_wait_readers(p.wait_readers);
   for (auto& [t, w] : writers) {

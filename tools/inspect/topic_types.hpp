@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <span>
 #include <sstream>
 #include <string>
@@ -17,6 +18,7 @@
 #include "aben/util/log.hpp"
 #include "component/msg_json.hpp"
 #include "inspect/inspect.hpp"
+#include "inspect/ros_json.hpp"
 
 namespace aben::inspect::detail {
 
@@ -28,6 +30,58 @@ inline std::vector<std::string> parts_of(const std::string& p) {
   return p.empty() ? std::vector<std::string>{} : std::vector<std::string>{p};
 }
 
+// Every topic aben-inspect knows: the native ones (dds::topics::kAll), then the ROS face
+// (dds::topics::kRosFace).
+inline const std::vector<const dds::TopicInfo*>& every_topic() {
+  static const std::vector<const dds::TopicInfo*> rows = [] {
+    std::vector<const dds::TopicInfo*> v;
+    for (const auto& row : dds::topics::kAll) v.push_back(&row);
+    for (const auto& row : dds::topics::kRosFace) v.push_back(&row);
+    return v;
+  }();
+  return rows;
+}
+
+// The row of a topic named natively ("aben/fetch_query"), by its ROS name ("/aben/fetch_query")
+// or by the ROS face's DDS name ("rt/aben/fetch_query"); nullptr for none.
+inline const dds::TopicInfo* find_any_topic(const std::string& name) {
+  for (const auto* row : every_topic())
+    if (row->name == name || dds::ros_name(*row) == name) return row;
+  return nullptr;
+}
+inline const dds::TopicInfo& require_any_topic(const std::string& name) {
+  if (const auto* row = find_any_topic(name)) return *row;
+  std::string known;
+  for (const auto* row : every_topic()) known += (known.empty() ? "" : ", ") + dds::ros_name(*row);
+  throw std::invalid_argument("unknown topic '" + name + "' (aben topics: " + known + ")");
+}
+
+// The ROS face lives on the ROS domain and the default partition; native topics on --domain and
+// --partition.
+inline dds_domainid_t domain_for(const InspectOptions& o, const dds::TopicInfo& row) {
+  return domain_of(dds::is_ros_face(row) ? o.ros_domain : o.domain);
+}
+inline std::vector<std::string> partitions_for(const InspectOptions& o, const dds::TopicInfo& row) {
+  return dds::is_ros_face(row) ? std::vector<std::string>{} : parts_of(o.partition);
+}
+
+// The participants of a command: one on the native domain and, only when the ROS face's domain
+// differs, one there. The native one comes first: Cyclone gives a participant of
+// DDS_DOMAIN_DEFAULT the process's first domain when one exists.
+class Participants {
+ public:
+  explicit Participants(const InspectOptions& o) : native_(domain_of(o.domain)) {
+    if (o.ros_domain != o.domain) ros_.emplace(domain_of(o.ros_domain));
+  }
+  dds::Participant& native() { return native_; }
+  dds::Participant& of(const dds::TopicInfo& row) { return dds::is_ros_face(row) && ros_ ? *ros_ : native_; }
+
+ private:
+  dds::Participant native_;
+  std::optional<dds::Participant> ros_;
+};
+
+// Calls f(std::type_identity<T>{}) with the domain type of a topic's DDS name.
 template <typename F>
 auto with_type(const std::string& topic, F&& f) {
   namespace t = dds::topics;
@@ -37,8 +91,25 @@ auto with_type(const std::string& topic, F&& f) {
   if (topic == t::kMetricReport.name) return f(std::type_identity<msg::MetricReport>{});
   if (topic == t::kComponentStatus.name) return f(std::type_identity<msg::ComponentStatus>{});
   if (topic == t::kRunControl.name) return f(std::type_identity<msg::RunControl>{});
-  require_aben_topic(topic);  // throws
-  return f(std::type_identity<msg::RunControl>{});
+  if (topic == t::kRosFetchQuery.name) return f(std::type_identity<msg::ros::FetchQuery>{});
+  if (topic == t::kRosFetchInstruction.name) return f(std::type_identity<msg::ros::FetchInstruction>{});
+  if (topic == t::kRosDiagnostics.name) return f(std::type_identity<msg::ros::DiagnosticArray>{});
+  require_any_topic(topic);  // throws for a name that is not aben's
+  throw std::invalid_argument("'" + topic + "' is not a DDS topic name (use " +
+                              std::string(require_any_topic(topic).name) + ")");
+}
+
+template <typename T>
+constexpr bool kRosFace =
+    std::is_same_v<T, msg::ros::FetchQuery> || std::is_same_v<T, msg::ros::FetchInstruction> ||
+    std::is_same_v<T, msg::ros::DiagnosticArray>;
+
+template <typename T>
+json json_of(const T& m, JsonDetail detail) {
+  if constexpr (kRosFace<T>)
+    return inspect::to_json(m, detail);
+  else
+    return component::to_json(m, detail);
 }
 
 template <typename T>
@@ -56,7 +127,9 @@ dds::Qos reader_qos_of(bool lossless) {
 
 template <typename T>
 std::int64_t stamp_of(const T& m) {
-  if constexpr (std::is_same_v<T, msg::MetricReport>)
+  if constexpr (kRosFace<T>)
+    return stamp_ns(m.header);
+  else if constexpr (std::is_same_v<T, msg::MetricReport>)
     return m.report_time_ns;
   else if constexpr (std::is_same_v<T, msg::ComponentStatus>)
     return m.status_time_ns;
@@ -88,7 +161,7 @@ struct TypedReader : AnyReader {
       if (got.samples.empty() && got.rejected.empty()) break;
       for (const auto& r : got.rejected) log::warn(r);
       if (rejected) *rejected += got.rejected.size();
-      for (const auto& s : got.samples) out.push_back(component::to_json(s, detail));
+      for (const auto& s : got.samples) out.push_back(json_of(s, detail));
     }
     return out;
   }
@@ -118,7 +191,12 @@ template <typename T>
 struct TypedWriter : AnyWriter {
   TypedWriter(dds::Participant& p, const std::string& name, const std::vector<std::string>& parts)
       : topic_(p, name), writer_(p, topic_, dds::writer_qos(dds::MessageTraits<T>::kTopic), parts) {}
-  void write(const json& sample) override { write_value(component::from_json<T>(sample)); }
+  void write(const json& sample) override {
+    if constexpr (kRosFace<T>)
+      throw std::invalid_argument("JSON Lines do not carry the ROS face (record it with --mcap)");
+    else
+      write_value(component::from_json<T>(sample));
+  }
   void write_cdr(std::span<const std::uint8_t> cdr) override {
     const dds::DecodedSample decoded(dds::RawTraits<typename dds::MessageTraits<T>::Raw>::descriptor(), cdr);
     write_value(dds::from_msg(*static_cast<const typename dds::MessageTraits<T>::Raw*>(decoded.get())));
@@ -161,8 +239,8 @@ inline const dds_topic_descriptor_t* descriptor_of(const std::string& topic) {
   });
 }
 
-// play's --wait-readers: "N" (every topic: key "") or "TOPIC=N,TOPIC=N"; the topics are checked
-// with require_aben_topic.
+// play's --wait-readers: "N" (every topic: key "") or "TOPIC=N,TOPIC=N", keyed by DDS topic name
+// (a ROS name is accepted for the ROS face).
 inline std::map<std::string, int> parse_wait_readers(const std::string& text) {
   std::map<std::string, int> want;
   std::stringstream ss(text);
@@ -171,9 +249,9 @@ inline std::map<std::string, int> parse_wait_readers(const std::string& text) {
     if (item.empty()) continue;
     const auto eq = item.find('=');
     const std::string t = eq == std::string::npos ? "" : item.substr(0, eq);
-    if (!t.empty()) require_aben_topic(t);
+    const std::string key = t.empty() ? "" : std::string(require_any_topic(t).name);  // DDS names
     try {
-      want[t] = std::stoi(eq == std::string::npos ? item : item.substr(eq + 1));
+      want[key] = std::stoi(eq == std::string::npos ? item : item.substr(eq + 1));
     } catch (const std::exception&) {
       throw std::invalid_argument("--wait-readers: bad count in '" + item + "'");
     }

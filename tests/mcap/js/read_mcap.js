@@ -43,11 +43,13 @@ function decoderFor(channel, schema) {
   const text = new TextDecoder().decode(schema.data);
   if (schema.encoding === "ros2msg") {
     const reader = new Ros2Reader(parseRosMsg(text, { ros2: true }));
-    return (data) => ({ value: reader.readMessage(data), trailing: reader.lastReadHadTrailingBytes() });
+    // unreadBytes: what the decoder left of the buffer, to compare with the padding the
+    // encapsulation header declares (the low 2 bits of its options).
+    return (data) => ({ value: reader.readMessage(data), unread: data.length - reader.lastReadByteLength() });
   }
   if (schema.encoding === "omgidl") {
     const reader = new IdlReader(schema.name, parseIDL(text));
-    return (data) => ({ value: reader.readMessage(data), trailing: false });
+    return (data) => ({ value: reader.readMessage(data), unread: undefined });
   }
   return undefined;
 }
@@ -95,9 +97,10 @@ async function main() {
     const decode = decoders.get(m.channelId);
     if (decode) {
       try {
-        const { value, trailing } = decode(m.data);
+        const { value, unread } = decode(m.data);
         item.decoded = plain(value);
-        item.trailingBytes = trailing;
+        if (unread !== undefined) item.unreadBytes = unread;
+        item.declaredPadding = m.data.length >= 4 ? m.data[3] & 3 : undefined;
       } catch (e) {
         item.decodeError = e.message;
       }

@@ -2,8 +2,12 @@
 // echo prints samples, record + play carry a run to another partition where it completes.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
+#include <thread>
 
+#include "aben/dds/dds.hpp"
+#include "aben/msg/ros.hpp"
 #include "pipeline_fixture.hpp"
 
 namespace aben::pipeline_test {
@@ -97,6 +101,67 @@ TEST_F(PipelineTest, InspectEchoRecordAndPlayCarryARunToAnotherPartition) {
   EXPECT_NE(play.out().find("played=7"), std::string::npos) << play.out();
   ASSERT_EQ(metrics.wait_for(60s), 0) << metrics.describe();
   EXPECT_NE(metrics.out().find("run rec (5 of 5 queries"), std::string::npos) << metrics.out();
+}
+
+// The ROS face by its ROS names: a ROS 2 node's instructions (written here with the rosidl-named
+// types, on a ROS domain of the test's own) in list, echo and hz.
+TEST_F(PipelineTest, InspectShowsTheRosFaceByItsRosNames) {
+  const int ros_domain = 232 - static_cast<int>(::getpid() % 8);  // 225..232: no other test's
+  const std::string d = std::to_string(ros_domain);
+  dds::Participant p(static_cast<dds_domainid_t>(ros_domain));
+  dds::Topic<msg::ros::FetchInstruction> topic(p);
+  dds::Writer<msg::ros::FetchInstruction> writer(p, topic,
+                                                 dds::writer_qos(dds::topics::kRosFetchInstruction));
+  std::atomic<bool> done{false};
+  std::thread publisher([&] {  // 20 Hz until the test is done
+    for (int i = 0; !done; ++i) {
+      msg::ros::FetchInstruction m;
+      m.header.stamp = msg::ros::time_from_ns(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                                  std::chrono::system_clock::now().time_since_epoch())
+                                                  .count());
+      m.header.frame_id = "camera";
+      m.query_id = "ros-q" + std::to_string(i);
+      m.instruction = "bring me the cup";
+      writer.write(m);
+      std::this_thread::sleep_for(50ms);
+    }
+  });
+  struct Join {
+    std::atomic<bool>& done;
+    std::thread& t;
+    ~Join() {
+      done = true;
+      t.join();
+    }
+  } join{done, publisher};
+
+  Child list({bin("aben-inspect"), "--ros-domain", d, "list", "--json", "--wait", "2"},
+             (dir_ / "list").string());
+  ASSERT_EQ(list.wait_for(60s), 0) << list.describe();
+  const json topics = json::parse(list.out());
+  const json* found = nullptr;
+  for (const auto& t : topics)
+    if (t.at("topic") == "/aben/fetch_instruction") found = &t;
+  ASSERT_NE(found, nullptr) << list.out();
+  EXPECT_EQ(found->at("dds_topic"), "rt/aben/fetch_instruction");
+  EXPECT_EQ(found->at("type"), "aben_msgs::msg::dds_::FetchInstruction_");
+  EXPECT_GE(found->at("writers").get<int>(), 1);
+
+  Child echo({bin("aben-inspect"), "--ros-domain", d, "echo", "/aben/fetch_instruction", "-n", "2",
+              "--timeout", "30"},
+             (dir_ / "echo").string());
+  ASSERT_EQ(echo.wait_for(60s), 0) << echo.describe();
+  const json first = json::parse(echo.out().substr(0, echo.out().find('\n')));
+  EXPECT_EQ(first.at("query_id").get<std::string>().rfind("ros-q", 0), 0u) << first.dump();
+  EXPECT_EQ(first.at("header").at("frame_id"), "camera");
+  EXPECT_EQ(first.at("instruction"), "bring me the cup");
+
+  Child hz({bin("aben-inspect"), "--ros-domain", d, "hz", "rt/aben/fetch_instruction", "--duration", "2"},
+           (dir_ / "hz").string());
+  ASSERT_EQ(hz.wait_for(60s), 0) << hz.describe();
+  const auto f = summary_fields(hz.out(), "samples");
+  EXPECT_GE(std::stoi(f.at("samples")), 10) << hz.out();
+  EXPECT_GT(std::stod(f.at("rate_hz")), 5.0) << hz.out();
 }
 
 }  // namespace

@@ -306,7 +306,12 @@ HzStats hz(const InspectOptions& o, const std::string& topic, const HzOptions& h
 
 std::size_t record(const InspectOptions& o, const std::filesystem::path& file, const RecordOptions& r) {
   const auto topics = r.topics.empty() ? aben_topics() : r.topics;
-  for (const auto& t : topics) require_aben_topic(t);
+  for (const auto& t : topics) {
+    if (const auto* row = find_any_topic(t); row && dds::is_ros_face(*row))
+      throw std::invalid_argument("'" + t +
+                                  "' is on the ROS face: JSON Lines hold the native topics; record --mcap");
+    require_aben_topic(t);
+  }
   std::ofstream outf(file);
   if (!outf) throw std::runtime_error(file.string() + ": cannot open for writing (record)");
   dds::Participant part(domain_of(o.domain));

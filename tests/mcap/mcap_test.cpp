@@ -229,6 +229,27 @@ TEST(McapRejects, ACorruptSummaryAndABadMagic) {
   EXPECT_NE(read_error(dir / "json.mcap").find("not an MCAP file"), std::string::npos);
 }
 
+TEST(McapRejects, ADamagedMessageIndexThroughTheDataSectionCrc) {
+  ScratchDir dir("mcap");
+  const Written w = write_sample(dir);
+  const auto chunk = Reader(w.path).chunk_indexes().at(1);
+  Bytes file = read_file(w.path);
+  file[chunk.message_index_offsets.begin()->second + 20] ^=
+      0x01;  // an entry of a Message Index (not in a chunk)
+  write_file(dir / "index.mcap", file);
+  const std::string e = read_error(dir / "index.mcap");
+  EXPECT_NE(e.find("Data End record: the data section's CRC32 is"), std::string::npos) << e;
+}
+
+TEST(McapReader, StopsWhenTheCallbackSaysSo) {
+  ScratchDir dir("mcap");
+  const Written w = write_sample(dir);
+  Reader reader(w.path);
+  int seen = 0;
+  EXPECT_EQ(reader.for_each_message([&](const MessageView&) { return ++seen < 5; }), 5u);
+  EXPECT_EQ(seen, 5);
+}
+
 // A file put together record by record: no summary (summary_start 0), so the reader finds the
 // schemas and channels in the data section; `compression` names the chunk's compression.
 Bytes hand_made_file(const std::string& compression) {

@@ -95,10 +95,11 @@ int main(int argc, char** argv) {
     } else if (*rec) {
       if (file.empty() == mcap_file.empty())
         throw std::invalid_argument("record: give a FILE or --mcap FILE");
-      std::cout << "recorded=" << (mcap_file.empty() ? record(o, file, ro) : record_mcap(o, mcap_file, ro))
-                << "\n";
+      const std::size_t n = mcap_file.empty() ? record(o, file, ro) : record_mcap(o, mcap_file, ro);
+      std::cout << "recorded=" << n << "\n";  // only once done: a failed command prints no count
     } else if (*play_cmd) {
-      std::cout << "played=" << play(o, file, po) << "\n";
+      const std::size_t n = play(o, file, po);
+      std::cout << "played=" << n << "\n";
     }
     return 0;
   } catch (const std::exception& e) {

@@ -7,7 +7,6 @@
 #include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <sstream>
 
@@ -47,16 +46,6 @@ std::size_t Dataset::num_pairs(Split split) const {
   for (const auto& s : samples_)
     if (s.split == split) n += s.references.size();
   return n;
-}
-
-cv::Mat Dataset::load_image(const ImageEntry& image) const {
-  cv::Mat m = cv::imread(image.path.string(), cv::IMREAD_COLOR);
-  if (m.empty()) throw DatasetError(image.path.string() + ": cannot read the image of " + image.id);
-  if (m.cols != image.width || m.rows != image.height)
-    throw DatasetError(image.path.string() + ": image is " + std::to_string(m.cols) + "x" +
-                       std::to_string(m.rows) + ", annotations say " + std::to_string(image.width) + "x" +
-                       std::to_string(image.height));
-  return m;
 }
 
 RelationFeatures Dataset::relation_features(const Sample& s) const {

@@ -1,5 +1,6 @@
 #include "aben/metrics/corpus.hpp"
 
+#include <chrono>
 #include <stdexcept>
 
 #include "aben/metrics/cider.hpp"
@@ -23,6 +24,20 @@ const double* metric_member(const Scores& s, std::string_view name) {
   if (name == "CIDEr") return &s.cider;
   return nullptr;
 }
+
+// Seconds since the previous call (the first call: since construction).
+class Stopwatch {
+ public:
+  double lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+    return s;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
 
 }  // namespace
 
@@ -53,19 +68,24 @@ CorpusScores score_corpus(const std::vector<CaptionItem>& items, const ScoreOpti
       throw std::invalid_argument("score_corpus: item " + std::to_string(i) + " (id '" + items[i].id +
                                   "') has no references");
   }
+  CorpusScores out;
+  out.n_items = n;
+  Stopwatch watch;
   std::vector<TokenizedItem> tokenized(n);
   util::parallel_for(n, options.threads, [&](std::size_t i) { tokenized[i] = tokenize_item(items[i]); });
   const EncodedCorpus corpus = encode_corpus(tokenized);
+  out.timings.tokenize = watch.lap();
 
-  CorpusScores out;
-  out.n_items = n;
   const BleuResult bleu = bleu_score(corpus, options.threads);
   out.bleu = bleu.corpus;
   out.bleu_stats = bleu.stats;
+  out.timings.bleu = watch.lap();
   const RougeResult rouge = rouge_l_score(corpus, options.threads);
   out.rouge_l = rouge.corpus;
+  out.timings.rouge = watch.lap();
   const CiderResult cider = cider_d_score(corpus, options.threads);
   out.cider = cider.corpus;
+  out.timings.cider = watch.lap();
 
   MeteorResult meteor;
   if (options.compute_meteor) {
@@ -74,6 +94,7 @@ CorpusScores score_corpus(const std::vector<CaptionItem>& items, const ScoreOpti
     out.meteor = meteor.corpus;
     out.meteor_stats = meteor.stats;
     out.meteor_variant = options.meteor.name;
+    out.timings.meteor = watch.lap();
   }
 
   if (options.per_item) {

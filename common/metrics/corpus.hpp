@@ -43,6 +43,11 @@ struct ItemScores {
   double get(std::string_view metric) const;
 };
 
+// Wall seconds of score_corpus's phases (METEOR includes loading WordNet and its lexicon).
+struct ScoreTimings {
+  double tokenize = 0, bleu = 0, rouge = 0, cider = 0, meteor = 0;
+};
+
 struct CorpusScores {
   std::size_t n_items = 0;
   std::array<double, 4> bleu{};  // Bleu_1..Bleu_4
@@ -58,6 +63,7 @@ struct CorpusScores {
   MeteorStats meteor_stats;       // summed statistics (meaningful for the 1.5 variant)
   std::string meteor_variant;     // MeteorOptions::name
   std::vector<ItemScores> items;  // filled when ScoreOptions::per_item
+  ScoreTimings timings;
 
   // Value by pycocoevalcap name ("Bleu_1", ..., "CIDEr"); throws std::invalid_argument otherwise.
   double get(std::string_view metric) const;

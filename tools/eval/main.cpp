@@ -5,6 +5,8 @@
 //   aben-eval -p P -r R --scenes scenes.jsonl    # + referential success (common/sim's check)
 //   aben-eval -p P -r R --data data/aben-sim     # scenes of a data set, by sample id
 #include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 
@@ -21,11 +23,16 @@ struct EvalConfig {
   std::string scenes, data_dir;
   std::string wordnet_dir = aben::metrics::kDefaultWordNetDir;
   int threads = 0;
-  bool no_meteor = false, quiet = false, progress = false;
+  bool no_meteor = false, quiet = false, progress = false, timings = false;
 };
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
 
 int run(const EvalConfig& cfg) {
   using namespace aben::metrics;
+  const auto start = std::chrono::steady_clock::now();
   const ReportFormat format = parse_report_format(cfg.format);
   std::vector<CaptionItem> items;
   if (!cfg.golden.empty()) {
@@ -64,6 +71,8 @@ int run(const EvalConfig& cfg) {
                       first_missing, "\")");
   }
 
+  const double parse_seconds = seconds_since(start);
+
   ScoreOptions opt;
   opt.per_item = !cfg.per_item.empty();
   opt.compute_meteor = !cfg.no_meteor;
@@ -87,6 +96,15 @@ int run(const EvalConfig& cfg) {
       write_per_item(out, scores, csv);
       if (!out) throw std::runtime_error(cfg.per_item + ": write failed (--per-item)");
     }
+  }
+  if (cfg.timings) {
+    const ScoreTimings& t = scores.timings;
+    // One line, seconds; start-up (before main) is the process's wall time minus "main".
+    std::fprintf(
+        stderr,
+        "aben-eval timings (s): parse %.4f tokenize %.4f bleu %.4f rouge %.4f cider %.4f meteor %.4f "
+        "main %.4f\n",
+        parse_seconds, t.tokenize, t.bleu, t.rouge, t.cider, t.meteor, seconds_since(start));
   }
   return 0;
 }
@@ -134,6 +152,9 @@ int main(int argc, char** argv) {
   app.add_option("--threads,-j", cfg.threads, "Worker threads (0: one per core)")->capture_default_str();
   app.add_option("--wordnet", cfg.wordnet_dir, "WordNet 3.0 database folder")->capture_default_str();
   app.add_flag("--progress", cfg.progress, "Always show a progress bar (default: from 2000 items)");
+  app.add_flag("--timings", cfg.timings,
+               "Print the wall seconds of each phase to stderr (parse, tokenize, bleu, rouge, cider, meteor, "
+               "main)");
   app.add_flag("--quiet,-q", cfg.quiet, "No progress bar, notes or warnings on stderr");
   CLI11_PARSE(app, argc, argv);
   if (cfg.golden.empty() && cfg.predictions.empty()) {

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <unordered_map>
 
 #include "aben/metrics/numeric.hpp"
 #include "aben/util/parallel.hpp"
@@ -11,21 +10,22 @@
 namespace aben::metrics {
 namespace {
 
-using DocFreq = std::unordered_map<NGram, int, NGramHash>;
-
 struct TfIdf {
   std::vector<double> value;  // one per entry of the counts, same order
   std::array<double, kMaxNGram> norm{};
   int length = 0;  // the reference code's "length": the number of bigrams
 };
 
-TfIdf counts2vec(const NGramCounts& counts, const DocFreq& df, double ref_len) {
+// `ids`: the NGramIndex id of each entry of `counts` (kAbsent: in no reference, df 0).
+TfIdf counts2vec(const NGramCounts& counts, const std::vector<std::uint32_t>& ids, const std::vector<int>& df,
+                 double ref_len) {
   TfIdf v;
   v.value.reserve(counts.entries().size());
   std::array<double, kMaxNGram> sq{};
-  for (const auto& e : counts.entries()) {
-    auto it = df.find(e.gram);
-    const double d = std::log(std::max(1.0, it == df.end() ? 0.0 : static_cast<double>(it->second)));
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    const auto& e = counts.entries()[k];
+    const double doc_freq = ids[k] == NGramIndex::kAbsent ? 0.0 : static_cast<double>(df[ids[k]]);
+    const double d = std::log(std::max(1.0, doc_freq));
     const double g = static_cast<double>(e.count) * (ref_len - d);
     v.value.push_back(g);
     const auto n = static_cast<std::size_t>(e.gram.n - 1);
@@ -52,16 +52,29 @@ CiderResult cider_d_score(const EncodedCorpus& corpus, int threads, double sigma
     for (const auto& ref : corpus.references[i]) ref_counts[i].emplace_back(ref);
   });
 
-  // Document frequency over the references of each item.
-  DocFreq df;
-  std::vector<NGram> seen;
+  // Ids of the references' n-grams, and their document frequency: the number of items whose
+  // references contain them (last_item: the item that counted an id last).
+  NGramIndex index(n_items * 64);
+  std::vector<std::vector<std::vector<std::uint32_t>>> ref_ids(n_items);
+  std::vector<int> df;
+  std::vector<std::size_t> last_item;
   for (std::size_t i = 0; i < n_items; ++i) {
-    seen.clear();
-    for (const auto& rc : ref_counts[i])
-      for (const auto& e : rc.entries()) seen.push_back(e.gram);
-    std::sort(seen.begin(), seen.end());
-    seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
-    for (const auto& g : seen) ++df[g];
+    for (const auto& rc : ref_counts[i]) {
+      auto& ids = ref_ids[i].emplace_back();
+      ids.reserve(rc.entries().size());
+      for (const auto& e : rc.entries()) {
+        const std::uint32_t id = index.intern(e.gram);
+        if (id == df.size()) {
+          df.push_back(0);
+          last_item.push_back(n_items);
+        }
+        if (last_item[id] != i) {
+          last_item[id] = i;
+          ++df[id];
+        }
+        ids.push_back(id);
+      }
+    }
   }
 
   const double ref_len = std::log(static_cast<double>(n_items));
@@ -71,19 +84,24 @@ CiderResult cider_d_score(const EncodedCorpus& corpus, int threads, double sigma
   util::parallel_for(n_items, threads, [&](std::size_t i) {
     const auto& refs = ref_counts[i];
     if (refs.empty()) return;
-    const TfIdf hyp = counts2vec(cand_counts[i], df, ref_len);
     const auto& hyp_entries = cand_counts[i].entries();
+    std::vector<std::uint32_t> hyp_ids(hyp_entries.size());
+    for (std::size_t e = 0; e < hyp_entries.size(); ++e) hyp_ids[e] = index.find(hyp_entries[e].gram);
+    const TfIdf hyp = counts2vec(cand_counts[i], hyp_ids, df, ref_len);
     std::array<double, kMaxNGram> score{};
-    for (const auto& rc : refs) {
-      const TfIdf ref = counts2vec(rc, df, ref_len);
+    for (std::size_t k = 0; k < refs.size(); ++k) {
+      const auto& ids = ref_ids[i][k];
+      const TfIdf ref = counts2vec(refs[k], ids, df, ref_len);
       const double delta = static_cast<double>(hyp.length - ref.length);
       std::array<double, kMaxNGram> val{};
       for (std::size_t e = 0; e < hyp_entries.size(); ++e) {
-        const auto& gram = hyp_entries[e].gram;
-        const int at = rc.find(gram);
-        if (at < 0) continue;  // the reference's value is 0: adds min(g, 0) * 0 = 0
-        const double g_ref = ref.value[static_cast<std::size_t>(at)];
-        val[static_cast<std::size_t>(gram.n - 1)] += std::min(hyp.value[e], g_ref) * g_ref;
+        // The candidate's n-grams in this reference, in the candidate's order; one in no
+        // reference adds min(g, 0) * 0 = 0. A reference's entries are few: a linear search on ids.
+        if (hyp_ids[e] == NGramIndex::kAbsent) continue;
+        const auto at = std::find(ids.begin(), ids.end(), hyp_ids[e]);
+        if (at == ids.end()) continue;
+        const double g_ref = ref.value[static_cast<std::size_t>(at - ids.begin())];
+        val[static_cast<std::size_t>(hyp_entries[e].gram.n - 1)] += std::min(hyp.value[e], g_ref) * g_ref;
       }
       for (std::size_t n = 0; n < kMaxNGram; ++n) {
         if (hyp.norm[n] != 0 && ref.norm[n] != 0) val[n] /= (hyp.norm[n] * ref.norm[n]);

@@ -88,6 +88,45 @@ int NGramCounts::find(const NGram& gram) const {
   return static_cast<int>(*it);
 }
 
+NGramIndex::NGramIndex(std::size_t expected) {
+  std::size_t capacity = 16;
+  while (capacity < 2 * expected) capacity *= 2;
+  slots_.assign(capacity, kAbsent);
+  grams_.reserve(expected);
+}
+
+std::uint32_t NGramIndex::find(const NGram& gram) const {
+  const std::size_t mask = slots_.size() - 1;
+  for (std::size_t s = NGramHash{}(gram)&mask;; s = (s + 1) & mask) {
+    const std::uint32_t id = slots_[s];
+    if (id == kAbsent || grams_[id] == gram) return id;
+  }
+}
+
+std::uint32_t NGramIndex::intern(const NGram& gram) {
+  if (2 * (grams_.size() + 1) > slots_.size()) grow();  // load factor <= 1/2
+  const std::size_t mask = slots_.size() - 1;
+  for (std::size_t s = NGramHash{}(gram)&mask;; s = (s + 1) & mask) {
+    const std::uint32_t id = slots_[s];
+    if (id != kAbsent && grams_[id] == gram) return id;
+    if (id == kAbsent) {
+      slots_[s] = static_cast<std::uint32_t>(grams_.size());
+      grams_.push_back(gram);
+      return slots_[s];
+    }
+  }
+}
+
+void NGramIndex::grow() {
+  slots_.assign(slots_.size() * 2, kAbsent);
+  const std::size_t mask = slots_.size() - 1;
+  for (std::uint32_t id = 0; id < grams_.size(); ++id) {
+    std::size_t s = NGramHash{}(grams_[id]) & mask;
+    while (slots_[s] != kAbsent) s = (s + 1) & mask;
+    slots_[s] = id;
+  }
+}
+
 EncodedCorpus encode_corpus(const std::vector<TokenizedItem>& items) {
   EncodedCorpus out;
   std::unordered_map<std::string, std::uint32_t> ids;

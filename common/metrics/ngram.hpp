@@ -17,18 +17,45 @@ inline constexpr int kMaxNGram = 4;
 struct NGram {
   std::array<std::uint32_t, kMaxNGram> words{};  // unused slots are 0
   std::uint8_t n = 0;
-  friend bool operator==(const NGram&, const NGram&) = default;
-  friend auto operator<=>(const NGram&, const NGram&) = default;
+
+  // The words as two 64-bit integers: equality, order and hash in a few integer operations
+  // (the memcmp of the array's defaulted comparison was a quarter of BLEU + CIDEr-D).
+  std::uint64_t head() const { return words[0] | (std::uint64_t{words[1]} << 32); }
+  std::uint64_t tail() const { return words[2] | (std::uint64_t{words[3]} << 32); }
+  friend bool operator==(const NGram& a, const NGram& b) {
+    return a.head() == b.head() && a.tail() == b.tail() && a.n == b.n;
+  }
+  // Some strict order (not the lexicographic one): only used to sort for look-up and uniqueness.
+  friend bool operator<(const NGram& a, const NGram& b) {
+    if (a.head() != b.head()) return a.head() < b.head();
+    if (a.tail() != b.tail()) return a.tail() < b.tail();
+    return a.n < b.n;
+  }
 };
 
 struct NGramHash {
   std::size_t operator()(const NGram& g) const {
-    std::uint64_t h = 0x9E3779B97F4A7C15ull * (g.n + 1u);
-    for (int i = 0; i < g.n; ++i) {
-      h ^= g.words[static_cast<std::size_t>(i)] + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
-    }
-    return static_cast<std::size_t>(h);
+    std::uint64_t h = (g.head() ^ (std::uint64_t{g.n} << 59)) * 0x9E3779B97F4A7C15ull;
+    h ^= g.tail() * 0xC2B2AE3D27D4EB4Full;
+    return static_cast<std::size_t>(h ^ (h >> 29));
   }
+};
+
+// Dense ids of distinct n-grams (open addressing, linear probing), so that per-corpus tables
+// (document frequencies, positions) are plain arrays indexed by id.
+class NGramIndex {
+ public:
+  static constexpr std::uint32_t kAbsent = 0xffffffffu;
+  explicit NGramIndex(std::size_t expected = 1024);
+  // The id of `gram`, a new one (= size() before the call) when it was absent.
+  std::uint32_t intern(const NGram& gram);
+  std::uint32_t find(const NGram& gram) const;  // kAbsent when absent
+  std::size_t size() const { return grams_.size(); }
+
+ private:
+  void grow();
+  std::vector<NGram> grams_;          // id -> gram
+  std::vector<std::uint32_t> slots_;  // power-of-two table of ids, kAbsent = empty
 };
 
 // The n-grams of one sentence with their counts.

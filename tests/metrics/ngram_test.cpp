@@ -59,5 +59,26 @@ TEST(NGramCounts, EmptyAndSingleToken) {
   check({7});
 }
 
+TEST(NGramIndex, DenseIdsThroughGrowth) {
+  NGramIndex index(2);  // grows many times
+  std::vector<NGram> grams;
+  for (std::uint32_t a = 0; a < 40; ++a)
+    for (std::uint8_t n = 1; n <= kMaxNGram; ++n) {
+      NGram g;
+      g.n = n;
+      for (std::size_t j = 0; j < n; ++j) g.words[j] = a + static_cast<std::uint32_t>(j);
+      grams.push_back(g);
+    }
+  for (std::size_t i = 0; i < grams.size(); ++i) EXPECT_EQ(index.intern(grams[i]), i);
+  for (std::size_t i = 0; i < grams.size(); ++i) {
+    EXPECT_EQ(index.intern(grams[i]), i);
+    EXPECT_EQ(index.find(grams[i]), i);
+  }
+  EXPECT_EQ(index.size(), grams.size());
+  NGram absent;
+  absent.n = 2;  // (0, 0): never interned ((0, 1) was)
+  EXPECT_EQ(index.find(absent), NGramIndex::kAbsent);
+}
+
 }  // namespace
 }  // namespace aben::metrics

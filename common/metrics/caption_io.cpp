@@ -103,7 +103,7 @@ std::vector<Record> read_records(const std::string& path) {
     throw CaptionInputError(path + ":" + std::to_string(line) + ":" + std::to_string(col) +
                             ": malformed JSON: " + short_reason(e));
   }
-  const json* array = nullptr;
+  json* array = nullptr;
   if (doc.is_array()) {
     array = &doc;
   } else if (doc.is_object()) {
@@ -126,7 +126,7 @@ std::vector<Record> read_records(const std::string& path) {
     if (!(*array)[i].is_object())
       throw CaptionInputError(where + ": expected a JSON object, got " +
                               std::string((*array)[i].type_name()));
-    out.push_back({(*array)[i], where});
+    out.push_back({std::move((*array)[i]), where});  // moved, not copied: doc is ours
   }
   if (out.empty()) throw CaptionInputError(path + ": no items (the array is empty)");
   return out;

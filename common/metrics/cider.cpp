@@ -54,7 +54,7 @@ CiderResult cider_d_score(const EncodedCorpus& corpus, int threads, double sigma
 
   // Ids of the references' n-grams, and their document frequency: the number of items whose
   // references contain them (last_item: the item that counted an id last).
-  NGramIndex index(n_items * 64);
+  NGramIndex index;  // grows: a corpus has far fewer distinct n-grams than occurrences
   std::vector<std::vector<std::vector<std::uint32_t>>> ref_ids(n_items);
   std::vector<int> df;
   std::vector<std::size_t> last_item;

@@ -20,6 +20,16 @@ BleuStats& BleuStats::operator+=(const BleuStats& o) {
 
 BleuStats bleu_item_stats(std::span<const std::uint32_t> candidate,
                           const std::vector<std::vector<std::uint32_t>>& references) {
+  std::vector<NGramCounts> ref_counts;
+  ref_counts.reserve(references.size());
+  for (const auto& ref : references) ref_counts.emplace_back(ref);
+  return bleu_item_stats(candidate, references, NGramCounts(candidate), ref_counts);
+}
+
+BleuStats bleu_item_stats(std::span<const std::uint32_t> candidate,
+                          const std::vector<std::vector<std::uint32_t>>& references,
+                          const NGramCounts& candidate_counts,
+                          const std::vector<NGramCounts>& reference_counts) {
   BleuStats s;
   const auto testlen = static_cast<std::int64_t>(candidate.size());
   s.testlen = testlen;
@@ -39,13 +49,9 @@ BleuStats bleu_item_stats(std::span<const std::uint32_t> candidate,
     s.guess[k] = std::max<std::int64_t>(0, testlen - static_cast<std::int64_t>(k));
 
   // Clipped counts: min(candidate count, max count over the references).
-  std::vector<NGramCounts> ref_counts;
-  ref_counts.reserve(references.size());
-  for (const auto& ref : references) ref_counts.emplace_back(ref);
-  NGramCounts cc(candidate);
-  for (const auto& e : cc.entries()) {
+  for (const auto& e : candidate_counts.entries()) {
     int ref_count = 0;
-    for (const auto& rc : ref_counts) ref_count = std::max(ref_count, rc.count(e.gram));
+    for (const auto& rc : reference_counts) ref_count = std::max(ref_count, rc.count(e.gram));
     s.correct[static_cast<std::size_t>(e.gram.n - 1)] += std::min(ref_count, e.count);
   }
   return s;
@@ -68,12 +74,17 @@ std::array<double, 4> bleu_from_stats(const BleuStats& s) {
 }
 
 BleuResult bleu_score(const EncodedCorpus& corpus, int threads) {
+  return bleu_score(corpus, count_corpus_ngrams(corpus, threads), threads);
+}
+
+BleuResult bleu_score(const EncodedCorpus& corpus, const CorpusNGrams& counts, int threads) {
   const std::size_t n = corpus.candidates.size();
   BleuResult r;
   r.item_stats.resize(n);
   r.per_item.resize(n);
   util::parallel_for(n, threads, [&](std::size_t i) {
-    r.item_stats[i] = bleu_item_stats(corpus.candidates[i], corpus.references[i]);
+    r.item_stats[i] = bleu_item_stats(corpus.candidates[i], corpus.references[i], counts.candidates[i],
+                                      counts.references[i]);
     r.per_item[i] = bleu_from_stats(r.item_stats[i]);
   });
   for (const auto& s : r.item_stats) r.stats += s;

@@ -33,10 +33,16 @@ struct BleuResult {
 // Statistics of one candidate against its references.
 BleuStats bleu_item_stats(std::span<const std::uint32_t> candidate,
                           const std::vector<std::vector<std::uint32_t>>& references);
+// The same from the sentences' n-gram counts (lengths from the token sequences).
+BleuStats bleu_item_stats(std::span<const std::uint32_t> candidate,
+                          const std::vector<std::vector<std::uint32_t>>& references,
+                          const NGramCounts& candidate_counts,
+                          const std::vector<NGramCounts>& reference_counts);
 // BLEU-1..4 from statistics (used for a sentence and for the corpus).
 std::array<double, 4> bleu_from_stats(const BleuStats& stats);
 
 BleuResult bleu_score(const EncodedCorpus& corpus, int threads = 0);
+BleuResult bleu_score(const EncodedCorpus& corpus, const CorpusNGrams& counts, int threads = 0);
 BleuResult bleu_score(const std::vector<TokenizedItem>& items, int threads = 0);
 
 }  // namespace aben::metrics

@@ -39,18 +39,16 @@ TfIdf counts2vec(const NGramCounts& counts, const std::vector<std::uint32_t>& id
 }  // namespace
 
 CiderResult cider_d_score(const EncodedCorpus& corpus, int threads, double sigma) {
-  const std::size_t n_items = corpus.candidates.size();
+  return cider_d_score(count_corpus_ngrams(corpus, threads), threads, sigma);
+}
+
+CiderResult cider_d_score(const CorpusNGrams& counts, int threads, double sigma) {
+  const std::size_t n_items = counts.candidates.size();
   CiderResult r;
   r.per_item.assign(n_items, 0.0);
   if (n_items == 0) return r;
-
-  // Counts of every reference and candidate.
-  std::vector<std::vector<NGramCounts>> ref_counts(n_items);
-  std::vector<NGramCounts> cand_counts(n_items);
-  util::parallel_for(n_items, threads, [&](std::size_t i) {
-    cand_counts[i] = NGramCounts(corpus.candidates[i]);
-    for (const auto& ref : corpus.references[i]) ref_counts[i].emplace_back(ref);
-  });
+  const auto& ref_counts = counts.references;
+  const auto& cand_counts = counts.candidates;
 
   // Ids of the references' n-grams, and their document frequency: the number of items whose
   // references contain them (last_item: the item that counted an id last).

@@ -19,6 +19,7 @@ inline constexpr double kCiderSigma = 6.0;
 using CiderResult = MetricScores;
 
 CiderResult cider_d_score(const EncodedCorpus& corpus, int threads = 0, double sigma = kCiderSigma);
+CiderResult cider_d_score(const CorpusNGrams& counts, int threads = 0, double sigma = kCiderSigma);
 CiderResult cider_d_score(const std::vector<TokenizedItem>& items, int threads = 0,
                           double sigma = kCiderSigma);
 

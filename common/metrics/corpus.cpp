@@ -76,14 +76,15 @@ CorpusScores score_corpus(const std::vector<CaptionItem>& items, const ScoreOpti
   const EncodedCorpus corpus = encode_corpus(tokenized);
   out.timings.tokenize = watch.lap();
 
-  const BleuResult bleu = bleu_score(corpus, options.threads);
+  const CorpusNGrams ngrams = count_corpus_ngrams(corpus, options.threads);  // shared by BLEU and CIDEr-D
+  const BleuResult bleu = bleu_score(corpus, ngrams, options.threads);
   out.bleu = bleu.corpus;
   out.bleu_stats = bleu.stats;
   out.timings.bleu = watch.lap();
   const RougeResult rouge = rouge_l_score(corpus, options.threads);
   out.rouge_l = rouge.corpus;
   out.timings.rouge = watch.lap();
-  const CiderResult cider = cider_d_score(corpus, options.threads);
+  const CiderResult cider = cider_d_score(ngrams, options.threads);
   out.cider = cider.corpus;
   out.timings.cider = watch.lap();
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "aben/metrics/types.hpp"
+#include "aben/util/parallel.hpp"
 
 namespace aben::metrics {
 
@@ -147,6 +148,19 @@ EncodedCorpus encode_corpus(const std::vector<TokenizedItem>& items) {
     auto& refs = out.references.emplace_back();
     for (const auto& r : item.references) refs.push_back(encode(r));
   }
+  return out;
+}
+
+CorpusNGrams count_corpus_ngrams(const EncodedCorpus& corpus, int threads) {
+  const std::size_t n = corpus.candidates.size();
+  CorpusNGrams out;
+  out.candidates.resize(n);
+  out.references.resize(n);
+  util::parallel_for(n, threads, [&](std::size_t i) {
+    out.candidates[i] = NGramCounts(corpus.candidates[i]);
+    out.references[i].reserve(corpus.references[i].size());
+    for (const auto& ref : corpus.references[i]) out.references[i].emplace_back(ref);
+  });
   return out;
 }
 

@@ -98,4 +98,11 @@ struct EncodedCorpus {
 struct TokenizedItem;  // types.hpp
 EncodedCorpus encode_corpus(const std::vector<TokenizedItem>& items);
 
+// The n-gram counts of every sentence of a corpus, computed once for BLEU and CIDEr-D.
+struct CorpusNGrams {
+  std::vector<NGramCounts> candidates;               // (items)
+  std::vector<std::vector<NGramCounts>> references;  // (items, refs)
+};
+CorpusNGrams count_corpus_ngrams(const EncodedCorpus& corpus, int threads = 0);
+
 }  // namespace aben::metrics

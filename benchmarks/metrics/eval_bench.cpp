@@ -87,6 +87,7 @@ json parse_timings(const std::string& line) {
 int main(int argc, char** argv) {
   std::string golden, aben_eval = (fs::canonical("/proc/self/exe").parent_path() / "aben-eval").string();
   int copies = 50, reps = 5;
+  bool no_phases = false;
   CLI::App app{"eval_bench: wall time and peak RSS of aben-eval on a large golden file"};
   app.add_option("--golden", golden, "Golden-format file to copy (cases_public.json)")
       ->required()
@@ -94,6 +95,7 @@ int main(int argc, char** argv) {
   app.add_option("--copies", copies, "Copies of its items")->capture_default_str();
   app.add_option("--reps", reps, "Runs per mode (the best wall time is reported)")->capture_default_str();
   app.add_option("--aben-eval", aben_eval, "The aben-eval program")->capture_default_str();
+  app.add_flag("--no-phases", no_phases, "Do not pass --timings (an aben-eval built before it had the flag)");
   CLI11_PARSE(app, argc, argv);
 
   json doc = json::parse(std::ifstream(golden));
@@ -119,8 +121,8 @@ int main(int argc, char** argv) {
       {"meteor_1.5", {"--meteor", "1.5"}},
       {"no_meteor", {"--no-meteor"}}};
   for (const auto& [name, flags] : modes) {
-    std::vector<std::string> args = {aben_eval, "--golden", input.string(), "--format",
-                                     "json",    "-q",       "--timings"};
+    std::vector<std::string> args = {aben_eval, "--golden", input.string(), "--format", "json", "-q"};
+    if (!no_phases) args.push_back("--timings");
     args.insert(args.end(), flags.begin(), flags.end());
     Run best;
     best.wall = 1e300;
@@ -132,10 +134,12 @@ int main(int argc, char** argv) {
     row["wall_seconds"] = best.wall;
     row["cpu_seconds"] = best.cpu;
     row["max_rss_mb"] = static_cast<double>(best.max_rss_kb) / 1024.0;
-    json phases = parse_timings(best.timings);
-    // Start-up: everything outside main (exec, dynamic loading, static initialisation, exit).
-    if (phases.contains("main")) phases["start_up_and_exit"] = best.wall - phases["main"].get<double>();
-    row["phases_seconds"] = phases;
+    if (!no_phases) {
+      json phases = parse_timings(best.timings);
+      // Start-up: everything outside main (exec, dynamic loading, static initialisation, exit).
+      if (phases.contains("main")) phases["start_up_and_exit"] = best.wall - phases["main"].get<double>();
+      row["phases_seconds"] = phases;
+    }
     out["modes"][name] = row;
     std::fprintf(stderr, "%-12s %.3f s wall  %.3f s CPU  %.1f MB peak RSS\n", name.c_str(), best.wall,
                  best.cpu, static_cast<double>(best.max_rss_kb) / 1024.0);

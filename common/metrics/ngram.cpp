@@ -16,7 +16,10 @@ NGramCounts::NGramCounts(std::span<const std::uint32_t> tokens, int max_n) {
   };
   std::vector<Occurrence> all;  // long sentences only
   std::uint32_t order = 0;
-  entries_.reserve(len * static_cast<std::size_t>(max_n));
+  std::size_t occurrences = 0;  // an upper bound of the distinct n-grams, reserved exactly
+  for (std::size_t k = 1; k <= static_cast<std::size_t>(std::min(max_n, kMaxNGram)) && k <= len; ++k)
+    occurrences += len - k + 1;
+  if (linear) entries_.reserve(occurrences);
   for (int k = 1; k <= kMaxNGram; ++k) {
     const auto uk = static_cast<std::size_t>(k);
     n_begin_[uk - 1] = static_cast<std::uint32_t>(linear ? entries_.size() : all.size());

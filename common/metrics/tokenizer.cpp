@@ -1,5 +1,7 @@
 #include "aben/metrics/tokenizer.hpp"
 
+#include <algorithm>
+
 namespace aben::metrics {
 namespace {
 
@@ -10,6 +12,8 @@ bool is_alnum_lower(char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <=
 
 std::vector<std::string> tokenize(std::string_view text) {
   std::vector<std::string> tokens;
+  // Words are separated by spaces (mostly): one allocation instead of a doubling series.
+  tokens.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), ' ')) + 1);
   std::string current;
   const std::size_t n = text.size();
   for (std::size_t i = 0; i < n; ++i) {

@@ -71,9 +71,13 @@ CorpusScores score_corpus(const std::vector<CaptionItem>& items, const ScoreOpti
   CorpusScores out;
   out.n_items = n;
   Stopwatch watch;
-  std::vector<TokenizedItem> tokenized(n);
-  util::parallel_for(n, options.threads, [&](std::size_t i) { tokenized[i] = tokenize_item(items[i]); });
-  const EncodedCorpus corpus = encode_corpus(tokenized);
+  // The token strings are freed before scoring, whose allocations then reuse their memory
+  // instead of faulting in fresh pages.
+  const EncodedCorpus corpus = [&] {
+    std::vector<TokenizedItem> tokenized(n);
+    util::parallel_for(n, options.threads, [&](std::size_t i) { tokenized[i] = tokenize_item(items[i]); });
+    return encode_corpus(tokenized);
+  }();
   out.timings.tokenize = watch.lap();
 
   const CorpusNGrams ngrams = count_corpus_ngrams(corpus, options.threads);  // shared by BLEU and CIDEr-D

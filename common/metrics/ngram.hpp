@@ -42,7 +42,7 @@ struct NGramHash {
 };
 
 // Dense ids of distinct n-grams (open addressing, linear probing), so that per-corpus tables
-// (document frequencies, positions) are plain arrays indexed by id.
+// (CIDEr-D's document frequencies) are plain arrays indexed by id.
 class NGramIndex {
  public:
   static constexpr std::uint32_t kAbsent = 0xffffffffu;

@@ -58,5 +58,8 @@ aben_add_executable(aben-ros2-peer
 # End to end: serve.sh (the gateway and its workers) answering this peer, checked against the
 # offline pipeline's sentences. Real processes over loopback; ROS_DOMAIN_ID private to the run.
 add_test(NAME serve_fastdds_test COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/serve_fastdds_test.sh")
+# The exchange is also recorded with aben-inspect record --mcap and read by Foxglove's readers
+# (tests/mcap: the npm packages come with the mcap_foxglove_readers fixture).
 set_tests_properties(serve_fastdds_test PROPERTIES TIMEOUT 600 LABELS integration
-  ENVIRONMENT "CYCLONEDDS_URI=${ABEN_CYCLONEDDS_URI};ABEN_SOURCE_DIR=${CMAKE_SOURCE_DIR};ABEN_BIN_DIR=${CMAKE_BINARY_DIR}/bin")
+  FIXTURES_REQUIRED mcap_foxglove_readers
+  ENVIRONMENT "CYCLONEDDS_URI=${ABEN_CYCLONEDDS_URI};ABEN_SOURCE_DIR=${CMAKE_SOURCE_DIR};ABEN_BIN_DIR=${CMAKE_BINARY_DIR}/bin;ABEN_MCAP_JS_DIR=${CMAKE_BINARY_DIR}/tests/mcap/js")

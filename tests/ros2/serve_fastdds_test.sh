@@ -8,27 +8,31 @@
 #   3. the peer sends the same LIMIT samples (ROS 2's default QoS) and gets LIMIT answers, each
 #      with the query's header, sentence and model id equal to the offline pipeline's;
 #   4. one query published with the sensor-data QoS (best effort) gets its answer too;
-#   5. on SIGTERM serve.sh stops and leaves none of the processes it started.
+#   5. aben-inspect record --mcap records the exchange; Foxglove's readers from npm
+#      (tests/mcap/js, @mcap/core's indexed reader, @foxglove/rosmsg2-serialization) open the
+#      file and decode its LIMIT + 1 instructions, equal to the peer's answers;
+#   6. on SIGTERM serve.sh stops and leaves none of the processes it started.
 # The peer publishes without Fast DDS's HEARTBEAT piggyback: with it, Cyclone 0.10 drops a fresh
 # peer's first query about one time in three (tests/ros2/fastdds_peer.hpp, HeartbeatPiggyback).
-# Environment: ABEN_SOURCE_DIR, ABEN_BIN_DIR (set by ctest), DATA/MODEL/BACKBONE/SPLIT (default:
+# Environment: ABEN_SOURCE_DIR, ABEN_BIN_DIR, ABEN_MCAP_JS_DIR (set by ctest), DATA/MODEL/BACKBONE/SPLIT (default:
 # the source tree's data/sim, made by pipeline.sh when missing, with the shipped model), LIMIT=20,
 # BEAM=3, KEEP=1 keeps the work folder.
 set -euo pipefail
 SRC="${ABEN_SOURCE_DIR:-$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)}"
 BIN="${ABEN_BIN_DIR:-$SRC/build/bin}"
 export CYCLONEDDS_URI="file://$SRC/launch_scripts/cyclonedds-loopback.xml"
-for tool in aben-sim aben-capture aben-encoder aben-decoder aben-metrics aben-gateway aben-ros2-peer; do
+for tool in aben-sim aben-capture aben-encoder aben-decoder aben-metrics aben-gateway aben-ros2-peer aben-inspect; do
   [ -x "$BIN/$tool" ] || { echo "serve_fastdds_test: $BIN/$tool is missing (build first, or set ABEN_BIN_DIR)" >&2; exit 1; }
 done
 WORK="$(mktemp -d "${TMPDIR:-/tmp}/aben-serve-fastdds-test.XXXXXX")"
 FAILED=0
 SERVE_PID=""
 SERVICE_PIDS=""  # serve.sh's children once it is ready
+RECORD_PID=""
 # shellcheck disable=SC2317  # run by the EXIT trap
 finish() {
   local pid
-  for pid in $SERVE_PID $SERVICE_PIDS; do kill -TERM "$pid" 2>/dev/null || true; done
+  for pid in $SERVE_PID $SERVICE_PIDS $RECORD_PID; do kill -TERM "$pid" 2>/dev/null || true; done
   [ -z "$SERVE_PID" ] || wait "$SERVE_PID" 2>/dev/null || true
   if [ "$FAILED" = 0 ] && [ "${KEEP:-0}" != 1 ]; then rm -rf "$WORK"; else echo "serve_fastdds_test: work folder kept: $WORK"; fi
 }
@@ -93,6 +97,12 @@ for program in aben-encoder aben-decoder aben-gateway; do
 done
 log "serve.sh ready after $(($(date +%s) - START)) s: partition $PARTITION, run $RUN, its processes $SERVICE_PIDS"
 
+# 5 (begun). The recording of the ROS face's exchange, until SIGINT.
+"$BIN/aben-inspect" record --mcap "$WORK/exchange.mcap" --ros-domain "$DOMAIN" \
+  --topics /aben/fetch_query,/aben/fetch_instruction >"$WORK/record.out" 2>"$WORK/record.err" &
+RECORD_PID=$!
+sleep 2  # its readers match the gateway's writer and the peer's (discovery on loopback: ms)
+
 # 3 and 4. The peer, with each QoS profile.
 peer() {  # peer NAME ARGS...: the peer's answers in $WORK/NAME.jsonl, its log in $WORK/NAME.err
   local name="$1"
@@ -142,7 +152,30 @@ else
   pass "sensor-data QoS: the answer, with its query's header and the offline pipeline's sentence"
 fi
 
-# 5. SIGTERM: serve.sh stops, and nothing it started is left.
+# 5. The recording, read by Foxglove's readers.
+sleep 0.5
+kill -INT "$RECORD_PID"
+record_status=0
+wait "$RECORD_PID" || record_status=$?
+RECORD_PID=""
+JS="${ABEN_MCAP_JS_DIR:-$(dirname "$BIN")/tests/mcap/js}"
+if [ "$record_status" != 0 ]; then
+  fail "aben-inspect record --mcap exited $record_status: $(tail -n 3 "$WORK/record.err")"
+elif [ ! -d "$JS/node_modules/@mcap/core" ]; then
+  fail "Foxglove's readers are not installed in $JS (ctest's mcap_foxglove_readers_install fixture)"
+elif ! node "$JS/read_mcap.js" "$WORK/exchange.mcap" >"$WORK/exchange.json" 2>"$WORK/read_mcap.err"; then
+  fail "read_mcap.js failed: $(head -c 600 "$WORK/exchange.json") $(tail -n 3 "$WORK/read_mcap.err")"
+else
+  diffs="$(/usr/bin/python3 "$SRC/tests/ros2/check_recording.py" "$WORK/exchange.json" \
+    "$WORK/default.jsonl" "$WORK/sensor.jsonl" "$((LIMIT + 1))")"
+  if [ -n "$diffs" ]; then
+    fail "the MCAP recording: $diffs"
+  else
+    pass "MCAP: @mcap/core's indexed reader opens the recording; its $((LIMIT + 1)) instructions decode with @foxglove/rosmsg2-serialization and equal the answers"
+  fi
+fi
+
+# 6. SIGTERM: serve.sh stops, and nothing it started is left.
 kill -TERM "$SERVE_PID"
 stopped=0
 for _ in $(seq 300); do

@@ -115,15 +115,17 @@ forge() {
   echo "$f"
 }
 # attack NAME CREDENTIALS...: plays the forged samples into run NAME's partition once the honest
-# readers (metrics and decoder on aben/instruction, metrics on aben/run_control) matched; its
-# exit status and output in $WORK/attack-NAME.{rc,log}.
+# readers matched: metrics and decoder on aben/instruction, metrics on aben/run_control, and
+# encoder, decoder and metrics on aben/component_status (else the ghost's heartbeat can go out
+# before the decoder's reader matched, and is gone with the player). Its exit status and output
+# in $WORK/attack-NAME.{rc,log}.
 attack() {
   local name="$1" f
   f="$(forge "$name")"
   (
     set +e
     "$BIN/aben-inspect" --partition "$PARTITION" play "$f" --speed 0 \
-      --wait-readers aben/instruction=2,aben/run_control=1 --wait-timeout 10 >"$WORK/attack-$name.log" 2>&1
+      --wait-readers aben/instruction=2,aben/run_control=1,aben/component_status=3 --wait-timeout 10 >"$WORK/attack-$name.log" 2>&1
     echo $? >"$WORK/attack-$name.rc"
   ) &
   ATTACK_PID=$!

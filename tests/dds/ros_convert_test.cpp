@@ -89,10 +89,12 @@ TEST(RosConvert, WhatAPeerSendsIsBounded) {
     EXPECT_EQ(std::string(e.what()).rfind("FetchQuery.query_id: longer than 256 bytes", 0), 0u) << e.what();
   }
   auto raw = to_msg(make_ros_query());
-  raw->image.data._length = 30;  // beyond the buffer: a peer's lie is caught before any copy
+  std::uint8_t* const buffer = raw->image.data._buffer;
+  raw->image.data._length = 30;  // a length without its bytes: caught before any copy
   raw->image.data._buffer = nullptr;
   EXPECT_THROW((void)from_msg(*raw), std::invalid_argument);
-  raw->image.data._length = 0;  // what the sample's destructor releases
+  raw->image.data._buffer = buffer;  // what the sample's destructor releases
+  raw->image.data._length = 20;
 
   msg::ros::DiagnosticArray a;
   a.status.push_back({});

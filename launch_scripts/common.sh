@@ -153,5 +153,17 @@ aben_pipeline_setup() {
   RATE="${RATE:-0}"
 }
 
+# aben_require_inputs SCRIPT TOOL...: exits 1, naming SCRIPT, when a TOOL is not built or MODEL or
+# BACKBONE is not a file.
+aben_require_inputs() {
+  local script="$1" tool
+  shift
+  for tool in "$@"; do
+    [ -x "$ABEN_BIN/$tool" ] || { echo "$script: $ABEN_BIN/$tool is missing (build first)" >&2; exit 1; }
+  done
+  [ -f "$MODEL" ] || { echo "$script: model file $MODEL not found (set MODEL=...)" >&2; exit 1; }
+  [ -f "$BACKBONE" ] || { echo "$script: backbone $BACKBONE not found (set BACKBONE=...)" >&2; exit 1; }
+}
+
 # DDS Security (SECURE=1): aben_security_setup, aben_security_uri.
 source "$ABEN_ROOT/launch_scripts/security.sh"

@@ -45,8 +45,7 @@ case "$ROLE" in all|coordinator|workers) ;; *) echo "distributed_eval.sh: ROLE m
 # sending to it do not stall for the default 10 s.
 export CYCLONEDDS_URI="$CYCLONEDDS_URI,<Discovery><LeaseDuration>$LEASE</LeaseDuration></Discovery>"
 
-[ -f "$MODEL" ] || { echo "distributed_eval.sh: model file $MODEL not found (set MODEL=...)" >&2; exit 1; }
-[ -f "$BACKBONE" ] || { echo "distributed_eval.sh: backbone $BACKBONE not found (set BACKBONE=...)" >&2; exit 1; }
+aben_require_inputs distributed_eval.sh
 if [ "$ROLE" != "workers" ] && [ ! -f "$DATA/annotations.json" ]; then
   echo "distributed_eval.sh: making the default data set in $DATA"
   "$ABEN_BIN/aben-sim" --out "$DATA"

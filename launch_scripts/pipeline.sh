@@ -27,11 +27,7 @@ DECODERS="${DECODERS:-1}"
 OUT="${OUT:-$ABEN_WORK/runs/pipeline-$(date +%Y%m%d-%H%M%S)}"
 RUN_ID="${RUN_ID:-pipeline-$(date +%s)-$$}"
 
-for tool in aben-capture aben-encoder aben-decoder aben-metrics; do
-  [ -x "$ABEN_BIN/$tool" ] || { echo "pipeline.sh: $ABEN_BIN/$tool is missing (build first)" >&2; exit 1; }
-done
-[ -f "$MODEL" ] || { echo "pipeline.sh: model file $MODEL not found (set MODEL=...)" >&2; exit 1; }
-[ -f "$BACKBONE" ] || { echo "pipeline.sh: backbone $BACKBONE not found (set BACKBONE=...)" >&2; exit 1; }
+aben_require_inputs pipeline.sh aben-capture aben-encoder aben-decoder aben-metrics
 if [ ! -f "$DATA/annotations.json" ]; then
   echo "pipeline.sh: making the default data set in $DATA"
   "$ABEN_BIN/aben-sim" --out "$DATA"

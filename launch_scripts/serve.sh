@@ -24,11 +24,7 @@ ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-0}"
 RUN_ID="${RUN_ID:-serve-$(date +%s)-$$}"
 OUT="${OUT:-$ABEN_WORK/runs/serve-$(date +%Y%m%d-%H%M%S)-$$}"
 
-for tool in aben-encoder aben-decoder aben-gateway; do
-  [ -x "$ABEN_BIN/$tool" ] || { echo "serve.sh: $ABEN_BIN/$tool is missing (build first)" >&2; exit 1; }
-done
-[ -f "$MODEL" ] || { echo "serve.sh: model file $MODEL not found (set MODEL=...)" >&2; exit 1; }
-[ -f "$BACKBONE" ] || { echo "serve.sh: backbone $BACKBONE not found (set BACKBONE=...)" >&2; exit 1; }
+aben_require_inputs serve.sh aben-encoder aben-decoder aben-gateway
 mkdir -p "$OUT"
 echo "run $RUN_ID"
 native_domain=()

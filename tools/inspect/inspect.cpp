@@ -370,13 +370,7 @@ std::size_t play(const InspectOptions& o, const std::filesystem::path& file, con
   std::map<std::string, std::unique_ptr<AnyWriter>> writers;
   for (const auto& l : lines)
     if (!writers.count(l.topic)) writers[l.topic] = make_writer(part, l.topic, parts_of(o.partition));
-  const auto want = parse_wait_readers(p.wait_readers);  // topic -> readers; "" = every topic
-  for (auto& [t, w] : writers) {
-    const int n = readers_wanted(want, t);
-    if (n > 0 && !w->wait_readers(static_cast<std::uint32_t>(n), seconds(p.wait_timeout_s)))
-      throw std::runtime_error("play: no " + std::to_string(n) + " reader(s) on '" + t + "' within " +
-                               std::to_string(p.wait_timeout_s) + " s");
-  }
+  wait_for_play_readers(writers, p.wait_readers, p.wait_timeout_s);
   const auto start = Clock::now();
   const std::int64_t t0 = lines.empty() ? 0 : lines.front().t_ns;
   std::size_t n = 0;

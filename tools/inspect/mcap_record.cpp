@@ -121,13 +121,7 @@ std::size_t play_mcap(const InspectOptions& o, const std::filesystem::path& file
     if (!writers.count(name)) writers[name] = make_writer(parts.of(*row), name, partitions_for(o, *row));
     writer_of[id] = writers[name].get();
   }
-  const auto want = parse_wait_readers(p.wait_readers);
-  for (auto& [t, w] : writers) {
-    const int n = readers_wanted(want, t);
-    if (n > 0 && !w->wait_readers(static_cast<std::uint32_t>(n), seconds(p.wait_timeout_s)))
-      throw std::runtime_error("play: no " + std::to_string(n) + " reader(s) on '" + t + "' within " +
-                               std::to_string(p.wait_timeout_s) + " s");
-  }
+  wait_for_play_readers(writers, p.wait_readers, p.wait_timeout_s);
 
   const auto start = Clock::now();
   std::optional<std::uint64_t> t0;

@@ -9,6 +9,7 @@
 #include <optional>
 #include <span>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -266,6 +267,19 @@ inline int readers_wanted(const std::map<std::string, int>& want, const std::str
 
 inline std::chrono::nanoseconds seconds(double s) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(s));
+}
+
+// play's wait before the first sample: each writer (by DDS topic name) until it has the readers
+// --wait-readers asks of its topic; throws at the timeout.
+inline void wait_for_play_readers(const std::map<std::string, std::unique_ptr<AnyWriter>>& writers,
+                                  const std::string& wait_readers, double timeout_s) {
+  const auto want = parse_wait_readers(wait_readers);
+  for (const auto& [t, w] : writers) {
+    const int n = readers_wanted(want, t);
+    if (n > 0 && !w->wait_readers(static_cast<std::uint32_t>(n), seconds(timeout_s)))
+      throw std::runtime_error("play: no " + std::to_string(n) + " reader(s) on '" + t + "' within " +
+                               std::to_string(timeout_s) + " s");
+  }
 }
 
 }  // namespace aben::inspect::detail

@@ -122,7 +122,7 @@ FetchPeer::FetchPeer(int domain_id, QueryQos query_qos, HeartbeatPiggyback piggy
                     "instruction reader");
 }
 
-bool FetchPeer::wait_for_gateway(std::chrono::milliseconds timeout) {
+bool FetchPeer::wait_for_gateway(std::chrono::milliseconds timeout, int query_readers) {
   fdds::StatusCondition& written = writer_->get_statuscondition();
   fdds::StatusCondition& read = reader_->get_statuscondition();
   written.set_enabled_statuses(fdds::StatusMask::publication_matched());
@@ -136,7 +136,7 @@ bool FetchPeer::wait_for_gateway(std::chrono::milliseconds timeout) {
     fdds::SubscriptionMatchedStatus subscription;
     writer_->get_publication_matched_status(publication);
     reader_->get_subscription_matched_status(subscription);
-    if (publication.current_count > 0 && subscription.current_count > 0) return true;
+    if (publication.current_count >= query_readers && subscription.current_count > 0) return true;
     const auto left =
         std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) return false;

@@ -46,7 +46,9 @@ class FetchPeer {
   // Blocks until this peer's writer matched the gateway's query reader and its reader the
   // gateway's instruction writer; false on timeout. (The gateway may match this reader a moment
   // later than this side sees it; its answer takes a decode, much longer.)
-  bool wait_for_gateway(std::chrono::milliseconds timeout);
+  // True once the query writer has matched `query_readers` readers (the gateway's, and any
+  // recorder's that must see every query) and the instruction reader a writer.
+  bool wait_for_gateway(std::chrono::milliseconds timeout, int query_readers = 1);
 
   void send(aben_msgs::msg::dds_::FetchQuery_& query);
 

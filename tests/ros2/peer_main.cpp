@@ -31,7 +31,8 @@ struct PeerConfig {
   bool heartbeat_piggyback = false;  // Fast DDS piggybacks by default; see HeartbeatPiggyback
   double answer_timeout_s = 60;
   double match_timeout_s = 30;
-  std::string out_path;  // empty: stdout
+  int query_readers = 1;  // matched readers of the queries to wait for before the first
+  std::string out_path;   // empty: stdout
 };
 
 std::chrono::milliseconds to_ms(double seconds) {
@@ -75,8 +76,9 @@ int run_peer(const PeerConfig& config) {
   aben::ros2::FetchPeer peer(config.domain_id, config.qos,
                              config.heartbeat_piggyback ? HeartbeatPiggyback::kOn : HeartbeatPiggyback::kOff);
   const auto start = std::chrono::steady_clock::now();
-  if (!peer.wait_for_gateway(to_ms(config.match_timeout_s))) {
-    std::cerr << "aben-ros2-peer: no gateway matched on domain " << config.domain_id << " within "
+  if (!peer.wait_for_gateway(to_ms(config.match_timeout_s), config.query_readers)) {
+    std::cerr << "aben-ros2-peer: no gateway (or fewer than " << config.query_readers
+              << " readers of the queries) matched on domain " << config.domain_id << " within "
               << config.match_timeout_s << " s\n";
     return 1;
   }
@@ -153,6 +155,10 @@ int main(int argc, char** argv) {
   app.add_option("--timeout", config.answer_timeout_s, "seconds to wait for each answer")
       ->capture_default_str();
   app.add_option("--match-timeout", config.match_timeout_s, "seconds to wait for the gateway to match")
+      ->capture_default_str();
+  app.add_option("--query-readers", config.query_readers,
+                 "wait until this many readers of the queries have matched (a recorder beside the gateway)")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_flag("--heartbeat-piggyback", config.heartbeat_piggyback,
                "piggyback HEARTBEATs on the query's fragments, as Fast DDS does by default (the gateway then "

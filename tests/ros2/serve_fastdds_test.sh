@@ -101,7 +101,7 @@ log "serve.sh ready after $(($(date +%s) - START)) s: partition $PARTITION, run 
 "$BIN/aben-inspect" record --mcap "$WORK/exchange.mcap" --ros-domain "$DOMAIN" \
   --topics /aben/fetch_query,/aben/fetch_instruction >"$WORK/record.out" 2>"$WORK/record.err" &
 RECORD_PID=$!
-sleep 2  # its readers match the gateway's writer and the peer's (discovery on loopback: ms)
+sleep 1  # the peer waits for its reader (--query-readers)
 
 # 3 and 4. The peer, with each QoS profile.
 peer() {  # peer NAME ARGS...: the peer's answers in $WORK/NAME.jsonl, its log in $WORK/NAME.err
@@ -134,7 +134,8 @@ print("\n".join(problems))
 EOF
 }
 peer_status=0
-peer default --limit "$LIMIT" --qos default || peer_status=$?
+# Three readers: the gateway's reliable and best-effort ones, and the recorder's.
+peer default --limit "$LIMIT" --qos default --query-readers 3 || peer_status=$?
 diffs="$(compare default "$LIMIT")"
 if [ "$peer_status" != 0 ] || [ -n "$diffs" ]; then
   fail "default QoS: peer exit $peer_status; $diffs"

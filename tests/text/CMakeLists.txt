@@ -22,3 +22,11 @@ aben_add_test(text_skipgram_test
 aben_add_test(text_sentence_codec_test
   SOURCES sentence_codec_test.cpp
   LIBS aben_text)
+
+aben_add_test(text_wordnet_test
+  SOURCES wordnet_test.cpp
+  LIBS aben_text)
+
+aben_add_test(text_subword_vectors_test
+  SOURCES subword_vectors_test.cpp
+  LIBS aben_text)

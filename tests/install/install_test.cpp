@@ -34,6 +34,7 @@ TEST_F(InstallTest, LaysOutProgramsHeadersPackageAndData) {
                         "bin/aben-eval",
                         "bin/aben-sim",
                         "bin/aben-tokenize",
+                        "bin/aben-subword-vectors",
                         "bin/aben-inspect",
                         "bin/aben-train",
                         "bin/aben-viz",

@@ -30,3 +30,8 @@ aben_add_test(text_wordnet_test
 aben_add_test(text_subword_vectors_test
   SOURCES subword_vectors_test.cpp
   LIBS aben_text)
+
+aben_add_test(text_subword_vectors_tool_test
+  SOURCES subword_vectors_tool_test.cpp
+  LIBS aben_subword_vectors_tool)
+add_dependencies(text_subword_vectors_tool_test aben-subword-vectors)

@@ -7,3 +7,8 @@ aben_add_test(train_trainer_test
   LIBS aben_train aben_vision aben_data opencv_imgcodecs
   TIMEOUT 200)
 add_dependencies(train_trainer_test aben-viz)
+
+aben_add_test(train_bert_embedding_test
+  SOURCES bert_embedding_test.cpp
+  LIBS aben_train aben_vision aben_data aben_subword_vectors_tool
+  TIMEOUT 200)

@@ -16,7 +16,7 @@ struct SubwordVectorsConfig {
   std::filesystem::path wordnet = "/usr/share/wordnet";  // folder of data.noun ... data.adv
   std::filesystem::path out;                             // .npy, or word2vec text otherwise
   int dim = 0;                                           // 0: the cpu preset's E
-  int epochs = 5;
+  int epochs = 10;
   int window = 5;
   int negatives = 5;
   double subsample = 1e-4;

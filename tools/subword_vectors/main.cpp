@@ -9,15 +9,14 @@
 int main(int argc, char** argv) {
   aben::tools::SubwordVectorsConfig c;
   CLI::App app{
-      "Pretrain subword embeddings for every token of a BERT WordPiece vocabulary: WordNet 3.0's glosses "
-      "and examples (Debian's wordnet-base, ~117,000 synsets, ~2.8 M WordPiece tokens) tokenized with the "
-      "vocabulary, each sentence wrapped in [CLS] ... [SEP], and skip-gram with negative sampling. Writes "
-      "the "
-      "(V, E') matrix that aben-train --embedding bert --bert-embeddings reads: .npy, or word2vec text for "
-      "any "
-      "other extension. Single-threaded and deterministic for a seed. Time: about 9 s of CPU per epoch at\n"
-      "E' = 128, so the default 10 epochs take 1.5 to 4 minutes on a 2-core AMD EPYC (AVX2), depending on\n"
-      "what else runs; it grows linearly with --epochs and --dim.\n"
+      "Pretrain subword embeddings for every token of a BERT WordPiece vocabulary, the stand-in for\n"
+      "BERT's: WordNet 3.0's glosses and examples (Debian's wordnet-base, ~117,000 synsets, ~2.8 M\n"
+      "WordPiece tokens) tokenized with the vocabulary, each sentence in [CLS] ... [SEP], and skip-gram\n"
+      "with negative sampling. Writes the (V, E') matrix that aben-train --embedding bert\n"
+      "--bert-embeddings reads: .npy, or word2vec text for any other extension. Single-threaded and\n"
+      "deterministic for a seed.\n"
+      "Time: about 9 s of CPU per epoch at E' = 128, so the default 10 epochs take 1.5 to 4 minutes on\n"
+      "a 2-core AMD EPYC (AVX2), depending on what else runs; linear in --epochs and --dim.\n"
       "Example: aben-subword-vectors --vocab vocab.txt --out wordnet_subwords.npy"};
   app.add_option("--vocab", c.vocab, "BERT vocab.txt (one token per line, id = line - 1)")
       ->required()

@@ -6,6 +6,7 @@
 
 #include <sstream>
 
+#include "aben/model/aben.hpp"
 #include "aben/text/embedding_io.hpp"
 #include "support/child_process.hpp"
 #include "support/scratch_dir.hpp"
@@ -63,7 +64,9 @@ TEST(SubwordVectorsTool, WritesAVectorPerVocabularyTokenAsNpyOrWord2Vec) {
   EXPECT_TRUE(text::load_embeddings(c.out.string(), vocab).isApprox(npy, 1e-6f));
 }
 
-TEST(SubwordVectorsTool, DefaultDimIsTheCpuPresetsEmbedding) { EXPECT_EQ(default_subword_dim(), 128); }
+TEST(SubwordVectorsTool, DefaultDimIsTheCpuPresetsEmbedding) {
+  EXPECT_EQ(default_subword_dim(), model::AbenConfig::preset("cpu").embed);
+}
 
 TEST(SubwordVectorsTool, ErrorsNameTheFile) {
   const test::ScratchDir dir("aben_subword_vectors_tool_test");

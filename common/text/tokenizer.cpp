@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "aben/text/special_tokens.hpp"
 #include "aben/text/unicode.hpp"
 
 namespace aben::text {
@@ -254,6 +255,18 @@ std::string detokenize(const std::vector<std::string>& tokens, const DetokenizeO
     out += w;
   }
   return out;
+}
+
+std::vector<int> used_token_ids(const FullTokenizer& tokenizer, const std::vector<std::string>& texts) {
+  std::vector<bool> used(static_cast<std::size_t>(tokenizer.vocab().size()), false);
+  for (const auto token : kSpecialTokens)
+    if (const auto id = tokenizer.vocab().find(token)) used[static_cast<std::size_t>(*id)] = true;
+  for (const auto& text : texts)
+    for (const int id : tokenizer.encode(text)) used[static_cast<std::size_t>(id)] = true;
+  std::vector<int> ids;
+  for (std::size_t id = 0; id < used.size(); ++id)
+    if (used[id]) ids.push_back(static_cast<int>(id));
+  return ids;
 }
 
 }  // namespace aben::text

@@ -103,6 +103,12 @@ class FullTokenizer {
   WordpieceTokenizer wordpiece_;
 };
 
+// The ids of `tokenizer`'s vocabulary that `texts` use, with the special tokens it has, in
+// ascending order. A vocabulary of just these tokens splits every one of the texts into the same
+// pieces: WordPiece matches each word greedily, longest piece first, and every piece it matched
+// is kept. So a model can carry the few hundred tokens its data uses instead of BERT's 30,522.
+std::vector<int> used_token_ids(const FullTokenizer& tokenizer, const std::vector<std::string>& texts);
+
 // Python's str.split(): splits on runs of Unicode whitespace (is_python_space).
 std::vector<std::u32string> whitespace_split(std::u32string_view text);
 

@@ -11,6 +11,7 @@
 #include "aben/nn/checkpoint.hpp"
 #include "aben/text/embedding_io.hpp"
 #include "aben/text/skipgram.hpp"
+#include "aben/text/tokenizer.hpp"
 #include "aben/text/wordpiece_trainer.hpp"
 #include "aben/train/evaluate.hpp"
 #include "aben/train/loss_plot.hpp"
@@ -142,9 +143,20 @@ TextModel make_text_model(const TrainOptions& o, const std::vector<std::string>&
   } else if (o.embedding == "bert") {
     if (o.bert_vocab.empty() || o.bert_embeddings.empty())
       throw std::invalid_argument("--embedding bert needs --bert-vocab vocab.txt and --bert-embeddings FILE");
-    auto vocab = text::Vocabulary::load(o.bert_vocab.string());
-    t.embedding = text::load_embeddings(o.bert_embeddings.string(), vocab);
-    t.codec = std::make_unique<text::SentenceCodec>(text::SentenceCodec::Kind::kWordPiece, std::move(vocab));
+    // BERT's vocabulary cut to the tokens of the training references (text::used_token_ids):
+    // the references split as they would over all 30,522, and the output layers stay small.
+    const text::FullTokenizer bert(text::Vocabulary::load(o.bert_vocab.string()));
+    const Eigen::MatrixXf vectors = text::load_embeddings(o.bert_embeddings.string(), bert.vocab());
+    const std::vector<int> kept = text::used_token_ids(bert, refs);
+    std::vector<std::string> tokens;
+    Eigen::MatrixXf embedding(vectors.rows(), static_cast<Eigen::Index>(kept.size()));
+    for (std::size_t i = 0; i < kept.size(); ++i) {
+      tokens.push_back(bert.vocab().token(kept[i]));
+      embedding.col(static_cast<Eigen::Index>(i)) = vectors.col(kept[i]);
+    }
+    t.embedding = std::move(embedding);
+    t.codec = std::make_unique<text::SentenceCodec>(text::SentenceCodec::Kind::kWordPiece,
+                                                    text::Vocabulary(std::move(tokens)));
   } else if (o.embedding == "word-skipgram") {
     auto vocab = text::build_word_vocab(refs);
     t.codec = std::make_unique<text::SentenceCodec>(text::SentenceCodec::Kind::kWord, vocab);

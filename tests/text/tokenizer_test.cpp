@@ -144,5 +144,19 @@ TEST(Detokenize, RoundTripsLowercaseAsciiSentencesThroughBertVocab) {
   }
 }
 
+TEST(UsedTokenIds, ASubVocabularyOfTheUsedTokensSplitsTheTextsTheSameWay) {
+  const FullTokenizer full(small_vocab());
+  const std::vector<std::string> texts = {"unwanted running", "abcd, hello!", "unknownword"};
+  const std::vector<int> ids = used_token_ids(full, texts);
+  // The five special tokens, then every piece used, in the vocabulary's order.
+  const Tokens kept = full.convert_ids_to_tokens(ids);
+  EXPECT_EQ(kept, (Tokens{"[PAD]", "[UNK]", "[CLS]", "[SEP]", "[MASK]", "##want", "##ed", "un", "runn",
+                          "##ing", ",", "!", "abc", "##d", "hello"}));
+  const FullTokenizer cut{Vocabulary(kept)};
+  for (const auto& text : texts) EXPECT_EQ(cut.tokenize(text), full.tokenize(text)) << text;
+  // "ab" + "##cd" would also spell "abcd", but greedy matching takes "abc" first in both.
+  EXPECT_EQ(cut.tokenize("abcd"), (Tokens{"abc", "##d"}));
+}
+
 }  // namespace
 }  // namespace aben::text

@@ -1,6 +1,6 @@
-// aben-train --embedding bert over the vectors aben-subword-vectors makes: the full BERT
-// vocabulary, a matrix of another width than the model's E (projected), kept frozen in the
-// model file.
+// aben-train --embedding bert over the vectors aben-subword-vectors makes: BERT's vocabulary cut
+// to the tokens of the training references, a matrix of another width than the model's E
+// (projected), kept frozen in the model file.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -8,6 +8,7 @@
 
 #include "aben/model/aben.hpp"
 #include "aben/text/embedding_io.hpp"
+#include "aben/text/tokenizer.hpp"
 #include "aben/train/trainer.hpp"
 #include "subword_vectors_tool.hpp"
 #include "train_fixture.hpp"
@@ -55,14 +56,23 @@ TEST(BertEmbedding, TrainerTakesTheSubwordVectorsOfTheTool) {
   EXPECT_EQ(best.config.embedding, "bert");
   EXPECT_EQ(best.config.embedding_dim, 4);
   EXPECT_TRUE(best.config.freeze_embedding);
-  EXPECT_EQ(best.vocabulary, text::Vocabulary::load(kBertVocab).tokens());
-  // The frozen table in the model file is the tool's matrix.
+  // The model keeps the BERT tokens its training references use, and their vectors.
+  const text::FullTokenizer bert(kBertVocab);
+  std::vector<std::string> refs;
+  for (const auto* s : w.ds.samples(data::Split::kTrain))
+    refs.insert(refs.end(), s->references.begin(), s->references.end());
+  const std::vector<int> used = text::used_token_ids(bert, refs);
+  ASSERT_LT(used.size(), 1000u);
+  EXPECT_EQ(best.vocabulary, bert.convert_ids_to_tokens(used));
+  Eigen::MatrixXf kept(vectors.rows(), static_cast<Eigen::Index>(used.size()));
+  for (std::size_t i = 0; i < used.size(); ++i) kept.col(static_cast<Eigen::Index>(i)) = vectors.col(used[i]);
+  // The frozen table in the model file is the tool's matrix, cut to those tokens.
   int tables = 0;
   for (const auto& e : best.store->entries())
-    if (e.rows == 4 && e.cols == 30522) {
+    if (e.rows == 4 && e.cols == kept.cols()) {
       ++tables;
       EXPECT_FALSE(e.trainable) << e.name;
-      EXPECT_EQ(best.store->find(e.name).value(), vectors) << e.name;
+      EXPECT_EQ(best.store->find(e.name).value(), kept) << e.name;
     }
   EXPECT_EQ(tables, 1);
 }

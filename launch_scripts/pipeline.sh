@@ -13,6 +13,7 @@
 #   DATA=data/sim  MODEL=models/aben-cpu.ckpt  BACKBONE=models/backbone.ckpt  SPLIT=test
 #   LIMIT=0 (all queries)  BEAM=3  OUT=runs/pipeline-<time>  VIZ_COUNT=3  RATE=0 (as fast as possible)
 #   DECODERS=1  ENCODERS=1  PARTITION=aben-<random> (printed on the first line)
+#   BATCH=1  BATCH_WAIT=0: the decoders' --batch and --batch-wait (dynamic batching, ms)
 #   SECURE=1 [SECURITY_DIR=...]: DDS Security, each process with its role's identity (docs/security.md)
 #   BACKBONE_LAYER, BACKBONE_CONFIG: for an OpenCV DNN backbone (BACKBONE=resnet50.onnx), the
 #   layer and configuration file the model was trained with (aben-train --backbone-layer ...)
@@ -24,6 +25,8 @@ aben_pipeline_setup
 VIZ_COUNT="${VIZ_COUNT:-3}"
 ENCODERS="${ENCODERS:-1}"
 DECODERS="${DECODERS:-1}"
+BATCH="${BATCH:-1}"
+BATCH_WAIT="${BATCH_WAIT:-0}"
 OUT="${OUT:-$ABEN_WORK/runs/pipeline-$(date +%Y%m%d-%H%M%S)}"
 RUN_ID="${RUN_ID:-pipeline-$(date +%s)-$$}"
 
@@ -52,7 +55,7 @@ for i in $(seq "$ENCODERS"); do
 done
 for i in $(seq "$DECODERS"); do
   CYCLONEDDS_URI="$(aben_security_uri decoder)" "$ABEN_BIN/aben-decoder" "${common[@]}" --instance "decoder#$i" --model "$MODEL" --beam "$BEAM" \
-    2>"$OUT/decoder$i.log" &
+    --batch "$BATCH" --batch-wait "$BATCH_WAIT" 2>"$OUT/decoder$i.log" &
   PIDS+=($!)
 done
 

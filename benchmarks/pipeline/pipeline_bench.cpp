@@ -4,6 +4,7 @@
 // (EncodedFeatures.encode_ms + Instruction.decode_ms). Prints JSON.
 //
 //   pipeline_bench [--model M] [--backbone B] [--data DIR] [--count N] [--rate HZ]
+//                  [--decoders 1,2] [--decoder-args "--batch 8 --batch-wait 10"]
 // Defaults: models/backbone.ckpt; models/aben-cpu.ckpt when shipped, otherwise a random-weight
 // "cpu"-preset ABEN for that backbone (same compute as a trained one, but it seldom emits EOS
 // early, so it decodes to max_length: an upper bound of the decoding time); a 12-image
@@ -11,6 +12,7 @@
 //   latency mode:    queries at --rate (default 2 Hz, no queueing): median / p99 of capture ->
 //                    instruction, against encode + decode compute of the same queries;
 //   throughput mode: as fast as the readers take them, instructions per second.
+// Each case also reports the decoders' mean batch (processed / batches of their summary lines).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -18,6 +20,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <sstream>
 
 #include "../../tests/components/fixtures.hpp"
 #include "../../tests/support/child_process.hpp"
@@ -42,7 +45,8 @@ double percentile(std::vector<double> v, double p) {
 }
 
 json run_case(const std::filesystem::path& work, const std::string& model, const std::string& backbone,
-              const std::string& data, int decoders, int count, double rate, const std::string& tag) {
+              const std::string& data, int decoders, int count, double rate, const std::string& tag,
+              const std::vector<std::string>& decoder_args) {
   const std::string part = "bench-" + std::to_string(::getpid()) + "-" + tag;
   aben::dds::Participant p;
   aben::dds::Topic<aben::msg::Instruction> topic(p);
@@ -54,9 +58,13 @@ json run_case(const std::filesystem::path& work, const std::string& model, const
     return *kids.back();
   };
   start({bin("aben-encoder"), "--backbone", backbone}, "encoder");
-  for (int d = 0; d < decoders; ++d)
-    start({bin("aben-decoder"), "--model", model, "--instance", "decoder#" + std::to_string(d + 1)},
-          "decoder" + std::to_string(d));
+  std::vector<Child*> decoder_kids;
+  for (int d = 0; d < decoders; ++d) {
+    std::vector<std::string> argv{bin("aben-decoder"), "--model", model, "--instance",
+                                  "decoder#" + std::to_string(d + 1)};
+    argv.insert(argv.end(), decoder_args.begin(), decoder_args.end());
+    decoder_kids.push_back(&start(argv, "decoder" + std::to_string(d)));
+  }
   // The benchmark is the metrics stand-in: it reads the instructions.
   Child& capture = start({bin("aben-capture"), "--dataset", data, "--split", "train", "--limit",
                           std::to_string(count), "--rate", std::to_string(rate), "--run-id", tag,
@@ -81,6 +89,14 @@ json run_case(const std::filesystem::path& work, const std::string& model, const
   }
   (void)capture.wait_for(30s);
   for (auto& k : kids) k->stop();
+  double processed = 0, batches = 0;
+  for (Child* d : decoder_kids) {
+    const auto f = aben::test::summary_fields(d->err(), "batches");
+    if (f.count("processed") && f.count("batches")) {
+      processed += std::stod(f.at("processed"));
+      batches += std::stod(f.at("batches"));
+    }
+  }
   const double secs = std::chrono::duration<double>(last - first).count();
   const double med_lat = percentile(latency, 0.5), med_cmp = percentile(compute, 0.5);
   json j{{"case", tag},
@@ -93,6 +109,7 @@ json run_case(const std::filesystem::path& work, const std::string& model, const
            {"encode_median", percentile(encode, 0.5)},
            {"decode_median", percentile(decode, 0.5)}}},
          {"transport_overhead_ratio", med_cmp > 0 ? med_lat / med_cmp : 0.0},
+         {"mean_batch", batches > 0 ? processed / batches : 0.0},
          {"throughput_per_s", secs > 0 ? static_cast<double>(latency.size() - 1) / secs : 0.0}};
   std::cerr << j.dump() << std::endl;
   return j;
@@ -111,7 +128,20 @@ int main(int argc, char** argv) {
   app.add_option("--data", data, "Data set (default: a 12-image simulated set in a temporary folder)");
   app.add_option("--count", count, "Queries per case")->capture_default_str();
   app.add_option("--rate", rate, "Query rate of the latency cases")->capture_default_str();
+  std::vector<int> decoder_counts{1, 2};
+  std::string decoder_args_line;
+  app.add_option("--decoders", decoder_counts,
+                 "Decoder counts to run (each: a latency and a throughput case)")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--decoder-args", decoder_args_line,
+                 "Extra aben-decoder arguments, split at spaces (e.g. \"--batch 8 --batch-wait 10\")");
   CLI11_PARSE(app, argc, argv);
+  std::vector<std::string> decoder_args;
+  {
+    std::istringstream words(decoder_args_line);
+    for (std::string w; words >> w;) decoder_args.push_back(w);
+  }
   try {
     const auto work = aben::testing::temp_dir("pipeline-bench");
     if (data.empty()) {
@@ -150,16 +180,13 @@ int main(int argc, char** argv) {
         model_kind = "random cpu preset";
       }
     }
-    json out{{"model", model},
-             {"model_kind", model_kind},
-             {"backbone", backbone},
-             {"count", count},
-             {"cases", json::array()}};
-    for (int d : {1, 2}) {
-      out["cases"].push_back(
-          run_case(work, model, backbone, data, d, count, rate, "latency-" + std::to_string(d)));
-      out["cases"].push_back(
-          run_case(work, model, backbone, data, d, count, 0, "throughput-" + std::to_string(d)));
+    json out{{"model", model}, {"model_kind", model_kind},          {"backbone", backbone},
+             {"count", count}, {"decoder_args", decoder_args_line}, {"cases", json::array()}};
+    for (int d : decoder_counts) {
+      out["cases"].push_back(run_case(work, model, backbone, data, d, count, rate,
+                                      "latency-" + std::to_string(d), decoder_args));
+      out["cases"].push_back(run_case(work, model, backbone, data, d, count, 0,
+                                      "throughput-" + std::to_string(d), decoder_args));
     }
     std::cout << out.dump(2) << std::endl;
     return 0;

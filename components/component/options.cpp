@@ -9,6 +9,7 @@
 #include "aben/util/cli_checks.hpp"
 #include "aben/util/log.hpp"
 #include "component/work_share.hpp"
+#include "component/worker.hpp"
 
 namespace aben::component {
 
@@ -51,6 +52,18 @@ void add_work_share_options(CLI::App& app, WorkShareOptions& share, std::string_
                                       " may show no output before its parked requests are claimed (0: never)")
       ->check(util::finite_in(0, 86400))
       ->default_str(seconds_of(share.stall_after));
+}
+
+void add_batch_options(CLI::App& app, WorkerOptions& w) {
+  app.add_option("--batch", w.batch, "Samples per model call")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option_function<int>(
+         "--batch-wait", [&w](int ms) { w.batch_wait = std::chrono::milliseconds(ms); },
+         "Milliseconds to wait for more queued samples (up to --batch) after the oldest arrived; 0: never "
+         "wait")
+      ->check(CLI::Range(0, 10000))
+      ->default_str(std::to_string(w.batch_wait.count()));
 }
 
 void print_error(std::string_view program, const std::exception& e) {

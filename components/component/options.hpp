@@ -16,6 +16,7 @@ class App;
 namespace aben::component {
 
 struct WorkShareOptions;
+struct WorkerOptions;
 
 struct CommonOptions {
   int domain = -1;          // -1: the domain of CYCLONEDDS_URI (0 unless configured)
@@ -42,6 +43,10 @@ void apply_common_options(CommonOptions& options, std::string_view kind);
 
 // Adds --dead-after, --stale-after and --stall-after (seconds) of the work share among the workers of `kind`.
 void add_work_share_options(CLI::App& app, WorkShareOptions& share, std::string_view kind);
+
+// Adds --batch N (inputs per model call) and --batch-wait MS (dynamic batching: how long a
+// worker with fewer than N inputs queued waits for more, from the oldest; 0 = never).
+void add_batch_options(CLI::App& app, WorkerOptions& worker);
 
 void print_error(std::string_view program, const std::exception& e);
 

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "aben/util/rate_limit.hpp"
+#include "component/batch_wait.hpp"
 #include "component/node.hpp"
 #include "component/work_share.hpp"
 
@@ -29,6 +30,9 @@ struct Processed {
 struct WorkerOptions {
   WorkShareOptions share;
   int batch = 1;  // inputs per process() call
+  // Dynamic batching: with fewer than `batch` inputs queued, wait up to this long after the
+  // oldest was queued for more before calling process() (0: never wait; see batch_wait.hpp).
+  std::chrono::milliseconds batch_wait{0};
   std::chrono::milliseconds tick{250};
   // Inputs held (queued or parked) per run and in all: beyond them new inputs are dropped and
   // counted. An honest capture holds at most its --window (32) unanswered queries per run, so
@@ -39,6 +43,7 @@ struct WorkerOptions {
 
 struct WorkerSummary {
   std::uint64_t processed = 0, rejected = 0, claimed = 0;
+  std::uint64_t batches = 0;           // process() calls (processed / batches: the mean batch)
   std::uint64_t held_max = 0;          // most inputs held at once (queued + parked)
   std::uint64_t dropped_over_cap = 0;  // inputs beyond max_pending(_per_run)
   std::uint64_t foreign_outputs = 0;   // outputs of unknown workers, not taken as done
@@ -70,6 +75,7 @@ class WorkerLoop {
         waitset_(node.participant()),
         kind_(node.status().kind()),
         share_(node.status().instance_id(), options.share) {
+    check_batch_wait(options.batch_wait, options.share);
     waitset_.attach(inputs_.data_condition(), kInputs);
     waitset_.attach(outputs_seen_.data_condition(), kSeen);
     waitset_.attach(peers_.data_condition(), kPeers);
@@ -82,7 +88,12 @@ class WorkerLoop {
     node_.set_state(msg::ComponentState::kRunning);
     while (!node_.stop_requested()) {
       const auto hb = node_.heartbeat();
-      if (queue_.empty()) waitset_.wait(std::min<std::chrono::nanoseconds>(hb, options_.tick));
+      const auto bound = std::min<std::chrono::nanoseconds>(hb, options_.tick);
+      if (queue_.empty()) {
+        waitset_.wait(bound);
+      } else if (const auto left = gather_left(batch, Clock::now()); left > Clock::duration::zero()) {
+        waitset_.wait(std::min<std::chrono::nanoseconds>(bound, left));  // gathering a batch
+      }
       if (node_.stop_requested()) break;
       drain_peers();
       take_outputs_seen();
@@ -91,11 +102,14 @@ class WorkerLoop {
       summary_.held_max = std::max<std::uint64_t>(summary_.held_max, queue_.size() + share_.parked());
       node_.status().set_queue_length(static_cast<std::uint32_t>(queue_.size() + share_.parked()));
       if (queue_.empty()) continue;
+      // Still gathering: back to the waitset, which wakes on new inputs or at the deadline.
+      if (gather_left(batch, Clock::now()) > Clock::duration::zero()) continue;
       // One batch, then back to the waitset so heartbeats, peers and stops stay current.
       const std::size_t n = std::min(batch, queue_.size());
       std::vector<In> work(std::make_move_iterator(queue_.begin()),
                            std::make_move_iterator(queue_.begin() + n));
       queue_.erase(queue_.begin(), queue_.begin() + n);
+      queued_at_.erase(queued_at_.begin(), queued_at_.begin() + static_cast<std::ptrdiff_t>(n));
       process_batch(work, process);
     }
     summary_.interrupted = node_.stop_requested();
@@ -104,6 +118,18 @@ class WorkerLoop {
 
  private:
   enum : dds_attach_t { kInputs = 1, kSeen, kPeers, kStop };
+
+  // How long the queue may still gather inputs before it must be processed (zero: now).
+  Clock::duration gather_left(std::size_t batch, Clock::time_point now) const {
+    if (queue_.empty()) return Clock::duration::zero();
+    const auto oldest = *std::min_element(queued_at_.begin(), queued_at_.end());
+    return batch_wait_left(queue_.size(), batch, oldest, now, options_.batch_wait);
+  }
+  // Queues an input with the time it was queued (the start of its batch wait).
+  void enqueue(In&& in, Clock::time_point at) {
+    queue_.push_back(std::move(in));
+    queued_at_.push_back(at);
+  }
 
   void drain_peers() {
     bool changed = false;
@@ -161,7 +187,7 @@ class WorkerLoop {
             return;
           }
           if (share_.owns(in.request_id)) {
-            queue_.push_back(std::move(in));
+            enqueue(std::move(in), Clock::now());
           } else {
             const std::string id = in.request_id;  // not in.request_id: `in` is moved from below
             share_.park(id, std::move(in), Clock::now());
@@ -173,13 +199,16 @@ class WorkerLoop {
     log::info("claiming ", claimed.size(), " request(s), from '", log::clip(claimed.front().request_id),
               "' (their owner is gone, late or stalled)");
     summary_.claimed += claimed.size();
-    for (auto& in : claimed) queue_.push_back(std::move(in));
+    // Claimed requests have waited already (for their owner): they start with their wait spent.
+    const auto spent = Clock::now() - std::chrono::duration_cast<Clock::duration>(options_.batch_wait);
+    for (auto& in : claimed) enqueue(std::move(in), spent);
   }
 
   template <typename Process>
   void process_batch(const std::vector<In>& work, Process& process) {
     const auto t0 = Clock::now();
     std::vector<Processed<Out>> results = process(work);
+    ++summary_.batches;
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count() /
                       static_cast<double>(work.size());
     for (std::size_t i = 0; i < results.size() && i < work.size(); ++i) {
@@ -241,14 +270,16 @@ class WorkerLoop {
   msg::ComponentKind kind_;
   WorkShare<In> share_;
   std::vector<In> queue_;
+  std::vector<Clock::time_point> queued_at_;  // beside queue_: when each input was queued
   WorkerSummary summary_;
   util::RateLimiter log_limiter_;
 };
 
-// The summary line a worker prints at exit: "processed=N rejected=N claimed=N held_max=N ...".
+// The summary line a worker prints at exit: "processed=N rejected=N claimed=N batches=N ...".
 inline std::string describe(const WorkerSummary& s) {
   return "processed=" + std::to_string(s.processed) + " rejected=" + std::to_string(s.rejected) +
-         " claimed=" + std::to_string(s.claimed) + " held_max=" + std::to_string(s.held_max) +
+         " claimed=" + std::to_string(s.claimed) + " batches=" + std::to_string(s.batches) +
+         " held_max=" + std::to_string(s.held_max) +
          " dropped_over_cap=" + std::to_string(s.dropped_over_cap) +
          " foreign_outputs=" + std::to_string(s.foreign_outputs) +
          " malformed_heartbeats=" + std::to_string(s.malformed_heartbeats);

@@ -27,9 +27,7 @@ int main(int argc, char** argv) {
   app.add_option("--max-length", cfg.options.decode.max_length, "Decoding limit in subwords (0: the model's)")
       ->check(aben::util::finite_in(0, 1000))
       ->capture_default_str();
-  app.add_option("--batch", cfg.worker.batch, "Samples per model call")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  aben::component::add_batch_options(app, cfg.worker);  // --batch, --batch-wait
   app.add_flag("--any-backbone", any_backbone, "Accept features of another backbone than the model's");
   aben::component::add_work_share_options(app, cfg.worker.share, "decoder");
   CLI11_PARSE(app, argc, argv);

@@ -1,5 +1,6 @@
 # Unit tests of the components' pure steps (process(), make_query, MetricsCore, WorkShare).
-aben_add_test(component_test SOURCES component_test.cpp work_share_test.cpp in_flight_test.cpp LIBS aben_component)
+aben_add_test(component_test SOURCES component_test.cpp work_share_test.cpp in_flight_test.cpp batch_wait_test.cpp
+  LIBS aben_component)
 # fixtures.hpp makes tiny models and backbones: every test that includes it links model, text, vision.
 aben_add_test(capture_test SOURCES capture_test.cpp
   LIBS aben_capture aben_data aben_sim aben_model aben_text aben_vision opencv_videoio)

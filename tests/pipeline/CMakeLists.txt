@@ -1,7 +1,7 @@
 # Integration tests of the distributed pipeline: real processes over the loopback config.
 set(ABEN_PIPELINE_TOOLS aben-capture aben-encoder aben-decoder aben-metrics aben-eval)
 # Every one starts the pipeline's processes, so every one depends on them.
-foreach(test pipeline_test launch_script_test inspect_test distributed_test namespaces_test
+foreach(test pipeline_test launch_script_test inspect_test distributed_test namespaces_test batching_test
     flow_control_test forged_peers_test integrity_test gateway_test)
   aben_add_test(${test} SOURCES ${test}.cpp
     LIBS aben_data aben_vision aben_model aben_text aben_dds nlohmann_json::nlohmann_json

@@ -128,6 +128,11 @@ void add_plot_and_evaluate_options(CLI::App& app, tr::TrainToolCommand& c) {
   app.add_option("--length-alpha", c.evaluate.decode.length_alpha, "--evaluate: beam length normalisation")
       ->check(aben::util::finite_in(0, 10))
       ->capture_default_str();
+  app.add_option("--decode-batch", c.evaluate.batch_size,
+                 "--evaluate: samples per model call (the decoder's --batch; sentences may differ, "
+                 "docs/performance.md)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option(
       "--predictions", c.evaluate.predictions,
       "--evaluate: write the predictions (JSONL) here; nothing is written without it, the folder must exist");

@@ -1,11 +1,14 @@
 // Dynamic batching in aben-decoder (--batch N --batch-wait MS), real processes on the loopback
 // config: batched decoders (two of them, sharing the work) give every query the sentence a
-// batch-1 decoder gives it, and a lone query waits the bound, not longer.
+// batch-1 decoder gives it, a lone query waits the bound, not longer, and a batching decoder
+// SIGKILLed mid-run leaves its work to the other, which claims it.
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <fstream>
 #include <map>
 #include <set>
+#include <thread>
 
 #include "aben/data/dataset.hpp"
 #include "pipeline_fixture.hpp"
@@ -80,6 +83,51 @@ TEST_F(PipelineTest, ALoneQueryWaitsTheBatchBoundAndNoLonger) {
   EXPECT_LT(latency, kBoundMs + 3000) << "the lone query was held past the bound";
   ASSERT_EQ(decoder.stop(), 0) << decoder.describe();
   EXPECT_EQ(summary_fields(decoder.err(), "batches").at("batches"), "1");
+}
+
+TEST_F(PipelineTest, ABatchingDecoderKilledMidRunLeavesItsWorkToTheOther) {
+  // A short lease, as distributed_test: the dead decoder's heartbeats stop counting within 1.5 s.
+  const std::map<std::string, std::string> env = {
+      {"CYCLONEDDS_URI", std::string(std::getenv("CYCLONEDDS_URI") ? std::getenv("CYCLONEDDS_URI") : "") +
+                             ",<Discovery><LeaseDuration>2s</LeaseDuration></Discovery>"}};
+  const std::vector<std::string> batching{"--batch", "4", "--batch-wait", "300", "--dead-after", "1.5"};
+  auto decoder_args = [&](const std::string& id) {
+    std::vector<std::string> a{"--model", model_.string(), "--instance", id};
+    a.insert(a.end(), batching.begin(), batching.end());
+    return a;
+  };
+  Child& metrics =
+      start("aben-metrics", {"--out", (dir_ / "metrics").string(), "--runs", "1", "--threads", "1"},
+            "metrics", env);
+  start("aben-encoder", {"--backbone", backbone_.string(), "--instance", "encoder#1", "--dead-after", "1.5"},
+        "encoder1", env);
+  Child& survivor = start("aben-decoder", decoder_args("decoder#1"), "decoder1", env);
+  Child& victim = start("aben-decoder", decoder_args("decoder#2"), "decoder2", env);
+  Child& capture = start("aben-capture",
+                         {"--dataset", data_.string(), "--split", "train", "--run-id", "killed", "--rate",
+                          "5", "--wait-for", "encoder,decoder=2,metrics", "--no-progress"},
+                         "capture", env);
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  bool victim_worked = false;
+  while (!victim_worked && std::chrono::steady_clock::now() < deadline && capture.running()) {
+    std::ifstream partial(run_dir("killed") / "results.jsonl.partial");
+    for (std::string line; std::getline(partial, line);)
+      if (!line.empty() && nlohmann::json::parse(line).at("worker_id") == "decoder#2") victim_worked = true;
+    if (!victim_worked) std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_TRUE(victim_worked) << "decoder#2 never produced a result\n" << victim.describe();
+  ASSERT_TRUE(capture.running()) << "the run ended before the kill; make it longer";
+  victim.signal(SIGKILL);
+  ASSERT_EQ(capture.wait_for(120s), 0) << capture.describe();
+  const int n = std::stoi(summary_fields(capture.out(), "published").at("published"));
+  ASSERT_EQ(metrics.wait_for(120s), 0) << metrics.describe();
+  std::map<std::string, int> seen;
+  for (const auto& r : results("killed")) ++seen[r.at("id").get<std::string>()];
+  EXPECT_EQ(static_cast<int>(seen.size()), n);
+  for (const auto& [id, k] : seen) EXPECT_EQ(k, 1) << id;
+  ASSERT_EQ(survivor.stop(), 0) << survivor.describe();
+  const auto s = summary_fields(survivor.err(), "claimed");
+  EXPECT_GE(std::stoi(s.at("claimed")), 1) << survivor.err();
 }
 
 }  // namespace

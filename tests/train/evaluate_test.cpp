@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 
 #include "aben/train/trainer.hpp"
@@ -75,6 +76,27 @@ TEST(Evaluate, DecodesASplitAndWritesPredictionsAndScores) {
   EXPECT_EQ(std::distance(fs::recursive_directory_iterator(w.root), fs::recursive_directory_iterator{}),
             before);
   EXPECT_FALSE(fs::exists(c.model.parent_path() / "best_test_scores.json"));
+
+  // --decode-batch (aben-decoder's --batch): the sentences do not depend on the batch size, nor
+  // on which samples share a batch (docs/performance.md, "Dynamic batching").
+  auto candidates = [](const fs::path& jsonl) {
+    std::map<std::string, std::string> out;
+    std::ifstream f(jsonl);
+    for (std::string l; std::getline(f, l);) {
+      const auto j = nlohmann::json::parse(l);
+      out[j.at("id").get<std::string>()] = j.at("candidate").get<std::string>();
+    }
+    return out;
+  };
+  const auto batch64 = candidates(c.predictions);
+  for (int bs : {1, 2}) {
+    aben::train::EvaluateCommand small = c;
+    small.batch_size = bs;
+    small.predictions = w.root / "out" / ("predictions_b" + std::to_string(bs) + ".jsonl");
+    small.scores.clear();
+    (void)aben::train::run_evaluate_command(small);
+    EXPECT_EQ(candidates(small.predictions), batch64) << "--decode-batch " << bs;
+  }
 
   // A model evaluated with another backbone's features is refused.
   aben::train::EvaluateCommand other = c;

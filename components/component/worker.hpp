@@ -7,7 +7,9 @@
 //            heartbeats); writer: Out. No reader has resource limits: the capture's window
 //            bounds what honest writers send, and the caps below bound the rest.
 // One waitset holds their data conditions and the stop conditions; it wakes at least every
-// `tick` to expire silent peers.
+// `tick` to expire silent peers. Dynamic batching (`batch_wait`, batch_wait.hpp) waits on the
+// same waitset while it gathers a batch, so nothing else waits meanwhile.
+#include <algorithm>
 #include <chrono>
 #include <optional>
 #include <string>

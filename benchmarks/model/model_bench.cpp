@@ -7,7 +7,9 @@
 // convolution share of a step) and a raw sgemm at that convolution's shape (GFLOP/s the machine
 // gives this process now). Prints one JSON document; times are best and median of repeated runs.
 //
-//   OPENBLAS_CORETYPE=Haswell build/bin/model_bench [--quick] [--no-pool]
+// --decode-only times the greedy decoding of one sample alone (profiling).
+//
+//   OPENBLAS_CORETYPE=Haswell build/bin/model_bench [--quick] [--decode-only] [--no-pool]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -68,7 +70,7 @@ double forward_step_flops(const AbenConfig& c, Index b) {
   return 2 * f;
 }
 
-nlohmann::json bench_config(const std::string& name, AbenConfig c, bool quick) {
+nlohmann::json bench_config(const std::string& name, AbenConfig c, bool quick, bool decode_only) {
   const Index B = 32, steps = 16;
   c.target_dim = c.source_dim = 512;
   c.map_channels = 512;
@@ -92,15 +94,18 @@ nlohmann::json bench_config(const std::string& name, AbenConfig c, bool quick) {
   const double min_s = quick ? 0.5 : 6.0;
   const int min_reps = quick ? 1 : 3;
   nn::Rng train_rng(1);
-  const Timing train = time_call(
-      [&] {
-        store.zero_grad();
-        net.forward_backward(batch, {}, train_rng);
-        nn::clip_grad_norm(store, 1.0);
-        adam.step();
-      },
-      min_s, min_reps);
-  const Timing forward = time_call([&] { net.evaluate(batch); }, quick ? 0.3 : 2.0, min_reps);
+  Timing train, forward;
+  if (!decode_only) {
+    train = time_call(
+        [&] {
+          store.zero_grad();
+          net.forward_backward(batch, {}, train_rng);
+          nn::clip_grad_norm(store, 1.0);
+          adam.step();
+        },
+        min_s, min_reps);
+    forward = time_call([&] { net.evaluate(batch); }, quick ? 0.3 : 2.0, min_reps);
+  }
 
   // Greedy decoding of one sample for exactly 16 steps: EOS is made impossible.
   store.find("aben.gen.out.bias").value()(c.eos_id, 0) = -1e9f;
@@ -112,6 +117,15 @@ nlohmann::json bench_config(const std::string& name, AbenConfig c, bool quick) {
   std::size_t decoded = 0;
   const Timing decode =
       time_call([&] { decoded = net.generate(one, {}).at(0).ids.size(); }, quick ? 0.3 : 2.0, quick ? 3 : 10);
+  nlohmann::json j;
+  j["config"] = name;
+  j["hidden"] = c.hidden;
+  j["vab_channels"] = c.vab_channels;
+  j["vab_avg_pool"] = c.vab_avg_pool;
+  j["greedy_decode_1_sample"] = to_json(decode);
+  j["greedy_decode_1_sample"]["steps"] = decoded + 1;
+  if (decode_only) return j;
+
   model::DecodeOptions beam5;
   beam5.beam_width = 5;
   const Timing beam = time_call([&] { net.generate(one, beam5); }, quick ? 0.3 : 2.0, min_reps);
@@ -138,19 +152,12 @@ nlohmann::json bench_config(const std::string& name, AbenConfig c, bool quick) {
   const double gemm_flops = 2.0 * static_cast<double>(c.vab_channels) * 9 * c.vab_channels * P * B;
   const double step_flops = 3 * forward_step_flops(c, B) * steps;
 
-  nlohmann::json j;
-  j["config"] = name;
-  j["hidden"] = c.hidden;
-  j["vab_channels"] = c.vab_channels;
-  j["vab_avg_pool"] = c.vab_avg_pool;
   j["vab_pixels"] = P;
   j["parameters"] = store.trainable_count();
   j["train_step"] = to_json(train);
   j["train_step"]["gemm_gflop"] = step_flops * 1e-9;
   j["train_step"]["achieved_gflops"] = step_flops * 1e-9 / train.best;
   j["evaluate_forward_batch32"] = to_json(forward);
-  j["greedy_decode_1_sample"] = to_json(decode);
-  j["greedy_decode_1_sample"]["steps"] = decoded + 1;
   j["beam5_decode_1_sample"] = to_json(beam);
   j["greedy_decode_batch32"] = to_json(decode_batch);
   j["baseline_vab_conv3x3_fwd_bwd"] = to_json(conv_t);
@@ -164,12 +171,14 @@ nlohmann::json bench_config(const std::string& name, AbenConfig c, bool quick) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false, pool = true;
+  bool quick = false, pool = true, decode_only = false;
   std::string only;
   int custom_h = 0, custom_c = 0;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0)
       quick = true;
+    else if (std::strcmp(argv[i], "--decode-only") == 0)
+      decode_only = true;
     else if (std::strcmp(argv[i], "--no-pool") == 0)
       pool = false;
     else if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc)
@@ -178,7 +187,8 @@ int main(int argc, char** argv) {
       custom_h = std::stoi(argv[++i]);
       custom_c = std::stoi(argv[++i]);
     } else {
-      std::cerr << "usage: model_bench [--quick] [--no-pool] [--only paper|H256_C128|cpu] [--custom H C]\n";
+      std::cerr << "usage: model_bench [--quick] [--decode-only] [--no-pool] [--only paper|H256_C128|cpu] "
+                   "[--custom H C]\n";
       return 2;
     }
   }
@@ -195,15 +205,17 @@ int main(int argc, char** argv) {
   small.vab_avg_pool = pool;
   // The PyTorch side is measured beside this one, in the same run: benchmarks/compare_pytorch.sh.
   const bool defaults = only.empty() && custom_h == 0;  // --custom alone runs only the custom sizes
-  if (defaults || only == "paper") out["results"].push_back(bench_config("paper", paper, quick));
-  if (defaults || only == "H256_C128") out["results"].push_back(bench_config("H256_C128", small, quick));
-  if (only == "cpu") out["results"].push_back(bench_config("cpu", AbenConfig::preset("cpu"), quick));
+  if (defaults || only == "paper") out["results"].push_back(bench_config("paper", paper, quick, decode_only));
+  if (defaults || only == "H256_C128")
+    out["results"].push_back(bench_config("H256_C128", small, quick, decode_only));
+  if (only == "cpu")
+    out["results"].push_back(bench_config("cpu", AbenConfig::preset("cpu"), quick, decode_only));
   if (custom_h > 0) {
     AbenConfig c = AbenConfig::preset("cpu");
     c.hidden = c.embed = c.gen_hidden = custom_h;
     c.vab_channels = custom_c;
     c.vab_avg_pool = pool;
-    out["results"].push_back(bench_config("custom", c, quick));
+    out["results"].push_back(bench_config("custom", c, quick, decode_only));
   }
   out["load_average_1min_after"] = bench::load_average();
   std::cout << out.dump(2) << std::endl;

@@ -82,7 +82,14 @@ struct Aben<T>::Impl {
   // at every step (`a0`, bias included, computed once per batch), and the convolution of the
   // per-sample constant map P(h), which at pixel p is Weff_p P(h) with Weff_p the sum of the
   // kernel taps that fall inside the map at p: one (P*C, Cm) x (Cm, B) product per step.
-  Mat vab_weff() const;                      // (P*C, Cm) rows p*C..p*C+C-1 = Weff_p
+  Mat vab_weff() const;  // (P*C, Cm) rows p*C..p*C+C-1 = Weff_p
+  // Weff_p depends only on which taps fall inside the map at p (top/bottom row, left/right
+  // column): at most 9 distinct matrices, 9 of 49 on the unpooled 7x7 map. Decoding streams only
+  // those: (K*C, Cm), block k = Weff of the pixels with vab_pixel_class[p] == k. step() takes
+  // either form (told apart by the row count); the compact one gives the same products.
+  Mat vab_weff_compact() const;
+  std::vector<nn::Index> vab_pixel_class;    // (P) class of each pixel, classes in pixel order
+  nn::Index vab_classes = 0;                 // K
   void vab_weff_backward(const Mat& dweff);  // accumulates dWeff into conv1's weight gradient
   template <typename Tap>
   void for_each_inside_tap(Tap&& tap) const;

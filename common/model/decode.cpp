@@ -285,7 +285,7 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
   const Mat xe = nn::tanh_forward<T>(enc.forward(encode_input(batch)));
   const Mat vf_all = pooled_scene(batch.scene);
   const Mat a0_all = vab_conv[0]->forward(vf_all, nn::Spatial{config.vab_map_h(), config.vab_map_w()});
-  const Mat weff = vab_weff();
+  const Mat weff = vab_weff_compact();
 
   Columns<T> cols = initial_columns<T>(xe, config.lstm_layers, n);
   std::vector<Hyp> live(at(b));

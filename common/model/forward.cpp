@@ -65,6 +65,15 @@ Aben<T>::Impl::Impl(const AbenConfig& c, nn::ParamStore<T>& s)
                                                   c.hidden, 3, 1, /*bias=*/false);
     lab_bn[static_cast<std::size_t>(i)].emplace(s, "aben.lab.bn" + std::to_string(i + 1), c.hidden);
   }
+  const nn::Index mh = c.vab_map_h(), mw = c.vab_map_w();
+  std::vector<nn::Index> class_of_key(16, -1);
+  for (nn::Index y = 0; y < mh; ++y)
+    for (nn::Index x = 0; x < mw; ++x) {
+      const auto key =
+          static_cast<std::size_t>((y == 0) | (y == mh - 1) << 1 | (x == 0) << 2 | (x == mw - 1) << 3);
+      if (class_of_key[key] < 0) class_of_key[key] = vab_classes++;
+      vab_pixel_class.push_back(class_of_key[key]);
+    }
   if (c.standardise_features) {
     feature_mean =
         s.add_buffer("aben.encoder.feature_mean", c.target_dim + c.source_dim, 1, nn::Init::zeros());
@@ -158,6 +167,23 @@ nn::Mat<T> Aben<T>::Impl::vab_weff() const {
 }
 
 template <typename T>
+nn::Mat<T> Aben<T>::Impl::vab_weff_compact() const {
+  const nn::Index c = config.vab_channels, cm = config.map_channels;
+  const auto w = vab_conv[0]->weight().value();
+  Mat weff = Mat::Zero(vab_classes * c, cm);
+  std::vector<char> done(static_cast<std::size_t>(vab_classes), 0);
+  nn::Index last = -1;
+  for_each_inside_tap([&](nn::Index p, nn::Index k) {
+    const nn::Index cls = vab_pixel_class[static_cast<std::size_t>(p)];
+    if (p != last && done[static_cast<std::size_t>(cls)]) return;  // a class's first pixel only
+    if (p != last) done[static_cast<std::size_t>(cls)] = 1;
+    last = p;
+    weff.middleRows(cls * c, c) += w.middleCols(k * cm, cm);
+  });
+  return weff;
+}
+
+template <typename T>
 void Aben<T>::Impl::vab_weff_backward(const Mat& dweff) {
   const nn::Index c = config.vab_channels, cm = config.map_channels;
   auto g = vab_conv[0]->weight().grad();
@@ -216,8 +242,15 @@ void Aben<T>::Impl::step(const std::vector<int>& ids, const Mat& vf, const Mat& 
   // ---- VAB: conv1(v_f + P(h_{k-1})) = a0 + Weff P(h_{k-1}); three more 3x3 ReLU convolutions.
   Mat u = vab_proj.forward(h_prev, cache ? &cache->vab_proj : nullptr);  // (Cm, B)
   Mat pre1 = a0;                                                         // (C, P*B)
-  nn::gemm<T>(weff, false, u, false, nn::MatMap<T>(pre1.data(), pixels * config.vab_channels, batch), T(1),
-              T(1));
+  const nn::Index vc = config.vab_channels;
+  if (weff.rows() == pixels * vc) {
+    nn::gemm<T>(weff, false, u, false, nn::MatMap<T>(pre1.data(), pixels * vc, batch), T(1), T(1));
+  } else {  // compact: one product per pixel class, added to each pixel of the class
+    const Mat wu = nn::matmul<T>(weff, false, u, false);  // (K*C, B)
+    for (nn::Index b = 0; b < batch; ++b)
+      for (nn::Index p = 0; p < pixels; ++p)
+        pre1.col(b * pixels + p) += wu.block(vab_pixel_class[static_cast<std::size_t>(p)] * vc, b, vc, 1);
+  }
   std::array<Mat, 4> local_relu;
   std::array<Mat, 4>& relu = cache ? cache->relu : local_relu;
   relu[0] = nn::relu_forward<T>(pre1);

@@ -29,6 +29,11 @@ constexpr double kSplitMinFlops = 4e6;
 // streams the weights ~10% faster than OpenBLAS on the AVX2 machine (docs/performance.md), so
 // they stay on Eigen even where OpenBLAS wins. From a few columns on (beam 5) OpenBLAS wins.
 constexpr Index kNarrowMaxSide = 1;
+// But one core does not saturate the memory bus: from ~1 MB of weights on, a matrix-vector product
+// is split over both cores (rows of C; each row is summed as on one core).
+constexpr double kNarrowSplitMinFlops = 5e5;
+// Row halves start on a multiple of this, so both halves keep Eigen's packet path for every row.
+constexpr Index kSplitRowAlign = 16;
 
 util::WorkerPair& worker_pair() {
   static util::WorkerPair pair;
@@ -66,7 +71,7 @@ void eigen_gemm_split(const ConstMatRef<T>& a, bool ta, const ConstMatRef<T>& b,
     first = [half, n0] { half(0, n0); };  // `half` by value: it goes out of scope below
     second = [half, n0, n] { half(n0, n - n0); };
   } else {  // split the rows of C: rows of op(A)
-    const Index m0 = m / 2;
+    const Index m0 = n == 1 && m >= 2 * kSplitRowAlign ? m / 2 / kSplitRowAlign * kSplitRowAlign : m / 2;
     auto half = [&](Index r0, Index nr) {
       const ConstMatRef<T> ah =
           ta ? ConstMatRef<T>(a.middleCols(r0, nr)) : ConstMatRef<T>(a.middleRows(r0, nr));
@@ -175,12 +180,14 @@ GemmBackend choose_backend(Index m, Index n, Index k) {
     case GemmPolicy::kOpenBlas:
       return GemmBackend::kBlas;
     case GemmPolicy::kOpenBlasButNarrow:
-      return std::min(m, n) <= kNarrowMaxSide ? GemmBackend::kEigen : GemmBackend::kBlas;
+      if (std::min(m, n) > kNarrowMaxSide) return GemmBackend::kBlas;
+      break;
     case GemmPolicy::kEigen:
       break;
   }
   const double flops = 2.0 * static_cast<double>(m) * static_cast<double>(n) * static_cast<double>(k);
-  return flops >= kSplitMinFlops ? GemmBackend::kEigenSplit : GemmBackend::kEigen;
+  const double split_min = std::min(m, n) <= kNarrowMaxSide ? kNarrowSplitMinFlops : kSplitMinFlops;
+  return flops >= split_min ? GemmBackend::kEigenSplit : GemmBackend::kEigen;
 }
 
 void set_gemm_backend(GemmBackend backend) { g_backend.store(backend); }

@@ -41,8 +41,9 @@ AbenBatch<double> column(const AbenConfig& c, const AbenBatch<double>& batch, nn
 // A tiny double model (parameters drawn from `store_seed`) whose EOS bias is `eos_bias`, and a
 // random batch of `samples` feature columns without tokens (drawn from `batch_seed`).
 struct BiasedModel {
-  BiasedModel(std::uint64_t store_seed, double eos_bias, std::uint64_t batch_seed, nn::Index samples)
-      : store(store_seed), model(c, store) {
+  BiasedModel(std::uint64_t store_seed, double eos_bias, std::uint64_t batch_seed, nn::Index samples,
+              const AbenConfig& config = tiny_config())
+      : c(config), store(store_seed), model(c, store) {
     bias_token(store, c.eos_id, eos_bias);
     batch = random_batch<double>(c, {}, batch_seed, samples);
   }
@@ -54,7 +55,7 @@ struct BiasedModel {
     EXPECT_NEAR(-l.generation * static_cast<double>(l.tokens), g.log_prob, 1e-9);
   }
 
-  const AbenConfig c = tiny_config();
+  const AbenConfig c;
   nn::ParamStore<double> store;
   Aben<double> model;
   AbenBatch<double> batch;
@@ -70,6 +71,21 @@ TEST(Decode, BeamWidthOneEqualsGreedy) {
     ASSERT_EQ(greedy.size(), 4u);
     ASSERT_EQ(beam.size(), 4u);
     for (std::size_t i = 0; i < greedy.size(); ++i) expect_same(greedy[i], beam[i]);
+  }
+}
+
+// Without pooling the VAB map is 4x4: its 16 pixels fall into 9 classes of inside taps, and
+// decoding streams one first-convolution matrix per class. The log-probabilities are still the
+// teacher-forced pass's, which uses one per pixel.
+TEST(Decode, UnpooledMapScoresLikeTheTeacherForcedPass) {
+  AbenConfig c = tiny_config();
+  c.vab_avg_pool = false;
+  for (std::uint64_t seed : {1u, 2u}) {
+    BiasedModel m(seed, 1.5, seed + 20, 3, c);
+    const auto greedy = m.model.generate(m.batch, {});
+    ASSERT_EQ(greedy.size(), 3u);
+    for (std::size_t i = 0; i < greedy.size(); ++i)
+      if (greedy[i].ended) m.expect_teacher_forced_log_prob(static_cast<nn::Index>(i), greedy[i]);
   }
 }
 

@@ -64,8 +64,10 @@ TEST(Gemm, AutoPicksABackendForEveryShape) {
     EXPECT_EQ(small, GemmBackend::kEigen);
     EXPECT_EQ(big, GemmBackend::kEigenSplit);
   } else if (eigen_kernels_are_native() && std::getenv("ABEN_GEMM") == nullptr) {
-    EXPECT_EQ(choose_backend(3072, 1, 1536), GemmBackend::kEigen);  // matrix-vector: Eigen's one thread
-    EXPECT_EQ(choose_backend(1, 1000, 768), GemmBackend::kEigen);
+    // Matrix-vector products stay on Eigen: a big one on both cores, a small one on one thread.
+    EXPECT_EQ(choose_backend(3072, 1, 1536), GemmBackend::kEigenSplit);
+    EXPECT_EQ(choose_backend(1, 1000, 768), GemmBackend::kEigenSplit);
+    EXPECT_EQ(choose_backend(128, 1, 128), GemmBackend::kEigen);
     EXPECT_EQ(small, GemmBackend::kBlas);
     EXPECT_EQ(big, GemmBackend::kBlas);
   } else {
@@ -93,6 +95,26 @@ TEST(Gemm, SplitBackendIsSafeFromSeveralThreads) {
   for (auto& th : threads) th.join();
   set_gemm_backend(GemmBackend::kAuto);
   EXPECT_EQ(bad.load(), 0);
+}
+
+// Decoding's matrix-vector products run on both cores: each row is summed as on one thread, so
+// the split product is the one-thread product, bit for bit (also for rows not a multiple of 2).
+TEST(Gemm, SplitMatrixVectorProductEqualsTheOneThreadProduct) {
+  Rng rng(10);
+  for (Index m : {1000, 1001, 96}) {
+    const Mat<float> a = random_mat(m, 77, rng).cast<float>(), x = random_mat(77, 1, rng).cast<float>();
+    for (bool ta : {false, true}) {
+      const Mat<float> at = a.transpose();
+      const Mat<float>& op = ta ? at : a;
+      Mat<float> one = random_mat(m, 1, rng).cast<float>(), two = one;
+      set_gemm_backend(GemmBackend::kEigen);
+      gemm<float>(op, ta, x, false, one, 1.0f, 1.0f);
+      set_gemm_backend(GemmBackend::kEigenSplit);
+      gemm<float>(op, ta, x, false, two, 1.0f, 1.0f);
+      set_gemm_backend(GemmBackend::kAuto);
+      EXPECT_EQ(one, two) << "m=" << m << " ta=" << ta;
+    }
+  }
 }
 
 TEST(Gemm, RejectsMismatchedShapesWithTheShapesInTheMessage) {

@@ -1,7 +1,10 @@
 // Aben<T>::Impl::generate: greedy and beam-search decoding with the generation branch's P_g.
 // Every live hypothesis is one column of the step's batch; after each step the columns are
 // gathered (beam reordering, finished samples dropped), so a batch decodes with one GEMM per layer
-// and step. BatchNorm runs in inference mode, so the columns do not interact.
+// and step. BatchNorm runs in inference mode, so the columns do not interact. As in the
+// teacher-forced pass, the LAB's first convolution of the sliding context is summed from the
+// products W_m h_j, computed once per h_j (Impl::lab_wst), and the VAB's first one from a0 and
+// one Weff matrix per pixel class (Impl::vab_weff_compact).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -9,6 +12,7 @@
 
 #include "aben/model/aben_impl.hpp"
 #include "aben/nn/activations.hpp"
+#include "aben/nn/gemm.hpp"
 
 namespace aben::model {
 namespace {
@@ -21,6 +25,7 @@ struct Columns {
   nn::Mat<T> h_prev;               // (H, L) h_{k-1} (top layer)
   nn::LstmState<T> state;          // per layer (H, L)
   std::vector<nn::Mat<T>> window;  // N x (H, L): slot t = h_{k-N+t}
+  std::vector<nn::Mat<T>> q;       // N x (3H, L): slot t = Wst h_{k-N+t} (LAB conv1 products)
   std::vector<nn::Index> sample;   // (L) sample index of each column
 };
 
@@ -66,8 +71,9 @@ void check_options(const DecodeOptions& options) {
 
 // Every sample starts with one column: h_0 = x_e in every layer and window slot, c_0 = 0.
 template <typename T>
-Columns<T> initial_columns(const nn::Mat<T>& xe, nn::Index layers, nn::Index context) {
+Columns<T> initial_columns(const nn::Mat<T>& xe, const nn::Mat<T>& q0, nn::Index layers, nn::Index context) {
   Columns<T> cols;
+  cols.q.assign(at(context), q0);
   cols.h_prev = xe;
   for (nn::Index l = 0; l < layers; ++l) {
     cols.state.h.push_back(xe);
@@ -85,6 +91,21 @@ void fill_context(const Columns<T>& cols, nn::Index context, nn::Mat<T>& out) {
   out.resize(cols.h_prev.rows(), context * cols_n);
   for (nn::Index t = 0; t < context; ++t)
     for (nn::Index j = 0; j < cols_n; ++j) out.col(j * context + t) = cols.window[at(t)].col(j);
+}
+
+// The LAB's first convolution of the context (H, N*L) from the window's products, summed as
+// Impl::lab_pre1_from_products sums them in the teacher-forced pass.
+template <typename T>
+void fill_lab_pre1(const Columns<T>& cols, nn::Index context, nn::Index hid, nn::Mat<T>& pre1) {
+  const nn::Index cols_n = static_cast<nn::Index>(cols.sample.size());
+  pre1.setZero(hid, context * cols_n);
+  for (nn::Index t = 0; t < context; ++t)
+    for (nn::Index m = 0; m < 3; ++m) {
+      const nn::Index slot = t - 1 + m;
+      if (slot < 0 || slot >= context) continue;
+      const nn::Mat<T>& qj = cols.q[at(slot)];
+      for (nn::Index j = 0; j < cols_n; ++j) pre1.col(j * context + t) += qj.block(m * hid, j, hid, 1);
+    }
 }
 
 // One token per column, drawn from softmax(logp / temperature).
@@ -226,7 +247,8 @@ Survivors apply_choices(const std::vector<Choice>& chosen, const std::vector<Hyp
   return kept;
 }
 
-// The surviving columns after a step: the new h_k becomes h_prev and the window shifts by one.
+// The surviving columns after a step: the new h_k becomes h_prev and the window (and its LAB
+// products) shifts by one.
 template <typename T>
 Columns<T> advance_columns(const Columns<T>& cols, const nn::Mat<T>& h_top, const nn::LstmState<T>& next,
                            const std::vector<nn::Index>& from) {
@@ -240,6 +262,9 @@ Columns<T> advance_columns(const Columns<T>& cols, const nn::Mat<T>& h_top, cons
   nc.window.resize(n);
   for (std::size_t t = 0; t + 1 < n; ++t) nc.window[t] = gather<T>(cols.window[t + 1], from);
   nc.window[n - 1] = nc.h_prev;
+  nc.q.resize(n);
+  for (std::size_t t = 0; t + 1 < n; ++t) nc.q[t] = gather<T>(cols.q[t + 1], from);
+  // nc.q[n - 1], the products of the new h_prev, is the caller's.
   for (nn::Index j : from) nc.sample.push_back(cols.sample[at(j)]);
   return nc;
 }
@@ -287,18 +312,28 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
   const Mat a0_all = vab_conv[0]->forward(vf_all, nn::Spatial{config.vab_map_h(), config.vab_map_w()});
   const Mat weff = vab_weff_compact();
 
-  Columns<T> cols = initial_columns<T>(xe, config.lstm_layers, n);
+  // q = Wst h (3H, L) from conv1's weight (H, 3H) in place: block m is W_m h.
+  const auto lab_w = lab_conv[0]->weight().value();
+  const nn::Index hid = config.hidden;
+  auto lab_products = [&](const Mat& h) {
+    Mat q(3 * hid, h.cols());
+    for (nn::Index m = 0; m < 3; ++m)
+      nn::gemm<T>(lab_w.middleCols(m * hid, hid), false, h, false, q.middleRows(m * hid, hid));
+    return q;
+  };
+  Columns<T> cols = initial_columns<T>(xe, lab_products(xe), config.lstm_layers, n);
   std::vector<Hyp> live(at(b));
   std::vector<std::vector<Hyp>> finished(at(b));
   std::vector<int> ids(at(b), config.bos_id);
   StepOutput<T> out;
-  Mat context;
+  Mat context, lab_pre1;
   for (nn::Index s = 0; s <= max_len && !live.empty(); ++s) {
     fill_context(cols, n, context);
+    fill_lab_pre1(cols, n, hid, lab_pre1);
     const Mat vf = gather<T>(vf_all, cols.sample, pixels);
     const Mat a0 = gather<T>(a0_all, cols.sample, pixels);
     nn::LstmState<T> next;
-    step(ids, vf, a0, weff, cols.h_prev, cols.state, next, context, nullptr, false, nullptr, out,
+    step(ids, vf, a0, weff, cols.h_prev, cols.state, next, context, &lab_pre1, false, nullptr, out,
          /*side_heads=*/false);
     Mat logp = nn::log_softmax<T>(out.logit_g);
     // [PAD] and BOS are never targets: never emit them.
@@ -314,6 +349,7 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
     ids = std::move(survivors.ids);
     if (live.empty()) break;
     cols = advance_columns(cols, out.h, next, survivors.from);
+    cols.q.back() = lab_products(cols.h_prev);
   }
 
   std::vector<Generation> result;

@@ -7,7 +7,7 @@
 // convolution share of a step) and a raw sgemm at that convolution's shape (GFLOP/s the machine
 // gives this process now). Prints one JSON document; times are best and median of repeated runs.
 //
-// --decode-only times the greedy decoding of one sample alone (profiling).
+// --decode-only times only the decoding of one sample, greedy and beam 5 (profiling).
 //
 //   OPENBLAS_CORETYPE=Haswell build/bin/model_bench [--quick] [--decode-only] [--no-pool]
 #include <algorithm>
@@ -124,11 +124,11 @@ nlohmann::json bench_config(const std::string& name, AbenConfig c, bool quick, b
   j["vab_avg_pool"] = c.vab_avg_pool;
   j["greedy_decode_1_sample"] = to_json(decode);
   j["greedy_decode_1_sample"]["steps"] = decoded + 1;
-  if (decode_only) return j;
-
   model::DecodeOptions beam5;
   beam5.beam_width = 5;
   const Timing beam = time_call([&] { net.generate(one, beam5); }, quick ? 0.3 : 2.0, min_reps);
+  j["beam5_decode_1_sample"] = to_json(beam);
+  if (decode_only) return j;
   const Timing decode_batch = time_call([&] { net.generate(batch, {}); }, quick ? 0.3 : 2.0, min_reps);
 
   // Baselines in the same run: one VAB 3x3 convolution (nn::Conv2d) forward + backward, and a raw
@@ -158,7 +158,6 @@ nlohmann::json bench_config(const std::string& name, AbenConfig c, bool quick, b
   j["train_step"]["gemm_gflop"] = step_flops * 1e-9;
   j["train_step"]["achieved_gflops"] = step_flops * 1e-9 / train.best;
   j["evaluate_forward_batch32"] = to_json(forward);
-  j["beam5_decode_1_sample"] = to_json(beam);
   j["greedy_decode_batch32"] = to_json(decode_batch);
   j["baseline_vab_conv3x3_fwd_bwd"] = to_json(conv_t);
   j["baseline_vab_conv3x3_fwd_bwd"]["share_of_train_step_x4x16"] = conv_t.best * 4 * steps / train.best;

@@ -32,6 +32,10 @@ constexpr Index kNarrowMaxSide = 1;
 // But one core does not saturate the memory bus: from ~1 MB of weights on, a matrix-vector product
 // is split over both cores (rows of C; each row is summed as on one core).
 constexpr double kNarrowSplitMinFlops = 5e5;
+// Skinny products (decoding one sample: the VAB's convolutions over the 3x3 map, n = 9, the LAB's
+// over the context, n = 10; beam 5: n = 5) also go to Eigen, split over both cores: OpenBLAS
+// packs the whole weight matrix for the few columns.
+constexpr Index kSkinnyMaxSide = 16;
 // Row halves start on a multiple of this, so both halves keep Eigen's packet path for every row.
 constexpr Index kSplitRowAlign = 16;
 
@@ -180,7 +184,7 @@ GemmBackend choose_backend(Index m, Index n, Index k) {
     case GemmPolicy::kOpenBlas:
       return GemmBackend::kBlas;
     case GemmPolicy::kOpenBlasButNarrow:
-      if (std::min(m, n) > kNarrowMaxSide) return GemmBackend::kBlas;
+      if (std::min(m, n) > kSkinnyMaxSide) return GemmBackend::kBlas;
       break;
     case GemmPolicy::kEigen:
       break;

@@ -68,7 +68,9 @@ TEST(Gemm, AutoPicksABackendForEveryShape) {
     EXPECT_EQ(choose_backend(3072, 1, 1536), GemmBackend::kEigenSplit);
     EXPECT_EQ(choose_backend(1, 1000, 768), GemmBackend::kEigenSplit);
     EXPECT_EQ(choose_backend(128, 1, 128), GemmBackend::kEigen);
-    EXPECT_EQ(small, GemmBackend::kBlas);
+    // Skinny products too (decoding one sample's convolutions: n = 9); training's go to OpenBLAS.
+    EXPECT_EQ(choose_backend(512, 9, 4608), GemmBackend::kEigenSplit);
+    EXPECT_EQ(small, GemmBackend::kEigen);
     EXPECT_EQ(big, GemmBackend::kBlas);
   } else {
     EXPECT_EQ(small, GemmBackend::kBlas);

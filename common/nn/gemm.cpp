@@ -25,16 +25,17 @@ constexpr bool kEigenNative = true;
 
 // Products below this many flops are not worth waking the helper thread for.
 constexpr double kSplitMinFlops = 4e6;
-// Matrix-vector products (greedy decoding of one sample) are memory-bound: Eigen's one thread
-// streams the weights ~10% faster than OpenBLAS on the AVX2 machine (docs/performance.md), so
-// they stay on Eigen even where OpenBLAS wins. From a few columns on (beam 5) OpenBLAS wins.
+// Matrix-vector products (greedy decoding of one sample) are memory-bound: Eigen streams the
+// weights faster than OpenBLAS on the AVX2 machine (docs/performance.md), so they stay on Eigen
+// even where OpenBLAS wins. One core does not saturate the memory bus: from ~1 MB of weights on,
+// a matrix-vector product is split over both cores (rows of C; each row is summed as on one core,
+// so the result is the same bit for bit).
 constexpr Index kNarrowMaxSide = 1;
-// But one core does not saturate the memory bus: from ~1 MB of weights on, a matrix-vector product
-// is split over both cores (rows of C; each row is summed as on one core).
 constexpr double kNarrowSplitMinFlops = 5e5;
 // Skinny products (decoding one sample: the VAB's convolutions over the 3x3 map, n = 9, the LAB's
-// over the context, n = 10; beam 5: n = 5) also go to Eigen, split over both cores: OpenBLAS
-// packs the whole weight matrix for the few columns.
+// over the context, n = 10; beam 5: n = 5) also go to Eigen, split over both cores from
+// kSplitMinFlops: OpenBLAS packs the whole weight matrix for the few columns. Training's products
+// (n >= batch 32) stay on OpenBLAS.
 constexpr Index kSkinnyMaxSide = 16;
 // Row halves start on a multiple of this, so both halves keep Eigen's packet path for every row.
 constexpr Index kSplitRowAlign = 16;
@@ -145,7 +146,7 @@ bool eigen_wins_on_this_machine() {
 enum class GemmPolicy {
   kEigen,              // every product on Eigen (one thread, or split over both cores)
   kOpenBlas,           // every product on OpenBLAS
-  kOpenBlasButNarrow,  // OpenBLAS, but matrix-vector products on Eigen's one thread
+  kOpenBlasButNarrow,  // OpenBLAS, but skinny products (decoding) on Eigen
 };
 
 // The machine's policy; ABEN_GEMM=eigen|openblas forces one backend for every product. Logged
@@ -168,7 +169,7 @@ GemmPolicy gemm_policy() {
     }
     const char* what = p == GemmPolicy::kEigen      ? "Eigen's kernels"
                        : p == GemmPolicy::kOpenBlas ? "OpenBLAS"
-                                                    : "OpenBLAS, matrix-vector ones Eigen";
+                                                    : "OpenBLAS, skinny ones (decoding) Eigen";
     std::fprintf(stderr, "aben: matrix products use %s (%s)\n", what, why);
     return p;
   }();

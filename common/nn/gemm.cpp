@@ -25,10 +25,20 @@ constexpr bool kEigenNative = true;
 
 // Products below this many flops are not worth waking the helper thread for.
 constexpr double kSplitMinFlops = 4e6;
-// Matrix-vector products (greedy decoding of one sample) are memory-bound: Eigen's one thread
-// streams the weights ~10% faster than OpenBLAS on the AVX2 machine (docs/performance.md), so
-// they stay on Eigen even where OpenBLAS wins. From a few columns on (beam 5) OpenBLAS wins.
+// Matrix-vector products (greedy decoding of one sample) are memory-bound: Eigen streams the
+// weights faster than OpenBLAS on the AVX2 machine (docs/performance.md), so they stay on Eigen
+// even where OpenBLAS wins. One core does not saturate the memory bus: from ~1 MB of weights on,
+// a matrix-vector product is split over both cores (rows of C; each row is summed as on one core,
+// so the result is the same bit for bit).
 constexpr Index kNarrowMaxSide = 1;
+constexpr double kNarrowSplitMinFlops = 5e5;
+// Skinny products (decoding one sample: the VAB's convolutions over the 3x3 map, n = 9, the LAB's
+// over the context, n = 10; beam 5: n = 5) also go to Eigen, split over both cores from
+// kSplitMinFlops: OpenBLAS packs the whole weight matrix for the few columns. Training's products
+// (n >= batch 32) stay on OpenBLAS.
+constexpr Index kSkinnyMaxSide = 16;
+// Row halves start on a multiple of this, so both halves keep Eigen's packet path for every row.
+constexpr Index kSplitRowAlign = 16;
 
 util::WorkerPair& worker_pair() {
   static util::WorkerPair pair;
@@ -66,7 +76,7 @@ void eigen_gemm_split(const ConstMatRef<T>& a, bool ta, const ConstMatRef<T>& b,
     first = [half, n0] { half(0, n0); };  // `half` by value: it goes out of scope below
     second = [half, n0, n] { half(n0, n - n0); };
   } else {  // split the rows of C: rows of op(A)
-    const Index m0 = m / 2;
+    const Index m0 = n == 1 && m >= 2 * kSplitRowAlign ? m / 2 / kSplitRowAlign * kSplitRowAlign : m / 2;
     auto half = [&](Index r0, Index nr) {
       const ConstMatRef<T> ah =
           ta ? ConstMatRef<T>(a.middleCols(r0, nr)) : ConstMatRef<T>(a.middleRows(r0, nr));
@@ -136,7 +146,7 @@ bool eigen_wins_on_this_machine() {
 enum class GemmPolicy {
   kEigen,              // every product on Eigen (one thread, or split over both cores)
   kOpenBlas,           // every product on OpenBLAS
-  kOpenBlasButNarrow,  // OpenBLAS, but matrix-vector products on Eigen's one thread
+  kOpenBlasButNarrow,  // OpenBLAS, but skinny products (decoding) on Eigen
 };
 
 // The machine's policy; ABEN_GEMM=eigen|openblas forces one backend for every product. Logged
@@ -159,7 +169,7 @@ GemmPolicy gemm_policy() {
     }
     const char* what = p == GemmPolicy::kEigen      ? "Eigen's kernels"
                        : p == GemmPolicy::kOpenBlas ? "OpenBLAS"
-                                                    : "OpenBLAS, matrix-vector ones Eigen";
+                                                    : "OpenBLAS, skinny ones (decoding) Eigen";
     std::fprintf(stderr, "aben: matrix products use %s (%s)\n", what, why);
     return p;
   }();
@@ -175,12 +185,14 @@ GemmBackend choose_backend(Index m, Index n, Index k) {
     case GemmPolicy::kOpenBlas:
       return GemmBackend::kBlas;
     case GemmPolicy::kOpenBlasButNarrow:
-      return std::min(m, n) <= kNarrowMaxSide ? GemmBackend::kEigen : GemmBackend::kBlas;
+      if (std::min(m, n) > kSkinnyMaxSide) return GemmBackend::kBlas;
+      break;
     case GemmPolicy::kEigen:
       break;
   }
   const double flops = 2.0 * static_cast<double>(m) * static_cast<double>(n) * static_cast<double>(k);
-  return flops >= kSplitMinFlops ? GemmBackend::kEigenSplit : GemmBackend::kEigen;
+  const double split_min = std::min(m, n) <= kNarrowMaxSide ? kNarrowSplitMinFlops : kSplitMinFlops;
+  return flops >= split_min ? GemmBackend::kEigenSplit : GemmBackend::kEigen;
 }
 
 void set_gemm_backend(GemmBackend backend) { g_backend.store(backend); }

@@ -35,6 +35,7 @@ find_package(BLAS REQUIRED)
 find_package(GTest REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math (libboost-math-dev): common/stats
 
 if(ABEN_EIGEN_USE_BLAS)
   # Must hold for every translation unit that includes Eigen, or the ODR breaks.

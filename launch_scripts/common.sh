@@ -15,15 +15,16 @@ else
 fi
 export CYCLONEDDS_URI="${CYCLONEDDS_URI:-file://$ABEN_ROOT/launch_scripts/cyclonedds-loopback.xml}"
 
-# The Debian packages aben needs. To build and run (the main job): compilers, libraries, the
-# WordNet data METEOR reads, procps for the scripts' process handling, and openssl to make the
+# The Debian packages aben needs. To build and run (the main job): compilers, libraries (with
+# Boost.Math for the paper table's t-tests, common/stats), the WordNet data METEOR reads, procps
+# for the scripts' process handling, and openssl to make the
 # DDS Security credentials of SECURE=1 (launch_scripts/make_security.sh).
 ABEN_DEBIAN_PACKAGES=(
   cmake g++ make pkg-config
   cyclonedds-dev cyclonedds-tools
   libeigen3-dev libopenblas-dev libopencv-dev
   libcli11-dev libgtest-dev nlohmann-json3-dev
-  libstemmer-dev wordnet-base libicu-dev
+  libstemmer-dev wordnet-base libicu-dev libboost-math-dev
   procps openssl
 )
 # Only for the tests: network namespaces (iproute2), what `cpack -G DEB` runs to compute the

@@ -37,7 +37,7 @@ namespace nn = aben::nn;
 struct AbenConfig {  // every size of the network; JSON round trip
   // NOTE: the agreed draft named this field `preset`, which C++ forbids beside the static function
   // preset(name) below; the field is `preset_name` (JSON key "preset").
-  std::string preset_name = "cpu";  // "paper" | "cpu" | "tiny" (tests)
+  std::string preset_name = "cpu";  // "paper" | "cpu" | "table" | "tiny" (tests)
   nn::Index target_dim = 0;         // pooled target crop feature (backbone channels)
   nn::Index source_dim = 0;         // pooled source crop feature
   nn::Index map_channels = 0;       // channels of the scene map v_f
@@ -71,7 +71,8 @@ struct AbenConfig {  // every size of the network; JSON round trip
   nlohmann::json to_json() const;
   static AbenConfig from_json(const nlohmann::json&);  // throws naming the missing/bad key
   // "paper" (H=E=G=768, C=512, 3 layers, N=10), "cpu" (sized so the full default training takes
-  // about 30 minutes on 2 cores), "tiny" (tests). Feature sizes are filled in by the caller.
+  // about 30 minutes on 2 cores), "table" (the cpu network, a copy the paper table's runs keep),
+  // "tiny" (tests). Feature sizes are filled in by the caller.
   static AbenConfig preset(std::string_view name);
   // The sizes a backbone fixes: target and source crops and the scene map of `channels`, the
   // scene map of `map` cells.

@@ -123,6 +123,17 @@ AbenConfig AbenConfig::preset(std::string_view name) {
     c.standardise_features = true;  // docs/architecture.md, "Deviations from the paper"
     c.dropout = 0.2;                // regularisation of 1.6 M parameters on 2,295 pairs
     c.feature_dropout = 0.3;
+  } else if (name == "table") {
+    // The rows of the paper's table (launch_scripts/paper_table.sh): the cpu preset's network, its
+    // own copy so that a change of "cpu" leaves the table's runs comparable (docs/architecture.md).
+    c.hidden = c.embed = c.gen_hidden = 128;
+    c.vab_channels = 64;
+    c.lstm_layers = 3;
+    c.context = 10;
+    c.vab_avg_pool = true;
+    c.standardise_features = true;
+    c.dropout = 0.2;
+    c.feature_dropout = 0.3;
   } else if (name == "tiny") {
     // Tests: every code path (3 layers, pooling, N > sequence length) at toy sizes.
     c.hidden = 6;
@@ -137,7 +148,7 @@ AbenConfig AbenConfig::preset(std::string_view name) {
     c.max_length = 8;
   } else {
     throw std::invalid_argument("AbenConfig::preset: unknown preset '" + std::string(name) +
-                                "' (expected paper, cpu or tiny)");
+                                "' (expected paper, cpu, table or tiny)");
   }
   return c;
 }

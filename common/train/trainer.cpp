@@ -39,8 +39,13 @@ double teacher_forcing_probability(Schedule s, int epoch, int max_epoch) {
 PresetTraining preset_training(const std::string& preset) {
   if (preset == "paper") return {100, 1e-4, "constant", 0, "meteor"};
   if (preset == "cpu") return {40, 1e-3, "cosine", 10, "referential", 20.0};
+  // The paper's recipe at the cpu preset's size: cross-entropy only (TF or SS by --schedule), the
+  // epoch of the best validation METEOR, no self-critical phase; the cpu preset's 40 epochs of
+  // cosine-decayed 1e-3, the budget that size trains in (docs/architecture.md).
+  if (preset == "table") return {40, 1e-3, "cosine", 0, "meteor"};
   if (preset == "tiny") return {2, 3e-3, "constant", 0, "meteor"};
-  throw std::invalid_argument("preset \"" + preset + "\": expected \"paper\", \"cpu\" or \"tiny\"");
+  throw std::invalid_argument("preset \"" + preset +
+                              "\": expected \"paper\", \"cpu\", \"table\" or \"tiny\"");
 }
 
 double learning_rate(const std::string& schedule, double lr, int epoch, int max_epoch) {

@@ -29,6 +29,23 @@ TEST(AbenConfig, PaperPresetIsTableOne) {
   EXPECT_THROW(AbenConfig::preset("huge"), std::invalid_argument);
 }
 
+TEST(AbenConfig, TablePresetIsTheCpuNetwork) {
+  // The paper table's rows (launch_scripts/paper_table.sh): the cpu preset's sizes
+  // of today, a copy that a later change of "cpu" leaves alone.
+  const AbenConfig t = AbenConfig::preset("table");
+  EXPECT_EQ(t.preset_name, "table");
+  EXPECT_EQ(t.hidden, 128);
+  EXPECT_EQ(t.embed, 128);
+  EXPECT_EQ(t.gen_hidden, 128);
+  EXPECT_EQ(t.vab_channels, 64);
+  EXPECT_EQ(t.lstm_layers, 3);
+  EXPECT_EQ(t.context, 10);
+  EXPECT_TRUE(t.vab_avg_pool);
+  EXPECT_TRUE(t.standardise_features);
+  EXPECT_DOUBLE_EQ(t.dropout, 0.2);
+  EXPECT_DOUBLE_EQ(t.feature_dropout, 0.3);
+}
+
 TEST(AbenConfig, JsonRoundTripKeepsEveryField) {
   // Every field (preset_name as preset("cpu") sets it).
   const AbenConfig c{.preset_name = "cpu",

@@ -43,6 +43,17 @@ TEST(Trainer, ScheduleFollowsThePaper) {
   EXPECT_THROW(aben::train::learning_rate("step", 1e-3, 0, 30), std::invalid_argument);
 }
 
+TEST(Trainer, TablePresetIsThePapersRecipe) {
+  // Cross-entropy only, selection by validation METEOR (Section V-B), the cpu preset's budget.
+  const auto table = aben::train::preset_training("table");
+  EXPECT_EQ(table.self_critical_epochs, 0);
+  EXPECT_EQ(table.select, "meteor");
+  EXPECT_EQ(table.epochs, 40);
+  EXPECT_DOUBLE_EQ(table.lr, 1e-3);
+  EXPECT_EQ(table.lr_schedule, "cosine");
+  EXPECT_THROW(aben::train::preset_training("huge"), std::invalid_argument);
+}
+
 TEST(Trainer, OneEpochLowersTheLossAndWritesLogPlotCheckpoints) {
   TinyWorld w("epoch");
   auto opt = w.options("run");

@@ -30,8 +30,9 @@ void add_data_options(CLI::App& app, tr::TrainToolCommand& c) {
 
 void add_optimiser_options(CLI::App& app, tr::TrainToolCommand& c) {
   tr::TrainOptions& t = c.train.train;
-  app.add_option("--preset", t.preset, "model size: paper | cpu | tiny")
-      ->check(CLI::IsMember({"paper", "cpu", "tiny"}))
+  app.add_option("--preset", t.preset,
+                 "model size and recipe: paper | cpu | table (the cpu size, the paper's recipe) | tiny")
+      ->check(CLI::IsMember({"paper", "cpu", "table", "tiny"}))
       ->capture_default_str();
   app.add_option("--epochs", t.epochs, "epochs (default: the preset's, paper 100)");
   app.add_option("--batch-size", t.batch_size, "pairs per optimiser step")->capture_default_str();

@@ -1,0 +1,156 @@
+#!/usr/bin/env bash
+# The paper's table (issue #16), one command: trains and evaluates every row with seeds 1..5 on the
+# default data set, scores the test split, and writes docs/paper_table.json and docs/paper_table.md
+# (aben-paper-table, common/stats/paper_table.hpp: mean, sample std, Welch's two-sided t-test
+# against ABEN (TF)).
+#   BERT_VOCAB=/path/to/bert-base-uncased/vocab.txt BERT_EMBEDDINGS=/path/to/vectors \
+#     bash launch_scripts/paper_table.sh
+#
+# Every row uses the `table` preset (the cpu preset's sizes, the paper's recipe: cross-entropy
+# only, the epoch of the best validation METEOR, no self-critical phase; docs/architecture.md).
+#   ABEN (TF)       --schedule tf --embedding bert (BERT_VOCAB, BERT_EMBEDDINGS)
+#   ABEN (SS)       --schedule ss --embedding bert
+#   ABEN w/o BBSE   --schedule tf --embedding word-skipgram
+#   VSE, Multi-ABN  pending: aben has no such models yet (listed, never faked)
+#
+# One run is results/paper_table/<row>/seed<k>/{predictions.jsonl,scores.json} (committed) and
+# runs/paper_table/<row>/seed<k>/ (checkpoints, logs; not committed). It is resumable: a run whose
+# scores.json exists is skipped; a killed training continues from its last.ckpt (aben-train
+# --resume); every file is written to a temporary name and renamed, so a SIGKILL at any moment
+# leaves either the old state or the new. The test split's references go to
+# results/paper_table/test_references.jsonl, so that any run can be re-scored with
+#   aben-eval -p results/paper_table/<row>/seed<k>/predictions.jsonl \
+#             -r results/paper_table/test_references.jsonl [--data data/sim]   # --data: Referential
+#
+# Environment (all optional except the BERT files):
+#   BERT_VOCAB, BERT_EMBEDDINGS  the WordPiece vocab.txt and its (V, E') vectors (.npy or word2vec
+#                                text) for the BBSE rows
+#   DATA=data/sim (made with aben-sim's defaults when missing)  BACKBONE=models/backbone.ckpt
+#   SEEDS="1 2 3 4 5"  PRESET=table  EPOCHS= (the preset's)  BEAM=3 (test decode)
+#   TRAIN_ARGS= (more aben-train options for every run, e.g. "--max-val-samples 50")
+#   RESULTS=results/paper_table  RUNS=runs/paper_table
+#   TABLE_JSON=docs/paper_table.json  TABLE_MD=docs/paper_table.md  DATA_NAME=(DATA as given)
+#   ABEN_SKIP_BUILD=1: use the programs as built
+set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+if [ "${ABEN_SKIP_BUILD:-0}" != "1" ]; then
+  aben_install_packages
+  aben_build
+fi
+DATA="${DATA:-$ABEN_WORK/data/sim}"
+DATA_NAME="${DATA_NAME:-${DATA#"$ABEN_WORK"/}}"
+BACKBONE="${BACKBONE:-$ABEN_ROOT/models/backbone.ckpt}"
+SEEDS="${SEEDS:-1 2 3 4 5}"
+PRESET="${PRESET:-table}"
+EPOCHS="${EPOCHS:-}"
+BEAM="${BEAM:-3}"
+TRAIN_ARGS="${TRAIN_ARGS:-}"
+RESULTS="${RESULTS:-$ABEN_WORK/results/paper_table}"
+RUNS="${RUNS:-$ABEN_WORK/runs/paper_table}"
+TABLE_JSON="${TABLE_JSON:-$ABEN_ROOT/docs/paper_table.json}"
+TABLE_MD="${TABLE_MD:-$ABEN_ROOT/docs/paper_table.md}"
+say() { echo "paper_table.sh: $*"; }
+fail() { echo "paper_table.sh: $*" >&2; exit 1; }
+
+for tool in aben-train aben-sim aben-paper-table; do
+  [ -x "$ABEN_BIN/$tool" ] || fail "$ABEN_BIN/$tool is missing (build first)"
+done
+[ -f "$BACKBONE" ] || fail "backbone $BACKBONE not found (set BACKBONE=...)"
+[ -n "${BERT_VOCAB:-}" ] ||
+  fail "BERT_VOCAB is not set: the ABEN (TF) and ABEN (SS) rows need a BERT WordPiece vocab.txt (bert-base-uncased), e.g. BERT_VOCAB=../shared/bert/vocab.txt"
+[ -f "$BERT_VOCAB" ] || fail "BERT_VOCAB=$BERT_VOCAB is not a file"
+[ -n "${BERT_EMBEDDINGS:-}" ] ||
+  fail "BERT_EMBEDDINGS is not set: the ABEN (TF) and ABEN (SS) rows need the subword vectors of BERT_VOCAB's tokens (a (V, E') .npy or word2vec text file; the WordNet-pretrained vectors of issue #16 once their tool lands)"
+[ -f "$BERT_EMBEDDINGS" ] || fail "BERT_EMBEDDINGS=$BERT_EMBEDDINGS is not a file"
+
+if [ ! -f "$DATA/annotations.json" ]; then
+  say "making the default data set in $DATA"
+  "$ABEN_BIN/aben-sim" --out "$DATA"
+fi
+mkdir -p "$RESULTS" "$RUNS"
+
+# The rows: folder, name, aben-train options. Pending rows have no options.
+ROWS=(vse multi-abn aben-wo-bbse aben-ss aben-tf)
+declare -A NAME=([vse]="VSE" [multi-abn]="Multi-ABN" [aben-wo-bbse]="ABEN w/o BBSE" [aben-ss]="ABEN (SS)"
+                 [aben-tf]="ABEN (TF)")
+declare -A ARGS=(
+  [aben-wo-bbse]="--schedule tf --embedding word-skipgram"
+  [aben-ss]="--schedule ss --embedding bert"
+  [aben-tf]="--schedule tf --embedding bert"
+)
+declare -A PENDING=(
+  [vse]="the VSE baseline (Vinyals et al. 2015) is not implemented in aben yet (issue #16, part 1)"
+  [multi-abn]="the Multi-ABN baseline (Magassouba et al. 2019) is not implemented in aben yet (issue #16, part 1)"
+)
+
+# The runs to make, seed by seed (a partial table has every row's first seeds).
+todo=()
+total=0
+for seed in $SEEDS; do
+  for row in "${ROWS[@]}"; do
+    [ -n "${PENDING[$row]:-}" ] && continue
+    total=$((total + 1))
+    [ -f "$RESULTS/$row/seed$seed/scores.json" ] || todo+=("$row:$seed")
+  done
+done
+for row in "${ROWS[@]}"; do
+  [ -n "${PENDING[$row]:-}" ] && say "pending: ${NAME[$row]}: ${PENDING[$row]}"
+done
+say "$((total - ${#todo[@]})) of $total runs finished, ${#todo[@]} to do (data $DATA, preset $PRESET, seeds $SEEDS)"
+
+hms() { printf '%dh%02dm%02ds' $(($1 / 3600)) $(($1 % 3600 / 60)) $(($1 % 60)); }
+start=$SECONDS
+done_here=0
+index=$((total - ${#todo[@]}))
+for item in "${todo[@]}"; do
+  row="${item%%:*}"
+  seed="${item##*:}"
+  index=$((index + 1))
+  run="$RUNS/$row/seed$seed"
+  out="$RESULTS/$row/seed$seed"
+  mkdir -p "$run" "$out"
+  # shellcheck disable=SC2206
+  train=(--data "$DATA" --backbone "$BACKBONE" --out "$run" --preset "$PRESET" --seed "$seed" --no-progress
+         ${ARGS[$row]} $TRAIN_ARGS)
+  [ -z "$EPOCHS" ] || train+=(--epochs "$EPOCHS")
+  [[ " ${ARGS[$row]} " == *" bert "* ]] && train+=(--bert-vocab "$BERT_VOCAB" --bert-embeddings "$BERT_EMBEDDINGS")
+  eta="unknown"
+  [ "$done_here" -gt 0 ] && eta="$(hms $(((SECONDS - start) * (${#todo[@]} - done_here) / done_here)))"
+  if [ -f "$run/train.done" ]; then
+    what="evaluating"
+  elif [ -f "$run/last.ckpt" ]; then
+    what="resuming the training"
+    train+=(--resume "$run/last.ckpt")
+  else
+    what="training"
+  fi
+  say "[$index/$total] ${NAME[$row]} seed $seed: $what (elapsed $(hms $((SECONDS - start))), ETA $eta; log $run/train.log)"
+  if [ ! -f "$run/train.done" ]; then
+    "$ABEN_BIN/aben-train" "${train[@]}" >>"$run/train.log" 2>&1 ||
+      { tail -5 "$run/train.log" >&2; fail "${NAME[$row]} seed $seed: aben-train failed (see $run/train.log)"; }
+    : >"$run/train.done"
+  fi
+  "$ABEN_BIN/aben-train" --evaluate "$run/best.ckpt" --data "$DATA" --backbone "$BACKBONE" --split test \
+    --beam "$BEAM" --no-progress --predictions "$run/test_predictions.jsonl" --scores "$run/scores.json" \
+    >"$run/evaluate.out" 2>"$run/evaluate.log" ||
+    { tail -5 "$run/evaluate.log" >&2; fail "${NAME[$row]} seed $seed: the evaluation failed (see $run/evaluate.log)"; }
+  refs=()
+  [ -f "$RESULTS/test_references.jsonl" ] || refs=(--references "$RESULTS/test_references.jsonl")
+  "$ABEN_BIN/aben-paper-table" compact --in "$run/test_predictions.jsonl" --predictions "$out/predictions.jsonl" \
+    "${refs[@]}" 2>>"$run/evaluate.log"
+  # scores.json last, by rename: its presence is what marks the run finished.
+  cp "$run/scores.json" "$out/scores.json.tmp"
+  mv "$out/scores.json.tmp" "$out/scores.json"
+  done_here=$((done_here + 1))
+  say "[$index/$total] ${NAME[$row]} seed $seed: done ($(sed -n 's/^ *"CIDEr": \(.*\),$/CIDEr \1/p' "$out/scores.json"))"
+done
+
+say "all $total runs finished in $RESULTS (this session $(hms $((SECONDS - start))))"
+mkdir -p "$(dirname "$TABLE_JSON")" "$(dirname "$TABLE_MD")"
+"$ABEN_BIN/aben-paper-table" table --results "$RESULTS" --data "$DATA_NAME" \
+  --predictions-prefix "${RESULTS#"$ABEN_WORK"/}" --json "$TABLE_JSON" --markdown "$TABLE_MD"
+say "wrote $TABLE_JSON and $TABLE_MD"
+for row in "${ROWS[@]}"; do
+  [ -n "${PENDING[$row]:-}" ] && say "pending: ${NAME[$row]} has no runs: ${PENDING[$row]}"
+done
+exit 0

@@ -1,0 +1,105 @@
+#!/usr/bin/env bash
+# launch_scripts/paper_table.sh end to end on a tiny data set (aben-sim --images 12), the tiny
+# preset for 2 epochs and 2 seeds, with real training and evaluation (no fakes):
+#   1. without BERT_EMBEDDINGS it fails at once, naming the variable;
+#   2. a first run is SIGKILLed (its whole process group) once one run has finished and the next
+#      one has a last.ckpt;
+#   3. the second run skips the finished runs, resumes the rest and writes the table: 3 rows x 2
+#      seeds, VSE and Multi-ABN pending, p-values for ABEN (SS) and ABEN w/o BBSE, none for TF;
+#   4. re-scoring a run's predictions with aben-eval against test_references.jsonl gives its
+#      recorded scores; a third run has nothing left to do.
+# Environment: ABEN_SOURCE_DIR, ABEN_BIN_DIR (set by ctest), ABEN_SHARED_DIR (the BERT vocab),
+# KEEP=1 keeps the work folder.
+set -euo pipefail
+SRC="${ABEN_SOURCE_DIR:-$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)}"
+BIN="${ABEN_BIN_DIR:-$SRC/build/bin}"
+SHARED="${ABEN_SHARED_DIR:-$SRC/../shared}"
+VOCAB="$SHARED/bert/vocab-bert-base-uncased.txt"
+for tool in aben-train aben-sim aben-eval aben-paper-table; do
+  [ -x "$BIN/$tool" ] || { echo "paper_table_script_test: $BIN/$tool is missing (build first)" >&2; exit 1; }
+done
+[ -f "$VOCAB" ] || { echo "paper_table_script_test: $VOCAB is missing" >&2; exit 1; }
+WORK="$(mktemp -d "${TMPDIR:-/tmp}/aben-paper-table-test.XXXXXX")"
+FAILED=0
+PGID=""
+# shellcheck disable=SC2317  # run by the EXIT trap
+finish() {
+  [ -z "$PGID" ] || kill -KILL -- "-$PGID" 2>/dev/null || true
+  if [ "$FAILED" = 0 ] && [ "${KEEP:-0}" != 1 ]; then rm -rf "$WORK"; else echo "paper_table_script_test: work folder kept: $WORK"; fi
+}
+trap finish EXIT
+fail() { echo "paper_table_script_test: FAIL: $*" >&2; FAILED=1; exit 1; }
+pass() { echo "paper_table_script_test: ok: $*"; }
+
+"$BIN/aben-sim" --out "$WORK/data" --images 12 >"$WORK/sim.log" 2>&1
+# Stand-in vectors for every token of the BERT vocabulary (word2vec text, 8 dimensions).
+awk 'BEGIN{srand(7)} {n++; w[n]=$0} END{print n, 8; for(i=1;i<=n;i++){printf "%s",w[i];
+     for(d=0;d<8;d++) printf " %.4f",rand()-0.5; printf "\n"}}' "$VOCAB" >"$WORK/vectors.txt"
+
+export ABEN_SKIP_BUILD=1 ABEN_BUILD="$(dirname "$BIN")" DATA="$WORK/data" DATA_NAME="tiny" SEEDS="1 2" \
+  PRESET=tiny EPOCHS=2 BEAM=1 TRAIN_ARGS="--max-val-samples 2 --val-beam 1 --batch-size 64" BERT_VOCAB="$VOCAB" \
+  RESULTS="$WORK/results" RUNS="$WORK/runs" TABLE_JSON="$WORK/table.json" TABLE_MD="$WORK/table.md"
+script="$SRC/launch_scripts/paper_table.sh"
+
+# 1. The missing vectors are named.
+if BERT_EMBEDDINGS="" bash "$script" >"$WORK/missing.out" 2>&1; then fail "ran without BERT_EMBEDDINGS"; fi
+grep -q "BERT_EMBEDDINGS is not set" "$WORK/missing.out" || fail "no message about BERT_EMBEDDINGS: $(cat "$WORK/missing.out")"
+pass "a missing BERT_EMBEDDINGS is named"
+export BERT_EMBEDDINGS="$WORK/vectors.txt"
+
+# 2. Killed mid-way: after the first run (ABEN w/o BBSE seed 1), while ABEN (SS) seed 1 trains.
+setsid bash "$script" >"$WORK/first.out" 2>&1 &
+PGID=$!
+for _ in $(seq 1200); do
+  [ -f "$WORK/results/aben-wo-bbse/seed1/scores.json" ] && [ -f "$WORK/runs/aben-ss/seed1/last.ckpt" ] && break
+  kill -0 "$PGID" 2>/dev/null || break
+  sleep 0.05
+done
+kill -KILL -- "-$PGID" 2>/dev/null || fail "the first run ended before it could be killed: $(tail -5 "$WORK/first.out")"
+wait "$PGID" 2>/dev/null || true
+PGID=""
+[ -f "$WORK/results/aben-wo-bbse/seed1/scores.json" ] || fail "no finished run before the kill: $(cat "$WORK/first.out")"
+[ ! -f "$WORK/table.json" ] || fail "the table was written by the killed run"
+grep -q "pending: VSE" "$WORK/first.out" || fail "VSE is not listed as pending"
+grep -q "pending: Multi-ABN" "$WORK/first.out" || fail "Multi-ABN is not listed as pending"
+grep -q "\[1/6\] ABEN w/o BBSE seed 1: training (elapsed" "$WORK/first.out" || fail "no progress line: $(cat "$WORK/first.out")"
+pass "killed mid-way after a finished run"
+
+# 3. Resumed: finished runs skipped, the rest done, the table written.
+bash "$script" >"$WORK/second.out" 2>&1 || fail "the resumed run failed: $(tail -20 "$WORK/second.out")"
+finished=$(sed -n 's/^paper_table.sh: \([0-9]*\) of 6 runs finished.*/\1/p' "$WORK/second.out")
+[ -n "$finished" ] && [ "$finished" -ge 1 ] || fail "the resumed run did not skip the finished runs: $(head -5 "$WORK/second.out")"
+grep -q "\[1/6\]" "$WORK/second.out" && fail "the resumed run redid run 1"
+grep -q "ETA" "$WORK/second.out" || fail "no ETA"
+[ -f "$WORK/table.json" ] && [ -f "$WORK/table.md" ] || fail "no table written"
+grep -q "| ABEN (TF) | 2 |" "$WORK/second.out" || fail "the table is not printed: $(tail -20 "$WORK/second.out")"
+pass "resumed ($finished of 6 runs skipped) and wrote the table"
+
+# The table's shape, by grep on the pretty-printed JSON (jq may be missing; the library's
+# tests check the values).
+json="$(cat "$WORK/table.json")"
+for name in '"ABEN (TF)"' '"ABEN (SS)"' '"ABEN w/o BBSE"' '"VSE"' '"Multi-ABN"'; do
+  grep -q "\"name\": $name" <<<"$json" || fail "row $name missing"
+done
+[ "$(grep -c '"predictions": ' <<<"$json")" = 6 ] || fail "not 6 runs in the JSON"
+[ "$(grep -c '"p_vs_aben_tf": ' <<<"$json")" = 2 ] || fail "p_vs_aben_tf is not in exactly 2 rows"
+[ "$(grep -c '"note": "no finished runs"' <<<"$json")" = 2 ] || fail "VSE and Multi-ABN are not empty rows"
+grep -q '"meteor": "1.5"' <<<"$json" || fail "the METEOR setting is not named"
+grep -q '"predictions": "[^"]*aben-tf/seed2/predictions.jsonl"' <<<"$json" || fail "no predictions path of aben-tf seed 2"
+pass "the JSON has 3 rows x 2 seeds, 2 pending rows, p-values for SS and w/o BBSE"
+
+# 4. Re-scoring gives the recorded scores; nothing is left to do.
+head -1 "$WORK/results/aben-tf/seed2/predictions.jsonl" | grep -q '^{"candidate":"[^"]*","id":"[^"]*"}$' ||
+  fail "predictions.jsonl is not {id, candidate}: $(head -1 "$WORK/results/aben-tf/seed2/predictions.jsonl")"
+"$BIN/aben-eval" -p "$WORK/results/aben-tf/seed2/predictions.jsonl" -r "$WORK/results/test_references.jsonl" \
+  --data "$WORK/data" --format json --quiet >"$WORK/rescored.json"
+for metric in Bleu_1 Bleu_4 ROUGE_L METEOR CIDEr; do
+  a=$(sed -n "s/.*\"$metric\": *\([-0-9.e+]*\).*/\1/p" "$WORK/rescored.json" | head -1)
+  b=$(sed -n "s/^ *\"$metric\": *\([-0-9.e+]*\),*$/\1/p" "$WORK/results/aben-tf/seed2/scores.json" | head -1)
+  [ -n "$a" ] && [ -n "$b" ] || fail "$metric missing (rescored: $(cat "$WORK/rescored.json"))"
+  awk -v a="$a" -v b="$b" 'BEGIN{d=a-b; if (d<0) d=-d; exit !(d<=1e-6)}' || fail "$metric: rescored $a, recorded $b"
+done
+pass "aben-eval re-scores a run to its recorded scores"
+bash "$script" >"$WORK/third.out" 2>&1 || fail "the third run failed"
+grep -q "6 of 6 runs finished, 0 to do" "$WORK/third.out" || fail "the third run had work: $(head -5 "$WORK/third.out")"
+pass "a finished table is not redone"

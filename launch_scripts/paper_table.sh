@@ -68,6 +68,10 @@ if [ ! -f "$DATA/annotations.json" ]; then
   "$ABEN_BIN/aben-sim" --out "$DATA"
 fi
 mkdir -p "$RESULTS" "$RUNS"
+# One table at a time: the lock is held by this script and every program it starts, so a second
+# call while a killed script's aben-train still runs refuses instead of training beside it.
+exec 9>"$RUNS/.lock"
+flock -n 9 || fail "another paper_table.sh (or an aben-train it started) is still running on $RUNS"
 
 # The rows: folder, name, aben-train options. Pending rows have no options.
 ROWS=(vse multi-abn aben-wo-bbse aben-ss aben-tf)
@@ -99,6 +103,17 @@ done
 say "$((total - ${#todo[@]})) of $total runs finished, ${#todo[@]} to do (data $DATA, preset $PRESET, seeds $SEEDS)"
 
 hms() { printf '%dh%02dm%02ds' $(($1 / 3600)) $(($1 % 3600 / 60)) $(($1 % 60)); }
+# The ETA: the mean wall time of the runs made whole so far (runs/.../seconds, also those of
+# earlier sessions) times the runs left.
+eta() {
+  local f n=0 sum=0
+  for f in "$RUNS"/*/seed*/seconds; do
+    [ -f "$f" ] || continue
+    n=$((n + 1))
+    sum=$((sum + $(cat "$f")))
+  done
+  if [ "$n" -eq 0 ]; then echo "unknown"; else hms $((sum * $1 / n)); fi
+}
 start=$SECONDS
 done_here=0
 index=$((total - ${#todo[@]}))
@@ -114,8 +129,7 @@ for item in "${todo[@]}"; do
          ${ARGS[$row]} $TRAIN_ARGS)
   [ -z "$EPOCHS" ] || train+=(--epochs "$EPOCHS")
   [[ " ${ARGS[$row]} " == *" bert "* ]] && train+=(--bert-vocab "$BERT_VOCAB" --bert-embeddings "$BERT_EMBEDDINGS")
-  eta="unknown"
-  [ "$done_here" -gt 0 ] && eta="$(hms $(((SECONDS - start) * (${#todo[@]} - done_here) / done_here)))"
+  run_start=$SECONDS
   if [ -f "$run/train.done" ]; then
     what="evaluating"
   elif [ -f "$run/last.ckpt" ]; then
@@ -124,9 +138,14 @@ for item in "${todo[@]}"; do
   else
     what="training"
   fi
-  say "[$index/$total] ${NAME[$row]} seed $seed: $what (elapsed $(hms $((SECONDS - start))), ETA $eta; log $run/train.log)"
+  say "[$index/$total] ${NAME[$row]} seed $seed: $what (elapsed $(hms $((SECONDS - start))), ETA $(eta $((${#todo[@]} - done_here))); log $run/train.log)"
   if [ ! -f "$run/train.done" ]; then
-    "$ABEN_BIN/aben-train" "${train[@]}" >>"$run/train.log" 2>&1 ||
+    # The whole log to train.log; one line per epoch here.
+    status=0
+    "$ABEN_BIN/aben-train" "${train[@]}" 2>&1 | tee -a "$run/train.log" |
+      sed -nu 's/.* \(epoch [0-9]*\/[0-9]*\): train \([0-9.]*\).* val METEOR \([0-9.e-]*\).*, \([0-9.]*\) s$/  \1: train loss \2, val METEOR \3 (\4 s)/p' ||
+      status=$?
+    [ "$status" -eq 0 ] ||
       { tail -5 "$run/train.log" >&2; fail "${NAME[$row]} seed $seed: aben-train failed (see $run/train.log)"; }
     : >"$run/train.done"
   fi
@@ -141,6 +160,8 @@ for item in "${todo[@]}"; do
   # scores.json last, by rename: its presence is what marks the run finished.
   cp "$run/scores.json" "$out/scores.json.tmp"
   mv "$out/scores.json.tmp" "$out/scores.json"
+  # A run made whole in this session counts towards the ETA (a resumed one would undercount).
+  [ "$what" != "training" ] || echo $((SECONDS - run_start)) >"$run/seconds"
   done_here=$((done_here + 1))
   say "[$index/$total] ${NAME[$row]} seed $seed: done ($(sed -n 's/^ *"CIDEr": \(.*\),$/CIDEr \1/p' "$out/scores.json"))"
 done

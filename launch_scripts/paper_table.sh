@@ -47,8 +47,8 @@ BEAM="${BEAM:-3}"
 TRAIN_ARGS="${TRAIN_ARGS:-}"
 RESULTS="${RESULTS:-$ABEN_WORK/results/paper_table}"
 RUNS="${RUNS:-$ABEN_WORK/runs/paper_table}"
-TABLE_JSON="${TABLE_JSON:-$ABEN_ROOT/docs/paper_table.json}"
-TABLE_MD="${TABLE_MD:-$ABEN_ROOT/docs/paper_table.md}"
+TABLE_JSON="${TABLE_JSON:-$ABEN_WORK/docs/paper_table.json}"
+TABLE_MD="${TABLE_MD:-$ABEN_WORK/docs/paper_table.md}"
 say() { echo "paper_table.sh: $*"; }
 fail() { echo "paper_table.sh: $*" >&2; exit 1; }
 

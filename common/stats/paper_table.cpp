@@ -159,10 +159,13 @@ std::string paper_table_markdown(const nlohmann::json& table) {
   static const char* kHeads[] = {"BLEU-1",  "BLEU-2", "BLEU-3", "BLEU-4",
                                  "ROUGE-L", "METEOR", "CIDEr",  "Referential"};
   std::ostringstream md;
-  md << "Test split of " << table.at("data").get<std::string>()
-     << ", mean ± sample std over the runs (n), x 100; "
-     << "METEOR " << table.at("meteor").get<std::string>()
-     << " setting. In each cell: ours / the paper's.\n\n";
+  md << "# The paper's table, reproduced\n\n"
+     << "Made by `bash launch_scripts/paper_table.sh` (the `table` preset; docs/architecture.md, "
+        "\"Deviations from the paper\"). Test split of "
+     << table.at("data").get<std::string>() << ", mean ± sample std over the runs (n), x 100; METEOR in its "
+     << table.at("meteor").get<std::string>()
+     << " setting. In each cell: ours / the paper's Table IV. Referential is the share of instructions the "
+        "simulator's referential check accepts (no paper reports it). \"pending\": no finished run.\n\n";
   md << "| Method | n |";
   for (const char* h : kHeads) md << " " << h << " |";
   md << "\n|---|---|";

@@ -84,7 +84,7 @@ TEST(PaperTable, RowsStatisticsAndPValuesComeFromTheRuns) {
   const std::string md = paper_table_markdown(t);
   EXPECT_NE(md.find("| ABEN (TF) | 3 | 52.3±2.5 / 60.2±1.9 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| VSE | 0 | pending / 43.9±1.5 |"), std::string::npos) << md;
-  EXPECT_NE(md.find("METEOR 1.5"), std::string::npos);
+  EXPECT_NE(md.find("METEOR in its 1.5 setting"), std::string::npos);
 }
 
 TEST(PaperTable, RunsMustAgreeOnMeteorAndBeTestScores) {

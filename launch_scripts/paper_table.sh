@@ -153,10 +153,10 @@ for item in "${todo[@]}"; do
     --beam "$BEAM" --no-progress --predictions "$run/test_predictions.jsonl" --scores "$run/scores.json" \
     >"$run/evaluate.out" 2>"$run/evaluate.log" ||
     { tail -5 "$run/evaluate.log" >&2; fail "${NAME[$row]} seed $seed: the evaluation failed (see $run/evaluate.log)"; }
-  refs=()
-  [ -f "$RESULTS/test_references.jsonl" ] || refs=(--references "$RESULTS/test_references.jsonl")
+  # The references of every run's test samples are the data set's: rewritten (the same bytes)
+  # from each run, so they always match DATA.
   "$ABEN_BIN/aben-paper-table" compact --in "$run/test_predictions.jsonl" --predictions "$out/predictions.jsonl" \
-    "${refs[@]}" 2>>"$run/evaluate.log"
+    --references "$RESULTS/test_references.jsonl" 2>>"$run/evaluate.log"
   # scores.json last, by rename: its presence is what marks the run finished.
   cp "$run/scores.json" "$out/scores.json.tmp"
   mv "$out/scores.json.tmp" "$out/scores.json"

@@ -36,7 +36,8 @@ pass() { echo "paper_table_script_test: ok: $*"; }
 awk 'BEGIN{srand(7)} {n++; w[n]=$0} END{print n, 8; for(i=1;i<=n;i++){printf "%s",w[i];
      for(d=0;d<8;d++) printf " %.4f",rand()-0.5; printf "\n"}}' "$VOCAB" >"$WORK/vectors.txt"
 
-export ABEN_SKIP_BUILD=1 ABEN_BUILD="$(dirname "$BIN")" DATA="$WORK/data" DATA_NAME="tiny" SEEDS="1 2" \
+ABEN_BUILD="$(dirname "$BIN")"
+export ABEN_SKIP_BUILD=1 ABEN_BUILD DATA="$WORK/data" DATA_NAME="tiny" SEEDS="1 2" \
   PRESET=tiny EPOCHS=2 BEAM=1 TRAIN_ARGS="--max-val-samples 2 --val-beam 1 --batch-size 64" BERT_VOCAB="$VOCAB" \
   RESULTS="$WORK/results" RUNS="$WORK/runs" TABLE_JSON="$WORK/table.json" TABLE_MD="$WORK/table.md"
 script="$SRC/launch_scripts/paper_table.sh"
@@ -68,10 +69,10 @@ pass "killed mid-way after a finished run"
 # 3. Resumed: finished runs skipped, the rest done, the table written.
 bash "$script" >"$WORK/second.out" 2>&1 || fail "the resumed run failed: $(tail -20 "$WORK/second.out")"
 finished=$(sed -n 's/^paper_table.sh: \([0-9]*\) of 6 runs finished.*/\1/p' "$WORK/second.out")
-[ -n "$finished" ] && [ "$finished" -ge 1 ] || fail "the resumed run did not skip the finished runs: $(head -5 "$WORK/second.out")"
+{ [ -n "$finished" ] && [ "$finished" -ge 1 ]; } || fail "the resumed run did not skip the finished runs: $(head -5 "$WORK/second.out")"
 grep -q "\[1/6\]" "$WORK/second.out" && fail "the resumed run redid run 1"
 grep -q "ETA" "$WORK/second.out" || fail "no ETA"
-[ -f "$WORK/table.json" ] && [ -f "$WORK/table.md" ] || fail "no table written"
+{ [ -f "$WORK/table.json" ] && [ -f "$WORK/table.md" ]; } || fail "no table written"
 grep -q "| ABEN (TF) | 2 |" "$WORK/second.out" || fail "the table is not printed: $(tail -20 "$WORK/second.out")"
 pass "resumed ($finished of 6 runs skipped) and wrote the table"
 
@@ -96,7 +97,7 @@ head -1 "$WORK/results/aben-tf/seed2/predictions.jsonl" | grep -q '^{"candidate"
 for metric in Bleu_1 Bleu_4 ROUGE_L METEOR CIDEr; do
   a=$(sed -n "s/.*\"$metric\": *\([-0-9.e+]*\).*/\1/p" "$WORK/rescored.json" | head -1)
   b=$(sed -n "s/^ *\"$metric\": *\([-0-9.e+]*\),*$/\1/p" "$WORK/results/aben-tf/seed2/scores.json" | head -1)
-  [ -n "$a" ] && [ -n "$b" ] || fail "$metric missing (rescored: $(cat "$WORK/rescored.json"))"
+  { [ -n "$a" ] && [ -n "$b" ]; } || fail "$metric missing (rescored: $(cat "$WORK/rescored.json"))"
   awk -v a="$a" -v b="$b" 'BEGIN{d=a-b; if (d<0) d=-d; exit !(d<=1e-6)}' || fail "$metric: rescored $a, recorded $b"
 done
 pass "aben-eval re-scores a run to its recorded scores"

@@ -129,7 +129,12 @@ nlohmann::json build_paper_table(const PaperTableOptions& o) {
                           {"split", "test"},
                           {"meteor", meteor.empty() ? std::string("1.5") : meteor},
                           {"t_test", "Welch, two-sided (unequal variances), Boost.Math students_t"},
+                          {"std", "sample (n - 1)"},
                           {"rows", nlohmann::json::array()}};
+  if (table.at("meteor") == "1.5")
+    table["meteor_note"] =
+        "aben's METEOR 1.5 reimplementation (exact, stem, WordNet synonym modules), without the paraphrase "
+        "module (docs/architecture.md, Deviations: Metrics)";
   for (const auto& row : kPaperRows) {
     const auto& runs = runs_of.at(std::string(row.name));
     nlohmann::json jr = {{"name", row.name}, {"runs", nlohmann::json::array()}};

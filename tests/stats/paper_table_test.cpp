@@ -51,6 +51,7 @@ TEST(PaperTable, RowsStatisticsAndPValuesComeFromTheRuns) {
   EXPECT_EQ(t.at("data"), "data/sim");
   EXPECT_EQ(t.at("split"), "test");
   EXPECT_EQ(t.at("meteor"), "1.5");
+  EXPECT_TRUE(t.contains("meteor_note"));
   ASSERT_EQ(t.at("rows").size(), 5u);
   const std::vector<std::string> names{"VSE", "Multi-ABN", "ABEN w/o BBSE", "ABEN (SS)", "ABEN (TF)"};
   for (std::size_t i = 0; i < names.size(); ++i) EXPECT_EQ(t.at("rows")[i].at("name"), names[i]);

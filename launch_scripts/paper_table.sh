@@ -22,10 +22,11 @@
 #   aben-eval -p results/paper_table/<row>/seed<k>/predictions.jsonl \
 #             -r results/paper_table/test_references.jsonl [--data data/sim]   # --data: Referential
 #
-# Environment (all optional except the BERT files):
+# Environment (all optional except the BERT files, which the BBSE rows need):
 #   BERT_VOCAB, BERT_EMBEDDINGS  the WordPiece vocab.txt and its (V, E') vectors (.npy or word2vec
 #                                text) for the BBSE rows
 #   DATA=data/sim (made with aben-sim's defaults when missing)  BACKBONE=models/backbone.ckpt
+#   ONLY= (row folders to run, e.g. "aben-wo-bbse"; default all; the table covers every run found)
 #   SEEDS="1 2 3 4 5"  PRESET=table  EPOCHS= (the preset's)  BEAM=3 (test decode)
 #   TRAIN_ARGS= (more aben-train options for every run, e.g. "--max-val-samples 50")
 #   RESULTS=results/paper_table  RUNS=runs/paper_table
@@ -56,22 +57,6 @@ for tool in aben-train aben-sim aben-paper-table; do
   [ -x "$ABEN_BIN/$tool" ] || fail "$ABEN_BIN/$tool is missing (build first)"
 done
 [ -f "$BACKBONE" ] || fail "backbone $BACKBONE not found (set BACKBONE=...)"
-[ -n "${BERT_VOCAB:-}" ] ||
-  fail "BERT_VOCAB is not set: the ABEN (TF) and ABEN (SS) rows need a BERT WordPiece vocab.txt (bert-base-uncased), e.g. BERT_VOCAB=../shared/bert/vocab.txt"
-[ -f "$BERT_VOCAB" ] || fail "BERT_VOCAB=$BERT_VOCAB is not a file"
-[ -n "${BERT_EMBEDDINGS:-}" ] ||
-  fail "BERT_EMBEDDINGS is not set: the ABEN (TF) and ABEN (SS) rows need the subword vectors of BERT_VOCAB's tokens (a (V, E') .npy or word2vec text file; the WordNet-pretrained vectors of issue #16 once their tool lands)"
-[ -f "$BERT_EMBEDDINGS" ] || fail "BERT_EMBEDDINGS=$BERT_EMBEDDINGS is not a file"
-
-if [ ! -f "$DATA/annotations.json" ]; then
-  say "making the default data set in $DATA"
-  "$ABEN_BIN/aben-sim" --out "$DATA"
-fi
-mkdir -p "$RESULTS" "$RUNS"
-# One table at a time: the lock is held by this script and every program it starts, so a second
-# call while a killed script's aben-train still runs refuses instead of training beside it.
-exec 9>"$RUNS/.lock"
-flock -n 9 || fail "another paper_table.sh (or an aben-train it started) is still running on $RUNS"
 
 # The rows: folder, name, aben-train options. Pending rows have no options.
 ROWS=(vse multi-abn aben-wo-bbse aben-ss aben-tf)
@@ -87,12 +72,36 @@ declare -A PENDING=(
   [multi-abn]="the Multi-ABN baseline (Magassouba et al. 2019) is not implemented in aben yet (issue #16, part 1)"
 )
 
+# ONLY: the row folders to run (default: every row that exists).
+selected=()
+for row in ${ONLY:-${ROWS[*]}}; do
+  [ -n "${NAME[$row]:-}" ] || fail "ONLY: no row folder \"$row\" (expected: ${ROWS[*]})"
+  [ -n "${PENDING[$row]:-}" ] || selected+=("$row")
+done
+if [[ " ${selected[*]} " == *" aben-ss "* || " ${selected[*]} " == *" aben-tf "* ]]; then
+  [ -n "${BERT_VOCAB:-}" ] ||
+    fail "BERT_VOCAB is not set: the ABEN (TF) and ABEN (SS) rows need a BERT WordPiece vocab.txt (bert-base-uncased), e.g. BERT_VOCAB=../shared/bert/vocab-bert-base-uncased.txt"
+  [ -f "$BERT_VOCAB" ] || fail "BERT_VOCAB=$BERT_VOCAB is not a file"
+  [ -n "${BERT_EMBEDDINGS:-}" ] ||
+    fail "BERT_EMBEDDINGS is not set: the ABEN (TF) and ABEN (SS) rows need the subword vectors of BERT_VOCAB's tokens (a (V, E') .npy or word2vec text file; the WordNet-pretrained vectors of issue #16 once their tool lands)"
+  [ -f "$BERT_EMBEDDINGS" ] || fail "BERT_EMBEDDINGS=$BERT_EMBEDDINGS is not a file"
+fi
+
+if [ ! -f "$DATA/annotations.json" ]; then
+  say "making the default data set in $DATA"
+  "$ABEN_BIN/aben-sim" --out "$DATA"
+fi
+mkdir -p "$RESULTS" "$RUNS"
+# One table at a time: the lock is held by this script and every program it starts, so a second
+# call while a killed script's aben-train still runs refuses instead of training beside it.
+exec 9>"$RUNS/.lock"
+flock -n 9 || fail "another paper_table.sh (or an aben-train it started) is still running on $RUNS"
+
 # The runs to make, seed by seed (a partial table has every row's first seeds).
 todo=()
 total=0
 for seed in $SEEDS; do
-  for row in "${ROWS[@]}"; do
-    [ -n "${PENDING[$row]:-}" ] && continue
+  for row in "${selected[@]}"; do
     total=$((total + 1))
     [ -f "$RESULTS/$row/seed$seed/scores.json" ] || todo+=("$row:$seed")
   done

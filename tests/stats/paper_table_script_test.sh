@@ -7,7 +7,7 @@
 #   3. the second run skips the finished runs, resumes the rest and writes the table: 3 rows x 2
 #      seeds, VSE and Multi-ABN pending, p-values for ABEN (SS) and ABEN w/o BBSE, none for TF;
 #   4. re-scoring a run's predictions with aben-eval against test_references.jsonl gives its
-#      recorded scores; a third run has nothing left to do.
+#      recorded scores; a third run has nothing left to do; ONLY selects rows.
 # Environment: ABEN_SOURCE_DIR, ABEN_BIN_DIR (set by ctest), ABEN_SHARED_DIR (the BERT vocab),
 # KEEP=1 keeps the work folder.
 set -euo pipefail
@@ -58,6 +58,8 @@ for _ in $(seq 1200); do
 done
 kill -KILL -- "-$PGID" 2>/dev/null || fail "the first run ended before it could be killed: $(tail -5 "$WORK/first.out")"
 wait "$PGID" 2>/dev/null || true
+# Every process of the group gone (one in an fsync dies when it returns), so the lock is free.
+for _ in $(seq 200); do kill -0 -- "-$PGID" 2>/dev/null || break; sleep 0.05; done
 PGID=""
 [ -f "$WORK/results/aben-wo-bbse/seed1/scores.json" ] || fail "no finished run before the kill: $(cat "$WORK/first.out")"
 [ ! -f "$WORK/table.json" ] || fail "the table was written by the killed run"
@@ -104,3 +106,8 @@ pass "aben-eval re-scores a run to its recorded scores"
 bash "$script" >"$WORK/third.out" 2>&1 || fail "the third run failed"
 grep -q "6 of 6 runs finished, 0 to do" "$WORK/third.out" || fail "the third run had work: $(head -5 "$WORK/third.out")"
 pass "a finished table is not redone"
+ONLY=aben-wo-bbse BERT_EMBEDDINGS="" bash "$script" >"$WORK/only.out" 2>&1 || fail "ONLY=aben-wo-bbse needed the BERT files"
+grep -q "2 of 2 runs finished, 0 to do" "$WORK/only.out" || fail "ONLY did not select one row: $(head -5 "$WORK/only.out")"
+if ONLY=nope bash "$script" >"$WORK/nope.out" 2>&1; then fail "ONLY=nope ran"; fi
+grep -q 'ONLY: no row folder "nope"' "$WORK/nope.out" || fail "ONLY=nope: $(cat "$WORK/nope.out")"
+pass "ONLY selects rows; the BERT files are needed only by the BBSE rows"

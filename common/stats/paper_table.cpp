@@ -110,7 +110,7 @@ std::vector<RunScores> read_row_runs(const fs::path& row_dir) {
   return runs;
 }
 
-nlohmann::json build_paper_table(const PaperTableOptions& o) {
+nlohmann::ordered_json build_paper_table(const PaperTableOptions& o) {
   std::map<std::string, std::vector<RunScores>> runs_of;
   std::string meteor;
   for (const auto& row : kPaperRows) {
@@ -125,21 +125,20 @@ nlohmann::json build_paper_table(const PaperTableOptions& o) {
   }
   const auto& reference = runs_of.at(std::string(kReferenceRow));
 
-  nlohmann::json table = {{"data", o.data},
-                          {"split", "test"},
-                          {"meteor", meteor.empty() ? std::string("1.5") : meteor},
-                          {"t_test", "Welch, two-sided (unequal variances), Boost.Math students_t"},
-                          {"std", "sample (n - 1)"},
-                          {"rows", nlohmann::json::array()}};
+  nlohmann::ordered_json table = {
+      {"data", o.data}, {"split", "test"}, {"meteor", meteor.empty() ? std::string("1.5") : meteor}};
   if (table.at("meteor") == "1.5")
     table["meteor_note"] =
         "aben's METEOR 1.5 reimplementation (exact, stem, WordNet synonym modules), without the paraphrase "
         "module (docs/architecture.md, Deviations: Metrics)";
+  table["t_test"] = "Welch, two-sided (unequal variances), Boost.Math students_t";
+  table["std"] = "sample (n - 1)";
+  table["rows"] = nlohmann::ordered_json::array();
   for (const auto& row : kPaperRows) {
     const auto& runs = runs_of.at(std::string(row.name));
-    nlohmann::json jr = {{"name", row.name}, {"runs", nlohmann::json::array()}};
+    nlohmann::ordered_json jr = {{"name", row.name}, {"runs", nlohmann::ordered_json::array()}};
     for (const auto& r : runs) {
-      nlohmann::json scores = nlohmann::json::object();
+      nlohmann::ordered_json scores = nlohmann::ordered_json::object();
       for (const auto metric : kTableMetrics) scores[std::string(metric)] = r.scores.at(std::string(metric));
       jr["runs"].push_back({{"seed", r.seed},
                             {"predictions", o.predictions_prefix + "/" + std::string(row.folder) + "/seed" +
@@ -160,7 +159,7 @@ nlohmann::json build_paper_table(const PaperTableOptions& o) {
   return table;
 }
 
-std::string paper_table_markdown(const nlohmann::json& table) {
+std::string paper_table_markdown(const nlohmann::ordered_json& table) {
   static const char* kHeads[] = {"BLEU-1",  "BLEU-2", "BLEU-3", "BLEU-4",
                                  "ROUGE-L", "METEOR", "CIDEr",  "Referential"};
   std::ostringstream md;
@@ -232,11 +231,11 @@ std::size_t write_compact_predictions(const fs::path& full, const fs::path& pred
     }
     if (!j.is_object() || !j.contains("id") || !j.contains("candidate") || !j.at("candidate").is_string())
       throw std::runtime_error(where + ": expected an object with \"id\" and \"candidate\"");
-    preds += nlohmann::json{{"id", j.at("id")}, {"candidate", j.at("candidate")}}.dump() + "\n";
+    preds += nlohmann::ordered_json{{"id", j.at("id")}, {"candidate", j.at("candidate")}}.dump() + "\n";
     if (!references.empty()) {
       if (!j.contains("references") || !j.at("references").is_array())
         throw std::runtime_error(where + ": no \"references\" array");
-      refs += nlohmann::json{{"id", j.at("id")}, {"references", j.at("references")}}.dump() + "\n";
+      refs += nlohmann::ordered_json{{"id", j.at("id")}, {"references", j.at("references")}}.dump() + "\n";
     }
     ++n;
   }

@@ -58,15 +58,15 @@ struct PaperTableOptions {
   std::string data;                                        // the data set, as the JSON names it
   std::string predictions_prefix = "results/paper_table";  // of each run's "predictions" path
 };
-// {"data", "split": "test", "meteor" (+ "meteor_note"), "t_test", "std", "rows": [{"name", "runs": [{"seed",
-// "predictions", "scores"}], "mean", "std", "p_vs_aben_tf"}]}: every row of kPaperRows in order. "mean" needs
-// one run, "std" two; "p_vs_aben_tf" (not for ABEN (TF)) needs two runs of the row and of ABEN (TF). A row
-// without runs has "runs": [] and a "note". Throws when runs disagree on the METEOR setting.
-nlohmann::json build_paper_table(const PaperTableOptions& options);
+// In this key order: {"data", "split": "test", "meteor" (+ "meteor_note"), "t_test", "std", "rows": [{"name",
+// "runs": [{"seed", "predictions", "scores"}], "mean", "std", "p_vs_aben_tf"}]}: every row of kPaperRows in
+// order. "mean" needs one run, "std" two; "p_vs_aben_tf" (not for ABEN (TF)) needs two runs of the row and of
+// ABEN (TF). A row without runs has "runs": [] and a "note". Throws when runs disagree on the METEOR setting.
+nlohmann::ordered_json build_paper_table(const PaperTableOptions& options);
 
 // The table as markdown, x 100 as in the paper: one line per row with our mean +- std and the
 // paper's beside it, then the p-values against ABEN (TF).
-std::string paper_table_markdown(const nlohmann::json& table);
+std::string paper_table_markdown(const nlohmann::ordered_json& table);
 
 // Reads aben-train's predictions JSONL (id, candidate, references, ...) and writes `predictions`
 // ({"id", "candidate"} per line) and, when not empty, `references` ({"id", "references"} per line,

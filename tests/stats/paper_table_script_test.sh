@@ -92,7 +92,7 @@ grep -q '"predictions": "[^"]*aben-tf/seed2/predictions.jsonl"' <<<"$json" || fa
 pass "the JSON has 3 rows x 2 seeds, 2 pending rows, p-values for SS and w/o BBSE"
 
 # 4. Re-scoring gives the recorded scores; nothing is left to do.
-head -1 "$WORK/results/aben-tf/seed2/predictions.jsonl" | grep -q '^{"candidate":"[^"]*","id":"[^"]*"}$' ||
+head -1 "$WORK/results/aben-tf/seed2/predictions.jsonl" | grep -q '^{"id":"[^"]*","candidate":"[^"]*"}$' ||
   fail "predictions.jsonl is not {id, candidate}: $(head -1 "$WORK/results/aben-tf/seed2/predictions.jsonl")"
 "$BIN/aben-eval" -p "$WORK/results/aben-tf/seed2/predictions.jsonl" -r "$WORK/results/test_references.jsonl" \
   --data "$WORK/data" --format json --quiet >"$WORK/rescored.json"

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
 #include <vector>
 
 #include "aben/stats/stats.hpp"
@@ -31,7 +32,7 @@ void write_run(const fs::path& results, const std::string& folder, int seed, dou
   std::ofstream(dir / "predictions.jsonl") << "{\"id\":\"a\",\"candidate\":\"x\"}\n";
 }
 
-const nlohmann::json& row(const nlohmann::json& table, const std::string& name) {
+const nlohmann::ordered_json& row(const nlohmann::ordered_json& table, const std::string& name) {
   for (const auto& r : table.at("rows"))
     if (r.at("name") == name) return r;
   throw std::runtime_error("no row " + name);
@@ -47,9 +48,11 @@ TEST(PaperTable, RowsStatisticsAndPValuesComeFromTheRuns) {
   fs::create_directories(results / "aben-wo-bbse" / "seed1");  // unfinished: no scores.json
   fs::create_directories(results / "vse" / "seed1");
 
-  const nlohmann::json t = build_paper_table({results, "data/sim"});
+  const nlohmann::ordered_json t = build_paper_table({results, "data/sim"});
   EXPECT_EQ(t.at("data"), "data/sim");
   EXPECT_EQ(t.at("split"), "test");
+  EXPECT_EQ(t.begin().key(), "data");  // the issue's order: data, split, ..., rows
+  EXPECT_EQ(std::next(t.begin()).key(), "split");
   EXPECT_EQ(t.at("meteor"), "1.5");
   EXPECT_TRUE(t.contains("meteor_note"));
   ASSERT_EQ(t.at("rows").size(), 5u);
@@ -112,7 +115,7 @@ TEST(PaperTable, CompactPredictionsAndReferences) {
   std::ifstream pi(p), ri(r);
   std::string line;
   std::getline(pi, line);
-  EXPECT_EQ(line, R"({"candidate":"take the cup","id":"s1"})");
+  EXPECT_EQ(line, R"({"id":"s1","candidate":"take the cup"})");
   std::getline(ri, line);
   EXPECT_EQ(line, R"({"id":"s1","references":["a","b"]})");
   std::ofstream(full) << R"({"id":"s1"})"

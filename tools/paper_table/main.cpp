@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   try {
     aben::log::set_tag("aben-paper-table");
     if (*t) {
-      const nlohmann::json j = st::build_paper_table(table);
+      const auto j = st::build_paper_table(table);
       const std::string md = st::paper_table_markdown(j);
       if (!json_out.empty()) aben::util::write_file_atomically(json_out, j.dump(2) + "\n");
       if (!markdown_out.empty()) aben::util::write_file_atomically(markdown_out, md);

@@ -3,12 +3,13 @@
 # default data set, scores the test split, and writes docs/paper_table.json and docs/paper_table.md
 # (aben-paper-table, common/stats/paper_table.hpp: mean, sample std, Welch's two-sided t-test
 # against ABEN (TF)).
-#   BERT_VOCAB=/path/to/bert-base-uncased/vocab.txt BERT_EMBEDDINGS=/path/to/vectors \
-#     bash launch_scripts/paper_table.sh
+#   BERT_VOCAB=/path/to/bert-base-uncased/vocab.txt bash launch_scripts/paper_table.sh
 #
 # Every row uses the `table` preset (the cpu preset's sizes, the paper's recipe: cross-entropy
 # only, the epoch of the best validation METEOR, no self-critical phase; docs/architecture.md).
-#   ABEN (TF)       --schedule tf --embedding bert (BERT_VOCAB, BERT_EMBEDDINGS)
+#   ABEN (TF)       --schedule tf --embedding bert (BERT_VOCAB, and BERT_EMBEDDINGS: the
+#                   WordNet-pretrained subword vectors of BERT_VOCAB's tokens, made once by
+#                   aben-subword-vectors when not given)
 #   ABEN (SS)       --schedule ss --embedding bert
 #   ABEN w/o BBSE   --schedule tf --embedding word-skipgram
 #   VSE, Multi-ABN  pending: aben has no such models yet (listed, never faked)
@@ -22,9 +23,11 @@
 #   aben-eval -p results/paper_table/<row>/seed<k>/predictions.jsonl \
 #             -r results/paper_table/test_references.jsonl [--data data/sim]   # --data: Referential
 #
-# Environment (all optional except the BERT files, which the BBSE rows need):
-#   BERT_VOCAB, BERT_EMBEDDINGS  the WordPiece vocab.txt and its (V, E') vectors (.npy or word2vec
-#                                text) for the BBSE rows
+# Environment (all optional except BERT_VOCAB, which the BBSE rows need):
+#   BERT_VOCAB       the WordPiece vocab.txt of the BBSE rows
+#   BERT_EMBEDDINGS  its (V, E') vectors (.npy or word2vec text); default: made by
+#                    aben-subword-vectors into RUNS/wordnet_subwords-<vocab's sha256>.npy (2-4 min)
+#   SUBWORD_ARGS=    more aben-subword-vectors options (e.g. "--wordnet DIR --epochs 5")
 #   DATA=data/sim (made with aben-sim's defaults when missing)  BACKBONE=models/backbone.ckpt
 #   ONLY= (row folders to run, e.g. "aben-wo-bbse"; default all; the table covers every run found)
 #   SEEDS="1 2 3 4 5"  PRESET=table  EPOCHS= (the preset's)  BEAM=3 (test decode)
@@ -82,9 +85,9 @@ if [[ " ${selected[*]} " == *" aben-ss "* || " ${selected[*]} " == *" aben-tf "*
   [ -n "${BERT_VOCAB:-}" ] ||
     fail "BERT_VOCAB is not set: the ABEN (TF) and ABEN (SS) rows need a BERT WordPiece vocab.txt (bert-base-uncased), e.g. BERT_VOCAB=../shared/bert/vocab-bert-base-uncased.txt"
   [ -f "$BERT_VOCAB" ] || fail "BERT_VOCAB=$BERT_VOCAB is not a file"
-  [ -n "${BERT_EMBEDDINGS:-}" ] ||
-    fail "BERT_EMBEDDINGS is not set: the ABEN (TF) and ABEN (SS) rows need the subword vectors of BERT_VOCAB's tokens (a (V, E') .npy or word2vec text file; the WordNet-pretrained vectors of issue #16 once their tool lands)"
-  [ -f "$BERT_EMBEDDINGS" ] || fail "BERT_EMBEDDINGS=$BERT_EMBEDDINGS is not a file"
+  [ -z "${BERT_EMBEDDINGS:-}" ] || [ -f "$BERT_EMBEDDINGS" ] || fail "BERT_EMBEDDINGS=$BERT_EMBEDDINGS is not a file"
+  [ -n "${BERT_EMBEDDINGS:-}" ] || [ -x "$ABEN_BIN/aben-subword-vectors" ] ||
+    fail "BERT_EMBEDDINGS is not set and $ABEN_BIN/aben-subword-vectors, which would make them, is missing"
 fi
 
 if [ ! -f "$DATA/annotations.json" ]; then
@@ -96,6 +99,19 @@ mkdir -p "$RESULTS" "$RUNS"
 # call while a killed script's aben-train still runs refuses instead of training beside it.
 exec 9>"$RUNS/.lock"
 flock -n 9 || fail "another paper_table.sh (or an aben-train it started) is still running on $RUNS"
+
+# The BBSE rows' subword vectors, made once per vocabulary (renamed into place when complete).
+if [[ " ${selected[*]} " == *" aben-ss "* || " ${selected[*]} " == *" aben-tf "* ]] && [ -z "${BERT_EMBEDDINGS:-}" ]; then
+  BERT_EMBEDDINGS="$RUNS/wordnet_subwords-$(sha256sum "$BERT_VOCAB" | cut -c1-12).npy"
+  if [ ! -f "$BERT_EMBEDDINGS" ]; then
+    say "making the WordNet subword vectors of $BERT_VOCAB (aben-subword-vectors, a few minutes)"
+    # shellcheck disable=SC2086  # SUBWORD_ARGS is a list of options
+    "$ABEN_BIN/aben-subword-vectors" --vocab "$BERT_VOCAB" --out "$BERT_EMBEDDINGS.part.npy" ${SUBWORD_ARGS:-} ||
+      fail "aben-subword-vectors failed (above); set BERT_EMBEDDINGS or SUBWORD_ARGS"
+    mv "$BERT_EMBEDDINGS.part.npy" "$BERT_EMBEDDINGS"
+  fi
+  say "subword vectors: $BERT_EMBEDDINGS"
+fi
 
 # The runs to make, seed by seed (a partial table has every row's first seeds).
 todo=()

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # launch_scripts/paper_table.sh end to end on a tiny data set (aben-sim --images 12), the tiny
 # preset for 2 epochs and 2 seeds, with real training and evaluation (no fakes):
-#   1. without BERT_EMBEDDINGS it fails at once, naming the variable;
+#   1. without BERT_EMBEDDINGS it makes them with aben-subword-vectors: over a WordNet folder that
+#      does not exist it fails at once, naming the folder; over a tiny one it makes them once;
 #   2. a first run is SIGKILLed (its whole process group) once one run has finished and the next
 #      one has a last.ckpt;
 #   3. the second run skips the finished runs, resumes the rest and writes the table: 3 rows x 2
@@ -32,9 +33,13 @@ fail() { echo "paper_table_script_test: FAIL: $*" >&2; FAILED=1; exit 1; }
 pass() { echo "paper_table_script_test: ok: $*"; }
 
 "$BIN/aben-sim" --out "$WORK/data" --images 12 >"$WORK/sim.log" 2>&1
-# Stand-in vectors for every token of the BERT vocabulary (word2vec text, 8 dimensions).
-awk 'BEGIN{srand(7)} {n++; w[n]=$0} END{print n, 8; for(i=1;i<=n;i++){printf "%s",w[i];
-     for(d=0;d<8;d++) printf " %.4f",rand()-0.5; printf "\n"}}' "$VOCAB" >"$WORK/vectors.txt"
+# A tiny WordNet (its data file format) for the subword vectors of the BBSE rows.
+mkdir -p "$WORK/wordnet"
+printf '%s\n' '03147509 06 n 01 cup 0 000 | a small open container; "a red cup on the table"' \
+  '04379964 06 n 01 table 0 000 | furniture with a flat top' >"$WORK/wordnet/data.noun"
+printf '%s\n' '01835496 38 v 01 bring 0 000 01 + 01 00 | take something to a place' >"$WORK/wordnet/data.verb"
+printf '%s\n' '00373046 31 a 01 red 0 000 | of the colour of blood' >"$WORK/wordnet/data.adj"
+printf '%s\n' '00001740 02 r 01 left 0 000 | to the left side' >"$WORK/wordnet/data.adv"
 
 ABEN_BUILD="$(dirname "$BIN")"
 export ABEN_SKIP_BUILD=1 ABEN_BUILD DATA="$WORK/data" DATA_NAME="tiny" SEEDS="1 2" \
@@ -42,11 +47,15 @@ export ABEN_SKIP_BUILD=1 ABEN_BUILD DATA="$WORK/data" DATA_NAME="tiny" SEEDS="1 
   RESULTS="$WORK/results" RUNS="$WORK/runs" TABLE_JSON="$WORK/table.json" TABLE_MD="$WORK/table.md"
 script="$SRC/launch_scripts/paper_table.sh"
 
-# 1. The missing vectors are named.
-if BERT_EMBEDDINGS="" bash "$script" >"$WORK/missing.out" 2>&1; then fail "ran without BERT_EMBEDDINGS"; fi
-grep -q "BERT_EMBEDDINGS is not set" "$WORK/missing.out" || fail "no message about BERT_EMBEDDINGS: $(cat "$WORK/missing.out")"
-pass "a missing BERT_EMBEDDINGS is named"
-export BERT_EMBEDDINGS="$WORK/vectors.txt"
+# 1. The vectors are made by aben-subword-vectors; a bad WordNet folder is named at once.
+unset BERT_EMBEDDINGS
+if SUBWORD_ARGS="--wordnet $WORK/no-wordnet" bash "$script" >"$WORK/missing.out" 2>&1; then
+  fail "ran without subword vectors"
+fi
+grep -q "no-wordnet" "$WORK/missing.out" || fail "the missing WordNet folder is not named: $(cat "$WORK/missing.out")"
+[ ! -e "$WORK/results/aben-wo-bbse/seed1/scores.json" ] || fail "trained before the vectors were there"
+pass "a bad WordNet folder for the subword vectors is named before any training"
+export SUBWORD_ARGS="--wordnet $WORK/wordnet --dim 8 --epochs 1"
 
 # 2. Killed mid-way: after the first run (ABEN w/o BBSE seed 1), while ABEN (SS) seed 1 trains.
 setsid bash "$script" >"$WORK/first.out" 2>&1 &
@@ -77,6 +86,10 @@ grep -q "ETA" "$WORK/second.out" || fail "no ETA"
 { [ -f "$WORK/table.json" ] && [ -f "$WORK/table.md" ]; } || fail "no table written"
 grep -q "| ABEN (TF) | 2 |" "$WORK/second.out" || fail "the table is not printed: $(tail -20 "$WORK/second.out")"
 pass "resumed ($finished of 6 runs skipped) and wrote the table"
+grep -q "making the WordNet subword vectors" "$WORK/first.out" || fail "the first run made no subword vectors"
+grep -q "making the WordNet subword vectors" "$WORK/second.out" && fail "the resumed run made the vectors again"
+compgen -G "$WORK/runs/wordnet_subwords-*.npy" >/dev/null || fail "no subword vectors in RUNS: $(ls "$WORK/runs")"
+pass "the subword vectors were made once, by aben-subword-vectors"
 
 # The table's shape, by grep on the pretty-printed JSON (jq may be missing; the library's
 # tests check the values).

@@ -40,15 +40,7 @@ TEST_F(PipelineTest, TwoEncodersTwoDecodersShareTheLoadAndSurviveAKilledDecoder)
                           "--wait-for", "encoder=2,decoder=2,metrics", "--no-progress"},
                          "capture", short_lease());
   // Kill the victim once it has delivered a result: it dies mid-run, with work assigned to it.
-  const auto deadline = std::chrono::steady_clock::now() + 60s;
-  bool victim_worked = false;
-  while (!victim_worked && std::chrono::steady_clock::now() < deadline && capture.running()) {
-    // While the run goes on, aben-metrics writes results.jsonl.partial (renamed when final).
-    std::ifstream partial(run_dir("dist") / "results.jsonl.partial");
-    for (std::string line; std::getline(partial, line);)
-      if (!line.empty() && nlohmann::json::parse(line).at("worker_id") == "decoder#2") victim_worked = true;
-    if (!victim_worked) std::this_thread::sleep_for(50ms);
-  }
+  const bool victim_worked = wait_for_result_from("dist", "decoder#2", capture);
   ASSERT_TRUE(victim_worked) << "decoder#2 never produced a result\n" << victim.describe();
   ASSERT_TRUE(capture.running()) << "the run ended before the kill; make it longer";
   victim.signal(SIGKILL);

@@ -3,12 +3,14 @@
 // tiny data set, a tiny backbone checkpoint and a tiny model made by the test itself.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "../components/fixtures.hpp"
@@ -81,6 +83,21 @@ class PipelineTest : public ::testing::Test {
     while (std::getline(in, line))
       if (!line.empty()) out.push_back(nlohmann::json::parse(line));
     return out;
+  }
+
+  // True once `worker` has delivered a result of the run that `capture` drives (aben-metrics
+  // writes results.jsonl.partial while the run goes on), false when the capture ended or 60 s
+  // passed first: the moment to kill that worker mid-run, with work assigned to it.
+  bool wait_for_result_from(const std::string& run_id, const std::string& worker, Child& capture) const {
+    using namespace std::chrono_literals;
+    const auto deadline = std::chrono::steady_clock::now() + 60s;
+    while (std::chrono::steady_clock::now() < deadline && capture.running()) {
+      std::ifstream partial(run_dir(run_id) / "results.jsonl.partial");
+      for (std::string line; std::getline(partial, line);)
+        if (!line.empty() && nlohmann::json::parse(line).at("worker_id") == worker) return true;
+      std::this_thread::sleep_for(50ms);
+    }
+    return false;
   }
 
   std::string name_, partition_;

@@ -108,10 +108,10 @@ class WorkerLoop {
       if (gather_left(batch, Clock::now()) > Clock::duration::zero()) continue;
       // One batch, then back to the waitset so heartbeats, peers and stops stay current.
       const std::size_t n = std::min(batch, queue_.size());
-      std::vector<In> work(std::make_move_iterator(queue_.begin()),
-                           std::make_move_iterator(queue_.begin() + n));
-      queue_.erase(queue_.begin(), queue_.begin() + n);
-      queued_at_.erase(queued_at_.begin(), queued_at_.begin() + static_cast<std::ptrdiff_t>(n));
+      std::vector<In> work;
+      work.reserve(n);
+      for (std::size_t i = 0; i < n; ++i) work.push_back(std::move(queue_[i].in));
+      queue_.erase(queue_.begin(), queue_.begin() + static_cast<std::ptrdiff_t>(n));
       process_batch(work, process);
     }
     summary_.interrupted = node_.stop_requested();
@@ -124,14 +124,13 @@ class WorkerLoop {
   // How long the queue may still gather inputs before it must be processed (zero: now).
   Clock::duration gather_left(std::size_t batch, Clock::time_point now) const {
     if (queue_.empty()) return Clock::duration::zero();
-    const auto oldest = *std::min_element(queued_at_.begin(), queued_at_.end());
+    const auto oldest = std::min_element(queue_.begin(), queue_.end(), [](const Queued& a, const Queued& b) {
+                          return a.at < b.at;
+                        })->at;
     return batch_wait_left(queue_.size(), batch, oldest, now, options_.batch_wait);
   }
   // Queues an input with the time it was queued (the start of its batch wait).
-  void enqueue(In&& in, Clock::time_point at) {
-    queue_.push_back(std::move(in));
-    queued_at_.push_back(at);
-  }
+  void enqueue(In&& in, Clock::time_point at) { queue_.push_back(Queued{std::move(in), at}); }
 
   void drain_peers() {
     bool changed = false;
@@ -171,7 +170,7 @@ class WorkerLoop {
   bool has_room_for(const std::string& run_id) const {
     if (queue_.size() + share_.parked() >= options_.max_pending) return false;
     std::size_t held = share_.parked_if([&](const In& in) { return in.run_id == run_id; });
-    for (const auto& in : queue_) held += in.run_id == run_id ? 1 : 0;
+    for (const auto& q : queue_) held += q.in.run_id == run_id ? 1 : 0;
     return held < options_.max_pending_per_run;
   }
 
@@ -271,8 +270,11 @@ class WorkerLoop {
   dds::WaitSet waitset_;
   msg::ComponentKind kind_;
   WorkShare<In> share_;
-  std::vector<In> queue_;
-  std::vector<Clock::time_point> queued_at_;  // beside queue_: when each input was queued
+  struct Queued {
+    In in;
+    Clock::time_point at;  // when it was queued: the start of its batch wait
+  };
+  std::vector<Queued> queue_;
   WorkerSummary summary_;
   util::RateLimiter log_limiter_;
 };

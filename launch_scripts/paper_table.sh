@@ -12,8 +12,11 @@
 #                   aben-subword-vectors when not given)
 #   ABEN (SS)       --schedule ss --embedding bert
 #   ABEN w/o BBSE   --schedule tf --embedding word-skipgram
-#   VSE, Multi-ABN  pending: aben has no such models yet (listed, never faked)
+#   Multi-ABN       --model multi-abn --schedule tf --embedding word-skipgram (word tokens)
+#   VSE             --model vse --schedule tf --embedding word-skipgram
 #
+# The table also scores the trivial baseline every row must beat, results/paper_table/most-frequent
+# (the training split's most frequent reference for every test sample, scored by aben-eval).
 # One run is results/paper_table/<row>/seed<k>/{predictions.jsonl,scores.json} (committed) and
 # runs/paper_table/<row>/seed<k>/ (checkpoints, logs; not committed). It is resumable: a run whose
 # scores.json exists is skipped; a killed training continues from its last.ckpt (aben-train
@@ -56,30 +59,28 @@ TABLE_MD="${TABLE_MD:-$ABEN_WORK/docs/paper_table.md}"
 say() { echo "paper_table.sh: $*"; }
 fail() { echo "paper_table.sh: $*" >&2; exit 1; }
 
-for tool in aben-train aben-sim aben-paper-table; do
+for tool in aben-train aben-sim aben-eval aben-paper-table; do
   [ -x "$ABEN_BIN/$tool" ] || fail "$ABEN_BIN/$tool is missing (build first)"
 done
 [ -f "$BACKBONE" ] || fail "backbone $BACKBONE not found (set BACKBONE=...)"
 
-# The rows: folder, name, aben-train options. Pending rows have no options.
+# The rows: folder, name, aben-train options.
 ROWS=(vse multi-abn aben-wo-bbse aben-ss aben-tf)
 declare -A NAME=([vse]="VSE" [multi-abn]="Multi-ABN" [aben-wo-bbse]="ABEN w/o BBSE" [aben-ss]="ABEN (SS)"
                  [aben-tf]="ABEN (TF)")
 declare -A ARGS=(
+  [vse]="--model vse --schedule tf --embedding word-skipgram"
+  [multi-abn]="--model multi-abn --schedule tf --embedding word-skipgram"
   [aben-wo-bbse]="--schedule tf --embedding word-skipgram"
   [aben-ss]="--schedule ss --embedding bert"
   [aben-tf]="--schedule tf --embedding bert"
-)
-declare -A PENDING=(
-  [vse]="the VSE baseline (Vinyals et al. 2015) is not implemented in aben yet (issue #16, part 1)"
-  [multi-abn]="the Multi-ABN baseline (Magassouba et al. 2019) is not implemented in aben yet (issue #16, part 1)"
 )
 
 # ONLY: the row folders to run (default: every row that exists).
 selected=()
 for row in ${ONLY:-${ROWS[*]}}; do
   [ -n "${NAME[$row]:-}" ] || fail "ONLY: no row folder \"$row\" (expected: ${ROWS[*]})"
-  [ -n "${PENDING[$row]:-}" ] || selected+=("$row")
+  selected+=("$row")
 done
 if [[ " ${selected[*]} " == *" aben-ss "* || " ${selected[*]} " == *" aben-tf "* ]]; then
   [ -n "${BERT_VOCAB:-}" ] ||
@@ -121,9 +122,6 @@ for seed in $SEEDS; do
     total=$((total + 1))
     [ -f "$RESULTS/$row/seed$seed/scores.json" ] || todo+=("$row:$seed")
   done
-done
-for row in "${ROWS[@]}"; do
-  [ -n "${PENDING[$row]:-}" ] && say "pending: ${NAME[$row]}: ${PENDING[$row]}"
 done
 say "$((total - ${#todo[@]})) of $total runs finished, ${#todo[@]} to do (data $DATA, preset $PRESET, seeds $SEEDS)"
 
@@ -192,11 +190,16 @@ for item in "${todo[@]}"; do
 done
 
 say "all $total runs finished in $RESULTS (this session $(hms $((SECONDS - start))))"
+# The trivial baseline every row must beat: the most frequent training sentence for every sample.
+trivial="$RESULTS/most-frequent"
+mkdir -p "$trivial"
+"$ABEN_BIN/aben-paper-table" most-frequent --data "$DATA" --references "$RESULTS/test_references.jsonl" \
+  --predictions "$trivial/predictions.jsonl"
+"$ABEN_BIN/aben-eval" -p "$trivial/predictions.jsonl" -r "$RESULTS/test_references.jsonl" --data "$DATA" \
+  --format json --quiet >"$trivial/scores.json.tmp"
+mv "$trivial/scores.json.tmp" "$trivial/scores.json"
 mkdir -p "$(dirname "$TABLE_JSON")" "$(dirname "$TABLE_MD")"
-"$ABEN_BIN/aben-paper-table" table --results "$RESULTS" --data "$DATA_NAME" \
+"$ABEN_BIN/aben-paper-table" table --results "$RESULTS" --data "$DATA_NAME" --trivial "$trivial" \
   --predictions-prefix "${RESULTS#"$ABEN_WORK"/}" --json "$TABLE_JSON" --markdown "$TABLE_MD"
 say "wrote $TABLE_JSON and $TABLE_MD"
-for row in "${ROWS[@]}"; do
-  [ -n "${PENDING[$row]:-}" ] && say "pending: ${NAME[$row]} has no runs: ${PENDING[$row]}"
-done
 exit 0

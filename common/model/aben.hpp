@@ -38,15 +38,22 @@ struct AbenConfig {  // every size of the network; JSON round trip
   // NOTE: the agreed draft named this field `preset`, which C++ forbids beside the static function
   // preset(name) below; the field is `preset_name` (JSON key "preset").
   std::string preset_name = "cpu";  // "paper" | "cpu" | "table" | "tiny" (tests)
-  nn::Index target_dim = 0;         // pooled target crop feature (backbone channels)
-  nn::Index source_dim = 0;         // pooled source crop feature
-  nn::Index map_channels = 0;       // channels of the scene map v_f
-  nn::Index map_h = 7, map_w = 7;   // spatial size of v_f as it enters the VAB
-  bool vab_avg_pool = false;        // the paper's 2x2 average pooling of v_f (a flag)
-  nn::Index hidden = 768;           // H: LSTM cells, x_e, v_k
-  nn::Index embed = 768;            // E: subword embedding width (the LSTM sees E)
-  nn::Index gen_hidden = 768;       // G: generation-branch FC width
-  nn::Index vab_channels = 512;     // C: VAB convolution channels
+  // Which network (docs/architecture.md, "The paper table's baselines"): "aben" (the paper's),
+  // "multi-abn" (Magassouba et al. 2019: the VAB, and a linguistic attention branch over the
+  // latent dimensions of h_k whose perception output predicts the word; no context LAB, no
+  // generation branch) or "vse" (Vinyals et al. 2015: x_e starts the LSTM, which sees
+  // FC(GAP(v_f)) and the word at every step and predicts with one FC; no attention). The
+  // baselines ignore the sizes they have no layer for (gen_hidden, vab_channels for vse, context).
+  std::string architecture = "aben";
+  nn::Index target_dim = 0;        // pooled target crop feature (backbone channels)
+  nn::Index source_dim = 0;        // pooled source crop feature
+  nn::Index map_channels = 0;      // channels of the scene map v_f
+  nn::Index map_h = 7, map_w = 7;  // spatial size of v_f as it enters the VAB
+  bool vab_avg_pool = false;       // the paper's 2x2 average pooling of v_f (a flag)
+  nn::Index hidden = 768;          // H: LSTM cells, x_e, v_k
+  nn::Index embed = 768;           // E: subword embedding width (the LSTM sees E)
+  nn::Index gen_hidden = 768;      // G: generation-branch FC width
+  nn::Index vab_channels = 512;    // C: VAB convolution channels
   nn::Index lstm_layers = 3;
   nn::Index context = 10;  // N: LAB context length
   nn::Index vocab_size = 0;
@@ -82,6 +89,8 @@ struct AbenConfig {  // every size of the network; JSON round trip
   // Throws std::invalid_argument naming the first bad field (sizes, ids, embedding kind).
   void validate() const;
   nn::Index table_dim() const { return embedding_dim > 0 ? embedding_dim : embed; }
+  bool has_vab() const { return architecture != "vse"; }           // the visual attention branch
+  bool has_context_lab() const { return architecture == "aben"; }  // the LAB over c_k and P_g's MLP
   // Spatial size of the map the VAB convolves (after the optional 2x2 pooling).
   nn::Index vab_map_h() const;
   nn::Index vab_map_w() const;

@@ -42,6 +42,9 @@ struct StepCache {
   typename nn::BatchNorm<T>::Cache latt_bn;
   Mat lin_att;                            // (1, N*B) a_k
   typename nn::Linear<T>::Cache lab_cls;  // input flatten(lrelu[2]) (N*H, B)
+  // multi-abn's latent linguistic branch
+  typename nn::Linear<T>::Cache latent_fc, latent_att;
+  Mat latent_relu, latent_h;  // g_k (H, B); h_k, which l_k scales
   // generation branch
   std::array<typename nn::Linear<T>::Cache, 3> gen;
   std::array<Mat, 2> gen_relu;  // (G, B)
@@ -55,8 +58,9 @@ template <typename T>
 struct StepOutput {
   nn::Mat<T> h;                          // (H, B) top LSTM output h_k
   nn::Mat<T> logit_v, logit_l, logit_g;  // (V, B)
-  nn::Mat<T> vis_att;                    // (1, P*B)
-  nn::Mat<T> lin_att;                    // (1, N*B)
+  nn::Mat<T> vis_att;                    // (1, P*B); empty for vse
+  nn::Mat<T> lin_att;                    // (1, N*B); empty for the baselines (multi-abn's a_k,
+                                         // over latent dimensions, is no attention over words)
 };
 
 // What a training pass keeps of its forward sequence for back-propagation through time.
@@ -112,6 +116,14 @@ struct Aben<T>::Impl {
   void step(const std::vector<int>& ids, const Mat& vf, const Mat& a0, const Mat& weff, const Mat& h_prev,
             const nn::LstmState<T>& prev, nn::LstmState<T>& next, const Mat& context, const Mat* lab_pre1,
             bool training, StepCache<T>* cache, StepOutput<T>& out, bool side_heads = true);
+  // The parts of step(): the VAB (returns v_k), the LAB and generation branch of aben, and the
+  // baselines' heads (architecture multi-abn or vse) on out.h.
+  Mat vab_forward(const Mat& vf, const Mat& a0, const Mat& weff, const Mat& h_prev, StepCache<T>* cache,
+                  StepOutput<T>& out, bool side_heads);
+  void lab_and_generation_forward(const Mat& context, const Mat* lab_pre1, bool training, StepCache<T>* cache,
+                                  StepOutput<T>& out, bool side_heads);
+  void baseline_heads_forward(bool training, StepCache<T>* cache, StepOutput<T>& out, bool side_heads);
+  void baseline_heads_backward(StepCache<T>& cache, Mat& dh);  // adds dL/dh_k into dh
   // Backward of the two heads of one step (generation branch, LAB): adds dL/dh_k into dh, sets
   // dcontext = dL/dc_k except the path through the first LAB convolution when `dlab_pre1` is
   // given (then it receives dL/d(conv1 output) instead).
@@ -155,21 +167,27 @@ struct Aben<T>::Impl {
   nn::Embedding<T> embedding;             // (E', V)
   std::optional<nn::Linear<T>> emb_proj;  // E' -> E when E' != E
   // VAB
-  nn::Linear<T> vab_proj;                                // H -> Cm           P(h)
+  // (The layers an architecture has no use for are left empty: config.has_vab(), has_context_lab().)
+  std::optional<nn::Linear<T>> vab_proj;                 // H -> Cm           P(h)
   std::array<std::optional<nn::Conv2d<T>>, 4> vab_conv;  // 3x3, pad 1, C channels
-  nn::Conv2d<T> vab_att;                                 // 1x1, C -> 1
-  nn::Linear<T> vab_cls;                                 // C -> V            P_v
-  nn::Linear<T> vab_out;                                 // Cm -> H           v_k
+  std::optional<nn::Conv2d<T>> vab_att;                  // 1x1, C -> 1
+  std::optional<nn::Linear<T>> vab_cls;                  // C -> V            P_v
+  nn::Linear<T> vab_out;                                 // Cm -> H           v_k (vse: of GAP(v_f))
   // decoder
   nn::Lstm<T> lstm;  // input E + H, hidden H
   // LAB
   std::array<std::optional<nn::Conv1d<T>>, 3> lab_conv;  // k3 p1, H -> H (no bias: BN follows)
   std::array<std::optional<nn::BatchNorm<T>>, 3> lab_bn;
-  nn::Conv1d<T> lab_att;        // 1x1, H -> 1 (no bias: BN follows)
-  nn::BatchNorm<T> lab_att_bn;  // 1 channel
-  nn::Linear<T> lab_cls;        // N*H -> V          P_l
-  // generation branch
-  nn::Linear<T> gen1, gen2, gen_out;  // H + N*H -> G -> G -> V
+  std::optional<nn::Conv1d<T>> lab_att;        // 1x1, H -> 1 (no bias: BN follows)
+  std::optional<nn::BatchNorm<T>> lab_att_bn;  // 1 channel
+  std::optional<nn::Linear<T>> lab_cls;        // N*H -> V          P_l (multi-abn: H -> V of g_k)
+  // multi-abn's linguistic branch in the latent space: g_k = ReLU(FC(h_k)), P_l = FC(g_k),
+  // a_k = sigmoid(FC(g_k)) (H, B), perception input l_k = (1 + a_k) .* h_k
+  std::optional<nn::Linear<T>> latent_fc, latent_att;  // H -> H, H -> H
+  // generation branch (aben); the baselines' output layer gen_out predicts from l_k (multi-abn)
+  // or h_k (vse), after dropout gen_drop[0]
+  std::optional<nn::Linear<T>> gen1, gen2;  // H + N*H -> G -> G
+  nn::Linear<T> gen_out;                    // G -> V (baselines: H -> V)
   std::array<nn::Dropout<T>, 2> gen_drop;
   nn::Dropout<T> feature_drop;  // on the target and source rows of x_f
 

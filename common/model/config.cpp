@@ -34,6 +34,7 @@ void read(const nlohmann::json& j, const char* key, V& out) {
 
 nlohmann::json AbenConfig::to_json() const {
   return nlohmann::json{{"preset", preset_name},
+                        {"architecture", architecture},
                         {"target_dim", target_dim},
                         {"source_dim", source_dim},
                         {"map_channels", map_channels},
@@ -87,13 +88,15 @@ AbenConfig AbenConfig::from_json(const nlohmann::json& j) {
   if (j.contains("dropout")) read(j, "dropout", c.dropout);
   if (j.contains("feature_dropout")) read(j, "feature_dropout", c.feature_dropout);
   if (j.contains("standardise_features")) read(j, "standardise_features", c.standardise_features);
+  if (j.contains("architecture")) read(j, "architecture", c.architecture);
   for (const auto& [key, value] : j.items()) {
     static const char* known[] = {"preset",        "target_dim", "source_dim",      "map_channels",
                                   "map_h",         "map_w",      "vab_avg_pool",    "hidden",
                                   "embed",         "gen_hidden", "vab_channels",    "lstm_layers",
                                   "context",       "vocab_size", "max_length",      "pad_id",
                                   "bos_id",        "eos_id",     "embedding",       "freeze_embedding",
-                                  "embedding_dim", "dropout",    "feature_dropout", "standardise_features"};
+                                  "embedding_dim", "dropout",    "feature_dropout", "standardise_features",
+                                  "architecture"};
     bool found = false;
     for (const char* k : known) found = found || key == k;
     if (!found) bad(key, "is not a configuration key (typo?)");
@@ -194,6 +197,8 @@ void AbenConfig::validate() const {
       bad(key,
           "= " + std::to_string(id) + " is outside the vocabulary [0, " + std::to_string(vocab_size) + ")");
   if (pad_id == eos_id || pad_id == bos_id) bad("pad_id", "must differ from bos_id and eos_id");
+  if (architecture != "aben" && architecture != "multi-abn" && architecture != "vse")
+    bad("architecture", "must be aben, multi-abn or vse, got '" + architecture + "'");
   if (embedding != "subword" && embedding != "bert" && embedding != "word-skipgram")
     bad("embedding", "must be subword, bert or word-skipgram, got '" + embedding + "'");
   if (!(dropout >= 0.0 && dropout < 1.0)) bad("dropout", "must be in [0, 1), got " + std::to_string(dropout));

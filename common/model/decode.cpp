@@ -79,7 +79,7 @@ Columns<T> initial_columns(const nn::Mat<T>& xe, const nn::Mat<T>& q0, nn::Index
     cols.state.h.push_back(xe);
     cols.state.c.push_back(nn::Mat<T>::Zero(xe.rows(), xe.cols()));
   }
-  cols.window.assign(at(context), xe);
+  cols.window.assign(at(context), xe);  // empty without a context LAB (context 0)
   for (nn::Index i = 0; i < xe.cols(); ++i) cols.sample.push_back(i);
   return cols;
 }
@@ -261,7 +261,7 @@ Columns<T> advance_columns(const Columns<T>& cols, const nn::Mat<T>& h_top, cons
   const std::size_t n = cols.window.size();
   nc.window.resize(n);
   for (std::size_t t = 0; t + 1 < n; ++t) nc.window[t] = gather<T>(cols.window[t + 1], from);
-  nc.window[n - 1] = nc.h_prev;
+  if (n > 0) nc.window[n - 1] = nc.h_prev;
   nc.q.resize(n);
   for (std::size_t t = 0; t + 1 < n; ++t) nc.q[t] = gather<T>(cols.q[t + 1], from);
   // nc.q[n - 1], the products of the new h_prev, is the caller's.
@@ -304,18 +304,22 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
   const nn::Index b = batch.size();
   if (b == 0) return {};
   const nn::Index max_len = options.max_length > 0 ? options.max_length : config.max_length;
-  const nn::Index n = config.context, beam = options.beam_width;
-  const Shape shape{n, pixels, config.vab_map_h(), config.vab_map_w(), beam, config.eos_id};
+  // The baselines have no context LAB (n = 0) and vse no visual attention map.
+  const bool lab = config.has_context_lab(), vab = config.has_vab();
+  const nn::Index n = lab ? config.context : 0, beam = options.beam_width;
+  const Shape shape{n, vab ? pixels : 0, config.vab_map_h(), config.vab_map_w(), beam, config.eos_id};
 
   const Mat xe = nn::tanh_forward<T>(enc.forward(encode_input(batch)));
   const Mat vf_all = pooled_scene(batch.scene);
-  const Mat a0_all = vab_conv[0]->forward(vf_all, nn::Spatial{config.vab_map_h(), config.vab_map_w()});
-  const Mat weff = vab_weff_compact();
+  const Mat a0_all =
+      vab ? vab_conv[0]->forward(vf_all, nn::Spatial{config.vab_map_h(), config.vab_map_w()}) : Mat();
+  const Mat weff = vab ? vab_weff_compact() : Mat();
 
   // q = Wst h (3H, L) from conv1's weight (H, 3H) in place: block m is W_m h.
-  const auto lab_w = lab_conv[0]->weight().value();
   const nn::Index hid = config.hidden;
   auto lab_products = [&](const Mat& h) {
+    if (!lab) return Mat();
+    const auto lab_w = lab_conv[0]->weight().value();
     Mat q(3 * hid, h.cols());
     for (nn::Index m = 0; m < 3; ++m)
       nn::gemm<T>(lab_w.middleCols(m * hid, hid), false, h, false, q.middleRows(m * hid, hid));
@@ -328,10 +332,12 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
   StepOutput<T> out;
   Mat context, lab_pre1;
   for (nn::Index s = 0; s <= max_len && !live.empty(); ++s) {
-    fill_context(cols, n, context);
-    fill_lab_pre1(cols, n, hid, lab_pre1);
+    if (lab) {
+      fill_context(cols, n, context);
+      fill_lab_pre1(cols, n, hid, lab_pre1);
+    }
     const Mat vf = gather<T>(vf_all, cols.sample, pixels);
-    const Mat a0 = gather<T>(a0_all, cols.sample, pixels);
+    const Mat a0 = vab ? gather<T>(a0_all, cols.sample, pixels) : Mat();
     nn::LstmState<T> next;
     step(ids, vf, a0, weff, cols.h_prev, cols.state, next, context, &lab_pre1, false, nullptr, out,
          /*side_heads=*/false);
@@ -349,7 +355,7 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
     ids = std::move(survivors.ids);
     if (live.empty()) break;
     cols = advance_columns(cols, out.h, next, survivors.from);
-    cols.q.back() = lab_products(cols.h_prev);
+    if (lab) cols.q.back() = lab_products(cols.h_prev);
   }
 
   std::vector<Generation> result;

@@ -33,6 +33,13 @@ template <typename T>
 nn::Mat<T> reshaped(const nn::Mat<T>& x, nn::Index rows, nn::Index cols) {
   return nn::ConstMatMap<T>(x.data(), rows, cols);
 }
+// A layer only the architectures that use it build, in the member initialiser list: the store
+// draws initial values in the order of registration, so aben's stays the one it always had.
+template <typename Layer, typename... Args>
+std::optional<Layer> layer_if(bool wanted, Args&&... args) {
+  if (!wanted) return std::nullopt;
+  return std::optional<Layer>(std::in_place, std::forward<Args>(args)...);
+}
 }  // namespace
 
 template <typename T>
@@ -42,25 +49,32 @@ Aben<T>::Impl::Impl(const AbenConfig& c, nn::ParamStore<T>& s)
       pixels(c.vab_map_h() * c.vab_map_w()),
       enc(s, "aben.encoder.fc", c.target_dim + c.source_dim + kRelationDim, c.hidden),
       embedding(s, "aben.embedding", c.vocab_size, c.table_dim(), !c.freeze_embedding),
-      vab_proj(s, "aben.vab.proj", c.hidden, c.map_channels),
-      vab_att(s, "aben.vab.att", c.vab_channels, 1, 1),
-      vab_cls(s, "aben.vab.cls", c.vab_channels, c.vocab_size),
+      vab_proj(layer_if<nn::Linear<T>>(c.has_vab(), s, "aben.vab.proj", c.hidden, c.map_channels)),
+      vab_att(layer_if<nn::Conv2d<T>>(c.has_vab(), s, "aben.vab.att", c.vab_channels, 1, 1)),
+      vab_cls(layer_if<nn::Linear<T>>(c.has_vab(), s, "aben.vab.cls", c.vab_channels, c.vocab_size)),
       vab_out(s, "aben.vab.out", c.map_channels, c.hidden),
       lstm(s, "aben.decoder.lstm", c.embed + c.hidden, c.hidden, c.lstm_layers),
-      lab_att(s, "aben.lab.att", c.hidden, 1, 1, 0, /*bias=*/false),
-      lab_att_bn(s, "aben.lab.att_bn", 1),
-      lab_cls(s, "aben.lab.cls", c.context * c.hidden, c.vocab_size),
-      gen1(s, "aben.gen.fc1", c.hidden + c.context * c.hidden, c.gen_hidden),
-      gen2(s, "aben.gen.fc2", c.gen_hidden, c.gen_hidden),
-      gen_out(s, "aben.gen.out", c.gen_hidden, c.vocab_size),
+      lab_att(
+          layer_if<nn::Conv1d<T>>(c.has_context_lab(), s, "aben.lab.att", c.hidden, 1, 1, 0, /*bias=*/false)),
+      lab_att_bn(layer_if<nn::BatchNorm<T>>(c.has_context_lab(), s, "aben.lab.att_bn", 1)),
+      lab_cls(layer_if<nn::Linear<T>>(c.architecture != "vse", s, "aben.lab.cls",
+                                      c.has_context_lab() ? c.context * c.hidden : c.hidden, c.vocab_size)),
+      latent_fc(layer_if<nn::Linear<T>>(c.architecture == "multi-abn", s, "aben.lab.latent_fc", c.hidden,
+                                        c.hidden)),
+      latent_att(layer_if<nn::Linear<T>>(c.architecture == "multi-abn", s, "aben.lab.latent_att", c.hidden,
+                                         c.hidden)),
+      gen1(layer_if<nn::Linear<T>>(c.has_context_lab(), s, "aben.gen.fc1", c.hidden + c.context * c.hidden,
+                                   c.gen_hidden)),
+      gen2(layer_if<nn::Linear<T>>(c.has_context_lab(), s, "aben.gen.fc2", c.gen_hidden, c.gen_hidden)),
+      gen_out(s, "aben.gen.out", c.has_context_lab() ? c.gen_hidden : c.hidden, c.vocab_size),
       gen_drop{nn::Dropout<T>(c.dropout, 1), nn::Dropout<T>(c.dropout, 2)},
       feature_drop(c.feature_dropout, 3) {
   if (c.table_dim() != c.embed) emb_proj.emplace(s, "aben.embedding.projection", c.table_dim(), c.embed);
-  for (int i = 0; i < 4; ++i)
+  for (int i = 0; i < 4 && c.has_vab(); ++i)
     vab_conv[static_cast<std::size_t>(i)].emplace(s, "aben.vab.conv" + std::to_string(i + 1),
                                                   i == 0 ? c.map_channels : c.vab_channels, c.vab_channels, 3,
                                                   1, 1);
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < 3 && c.has_context_lab(); ++i) {
     lab_conv[static_cast<std::size_t>(i)].emplace(s, "aben.lab.conv" + std::to_string(i + 1), c.hidden,
                                                   c.hidden, 3, 1, /*bias=*/false);
     lab_bn[static_cast<std::size_t>(i)].emplace(s, "aben.lab.bn" + std::to_string(i + 1), c.hidden);
@@ -237,11 +251,34 @@ void Aben<T>::Impl::step(const std::vector<int>& ids, const Mat& vf, const Mat& 
                          const Mat& h_prev, const nn::LstmState<T>& prev, nn::LstmState<T>& next,
                          const Mat& context, const Mat* lab_pre1, bool training, StepCache<T>* cache,
                          StepOutput<T>& out, bool side_heads) {
-  const nn::Index batch = h_prev.cols(), n = config.context, hid = config.hidden;
+  const nn::Index batch = h_prev.cols(), hid = config.hidden;
+  const Mat v = config.has_vab() ? vab_forward(vf, a0, weff, h_prev, cache, out, side_heads)
+                                 // vse: the scene's mean feature, the same at every step
+                                 : vab_out.forward(nn::global_avg_pool_forward<T>(vf, pixels),
+                                                   cache ? &cache->vab_out : nullptr);
+  // ---- decoder: [embedding(y_{k-1}); v_k] -> LSTM.
+  Mat emb = embedding.forward(ids);
+  if (emb_proj) emb = emb_proj->forward(emb, cache ? &cache->emb_proj : nullptr);
+  Mat x(config.embed + hid, batch);
+  x.topRows(config.embed) = emb;
+  x.bottomRows(hid) = v;
+  out.h = lstm.step_forward(x, prev, next, cache ? &cache->lstm : nullptr);
+  if (config.has_context_lab())
+    lab_and_generation_forward(context, lab_pre1, training, cache, out, side_heads);
+  else
+    baseline_heads_forward(training, cache, out, side_heads);
+  if (!config.has_vab()) out.vis_att.resize(1, 0);
+  if (cache) cache->in_ids = ids;
+}
+
+template <typename T>
+nn::Mat<T> Aben<T>::Impl::vab_forward(const Mat& vf, const Mat& a0, const Mat& weff, const Mat& h_prev,
+                                      StepCache<T>* cache, StepOutput<T>& out, bool side_heads) {
+  const nn::Index batch = h_prev.cols();
   const nn::Spatial map{config.vab_map_h(), config.vab_map_w()};
   // ---- VAB: conv1(v_f + P(h_{k-1})) = a0 + Weff P(h_{k-1}); three more 3x3 ReLU convolutions.
-  Mat u = vab_proj.forward(h_prev, cache ? &cache->vab_proj : nullptr);  // (Cm, B)
-  Mat pre1 = a0;                                                         // (C, P*B)
+  Mat u = vab_proj->forward(h_prev, cache ? &cache->vab_proj : nullptr);  // (Cm, B)
+  Mat pre1 = a0;                                                          // (C, P*B)
   const nn::Index vc = config.vab_channels;
   if (weff.rows() == pixels * vc) {
     nn::gemm<T>(weff, false, u, false, nn::MatMap<T>(pre1.data(), pixels * vc, batch), T(1), T(1));
@@ -256,19 +293,22 @@ void Aben<T>::Impl::step(const std::vector<int>& ids, const Mat& vf, const Mat& 
   relu[0] = nn::relu_forward<T>(pre1);
   for (std::size_t i = 1; i < (side_heads ? 4u : 3u); ++i)
     relu[i] = nn::relu_forward<T>(vab_conv[i]->forward(relu[i - 1], map, cache ? &cache->conv[i] : nullptr));
-  out.vis_att = nn::sigmoid_forward<T>(vab_att.forward(relu[2], map, cache ? &cache->att_conv : nullptr));
+  out.vis_att = nn::sigmoid_forward<T>(vab_att->forward(relu[2], map, cache ? &cache->att_conv : nullptr));
   if (side_heads)
     out.logit_v =
-        vab_cls.forward(nn::global_avg_pool_forward<T>(relu[3], pixels), cache ? &cache->vab_cls : nullptr);
-  const Mat v = vab_out.forward(nn::global_avg_pool_forward<T>(nn::scale_columns<T>(vf, out.vis_att), pixels),
-                                cache ? &cache->vab_out : nullptr);
-  // ---- decoder: [embedding(y_{k-1}); v_k] -> LSTM.
-  Mat emb = embedding.forward(ids);
-  if (emb_proj) emb = emb_proj->forward(emb, cache ? &cache->emb_proj : nullptr);
-  Mat x(config.embed + hid, batch);
-  x.topRows(config.embed) = emb;
-  x.bottomRows(hid) = v;
-  out.h = lstm.step_forward(x, prev, next, cache ? &cache->lstm : nullptr);
+        vab_cls->forward(nn::global_avg_pool_forward<T>(relu[3], pixels), cache ? &cache->vab_cls : nullptr);
+  if (cache) {
+    cache->vab_u = std::move(u);
+    cache->vis_att = out.vis_att;
+  }
+  return vab_out.forward(nn::global_avg_pool_forward<T>(nn::scale_columns<T>(vf, out.vis_att), pixels),
+                         cache ? &cache->vab_out : nullptr);
+}
+
+template <typename T>
+void Aben<T>::Impl::lab_and_generation_forward(const Mat& context, const Mat* lab_pre1, bool training,
+                                               StepCache<T>* cache, StepOutput<T>& out, bool side_heads) {
+  const nn::Index batch = out.h.cols(), n = config.context, hid = config.hidden;
   // ---- LAB over the context c_k (H, N*B).
   std::array<Mat, 3> local_lrelu;
   std::array<Mat, 3>& lrelu = cache ? cache->lrelu : local_lrelu;
@@ -279,10 +319,10 @@ void Aben<T>::Impl::step(const std::vector<int>& ids, const Mat& vf, const Mat& 
     lrelu[i] = nn::relu_forward<T>(lab_bn[i]->forward(conv, training, cache ? &cache->lbn[i] : nullptr));
   }
   out.lin_att = nn::sigmoid_forward<T>(
-      lab_att_bn.forward(lab_att.forward(lrelu[1], n, cache ? &cache->latt_conv : nullptr), training,
-                         cache ? &cache->latt_bn : nullptr));
+      lab_att_bn->forward(lab_att->forward(lrelu[1], n, cache ? &cache->latt_conv : nullptr), training,
+                          cache ? &cache->latt_bn : nullptr));
   if (side_heads)
-    out.logit_l = lab_cls.forward(reshaped<T>(lrelu[2], n * hid, batch), cache ? &cache->lab_cls : nullptr);
+    out.logit_l = lab_cls->forward(reshaped<T>(lrelu[2], n * hid, batch), cache ? &cache->lab_cls : nullptr);
   const Mat one_plus_a = out.lin_att.array() + T(1);
   const Mat l = reshaped<T>(nn::scale_columns<T>(context, one_plus_a), n * hid, batch);
   // ---- generation branch on [h_k; l_k].
@@ -291,28 +331,50 @@ void Aben<T>::Impl::step(const std::vector<int>& ids, const Mat& vf, const Mat& 
   g.bottomRows(n * hid) = l;
   std::array<Mat, 2> local_gr;
   std::array<Mat, 2>& gr = cache ? cache->gen_relu : local_gr;
-  gr[0] = nn::relu_forward<T>(gen1.forward(g, cache ? &cache->gen[0] : nullptr));
+  gr[0] = nn::relu_forward<T>(gen1->forward(g, cache ? &cache->gen[0] : nullptr));
   Mat d0 = gen_drop[0].forward(gr[0], training, cache ? &cache->gen_drop[0] : nullptr);
-  gr[1] = nn::relu_forward<T>(gen2.forward(d0, cache ? &cache->gen[1] : nullptr));
+  gr[1] = nn::relu_forward<T>(gen2->forward(d0, cache ? &cache->gen[1] : nullptr));
   Mat d1 = gen_drop[1].forward(gr[1], training, cache ? &cache->gen_drop[1] : nullptr);
   out.logit_g = gen_out.forward(d1, cache ? &cache->gen[2] : nullptr);
   if (cache) {
-    cache->in_ids = ids;
-    cache->vab_u = std::move(u);
-    cache->vis_att = out.vis_att;
     cache->lin_att = out.lin_att;
     cache->context = context;
   }
 }
 
 template <typename T>
+void Aben<T>::Impl::baseline_heads_forward(bool training, StepCache<T>* cache, StepOutput<T>& out,
+                                           bool side_heads) {
+  out.lin_att.resize(1, 0);
+  if (config.architecture == "vse") {  // P = FC(h_k)
+    const Mat d = gen_drop[0].forward(out.h, training, cache ? &cache->gen_drop[0] : nullptr);
+    out.logit_g = gen_out.forward(d, cache ? &cache->gen[2] : nullptr);
+    return;
+  }
+  // multi-abn: the linguistic branch over h_k's latent dimensions; its attention scales h_k for the
+  // perception output, the word.
+  Mat g = nn::relu_forward<T>(latent_fc->forward(out.h, cache ? &cache->latent_fc : nullptr));
+  if (side_heads) out.logit_l = lab_cls->forward(g, cache ? &cache->lab_cls : nullptr);
+  Mat a = nn::sigmoid_forward<T>(latent_att->forward(g, cache ? &cache->latent_att : nullptr));  // (H, B)
+  const Mat l = (a.array() + T(1)) * out.h.array();
+  const Mat d = gen_drop[0].forward(l, training, cache ? &cache->gen_drop[0] : nullptr);
+  out.logit_g = gen_out.forward(d, cache ? &cache->gen[2] : nullptr);
+  if (cache) {
+    cache->latent_relu = std::move(g);
+    cache->latent_h = out.h;
+    cache->lin_att = std::move(a);
+  }
+}
+
+template <typename T>
 void Aben<T>::Impl::step_backward_heads(StepCache<T>& c, Mat& dh, Mat& dcontext, Mat* dlab_pre1) {
+  if (!config.has_context_lab()) return baseline_heads_backward(c, dh);
   const nn::Index n = config.context, hid = config.hidden;
   const nn::Index batch = c.dlogit_g.cols();
   // ---- generation branch.
   Mat dg = gen_out.backward(c.dlogit_g, c.gen[2]);
-  dg = gen2.backward(nn::relu_backward<T>(gen_drop[1].backward(dg, c.gen_drop[1]), c.gen_relu[1]), c.gen[1]);
-  dg = gen1.backward(nn::relu_backward<T>(gen_drop[0].backward(dg, c.gen_drop[0]), c.gen_relu[0]), c.gen[0]);
+  dg = gen2->backward(nn::relu_backward<T>(gen_drop[1].backward(dg, c.gen_drop[1]), c.gen_relu[1]), c.gen[1]);
+  dg = gen1->backward(nn::relu_backward<T>(gen_drop[0].backward(dg, c.gen_drop[0]), c.gen_relu[0]), c.gen[0]);
   dh += dg.topRows(hid);
   const Mat dl = reshaped<T>(Mat(dg.bottomRows(n * hid)), hid, n * batch);
   // l = (1 + a) .* c
@@ -321,9 +383,9 @@ void Aben<T>::Impl::step_backward_heads(StepCache<T>& c, Mat& dh, Mat& dcontext,
   nn::scale_columns_backward<T>(dl, c.context, one_plus_a, &dcontext, &da);
   // ---- LAB: P_l head, attention head, three conv blocks.
   std::array<Mat, 3> dr;
-  dr[2] = reshaped<T>(lab_cls.backward(c.dlogit_l, c.lab_cls), hid, n * batch);
-  Mat datt = lab_att_bn.backward(nn::sigmoid_backward<T>(da, c.lin_att), c.latt_bn);
-  dr[1] = lab_att.backward(datt, c.latt_conv);
+  dr[2] = reshaped<T>(lab_cls->backward(c.dlogit_l, c.lab_cls), hid, n * batch);
+  Mat datt = lab_att_bn->backward(nn::sigmoid_backward<T>(da, c.lin_att), c.latt_bn);
+  dr[1] = lab_att->backward(datt, c.latt_conv);
   for (int i = 2; i >= 0; --i) {
     const auto si = static_cast<std::size_t>(i);
     Mat dconv = lab_bn[si]->backward(nn::relu_backward<T>(dr[si], c.lrelu[si]), c.lbn[si]);
@@ -337,6 +399,21 @@ void Aben<T>::Impl::step_backward_heads(StepCache<T>& c, Mat& dh, Mat& dcontext,
 }
 
 template <typename T>
+void Aben<T>::Impl::baseline_heads_backward(StepCache<T>& c, Mat& dh) {
+  const Mat dd = gen_drop[0].backward(gen_out.backward(c.dlogit_g, c.gen[2]), c.gen_drop[0]);
+  if (config.architecture == "vse") {
+    dh += dd;
+    return;
+  }
+  // l = (1 + a) .* h, a = sigmoid(FC(g)), g = ReLU(FC(h)), P_l = FC(g)
+  dh += (dd.array() * (c.lin_att.array() + T(1))).matrix();
+  const Mat da = dd.array() * c.latent_h.array();
+  Mat dg = latent_att->backward(nn::sigmoid_backward<T>(da, c.lin_att), c.latent_att);
+  dg += lab_cls->backward(c.dlogit_l, c.lab_cls);
+  dh += latent_fc->backward(nn::relu_backward<T>(dg, c.latent_relu), c.latent_fc);
+}
+
+template <typename T>
 void Aben<T>::Impl::step_backward_core(StepCache<T>& c, const Mat& dh, nn::LstmState<T>& dstate,
                                        const Mat& vf, const Mat& weff, Mat& dvf, Mat& da0, Mat& dh_prev) {
   const nn::Index hid = config.hidden, batch = dh.cols();
@@ -345,15 +422,19 @@ void Aben<T>::Impl::step_backward_core(StepCache<T>& c, const Mat& dh, nn::LstmS
   Mat demb = dx.topRows(config.embed);
   if (emb_proj) demb = emb_proj->backward(demb, c.emb_proj);
   embedding.backward(demb, c.in_ids);
-  // ---- VAB: v_k = FC(GAP(att .* v_f)).
   const Mat dpooled =
       nn::global_avg_pool_backward<T>(vab_out.backward(dx.bottomRows(hid), c.vab_out), pixels);
+  if (!config.has_vab()) {  // vse: v_k = FC(GAP(v_f))
+    dvf += dpooled;
+    return;
+  }
+  // ---- VAB: v_k = FC(GAP(att .* v_f)).
   Mat dvf_att, datt;
   nn::scale_columns_backward<T>(dpooled, vf, c.vis_att, &dvf_att, &datt);
   dvf += dvf_att;
   std::array<Mat, 4> dr;
-  dr[3] = nn::global_avg_pool_backward<T>(vab_cls.backward(c.dlogit_v, c.vab_cls), pixels);
-  dr[2] = vab_att.backward(nn::sigmoid_backward<T>(datt, c.vis_att), c.att_conv);
+  dr[3] = nn::global_avg_pool_backward<T>(vab_cls->backward(c.dlogit_v, c.vab_cls), pixels);
+  dr[2] = vab_att->backward(nn::sigmoid_backward<T>(datt, c.vis_att), c.att_conv);
   for (int i = 3; i >= 1; --i) {
     const auto si = static_cast<std::size_t>(i);
     accumulate<T>(dr[si - 1], vab_conv[si]->backward(nn::relu_backward<T>(dr[si], c.relu[si]), c.conv[si]));
@@ -364,7 +445,7 @@ void Aben<T>::Impl::step_backward_core(StepCache<T>& c, const Mat& dh, nn::LstmS
   Mat du(config.map_channels, batch);
   nn::gemm<T>(weff, true, nn::ConstMatMap<T>(c.vab_dpre1.data(), pixels * config.vab_channels, batch), false,
               du);
-  dh_prev += vab_proj.backward(du, c.vab_proj);
+  dh_prev += vab_proj->backward(du, c.vab_proj);
 }
 
 namespace {
@@ -431,10 +512,12 @@ void Aben<T>::Impl::encode_sequence_inputs(const AbenBatch<T>& batch, bool train
     xf.topRows(visual_rows) = feature_drop.forward(xf.topRows(visual_rows), true, &trace.feature_drop_cache);
   trace.xe = nn::tanh_forward<T>(enc.forward(xf, backward ? &trace.enc_cache : nullptr));
   trace.vf = pooled_scene(batch.scene);
-  trace.a0 = vab_conv[0]->forward(trace.vf, nn::Spatial{config.vab_map_h(), config.vab_map_w()},
-                                  backward ? &trace.a0_cache : nullptr);
-  trace.weff = vab_weff();
-  trace.wst = lab_wst();
+  if (config.has_vab()) {
+    trace.a0 = vab_conv[0]->forward(trace.vf, nn::Spatial{config.vab_map_h(), config.vab_map_w()},
+                                    backward ? &trace.a0_cache : nullptr);
+    trace.weff = vab_weff();
+  }
+  if (config.has_context_lab()) trace.wst = lab_wst();
 }
 
 template <typename T>
@@ -456,7 +539,8 @@ Losses Aben<T>::Impl::run_sequence(const AbenBatch<T>& batch, const TrainStepOpt
   hist.assign(static_cast<std::size_t>(steps) + 1, Mat());
   q.assign(static_cast<std::size_t>(steps) + 1, Mat());
   hist[0] = trace.xe;
-  q[0] = nn::matmul<T>(trace.wst, false, trace.xe, false);
+  const bool lab = config.has_context_lab();
+  if (lab) q[0] = nn::matmul<T>(trace.wst, false, trace.xe, false);
   nn::LstmState<T> state;
   for (nn::Index l = 0; l < config.lstm_layers; ++l) {
     state.h.push_back(trace.xe);
@@ -478,21 +562,25 @@ Losses Aben<T>::Impl::run_sequence(const AbenBatch<T>& batch, const TrainStepOpt
         ids[i] = teacher ? label[i] : argmax[i];
       }
     }
-    build_context(hist, s, context);
-    lab_pre1_from_products(q, s, lab_pre1);
+    if (lab) {
+      build_context(hist, s, context);
+      lab_pre1_from_products(q, s, lab_pre1);
+    }
     StepCache<T>* cache = backward ? &caches[static_cast<std::size_t>(s)] : nullptr;
     nn::LstmState<T> next;
     step(ids, trace.vf, trace.a0, trace.weff, hist[static_cast<std::size_t>(s)], state, next, context,
          &lab_pre1, options.training, cache, out);
     state = std::move(next);
     hist[static_cast<std::size_t>(s) + 1] = out.h;
-    q[static_cast<std::size_t>(s) + 1] = nn::matmul<T>(trace.wst, false, out.h, false);
+    if (lab) q[static_cast<std::size_t>(s) + 1] = nn::matmul<T>(trace.wst, false, out.h, false);
     const auto& tgt = targets[static_cast<std::size_t>(s)];
     auto branch_loss = [&](const Mat& logit, T branch_scale, Mat* dlogit) {
       return nn::softmax_cross_entropy<T>(logit, tgt, config.pad_id, branch_scale, dlogit, wts).loss_sum;
     };
-    sum_v += bw.visual * branch_loss(out.logit_v, scale_v, cache ? &cache->dlogit_v : nullptr);
-    sum_l += bw.linguistic * branch_loss(out.logit_l, scale_l, cache ? &cache->dlogit_l : nullptr);
+    if (config.has_vab())
+      sum_v += bw.visual * branch_loss(out.logit_v, scale_v, cache ? &cache->dlogit_v : nullptr);
+    if (config.architecture != "vse")
+      sum_l += bw.linguistic * branch_loss(out.logit_l, scale_l, cache ? &cache->dlogit_l : nullptr);
     sum_g += bw.generation * branch_loss(out.logit_g, scale_g, cache ? &cache->dlogit_g : nullptr);
     if (options.teacher_forcing < 1.0)
       for (nn::Index i = 0; i < b; ++i) {
@@ -514,9 +602,10 @@ void Aben<T>::Impl::backward_sequence(const SequenceTrace<T>& trace) {
   // Back-propagation through time.
   const nn::Index n = config.context, b = trace.xe.cols();
   const nn::Index steps = static_cast<nn::Index>(trace.targets.size());
+  const bool lab = config.has_context_lab();
   std::vector<Mat> dhist(static_cast<std::size_t>(steps) + 1, Mat::Zero(config.hidden, b));
   nn::LstmState<T> dstate;  // dL/d(state after step s); empty = zeros
-  std::vector<Mat> dq(static_cast<std::size_t>(steps) + 1, Mat::Zero(3 * config.hidden, b));
+  std::vector<Mat> dq(lab ? static_cast<std::size_t>(steps) + 1 : 0, Mat::Zero(3 * config.hidden, b));
   Mat dvf = Mat::Zero(trace.vf.rows(), trace.vf.cols());
   Mat da0 = Mat::Zero(trace.a0.rows(), trace.a0.cols());
   Mat dcontext, dlab_pre1;
@@ -524,18 +613,21 @@ void Aben<T>::Impl::backward_sequence(const SequenceTrace<T>& trace) {
     auto& c = caches[static_cast<std::size_t>(s)];
     Mat& dh = dhist[static_cast<std::size_t>(s) + 1];
     step_backward_heads(c, dh, dcontext, &dlab_pre1);
-    for (nn::Index t = 0; t < n; ++t) {
-      Mat& target = dhist[static_cast<std::size_t>(std::max<nn::Index>(0, s + 1 - n + t))];
-      for (nn::Index i = 0; i < b; ++i) target.col(i) += dcontext.col(i * n + t);
+    if (lab) {
+      for (nn::Index t = 0; t < n; ++t) {
+        Mat& target = dhist[static_cast<std::size_t>(std::max<nn::Index>(0, s + 1 - n + t))];
+        for (nn::Index i = 0; i < b; ++i) target.col(i) += dcontext.col(i * n + t);
+      }
+      lab_pre1_backward(dlab_pre1, s, dq);
+      // Every step that reads h_{s+1} is done: add the shared LAB products' gradient.
+      nn::gemm<T>(trace.wst, true, dq[static_cast<std::size_t>(s) + 1], false, dh, T(1), T(1));
     }
-    lab_pre1_backward(dlab_pre1, s, dq);
-    // Every step that reads h_{s+1} is done: add the shared LAB products' gradient.
-    nn::gemm<T>(trace.wst, true, dq[static_cast<std::size_t>(s) + 1], false, dh, T(1), T(1));
     step_backward_core(c, dh, dstate, trace.vf, trace.weff, dvf, da0, dhist[static_cast<std::size_t>(s)]);
   }
-  nn::gemm<T>(trace.wst, true, dq[0], false, dhist[0], T(1), T(1));
+  if (lab) nn::gemm<T>(trace.wst, true, dq[0], false, dhist[0], T(1), T(1));
   shared_products_backward(trace, dq);
-  dvf += vab_conv[0]->backward(da0, trace.a0_cache);  // conv1's v_f part: weight, bias, dL/dv_f
+  // conv1's v_f part: weight, bias, dL/dv_f
+  if (config.has_vab()) dvf += vab_conv[0]->backward(da0, trace.a0_cache);
   Mat dxe = dhist[0];
   for (const auto& dh0 : dstate.h) dxe += dh0;  // x_e is h_0 of every layer
   set_input_grads(trace, enc.backward(nn::tanh_backward<T>(dxe, trace.xe), trace.enc_cache), dvf);
@@ -546,12 +638,15 @@ template <typename T>
 void Aben<T>::Impl::shared_products_backward(const SequenceTrace<T>& trace, const std::vector<Mat>& dq) {
   const nn::Index b = trace.xe.cols();
   const nn::Index steps = static_cast<nn::Index>(trace.targets.size());
-  Mat dq_all(3 * config.hidden, (steps + 1) * b), h_all(config.hidden, (steps + 1) * b);
-  for (nn::Index j = 0; j <= steps; ++j) {
-    dq_all.middleCols(j * b, b) = dq[static_cast<std::size_t>(j)];
-    h_all.middleCols(j * b, b) = trace.hist[static_cast<std::size_t>(j)];
+  if (config.has_context_lab()) {
+    Mat dq_all(3 * config.hidden, (steps + 1) * b), h_all(config.hidden, (steps + 1) * b);
+    for (nn::Index j = 0; j <= steps; ++j) {
+      dq_all.middleCols(j * b, b) = dq[static_cast<std::size_t>(j)];
+      h_all.middleCols(j * b, b) = trace.hist[static_cast<std::size_t>(j)];
+    }
+    lab_wst_backward(nn::matmul<T>(dq_all, false, h_all, true));
   }
-  lab_wst_backward(nn::matmul<T>(dq_all, false, h_all, true));
+  if (!config.has_vab()) return;
   const nn::Index pc = pixels * config.vab_channels;
   Mat dp_all(pc, steps * b), u_all(config.map_channels, steps * b);
   for (nn::Index j = 0; j < steps; ++j) {
@@ -586,8 +681,9 @@ std::vector<nn::Mat<T>> Aben<T>::Impl::save_running_stats() const {
     saved.push_back(bn.running_mean().value());
     saved.push_back(bn.running_var().value());
   };
-  for (const auto& bn : lab_bn) keep(*bn);
-  keep(lab_att_bn);
+  for (const auto& bn : lab_bn)
+    if (bn) keep(*bn);
+  if (lab_att_bn) keep(*lab_att_bn);
   return saved;
 }
 
@@ -598,8 +694,9 @@ void Aben<T>::Impl::restore_running_stats(const std::vector<Mat>& saved) {
     bn.running_mean().value() = saved[i++];
     bn.running_var().value() = saved[i++];
   };
-  for (const auto& bn : lab_bn) put(*bn);
-  put(lab_att_bn);
+  for (const auto& bn : lab_bn)
+    if (bn) put(*bn);
+  if (lab_att_bn) put(*lab_att_bn);
 }
 
 template struct Aben<float>::Impl;

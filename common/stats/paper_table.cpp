@@ -94,6 +94,52 @@ RunScores run_scores_from_json(const nlohmann::json& j, const std::string& where
   return r;
 }
 
+std::string most_frequent_sentence(const std::vector<std::string>& sentences) {
+  if (sentences.empty()) throw std::invalid_argument("most_frequent_sentence: no sentences");
+  std::map<std::string, std::size_t> count;  // ordered: the first of a tie is the one that sorts first
+  for (const auto& s : sentences) ++count[s];
+  auto best = count.begin();
+  for (auto it = count.begin(); it != count.end(); ++it)
+    if (it->second > best->second) best = it;
+  return best->first;
+}
+
+std::size_t write_constant_predictions(const fs::path& references, const std::string& sentence,
+                                       const fs::path& predictions) {
+  std::ifstream in(references);
+  if (!in) throw std::runtime_error(references.string() + ": cannot open");
+  std::string line, out;
+  std::size_t n = 0, line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = references.string() + ":" + std::to_string(line_no);
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(line);
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(where + ": not JSON (" + e.what() + ")");
+    }
+    if (!j.is_object() || !j.contains("id") || !j.at("id").is_string())
+      throw std::runtime_error(where + ": no string \"id\"");
+    out += nlohmann::ordered_json{{"id", j.at("id")}, {"candidate", sentence}}.dump() + "\n";
+    ++n;
+  }
+  if (n == 0) throw std::runtime_error(references.string() + ": no references");
+  util::write_file_atomically(predictions, out);
+  return n;
+}
+
+std::map<std::string, double> eval_report_scores(const nlohmann::json& report, const std::string& where) {
+  if (!report.is_object()) throw std::runtime_error(where + ": expected aben-eval's JSON report");
+  std::map<std::string, double> scores;
+  for (const auto metric : kTableMetrics) {
+    const std::string key(metric);
+    scores[key] = number_at(report, key == "Referential" ? "Referential_success" : key, where);
+  }
+  return scores;
+}
+
 std::vector<RunScores> read_row_runs(const fs::path& row_dir) {
   std::vector<RunScores> runs;
   std::error_code ec;
@@ -133,6 +179,20 @@ nlohmann::ordered_json build_paper_table(const PaperTableOptions& o) {
         "module (docs/architecture.md, Deviations: Metrics)";
   table["t_test"] = "Welch, two-sided (unequal variances), Boost.Math students_t";
   table["std"] = "sample (n - 1)";
+  if (!o.trivial.empty()) {
+    const fs::path predictions = o.trivial / "predictions.jsonl", scores = o.trivial / "scores.json";
+    std::ifstream in(predictions);
+    std::string first;
+    if (!std::getline(in, first)) throw std::runtime_error(predictions.string() + ": missing or empty");
+    const auto scored = eval_report_scores(read_json_file(scores), scores.string());
+    nlohmann::ordered_json ordered = nlohmann::ordered_json::object();
+    for (const auto metric : kTableMetrics) ordered[std::string(metric)] = scored.at(std::string(metric));
+    table["trivial"] = {
+        {"name", "Most frequent training sentence"},
+        {"candidate", nlohmann::json::parse(first).at("candidate")},
+        {"predictions", o.predictions_prefix + "/" + o.trivial.filename().string() + "/predictions.jsonl"},
+        {"scores", ordered}};
+  }
   table["rows"] = nlohmann::ordered_json::array();
   for (const auto& row : kPaperRows) {
     const auto& runs = runs_of.at(std::string(row.name));
@@ -193,6 +253,14 @@ std::string paper_table_markdown(const nlohmann::ordered_json& table) {
       if (paper && i < 7) theirs = fixed(paper->mean[i], 1) + "±" + fixed(paper->std[i], 1);
       md << " " << ours << " / " << theirs << " |";
     }
+    md << "\n";
+  }
+  if (table.contains("trivial")) {
+    const auto& trivial = table.at("trivial");
+    md << "| " << trivial.at("name").get<std::string>() << " (\""
+       << trivial.at("candidate").get<std::string>() << "\") | – |";
+    for (const auto metric : kTableMetrics)
+      md << " " << fixed(100.0 * trivial.at("scores").at(std::string(metric)).get<double>(), 1) << " |";
     md << "\n";
   }
   md << "\nWelch's two-sided t-test against ABEN (TF), p-values:\n\n| Method |";

@@ -53,15 +53,32 @@ RunScores run_scores_from_json(const nlohmann::json& scores, const std::string& 
 // The finished runs of one row folder (seed<k>/scores.json), by seed.
 std::vector<RunScores> read_row_runs(const std::filesystem::path& row_dir);
 
+// The trivial baseline every row must beat (issue #16): the training split's most frequent
+// reference, said for every test sample. Ties go to the sentence that sorts first. Throws
+// std::invalid_argument when `sentences` is empty.
+std::string most_frequent_sentence(const std::vector<std::string>& sentences);
+// Writes {"id", "candidate": sentence} for every id of an aben-eval --references file
+// ({"id", "references"} lines), atomically; returns the number of lines. Throws
+// std::runtime_error naming file:line on a bad line.
+std::size_t write_constant_predictions(const std::filesystem::path& references, const std::string& sentence,
+                                       const std::filesystem::path& predictions);
+// The kTableMetrics of an aben-eval --format json report (Referential from Referential_success,
+// which needs aben-eval --data); throws std::runtime_error naming `where` when one is missing.
+std::map<std::string, double> eval_report_scores(const nlohmann::json& report, const std::string& where);
+
 struct PaperTableOptions {
   std::filesystem::path results;                           // holds the row folders
   std::string data;                                        // the data set, as the JSON names it
   std::string predictions_prefix = "results/paper_table";  // of each run's "predictions" path
+  // When set: the folder of the trivial baseline, predictions.jsonl (one sentence for every
+  // sample) and scores.json (aben-eval's report of it); the table gets a "trivial" entry.
+  std::filesystem::path trivial{};
 };
-// In this key order: {"data", "split": "test", "meteor" (+ "meteor_note"), "t_test", "std", "rows": [{"name",
-// "runs": [{"seed", "predictions", "scores"}], "mean", "std", "p_vs_aben_tf"}]}: every row of kPaperRows in
-// order. "mean" needs one run, "std" two; "p_vs_aben_tf" (not for ABEN (TF)) needs two runs of the row and of
-// ABEN (TF). A row without runs has "runs": [] and a "note". Throws when runs disagree on the METEOR setting.
+// In this key order: {"data", "split": "test", "meteor" (+ "meteor_note"), "t_test", "std", ["trivial":
+// {"name", "candidate", "predictions", "scores"},] "rows": [{"name", "runs": [{"seed", "predictions",
+// "scores"}], "mean", "std", "p_vs_aben_tf"}]}: every row of kPaperRows in order. "mean" needs one run, "std"
+// two; "p_vs_aben_tf" (not for ABEN (TF)) needs two runs of the row and of ABEN (TF). A row without runs has
+// "runs": [] and a "note". Throws when runs disagree on the METEOR setting.
 nlohmann::ordered_json build_paper_table(const PaperTableOptions& options);
 
 // The table as markdown, x 100 as in the paper: one line per row with our mean +- std and the

@@ -75,6 +75,7 @@ namespace {
 template <typename Options, typename Visit>
 void visit_stored_options(Options& o, Visit&& visit) {
   visit("preset", o.preset);
+  visit("model", o.model, std::string("aben"));
   visit("epochs", o.epochs);
   visit("batch_size", o.batch_size);
   visit("lr", o.lr);
@@ -112,6 +113,7 @@ nn::AdamOptions adam_options(const TrainOptions& o) {
 // The preset's network with the options' overrides, sized to the features.
 model::AbenConfig model_config(const TrainOptions& o, const FeatureTable& f) {
   model::AbenConfig config = model::AbenConfig::preset(o.preset);
+  config.architecture = o.model;
   if (o.hidden > 0) config.hidden = o.hidden;
   if (o.embed > 0) config.embed = o.embed;
   if (o.gen_hidden > 0) config.gen_hidden = o.gen_hidden;
@@ -279,8 +281,8 @@ Trainer::Trainer(const data::Dataset& ds, const FeatureTable& features, TrainOpt
   codec().vocab().save((options_.out_dir / "vocab.txt").string());
   log::info("training: ", train_pairs_.size(), " training pairs, ", val_pairs_.size(), " validation pairs, ",
             val_samples_.size(), " validation samples decoded per epoch; vocabulary ", codec().vocab_size(),
-            " tokens (", options_.embedding, "); ", params().trainable_count(),
-            " trainable parameters; epochs ", epoch_, " -> ", max_epoch_);
+            " tokens (", options_.embedding, "); model ", network().config().architecture, ", ",
+            params().trainable_count(), " trainable parameters; epochs ", epoch_, " -> ", max_epoch_);
 }
 
 Trainer::~Trainer() = default;

@@ -52,6 +52,7 @@ double teacher_forcing_probability(Schedule s, int epoch, int max_epoch);
 struct TrainOptions {
   std::filesystem::path out_dir;  // required
   std::string preset = "cpu";     // model::AbenConfig::preset
+  std::string model = "aben";     // model::AbenConfig::architecture: aben | multi-abn | vse
   int epochs = 0;                 // 0: the preset's default (paper 100, see preset_epochs)
   int batch_size = 32;
   double lr = 0;                        // 0: the preset's default (paper 1e-4)

@@ -27,8 +27,10 @@ struct GradCase {
   nn::Index embedding_dim;  // 0 = embed; otherwise a projected table
   bool standardise;         // standardise_features, with non-trivial statistics
   double feature_dropout;
-  bool weighted = false;  // per-sample sequence weights (self-critical training), one negative,
-                          // and unequal branch weights
+  bool weighted = false;              // per-sample sequence weights (self-critical training), one negative,
+                                      // and unequal branch weights
+  const char* architecture = "aben";  // or a paper-table baseline: multi-abn, vse
+  int min_tensors = 30;               // trainable tensors the architecture has at least
 };
 
 class WholeModelGradient : public ::testing::TestWithParam<GradCase> {};
@@ -40,6 +42,7 @@ TEST_P(WholeModelGradient, EveryParameterAndInputMatchesCentralDifferences) {
   c.embedding_dim = gc.embedding_dim;
   c.standardise_features = gc.standardise;
   c.feature_dropout = gc.feature_dropout;
+  c.architecture = gc.architecture;
   nn::ParamStore<double> store(11);
   Aben<double> model(c, store);
   if (gc.standardise) {
@@ -79,7 +82,7 @@ TEST_P(WholeModelGradient, EveryParameterAndInputMatchesCentralDifferences) {
     EXPECT_TRUE(r.ok(1e-5, 1e-9)) << e.name << ": " << r.describe();
     ++checked_tensors;
   }
-  EXPECT_GE(checked_tensors, 30);
+  EXPECT_GE(checked_tensors, gc.min_tensors);
   const AbenBatch<double> grads = model.input_gradients();
   auto check_input = [&](nn::Mat<double>& x, const nn::Mat<double>& g, const char* what) {
     auto r = nn::check_gradient(loss, x, g, go);
@@ -95,7 +98,12 @@ INSTANTIATE_TEST_SUITE_P(Model, WholeModelGradient,
                          ::testing::Values(GradCase{"pooled_standardised", true, 0, true, 0},
                                            GradCase{"unpooled_projected", false, 4, false, 0},
                                            GradCase{"feature_dropout", true, 0, true, 0.5},
-                                           GradCase{"sequence_weights", true, 0, true, 0, true}),
+                                           GradCase{"sequence_weights", true, 0, true, 0, true},
+                                           GradCase{"multi_abn", true, 0, true, 0.5, true, "multi-abn", 20},
+                                           GradCase{"multi_abn_unpooled", false, 4, false, 0, false,
+                                                    "multi-abn", 20},
+                                           GradCase{"vse", true, 0, true, 0.5, true, "vse", 10},
+                                           GradCase{"vse_projected", false, 4, false, 0, false, "vse", 10}),
                          [](const auto& test_case) { return std::string(test_case.param.name); });
 
 TEST(Aben, FeatureStatisticsStandardiseTheCropFeatures) {

@@ -5,8 +5,8 @@
 #      does not exist it fails at once, naming the folder; over a tiny one it makes them once;
 #   2. a first run is SIGKILLed (its whole process group) once one run has finished and the next
 #      one has a last.ckpt;
-#   3. the second run skips the finished runs, resumes the rest and writes the table: 3 rows x 2
-#      seeds, VSE and Multi-ABN pending, p-values for ABEN (SS) and ABEN w/o BBSE, none for TF;
+#   3. the second run skips the finished runs, resumes the rest and writes the table: 5 rows x 2
+#      seeds, p-values for every row but ABEN (TF);
 #   4. re-scoring a run's predictions with aben-eval against test_references.jsonl gives its
 #      recorded scores; a third run has nothing left to do; ONLY selects rows.
 # Environment: ABEN_SOURCE_DIR, ABEN_BIN_DIR (set by ctest), ABEN_SHARED_DIR (the BERT vocab),
@@ -57,11 +57,11 @@ grep -q "no-wordnet" "$WORK/missing.out" || fail "the missing WordNet folder is 
 pass "a bad WordNet folder for the subword vectors is named before any training"
 export SUBWORD_ARGS="--wordnet $WORK/wordnet --dim 8 --epochs 1"
 
-# 2. Killed mid-way: after the first run (ABEN w/o BBSE seed 1), while ABEN (SS) seed 1 trains.
+# 2. Killed mid-way: after the first run (VSE seed 1), while Multi-ABN seed 1 trains.
 setsid bash "$script" >"$WORK/first.out" 2>&1 &
 PGID=$!
 for _ in $(seq 1200); do
-  [ -f "$WORK/results/aben-wo-bbse/seed1/scores.json" ] && [ -f "$WORK/runs/aben-ss/seed1/last.ckpt" ] && break
+  [ -f "$WORK/results/vse/seed1/scores.json" ] && [ -f "$WORK/runs/multi-abn/seed1/last.ckpt" ] && break
   kill -0 "$PGID" 2>/dev/null || break
   sleep 0.05
 done
@@ -70,22 +70,21 @@ wait "$PGID" 2>/dev/null || true
 # Every process of the group gone (one in an fsync dies when it returns), so the lock is free.
 for _ in $(seq 200); do kill -0 -- "-$PGID" 2>/dev/null || break; sleep 0.05; done
 PGID=""
-[ -f "$WORK/results/aben-wo-bbse/seed1/scores.json" ] || fail "no finished run before the kill: $(cat "$WORK/first.out")"
+[ -f "$WORK/results/vse/seed1/scores.json" ] || fail "no finished run before the kill: $(cat "$WORK/first.out")"
 [ ! -f "$WORK/table.json" ] || fail "the table was written by the killed run"
-grep -q "pending: VSE" "$WORK/first.out" || fail "VSE is not listed as pending"
-grep -q "pending: Multi-ABN" "$WORK/first.out" || fail "Multi-ABN is not listed as pending"
-grep -q "\[1/6\] ABEN w/o BBSE seed 1: training (elapsed" "$WORK/first.out" || fail "no progress line: $(cat "$WORK/first.out")"
+grep -q "\[1/10\] VSE seed 1: training (elapsed" "$WORK/first.out" || fail "no progress line: $(cat "$WORK/first.out")"
+grep -q "model vse" "$WORK/runs/vse/seed1/train.log" || fail "the VSE row did not train the vse model"
 pass "killed mid-way after a finished run"
 
 # 3. Resumed: finished runs skipped, the rest done, the table written.
 bash "$script" >"$WORK/second.out" 2>&1 || fail "the resumed run failed: $(tail -20 "$WORK/second.out")"
-finished=$(sed -n 's/^paper_table.sh: \([0-9]*\) of 6 runs finished.*/\1/p' "$WORK/second.out")
+finished=$(sed -n 's/^paper_table.sh: \([0-9]*\) of 10 runs finished.*/\1/p' "$WORK/second.out")
 { [ -n "$finished" ] && [ "$finished" -ge 1 ]; } || fail "the resumed run did not skip the finished runs: $(head -5 "$WORK/second.out")"
-grep -q "\[1/6\]" "$WORK/second.out" && fail "the resumed run redid run 1"
+grep -q "\[1/10\]" "$WORK/second.out" && fail "the resumed run redid run 1"
 grep -q "ETA" "$WORK/second.out" || fail "no ETA"
 { [ -f "$WORK/table.json" ] && [ -f "$WORK/table.md" ]; } || fail "no table written"
 grep -q "| ABEN (TF) | 2 |" "$WORK/second.out" || fail "the table is not printed: $(tail -20 "$WORK/second.out")"
-pass "resumed ($finished of 6 runs skipped) and wrote the table"
+pass "resumed ($finished of 10 runs skipped) and wrote the table"
 grep -q "making the WordNet subword vectors" "$WORK/first.out" || fail "the first run made no subword vectors"
 grep -q "making the WordNet subword vectors" "$WORK/second.out" && fail "the resumed run made the vectors again"
 compgen -G "$WORK/runs/wordnet_subwords-*.npy" >/dev/null || fail "no subword vectors in RUNS: $(ls "$WORK/runs")"
@@ -97,12 +96,15 @@ json="$(cat "$WORK/table.json")"
 for name in '"ABEN (TF)"' '"ABEN (SS)"' '"ABEN w/o BBSE"' '"VSE"' '"Multi-ABN"'; do
   grep -q "\"name\": $name" <<<"$json" || fail "row $name missing"
 done
-[ "$(grep -c '"predictions": ' <<<"$json")" = 6 ] || fail "not 6 runs in the JSON"
-[ "$(grep -c '"p_vs_aben_tf": ' <<<"$json")" = 2 ] || fail "p_vs_aben_tf is not in exactly 2 rows"
-[ "$(grep -c '"note": "no finished runs"' <<<"$json")" = 2 ] || fail "VSE and Multi-ABN are not empty rows"
+[ "$(grep -c '"predictions": "[^"]*/seed[0-9]*/predictions.jsonl"' <<<"$json")" = 10 ] || fail "not 10 runs in the JSON"
+[ "$(grep -c '"p_vs_aben_tf": ' <<<"$json")" = 4 ] || fail "p_vs_aben_tf is not in exactly 4 rows"
+grep -q '"note": "no finished runs"' <<<"$json" && fail "a row has no runs"
 grep -q '"meteor": "1.5"' <<<"$json" || fail "the METEOR setting is not named"
 grep -q '"predictions": "[^"]*aben-tf/seed2/predictions.jsonl"' <<<"$json" || fail "no predictions path of aben-tf seed 2"
-pass "the JSON has 3 rows x 2 seeds, 2 pending rows, p-values for SS and w/o BBSE"
+grep -q '"name": "Most frequent training sentence"' <<<"$json" || fail "no trivial baseline in the JSON"
+grep -q '"candidate": "[a-z]' <<<"$json" || fail "the trivial baseline has no sentence"
+grep -q "| Most frequent training sentence" "$WORK/table.md" || fail "no trivial baseline in the markdown"
+pass "the JSON has 5 rows x 2 seeds, p-values for every row but ABEN (TF), the trivial baseline"
 
 # 4. Re-scoring gives the recorded scores; nothing is left to do.
 head -1 "$WORK/results/aben-tf/seed2/predictions.jsonl" | grep -q '^{"id":"[^"]*","candidate":"[^"]*"}$' ||
@@ -117,7 +119,7 @@ for metric in Bleu_1 Bleu_4 ROUGE_L METEOR CIDEr; do
 done
 pass "aben-eval re-scores a run to its recorded scores"
 bash "$script" >"$WORK/third.out" 2>&1 || fail "the third run failed"
-grep -q "6 of 6 runs finished, 0 to do" "$WORK/third.out" || fail "the third run had work: $(head -5 "$WORK/third.out")"
+grep -q "10 of 10 runs finished, 0 to do" "$WORK/third.out" || fail "the third run had work: $(head -5 "$WORK/third.out")"
 pass "a finished table is not redone"
 ONLY=aben-wo-bbse BERT_EMBEDDINGS="" bash "$script" >"$WORK/only.out" 2>&1 || fail "ONLY=aben-wo-bbse needed the BERT files"
 grep -q "2 of 2 runs finished, 0 to do" "$WORK/only.out" || fail "ONLY did not select one row: $(head -5 "$WORK/only.out")"

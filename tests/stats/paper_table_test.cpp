@@ -123,5 +123,61 @@ TEST(PaperTable, CompactPredictionsAndReferences) {
   EXPECT_THROW(write_compact_predictions(full, p), std::runtime_error);
 }
 
+TEST(PaperTable, TheTrivialBaselineSaysTheMostFrequentSentenceEverywhere) {
+  EXPECT_EQ(most_frequent_sentence({"b", "a", "c", "a", "b", "a"}), "a");
+  EXPECT_EQ(most_frequent_sentence({"pick the cup", "bring the cup", "pick the cup", "bring the cup"}),
+            "bring the cup");  // a tie goes to the sentence that sorts first
+  EXPECT_THROW(most_frequent_sentence({}), std::invalid_argument);
+
+  aben::test::ScratchDir scratch("paper_table");
+  const fs::path refs = scratch.path() / "refs.jsonl",
+                 preds = scratch.path() / "trivial" / "predictions.jsonl";
+  std::ofstream(refs) << R"({"id":"s1","references":["a"]})"
+                      << "\n\n"
+                      << R"({"id":"s2","references":["b"]})"
+                      << "\n";
+  fs::create_directories(preds.parent_path());
+  EXPECT_EQ(write_constant_predictions(refs, "bring the cup", preds), 2u);
+  std::ifstream in(preds);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, R"({"id":"s1","candidate":"bring the cup"})");
+  std::getline(in, line);
+  EXPECT_EQ(line, R"({"id":"s2","candidate":"bring the cup"})");
+  std::ofstream(refs) << R"({"id":"s1"})"
+                      << "\n"
+                      << R"({"references":["b"]})"
+                      << "\n";
+  try {
+    write_constant_predictions(refs, "x", preds);
+    FAIL() << "a line without an id was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("refs.jsonl:2"), std::string::npos) << e.what();
+  }
+
+  // Its aben-eval report enters the table beside the rows.
+  nlohmann::json report = {
+      {"Bleu_1", 0.3},  {"Bleu_2", 0.2},   {"Bleu_3", 0.1}, {"Bleu_4", 0.05},
+      {"METEOR", 0.15}, {"ROUGE_L", 0.25}, {"CIDEr", 0.4},  {"Referential_success", 0.02}};
+  std::ofstream(preds.parent_path() / "scores.json") << report.dump();
+  write_run(scratch.path() / "results", "aben-tf", 1, 0.5);
+  PaperTableOptions options{scratch.path() / "results", "data/sim"};
+  options.trivial = preds.parent_path();
+  const nlohmann::ordered_json t = build_paper_table(options);
+  ASSERT_TRUE(t.contains("trivial"));
+  EXPECT_EQ(t.at("trivial").at("candidate"), "bring the cup");
+  EXPECT_EQ(t.at("trivial").at("predictions"), "results/paper_table/trivial/predictions.jsonl");
+  EXPECT_DOUBLE_EQ(t.at("trivial").at("scores").at("CIDEr"), 0.4);
+  EXPECT_DOUBLE_EQ(t.at("trivial").at("scores").at("Referential"), 0.02);
+  const std::string md = paper_table_markdown(t);
+  EXPECT_NE(
+      md.find("| Most frequent training sentence (\"bring the cup\") | – | 30.0 | 20.0 | 10.0 | 5.0 | 25.0 | "
+              "15.0 | 40.0 | 2.0 |"),
+      std::string::npos)
+      << md;
+  report.erase("Referential_success");
+  EXPECT_THROW(eval_report_scores(report, "scores.json"), std::runtime_error);
+}
+
 }  // namespace
 }  // namespace aben::stats

@@ -34,6 +34,11 @@ void add_optimiser_options(CLI::App& app, tr::TrainToolCommand& c) {
                  "model size and recipe: paper | cpu | table (the cpu size, the paper's recipe) | tiny")
       ->check(CLI::IsMember({"paper", "cpu", "table", "tiny"}))
       ->capture_default_str();
+  app.add_option("--model", t.model,
+                 "aben | multi-abn (Magassouba et al. 2019) | vse (Vinyals et al. 2015): the paper "
+                 "table's baselines")
+      ->check(CLI::IsMember({"aben", "multi-abn", "vse"}))
+      ->capture_default_str();
   app.add_option("--epochs", t.epochs, "epochs (default: the preset's, paper 100)");
   app.add_option("--batch-size", t.batch_size, "pairs per optimiser step")->capture_default_str();
   app.add_option("--lr", t.lr, "Adam learning rate (default: the preset's, paper 1e-4)");

@@ -7,7 +7,8 @@
 // convolution share of a step) and a raw sgemm at that convolution's shape (GFLOP/s the machine
 // gives this process now). Prints one JSON document; times are best and median of repeated runs.
 //
-// --decode-only times only the decoding of one sample, greedy and beam 5 (profiling).
+// --decode-only times only the decoding of one sample, greedy and beam 5 (profiling);
+// --precision bf16 decodes from bf16 copies of the weights (model::DecodePrecision).
 //
 //   OPENBLAS_CORETYPE=Haswell build/bin/model_bench [--quick] [--decode-only] [--no-pool]
 #include <algorithm>
@@ -70,7 +71,8 @@ double forward_step_flops(const AbenConfig& c, Index b) {
   return 2 * f;
 }
 
-nlohmann::json bench_config(const std::string& name, AbenConfig c, bool quick, bool decode_only) {
+nlohmann::json bench_config(const std::string& name, AbenConfig c, bool quick, bool decode_only,
+                            model::DecodePrecision precision) {
   const Index B = 32, steps = 16;
   c.target_dim = c.source_dim = 512;
   c.map_channels = 512;
@@ -109,6 +111,7 @@ nlohmann::json bench_config(const std::string& name, AbenConfig c, bool quick, b
 
   // Greedy decoding of one sample for exactly 16 steps: EOS is made impossible.
   store.find("aben.gen.out.bias").value()(c.eos_id, 0) = -1e9f;
+  net.set_decode_precision(precision);
   AbenBatch<float> one;
   one.target = batch.target.col(0);
   one.source = batch.source.col(0);
@@ -119,6 +122,7 @@ nlohmann::json bench_config(const std::string& name, AbenConfig c, bool quick, b
       time_call([&] { decoded = net.generate(one, {}).at(0).ids.size(); }, quick ? 0.3 : 2.0, quick ? 3 : 10);
   nlohmann::json j;
   j["config"] = name;
+  j["decode_precision"] = model::decode_precision_name(precision);
   j["hidden"] = c.hidden;
   j["vab_channels"] = c.vab_channels;
   j["vab_avg_pool"] = c.vab_avg_pool;
@@ -172,6 +176,7 @@ nlohmann::json bench_config(const std::string& name, AbenConfig c, bool quick, b
 int main(int argc, char** argv) {
   bool quick = false, pool = true, decode_only = false;
   std::string only;
+  model::DecodePrecision precision = model::DecodePrecision::kFp32;
   int custom_h = 0, custom_c = 0;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0)
@@ -180,6 +185,8 @@ int main(int argc, char** argv) {
       decode_only = true;
     else if (std::strcmp(argv[i], "--no-pool") == 0)
       pool = false;
+    else if (std::strcmp(argv[i], "--precision") == 0 && i + 1 < argc)
+      precision = model::parse_decode_precision(argv[++i]);
     else if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc)
       only = argv[++i];
     else if (std::strcmp(argv[i], "--custom") == 0 && i + 2 < argc) {
@@ -187,7 +194,7 @@ int main(int argc, char** argv) {
       custom_c = std::stoi(argv[++i]);
     } else {
       std::cerr << "usage: model_bench [--quick] [--decode-only] [--no-pool] [--only paper|H256_C128|cpu] "
-                   "[--custom H C]\n";
+                   "[--custom H C] [--precision fp32|bf16]\n";
       return 2;
     }
   }
@@ -204,17 +211,18 @@ int main(int argc, char** argv) {
   small.vab_avg_pool = pool;
   // The PyTorch side is measured beside this one, in the same run: benchmarks/compare_pytorch.sh.
   const bool defaults = only.empty() && custom_h == 0;  // --custom alone runs only the custom sizes
-  if (defaults || only == "paper") out["results"].push_back(bench_config("paper", paper, quick, decode_only));
+  if (defaults || only == "paper")
+    out["results"].push_back(bench_config("paper", paper, quick, decode_only, precision));
   if (defaults || only == "H256_C128")
-    out["results"].push_back(bench_config("H256_C128", small, quick, decode_only));
+    out["results"].push_back(bench_config("H256_C128", small, quick, decode_only, precision));
   if (only == "cpu")
-    out["results"].push_back(bench_config("cpu", AbenConfig::preset("cpu"), quick, decode_only));
+    out["results"].push_back(bench_config("cpu", AbenConfig::preset("cpu"), quick, decode_only, precision));
   if (custom_h > 0) {
     AbenConfig c = AbenConfig::preset("cpu");
     c.hidden = c.embed = c.gen_hidden = custom_h;
     c.vab_channels = custom_c;
     c.vab_avg_pool = pool;
-    out["results"].push_back(bench_config("custom", c, quick, decode_only));
+    out["results"].push_back(bench_config("custom", c, quick, decode_only, precision));
   }
   out["load_average_1min_after"] = bench::load_average();
   std::cout << out.dump(2) << std::endl;

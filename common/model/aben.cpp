@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
 
 #include "aben/model/aben_impl.hpp"
 
@@ -24,6 +25,7 @@ nn::ParamStore<T>& Aben<T>::store() {
 
 template <typename T>
 Losses Aben<T>::forward_backward(const AbenBatch<T>& batch, const TrainStepOptions& options, nn::Rng& rng) {
+  impl_->bf16_stale = impl_->precision == DecodePrecision::kBf16;  // the weights are about to change
   return impl_->run(batch, options, rng, /*backward=*/true);
 }
 
@@ -85,6 +87,47 @@ void Aben<T>::set_embedding(const Eigen::MatrixXf& matrix, bool frozen) {
         "column count) before constructing the model");
   if (!matrix.allFinite()) throw std::invalid_argument(where + ": matrix has non-finite values");
   impl_->embedding.set_weights(matrix.cast<T>());
+  impl_->bf16_stale = impl_->precision == DecodePrecision::kBf16;
+}
+
+DecodePrecision parse_decode_precision(const std::string& name) {
+  if (name == "fp32") return DecodePrecision::kFp32;
+  if (name == "bf16") return DecodePrecision::kBf16;
+  throw std::invalid_argument("decode precision \"" + name + "\": expected fp32 or bf16");
+}
+
+const char* decode_precision_name(DecodePrecision p) { return p == DecodePrecision::kBf16 ? "bf16" : "fp32"; }
+
+template <typename T>
+void Aben<T>::set_decode_precision(DecodePrecision precision) {
+  if (precision == DecodePrecision::kBf16 && !std::is_same_v<T, float>)
+    throw std::invalid_argument("Aben::set_decode_precision: bf16 decoding needs Aben<float>");
+  impl_->precision = precision;
+  impl_->bf16.clear();
+  if (precision == DecodePrecision::kBf16) impl_->pack_bf16_weights();
+}
+
+template <typename T>
+DecodePrecision Aben<T>::decode_precision() const {
+  return impl_->precision;
+}
+
+template <typename T>
+void Aben<T>::Impl::pack_bf16_weights() {
+  if constexpr (std::is_same_v<T, float>) {
+    bf16.clear();
+    for (nn::Index id = 0; id < static_cast<nn::Index>(store.entries().size()); ++id)
+      if (store.value(id).cols() >= 2) bf16.add(store.value(id));  // not the biases and BN vectors
+    if (config.has_context_lab()) {  // Impl::generate's LAB products take conv1's blocks W_m
+      const auto w = lab_conv[0]->weight().value();
+      for (nn::Index m = 0; m < 3; ++m) bf16.add(w.middleCols(m * config.hidden, config.hidden));
+    }
+    if (config.has_vab()) {
+      decode_weff = vab_weff_compact();
+      bf16.add(decode_weff);
+    }
+  }
+  bf16_stale = false;
 }
 
 template <typename T>

@@ -158,6 +158,12 @@ struct Generation {                      // one decoded sample
 // "steps" above = ids.size() + (ended ? 1 : 0): one column per emitted token, EOS included.
 // linguistic_attention row n is context slot n: row N-1 is h_{k-1}, row 0 is h_{k-N}.
 
+// The precision of the weights decoding streams (issue #17). kBf16 is opt-in: the sentences
+// may differ from fp32's where two candidates are close (docs/results.md measures how often).
+enum class DecodePrecision { kFp32, kBf16 };
+DecodePrecision parse_decode_precision(const std::string& name);  // "fp32" | "bf16"; throws
+const char* decode_precision_name(DecodePrecision p);
+
 template <typename T>
 class Aben {
  public:
@@ -193,6 +199,11 @@ class Aben {
   // std::invalid_argument when the flag is off, a size differs from target_dim + source_dim, or
   // a std is not positive and finite.
   void set_feature_statistics(const Eigen::VectorXf& mean, const Eigen::VectorXf& std);
+  // kBf16: generate() multiplies bf16 copies of the weights (nn/bf16.hpp; Aben<float> only,
+  // Aben<double> throws std::invalid_argument). The copies are made here and again after any
+  // call that changes the weights (forward_backward, set_embedding), before the next generate().
+  void set_decode_precision(DecodePrecision precision);
+  DecodePrecision decode_precision() const;
 
   // Input gradients of the last forward_backward call (for the gradient check): dL/dtarget,
   // dL/dsource, dL/drelation, dL/dscene, shaped like the batch's matrices.

@@ -7,6 +7,7 @@
 
 #include "aben/model/aben.hpp"
 #include "aben/nn/batchnorm.hpp"
+#include "aben/nn/bf16.hpp"
 #include "aben/nn/conv.hpp"
 #include "aben/nn/dropout.hpp"
 #include "aben/nn/embedding.hpp"
@@ -193,6 +194,15 @@ struct Aben<T>::Impl {
 
   AbenBatch<T> input_grads;
   std::vector<StepCache<T>> caches;  // reused between calls (one per step)
+
+  // Decoding precision: with kBf16, generate() runs in a scope of `bf16`, which holds bf16 copies
+  // of every weight matrix decoding multiplies (the store's, the LAB conv1 blocks and the compact
+  // VAB Weff, kept in `decode_weff`), remade when `bf16_stale`.
+  DecodePrecision precision = DecodePrecision::kFp32;
+  nn::Bf16Weights bf16;
+  Mat decode_weff;
+  bool bf16_stale = false;
+  void pack_bf16_weights();
 };
 
 }  // namespace aben::model

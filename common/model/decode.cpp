@@ -311,9 +311,15 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
 
   const Mat xe = nn::tanh_forward<T>(enc.forward(encode_input(batch)));
   const Mat vf_all = pooled_scene(batch.scene);
+  // bf16: every product with a registered weight takes its bf16 copy (nn/bf16.hpp).
+  const bool bf16_weights = precision == DecodePrecision::kBf16;
+  if (bf16_weights && bf16_stale) pack_bf16_weights();
+  const nn::ScopedBf16Weights bf16_scope(bf16_weights ? &bf16 : nullptr);
   const Mat a0_all =
       vab ? vab_conv[0]->forward(vf_all, nn::Spatial{config.vab_map_h(), config.vab_map_w()}) : Mat();
-  const Mat weff = vab ? vab_weff_compact() : Mat();
+  Mat fp32_weff;
+  if (vab && !bf16_weights) fp32_weff = vab_weff_compact();
+  const Mat& weff = bf16_weights ? decode_weff : fp32_weff;  // by reference: bf16's copy is found by address
 
   // q = Wst h (3H, L) from conv1's weight (H, 3H) in place: block m is W_m h.
   const nn::Index hid = config.hidden;

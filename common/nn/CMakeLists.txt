@@ -3,6 +3,7 @@ aben_add_library(aben_nn
     activations.cpp
     adam.cpp
     batchnorm.cpp
+    bf16.cpp
     checkpoint.cpp
     conv.cpp
     dropout.cpp

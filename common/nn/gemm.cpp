@@ -8,7 +8,9 @@
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
+#include "aben/nn/bf16.hpp"
 #include "aben/util/enum_names.hpp"
 #include "aben/util/worker_pair.hpp"
 
@@ -87,6 +89,22 @@ void eigen_gemm_split(const ConstMatRef<T>& a, bool ta, const ConstMatRef<T>& b,
     second = [half, m0, m] { half(m0, m - m0); };
   }
   if (!worker_pair().try_run(first, second)) {  // helper busy (another thread's gemm): run here
+    first();
+    second();
+  }
+}
+
+// C = alpha * A * B + beta * C from A's bf16 copy, split over both cores (tiles of rows of C)
+// from the size where a matrix-vector product is.
+void bf16_gemm(const Bf16Matrix& a, const ConstMatRef<float>& b, MatRef<float>& c, float alpha, float beta) {
+  const Index tiles = a.tiles();
+  const double flops =
+      2.0 * static_cast<double>(a.rows()) * static_cast<double>(a.cols()) * static_cast<double>(b.cols());
+  if (tiles < 2 || flops < kNarrowSplitMinFlops) return bf16_gemm_tiles(a, b, c, alpha, beta, 0, tiles);
+  const Index half = tiles / 2;
+  std::function<void()> first = [&] { bf16_gemm_tiles(a, b, c, alpha, beta, 0, half); };
+  std::function<void()> second = [&] { bf16_gemm_tiles(a, b, c, alpha, beta, half, tiles); };
+  if (!worker_pair().try_run(first, second)) {
     first();
     second();
   }
@@ -219,6 +237,11 @@ void gemm(const ConstMatRef<T>& a, bool trans_a, const ConstMatRef<T>& b, bool t
     else
       c *= beta;
     return;
+  }
+  if constexpr (std::is_same_v<T, float>) {  // decoding with bf16 weights (nn/bf16.hpp)
+    if (const Bf16Weights* weights = active_bf16_weights();
+        weights && !trans_a && !trans_b && n <= kBf16MaxColumns)
+      if (const Bf16Matrix* packed = weights->find(a)) return bf16_gemm(*packed, b, c, alpha, beta);
   }
   GemmBackend backend = g_backend.load();
   if (backend == GemmBackend::kAuto) backend = choose_backend(m, n, k);

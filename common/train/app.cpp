@@ -61,18 +61,24 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   check_output_folder(c.predictions, "--predictions");
   check_output_folder(c.scores, "--scores");
   model::ModelBundle m = model::load_model_bundle(c.model);
+  m.network().set_decode_precision(model::parse_decode_precision(c.precision));
   const data::Dataset ds = data::load_dataset(c.data_dir);
   const FeatureTable features = load_feature_table(ds, c.features);
   check_backbone(m, features, c.model);
-  const auto samples = split_samples(ds, c.split);
+  const std::string split_name = c.split ? data::split_name(*c.split) : "all";
+  std::vector<std::size_t> samples;
+  if (c.split) {
+    samples = split_samples(ds, *c.split);
+  } else {  // every target of the data set, as a fresh seed's are all unseen
+    for (std::size_t i = 0; i < ds.samples().size(); ++i) samples.push_back(i);
+  }
   if (samples.empty())
-    throw std::invalid_argument(std::string("evaluate: the data set has no ") + data::split_name(c.split) +
-                                " samples");
+    throw std::invalid_argument("evaluate: the data set has no " + split_name + " samples");
   DecodeRun run;
   run.decode = c.decode;
   run.batch_size = c.batch_size;
   run.progress = c.progress;
-  run.label = std::string("decode ") + data::split_name(c.split);
+  run.label = "decode " + split_name;
   auto preds = decode_samples(m, ds, features, samples, run);
   metrics::ScoreOptions so;
   so.threads = 2;
@@ -84,8 +90,9 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   if (!r.predictions.empty()) write_predictions_jsonl(r.predictions, ds, preds, *m.codec);
   nlohmann::json j = r.report.to_json();
   j["model"] = c.model.string();
-  j["split"] = data::split_name(c.split);
+  j["split"] = split_name;
   j["beam_width"] = c.decode.beam_width;
+  j["decode_precision"] = c.precision;
   j["unended"] =
       std::count_if(preds.begin(), preds.end(), [](const Prediction& p) { return !p.generation.ended; });
   r.scores_json = j;
@@ -104,7 +111,7 @@ void run_train_tool(TrainToolCommand c, std::ostream& out) {
   if (!c.evaluate.model.empty()) {
     c.evaluate.data_dir = c.train.data_dir;
     c.evaluate.features = c.train.features;
-    c.evaluate.split = data::parse_split(c.split);
+    c.evaluate.split = c.split == "all" ? std::nullopt : std::optional(data::parse_split(c.split));
     c.evaluate.progress = c.progress;
     const auto r = run_evaluate_command(c.evaluate);
     out << r.report.to_json().dump(2) << "\n";

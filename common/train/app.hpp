@@ -6,6 +6,7 @@
 //   evaluate:  model file + data set -> decode a split -> predictions JSONL + scores JSON
 //   visualise: model file + data set + sample -> attention picture PNG (attention_figure.hpp)
 #include <filesystem>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -50,9 +51,10 @@ struct EvaluateCommand {
   std::filesystem::path model;  // a model file (best.ckpt, models/aben-cpu.ckpt)
   std::filesystem::path data_dir;
   FeatureSourceOptions features;
-  data::Split split = data::Split::kTest;
+  std::optional<data::Split> split = data::Split::kTest;  // nullopt: every sample (--split all)
   model::DecodeOptions decode{model::kDefaultToolBeamWidth};
   int batch_size = 64;
+  std::string precision = "fp32";  // the weights decoding streams: fp32 | bf16 (model::DecodePrecision)
   // Written only when given, into a folder that must exist (--predictions, --scores).
   std::filesystem::path predictions;  // JSONL, one line per sample
   std::filesystem::path scores;       // JSON: the report with model, split, beam_width, unended
@@ -72,7 +74,7 @@ struct TrainToolCommand {
   TrainCommand train;
   EvaluateCommand evaluate;                  // model, decode and output paths; the rest comes from `train`
   std::string schedule = "tf";               // train: "tf" | "ss" (parse_schedule)
-  std::string split = "test";                // evaluate: "train" | "val" | "test"
+  std::string split = "test";                // evaluate: "train" | "val" | "test" | "all"
   std::filesystem::path plot_csv, plot_png;  // plot: train_log.csv; the PNG (default: loss.png beside it)
   bool progress = true;
 };

@@ -15,7 +15,9 @@ namespace {
 }  // namespace
 
 DecoderCore::DecoderCore(model::ModelBundle model, std::string worker_id, DecoderOptions options)
-    : model_(std::move(model)), worker_id_(std::move(worker_id)), options_(options) {}
+    : model_(std::move(model)), worker_id_(std::move(worker_id)), options_(options) {
+  model_.network().set_decode_precision(options_.precision);
+}
 
 std::unique_ptr<DecoderCore> DecoderCore::from_file(const std::filesystem::path& path, std::string worker_id,
                                                     DecoderOptions options) {

@@ -25,6 +25,7 @@ namespace aben::decoder {
 struct DecoderOptions {
   model::DecodeOptions decode{model::kDefaultToolBeamWidth};  // beam_width 1 = greedy
   bool check_backbone = true;  // reject features of another backbone than the model's
+  model::DecodePrecision precision = model::DecodePrecision::kFp32;  // --precision (opt-in bf16)
 };
 
 class DecoderCore {

@@ -27,6 +27,12 @@ int main(int argc, char** argv) {
   app.add_option("--max-length", cfg.options.decode.max_length, "Decoding limit in subwords (0: the model's)")
       ->check(aben::util::finite_in(0, 1000))
       ->capture_default_str();
+  std::string precision = "fp32";
+  app.add_option("--precision", precision,
+                 "Weights decoding streams: fp32 | bf16 (halves the bytes per step; sentences may differ, "
+                 "docs/results.md)")
+      ->check(CLI::IsMember({"fp32", "bf16"}))
+      ->capture_default_str();
   aben::component::add_batch_options(app, cfg.worker);  // --batch, --batch-wait
   app.add_flag("--any-backbone", any_backbone, "Accept features of another backbone than the model's");
   aben::component::add_work_share_options(app, cfg.worker.share, "decoder");
@@ -34,6 +40,7 @@ int main(int argc, char** argv) {
   return aben::component::run_main("aben-decoder", [&] {
     aben::component::apply_common_options(cfg.common, "decoder");
     cfg.options.check_backbone = !any_backbone;
+    cfg.options.precision = aben::model::parse_decode_precision(precision);
     const auto s = run_decoder(cfg);
     std::cerr << "aben-decoder: " << aben::component::describe(s) << std::endl;
   });

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "aben/model/aben.hpp"
+#include "aben/nn/adam.hpp"
 #include "test_util.hpp"
 
 namespace aben::model {
@@ -231,6 +232,56 @@ TEST(Decode, AttentionOutputsHaveTheDocumentedShapes) {
     EXPECT_GT(g.linguistic_attention.minCoeff(), 0.0f);
     EXPECT_LT(g.linguistic_attention.maxCoeff(), 1.0f);
   }
+}
+
+TEST(Decode, Bf16WeightsDecodeCloseToFp32AndFollowTraining) {
+  for (const char* architecture : {"aben", "multi-abn"}) {
+    SCOPED_TRACE(architecture);
+    AbenConfig c = tiny_config();
+    c.architecture = architecture;
+    c.hidden = 24;
+    c.embed = 16;
+    c.gen_hidden = 20;
+    nn::ParamStore<float> store(21);
+    Aben<float> model(c, store);
+    const auto batch = random_batch<float>(c, {{5, 6, 7}, {8}, {9, 10}, {4, 5}}, 11);
+    DecodeOptions beam;
+    beam.beam_width = 3;
+    const auto fp32 = model.generate(batch, beam);
+    model.set_decode_precision(DecodePrecision::kBf16);
+    EXPECT_EQ(model.decode_precision(), DecodePrecision::kBf16);
+    const auto bf16 = model.generate(batch, beam);
+    int same = 0;
+    for (std::size_t i = 0; i < fp32.size(); ++i) {
+      if (fp32[i].ids != bf16[i].ids) continue;
+      ++same;
+      EXPECT_NE(fp32[i].log_prob, bf16[i].log_prob) << "the bf16 copies were not used";
+      EXPECT_NEAR(fp32[i].log_prob, bf16[i].log_prob, 0.02 * std::abs(fp32[i].log_prob) + 1e-3);
+    }
+    EXPECT_GT(same, 0);
+    // A training step changes the weights: the next decode packs them again, as a fresh call would.
+    nn::Adam<float> adam(store);
+    nn::Rng rng(3);
+    store.zero_grad();
+    model.forward_backward(batch, {}, rng);
+    adam.step();
+    const auto after = model.generate(batch, beam);
+    model.set_decode_precision(DecodePrecision::kBf16);
+    const auto repacked = model.generate(batch, beam);
+    for (std::size_t i = 0; i < after.size(); ++i) {
+      EXPECT_EQ(after[i].ids, repacked[i].ids);
+      EXPECT_EQ(after[i].log_prob, repacked[i].log_prob);
+    }
+    model.set_decode_precision(DecodePrecision::kFp32);
+    const auto back = model.generate(batch, beam);
+    EXPECT_NE(back[0].log_prob, after[0].log_prob);
+  }
+  EXPECT_EQ(parse_decode_precision("bf16"), DecodePrecision::kBf16);
+  EXPECT_STREQ(decode_precision_name(DecodePrecision::kFp32), "fp32");
+  EXPECT_THROW(parse_decode_precision("int4"), std::invalid_argument);
+  nn::ParamStore<double> dstore(1);
+  Aben<double> dmodel(tiny_config(), dstore);
+  EXPECT_THROW(dmodel.set_decode_precision(DecodePrecision::kBf16), std::invalid_argument);
 }
 
 TEST(Decode, EmptyBatchAndBadOptions) {

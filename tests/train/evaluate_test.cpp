@@ -98,6 +98,22 @@ TEST(Evaluate, DecodesASplitAndWritesPredictionsAndScores) {
     EXPECT_EQ(candidates(small.predictions), batch64) << "--decode-batch " << bs;
   }
 
+  // --split all scores every sample of the data set; --precision bf16 decodes from bf16 weights
+  // and says so in the scores.
+  aben::train::EvaluateCommand all = c;
+  all.split = std::nullopt;
+  all.precision = "bf16";
+  all.predictions = w.root / "out" / "predictions_all.jsonl";
+  all.scores.clear();
+  const auto every = aben::train::run_evaluate_command(all);
+  EXPECT_EQ(every.report.scores.n_items, w.ds.samples().size());
+  EXPECT_EQ(every.scores_json.at("split"), "all");
+  EXPECT_EQ(every.scores_json.at("decode_precision"), "bf16");
+  EXPECT_EQ(candidates(all.predictions).size(), w.ds.samples().size());
+  EXPECT_EQ(r.scores_json.at("decode_precision"), "fp32");
+  all.precision = "fp16";
+  EXPECT_THROW(aben::train::run_evaluate_command(all), std::invalid_argument);
+
   // A model evaluated with another backbone's features is refused.
   aben::train::EvaluateCommand other = c;
   aben::vision::NativeCnnConfig cnn;

@@ -127,12 +127,19 @@ void add_plot_and_evaluate_options(CLI::App& app, tr::TrainToolCommand& c) {
   app.add_option("--plot-out", c.plot_png, "--plot: the PNG to write (default: loss.png beside the CSV)");
   app.add_option("--evaluate", c.evaluate.model, "evaluate this model file instead of training")
       ->check(CLI::ExistingFile);
-  app.add_option("--split", c.split, "--evaluate: train | val | test")->capture_default_str();
+  app.add_option("--split", c.split,
+                 "--evaluate: train | val | test | all (every sample: a data set the model never saw)")
+      ->check(CLI::IsMember({"train", "val", "test", "all"}))
+      ->capture_default_str();
   app.add_option("--beam", c.evaluate.decode.beam_width, "--evaluate: beam width (1 = greedy)")
       ->check(aben::util::finite_in(1, 64))
       ->capture_default_str();
   app.add_option("--length-alpha", c.evaluate.decode.length_alpha, "--evaluate: beam length normalisation")
       ->check(aben::util::finite_in(0, 10))
+      ->capture_default_str();
+  app.add_option("--precision", c.evaluate.precision,
+                 "--evaluate: the weights decoding streams, fp32 | bf16 (the decoder's --precision)")
+      ->check(CLI::IsMember({"fp32", "bf16"}))
       ->capture_default_str();
   app.add_option("--decode-batch", c.evaluate.batch_size,
                  "--evaluate: samples per model call (the decoder's --batch; sentences may differ, "

@@ -7,7 +7,9 @@
 #   small           aben `--custom 256 128 --no-pool` (7x7)          vs  torch `small`
 # The two sides run in alternating rounds (aben first in odd rounds, PyTorch first in even ones,
 # ROUNDS=2 by default); each figure is the best of its side over the rounds, with the spread
-# (worst best / best best). Prints one JSON document (benchmarks/compare_pytorch.py).
+# (worst best / best best). Prints one JSON document (benchmarks/compare_pytorch.py). aben's
+# greedy decoding is also timed with bf16 weights (model_bench --decode-only --precision bf16,
+# opt-in, docs/performance.md) against the same fp32 PyTorch figure.
 #   ROUNDS=2 TORCH_DIR=../shared/reference/torch_aben ABEN_BUILD=build bash benchmarks/compare_pytorch.sh
 # QUICK=1 makes a short check of the script itself (model_bench --quick, 1 timed torch step):
 # its figures are too short to report.
@@ -38,6 +40,10 @@ run_aben() {
   "$BENCH" "${BENCH_ARGS[@]}" --only paper >"$WORK/aben_paper_pooled_$r.json"
   "$BENCH" "${BENCH_ARGS[@]}" --only paper --no-pool >"$WORK/aben_paper_unpooled_$r.json"
   "$BENCH" "${BENCH_ARGS[@]}" --custom 256 128 --no-pool >"$WORK/aben_small_$r.json"
+  local bf16=(--decode-only --precision bf16)
+  "$BENCH" "${BENCH_ARGS[@]}" "${bf16[@]}" --only paper >"$WORK/aben_paper_pooled_bf16_$r.json"
+  "$BENCH" "${BENCH_ARGS[@]}" "${bf16[@]}" --only paper --no-pool >"$WORK/aben_paper_unpooled_bf16_$r.json"
+  "$BENCH" "${BENCH_ARGS[@]}" "${bf16[@]}" --custom 256 128 --no-pool >"$WORK/aben_small_bf16_$r.json"
 }
 run_torch() {
   local r=$1

@@ -5,8 +5,10 @@
 // weights, the real file format, the extras a trained model carries).
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "aben/data/dataset.hpp"
 #include "aben/data/simulated_dataset.hpp"
@@ -20,9 +22,32 @@
 
 namespace aben::testing {
 
+// The folders temp_dir made in this process, removed when it exits unless ABEN_KEEP_TEST_DIRS=1
+// (a failed pipeline test prints its processes' logs itself, PipelineTest::TearDown).
+class TempDirs {
+ public:
+  static TempDirs& instance() {
+    static TempDirs dirs;
+    return dirs;
+  }
+  void add(const std::filesystem::path& p) { paths_.push_back(p); }
+  ~TempDirs() {
+    const char* keep = std::getenv("ABEN_KEEP_TEST_DIRS");
+    if (keep && std::string(keep) == "1") return;
+    for (const auto& p : paths_) {
+      std::error_code ignored;  // a destructor does not throw
+      std::filesystem::remove_all(p, ignored);
+    }
+  }
+
+ private:
+  std::vector<std::filesystem::path> paths_;
+};
+
 inline std::filesystem::path temp_dir(const std::string& name) {
   auto p = std::filesystem::temp_directory_path() / ("aben-" + name + "-" + std::to_string(::getpid()));
   std::filesystem::create_directories(p);
+  TempDirs::instance().add(p);
   return p;
 }
 

@@ -38,6 +38,30 @@ nlohmann::json read_json_file(const fs::path& path) {
   }
 }
 
+// Calls line(json, "file:line") for every non-blank line of a JSON Lines file; returns their
+// count. Throws std::runtime_error naming file:line when a line is not JSON.
+template <typename Line>
+std::size_t for_each_json_line(const fs::path& path, Line&& line) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path.string() + ": cannot open");
+  std::string text;
+  std::size_t n = 0, line_no = 0;
+  while (std::getline(in, text)) {
+    ++line_no;
+    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = path.string() + ":" + std::to_string(line_no);
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(text);
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(where + ": not JSON (" + e.what() + ")");
+    }
+    line(j, where);
+    ++n;
+  }
+  return n;
+}
+
 double number_at(const nlohmann::json& j, const std::string& key, const std::string& where) {
   if (!j.is_object() || !j.contains(key) || !j.at(key).is_number())
     throw std::runtime_error(where + ": no number \"" + key + "\"");
@@ -106,25 +130,13 @@ std::string most_frequent_sentence(const std::vector<std::string>& sentences) {
 
 std::size_t write_constant_predictions(const fs::path& references, const std::string& sentence,
                                        const fs::path& predictions) {
-  std::ifstream in(references);
-  if (!in) throw std::runtime_error(references.string() + ": cannot open");
-  std::string line, out;
-  std::size_t n = 0, line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::string where = references.string() + ":" + std::to_string(line_no);
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(line);
-    } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(where + ": not JSON (" + e.what() + ")");
-    }
-    if (!j.is_object() || !j.contains("id") || !j.at("id").is_string())
-      throw std::runtime_error(where + ": no string \"id\"");
-    out += nlohmann::ordered_json{{"id", j.at("id")}, {"candidate", sentence}}.dump() + "\n";
-    ++n;
-  }
+  std::string out;
+  const std::size_t n =
+      for_each_json_line(references, [&](const nlohmann::json& j, const std::string& where) {
+        if (!j.is_object() || !j.contains("id") || !j.at("id").is_string())
+          throw std::runtime_error(where + ": no string \"id\"");
+        out += nlohmann::ordered_json{{"id", j.at("id")}, {"candidate", sentence}}.dump() + "\n";
+      });
   if (n == 0) throw std::runtime_error(references.string() + ": no references");
   util::write_file_atomically(predictions, out);
   return n;
@@ -283,20 +295,8 @@ std::string paper_table_markdown(const nlohmann::ordered_json& table) {
 
 std::size_t write_compact_predictions(const fs::path& full, const fs::path& predictions,
                                       const fs::path& references) {
-  std::ifstream in(full);
-  if (!in) throw std::runtime_error(full.string() + ": cannot open");
-  std::string line, preds, refs;
-  std::size_t n = 0, line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::string where = full.string() + ":" + std::to_string(line_no);
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(line);
-    } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(where + ": not JSON (" + e.what() + ")");
-    }
+  std::string preds, refs;
+  const std::size_t n = for_each_json_line(full, [&](const nlohmann::json& j, const std::string& where) {
     if (!j.is_object() || !j.contains("id") || !j.contains("candidate") || !j.at("candidate").is_string())
       throw std::runtime_error(where + ": expected an object with \"id\" and \"candidate\"");
     preds += nlohmann::ordered_json{{"id", j.at("id")}, {"candidate", j.at("candidate")}}.dump() + "\n";
@@ -305,8 +305,7 @@ std::size_t write_compact_predictions(const fs::path& full, const fs::path& pred
         throw std::runtime_error(where + ": no \"references\" array");
       refs += nlohmann::ordered_json{{"id", j.at("id")}, {"references", j.at("references")}}.dump() + "\n";
     }
-    ++n;
-  }
+  });
   if (n == 0) throw std::runtime_error(full.string() + ": no predictions");
   util::write_file_atomically(predictions, preds);
   if (!references.empty()) util::write_file_atomically(references, refs);

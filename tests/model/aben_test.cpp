@@ -159,19 +159,8 @@ TEST(Aben, AdamStepsLowerTheLoss) {
   nn::ParamStore<float> store(3);
   Aben<float> model(c, store);
   const auto batch = random_batch<float>(c, kTokens, 9);
-  nn::AdamOptions ao;
-  ao.lr = 1e-2;
-  nn::Adam<float> adam(store, ao);
-  nn::Rng rng(1);
   const double before = model.evaluate(batch).total();
-  double first = 0, last = 0;
-  for (int i = 0; i < 30; ++i) {
-    store.zero_grad();
-    const Losses l = model.forward_backward(batch, {}, rng);
-    if (i == 0) first = l.total();
-    last = l.total();
-    adam.step();
-  }
+  const auto [first, last] = testing::adam_steps(model, store, batch, 30);
   EXPECT_LT(last, 0.5 * first) << "first " << first << " last " << last;
   EXPECT_LT(model.evaluate(batch).total(), before);
 }

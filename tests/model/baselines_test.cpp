@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "aben/model/aben.hpp"
-#include "aben/nn/adam.hpp"
 #include "test_util.hpp"
 
 namespace aben::model {
@@ -74,19 +73,8 @@ TEST_P(Baseline, AdamStepsLowerTheLossOfItsBranches) {
   nn::ParamStore<float> store(3);
   Aben<float> model(c, store);
   const auto batch = random_batch<float>(c, kTokens, 9);
-  nn::AdamOptions ao;
-  ao.lr = 1e-2;
-  nn::Adam<float> adam(store, ao);
-  nn::Rng rng(1);
   const Losses before = model.evaluate(batch);
-  double first = 0, last = 0;
-  for (int i = 0; i < 100; ++i) {
-    store.zero_grad();
-    const Losses l = model.forward_backward(batch, {}, rng);
-    if (i == 0) first = l.total();
-    last = l.total();
-    adam.step();
-  }
+  const auto [first, last] = testing::adam_steps(model, store, batch, 100);
   EXPECT_LT(last, 0.5 * first) << "first " << first << " last " << last;
   const Losses after = model.evaluate(batch);
   EXPECT_LT(after.generation, before.generation);

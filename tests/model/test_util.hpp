@@ -1,8 +1,10 @@
 #pragma once
-// Shared by the model tests: a tiny configuration and random batches for it.
+// Shared by the model tests: a tiny configuration, random batches for it, Adam steps on one batch.
+#include <utility>
 #include <vector>
 
 #include "aben/model/aben.hpp"
+#include "aben/nn/adam.hpp"
 #include "aben/nn/rng.hpp"
 
 namespace aben::model::testing {
@@ -45,6 +47,24 @@ AbenBatch<T> random_batch(const AbenConfig& c, const std::vector<std::vector<int
   out.scene = random_mat<T>(c.map_channels, c.map_h * c.map_w * b, rng);
   out.tokens = tokens;
   return out;
+}
+
+// `steps` Adam steps (learning rate 1e-2) on one batch; returns the losses of the first and the last.
+inline std::pair<double, double> adam_steps(Aben<float>& model, nn::ParamStore<float>& store,
+                                            const AbenBatch<float>& batch, int steps) {
+  nn::AdamOptions ao;
+  ao.lr = 1e-2;
+  nn::Adam<float> adam(store, ao);
+  nn::Rng rng(1);
+  double first = 0, last = 0;
+  for (int i = 0; i < steps; ++i) {
+    store.zero_grad();
+    const Losses l = model.forward_backward(batch, {}, rng);
+    if (i == 0) first = l.total();
+    last = l.total();
+    adam.step();
+  }
+  return {first, last};
 }
 
 }  // namespace aben::model::testing

@@ -91,9 +91,11 @@ std::vector<component::Processed<msg::Instruction>> DecoderCore::process_batch(
     ins.tokens = codec().tokens(g.ids);
     if (g.ended) ins.tokens.emplace_back(text::kEosToken);
     ins.linguistic_attention = g.linguistic_attention.transpose();  // (steps, N)
-    ins.visual_attention.height = static_cast<int>(g.map_h);
-    ins.visual_attention.width = static_cast<int>(g.map_w);
-    ins.visual_attention.values = g.visual_attention.transpose();  // (steps, map_h*map_w)
+    if (g.visual_attention.size() > 0) {  // a vse model (paper-table baseline) has no visual attention
+      ins.visual_attention.height = static_cast<int>(g.map_h);
+      ins.visual_attention.width = static_cast<int>(g.map_w);
+      ins.visual_attention.values = g.visual_attention.transpose();  // (steps, map_h*map_w)
+    }
     ins.log_prob = static_cast<float>(g.log_prob);
     ins.model_id = model_.id;
     ins.worker_id = worker_id_;

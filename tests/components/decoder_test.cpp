@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "aben/dds/convert.hpp"
 #include "aben/vision/native_backbone.hpp"
 #include "capture/capture.hpp"
 #include "encoder/encoder.hpp"
@@ -45,6 +46,30 @@ TEST(DecoderCore, DecodesWithAttentionShapedByStep) {
       if (t != "[SEP]") ids.push_back(core->codec().vocab().id(t));
     EXPECT_EQ(ins.text, core->codec().decode(ids));
     EXPECT_LE(ins.log_prob, 0.f);
+  }
+}
+
+TEST(DecoderCore, ThePaperTableBaselinesGiveInstructionsTheReadersAccept) {
+  const auto ds = data::load_dataset(testing::tiny_dataset());
+  const auto dir = testing::temp_dir("decoder-baselines");
+  const auto fs = features(2);
+  for (const char* architecture : {"multi-abn", "vse"}) {
+    SCOPED_TRACE(architecture);
+    const auto path = testing::make_tiny_model(dir / (std::string(architecture) + ".ckpt"),
+                                               testing::tiny_model().backbone, ds, 3, architecture);
+    auto core = DecoderCore::from_file(path, "d");
+    EXPECT_EQ(core->config().architecture, architecture);
+    for (const auto& f : fs) {
+      const auto ins = core->process(f);
+      const auto steps = static_cast<Eigen::Index>(ins.tokens.size());
+      ASSERT_GT(steps, 0);
+      EXPECT_EQ(ins.linguistic_attention.size(), 0);  // no attention over the words
+      EXPECT_EQ(ins.visual_attention.maps(), architecture == std::string("vse") ? 0 : steps);
+      // What a reader of the topic does with it: validated on both sides of the wire.
+      const msg::Instruction read = dds::from_msg(*dds::to_msg(ins));
+      EXPECT_EQ(read.text, ins.text);
+      EXPECT_EQ(read.visual_attention.values, ins.visual_attention.values);
+    }
   }
 }
 

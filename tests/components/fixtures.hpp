@@ -90,7 +90,8 @@ inline std::filesystem::path make_tiny_backbone(const std::filesystem::path& pat
 // on the data set's references and its relation statistics.
 inline std::filesystem::path make_tiny_model(const std::filesystem::path& path,
                                              const std::filesystem::path& backbone_path,
-                                             const data::Dataset& ds, std::uint64_t seed = 3) {
+                                             const data::Dataset& ds, std::uint64_t seed = 3,
+                                             const std::string& architecture = "aben") {
   const auto bb = vision::NativeBackbone::load(backbone_path);
   std::vector<std::string> refs;
   for (const auto& s : ds.samples()) refs.insert(refs.end(), s.references.begin(), s.references.end());
@@ -99,6 +100,7 @@ inline std::filesystem::path make_tiny_model(const std::filesystem::path& path,
   const text::Vocabulary vocab = text::train_wordpiece(refs, vo);
   const text::SpecialIds sp = text::special_ids(vocab);
   model::AbenConfig cfg = model::AbenConfig::preset("tiny");
+  cfg.architecture = architecture;
   cfg.fit_backbone(bb->channels(), bb->map_size(vision::InputKind::kScene));
   cfg.fit_vocabulary(vocab.size(), sp);
   nn::ParamStore<float> store(seed);

@@ -13,13 +13,20 @@
 //                    instruction, against encode + decode compute of the same queries;
 //   throughput mode: as fast as the readers take them, instructions per second.
 // Each case also reports the decoders' mean batch (processed / batches of their summary lines).
+// --hops also reads the queries and the features (latency cases only) and splits each query's
+// latency at the times this process first saw them: capture -> query (the image's hop), query ->
+// features (the encoder: encode_ms and the rest), features -> instruction (the decoder: decode_ms
+// and the rest). Reading the 921,600-byte images costs this process a copy each, so the hop run's
+// own latency is a little higher than a plain one.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 #include "../../tests/components/fixtures.hpp"
@@ -46,7 +53,7 @@ double percentile(std::vector<double> v, double p) {
 
 json run_case(const std::filesystem::path& work, const std::string& model, const std::string& backbone,
               const std::string& data, int decoders, int count, double rate, const std::string& tag,
-              const std::vector<std::string>& decoder_args) {
+              const std::vector<std::string>& decoder_args, bool hops) {
   const std::string part = "bench-" + std::to_string(::getpid()) + "-" + tag;
   aben::dds::Participant p;
   aben::dds::Topic<aben::msg::Instruction> topic(p);
@@ -72,13 +79,44 @@ json run_case(const std::filesystem::path& work, const std::string& model, const
                          "capture");
   aben::dds::WaitSet ws(p);
   ws.attach(reader.data_condition(), 1);
+  // --hops: when this process first saw each request's query and features (now_ns()).
+  std::optional<aben::dds::Topic<aben::msg::FetchQuery>> query_topic;
+  std::optional<aben::dds::Topic<aben::msg::EncodedFeatures>> features_topic;
+  std::optional<aben::dds::Reader<aben::msg::FetchQuery>> queries;
+  std::optional<aben::dds::Reader<aben::msg::EncodedFeatures>> features;
+  std::map<std::string, std::int64_t> query_seen, features_seen;
+  if (hops) {
+    query_topic.emplace(p);
+    features_topic.emplace(p);
+    queries.emplace(p, *query_topic, aben::dds::qos_reliable_keep_all(), std::vector<std::string>{part});
+    features.emplace(p, *features_topic, aben::dds::qos_reliable_keep_all(), std::vector<std::string>{part});
+    ws.attach(queries->data_condition(), 2);
+    ws.attach(features->data_condition(), 3);
+  }
+  std::vector<double> image_hop, encoder_stage, encoder_rest, decoder_stage, decoder_rest;
   std::vector<double> latency, compute, encode, decode;
   std::chrono::steady_clock::time_point first{}, last{};
   const auto deadline = std::chrono::steady_clock::now() + 600s;
   while (static_cast<int>(latency.size()) < count && std::chrono::steady_clock::now() < deadline) {
     ws.wait(1s);
+    if (hops) {
+      for (const auto& q : queries->take().samples)
+        query_seen.try_emplace(q.request_id, aben::component::now_ns());
+      for (const auto& f : features->take().samples)
+        features_seen.try_emplace(f.request_id, aben::component::now_ns());
+    }
     for (const auto& ins : reader.take().samples) {
       const auto now = std::chrono::steady_clock::now();
+      if (hops && query_seen.count(ins.request_id) && features_seen.count(ins.request_id)) {
+        const double q = static_cast<double>(query_seen.at(ins.request_id));
+        const double f = static_cast<double>(features_seen.at(ins.request_id));
+        const double i = static_cast<double>(aben::component::now_ns());
+        image_hop.push_back((q - static_cast<double>(ins.capture_time_ns)) / 1e6);
+        encoder_stage.push_back((f - q) / 1e6);
+        encoder_rest.push_back((f - q) / 1e6 - ins.encode_ms);
+        decoder_stage.push_back((i - f) / 1e6);
+        decoder_rest.push_back((i - f) / 1e6 - ins.decode_ms);
+      }
       if (latency.empty()) first = now;
       last = now;
       latency.push_back(static_cast<double>(aben::component::now_ns() - ins.capture_time_ns) / 1e6);
@@ -111,6 +149,13 @@ json run_case(const std::filesystem::path& work, const std::string& model, const
          {"transport_overhead_ratio", med_cmp > 0 ? med_lat / med_cmp : 0.0},
          {"mean_batch", batches > 0 ? processed / batches : 0.0},
          {"throughput_per_s", secs > 0 ? static_cast<double>(latency.size() - 1) / secs : 0.0}};
+  if (hops)
+    j["hops_ms"] = {{"measured", image_hop.size()},
+                    {"capture_to_query_median", percentile(image_hop, 0.5)},
+                    {"query_to_features_median", percentile(encoder_stage, 0.5)},
+                    {"query_to_features_minus_encode_ms_median", percentile(encoder_rest, 0.5)},
+                    {"features_to_instruction_median", percentile(decoder_stage, 0.5)},
+                    {"features_to_instruction_minus_decode_ms_median", percentile(decoder_rest, 0.5)}};
   std::cerr << j.dump() << std::endl;
   return j;
 }
@@ -134,6 +179,9 @@ int main(int argc, char** argv) {
                  "Decoder counts to run (each: a latency and a throughput case)")
       ->delimiter(',')
       ->capture_default_str();
+  bool hops = false;
+  app.add_flag("--hops", hops,
+               "Also split each latency case's latency at the query and the features (see above)");
   app.add_option("--decoder-args", decoder_args_line,
                  "Extra aben-decoder arguments, split at spaces (e.g. \"--batch 8 --batch-wait 10\")");
   CLI11_PARSE(app, argc, argv);
@@ -184,9 +232,9 @@ int main(int argc, char** argv) {
              {"count", count}, {"decoder_args", decoder_args_line}, {"cases", json::array()}};
     for (int d : decoder_counts) {
       out["cases"].push_back(run_case(work, model, backbone, data, d, count, rate,
-                                      "latency-" + std::to_string(d), decoder_args));
+                                      "latency-" + std::to_string(d), decoder_args, hops));
       out["cases"].push_back(run_case(work, model, backbone, data, d, count, 0,
-                                      "throughput-" + std::to_string(d), decoder_args));
+                                      "throughput-" + std::to_string(d), decoder_args, false));
     }
     std::cout << out.dump(2) << std::endl;
     return 0;

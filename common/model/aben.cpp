@@ -103,8 +103,10 @@ void Aben<T>::set_decode_precision(DecodePrecision precision) {
   if (precision == DecodePrecision::kBf16 && !std::is_same_v<T, float>)
     throw std::invalid_argument("Aben::set_decode_precision: bf16 decoding needs Aben<float>");
   impl_->precision = precision;
-  impl_->bf16.clear();
-  if (precision == DecodePrecision::kBf16) impl_->pack_bf16_weights();
+  if (precision == DecodePrecision::kBf16)
+    impl_->pack_bf16_weights();
+  else
+    impl_->bf16.clear();
 }
 
 template <typename T>

@@ -89,8 +89,10 @@ struct AbenConfig {  // every size of the network; JSON round trip
   // Throws std::invalid_argument naming the first bad field (sizes, ids, embedding kind).
   void validate() const;
   nn::Index table_dim() const { return embedding_dim > 0 ? embedding_dim : embed; }
-  bool has_vab() const { return architecture != "vse"; }           // the visual attention branch
-  bool has_context_lab() const { return architecture == "aben"; }  // the LAB over c_k and P_g's MLP
+  bool has_vab() const { return architecture != "vse"; }               // the visual attention branch
+  bool has_context_lab() const { return architecture == "aben"; }      // the LAB over c_k and P_g's MLP
+  bool has_latent_lab() const { return architecture == "multi-abn"; }  // multi-abn's branch over h_k
+  bool has_linguistic_head() const { return has_context_lab() || has_latent_lab(); }  // P_l, loss L_l
   // Spatial size of the map the VAB convolves (after the optional 2x2 pooling).
   nn::Index vab_map_h() const;
   nn::Index vab_map_w() const;

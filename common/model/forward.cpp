@@ -57,12 +57,10 @@ Aben<T>::Impl::Impl(const AbenConfig& c, nn::ParamStore<T>& s)
       lab_att(
           layer_if<nn::Conv1d<T>>(c.has_context_lab(), s, "aben.lab.att", c.hidden, 1, 1, 0, /*bias=*/false)),
       lab_att_bn(layer_if<nn::BatchNorm<T>>(c.has_context_lab(), s, "aben.lab.att_bn", 1)),
-      lab_cls(layer_if<nn::Linear<T>>(c.architecture != "vse", s, "aben.lab.cls",
+      lab_cls(layer_if<nn::Linear<T>>(c.has_linguistic_head(), s, "aben.lab.cls",
                                       c.has_context_lab() ? c.context * c.hidden : c.hidden, c.vocab_size)),
-      latent_fc(layer_if<nn::Linear<T>>(c.architecture == "multi-abn", s, "aben.lab.latent_fc", c.hidden,
-                                        c.hidden)),
-      latent_att(layer_if<nn::Linear<T>>(c.architecture == "multi-abn", s, "aben.lab.latent_att", c.hidden,
-                                         c.hidden)),
+      latent_fc(layer_if<nn::Linear<T>>(c.has_latent_lab(), s, "aben.lab.latent_fc", c.hidden, c.hidden)),
+      latent_att(layer_if<nn::Linear<T>>(c.has_latent_lab(), s, "aben.lab.latent_att", c.hidden, c.hidden)),
       gen1(layer_if<nn::Linear<T>>(c.has_context_lab(), s, "aben.gen.fc1", c.hidden + c.context * c.hidden,
                                    c.gen_hidden)),
       gen2(layer_if<nn::Linear<T>>(c.has_context_lab(), s, "aben.gen.fc2", c.gen_hidden, c.gen_hidden)),
@@ -346,7 +344,7 @@ template <typename T>
 void Aben<T>::Impl::baseline_heads_forward(bool training, StepCache<T>* cache, StepOutput<T>& out,
                                            bool side_heads) {
   out.lin_att.resize(1, 0);
-  if (config.architecture == "vse") {  // P = FC(h_k)
+  if (!config.has_latent_lab()) {  // vse: P = FC(h_k)
     const Mat d = gen_drop[0].forward(out.h, training, cache ? &cache->gen_drop[0] : nullptr);
     out.logit_g = gen_out.forward(d, cache ? &cache->gen[2] : nullptr);
     return;
@@ -401,7 +399,7 @@ void Aben<T>::Impl::step_backward_heads(StepCache<T>& c, Mat& dh, Mat& dcontext,
 template <typename T>
 void Aben<T>::Impl::baseline_heads_backward(StepCache<T>& c, Mat& dh) {
   const Mat dd = gen_drop[0].backward(gen_out.backward(c.dlogit_g, c.gen[2]), c.gen_drop[0]);
-  if (config.architecture == "vse") {
+  if (!config.has_latent_lab()) {  // vse
     dh += dd;
     return;
   }
@@ -579,7 +577,7 @@ Losses Aben<T>::Impl::run_sequence(const AbenBatch<T>& batch, const TrainStepOpt
     };
     if (config.has_vab())
       sum_v += bw.visual * branch_loss(out.logit_v, scale_v, cache ? &cache->dlogit_v : nullptr);
-    if (config.architecture != "vse")
+    if (config.has_linguistic_head())
       sum_l += bw.linguistic * branch_loss(out.logit_l, scale_l, cache ? &cache->dlogit_l : nullptr);
     sum_g += bw.generation * branch_loss(out.logit_g, scale_g, cache ? &cache->dlogit_g : nullptr);
     if (options.teacher_forcing < 1.0)

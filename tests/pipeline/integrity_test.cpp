@@ -127,7 +127,12 @@ TEST_F(PipelineTest, AForgedRunEndWithAWrongCountGivesAnIncompleteReportAndANonZ
   EXPECT_EQ(report.at("complete"), false) << report.dump();
   EXPECT_EQ(report.at("planned"), 4);
   ASSERT_FALSE(report.at("reasons").empty());
-  EXPECT_EQ(report.at("reasons")[0], "RUN_END counts 2 queries, RUN_START planned 4") << report.dump();
+  // Which reason comes first depends on whether the capture's own RUN_END (4) reached the metrics
+  // before the report was made: then the two markers disagree, else the forged one alone counts 2.
+  const std::string first = report.at("reasons")[0];
+  EXPECT_TRUE(first == "RUN_END counts 2 queries, RUN_START planned 4" ||
+              first == "RUN_END markers disagree: 2 4")
+      << report.dump();
   EXPECT_TRUE(report.contains("missing"));
   EXPECT_NE(metrics.out().find("INCOMPLETE"), std::string::npos) << metrics.out();
   EXPECT_EQ(summary_fields(metrics.err(), "final_reports").at("incomplete"), "1");

@@ -23,6 +23,18 @@ if(ABEN_WERROR)
 endif()
 if(ABEN_NATIVE)
   add_compile_options(-march=native)
+  # GCC 12's avx512fintrin.h reads its own _mm512_undefined_*() values as uninitialized (GCC bug
+  # 105593, fixed in GCC 13): a thousand false warnings wherever Eigen's AVX-512 packets inline.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    include(CheckCXXSourceCompiles)
+    set(CMAKE_REQUIRED_FLAGS -march=native)
+    check_cxx_source_compiles("#ifndef __AVX512F__\n#error no AVX-512\n#endif\nint main() { return 0; }"
+                              ABEN_NATIVE_HAS_AVX512)
+    unset(CMAKE_REQUIRED_FLAGS)
+    if(ABEN_NATIVE_HAS_AVX512)
+      add_compile_options(-Wno-maybe-uninitialized -Wno-uninitialized)
+    endif()
+  endif()
 endif()
 
 set(THREADS_PREFER_PTHREAD_FLAG ON)

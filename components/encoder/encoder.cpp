@@ -1,5 +1,6 @@
 #include "encoder/encoder.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <opencv2/imgproc.hpp>
 
@@ -39,7 +40,9 @@ msg::EncodedFeatures EncoderCore::process(const msg::FetchQuery& q) {
   f.source = q.source;
   f.target_feature = crops.pooled.col(0);
   f.source_feature = crops.pooled.col(1);
-  f.x_rel = Eigen::Map<const Eigen::VectorXf>(rel.data(), model::kRelationDim);
+  // Copied element by element: GCC 12 flags Eigen's AVX-512 copy of these 15 floats as reading past them.
+  f.x_rel.resize(model::kRelationDim);
+  std::copy(rel.begin(), rel.end(), f.x_rel.data());
   f.scene.height = static_cast<int>(scene.size.h);
   f.scene.width = static_cast<int>(scene.size.w);
   f.scene.values = scene.map_of(0);  // (C, h*w): row = channel, column y*w + x

@@ -13,3 +13,9 @@ aben_add_executable(nn_layers_bench
   LIBS aben_nn nlohmann_json::nlohmann_json)
 target_include_directories(nn_gemm_backends_bench PRIVATE "${CMAKE_SOURCE_DIR}/benchmarks")  # bench_util.hpp
 target_include_directories(nn_layers_bench PRIVATE "${CMAKE_SOURCE_DIR}/benchmarks")  # bench_util.hpp
+
+# The VAB's 3x3 convolution: im2col + GEMM against Winograd F(m, 3), per training pass.
+aben_add_executable(nn_conv_bench
+  SOURCES conv_bench.cpp
+  LIBS aben_nn nlohmann_json::nlohmann_json)
+target_include_directories(nn_conv_bench PRIVATE "${CMAKE_SOURCE_DIR}/benchmarks")  # bench_util.hpp

@@ -13,6 +13,7 @@
 #include "aben/nn/embedding.hpp"
 #include "aben/nn/linear.hpp"
 #include "aben/nn/lstm.hpp"
+#include "aben/nn/winograd.hpp"
 
 namespace aben::model {
 
@@ -171,9 +172,16 @@ struct Aben<T>::Impl {
   // (The layers an architecture has no use for are left empty: config.has_vab(), has_context_lab().)
   std::optional<nn::Linear<T>> vab_proj;                 // H -> Cm           P(h)
   std::array<std::optional<nn::Conv2d<T>>, 4> vab_conv;  // 3x3, pad 1, C channels
-  std::optional<nn::Conv2d<T>> vab_att;                  // 1x1, C -> 1
-  std::optional<nn::Linear<T>> vab_cls;                  // C -> V            P_v
-  nn::Linear<T> vab_out;                                 // Cm -> H           v_k (vse: of GAP(v_f))
+  // conv2..4 in Winograd form for the steps of one run() (forward_backward, loss, evaluate),
+  // when nn::Winograd3x3::chosen_for says so: prepared at its start, flushed and cleared at its end,
+  // so decoding and the next pass (new weights) never see them.
+  std::array<std::optional<nn::Winograd3x3<T>>, 4> vab_wino;
+  void prepare_vab_winograd(nn::Index batch);
+  Mat vab_conv_forward(std::size_t i, const Mat& x, nn::Spatial map, StepCache<T>* cache) const;
+  Mat vab_conv_backward(std::size_t i, const Mat& dy, const typename nn::Conv2d<T>::Cache& cache);
+  std::optional<nn::Conv2d<T>> vab_att;  // 1x1, C -> 1
+  std::optional<nn::Linear<T>> vab_cls;  // C -> V            P_v
+  nn::Linear<T> vab_out;                 // Cm -> H           v_k (vse: of GAP(v_f))
   // decoder
   nn::Lstm<T> lstm;  // input E + H, hidden H
   // LAB

@@ -290,7 +290,7 @@ nn::Mat<T> Aben<T>::Impl::vab_forward(const Mat& vf, const Mat& a0, const Mat& w
   std::array<Mat, 4>& relu = cache ? cache->relu : local_relu;
   relu[0] = nn::relu_forward<T>(pre1);
   for (std::size_t i = 1; i < (side_heads ? 4u : 3u); ++i)
-    relu[i] = nn::relu_forward<T>(vab_conv[i]->forward(relu[i - 1], map, cache ? &cache->conv[i] : nullptr));
+    relu[i] = nn::relu_forward<T>(vab_conv_forward(i, relu[i - 1], map, cache));
   out.vis_att = nn::sigmoid_forward<T>(vab_att->forward(relu[2], map, cache ? &cache->att_conv : nullptr));
   if (side_heads)
     out.logit_v =
@@ -435,7 +435,7 @@ void Aben<T>::Impl::step_backward_core(StepCache<T>& c, const Mat& dh, nn::LstmS
   dr[2] = vab_att->backward(nn::sigmoid_backward<T>(datt, c.vis_att), c.att_conv);
   for (int i = 3; i >= 1; --i) {
     const auto si = static_cast<std::size_t>(i);
-    accumulate<T>(dr[si - 1], vab_conv[si]->backward(nn::relu_backward<T>(dr[si], c.relu[si]), c.conv[si]));
+    accumulate<T>(dr[si - 1], vab_conv_backward(si, nn::relu_backward<T>(dr[si], c.relu[si]), c.conv[si]));
   }
   // conv1: pre1 = a0 + Weff u, u = P(h_{k-1}).
   c.vab_dpre1 = nn::relu_backward<T>(dr[0], c.relu[0]);
@@ -489,9 +489,45 @@ Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& opt
   if (b == 0) return Losses{};
   SequenceTrace<T> trace;
   trace.targets = step_targets(batch.tokens, config.pad_id, config.eos_id);
+  struct ClearWinograd {  // also when a step throws: stale transformed weights must not outlive the pass
+    std::array<std::optional<nn::Winograd3x3<T>>, 4>& forms;
+    ~ClearWinograd() {
+      for (auto& f : forms) f.reset();
+    }
+  } clear{vab_wino};
+  prepare_vab_winograd(b);
   const Losses losses = run_sequence(batch, options, rng, backward, trace);
-  if (backward) backward_sequence(trace);
+  if (backward) {
+    backward_sequence(trace);
+    for (auto& f : vab_wino)
+      if (f) f->flush_weight_grad();
+  }
   return losses;
+}
+
+template <typename T>
+void Aben<T>::Impl::prepare_vab_winograd(nn::Index batch) {
+  if (!config.has_vab()) return;
+  const nn::Spatial map{config.vab_map_h(), config.vab_map_w()};
+  for (std::size_t i = 1; i < vab_conv.size(); ++i)
+    if (nn::Winograd3x3<T>::chosen_for(*vab_conv[i], map, batch)) vab_wino[i].emplace(*vab_conv[i], map);
+}
+
+template <typename T>
+nn::Mat<T> Aben<T>::Impl::vab_conv_forward(std::size_t i, const Mat& x, nn::Spatial map,
+                                           StepCache<T>* cache) const {
+  if (!vab_wino[i]) return vab_conv[i]->forward(x, map, cache ? &cache->conv[i] : nullptr);
+  if (cache) {
+    cache->conv[i].x = x;
+    cache->conv[i].in = map;
+  }
+  return vab_wino[i]->forward(x);
+}
+
+template <typename T>
+nn::Mat<T> Aben<T>::Impl::vab_conv_backward(std::size_t i, const Mat& dy,
+                                            const typename nn::Conv2d<T>::Cache& cache) {
+  return vab_wino[i] ? vab_wino[i]->backward(dy, cache.x) : vab_conv[i]->backward(dy, cache);
 }
 
 template <typename T>

@@ -15,4 +15,5 @@ aben_add_library(aben_nn
     lstm.cpp
     params.cpp
     pooling.cpp
+    winograd.cpp
   LIBS aben_util Eigen3::Eigen BLAS::BLAS Threads::Threads)

@@ -41,6 +41,8 @@ class Conv2d {
   Index in_channels() const { return in_c_; }
   Index out_channels() const { return out_c_; }
   Index kernel() const { return k_; }
+  Index stride() const { return stride_; }
+  Index padding() const { return pad_; }
   const Param<T>& weight() const { return w_; }  // (C_out, k*k*C_in)
   const Param<T>& bias() const { return b_; }    // (C_out, 1)
 

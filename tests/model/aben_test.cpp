@@ -9,6 +9,7 @@
 
 #include "aben/nn/adam.hpp"
 #include "aben/nn/gradcheck.hpp"
+#include "aben/nn/winograd.hpp"
 #include "test_util.hpp"
 
 namespace aben::model {
@@ -31,12 +32,21 @@ struct GradCase {
                                       // and unequal branch weights
   const char* architecture = "aben";  // or a paper-table baseline: multi-abn, vse
   int min_tensors = 30;               // trainable tensors the architecture has at least
+  bool winograd = false;              // the VAB's conv2..4 in Winograd form (forced: tiny sizes)
+};
+
+// Sets the process-wide convolution algorithm for one test.
+struct ScopedConvAlgorithm {
+  explicit ScopedConvAlgorithm(nn::ConvAlgorithm a) { nn::set_conv_algorithm(a); }
+  ~ScopedConvAlgorithm() { nn::set_conv_algorithm(nn::ConvAlgorithm::kAuto); }
 };
 
 class WholeModelGradient : public ::testing::TestWithParam<GradCase> {};
 
 TEST_P(WholeModelGradient, EveryParameterAndInputMatchesCentralDifferences) {
   const GradCase gc = GetParam();
+  const ScopedConvAlgorithm algorithm(gc.winograd ? nn::ConvAlgorithm::kWinograd
+                                                  : nn::ConvAlgorithm::kIm2col);
   AbenConfig c = tiny_config();
   c.vab_avg_pool = gc.pool;
   c.embedding_dim = gc.embedding_dim;
@@ -94,17 +104,53 @@ TEST_P(WholeModelGradient, EveryParameterAndInputMatchesCentralDifferences) {
   check_input(batch.scene, grads.scene, "scene");
 }
 
-INSTANTIATE_TEST_SUITE_P(Model, WholeModelGradient,
-                         ::testing::Values(GradCase{"pooled_standardised", true, 0, true, 0},
-                                           GradCase{"unpooled_projected", false, 4, false, 0},
-                                           GradCase{"feature_dropout", true, 0, true, 0.5},
-                                           GradCase{"sequence_weights", true, 0, true, 0, true},
-                                           GradCase{"multi_abn", true, 0, true, 0.5, true, "multi-abn", 20},
-                                           GradCase{"multi_abn_unpooled", false, 4, false, 0, false,
-                                                    "multi-abn", 20},
-                                           GradCase{"vse", true, 0, true, 0.5, true, "vse", 10},
-                                           GradCase{"vse_projected", false, 4, false, 0, false, "vse", 10}),
-                         [](const auto& test_case) { return std::string(test_case.param.name); });
+INSTANTIATE_TEST_SUITE_P(
+    Model, WholeModelGradient,
+    ::testing::Values(GradCase{"pooled_standardised", true, 0, true, 0},
+                      GradCase{"unpooled_projected", false, 4, false, 0},
+                      GradCase{"feature_dropout", true, 0, true, 0.5},
+                      GradCase{"sequence_weights", true, 0, true, 0, true},
+                      GradCase{"multi_abn", true, 0, true, 0.5, true, "multi-abn", 20},
+                      GradCase{"multi_abn_unpooled", false, 4, false, 0, false, "multi-abn", 20},
+                      GradCase{"vse", true, 0, true, 0.5, true, "vse", 10},
+                      GradCase{"vse_projected", false, 4, false, 0, false, "vse", 10},
+                      GradCase{"winograd_pooled", true, 0, true, 0, true, "aben", 30, true},
+                      GradCase{"winograd_unpooled", false, 4, false, 0, false, "aben", 30, true}),
+    [](const auto& test_case) { return std::string(test_case.param.name); });
+
+// A training pass with the VAB's convolutions in Winograd form computes the im2col pass's losses
+// and gradients: F(2,3) on the tiny preset's pooled 2x2 map, F(4,3) on its unpooled 4x4 one.
+TEST(Aben, WinogradTrainingPassEqualsTheIm2colPass) {
+  for (const bool pool : {true, false}) {
+    AbenConfig c = tiny_config();
+    c.vab_avg_pool = pool;
+    nn::ParamStore<double> store(12);
+    Aben<double> model(c, store);
+    const AbenBatch<double> batch = random_batch<double>(c, kTokens, 6);
+    auto pass = [&](nn::ConvAlgorithm a) {
+      const ScopedConvAlgorithm algorithm(a);
+      nn::Rng rng(2);
+      store.zero_grad();
+      const double loss = model.forward_backward(batch, step_options(1.0, true), rng).total();
+      return std::make_pair(loss, std::vector<double>(store.grads(), store.grads() + store.size()));
+    };
+    const auto [loss_ref, grads_ref] = pass(nn::ConvAlgorithm::kIm2col);
+    const auto [loss, grads] = pass(nn::ConvAlgorithm::kWinograd);
+    EXPECT_NEAR(loss, loss_ref, 1e-12);
+    double max_err = 0, max_ref = 0;
+    for (std::size_t i = 0; i < grads.size(); ++i) {
+      max_err = std::max(max_err, std::abs(grads[i] - grads_ref[i]));
+      max_ref = std::max(max_ref, std::abs(grads_ref[i]));
+    }
+    EXPECT_GT(max_ref, 1e-3);
+    EXPECT_LT(max_err, 1e-11) << (pool ? "pooled" : "unpooled");
+    // Decoding after the pass uses the im2col convolutions with the same weights.
+    const ScopedConvAlgorithm algorithm(nn::ConvAlgorithm::kWinograd);
+    nn::Rng rng(2);
+    const double after = model.loss(batch, step_options(1.0, true), rng).total();
+    EXPECT_NEAR(after, loss_ref, 1e-12);
+  }
+}
 
 TEST(Aben, FeatureStatisticsStandardiseTheCropFeatures) {
   AbenConfig c = tiny_config();

@@ -3,6 +3,7 @@ aben_add_library(aben_model
     aben.cpp
     config.cpp
     decode.cpp
+    listener.cpp
     forward.cpp
     model_bundle.cpp
     model_file.cpp

@@ -47,7 +47,17 @@ Losses Aben<T>::loss(const AbenBatch<T>& batch, const TrainStepOptions& options,
 
 template <typename T>
 std::vector<Generation> Aben<T>::generate(const AbenBatch<T>& batch, const DecodeOptions& options) const {
-  return impl_->generate(batch, options);
+  auto candidates = impl_->generate_candidates(batch, options);
+  std::vector<Generation> best;
+  best.reserve(candidates.size());
+  for (auto& c : candidates) best.push_back(std::move(c.front()));
+  return best;
+}
+
+template <typename T>
+std::vector<std::vector<Generation>> Aben<T>::generate_candidates(const AbenBatch<T>& batch,
+                                                                  const DecodeOptions& options) const {
+  return impl_->generate_candidates(batch, options);
 }
 
 template <typename T>

@@ -191,6 +191,10 @@ class Aben {
   // Greedy (beam_width 1) or beam search with the generation branch's P_g; never crashes on a
   // sequence that never emits EOS (cut at max_length, ended = false). An empty batch returns {}.
   std::vector<Generation> generate(const AbenBatch<T>& batch, const DecodeOptions& options) const;
+  // Every finished hypothesis of each sample (up to beam_width; one when greedy or sampling),
+  // best first by the order generate() picks with: front() is generate()'s sentence.
+  std::vector<std::vector<Generation>> generate_candidates(const AbenBatch<T>& batch,
+                                                           const DecodeOptions& options) const;
   // Optional pre-trained embedding matrix (E' x V), projected when E' != embed. The model must have
   // been built with config.embedding_dim = E' (0 when E' == embed) and freeze_embedding = frozen:
   // the layout of the store follows the config so that a saved model reloads; a mismatch throws

@@ -148,7 +148,8 @@ struct Aben<T>::Impl {
   void backward_sequence(const SequenceTrace<T>& trace);
   void shared_products_backward(const SequenceTrace<T>& trace, const std::vector<Mat>& dq);
   void set_input_grads(const SequenceTrace<T>& trace, Mat dxf, const Mat& dvf);
-  std::vector<Generation> generate(const AbenBatch<T>& batch, const DecodeOptions& options);
+  std::vector<std::vector<Generation>> generate_candidates(const AbenBatch<T>& batch,
+                                                           const DecodeOptions& options);
 
   void check_batch(const AbenBatch<T>& batch, bool need_tokens) const;
   Mat encode_input(const AbenBatch<T>& batch) const;  // x_f (Dt+Ds+15, B)

@@ -1,4 +1,4 @@
-// Aben<T>::Impl::generate: greedy and beam-search decoding with the generation branch's P_g.
+// Aben<T>::Impl::generate_candidates: greedy and beam-search decoding with the generation branch's P_g.
 // Every live hypothesis is one column of the step's batch; after each step the columns are
 // gathered (beam reordering, finished samples dropped), so a batch decodes with one GEMM per layer
 // and step. BatchNorm runs in inference mode, so the columns do not interact. As in the
@@ -269,35 +269,47 @@ Columns<T> advance_columns(const Columns<T>& cols, const nn::Mat<T>& h_top, cons
   return nc;
 }
 
-// Prefers hypotheses that ended with EOS; among them the best normalised score.
-Generation best_generation(const std::vector<Hyp>& fin, double length_alpha, const Shape& shape) {
-  const Hyp* best = nullptr;
-  for (const Hyp& h : fin) {
-    if (!best || (h.ended && !best->ended) ||
-        (h.ended == best->ended && normalised(h, length_alpha) > normalised(*best, length_alpha)))
-      best = &h;
-  }
+// True when `a` goes before `b`: hypotheses that ended with EOS first, then the better
+// normalised score.
+bool better(const Hyp& a, const Hyp& b, double length_alpha) {
+  if (a.ended != b.ended) return a.ended;
+  return normalised(a, length_alpha) > normalised(b, length_alpha);
+}
+
+Generation to_generation(const Hyp& h, const Shape& shape) {
   Generation g;
-  g.ids = best->ids;
-  g.ended = best->ended;
-  g.log_prob = best->log_prob;
+  g.ids = h.ids;
+  g.ended = h.ended;
+  g.log_prob = h.log_prob;
   g.map_h = shape.map_h;
   g.map_w = shape.map_w;
-  const nn::Index steps = static_cast<nn::Index>(best->lin.size());
+  const nn::Index steps = static_cast<nn::Index>(h.lin.size());
   const nn::Index n = shape.context, pixels = shape.pixels;
   g.linguistic_attention.resize(n, steps);
   g.visual_attention.resize(pixels, steps);
   for (nn::Index k = 0; k < steps; ++k) {
-    for (nn::Index t = 0; t < n; ++t) g.linguistic_attention(t, k) = best->lin[at(k)][at(t)];
-    for (nn::Index p = 0; p < pixels; ++p) g.visual_attention(p, k) = best->vis[at(k)][at(p)];
+    for (nn::Index t = 0; t < n; ++t) g.linguistic_attention(t, k) = h.lin[at(k)][at(t)];
+    for (nn::Index p = 0; p < pixels; ++p) g.visual_attention(p, k) = h.vis[at(k)][at(p)];
   }
   return g;
+}
+
+// A sample's finished hypotheses, best first. The sort is stable, so among equals the one found
+// first leads, as it always has for the single best.
+std::vector<Generation> ranked_generations(std::vector<Hyp>& fin, double length_alpha, const Shape& shape) {
+  std::stable_sort(fin.begin(), fin.end(),
+                   [&](const Hyp& a, const Hyp& b) { return better(a, b, length_alpha); });
+  std::vector<Generation> out;
+  out.reserve(fin.size());
+  for (const Hyp& h : fin) out.push_back(to_generation(h, shape));
+  return out;
 }
 
 }  // namespace
 
 template <typename T>
-std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const DecodeOptions& options) {
+std::vector<std::vector<Generation>> Aben<T>::Impl::generate_candidates(const AbenBatch<T>& batch,
+                                                                        const DecodeOptions& options) {
   check_batch(batch, false);
   check_options(options);
   nn::Rng draws(options.seed);
@@ -364,16 +376,18 @@ std::vector<Generation> Aben<T>::Impl::generate(const AbenBatch<T>& batch, const
     if (lab) cols.q.back() = lab_products(cols.h_prev);
   }
 
-  std::vector<Generation> result;
+  std::vector<std::vector<Generation>> result;
   for (nn::Index i = 0; i < b; ++i) {
     nn::require(!finished[at(i)].empty(), "Aben::generate",
                 "internal error: sample " + std::to_string(i) + " has no hypothesis");
-    result.push_back(best_generation(finished[at(i)], options.length_alpha, shape));
+    result.push_back(ranked_generations(finished[at(i)], options.length_alpha, shape));
   }
   return result;
 }
 
-template std::vector<Generation> Aben<float>::Impl::generate(const AbenBatch<float>&, const DecodeOptions&);
-template std::vector<Generation> Aben<double>::Impl::generate(const AbenBatch<double>&, const DecodeOptions&);
+template std::vector<std::vector<Generation>> Aben<float>::Impl::generate_candidates(const AbenBatch<float>&,
+                                                                                     const DecodeOptions&);
+template std::vector<std::vector<Generation>> Aben<double>::Impl::generate_candidates(
+    const AbenBatch<double>&, const DecodeOptions&);
 
 }  // namespace aben::model

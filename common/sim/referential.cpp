@@ -445,6 +445,22 @@ ParseResult parse_instruction(std::string_view sentence) {
   return std::move(reader).finish();
 }
 
+const char* outcome_name(Outcome o) {
+  switch (o) {
+    case Outcome::kUnique:
+      return "unique";
+    case Outcome::kAmbiguous:
+      return "ambiguous";
+    case Outcome::kPicksOutNothing:
+      return "picks_out_nothing";
+    case Outcome::kNamesAnotherObject:
+      return "names_another_object";
+    case Outcome::kUnparsed:
+      return "unparsed";
+  }
+  return "unparsed";
+}
+
 ReferentialResult check_reference(const SceneGraph& graph, int target_id, std::string_view sentence) {
   graph.object(target_id);  // throws on an unknown target
   ReferentialResult r;
@@ -459,13 +475,17 @@ ReferentialResult check_reference(const SceneGraph& graph, int target_id, std::s
   const bool has_target =
       std::find(r.candidates.begin(), r.candidates.end(), target_id) != r.candidates.end();
   if (r.candidates.empty()) {
+    r.outcome = Outcome::kPicksOutNothing;
     r.reason = "picks out nothing";
   } else if (!has_target) {
+    r.outcome = Outcome::kNamesAnotherObject;
     r.reason = "picks out object " + std::to_string(r.candidates.front()) + ", not the target";
   } else if (r.candidates.size() > 1) {
+    r.outcome = Outcome::kAmbiguous;
     r.reason = "ambiguous: " + std::to_string(r.candidates.size()) + " candidates";
   } else {
     r.passes = true;
+    r.outcome = Outcome::kUnique;
     r.reason = "unique";
   }
   return r;

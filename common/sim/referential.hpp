@@ -21,8 +21,13 @@ struct ParseResult {
   std::vector<std::string> unknown_words;  // content words outside the vocabulary
 };
 
+// What a sentence does in its scene; every outcome but kUnique fails the check.
+enum class Outcome { kUnique, kAmbiguous, kPicksOutNothing, kNamesAnotherObject, kUnparsed };
+const char* outcome_name(Outcome o);  // "unique", "ambiguous", "picks_out_nothing", ...
+
 struct ReferentialResult {
-  bool passes = false;          // the sentence picks out the target and only it
+  bool passes = false;  // the sentence picks out the target and only it
+  Outcome outcome = Outcome::kUnparsed;
   std::vector<int> candidates;  // ids of the objects the sentence picks out
   std::string reason;           // "unique", "ambiguous: 3 candidates", "names object 4, not the target", ...
   Description parsed;

@@ -60,6 +60,12 @@ void check_output_folder(const fs::path& path, const char* option) {
 EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   check_output_folder(c.predictions, "--predictions");
   check_output_folder(c.scores, "--scores");
+  if (c.rerank != "none" && c.rerank != "check" && c.rerank != "listener")
+    throw std::invalid_argument("--rerank must be none, listener or check, got '" + c.rerank + "'");
+  if ((c.rerank == "listener") != !c.listener.empty())
+    throw std::invalid_argument("--rerank listener and --listener FILE go together");
+  const std::unique_ptr<model::Listener> listener =
+      c.listener.empty() ? nullptr : model::Listener::load(c.listener);
   model::ModelBundle m = model::load_model_bundle(c.model);
   m.network().set_decode_precision(model::parse_decode_precision(c.precision));
   const data::Dataset ds = data::load_dataset(c.data_dir);
@@ -79,7 +85,14 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   run.batch_size = c.batch_size;
   run.progress = c.progress;
   run.label = "decode " + split_name;
-  auto preds = decode_samples(m, ds, features, samples, run);
+  std::vector<Prediction> preds;
+  if (c.rerank == "none") {
+    preds = decode_samples(m, ds, features, samples, run);
+  } else if (c.rerank == "check") {
+    preds = pick_first_passing(ds, decode_candidates(m, ds, features, samples, run));
+  } else {
+    preds = pick_by_listener(*listener, ds, features, decode_candidates(m, ds, features, samples, run));
+  }
   metrics::ScoreOptions so;
   so.threads = 2;
   so.show_progress = c.progress;
@@ -93,12 +106,51 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   j["split"] = split_name;
   j["beam_width"] = c.decode.beam_width;
   j["decode_precision"] = c.precision;
+  j["rerank"] = c.rerank;
+  if (listener) j["listener"] = c.listener.string();
   j["unended"] =
       std::count_if(preds.begin(), preds.end(), [](const Prediction& p) { return !p.generation.ended; });
   r.scores_json = j;
   if (!r.scores.empty())
     util::write_file_atomically(r.scores, j.dump(2) + "\n", util::ParentFolder::kMustExist);
   return r;
+}
+
+ListenerTrainReport run_listener_train_command(const ListenerTrainCommand& c) {
+  if (c.train_data.empty())
+    throw std::invalid_argument("aben-listener-train: give at least one --train-data");
+  check_output_folder(c.out, "--out");
+  const model::ModelBundle m = model::load_model_bundle(c.decoder);
+  DecodeRun run;
+  run.decode.beam_width = c.beam_width;
+  run.progress = c.options.progress;
+  model::ListenerConfig config = c.config;
+  auto examples_of = [&](const fs::path& dir) {
+    const data::Dataset ds = data::load_dataset(dir);
+    const FeatureTable features = load_feature_table(ds, {c.backbone, {}});
+    check_backbone(m, features, c.decoder);
+    config.target_dim = static_cast<int>(features.target.rows());
+    config.source_dim = static_cast<int>(features.source.rows());
+    config.map_channels = static_cast<int>(features.scene.rows());
+    config.map_h = static_cast<int>(features.map.h);
+    config.map_w = static_cast<int>(features.map.w);
+    run.label = "candidates " + dir.filename().string();
+    return listener_examples(config, m, ds, features, run);
+  };
+  ListenerExamples train;
+  for (const auto& dir : c.train_data) train.append(examples_of(dir));
+  const ListenerExamples val = examples_of(c.val_data);
+  model::Listener listener(config, c.options.seed);
+  ListenerTrainReport report = train_listener(listener, train, val, c.options);
+  nlohmann::json extra = report.to_json();
+  extra["decoder"] = m.id;
+  extra["beam_width"] = c.beam_width;
+  extra["train_examples"] = train.size();
+  extra["train_targets"] = train.targets();
+  extra["val_targets"] = val.targets();
+  listener.save(c.out, extra);
+  util::write_file_atomically(c.out.string() + ".json", extra.dump(2) + "\n", util::ParentFolder::kMustExist);
+  return report;
 }
 
 void run_train_tool(TrainToolCommand c, std::ostream& out) {

@@ -17,6 +17,7 @@
 #include "aben/train/attention_figure.hpp"
 #include "aben/train/batching.hpp"
 #include "aben/train/evaluate.hpp"
+#include "aben/train/listener_training.hpp"
 #include "aben/train/trainer.hpp"
 #include "aben/vision/open_backbone.hpp"
 
@@ -55,6 +56,11 @@ struct EvaluateCommand {
   model::DecodeOptions decode{model::kDefaultToolBeamWidth};
   int batch_size = 64;
   std::string precision = "fp32";  // the weights decoding streams: fp32 | bf16 (model::DecodePrecision)
+  // Which of the beam's finished candidates is kept: "none" (the most likely), "listener" (the
+  // one `listener` finds least ambiguous), "check" (the first that passes the referential check:
+  // the oracle, a ceiling for any reranker; it needs the scene graphs).
+  std::string rerank = "none";
+  std::filesystem::path listener;  // a listener file (aben-listener-train) for rerank "listener"
   // Written only when given, into a folder that must exist (--predictions, --scores).
   std::filesystem::path predictions;  // JSONL, one line per sample
   std::filesystem::path scores;       // JSON: the report with model, split, beam_width, unended
@@ -66,6 +72,20 @@ struct EvaluateResult {
   nlohmann::json scores_json;                 // what --scores holds
 };
 EvaluateResult run_evaluate_command(const EvaluateCommand& command);
+
+// aben-listener-train: decode the candidates of a decoder on data sets it was not trained on,
+// label them with the referential check, train a listener, keep its best validation epoch.
+struct ListenerTrainCommand {
+  std::filesystem::path decoder;                  // model file whose beam the listener reranks
+  std::vector<std::filesystem::path> train_data;  // simulated data sets (other seeds than the decoder's)
+  std::filesystem::path val_data;
+  vision::BackboneSpec backbone;
+  std::filesystem::path out;  // the listener file; report.json beside it
+  int beam_width = 8;
+  model::ListenerConfig config;  // hash_dim, hidden sizes; the feature sizes come from the data
+  ListenerTrainOptions options;
+};
+ListenerTrainReport run_listener_train_command(const ListenerTrainCommand& command);
 
 // aben-train's modes, chosen by the options it was given: with plot_csv, redraw a loss plot
 // (run_plot_command); with evaluate.model, score a model (run_evaluate_command, the data set and

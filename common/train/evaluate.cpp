@@ -42,11 +42,12 @@ model::AbenBatch<float> decode_batch_of(const model::ModelBundle& model, const d
 
 }  // namespace
 
-std::vector<Prediction> decode_samples(const model::ModelBundle& model, const data::Dataset& ds,
-                                       const FeatureTable& features, const std::vector<std::size_t>& samples,
-                                       const DecodeRun& run) {
+std::vector<std::vector<Prediction>> decode_candidates(const model::ModelBundle& model,
+                                                       const data::Dataset& ds, const FeatureTable& features,
+                                                       const std::vector<std::size_t>& samples,
+                                                       const DecodeRun& run) {
   features.validate(ds.samples().size());
-  std::vector<Prediction> out;
+  std::vector<std::vector<Prediction>> out;
   out.reserve(samples.size());
   const std::size_t bs = static_cast<std::size_t>(std::max(1, run.batch_size));
   std::unique_ptr<ProgressBar> bar;
@@ -54,19 +55,53 @@ std::vector<Prediction> decode_samples(const model::ModelBundle& model, const da
   for (std::size_t first = 0; first < samples.size(); first += bs) {
     const std::size_t n = std::min(bs, samples.size() - first);
     const std::span<const std::size_t> chunk(samples.data() + first, n);
-    auto gens = model.network().generate(decode_batch_of(model, ds, features, chunk), run.decode);
+    auto gens = model.network().generate_candidates(decode_batch_of(model, ds, features, chunk), run.decode);
     if (gens.size() != n)
       throw std::logic_error("decode: the model returned " + std::to_string(gens.size()) +
                              " generations for " + std::to_string(n) + " samples");
     for (std::size_t i = 0; i < n; ++i) {
-      Prediction p;
-      p.sample = chunk[i];
-      p.id = ds.samples()[chunk[i]].id;
-      p.text = model.codec->decode(gens[i].ids);
-      p.generation = std::move(gens[i]);
-      out.push_back(std::move(p));
+      std::vector<Prediction> ranked;
+      for (auto& g : gens[i]) {
+        Prediction p;
+        p.sample = chunk[i];
+        p.id = ds.samples()[chunk[i]].id;
+        p.text = model.codec->decode(g.ids);
+        p.generation = std::move(g);
+        ranked.push_back(std::move(p));
+      }
+      out.push_back(std::move(ranked));
     }
     if (bar) bar->advance(static_cast<std::int64_t>(n));
+  }
+  return out;
+}
+
+std::vector<Prediction> decode_samples(const model::ModelBundle& model, const data::Dataset& ds,
+                                       const FeatureTable& features, const std::vector<std::size_t>& samples,
+                                       const DecodeRun& run) {
+  auto candidates = decode_candidates(model, ds, features, samples, run);
+  std::vector<Prediction> out;
+  out.reserve(candidates.size());
+  for (auto& c : candidates) out.push_back(std::move(c.front()));
+  return out;
+}
+
+std::vector<Prediction> pick_first_passing(const data::Dataset& ds,
+                                           std::vector<std::vector<Prediction>> candidates) {
+  std::vector<Prediction> out;
+  out.reserve(candidates.size());
+  for (auto& ranked : candidates) {
+    if (ranked.empty()) throw std::invalid_argument("pick_first_passing: a sample has no candidate");
+    const auto& s = ds.samples()[ranked.front().sample];
+    const auto& image = ds.image_of(s);
+    auto chosen = ranked.begin();
+    if (image.scene && s.target_id >= 0) {
+      const auto passing = std::find_if(ranked.begin(), ranked.end(), [&](const Prediction& p) {
+        return sim::check_reference(*image.scene, s.target_id, p.text).passes;
+      });
+      if (passing != ranked.end()) chosen = passing;
+    }
+    out.push_back(std::move(*chosen));
   }
   return out;
 }
@@ -105,6 +140,8 @@ EvaluationReport evaluate_predictions(const data::Dataset& ds, std::vector<Predi
       const auto r = sim::check_reference(*image.scene, s.target_id, p.text);
       p.referential = r.passes;
       p.referential_reason = r.reason;
+      p.referential_outcome = sim::outcome_name(r.outcome);
+      ++report.outcomes[p.referential_outcome];
       ++report.referential_checked;
       if (r.passes) ++report.referential_passed;
     }
@@ -123,8 +160,10 @@ nlohmann::json EvaluationReport::to_json() const {
   j["ROUGE_L"] = scores.rouge_l;
   j["CIDEr"] = scores.cider;
   j["meteor_variant"] = scores.meteor_variant;
-  j["referential"] = {
-      {"checked", referential_checked}, {"passed", referential_passed}, {"share", referential_share()}};
+  j["referential"] = {{"checked", referential_checked},
+                      {"passed", referential_passed},
+                      {"share", referential_share()},
+                      {"outcomes", outcomes}};
   j["distinct"] = {{"images", distinct.images},
                    {"images_all_distinct", distinct.images_distinct},
                    {"image_share", distinct.image_share()},
@@ -151,6 +190,7 @@ void write_predictions_jsonl(const std::filesystem::path& path, const data::Data
     if (p.referential) {
       j["referential"] = *p.referential;
       j["referential_reason"] = p.referential_reason;
+      j["referential_outcome"] = p.referential_outcome;
     } else {
       j["referential"] = nullptr;
     }

@@ -3,6 +3,7 @@
 // (common/metrics, coco-caption scale), the share of instructions that pass the simulator's
 // referential check (common/sim), and whether targets of the same image get different sentences.
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -24,6 +25,7 @@ struct Prediction {
   model::Generation generation;     // ids, attention maps
   std::optional<bool> referential;  // the referential check (absent without a scene graph)
   std::string referential_reason;
+  std::string referential_outcome;  // sim::outcome_name: "unique", "ambiguous", ...
 };
 
 struct DecodeRun {
@@ -52,6 +54,7 @@ struct DistinctStats {
 struct EvaluationReport {
   metrics::CorpusScores scores;
   std::size_t referential_checked = 0, referential_passed = 0;
+  std::map<std::string, std::size_t> outcomes;  // checked sentences per sim::outcome_name
   DistinctStats distinct;
   double referential_share() const {
     return referential_checked ? static_cast<double>(referential_passed) / referential_checked : 0.0;
@@ -63,6 +66,19 @@ struct EvaluationReport {
 // against the samples' references.
 EvaluationReport evaluate_predictions(const data::Dataset& ds, std::vector<Prediction>& predictions,
                                       const metrics::ScoreOptions& options = {});
+// Every finished hypothesis of each sample, best first (Aben::generate_candidates); front() is
+// decode_samples()'s prediction.
+std::vector<std::vector<Prediction>> decode_candidates(const model::ModelBundle& model,
+                                                       const data::Dataset& ds, const FeatureTable& features,
+                                                       const std::vector<std::size_t>& samples,
+                                                       const DecodeRun& run);
+
+// The oracle reranker, for measuring how much a reranker could gain: each sample's first
+// candidate that passes the referential check, else its best one. Needs the scene graphs, so it
+// is an evaluation tool only (a robot has no scene graph at decode time).
+std::vector<Prediction> pick_first_passing(const data::Dataset& ds,
+                                           std::vector<std::vector<Prediction>> candidates);
+
 DistinctStats distinct_sentences(const data::Dataset& ds, const std::vector<Prediction>& predictions);
 
 // One JSON object per line: id, image, split, candidate, references, ended, referential, reason,

@@ -106,6 +106,17 @@ TEST(Referential, UnparsableSentencesFail) {
   EXPECT_THROW(check_reference(g, 99, "bring me the cup"), std::out_of_range);
 }
 
+TEST(Referential, OutcomeNamesEachFailureClass) {
+  const auto g = scene();
+  EXPECT_EQ(check_reference(g, 5, "fetch the teddy bear").outcome, Outcome::kUnique);
+  EXPECT_EQ(check_reference(g, 0, "bring me the cup").outcome, Outcome::kAmbiguous);
+  EXPECT_EQ(check_reference(g, 7, "bring me the small green bottle").outcome, Outcome::kNamesAnotherObject);
+  EXPECT_EQ(check_reference(g, 5, "fetch the teddy bear on the top level").outcome,
+            Outcome::kPicksOutNothing);
+  EXPECT_EQ(check_reference(g, 0, "go over there and do it").outcome, Outcome::kUnparsed);
+  EXPECT_STREQ(outcome_name(Outcome::kNamesAnotherObject), "names_another_object");
+}
+
 TEST(SceneGraph, JsonRoundTrip) {
   const auto g = scene();
   const nlohmann::json j = g;

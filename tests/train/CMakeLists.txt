@@ -12,3 +12,8 @@ aben_add_test(train_bert_embedding_test
   SOURCES bert_embedding_test.cpp
   LIBS aben_train aben_vision aben_data aben_subword_vectors_tool
   TIMEOUT 200)
+
+aben_add_test(train_listener_test
+  SOURCES listener_training_test.cpp
+  LIBS aben_train aben_vision aben_data opencv_imgcodecs
+  TIMEOUT 200)

@@ -134,6 +134,15 @@ void add_plot_and_evaluate_options(CLI::App& app, tr::TrainToolCommand& c) {
   app.add_option("--beam", c.evaluate.decode.beam_width, "--evaluate: beam width (1 = greedy)")
       ->check(aben::util::finite_in(1, 64))
       ->capture_default_str();
+  app.add_option(
+         "--rerank", c.evaluate.rerank,
+         "--evaluate: which of the beam's candidates to keep: none (the most likely) | listener (the "
+         "one --listener finds least ambiguous) | check (the first that passes the referential check: "
+         "an oracle, the ceiling of any reranker)")
+      ->check(CLI::IsMember({"none", "listener", "check"}))
+      ->capture_default_str();
+  app.add_option("--listener", c.evaluate.listener, "--evaluate: listener file for --rerank listener")
+      ->check(CLI::ExistingFile);
   app.add_option("--length-alpha", c.evaluate.decode.length_alpha, "--evaluate: beam length normalisation")
       ->check(aben::util::finite_in(0, 10))
       ->capture_default_str();

@@ -15,8 +15,20 @@ namespace {
 }  // namespace
 
 DecoderCore::DecoderCore(model::ModelBundle model, std::string worker_id, DecoderOptions options)
-    : model_(std::move(model)), worker_id_(std::move(worker_id)), options_(options) {
+    : model_(std::move(model)), worker_id_(std::move(worker_id)), options_(std::move(options)) {
   model_.network().set_decode_precision(options_.precision);
+  if (const auto& l = options_.listener) {
+    const auto& c = model_.config();
+    const auto& lc = l->config();
+    if (lc.target_dim != c.target_dim || lc.source_dim != c.source_dim || lc.map_channels != c.map_channels ||
+        lc.map_h != c.map_h || lc.map_w != c.map_w)
+      throw std::invalid_argument(
+          "--listener: it reads features of " + std::to_string(lc.target_dim) + "/" +
+          std::to_string(lc.source_dim) + " values and a " + std::to_string(lc.map_channels) + "x" +
+          std::to_string(lc.map_h) + "x" + std::to_string(lc.map_w) + " map, the model " +
+          std::to_string(c.target_dim) + "/" + std::to_string(c.source_dim) + " and " +
+          std::to_string(c.map_channels) + "x" + std::to_string(c.map_h) + "x" + std::to_string(c.map_w));
+  }
 }
 
 std::unique_ptr<DecoderCore> DecoderCore::from_file(const std::filesystem::path& path, std::string worker_id,
@@ -49,6 +61,18 @@ msg::Instruction DecoderCore::process(const msg::EncodedFeatures& f) {
   return std::move(*r[0].output);
 }
 
+std::size_t DecoderCore::pick_by_listener(const model::DecodeInput& input,
+                                          const std::vector<model::Generation>& candidates) const {
+  std::vector<model::ListenerInput> judged;
+  std::vector<double> log_probs;
+  for (const auto& g : candidates) {
+    judged.push_back({input.target, input.source, input.scene, input.raw_relation, codec().decode(g.ids)});
+    log_probs.push_back(g.log_prob);
+  }
+  const auto& l = *options_.listener;
+  return model::pick_candidate(l.logits(judged), log_probs, l.config().log_prob_weight);
+}
+
 std::vector<component::Processed<msg::Instruction>> DecoderCore::process_batch(
     const std::vector<msg::EncodedFeatures>& batch) {
   std::vector<component::Processed<msg::Instruction>> out(batch.size());
@@ -74,7 +98,14 @@ std::vector<component::Processed<msg::Instruction>> DecoderCore::process_batch(
   }
   const model::AbenBatch<float> b = model_.decode_batch(inputs);
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<model::Generation> gens = model_.network().generate(b, options_.decode);
+  std::vector<model::Generation> gens;
+  if (options_.listener) {
+    auto candidates = model_.network().generate_candidates(b, options_.decode);
+    for (std::size_t k = 0; k < candidates.size(); ++k)
+      gens.push_back(std::move(candidates[k][pick_by_listener(inputs[k], candidates[k])]));
+  } else {
+    gens = model_.network().generate(b, options_.decode);
+  }
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
                     static_cast<double>(n);
   if (gens.size() != ok.size())
@@ -109,10 +140,12 @@ std::vector<component::Processed<msg::Instruction>> DecoderCore::process_batch(
 
 component::WorkerSummary run_decoder(const DecoderConfig& c) {
   component::Node node(msg::ComponentKind::kDecoder, c.common, c.handle_signals);
-  auto core = DecoderCore::from_file(c.model, node.status().instance_id(), c.options);
+  DecoderOptions options = c.options;
+  if (!c.listener.empty()) options.listener = model::Listener::load(c.listener);
+  auto core = DecoderCore::from_file(c.model, node.status().instance_id(), options);
   log::info("model ", core->model_id(), " (preset ", core->config().preset_name, ", vocabulary ",
             core->config().vocab_size, ", backbone ", core->backbone_id(), "), beam width ",
-            c.options.decode.beam_width);
+            c.options.decode.beam_width, options.listener ? ", reranked by " + c.listener.string() : "");
   return component::run_worker<msg::EncodedFeatures, msg::Instruction>(
       node, c.worker, [&](const std::vector<msg::EncodedFeatures>& fs) { return core->process_batch(fs); });
 }

@@ -6,7 +6,9 @@
 //     (extra["relation_stats"]);
 //   * greedy or beam decoding; publishes the text, the subword tokens (one per decoding step,
 //     the final "[SEP]" included when the sentence ended), the LAB weights (steps x N) and the
-//     VAB maps (steps x map_h x map_w), log-probability and per-stage timings.
+//     VAB maps (steps x map_h x map_w), log-probability and per-stage timings;
+//   * with a listener (--rerank listener), keeps the beam candidate the listener finds least
+//     ambiguous instead of the most likely one, as aben-train --evaluate --rerank listener does.
 // Two layers: DecoderCore::process_batch() (pure, no DDS) and run_decoder() (the worker loop).
 #include <filesystem>
 #include <memory>
@@ -14,6 +16,7 @@
 #include <vector>
 
 #include "aben/model/aben.hpp"
+#include "aben/model/listener.hpp"
 #include "aben/model/model_bundle.hpp"
 #include "aben/msg/encoded_features.hpp"
 #include "aben/msg/instruction.hpp"
@@ -26,11 +29,13 @@ struct DecoderOptions {
   model::DecodeOptions decode{model::kDefaultToolBeamWidth};  // beam_width 1 = greedy
   bool check_backbone = true;  // reject features of another backbone than the model's
   model::DecodePrecision precision = model::DecodePrecision::kFp32;  // --precision (opt-in bf16)
+  std::shared_ptr<const model::Listener> listener;  // --rerank listener: reranks the beam's candidates
 };
 
 class DecoderCore {
  public:
-  // The bundle's id names the model in every Instruction.
+  // The bundle's id names the model in every Instruction. Throws std::invalid_argument when the
+  // options' listener reads other feature sizes than the model's.
   DecoderCore(model::ModelBundle model, std::string worker_id, DecoderOptions options = {});
   // Reads a model file (model::load_model_bundle: it refuses a file without its record).
   static std::unique_ptr<DecoderCore> from_file(const std::filesystem::path& path, std::string worker_id,
@@ -50,6 +55,10 @@ class DecoderCore {
   const text::SentenceCodec& codec() const { return *model_.codec; }
 
  private:
+  // The index of the candidate the listener keeps (model::pick_candidate).
+  std::size_t pick_by_listener(const model::DecodeInput& input,
+                               const std::vector<model::Generation>& candidates) const;
+
   model::ModelBundle model_;
   std::string worker_id_;
   DecoderOptions options_;
@@ -59,6 +68,7 @@ struct DecoderConfig {
   component::CommonOptions common;
   component::WorkerOptions worker;
   std::filesystem::path model;
+  std::filesystem::path listener;  // --listener: loaded into options.listener by run_decoder
   DecoderOptions options;
   bool handle_signals = true;
 };

@@ -33,6 +33,15 @@ int main(int argc, char** argv) {
                  "docs/results.md)")
       ->check(CLI::IsMember({"fp32", "bf16"}))
       ->capture_default_str();
+  std::string rerank = "none";
+  app.add_option(
+         "--rerank", rerank,
+         "Which beam candidate to publish: none (the most likely) | listener (the one --listener finds "
+         "least ambiguous; use a beam of 8)")
+      ->check(CLI::IsMember({"none", "listener"}))
+      ->capture_default_str();
+  app.add_option("--listener", cfg.listener, "Listener file (aben-listener-train) for --rerank listener")
+      ->check(CLI::ExistingFile);
   aben::component::add_batch_options(app, cfg.worker);  // --batch, --batch-wait
   app.add_flag("--any-backbone", any_backbone, "Accept features of another backbone than the model's");
   aben::component::add_work_share_options(app, cfg.worker.share, "decoder");
@@ -41,6 +50,8 @@ int main(int argc, char** argv) {
     aben::component::apply_common_options(cfg.common, "decoder");
     cfg.options.check_backbone = !any_backbone;
     cfg.options.precision = aben::model::parse_decode_precision(precision);
+    if ((rerank == "listener") != !cfg.listener.empty())
+      throw std::invalid_argument("--rerank listener and --listener FILE go together");
     const auto s = run_decoder(cfg);
     std::cerr << "aben-decoder: " << aben::component::describe(s) << std::endl;
   });

@@ -83,6 +83,50 @@ TEST(DecoderCore, BatchesDecodeLikeSingleSamples) {
   }
 }
 
+// A listener that keeps the least likely candidate (a huge negative log-prob weight): the
+// published sentence is then the beam's last candidate, and a listener of other feature sizes
+// is refused at start.
+TEST(DecoderCore, AListenerReranksTheBeamsCandidates) {
+  auto plain = DecoderCore::from_file(testing::tiny_model().model, "d");
+  const auto& mc = plain->config();
+  model::ListenerConfig lc;
+  lc.target_dim = static_cast<int>(mc.target_dim);
+  lc.source_dim = static_cast<int>(mc.source_dim);
+  lc.map_channels = static_cast<int>(mc.map_channels);
+  lc.map_h = static_cast<int>(mc.map_h);
+  lc.map_w = static_cast<int>(mc.map_w);
+  lc.hash_dim = 32;
+  lc.hidden = 4;
+  lc.hidden2 = 3;
+  lc.log_prob_weight = -1e6;
+  DecoderOptions o;
+  o.decode.beam_width = 4;
+  o.listener = std::make_shared<model::Listener>(lc);
+  auto reranked = DecoderCore::from_file(testing::tiny_model().model, "d", o);
+  const auto fs = features(3);
+  const auto batch = reranked->process_batch(fs);
+  const auto model = model::load_model_bundle(testing::tiny_model().model);
+  int changed = 0;
+  for (std::size_t i = 0; i < fs.size(); ++i) {
+    ASSERT_TRUE(batch[i].output) << batch[i].error;
+    model::RelationFeatures rel;
+    for (int d = 0; d < model::kRelationDim; ++d) rel[static_cast<std::size_t>(d)] = fs[i].x_rel[d];
+    const std::vector<model::DecodeInput> input = {
+        {fs[i].target_feature, fs[i].source_feature, fs[i].scene.values, rel}};
+    const auto candidates = model.network().generate_candidates(model.decode_batch(input), o.decode);
+    ASSERT_EQ(candidates.size(), 1u);
+    const auto& least_likely = *std::min_element(
+        candidates[0].begin(), candidates[0].end(),
+        [](const model::Generation& a, const model::Generation& b) { return a.log_prob < b.log_prob; });
+    EXPECT_EQ(batch[i].output->text, model.codec->decode(least_likely.ids));
+    if (least_likely.ids != candidates[0].front().ids) ++changed;
+  }
+  EXPECT_GT(changed, 0) << "the beam gave no choice: the test checks nothing";
+  lc.target_dim += 1;
+  o.listener = std::make_shared<model::Listener>(lc);
+  EXPECT_THROW(DecoderCore::from_file(testing::tiny_model().model, "d", o), std::invalid_argument);
+}
+
 TEST(DecoderCore, FeaturesThatDoNotFitTheModelAreRejectedNamingTheField) {
   auto core = DecoderCore::from_file(testing::tiny_model().model, "d");
   auto fs = features(3);

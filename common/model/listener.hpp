@@ -29,8 +29,8 @@ namespace aben::model {
 
 struct ListenerConfig {
   int target_dim = 0, source_dim = 0, map_channels = 0, map_h = 0, map_w = 0;
-  int hash_dim = 2048;
-  int hidden = 256, hidden2 = 128;
+  int hash_dim = 512;
+  int hidden = 128, hidden2 = 128;
   // Rerank score = logit + log_prob_weight * (the candidate's log P_g): 0 trusts the listener
   // alone (beam order breaks ties); chosen on validation by the trainer.
   double log_prob_weight = 0.0;

@@ -53,7 +53,7 @@ RerankShares rerank_shares(const model::Listener& listener, const ListenerExampl
 struct ListenerTrainOptions {
   int epochs = 30;
   int batch_size = 256;
-  double lr = 1e-3;
+  double lr = 5e-4;
   double weight_decay = 1e-4;
   std::uint64_t seed = 1;
   std::vector<double> log_prob_weights = {0.0, 0.1, 0.25, 0.5, 1.0};  // tried on validation at the end

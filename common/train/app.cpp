@@ -83,6 +83,10 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   DecodeRun run;
   run.decode = c.decode;
   run.batch_size = c.batch_size;
+  if (c.rerank != "none") {
+    run.sampled_candidates = c.sampled_candidates;
+    run.sample_temperature = c.sample_temperature;
+  }
   run.progress = c.progress;
   run.label = "decode " + split_name;
   std::vector<Prediction> preds;
@@ -107,6 +111,7 @@ EvaluateResult run_evaluate_command(const EvaluateCommand& c) {
   j["beam_width"] = c.decode.beam_width;
   j["decode_precision"] = c.precision;
   j["rerank"] = c.rerank;
+  j["sampled_candidates"] = c.rerank == "none" ? 0 : c.sampled_candidates;
   if (listener) j["listener"] = c.listener.string();
   j["unended"] =
       std::count_if(preds.begin(), preds.end(), [](const Prediction& p) { return !p.generation.ended; });
@@ -123,6 +128,8 @@ ListenerTrainReport run_listener_train_command(const ListenerTrainCommand& c) {
   const model::ModelBundle m = model::load_model_bundle(c.decoder);
   DecodeRun run;
   run.decode.beam_width = c.beam_width;
+  run.sampled_candidates = c.sampled_candidates;
+  run.sample_temperature = c.sample_temperature;
   run.progress = c.options.progress;
   model::ListenerConfig config = c.config;
   auto examples_of = [&](const fs::path& dir) {
@@ -145,6 +152,8 @@ ListenerTrainReport run_listener_train_command(const ListenerTrainCommand& c) {
   nlohmann::json extra = report.to_json();
   extra["decoder"] = m.id;
   extra["beam_width"] = c.beam_width;
+  extra["sampled_candidates"] = c.sampled_candidates;
+  extra["sample_temperature"] = c.sample_temperature;
   extra["train_examples"] = train.size();
   extra["train_targets"] = train.targets();
   extra["val_targets"] = val.targets();

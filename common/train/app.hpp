@@ -61,6 +61,8 @@ struct EvaluateCommand {
   // the oracle, a ceiling for any reranker; it needs the scene graphs).
   std::string rerank = "none";
   std::filesystem::path listener;  // a listener file (aben-listener-train) for rerank "listener"
+  int sampled_candidates = 0;      // more candidates drawn from P_g for the reranker (DecodeRun)
+  double sample_temperature = 1.0;
   // Written only when given, into a folder that must exist (--predictions, --scores).
   std::filesystem::path predictions;  // JSONL, one line per sample
   std::filesystem::path scores;       // JSON: the report with model, split, beam_width, unended
@@ -82,6 +84,8 @@ struct ListenerTrainCommand {
   vision::BackboneSpec backbone;
   std::filesystem::path out;  // the listener file; report.json beside it
   int beam_width = 8;
+  int sampled_candidates = 0;  // drawn candidates beside the beam's (DecodeRun)
+  double sample_temperature = 1.0;
   model::ListenerConfig config;  // hash_dim, hidden sizes; the feature sizes come from the data
   ListenerTrainOptions options;
 };

@@ -55,10 +55,25 @@ std::vector<std::vector<Prediction>> decode_candidates(const model::ModelBundle&
   for (std::size_t first = 0; first < samples.size(); first += bs) {
     const std::size_t n = std::min(bs, samples.size() - first);
     const std::span<const std::size_t> chunk(samples.data() + first, n);
-    auto gens = model.network().generate_candidates(decode_batch_of(model, ds, features, chunk), run.decode);
+    const auto batch = decode_batch_of(model, ds, features, chunk);
+    auto gens = model.network().generate_candidates(batch, run.decode);
     if (gens.size() != n)
       throw std::logic_error("decode: the model returned " + std::to_string(gens.size()) +
                              " generations for " + std::to_string(n) + " samples");
+    for (int k = 1; k <= run.sampled_candidates; ++k) {
+      model::DecodeOptions draw = run.decode;
+      draw.beam_width = 1;
+      draw.force_beam = false;
+      draw.sample = true;
+      draw.temperature = run.sample_temperature;
+      draw.seed = run.decode.seed + static_cast<std::uint64_t>(k);
+      auto drawn = model.network().generate(batch, draw);
+      for (std::size_t i = 0; i < n; ++i) {
+        const bool known = std::any_of(gens[i].begin(), gens[i].end(),
+                                       [&](const model::Generation& g) { return g.ids == drawn[i].ids; });
+        if (!known) gens[i].push_back(std::move(drawn[i]));
+      }
+    }
     for (std::size_t i = 0; i < n; ++i) {
       std::vector<Prediction> ranked;
       for (auto& g : gens[i]) {

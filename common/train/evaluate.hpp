@@ -30,6 +30,11 @@ struct Prediction {
 
 struct DecodeRun {
   model::DecodeOptions decode;
+  // decode_candidates only: this many more candidates per sample, each drawn from P_g at
+  // `sample_temperature` (seeds decode.seed + 1, + 2, ...), appended after the beam's unless
+  // their text is already there. More diverse than a beam, for reranking.
+  int sampled_candidates = 0;
+  double sample_temperature = 1.0;
   int batch_size = 64;
   bool progress = false;
   std::string label = "decode";

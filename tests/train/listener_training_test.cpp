@@ -110,6 +110,22 @@ TEST(ListenerTraining, TrainsOnADecodersCandidatesAndReranksTheEvaluation) {
         EXPECT_LE(candidates[i][k].generation.log_prob, candidates[i][k - 1].generation.log_prob);
       }
   }
+  // Drawn candidates come after the beam's, each a sentence the list did not have yet.
+  tr::DecodeRun drawn = run;
+  drawn.sampled_candidates = 6;
+  drawn.sample_temperature = 1.5;
+  const auto wider = tr::decode_candidates(model, w.ds, w.features, samples, drawn);
+  std::size_t added = 0;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    ASSERT_GE(wider[i].size(), candidates[i].size());
+    EXPECT_LE(wider[i].size(), candidates[i].size() + 6);
+    for (std::size_t k = 0; k < candidates[i].size(); ++k) EXPECT_EQ(wider[i][k].text, candidates[i][k].text);
+    for (std::size_t a = 0; a < wider[i].size(); ++a)
+      for (std::size_t b = a + 1; b < wider[i].size(); ++b)
+        EXPECT_NE(wider[i][a].generation.ids, wider[i][b].generation.ids);
+    added += wider[i].size() - candidates[i].size();
+  }
+  EXPECT_GT(added, 0u);
   // The oracle never loses to the beam's best.
   auto best_copy = best;
   auto oracle = tr::pick_first_passing(w.ds, candidates);

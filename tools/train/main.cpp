@@ -143,6 +143,14 @@ void add_plot_and_evaluate_options(CLI::App& app, tr::TrainToolCommand& c) {
       ->capture_default_str();
   app.add_option("--listener", c.evaluate.listener, "--evaluate: listener file for --rerank listener")
       ->check(CLI::ExistingFile);
+  app.add_option("--sampled-candidates", c.evaluate.sampled_candidates,
+                 "--evaluate with --rerank: this many candidates drawn from the model beside the beam's")
+      ->check(aben::util::finite_in(0, 256))
+      ->capture_default_str();
+  app.add_option("--sample-temperature", c.evaluate.sample_temperature,
+                 "--evaluate: the temperature of --sampled-candidates")
+      ->check(aben::util::finite_in(0.05, 10))
+      ->capture_default_str();
   app.add_option("--length-alpha", c.evaluate.decode.length_alpha, "--evaluate: beam length normalisation")
       ->check(aben::util::finite_in(0, 10))
       ->capture_default_str();

@@ -17,3 +17,4 @@ aben_add_test(train_listener_test
   SOURCES listener_training_test.cpp
   LIBS aben_train aben_vision aben_data opencv_imgcodecs
   TIMEOUT 200)
+add_dependencies(train_listener_test aben-listener-train)

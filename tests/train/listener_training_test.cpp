@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "aben/nn/rng.hpp"
+#include "support/child_process.hpp"
 #include "train_fixture.hpp"
 
 using aben::train::testing::TinyWorld;
@@ -176,4 +177,45 @@ TEST(ListenerTraining, TrainsOnADecodersCandidatesAndReranksTheEvaluation) {
   EXPECT_EQ(o.report.referential_passed, checked.referential_passed);
   c.rerank = "best";
   EXPECT_THROW(tr::run_evaluate_command(c), std::invalid_argument);
+}
+
+// The real aben-listener-train: trains on the tiny world, and a decoder file that is not a model
+// ends it with exit 1 and a message naming the file.
+TEST(ListenerTraining, BinaryTrainsAndNamesABadDecoderFile) {
+  TinyWorld w("listener_cli", 8);
+  const auto opt = w.trained_run("run", 1);
+  const std::string bin = std::string(ABEN_BIN_DIR) + "/aben-listener-train";
+  const fs::path out = w.root / "l.ckpt";
+  aben::test::Child ok({bin,
+                        "--decoder",
+                        (opt.out_dir / "best.ckpt").string(),
+                        "--train-data",
+                        w.data_dir.string(),
+                        "--val-data",
+                        w.data_dir.string(),
+                        "--backbone",
+                        w.backbone.string(),
+                        "--out",
+                        out.string(),
+                        "--beam",
+                        "3",
+                        "--epochs",
+                        "2",
+                        "--hidden",
+                        "8",
+                        "--hash-dim",
+                        "64",
+                        "--no-progress"},
+                       (w.root / "ok").string());
+  ASSERT_EQ(ok.wait_for(std::chrono::seconds(120)), 0) << ok.err();
+  EXPECT_EQ(nlohmann::json::parse(ok.out()).at("epochs").size(), 2u) << ok.out();
+  EXPECT_NO_THROW(aben::model::Listener::load(out));
+
+  aben::test::Child bad(
+      {bin, "--decoder", w.backbone.string(), "--train-data", w.data_dir.string(), "--val-data",
+       w.data_dir.string(), "--backbone", w.backbone.string(), "--out", (w.root / "m.ckpt").string()},
+      (w.root / "bad").string());
+  ASSERT_EQ(bad.wait_for(std::chrono::seconds(120)), 1);
+  EXPECT_NE(bad.err().find(w.backbone.string()), std::string::npos) << bad.err();
+  EXPECT_FALSE(fs::exists(w.root / "m.ckpt"));
 }

@@ -32,7 +32,8 @@ int main(int argc, char** argv) {
   app.add_option("--beam", c.beam_width, "candidates per target (the beam width)")
       ->check(aben::util::finite_in(2, 64))
       ->capture_default_str();
-  app.add_option("--sampled-candidates", c.sampled_candidates, "candidates drawn from the decoder beside the beam's")
+  app.add_option("--sampled-candidates", c.sampled_candidates,
+                 "candidates drawn from the decoder beside the beam's")
       ->check(aben::util::finite_in(0, 256))
       ->capture_default_str();
   app.add_option("--sample-temperature", c.sample_temperature, "the temperature of --sampled-candidates")

@@ -150,7 +150,8 @@ aben_pipeline_setup() {
   BACKBONE="${BACKBONE:-$ABEN_ROOT/models/backbone.ckpt}"
   SPLIT="${SPLIT:-test}"
   LIMIT="${LIMIT:-0}"
-  BEAM="${BEAM:-3}"
+  LISTENER="${LISTENER:-}"  # a listener file: the decoders rerank the beam with it (then BEAM 8)
+  if [ -n "$LISTENER" ]; then BEAM="${BEAM:-8}"; else BEAM="${BEAM:-3}"; fi
   RATE="${RATE:-0}"
 }
 
@@ -164,6 +165,7 @@ aben_require_inputs() {
   done
   [ -f "$MODEL" ] || { echo "$script: model file $MODEL not found (set MODEL=...)" >&2; exit 1; }
   [ -f "$BACKBONE" ] || { echo "$script: backbone $BACKBONE not found (set BACKBONE=...)" >&2; exit 1; }
+  [ -z "${LISTENER:-}" ] || [ -f "$LISTENER" ] || { echo "$script: listener file $LISTENER not found (set LISTENER=...)" >&2; exit 1; }
 }
 
 # DDS Security (SECURE=1): aben_security_setup, aben_security_uri.

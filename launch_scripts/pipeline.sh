@@ -12,6 +12,7 @@
 # Environment (all optional):
 #   DATA=data/sim  MODEL=models/aben-cpu.ckpt  BACKBONE=models/backbone.ckpt  SPLIT=test
 #   LIMIT=0 (all queries)  BEAM=3  OUT=runs/pipeline-<time>  VIZ_COUNT=3  RATE=0 (as fast as possible)
+#   LISTENER= (a listener file: the decoders and aben-viz rerank the beam with it, BEAM then 8)
 #   DECODERS=1  ENCODERS=1  PARTITION=aben-<random> (printed on the first line)
 #   BATCH=1  BATCH_WAIT=0: the decoders' --batch and --batch-wait (dynamic batching, ms)
 #   SECURE=1 [SECURITY_DIR=...]: DDS Security, each process with its role's identity (docs/security.md)
@@ -38,13 +39,18 @@ fi
 mkdir -p "$OUT"
 aben_security_setup capture encoder decoder metrics  # SECURE=1 (security.sh): the roles' credentials
 backbone=(--backbone "$BACKBONE")
+viz_rerank=() decoder_rerank=()
+if [ -n "$LISTENER" ]; then
+  viz_rerank=(--listener "$LISTENER")
+  decoder_rerank=(--rerank listener --listener "$LISTENER")
+fi
 [ -z "${BACKBONE_LAYER:-}" ] || backbone+=(--backbone-layer "$BACKBONE_LAYER")
 [ -z "${BACKBONE_CONFIG:-}" ] || backbone+=(--backbone-config "$BACKBONE_CONFIG")
 
 aben_trap_cleanup  # common.sh: stops every process in PIDS on exit, Ctrl-C or failure
 
 common=(--partition "$PARTITION")
-echo "pipeline.sh: run $RUN_ID, split $SPLIT of $DATA, model $MODEL; logs in $OUT"
+echo "pipeline.sh: run $RUN_ID, split $SPLIT of $DATA, model $MODEL${LISTENER:+, reranked by $LISTENER}; logs in $OUT"
 CYCLONEDDS_URI="$(aben_security_uri metrics)" "$ABEN_BIN/aben-metrics" "${common[@]}" --instance metrics#1 --out "$OUT" --runs 1 --examples 5 \
   >"$OUT/metrics.out" 2>"$OUT/metrics.log" &
 METRICS_PID=$!
@@ -55,7 +61,7 @@ for i in $(seq "$ENCODERS"); do
 done
 for i in $(seq "$DECODERS"); do
   CYCLONEDDS_URI="$(aben_security_uri decoder)" "$ABEN_BIN/aben-decoder" "${common[@]}" --instance "decoder#$i" --model "$MODEL" --beam "$BEAM" \
-    --batch "$BATCH" --batch-wait "$BATCH_WAIT" 2>"$OUT/decoder$i.log" &
+    ${decoder_rerank[@]+"${decoder_rerank[@]}"} --batch "$BATCH" --batch-wait "$BATCH_WAIT" 2>"$OUT/decoder$i.log" &
   PIDS+=($!)
 done
 
@@ -89,7 +95,7 @@ echo
 echo "pipeline.sh: per-query results: $RESULTS"
 echo "pipeline.sh: report: $OUT/$RUN_ID/report.json, $OUT/$RUN_ID/report.csv"
 if [ "$VIZ_COUNT" -gt 0 ] && [ -x "$ABEN_BIN/aben-viz" ]; then
-  if "$ABEN_BIN/aben-viz" --model "$MODEL" "${backbone[@]}" --data "$DATA" --split "$SPLIT" \
+  if "$ABEN_BIN/aben-viz" --model "$MODEL" "${backbone[@]}" ${viz_rerank[@]+"${viz_rerank[@]}"} --beam "$BEAM" --data "$DATA" --split "$SPLIT" \
        --count "$VIZ_COUNT" --out "$OUT/attention" >"$OUT/viz.out" 2>"$OUT/viz.log"; then
     echo "pipeline.sh: attention pictures:"
     sed 's/^/  /' "$OUT/viz.out"

@@ -239,7 +239,9 @@ std::vector<fs::path> run_viz_command(const VizCommand& c) {
   }
   DecodeRun run;
   run.decode = c.decode;
-  auto preds = decode_samples(m, ds, features, samples, run);
+  auto preds = c.listener.empty() ? decode_samples(m, ds, features, samples, run)
+                                  : pick_by_listener(*model::Listener::load(c.listener), ds, features,
+                                                     decode_candidates(m, ds, features, samples, run));
   for (auto& p : preds) {
     const auto& s = ds.samples()[p.sample];
     const auto& image = ds.image_of(s);

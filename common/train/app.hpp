@@ -113,6 +113,7 @@ struct VizCommand {
   data::Split split = data::Split::kTest;
   int count = 1;
   model::DecodeOptions decode{model::kDefaultToolBeamWidth};
+  std::filesystem::path listener;  // when given, the beam candidate this listener keeps (--rerank listener)
   AttentionFigureOptions figure;
   int posterize_bits = 8;  // < 8: posterize() before writing (small PNGs for docs)
 };

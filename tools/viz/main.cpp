@@ -35,6 +35,10 @@ int main(int argc, char** argv) {
   app.add_option("--beam", c.decode.beam_width, "beam width (1 = greedy)")
       ->check(aben::util::finite_in(1, 64))
       ->capture_default_str();
+  app.add_option(
+         "--listener", c.listener,
+         "rerank the beam with this listener (aben-listener-train), as aben-decoder --rerank listener")
+      ->check(CLI::ExistingFile);
   app.add_option("--visual-steps", visual_steps, "1-based steps for the four VAB panels");
   app.add_option("--linguistic-steps", linguistic_steps, "1-based steps for the LAB rows");
   app.add_option("--alpha", c.figure.alpha, "opacity of the attention colours")->capture_default_str();

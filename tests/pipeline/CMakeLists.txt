@@ -11,7 +11,7 @@ endforeach()
 add_dependencies(inspect_test aben-inspect)
 add_dependencies(gateway_test aben-gateway)
 target_link_libraries(forged_peers_test PRIVATE aben_component)  # component::now_ns for the forged heartbeats
-add_dependencies(launch_script_test aben-viz aben-sim)
+add_dependencies(launch_script_test aben-viz aben-sim aben-train)
 
 aben_add_executable(aben-test-fixtures SOURCES make_fixtures_main.cpp
   LIBS aben_data aben_vision aben_model aben_text CLI11::CLI11)

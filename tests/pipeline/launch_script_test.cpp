@@ -8,6 +8,8 @@
 #include <set>
 
 #include "aben/dds/dds.hpp"
+#include "aben/model/aben.hpp"
+#include "aben/model/listener.hpp"
 #include "pipeline_fixture.hpp"
 
 namespace aben::pipeline_test {
@@ -68,6 +70,57 @@ TEST_F(PipelineTest, PipelineScriptPrintsExamplesTableAndPictures) {
   EXPECT_NE(out.find("(6 of 6 queries"), std::string::npos) << out;
   EXPECT_NE(out.find("attention pictures:"), std::string::npos) << out << script.err();
   EXPECT_NE(out.find(".png"), std::string::npos);
+}
+
+// LISTENER=: the decoders rerank the beam with the listener and publish what the offline
+// `aben-train --evaluate --rerank listener` keeps. The listener prefers the least likely candidate
+// (a huge negative log-prob weight), so the reranking shows.
+TEST_F(PipelineTest, PipelineScriptWithAListenerEqualsTheOfflineRerankedDecode) {
+  const auto config = model::load_model(model_).config;
+  model::ListenerConfig lc;
+  lc.target_dim = static_cast<int>(config.target_dim);
+  lc.source_dim = static_cast<int>(config.source_dim);
+  lc.map_channels = static_cast<int>(config.map_channels);
+  lc.map_h = static_cast<int>(config.map_h);
+  lc.map_w = static_cast<int>(config.map_w);
+  lc.hash_dim = 32;
+  lc.hidden = 4;
+  lc.hidden2 = 3;
+  lc.log_prob_weight = -1e6;
+  const auto listener = dir_ / "listener.ckpt";
+  model::Listener(lc).save(listener);
+  auto env = script_env(*this, data_, model_, backbone_, dir_ / "run");
+  env["LIMIT"] = "6";
+  env["PARTITION"] = partition_;
+  env["RUN_ID"] = "reranked";
+  env["VIZ_COUNT"] = "0";
+  env["LISTENER"] = listener.string();
+  Child script({"bash", std::string(ABEN_SOURCE_DIR) + "/launch_scripts/pipeline.sh", "--no-progress"},
+               (dir_ / "script").string(), env);
+  ASSERT_EQ(script.wait_for(240s), 0) << script.describe() << script.out();
+  EXPECT_NE(script.out().find("reranked by " + listener.string()), std::string::npos) << script.out();
+  Child offline({std::string(ABEN_BINARY_DIR) + "/bin/aben-train", "--evaluate", model_.string(), "--data",
+                 data_.string(), "--backbone", backbone_.string(), "--split", "train", "--beam", "8",
+                 "--rerank", "listener", "--listener", listener.string(), "--predictions",
+                 (dir_ / "offline.jsonl").string(), "--no-progress"},
+                (dir_ / "offline").string());
+  ASSERT_EQ(offline.wait_for(240s), 0) << offline.describe() << offline.err();
+  std::map<std::string, std::string> expected;
+  std::istringstream lines(read_file((dir_ / "offline.jsonl").string()));
+  for (std::string l; std::getline(lines, l);) {
+    const auto j = nlohmann::json::parse(l);
+    expected[j.at("id").get<std::string>()] = j.at("candidate").get<std::string>();
+  }
+  std::istringstream results(read_file((dir_ / "run/reranked/results.jsonl").string()));
+  int compared = 0;
+  for (std::string l; std::getline(results, l);) {
+    const auto j = nlohmann::json::parse(l);
+    const auto id = j.at("sample_id").get<std::string>();
+    ASSERT_TRUE(expected.count(id)) << id;
+    EXPECT_EQ(j.at("candidate").get<std::string>(), expected[id]) << id;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 6);
 }
 
 // Issue #19: without SECURE=1, a forged RUN_END with a wrong count gives a report marked

@@ -4,6 +4,7 @@ aben_add_library(aben_model
     config.cpp
     decode.cpp
     listener.cpp
+    neighbourhood.cpp
     forward.cpp
     model_bundle.cpp
     model_file.cpp

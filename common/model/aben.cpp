@@ -66,11 +66,11 @@ void Aben<T>::set_feature_statistics(const Eigen::VectorXf& mean, const Eigen::V
   const AbenConfig& c = impl_->config;
   if (!c.standardise_features)
     throw std::invalid_argument(where + ": the model was built with standardise_features = false");
-  const nn::Index n = c.target_dim + c.source_dim;
+  const nn::Index n = c.visual_dim();
   if (mean.size() != n || std.size() != n)
     throw std::invalid_argument(where + ": " + std::to_string(mean.size()) + " means and " +
                                 std::to_string(std.size()) + " stds for " + std::to_string(n) +
-                                " feature rows (target_dim + source_dim)");
+                                " feature rows (target_dim + source_dim + neighbourhood_dim)");
   for (nn::Index i = 0; i < n; ++i)
     if (!(std(i) > 0) || !std::isfinite(std(i)) || !std::isfinite(mean(i)))
       throw std::invalid_argument(where + ": row " + std::to_string(i) + " has mean " +

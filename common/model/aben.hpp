@@ -74,6 +74,10 @@ struct AbenConfig {  // every size of the network; JSON round trip
   double feature_dropout = 0.0;       // dropout on the pooled target and source features of x_f
                                       // (training): keeps the model from memorising samples by
                                       // their crops, so it learns the geometry x_rel carries
+  bool neighbourhood = false;         // x_f also gets the target's neighbourhood on the scene map
+                                      // (neighbourhood.hpp; AbenBatch::neighbourhood), standardised
+                                      // and dropped like the crop features: what a twin or a
+                                      // landmark looks like, beside the target (issue #15)
 
   nlohmann::json to_json() const;
   static AbenConfig from_json(const nlohmann::json&);  // throws naming the missing/bad key
@@ -89,6 +93,10 @@ struct AbenConfig {  // every size of the network; JSON round trip
   // Throws std::invalid_argument naming the first bad field (sizes, ids, embedding kind).
   void validate() const;
   nn::Index table_dim() const { return embedding_dim > 0 ? embedding_dim : embed; }
+  nn::Index neighbourhood_dim() const { return neighbourhood ? 6 * map_channels : 0; }  // kNeighbourhoodCells
+  // The rows of x_f that standardise_features and feature_dropout act on: target, source and
+  // the neighbourhood; x_rel follows them.
+  nn::Index visual_dim() const { return target_dim + source_dim + neighbourhood_dim(); }
   bool has_vab() const { return architecture != "vse"; }               // the visual attention branch
   bool has_context_lab() const { return architecture == "aben"; }      // the LAB over c_k and P_g's MLP
   bool has_latent_lab() const { return architecture == "multi-abn"; }  // multi-abn's branch over h_k
@@ -99,11 +107,12 @@ struct AbenConfig {  // every size of the network; JSON round trip
 };
 
 template <typename T>
-struct AbenBatch {      // B samples, nn layout (one column per sample)
-  nn::Mat<T> target;    // (target_dim, B)
-  nn::Mat<T> source;    // (source_dim, B)
-  nn::Mat<T> relation;  // (15, B) standardised x_rel
-  nn::Mat<T> scene;     // (map_channels, map_h*map_w*B) scene map v_f (before optional pooling)
+struct AbenBatch {           // B samples, nn layout (one column per sample)
+  nn::Mat<T> target;         // (target_dim, B)
+  nn::Mat<T> source;         // (source_dim, B)
+  nn::Mat<T> relation;       // (15, B) standardised x_rel
+  nn::Mat<T> scene;          // (map_channels, map_h*map_w*B) scene map v_f (before optional pooling)
+  nn::Mat<T> neighbourhood;  // (6*map_channels, B) with AbenConfig::neighbourhood, else empty
   std::vector<std::vector<int>> tokens;  // per sample: subword ids WITHOUT BOS/EOS (the model
                                          // feeds BOS first and predicts ... EOS); empty for decoding
   std::vector<T> weights;                // per sample: the weight of its tokens in all three losses (empty: 1

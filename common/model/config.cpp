@@ -57,7 +57,8 @@ nlohmann::json AbenConfig::to_json() const {
                         {"embedding_dim", embedding_dim},
                         {"dropout", dropout},
                         {"feature_dropout", feature_dropout},
-                        {"standardise_features", standardise_features}};
+                        {"standardise_features", standardise_features},
+                        {"neighbourhood", neighbourhood}};
 }
 
 AbenConfig AbenConfig::from_json(const nlohmann::json& j) {
@@ -89,14 +90,15 @@ AbenConfig AbenConfig::from_json(const nlohmann::json& j) {
   if (j.contains("feature_dropout")) read(j, "feature_dropout", c.feature_dropout);
   if (j.contains("standardise_features")) read(j, "standardise_features", c.standardise_features);
   if (j.contains("architecture")) read(j, "architecture", c.architecture);
+  if (j.contains("neighbourhood")) read(j, "neighbourhood", c.neighbourhood);
   for (const auto& [key, value] : j.items()) {
-    static const char* known[] = {"preset",        "target_dim", "source_dim",      "map_channels",
-                                  "map_h",         "map_w",      "vab_avg_pool",    "hidden",
-                                  "embed",         "gen_hidden", "vab_channels",    "lstm_layers",
-                                  "context",       "vocab_size", "max_length",      "pad_id",
-                                  "bos_id",        "eos_id",     "embedding",       "freeze_embedding",
-                                  "embedding_dim", "dropout",    "feature_dropout", "standardise_features",
-                                  "architecture"};
+    static const char* known[] = {"preset",        "target_dim",   "source_dim",      "map_channels",
+                                  "map_h",         "map_w",        "vab_avg_pool",    "hidden",
+                                  "embed",         "gen_hidden",   "vab_channels",    "lstm_layers",
+                                  "context",       "vocab_size",   "max_length",      "pad_id",
+                                  "bos_id",        "eos_id",       "embedding",       "freeze_embedding",
+                                  "embedding_dim", "dropout",      "feature_dropout", "standardise_features",
+                                  "architecture",  "neighbourhood"};
     bool found = false;
     for (const char* k : known) found = found || key == k;
     if (!found) bad(key, "is not a configuration key (typo?)");

@@ -47,7 +47,7 @@ Aben<T>::Impl::Impl(const AbenConfig& c, nn::ParamStore<T>& s)
     : config(validated(c)),
       store(s),
       pixels(c.vab_map_h() * c.vab_map_w()),
-      enc(s, "aben.encoder.fc", c.target_dim + c.source_dim + kRelationDim, c.hidden),
+      enc(s, "aben.encoder.fc", c.visual_dim() + kRelationDim, c.hidden),
       embedding(s, "aben.embedding", c.vocab_size, c.table_dim(), !c.freeze_embedding),
       vab_proj(layer_if<nn::Linear<T>>(c.has_vab(), s, "aben.vab.proj", c.hidden, c.map_channels)),
       vab_att(layer_if<nn::Conv2d<T>>(c.has_vab(), s, "aben.vab.att", c.vab_channels, 1, 1)),
@@ -87,9 +87,8 @@ Aben<T>::Impl::Impl(const AbenConfig& c, nn::ParamStore<T>& s)
       vab_pixel_class.push_back(class_of_key[key]);
     }
   if (c.standardise_features) {
-    feature_mean =
-        s.add_buffer("aben.encoder.feature_mean", c.target_dim + c.source_dim, 1, nn::Init::zeros());
-    feature_std = s.add_buffer("aben.encoder.feature_std", c.target_dim + c.source_dim, 1, nn::Init::ones());
+    feature_mean = s.add_buffer("aben.encoder.feature_mean", c.visual_dim(), 1, nn::Init::zeros());
+    feature_std = s.add_buffer("aben.encoder.feature_std", c.visual_dim(), 1, nn::Init::ones());
   }
 }
 
@@ -101,6 +100,8 @@ void Aben<T>::Impl::check_batch(const AbenBatch<T>& b, bool need_tokens) const {
   nn::require_shape(b.source, config.source_dim, n, w + " source");
   nn::require_shape(b.relation, kRelationDim, n, w + " relation");
   nn::require_shape(b.scene, config.map_channels, config.map_h * config.map_w * n, w + " scene");
+  if (config.neighbourhood)
+    nn::require_shape(b.neighbourhood, config.neighbourhood_dim(), n, w + " neighbourhood");
   if (need_tokens) {
     nn::require(static_cast<nn::Index>(b.tokens.size()) == n, w,
                 std::to_string(b.tokens.size()) + " token lists for " + std::to_string(n) + " samples");
@@ -124,12 +125,14 @@ void Aben<T>::Impl::check_batch(const AbenBatch<T>& b, bool need_tokens) const {
 
 template <typename T>
 nn::Mat<T> Aben<T>::Impl::encode_input(const AbenBatch<T>& b) const {
-  Mat xf(config.target_dim + config.source_dim + kRelationDim, b.size());
+  Mat xf(config.visual_dim() + kRelationDim, b.size());
   xf.topRows(config.target_dim) = b.target;
   xf.middleRows(config.target_dim, config.source_dim) = b.source;
+  if (config.neighbourhood)
+    xf.middleRows(config.target_dim + config.source_dim, config.neighbourhood_dim()) = b.neighbourhood;
   xf.bottomRows(kRelationDim) = b.relation;
   if (config.standardise_features) {
-    auto visual = xf.topRows(config.target_dim + config.source_dim);
+    auto visual = xf.topRows(config.visual_dim());
     visual = (visual.colwise() - feature_mean->value().col(0)).array().colwise() /
              feature_std->value().col(0).array();
   }
@@ -484,6 +487,7 @@ Losses Aben<T>::Impl::run(const AbenBatch<T>& batch, const TrainStepOptions& opt
     input_grads.target = Mat::Zero(config.target_dim, b);
     input_grads.source = Mat::Zero(config.source_dim, b);
     input_grads.relation = Mat::Zero(kRelationDim, b);
+    input_grads.neighbourhood = Mat::Zero(config.neighbourhood_dim(), config.neighbourhood ? b : 0);
     input_grads.scene = Mat::Zero(config.map_channels, config.map_h * config.map_w * b);
   }
   if (b == 0) return Losses{};
@@ -540,7 +544,7 @@ void Aben<T>::Impl::encode_sequence_inputs(const AbenBatch<T>& batch, bool train
   // Drawn only when used, so runs without it keep their random streams.
   trace.drop_features = training && config.feature_dropout > 0;
   if (trace.drop_features) feature_drop.reseed(rng.next_u64());
-  const nn::Index visual_rows = config.target_dim + config.source_dim;
+  const nn::Index visual_rows = config.visual_dim();
   Mat xf = encode_input(batch);
   if (trace.drop_features)
     xf.topRows(visual_rows) = feature_drop.forward(xf.topRows(visual_rows), true, &trace.feature_drop_cache);
@@ -694,7 +698,7 @@ void Aben<T>::Impl::shared_products_backward(const SequenceTrace<T>& trace, cons
 // dL/dx_f and dL/dv_f back through the feature dropout, the standardisation and the pooling.
 template <typename T>
 void Aben<T>::Impl::set_input_grads(const SequenceTrace<T>& trace, Mat dxf, const Mat& dvf) {
-  const nn::Index visual_rows = config.target_dim + config.source_dim;
+  const nn::Index visual_rows = config.visual_dim();
   if (trace.drop_features)
     dxf.topRows(visual_rows) = feature_drop.backward(dxf.topRows(visual_rows), trace.feature_drop_cache);
   if (config.standardise_features)
@@ -702,6 +706,9 @@ void Aben<T>::Impl::set_input_grads(const SequenceTrace<T>& trace, Mat dxf, cons
         dxf.topRows(visual_rows).array().colwise() / feature_std->value().col(0).array();
   input_grads.target = dxf.topRows(config.target_dim);
   input_grads.source = dxf.middleRows(config.target_dim, config.source_dim);
+  if (config.neighbourhood)
+    input_grads.neighbourhood =
+        dxf.middleRows(config.target_dim + config.source_dim, config.neighbourhood_dim());
   input_grads.relation = dxf.bottomRows(kRelationDim);
   input_grads.scene = config.vab_avg_pool
                           ? nn::avg_pool2d_backward<T>(dvf, nn::Spatial{config.map_h, config.map_w}, 2, 2)

@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "aben/model/neighbourhood.hpp"
 #include "aben/nn/activations.hpp"
 #include "aben/nn/checkpoint.hpp"
 #include "aben/util/hash.hpp"
@@ -128,22 +129,8 @@ Eigen::VectorXf Listener::scene_part(const ListenerInput& in) const {
   at += c.source_dim;
   for (int k = 0; k < kRelationDim; ++k) out(at + k) = in.raw_relation[static_cast<std::size_t>(k)];
   at += kRelationDim;
-  out.segment(at, c.map_channels) = in.scene.rowwise().mean();
-  at += c.map_channels;
-  // x_rel [5..8]: the target's box over the image (x, y, w, h as fractions).
-  const float cx = in.raw_relation[5] + 0.5f * in.raw_relation[7];
-  const float cy = in.raw_relation[6] + 0.5f * in.raw_relation[8];
-  auto cell = [&](int dx, int dy) {
-    const int x =
-        std::clamp(static_cast<int>(std::floor(cx * static_cast<float>(c.map_w))) + dx, 0, c.map_w - 1);
-    const int y =
-        std::clamp(static_cast<int>(std::floor(cy * static_cast<float>(c.map_h))) + dy, 0, c.map_h - 1);
-    return static_cast<nn::Index>(y) * c.map_w + x;
-  };
-  for (const auto& [dx, dy] : {std::pair{0, 0}, {-1, 0}, {1, 0}, {0, -1}, {0, 1}}) {
-    out.segment(at, c.map_channels) = in.scene.col(cell(dx, dy));
-    at += c.map_channels;
-  }
+  out.segment(at, kNeighbourhoodCells * c.map_channels) =
+      neighbourhood_features(in.scene, c.map_h, c.map_w, in.raw_relation);
   return out;
 }
 

@@ -8,9 +8,7 @@
 //
 // Input, per candidate: [scene part; sentence part]
 //   scene part (standardised with the training examples' mean and std): target feature, source
-//     feature, raw x_rel, and from the scene map the mean over all cells, the cell under the
-//     target's centre and its four neighbours (left, right, above, below; clamped at the
-//     border): what stands next to the target, where a twin or a landmark would be.
+//     feature, raw x_rel, and the target's neighbourhood on the scene map (neighbourhood.hpp).
 //   sentence part: lower-cased words and word bigrams hashed (FNV-1a) into `hash_dim` presence
 //     bits, so the listener reads any sentence, not only the decoder's vocabulary.
 // Network: Linear -> ReLU -> Linear -> ReLU -> Linear -> one logit.
@@ -34,7 +32,9 @@ struct ListenerConfig {
   // Rerank score = logit + log_prob_weight * (the candidate's log P_g): 0 trusts the listener
   // alone (beam order breaks ties); chosen on validation by the trainer.
   double log_prob_weight = 0.0;
-  int scene_dim() const { return target_dim + source_dim + kRelationDim + 6 * map_channels; }
+  int scene_dim() const {
+    return target_dim + source_dim + kRelationDim + 6 * map_channels;
+  }  // 6: kNeighbourhoodCells
   int input_dim() const { return scene_dim() + hash_dim; }
   nlohmann::json to_json() const;
   static ListenerConfig from_json(const nlohmann::json& j);  // throws std::invalid_argument

@@ -3,6 +3,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "aben/model/neighbourhood.hpp"
 #include "aben/util/hash.hpp"
 
 namespace aben::model {
@@ -68,6 +69,7 @@ AbenBatch<float> ModelBundle::decode_batch(std::span<const DecodeInput> inputs) 
   b.source.resize(c.source_dim, n);
   b.relation.resize(kRelationDim, n);
   b.scene.resize(c.map_channels, px * n);
+  if (c.neighbourhood) b.neighbourhood.resize(c.neighbourhood_dim(), n);
   for (nn::Index k = 0; k < n; ++k) {
     const DecodeInput& in = inputs[static_cast<std::size_t>(k)];
     const std::string where = "decode input " + std::to_string(k);
@@ -84,6 +86,9 @@ AbenBatch<float> ModelBundle::decode_batch(std::span<const DecodeInput> inputs) 
     const RelationFeatures rel = standardise(in.raw_relation, record.relation_stats);
     for (int d = 0; d < kRelationDim; ++d) b.relation(d, k) = rel[static_cast<std::size_t>(d)];
     b.scene.middleCols(k * px, px) = in.scene;
+    if (c.neighbourhood)
+      b.neighbourhood.col(k) = neighbourhood_features(in.scene, static_cast<int>(c.map_h),
+                                                      static_cast<int>(c.map_w), in.raw_relation);
   }
   return b;
 }

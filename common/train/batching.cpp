@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "aben/model/neighbourhood.hpp"
+
 namespace aben::train {
 
 void FeatureTable::validate(std::size_t sample_count) const {
@@ -21,6 +23,23 @@ void FeatureTable::validate(std::size_t sample_count) const {
     if (scene_index[i] >= images)
       fail("scene_index[" + std::to_string(i) + "] = " + std::to_string(scene_index[i]) + " but there are " +
            std::to_string(images) + " scene maps");
+}
+
+FeatureStatistics visual_statistics(const model::AbenBatch<float>& b) {
+  if (b.size() == 0) throw std::invalid_argument("visual_statistics: an empty batch");
+  const nn::Index nb = b.neighbourhood.size() > 0 ? b.neighbourhood.rows() : 0;
+  Eigen::MatrixXd rows(b.target.rows() + b.source.rows() + nb, b.size());
+  rows.topRows(b.target.rows()) = b.target.cast<double>();
+  rows.middleRows(b.target.rows(), b.source.rows()) = b.source.cast<double>();
+  if (nb > 0) rows.bottomRows(nb) = b.neighbourhood.cast<double>();
+  const Eigen::VectorXd mean = rows.rowwise().mean();
+  const Eigen::VectorXd var = (rows.colwise() - mean).array().square().rowwise().mean();
+  FeatureStatistics st;
+  st.mean = mean.cast<float>();
+  st.std = var.cwiseSqrt().cast<float>();
+  for (Eigen::Index i = 0; i < st.std.size(); ++i)
+    if (!(st.std(i) >= 1e-6f)) st.std(i) = 1.0f;  // a channel that never fires stays centred
+  return st;
 }
 
 FeatureStatistics feature_statistics(const FeatureTable& f, const std::vector<std::size_t>& samples) {
@@ -73,7 +92,8 @@ std::vector<Pair> make_pairs(const data::Dataset& ds, data::Split split, const t
   return pairs;
 }
 
-BatchMaker::BatchMaker(const data::Dataset& ds, const FeatureTable& features) : ds_(ds), features_(features) {
+BatchMaker::BatchMaker(const data::Dataset& ds, const FeatureTable& features, bool neighbourhood)
+    : ds_(ds), features_(features), neighbourhood_(neighbourhood) {
   features_.validate(ds.samples().size());
   relation_.reserve(ds.samples().size());
   for (const auto& s : ds.samples()) relation_.push_back(ds.standardised_relation_features(s));
@@ -89,8 +109,13 @@ void BatchMaker::fill(model::AbenBatch<float>& b, nn::Index col, std::size_t sam
   const auto& rel = relation_[sample];
   for (int d = 0; d < model::kRelationDim; ++d) b.relation(d, col) = rel[static_cast<std::size_t>(d)];
   const nn::Index px = features_.map.pixels();
-  b.scene.middleCols(col * px, px) =
+  const auto scene =
       features_.scene.middleCols(static_cast<nn::Index>(features_.scene_index[sample]) * px, px);
+  b.scene.middleCols(col * px, px) = scene;
+  if (neighbourhood_)
+    b.neighbourhood.col(col) = model::neighbourhood_features(scene, static_cast<int>(features_.map.h),
+                                                             static_cast<int>(features_.map.w),
+                                                             ds_.relation_features(ds_.samples()[sample]));
 }
 
 model::AbenBatch<float> BatchMaker::samples(std::span<const std::size_t> idx) const {
@@ -100,6 +125,7 @@ model::AbenBatch<float> BatchMaker::samples(std::span<const std::size_t> idx) co
   b.source.resize(features_.source.rows(), n);
   b.relation.resize(model::kRelationDim, n);
   b.scene.resize(features_.scene.rows(), features_.map.pixels() * n);
+  if (neighbourhood_) b.neighbourhood.resize(model::kNeighbourhoodCells * features_.scene.rows(), n);
   for (nn::Index c = 0; c < n; ++c) fill(b, c, idx[static_cast<std::size_t>(c)]);
   return b;
 }

@@ -55,8 +55,10 @@ std::vector<std::size_t> split_samples(const data::Dataset& ds, data::Split spli
 
 class BatchMaker {
  public:
-  // Keeps references: `ds` and `features` must outlive the maker.
-  BatchMaker(const data::Dataset& ds, const FeatureTable& features);
+  // Keeps references: `ds` and `features` must outlive the maker. With `neighbourhood`, the
+  // batches carry AbenBatch::neighbourhood (a model with AbenConfig::neighbourhood needs it).
+  BatchMaker(const data::Dataset& ds, const FeatureTable& features, bool neighbourhood = false);
+  void set_neighbourhood(bool on) { neighbourhood_ = on; }
   // A batch of the given samples, without tokens (for decoding).
   model::AbenBatch<float> samples(std::span<const std::size_t> sample_indices) const;
   // A batch of pairs[order[first .. first+count)] with their tokens (for training / loss).
@@ -67,6 +69,11 @@ class BatchMaker {
   const data::Dataset& ds_;
   const FeatureTable& features_;
   std::vector<model::RelationFeatures> relation_;  // (samples) standardised x_rel
+  bool neighbourhood_ = false;
 };
+
+// Per-row mean and std (population) of the rows of x_f a model standardises: [target; source;
+// neighbourhood] of the batch's columns (the neighbourhood when the batch has one).
+FeatureStatistics visual_statistics(const model::AbenBatch<float>& batch);
 
 }  // namespace aben::train

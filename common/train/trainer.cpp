@@ -124,6 +124,7 @@ model::AbenConfig model_config(const TrainOptions& o, const FeatureTable& f) {
   if (o.feature_dropout >= 0) config.feature_dropout = o.feature_dropout;
   if (o.standardise_features >= 0) config.standardise_features = o.standardise_features != 0;
   if (o.vab_avg_pool >= 0) config.vab_avg_pool = o.vab_avg_pool != 0;
+  if (o.neighbourhood >= 0) config.neighbourhood = o.neighbourhood != 0;
   config.target_dim = f.target.rows();
   config.source_dim = f.source.rows();
   config.map_channels = f.scene.rows();
@@ -254,6 +255,7 @@ Trainer::Trainer(const data::Dataset& ds, const FeatureTable& features, TrainOpt
     restore(options_.resume);
   else
     build_fresh();
+  batches_.set_neighbourhood(bundle_.config().neighbourhood);  // as the model (or the resumed one) reads x_f
   if (options_.select != "meteor" && options_.select != "referential")
     throw std::invalid_argument("training: --select \"" + options_.select +
                                 "\": expected \"meteor\" or \"referential\"");
@@ -310,7 +312,10 @@ void Trainer::build_fresh() {
   net.model = std::make_unique<model::Aben<float>>(config, *net.store);
   if (text.embedding) net.model->set_embedding(*text.embedding, config.freeze_embedding);
   if (config.standardise_features) {
-    const FeatureStatistics st = feature_statistics(features_, split_samples(ds_, data::Split::kTrain));
+    const auto train = split_samples(ds_, data::Split::kTrain);
+    const FeatureStatistics st = config.neighbourhood
+                                     ? visual_statistics(BatchMaker(ds_, features_, true).samples(train))
+                                     : feature_statistics(features_, train);
     net.model->set_feature_statistics(st.mean, st.std);
   }
   net.config = net.model->config();

@@ -82,6 +82,7 @@ struct TrainOptions {
   double feature_dropout = -1;
   int standardise_features = -1;  // 0 / 1: off / on; -1: the preset's
   int vab_avg_pool = -1;          // 0 / 1: turn the VAB's 2x2 pooling of v_f off / on; -1: the preset's
+  int neighbourhood = -1;  // 0 / 1: x_f without / with the target's neighbourhood (AbenConfig); -1: preset's
   // Self-critical training (train/self_critical.hpp; beyond the paper): the last
   // `self_critical_epochs` epochs add to every batch a policy gradient rewarded by the
   // referential check on the training scene graphs. -1: the preset's (paper 0: off).

@@ -33,6 +33,7 @@ struct GradCase {
   const char* architecture = "aben";  // or a paper-table baseline: multi-abn, vse
   int min_tensors = 30;               // trainable tensors the architecture has at least
   bool winograd = false;              // the VAB's conv2..4 in Winograd form (forced: tiny sizes)
+  bool neighbourhood = false;         // x_f with the target's neighbourhood on the map
 };
 
 // Sets the process-wide convolution algorithm for one test.
@@ -53,10 +54,11 @@ TEST_P(WholeModelGradient, EveryParameterAndInputMatchesCentralDifferences) {
   c.standardise_features = gc.standardise;
   c.feature_dropout = gc.feature_dropout;
   c.architecture = gc.architecture;
+  c.neighbourhood = gc.neighbourhood;
   nn::ParamStore<double> store(11);
   Aben<double> model(c, store);
   if (gc.standardise) {
-    const nn::Index n = c.target_dim + c.source_dim;
+    const nn::Index n = c.visual_dim();
     model.set_feature_statistics(Eigen::VectorXf::LinSpaced(n, -0.5f, 0.7f),
                                  Eigen::VectorXf::LinSpaced(n, 0.4f, 2.5f));
   }
@@ -102,6 +104,7 @@ TEST_P(WholeModelGradient, EveryParameterAndInputMatchesCentralDifferences) {
   check_input(batch.source, grads.source, "source");
   check_input(batch.relation, grads.relation, "relation");
   check_input(batch.scene, grads.scene, "scene");
+  if (gc.neighbourhood) check_input(batch.neighbourhood, grads.neighbourhood, "neighbourhood");
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -115,7 +118,8 @@ INSTANTIATE_TEST_SUITE_P(
                       GradCase{"vse", true, 0, true, 0.5, true, "vse", 10},
                       GradCase{"vse_projected", false, 4, false, 0, false, "vse", 10},
                       GradCase{"winograd_pooled", true, 0, true, 0, true, "aben", 30, true},
-                      GradCase{"winograd_unpooled", false, 4, false, 0, false, "aben", 30, true}),
+                      GradCase{"winograd_unpooled", false, 4, false, 0, false, "aben", 30, true},
+                      GradCase{"neighbourhood", true, 0, true, 0.5, true, "aben", 30, false, true}),
     [](const auto& test_case) { return std::string(test_case.param.name); });
 
 // A training pass with the VAB's convolutions in Winograd form computes the im2col pass's losses

@@ -45,6 +45,7 @@ AbenBatch<T> random_batch(const AbenConfig& c, const std::vector<std::vector<int
   out.source = random_mat<T>(c.source_dim, b, rng);
   out.relation = random_mat<T>(kRelationDim, b, rng);
   out.scene = random_mat<T>(c.map_channels, c.map_h * c.map_w * b, rng);
+  if (c.neighbourhood) out.neighbourhood = random_mat<T>(c.neighbourhood_dim(), b, rng);
   out.tokens = tokens;
   return out;
 }

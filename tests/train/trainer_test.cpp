@@ -203,3 +203,56 @@ TEST(FeatureStatistics, MeanAndPopulationStdPerRowOverTheGivenSamples) {
   EXPECT_FLOAT_EQ(st.std(2), 2.0f);
   EXPECT_THROW(aben::train::feature_statistics(t, {}), std::invalid_argument);
 }
+
+// --neighbourhood: the model reads the target's neighbourhood on the map in x_f, standardised
+// with the training split's statistics; training lowers the loss, a resume keeps it, and the
+// decoding batches carry the same neighbourhood the training batches did.
+TEST(Trainer, TheNeighbourhoodOptionTrainsAndDecodesWithTheMapAroundTheTarget) {
+  TinyWorld w("neighbourhood");
+  auto opt = w.options("run");
+  opt.epochs = 2;
+  opt.neighbourhood = 1;
+  {
+    Trainer t(w.ds, w.features, opt);
+    EXPECT_TRUE(t.config().neighbourhood);
+    const double before = t.loss_of(t.train_pairs()).total();
+    t.run_epoch();
+    EXPECT_LT(t.loss_of(t.train_pairs()).total(), before * 0.97);
+  }
+  auto resumed = w.options("run");
+  resumed.resume = resumed.out_dir / "last.ckpt";  // the setting comes back from the checkpoint
+  Trainer t2(w.ds, w.features, resumed);
+  EXPECT_TRUE(t2.config().neighbourhood);
+  t2.run();
+  const auto bundle = aben::model::load_model_bundle(opt.out_dir / "best.ckpt");
+  EXPECT_TRUE(bundle.config().neighbourhood);
+  const aben::train::BatchMaker maker(w.ds, w.features, true);
+  const std::size_t sample = 3;
+  const auto from_training = maker.samples(std::vector<std::size_t>{sample});
+  const auto px = w.features.map.pixels();
+  const Eigen::VectorXf target = w.features.target.col(sample), source = w.features.source.col(sample);
+  const Eigen::MatrixXf scene =
+      w.features.scene.middleCols(static_cast<Eigen::Index>(w.features.scene_index[sample]) * px, px);
+  const std::vector<aben::model::DecodeInput> input = {
+      {target, source, scene, w.ds.relation_features(w.ds.samples()[sample])}};
+  const auto for_decoding = bundle.decode_batch(input);
+  ASSERT_EQ(for_decoding.neighbourhood.rows(), 6 * w.features.scene.rows());
+  EXPECT_EQ(for_decoding.neighbourhood, from_training.neighbourhood);
+  EXPECT_EQ(bundle.network().generate(for_decoding, {}).size(), 1u);
+}
+
+TEST(FeatureStatistics, VisualStatisticsCoverTheNeighbourhoodRows) {
+  aben::model::AbenBatch<float> b;
+  b.target = Eigen::MatrixXf::Constant(1, 2, 3.0f);
+  b.source.resize(1, 2);
+  b.source << 0, 4;
+  b.neighbourhood.resize(1, 2);
+  b.neighbourhood << 1, 1;
+  const auto st = aben::train::visual_statistics(b);
+  ASSERT_EQ(st.mean.size(), 3);
+  EXPECT_FLOAT_EQ(st.mean(1), 2.0f);
+  EXPECT_FLOAT_EQ(st.std(1), 2.0f);
+  EXPECT_FLOAT_EQ(st.std(2), 1.0f);  // constant: 1, never 0
+  b.neighbourhood.resize(0, 0);
+  EXPECT_EQ(aben::train::visual_statistics(b).mean.size(), 2);
+}

@@ -90,6 +90,9 @@ void add_model_options(CLI::App& app, tr::TrainOptions& t) {
       ->check(CLI::Range(0, 1));
   app.add_option("--vab-pool", t.vab_avg_pool, "override the preset's 2x2 pooling of v_f (0 off, 1 on)")
       ->check(CLI::Range(0, 1));
+  app.add_option("--neighbourhood", t.neighbourhood,
+                 "x_f also gets the scene map's cells under and around the target (0 off, 1 on; default off)")
+      ->check(CLI::Range(0, 1));
 }
 
 void add_validation_options(CLI::App& app, tr::TrainOptions& t) {

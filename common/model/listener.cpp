@@ -64,6 +64,24 @@ ListenerConfig ListenerConfig::from_json(const nlohmann::json& j) {
   return c;
 }
 
+ListenerConfig ListenerConfig::for_model(const AbenConfig& model, ListenerConfig c) {
+  c.target_dim = static_cast<int>(model.target_dim);
+  c.source_dim = static_cast<int>(model.source_dim);
+  c.map_channels = static_cast<int>(model.map_channels);
+  c.map_h = static_cast<int>(model.map_h);
+  c.map_w = static_cast<int>(model.map_w);
+  return c;
+}
+
+ListenerConfig ListenerConfig::for_model(const AbenConfig& model) {
+  return for_model(model, ListenerConfig{});
+}
+
+bool ListenerConfig::reads_features_of(const AbenConfig& m) const {
+  return target_dim == m.target_dim && source_dim == m.source_dim && map_channels == m.map_channels &&
+         map_h == m.map_h && map_w == m.map_w;
+}
+
 void ListenerConfig::validate() const {
   auto positive = [](int v, const char* name) {
     if (v <= 0)

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "aben/model/aben.hpp"
 #include "aben/model/relation_features.hpp"
 #include "aben/nn/linear.hpp"
 #include "aben/nn/params.hpp"
@@ -38,7 +39,11 @@ struct ListenerConfig {
   int input_dim() const { return scene_dim() + hash_dim; }
   nlohmann::json to_json() const;
   static ListenerConfig from_json(const nlohmann::json& j);  // throws std::invalid_argument
-  void validate() const;                                     // throws std::invalid_argument
+  // The feature sizes of a decoder's inputs (the rest as given): what its listener reads.
+  static ListenerConfig for_model(const AbenConfig& model, ListenerConfig sizes);
+  static ListenerConfig for_model(const AbenConfig& model);
+  bool reads_features_of(const AbenConfig& model) const;
+  void validate() const;  // throws std::invalid_argument
 };
 
 // One candidate to judge. `scene` is (map_channels, map_h * map_w), row-major cells as in the

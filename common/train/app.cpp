@@ -131,16 +131,11 @@ ListenerTrainReport run_listener_train_command(const ListenerTrainCommand& c) {
   run.sampled_candidates = c.sampled_candidates;
   run.sample_temperature = c.sample_temperature;
   run.progress = c.options.progress;
-  model::ListenerConfig config = c.config;
+  const model::ListenerConfig config = model::ListenerConfig::for_model(m.config(), c.config);
   auto examples_of = [&](const fs::path& dir) {
     const data::Dataset ds = data::load_dataset(dir);
     const FeatureTable features = load_feature_table(ds, {c.backbone, {}});
-    check_backbone(m, features, c.decoder);
-    config.target_dim = static_cast<int>(features.target.rows());
-    config.source_dim = static_cast<int>(features.source.rows());
-    config.map_channels = static_cast<int>(features.scene.rows());
-    config.map_h = static_cast<int>(features.map.h);
-    config.map_w = static_cast<int>(features.map.w);
+    check_backbone(m, features, c.decoder);  // so the features have the model's sizes too
     run.label = "candidates " + dir.filename().string();
     return listener_examples(config, m, ds, features, run);
   };

@@ -20,8 +20,7 @@ DecoderCore::DecoderCore(model::ModelBundle model, std::string worker_id, Decode
   if (const auto& l = options_.listener) {
     const auto& c = model_.config();
     const auto& lc = l->config();
-    if (lc.target_dim != c.target_dim || lc.source_dim != c.source_dim || lc.map_channels != c.map_channels ||
-        lc.map_h != c.map_h || lc.map_w != c.map_w)
+    if (!lc.reads_features_of(c))
       throw std::invalid_argument(
           "--listener: it reads features of " + std::to_string(lc.target_dim) + "/" +
           std::to_string(lc.source_dim) + " values and a " + std::to_string(lc.map_channels) + "x" +

@@ -89,12 +89,7 @@ TEST(DecoderCore, BatchesDecodeLikeSingleSamples) {
 TEST(DecoderCore, AListenerReranksTheBeamsCandidates) {
   auto plain = DecoderCore::from_file(testing::tiny_model().model, "d");
   const auto& mc = plain->config();
-  model::ListenerConfig lc;
-  lc.target_dim = static_cast<int>(mc.target_dim);
-  lc.source_dim = static_cast<int>(mc.source_dim);
-  lc.map_channels = static_cast<int>(mc.map_channels);
-  lc.map_h = static_cast<int>(mc.map_h);
-  lc.map_w = static_cast<int>(mc.map_w);
+  model::ListenerConfig lc = model::ListenerConfig::for_model(mc);
   lc.hash_dim = 32;
   lc.hidden = 4;
   lc.hidden2 = 3;

@@ -7,6 +7,7 @@
 
 #include "aben/nn/checkpoint.hpp"
 #include "aben/nn/rng.hpp"
+#include "test_util.hpp"
 
 namespace aben::model {
 namespace {
@@ -24,15 +25,7 @@ ListenerConfig tiny_config() {
   return c;
 }
 
-// x_rel with the target's box over the image at (x, y, w, h) (fractions); the rest zero.
-RelationFeatures relation_at(float x, float y, float w, float h) {
-  RelationFeatures r{};
-  r[5] = x;
-  r[6] = y;
-  r[7] = w;
-  r[8] = h;
-  return r;
-}
+using testing::target_box;
 
 TEST(ListenerHashes, AreCaseInsensitiveSortedUniqueAndReadWordOrder) {
   const auto a = sentence_hashes("Bring me the RED cup", 4096);
@@ -55,7 +48,7 @@ TEST(Listener, ScenePartTakesTheCellsAroundTheTarget) {
   Eigen::MatrixXf scene(2, 12);  // cell p = y * 4 + x holds (p, -p)
   for (int p = 0; p < 12; ++p) scene.col(p) << static_cast<float>(p), static_cast<float>(-p);
   // Centre at (0.3, 0.5) of the image: cell x 1, y 1 = cell 5.
-  const auto part = listener.scene_part({target, source, scene, relation_at(0.2f, 0.4f, 0.2f, 0.2f), ""});
+  const auto part = listener.scene_part({target, source, scene, target_box(0.2f, 0.4f, 0.2f, 0.2f), ""});
   ASSERT_EQ(part.size(), tiny_config().scene_dim());
   EXPECT_EQ(part.head(3), target);
   EXPECT_EQ(part.segment(3, 2), source);
@@ -67,7 +60,7 @@ TEST(Listener, ScenePartTakesTheCellsAroundTheTarget) {
     EXPECT_FLOAT_EQ(part(maps + 2 * static_cast<int>(k + 1) + 1), -cells[k]) << "cell " << k;
   }
   // At the top-left corner the neighbours outside the map are clamped to the corner cell.
-  const auto corner = listener.scene_part({target, source, scene, relation_at(0, 0, 0.1f, 0.1f), ""});
+  const auto corner = listener.scene_part({target, source, scene, target_box(0, 0, 0.1f, 0.1f), ""});
   EXPECT_FLOAT_EQ(corner(maps + 2 * 2), 0.0f);  // left of cell 0: cell 0
   EXPECT_FLOAT_EQ(corner(maps + 2 * 4), 0.0f);  // above cell 0: cell 0
   EXPECT_FLOAT_EQ(corner(maps + 2 * 3), 1.0f);  // right: cell 1
@@ -143,8 +136,8 @@ TEST(Listener, SaveLoadKeepsTheLogitsAndRejectsOtherFiles) {
   const Eigen::VectorXf target = Eigen::VectorXf::Ones(3), source = Eigen::VectorXf::Ones(2);
   const Eigen::MatrixXf scene = Eigen::MatrixXf::Ones(2, 12);
   const std::vector<ListenerInput> inputs = {
-      {target, source, scene, relation_at(0.5f, 0.5f, 0.1f, 0.1f), "the cup"},
-      {target, source, scene, relation_at(0.1f, 0.5f, 0.1f, 0.1f), "a red cup"}};
+      {target, source, scene, target_box(0.5f, 0.5f, 0.1f, 0.1f), "the cup"},
+      {target, source, scene, target_box(0.1f, 0.5f, 0.1f, 0.1f), "a red cup"}};
   listener.save(dir / "l.ckpt", {{"note", "test"}});
   const auto loaded = Listener::load(dir / "l.ckpt");
   EXPECT_EQ(loaded->logits(inputs), listener.logits(inputs));

@@ -4,17 +4,12 @@
 
 #include <limits>
 
+#include "test_util.hpp"
+
 namespace aben::model {
 namespace {
 
-RelationFeatures target_box(float x, float y, float w, float h) {
-  RelationFeatures r{};
-  r[5] = x;
-  r[6] = y;
-  r[7] = w;
-  r[8] = h;
-  return r;
-}
+using testing::target_box;
 
 TEST(Neighbourhood, TargetCellFollowsTheBoxCentreAndClampsAtTheBorder) {
   // A 3 x 4 map: the centre (0.3, 0.5) is in column 1, row 1.

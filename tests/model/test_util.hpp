@@ -34,6 +34,17 @@ nn::Mat<T> random_mat(nn::Index rows, nn::Index cols, nn::Rng& rng, double scale
   return m;
 }
 
+// x_rel whose target/image part puts the target's box at (x, y, w, h) (fractions of the image);
+// the rest zero.
+inline RelationFeatures target_box(float x, float y, float w, float h) {
+  RelationFeatures r{};
+  r[5] = x;
+  r[6] = y;
+  r[7] = w;
+  r[8] = h;
+  return r;
+}
+
 // Random features for B samples and the given token lists (ids in [5, vocab)).
 template <typename T>
 AbenBatch<T> random_batch(const AbenConfig& c, const std::vector<std::vector<int>>& tokens,

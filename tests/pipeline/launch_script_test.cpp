@@ -77,12 +77,7 @@ TEST_F(PipelineTest, PipelineScriptPrintsExamplesTableAndPictures) {
 // (a huge negative log-prob weight), so the reranking shows.
 TEST_F(PipelineTest, PipelineScriptWithAListenerEqualsTheOfflineRerankedDecode) {
   const auto config = model::load_model(model_).config;
-  model::ListenerConfig lc;
-  lc.target_dim = static_cast<int>(config.target_dim);
-  lc.source_dim = static_cast<int>(config.source_dim);
-  lc.map_channels = static_cast<int>(config.map_channels);
-  lc.map_h = static_cast<int>(config.map_h);
-  lc.map_w = static_cast<int>(config.map_w);
+  model::ListenerConfig lc = model::ListenerConfig::for_model(config);
   lc.hash_dim = 32;
   lc.hidden = 4;
   lc.hidden2 = 3;

@@ -9,10 +9,15 @@
 namespace aben::model {
 
 int target_cell(const RelationFeatures& raw, int map_h, int map_w, int dx, int dy) {
-  const float cx = raw[5] + 0.5f * raw[7];
-  const float cy = raw[6] + 0.5f * raw[8];
-  const int x = std::clamp(static_cast<int>(std::floor(cx * static_cast<float>(map_w))) + dx, 0, map_w - 1);
-  const int y = std::clamp(static_cast<int>(std::floor(cy * static_cast<float>(map_h))) + dy, 0, map_h - 1);
+  // Clamped as floats first: x_rel comes from the wire, and a huge value (or a NaN: fmin/fmax drop
+  // it) must not reach the int conversion.
+  auto index = [](float centre, int cells, int shift) {
+    const float at = std::fmax(
+        0.0f, std::fmin(std::floor(centre * static_cast<float>(cells)), static_cast<float>(cells - 1)));
+    return std::clamp(static_cast<int>(at) + shift, 0, cells - 1);
+  };
+  const int x = index(raw[5] + 0.5f * raw[7], map_w, dx);
+  const int y = index(raw[6] + 0.5f * raw[8], map_h, dy);
   return y * map_w + x;
 }
 

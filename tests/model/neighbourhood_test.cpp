@@ -21,6 +21,9 @@ TEST(Neighbourhood, TargetCellFollowsTheBoxCentreAndClampsAtTheBorder) {
   EXPECT_EQ(target_cell(corner, 3, 4, -1, -1), 0);
   const auto far = target_box(0.95f, 0.95f, 0.1f, 0.1f);  // centre beyond the image: the last cell
   EXPECT_EQ(target_cell(far, 3, 4, 1, 1), 11);
+  // x_rel from a malformed message: huge values clamp to the border, never overflow.
+  EXPECT_EQ(target_cell(target_box(3e38f, -3e38f, 3e38f, 0), 3, 4), 3);
+  EXPECT_EQ(target_cell(target_box(std::numeric_limits<float>::quiet_NaN(), 0, 0, 0), 3, 4), 0);
 }
 
 TEST(Neighbourhood, FeaturesAreTheMeanThenTheCellsAroundTheTarget) {

@@ -91,8 +91,9 @@ TEST_F(FlowControlTest, TwoEncodersAndTwoDecodersHoldAboutTheWindowOfFullSizeIma
     EXPECT_EQ(w->stop(), 0) << w->describe();
     const auto s = summary_fields(w->err(), "processed");
     // A worker sees every query (it parks its peer's share): without the window it would hold
-    // up to all 120. Slack for an answer seen before the peer's output that freed it.
-    EXPECT_LE(std::stoi(s.at("held_max")), 2 * window) << w->err();
+    // up to all 120. Slack for answers seen before the peer's output that freed them: 18 of a
+    // window of 8 was seen under a parallel ctest on 2 cores (2026-12-24).
+    EXPECT_LE(std::stoi(s.at("held_max")), 3 * window) << w->err();
     processed += std::stoull(s.at("processed"));
   }
   EXPECT_GE(processed, 2u * 120u);  // each query encoded and decoded (more only around a view change)

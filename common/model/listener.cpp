@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "aben/model/format_header.hpp"
 #include "aben/model/neighbourhood.hpp"
 #include "aben/nn/activations.hpp"
 #include "aben/nn/checkpoint.hpp"
@@ -238,18 +239,7 @@ void Listener::save(const std::filesystem::path& path, const nlohmann::json& ext
 std::unique_ptr<Listener> Listener::load(const std::filesystem::path& path) {
   const std::string where = "listener file '" + path.string() + "': ";
   const nn::Checkpoint ck = nn::read_checkpoint(path.string(), "listener");
-  nlohmann::json header;
-  try {
-    header = nlohmann::json::parse(ck.config);
-  } catch (const nlohmann::json::exception& e) {
-    throw nn::CheckpointError(where + "the configuration is not valid JSON (" + e.what() + ")");
-  }
-  if (!header.is_object() || header.value("format", std::string()) != kFormat)
-    throw nn::CheckpointError(where +
-                              "is a checkpoint but not a listener (no \"format\": \"aben-listener\")");
-  if (header.value("version", -1) != kFormatVersion)
-    throw nn::CheckpointError(where + "unsupported listener version " +
-                              header.value("version", nlohmann::json{}).dump());
+  const nlohmann::json header = read_format_header(ck, where, kFormat, kFormatVersion, "a listener");
   ListenerConfig config;
   try {
     config = ListenerConfig::from_json(header.at("config"));

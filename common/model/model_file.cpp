@@ -1,6 +1,7 @@
 #include <stdexcept>
 
 #include "aben/model/aben.hpp"
+#include "aben/model/format_header.hpp"
 #include "aben/nn/checkpoint.hpp"
 
 namespace aben::model {
@@ -8,6 +9,26 @@ namespace {
 constexpr const char* kFormat = "aben-model";
 constexpr int kFormatVersion = 1;
 }  // namespace
+
+nlohmann::json read_format_header(const nn::Checkpoint& ck, const std::string& where, const char* format,
+                                  int version, const char* kind) {
+  nlohmann::json header;
+  try {
+    header = nlohmann::json::parse(ck.config);
+  } catch (const nlohmann::json::exception& e) {
+    throw nn::CheckpointError(where + "the configuration is not valid JSON (" + e.what() + ")");
+  }
+  if (!header.is_object() || header.value("format", std::string()) != format)
+    throw nn::CheckpointError(where + "is a checkpoint but not " + kind + " (no \"format\": \"" + format +
+                              "\")");
+  if (!header.contains("version") || !header["version"].is_number_integer() ||
+      header["version"].get<int>() != version)
+    throw nn::CheckpointError(
+        where + "unsupported " + format + " version " +
+        (header.contains("version") ? header["version"].dump() : std::string("(missing)")) +
+        " (this build reads version " + std::to_string(version) + ")");
+  return header;
+}
 
 void save_model(const std::filesystem::path& path, const AbenConfig& config,
                 const std::vector<std::string>& vocabulary, const nn::ParamStore<float>& store,
@@ -25,21 +46,7 @@ void save_model(const std::filesystem::path& path, const AbenConfig& config,
 LoadedModel load_model(const std::filesystem::path& path) {
   const std::string where = "model file '" + path.string() + "': ";
   const nn::Checkpoint ck = nn::read_checkpoint(path.string());
-  nlohmann::json header;
-  try {
-    header = nlohmann::json::parse(ck.config);
-  } catch (const nlohmann::json::exception& e) {
-    throw nn::CheckpointError(where + "the configuration is not valid JSON (" + e.what() + ")");
-  }
-  if (!header.is_object() || header.value("format", std::string()) != kFormat)
-    throw nn::CheckpointError(where +
-                              "is a checkpoint but not an aben model (no \"format\": \"aben-model\")");
-  if (!header.contains("version") || !header["version"].is_number_integer() ||
-      header["version"].get<int>() != kFormatVersion)
-    throw nn::CheckpointError(
-        where + "unsupported aben-model version " +
-        (header.contains("version") ? header["version"].dump() : std::string("(missing)")) +
-        " (this build reads version " + std::to_string(kFormatVersion) + ")");
+  const nlohmann::json header = read_format_header(ck, where, kFormat, kFormatVersion, "an aben model");
   LoadedModel out;
   try {
     out.config = AbenConfig::from_json(header.at("config"));

@@ -47,7 +47,7 @@ Losses Aben<T>::loss(const AbenBatch<T>& batch, const TrainStepOptions& options,
 
 template <typename T>
 std::vector<Generation> Aben<T>::generate(const AbenBatch<T>& batch, const DecodeOptions& options) const {
-  auto candidates = impl_->generate_candidates(batch, options);
+  auto candidates = impl_->generate_candidates(batch, options, /*every=*/false);
   std::vector<Generation> best;
   best.reserve(candidates.size());
   for (auto& c : candidates) best.push_back(std::move(c.front()));
@@ -57,7 +57,7 @@ std::vector<Generation> Aben<T>::generate(const AbenBatch<T>& batch, const Decod
 template <typename T>
 std::vector<std::vector<Generation>> Aben<T>::generate_candidates(const AbenBatch<T>& batch,
                                                                   const DecodeOptions& options) const {
-  return impl_->generate_candidates(batch, options);
+  return impl_->generate_candidates(batch, options, /*every=*/true);
 }
 
 template <typename T>

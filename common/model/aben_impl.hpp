@@ -148,8 +148,9 @@ struct Aben<T>::Impl {
   void backward_sequence(const SequenceTrace<T>& trace);
   void shared_products_backward(const SequenceTrace<T>& trace, const std::vector<Mat>& dq);
   void set_input_grads(const SequenceTrace<T>& trace, Mat dxf, const Mat& dvf);
+  // `every`: all finished hypotheses of each sample, else only the best.
   std::vector<std::vector<Generation>> generate_candidates(const AbenBatch<T>& batch,
-                                                           const DecodeOptions& options);
+                                                           const DecodeOptions& options, bool every);
 
   void check_batch(const AbenBatch<T>& batch, bool need_tokens) const;
   Mat encode_input(const AbenBatch<T>& batch) const;  // x_f (Dt+Ds+15, B)

@@ -296,12 +296,16 @@ Generation to_generation(const Hyp& h, const Shape& shape) {
 
 // A sample's finished hypotheses, best first. The sort is stable, so among equals the one found
 // first leads, as it always has for the single best.
-std::vector<Generation> ranked_generations(std::vector<Hyp>& fin, double length_alpha, const Shape& shape) {
+// With `every` false only the best is converted (generate()'s path: no attention copies of the
+// others).
+std::vector<Generation> ranked_generations(std::vector<Hyp>& fin, double length_alpha, const Shape& shape,
+                                           bool every) {
   std::stable_sort(fin.begin(), fin.end(),
                    [&](const Hyp& a, const Hyp& b) { return better(a, b, length_alpha); });
   std::vector<Generation> out;
-  out.reserve(fin.size());
-  for (const Hyp& h : fin) out.push_back(to_generation(h, shape));
+  const std::size_t n = every ? fin.size() : 1;
+  out.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) out.push_back(to_generation(fin[i], shape));
   return out;
 }
 
@@ -309,7 +313,8 @@ std::vector<Generation> ranked_generations(std::vector<Hyp>& fin, double length_
 
 template <typename T>
 std::vector<std::vector<Generation>> Aben<T>::Impl::generate_candidates(const AbenBatch<T>& batch,
-                                                                        const DecodeOptions& options) {
+                                                                        const DecodeOptions& options,
+                                                                        bool every) {
   check_batch(batch, false);
   check_options(options);
   nn::Rng draws(options.seed);
@@ -380,14 +385,15 @@ std::vector<std::vector<Generation>> Aben<T>::Impl::generate_candidates(const Ab
   for (nn::Index i = 0; i < b; ++i) {
     nn::require(!finished[at(i)].empty(), "Aben::generate",
                 "internal error: sample " + std::to_string(i) + " has no hypothesis");
-    result.push_back(ranked_generations(finished[at(i)], options.length_alpha, shape));
+    result.push_back(ranked_generations(finished[at(i)], options.length_alpha, shape, every));
   }
   return result;
 }
 
 template std::vector<std::vector<Generation>> Aben<float>::Impl::generate_candidates(const AbenBatch<float>&,
-                                                                                     const DecodeOptions&);
+                                                                                     const DecodeOptions&,
+                                                                                     bool);
 template std::vector<std::vector<Generation>> Aben<double>::Impl::generate_candidates(
-    const AbenBatch<double>&, const DecodeOptions&);
+    const AbenBatch<double>&, const DecodeOptions&, bool);
 
 }  // namespace aben::model

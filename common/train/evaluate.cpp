@@ -42,10 +42,14 @@ model::AbenBatch<float> decode_batch_of(const model::ModelBundle& model, const d
 
 }  // namespace
 
-std::vector<std::vector<Prediction>> decode_candidates(const model::ModelBundle& model,
-                                                       const data::Dataset& ds, const FeatureTable& features,
-                                                       const std::vector<std::size_t>& samples,
-                                                       const DecodeRun& run) {
+namespace {
+
+// The chunked decode both entries share: with `every` each sample's whole candidate list (plus
+// the run's drawn candidates), else only its best sentence (Aben::generate).
+std::vector<std::vector<Prediction>> decode_chunks(const model::ModelBundle& model, const data::Dataset& ds,
+                                                   const FeatureTable& features,
+                                                   const std::vector<std::size_t>& samples,
+                                                   const DecodeRun& run, bool every) {
   features.validate(ds.samples().size());
   std::vector<std::vector<Prediction>> out;
   out.reserve(samples.size());
@@ -56,11 +60,16 @@ std::vector<std::vector<Prediction>> decode_candidates(const model::ModelBundle&
     const std::size_t n = std::min(bs, samples.size() - first);
     const std::span<const std::size_t> chunk(samples.data() + first, n);
     const auto batch = decode_batch_of(model, ds, features, chunk);
-    auto gens = model.network().generate_candidates(batch, run.decode);
+    std::vector<std::vector<model::Generation>> gens;
+    if (every) {
+      gens = model.network().generate_candidates(batch, run.decode);
+    } else {
+      for (auto& g : model.network().generate(batch, run.decode)) gens.push_back({std::move(g)});
+    }
     if (gens.size() != n)
       throw std::logic_error("decode: the model returned " + std::to_string(gens.size()) +
                              " generations for " + std::to_string(n) + " samples");
-    for (int k = 1; k <= run.sampled_candidates; ++k) {
+    for (int k = 1; every && k <= run.sampled_candidates; ++k) {
       model::DecodeOptions draw = run.decode;
       draw.beam_width = 1;
       draw.force_beam = false;
@@ -91,10 +100,19 @@ std::vector<std::vector<Prediction>> decode_candidates(const model::ModelBundle&
   return out;
 }
 
+}  // namespace
+
+std::vector<std::vector<Prediction>> decode_candidates(const model::ModelBundle& model,
+                                                       const data::Dataset& ds, const FeatureTable& features,
+                                                       const std::vector<std::size_t>& samples,
+                                                       const DecodeRun& run) {
+  return decode_chunks(model, ds, features, samples, run, /*every=*/true);
+}
+
 std::vector<Prediction> decode_samples(const model::ModelBundle& model, const data::Dataset& ds,
                                        const FeatureTable& features, const std::vector<std::size_t>& samples,
                                        const DecodeRun& run) {
-  auto candidates = decode_candidates(model, ds, features, samples, run);
+  auto candidates = decode_chunks(model, ds, features, samples, run, /*every=*/false);
   std::vector<Prediction> out;
   out.reserve(candidates.size());
   for (auto& c : candidates) out.push_back(std::move(c.front()));

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "aben/metrics/tokenizer.hpp"
 #include "aben/sim/referential.hpp"
 
 namespace aben::train {
@@ -46,6 +47,36 @@ double referential_reward(const data::Dataset& ds, std::size_t sample, const std
   return fits_target ? 1.0 / static_cast<double>(r.candidates.size()) : 0.0;
 }
 
+namespace {
+
+std::vector<std::vector<std::vector<std::string>>> tokenized_references(
+    const data::Dataset& ds, std::span<const std::size_t> samples) {
+  std::vector<std::vector<std::vector<std::string>>> out;
+  out.reserve(samples.size());
+  for (std::size_t s : samples) {
+    auto& refs = out.emplace_back();
+    for (const auto& r : ds.samples().at(s).references) refs.push_back(metrics::tokenize(r));
+  }
+  return out;
+}
+
+}  // namespace
+
+ReferenceStyle::ReferenceStyle(const data::Dataset& ds, std::span<const std::size_t> samples)
+    : ds_(&ds), cider_(tokenized_references(ds, samples)) {
+  for (std::size_t i = 0; i < samples.size(); ++i) item_of_sample_.emplace(samples[i], i);
+}
+
+double ReferenceStyle::score(std::size_t sample, const std::string& sentence) const {
+  const auto it = item_of_sample_.find(sample);
+  if (it == item_of_sample_.end())
+    throw std::invalid_argument(
+        "self-critical style reward: sample " +
+        (sample < ds_->samples().size() ? ds_->samples()[sample].id : std::to_string(sample)) +
+        " is not among the " + std::to_string(cider_.size()) + " samples whose references it scores against");
+  return cider_.score(it->second, metrics::tokenize(sentence));
+}
+
 SelfCriticalBatch self_critical_batch(const model::Aben<float>& model, const BatchMaker& batches,
                                       const text::SentenceCodec& codec, const data::Dataset& ds,
                                       std::span<const std::size_t> samples,
@@ -66,11 +97,19 @@ SelfCriticalBatch self_critical_batch(const model::Aben<float>& model, const Bat
   draw.seed = seed;
   const std::vector<model::Generation> gens = model.generate(batches.samples(repeated), draw);
 
-  std::vector<double> reward(gens.size());
-  for (std::size_t i = 0; i < gens.size(); ++i)
-    reward[i] =
-        gens[i].ended ? referential_reward(ds, repeated[i], codec.decode(gens[i].ids), options.reward) : 0.0;
-  return weigh_draws(batches, repeated, gens, reward, k, options.weight);
+  const bool styled = options.style && options.style_weight > 0;
+  std::vector<double> reward(gens.size(), 0.0);
+  std::size_t passed = 0;
+  for (std::size_t i = 0; i < gens.size(); ++i) {
+    if (!gens[i].ended) continue;  // a cut sentence earns nothing
+    const std::string sentence = codec.decode(gens[i].ids);
+    reward[i] = referential_reward(ds, repeated[i], sentence, options.reward);
+    passed += reward[i] == 1.0 ? 1 : 0;
+    if (styled) reward[i] += options.style_weight * options.style->score(repeated[i], sentence);
+  }
+  SelfCriticalBatch out = weigh_draws(batches, repeated, gens, reward, k, options.weight);
+  out.passed = passed;
+  return out;
 }
 
 SelfCriticalBatch weigh_draws(const BatchMaker& batches, std::span<const std::size_t> sample_of,
@@ -86,7 +125,6 @@ SelfCriticalBatch weigh_draws(const BatchMaker& batches, std::span<const std::si
   std::vector<std::size_t> kept_samples;
   std::vector<float> weights;
   for (std::size_t i = 0; i < draws.size(); ++i) {
-    out.passed += rewards[i] == 1.0 ? 1 : 0;
     out.reward_sum += rewards[i];
     if (advantage[i] == 0.0 || !draws[i].ended) continue;  // a cut sentence has no EOS to train on
     kept_samples.push_back(sample_of[i]);

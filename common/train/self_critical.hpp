@@ -14,9 +14,11 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "aben/data/dataset.hpp"
+#include "aben/metrics/cider.hpp"
 #include "aben/model/aben.hpp"
 #include "aben/text/sentence_codec.hpp"
 #include "aben/train/batching.hpp"
@@ -31,12 +33,32 @@ enum class Reward { kCheck, kListener };
 Reward parse_reward(const std::string& name);  // "check" | "listener"; throws std::invalid_argument
 const char* reward_name(Reward r);
 
+// The style term of the reward: CIDEr-D of a drawn sentence against its target's references, with
+// the document frequencies of a fixed set of samples' references (the training split's). The
+// check alone pays any wording that picks the target out, and the policy drifts to phrasings the
+// references rarely use ("pick up the white mug from the table"); this term pays for their wording.
+class ReferenceStyle {
+ public:
+  // The references of ds.samples()[i] for each i of `samples` make the corpus.
+  ReferenceStyle(const data::Dataset& ds, std::span<const std::size_t> samples);
+  // Throws std::invalid_argument naming the sample when it is not one of the corpus's.
+  double score(std::size_t sample, const std::string& sentence) const;
+
+ private:
+  const data::Dataset* ds_;
+  metrics::CiderD cider_;
+  std::unordered_map<std::size_t, std::size_t> item_of_sample_;
+};
+
 struct SelfCriticalOptions {
   Reward reward = Reward::kCheck;
   int samples = 4;           // sentences drawn per target; the baseline of each is the mean
                              // reward of the target's other draws (needs >= 2)
   double weight = 1.0;       // scale of the policy-gradient term against the cross-entropy
   double temperature = 1.0;  // sampling temperature
+  // reward += style_weight * style->score(...): 0 (or no style) leaves the check's reward alone.
+  double style_weight = 0.0;
+  const ReferenceStyle* style = nullptr;
 };
 
 struct SelfCriticalBatch {
@@ -44,7 +66,7 @@ struct SelfCriticalBatch {
                                   // advantage is not 0 and that ended with EOS
   std::size_t drawn = 0;          // sentences drawn
   std::size_t passed = 0;         // ... that passed the referential check
-  double reward_sum = 0;          // their rewards
+  double reward_sum = 0;          // their rewards (with the style term)
   double pass_share() const { return drawn ? static_cast<double>(passed) / static_cast<double>(drawn) : 0.0; }
 };
 
@@ -61,7 +83,8 @@ double referential_reward(const data::Dataset& ds, std::size_t sample, const std
 
 // The batch to train on from sentences already drawn and rewarded: draws[i] was drawn for sample
 // sample_of[i], `group` consecutive draws per target. Keeps the draws whose advantage is not 0 and
-// that ended with EOS, weighted by weight * advantage. `passed` counts the rewards of 1.
+// that ended with EOS, weighted by weight * advantage. `passed` is left 0: the
+// caller counts the check's passes (the rewards may hold a style term).
 SelfCriticalBatch weigh_draws(const BatchMaker& batches, std::span<const std::size_t> sample_of,
                               const std::vector<model::Generation>& draws, const std::vector<double>& rewards,
                               std::size_t group, double weight);

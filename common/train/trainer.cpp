@@ -97,7 +97,8 @@ nlohmann::json options_to_json(const TrainOptions& o) {
                       {"self_critical_epochs", o.self_critical_epochs},
                       {"self_critical_samples", o.self_critical_samples},
                       {"self_critical_weight", o.self_critical_weight},
-                      {"self_critical_reward", o.self_critical_reward}};
+                      {"self_critical_reward", o.self_critical_reward},
+                      {"self_critical_cider", o.self_critical_cider}};
   visit_stored_options(o, [&](const char* key, const auto& value, const auto&...) { j[key] = value; });
   return j;
 }
@@ -266,6 +267,7 @@ Trainer::Trainer(const data::Dataset& ds, const FeatureTable& features, TrainOpt
   if (options_.self_critical_weight < 0) options_.self_critical_weight = 1.0;
   if (options_.self_critical_reward.empty()) options_.self_critical_reward = "check";
   (void)parse_reward(options_.self_critical_reward);  // validates the name
+  if (options_.self_critical_cider < 0) options_.self_critical_cider = 0.0;
   if (options_.self_critical_epochs > max_epoch_)
     throw std::invalid_argument("training: " + std::to_string(options_.self_critical_epochs) +
                                 " self-critical epochs of a " + std::to_string(max_epoch_) + "-epoch run");
@@ -344,6 +346,8 @@ void Trainer::restore_options(const nlohmann::json& o, const std::string& where)
     options_.self_critical_weight = get_key<double>(o, "self_critical_weight", where);
   if (options_.self_critical_reward.empty() && o.contains("self_critical_reward"))
     options_.self_critical_reward = get_key<std::string>(o, "self_critical_reward", where);
+  if (options_.self_critical_cider < 0 && o.contains("self_critical_cider"))
+    options_.self_critical_cider = get_key<double>(o, "self_critical_cider", where);
   if (requested_epochs > 0) options_.epochs = requested_epochs;
   if (requested_lr > 0) options_.lr = requested_lr;
   max_epoch_ = options_.epochs;
@@ -547,6 +551,11 @@ EpochRecord Trainer::run_epoch() {
     sco.samples = options_.self_critical_samples;
     sco.weight = options_.self_critical_weight;
     sco.reward = parse_reward(options_.self_critical_reward);
+    if (options_.self_critical_cider > 0) {
+      if (!style_) style_ = std::make_unique<ReferenceStyle>(ds_, split_samples(ds_, data::Split::kTrain));
+      sco.style = style_.get();
+      sco.style_weight = options_.self_critical_cider;
+    }
     pass.self_critical = sco;
   }
   train_pass(pass);

@@ -37,6 +37,8 @@
 
 namespace aben::train {
 
+class ReferenceStyle;  // self_critical.hpp
+
 class TrainingError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -93,6 +95,9 @@ struct TrainOptions {
       -1;  // policy-gradient term against the cross-entropy (default: the preset's, cpu 20, else 1)
   std::string
       self_critical_reward;  // "check" | "listener" (self_critical.hpp); "": resumed run's, else "check"
+  // Adds this times CIDEr-D of each draw against its target's references (ReferenceStyle) to the
+  // reward, so that the policy keeps the references' wording. -1: the resumed run's, else 0 (off).
+  double self_critical_cider = -1;
 };
 
 // Defaults of a preset: {epochs, lr}. "paper": 100 epochs, 1e-4.
@@ -180,6 +185,7 @@ class Trainer {
   std::vector<EpochRecord> history_;
   int epoch_ = 0, max_epoch_ = 0;  // the best epoch is derived from history_ (best_epoch())
   std::int64_t step_ = 0;
+  std::unique_ptr<ReferenceStyle> style_;  // the training references, built at the first styled epoch
 };
 
 // Seeds of epoch `epoch`'s generators (splitmix64 of seed, epoch and a stream number).

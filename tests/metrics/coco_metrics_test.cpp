@@ -111,6 +111,26 @@ TEST(Cider, EmptyCandidateScoresZero) {
   EXPECT_EQ(r.per_item[0], 0.0);
 }
 
+TEST(CiderDScorer, ScoresEachCandidateAsTheCorpusScoreDoes) {
+  // The scorer's document frequencies are its references'; a candidate scored alone gets the
+  // per-item value of a corpus holding it, unseen and repeated unseen words included.
+  std::vector<TokenizedItem> items = {
+      item("bring me the red cup", {"bring me the red cup on the table", "fetch the red cup"}),
+      item("take the blue glass from the shelf", {"take the blue glass", "bring me the glass on the shelf"}),
+      item("zz zz the cup yy", {"bring me the cup", "get the cup from the wagon", "the white cup"}),
+      item("", {"open the door"})};
+  const CiderResult corpus = cider_d_score(items, 1);
+  std::vector<std::vector<std::vector<std::string>>> refs;
+  for (const auto& it : items) refs.push_back(it.references);
+  const CiderD scorer(refs);
+  ASSERT_EQ(scorer.size(), items.size());
+  for (std::size_t i = 0; i < items.size(); ++i)
+    EXPECT_NEAR(scorer.score(i, items[i].candidate), corpus.per_item[i], 1e-12) << "item " << i;
+  EXPECT_GT(scorer.score(0, tokenize("bring me the red cup on the table")),
+            scorer.score(0, tokenize("fetch it")));
+  EXPECT_THROW(scorer.score(items.size(), {}), std::out_of_range);
+}
+
 TEST(ScoreCorpus, OneToFiveReferences) {
   for (int k = 1; k <= 5; ++k) {
     CaptionItem it{"x", "bring me the blue glass", {}};

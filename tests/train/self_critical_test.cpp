@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -97,7 +98,7 @@ TEST(WeighDraws, KeepsTheDrawsWithAnAdvantageWeightedByIt) {
   const BatchMaker batches(w.ds, w.features);
   const auto sc = weigh_draws(batches, sample_of, draws, rewards, 3, 2.0);
   EXPECT_EQ(sc.drawn, 6u);
-  EXPECT_EQ(sc.passed, 1u);
+  EXPECT_EQ(sc.passed, 0u) << "the caller counts the check's passes";
   EXPECT_DOUBLE_EQ(sc.reward_sum, 1.0);
   ASSERT_EQ(sc.batch.size(), 2);  // A's reference (+1) and A's vague sentence (-1/2); the cut one is left out
   EXPECT_EQ(sc.batch.tokens[0], draws[0].ids);
@@ -107,6 +108,27 @@ TEST(WeighDraws, KeepsTheDrawsWithAnAdvantageWeightedByIt) {
   const auto one = batches.samples(std::vector<std::size_t>{a});
   EXPECT_TRUE(sc.batch.target.col(1).isApprox(one.target.col(0)));
   EXPECT_THROW(weigh_draws(batches, sample_of, draws, {1.0}, 3, 1.0), std::invalid_argument);
+}
+
+TEST(ReferenceStyle, PaysTheReferencesWordingAndKnowsItsSamples) {
+  TinyWorld w("sc_style", 6);
+  const auto train = split_samples(w.ds, data::Split::kTrain);
+  ASSERT_GT(train.size(), 3u);
+  const ReferenceStyle style(w.ds, train);
+  for (std::size_t s : train) {
+    const auto& refs = w.ds.samples()[s].references;
+    EXPECT_GT(style.score(s, refs.front()), style.score(s, "pick up it from there")) << w.ds.samples()[s].id;
+    EXPECT_GE(style.score(s, "pick up it from there"), 0.0);
+  }
+  std::size_t outside = 0;
+  while (std::find(train.begin(), train.end(), outside) != train.end()) ++outside;
+  ASSERT_LT(outside, w.ds.samples().size());
+  try {
+    (void)style.score(outside, "bring me the cup");
+    ADD_FAILURE() << "a sample outside the corpus must be refused";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(w.ds.samples()[outside].id), std::string::npos) << e.what();
+  }
 }
 
 TEST(SelfCriticalBatch, DrawsScoresAndWeighsTheModelsOwnSentences) {
@@ -143,6 +165,15 @@ TEST(SelfCriticalBatch, DrawsScoresAndWeighsTheModelsOwnSentences) {
     const auto l = model::Aben<float>(t.config(), store).loss(sc.batch, inference, rng);
     EXPECT_TRUE(std::isfinite(l.total()));
   }
+  // The style term adds to the rewards; the draws and the check's passes stay.
+  const ReferenceStyle style(w.ds, samples);
+  o.style = &style;
+  o.style_weight = 0.1;
+  const auto styled = self_critical_batch(t.model(), batches, t.codec(), w.ds, samples, o, 17);
+  EXPECT_EQ(styled.passed, sc.passed);
+  EXPECT_GT(styled.reward_sum, sc.reward_sum);
+  EXPECT_GE(styled.batch.size(), sc.batch.size()) << "draws that tie on the check differ in style";
+  o.style = nullptr;
   o.samples = 1;
   EXPECT_THROW(self_critical_batch(t.model(), batches, t.codec(), w.ds, samples, o, 17),
                std::invalid_argument);
@@ -181,6 +212,7 @@ TEST(Trainer, SelfCriticalEpochsRecordTheirRewardAndResumeBitExactly) {
   Trainer t2(w.ds, w.features, resumed);
   EXPECT_EQ(t2.options().self_critical_epochs, 2);
   EXPECT_EQ(t2.options().self_critical_samples, 3);
+  EXPECT_EQ(t2.options().self_critical_cider, 0.0);
   t2.run();
   const auto& a = straight.store();
   const auto& b = t2.store();
@@ -225,6 +257,32 @@ TEST(Trainer, SelectByReferentialKeepsTheEpochWithTheBestCheckShareTiesByMeteor)
   bad.select = "";
   bad.val_beam_width = 0;
   EXPECT_THROW(Trainer(w.ds, w.features, bad), std::invalid_argument);
+}
+
+TEST(Trainer, AStyledSelfCriticalRunKeepsItsCiderWeightOnResume) {
+  TinyWorld w("sc_styled", 8);
+  auto o = w.options("styled");
+  o.epochs = 2;
+  o.self_critical_epochs = 1;
+  o.self_critical_samples = 3;
+  o.self_critical_cider = 0.5;
+  {
+    Trainer t(w.ds, w.features, o);
+    t.run_epoch();
+  }
+  auto resumed = w.options("styled");
+  resumed.epochs = 0;
+  resumed.resume = resumed.out_dir / "last.ckpt";
+  Trainer t2(w.ds, w.features, resumed);
+  EXPECT_EQ(t2.options().self_critical_cider, 0.5);
+  t2.run();
+  ASSERT_EQ(t2.history().size(), 2u);
+  EXPECT_EQ(t2.checkpoint_extra().at("trainer").at("options").at("self_critical_cider").get<double>(), 0.5);
+  auto unstyled = w.options("styled");
+  unstyled.epochs = 0;
+  unstyled.resume = resumed.resume;
+  unstyled.self_critical_cider = 0.0;  // the command line overrides the checkpoint's
+  EXPECT_EQ(Trainer(w.ds, w.features, unstyled).options().self_critical_cider, 0.0);
 }
 
 }  // namespace

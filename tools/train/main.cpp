@@ -120,6 +120,12 @@ void add_self_critical_options(CLI::App& app, tr::TrainOptions& t) {
                  "self-critical training: check (1 when the check passes) | listener (1 / number of objects "
                  "the sentence fits, when the target is one of them); default check")
       ->check(CLI::IsMember({"check", "listener"}));
+  app.add_option(
+         "--self-critical-cider", t.self_critical_cider,
+         "self-critical training: add this times CIDEr-D of each draw against its target's references "
+         "(training split's document frequencies) to the reward, to keep the references' wording "
+         "(default 0: the check alone)")
+      ->check(CLI::NonNegativeNumber);
 }
 
 void add_plot_and_evaluate_options(CLI::App& app, tr::TrainToolCommand& c) {

@@ -1,5 +1,6 @@
 #include "aben/train/history.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -52,11 +53,15 @@ const std::vector<Column>& columns() {
 
 }  // namespace
 
-int best_epoch(const std::vector<EpochRecord>& records, const std::string& select) {
+int best_epoch(const std::vector<EpochRecord>& records, const std::string& select,
+               const SelectionFloors& floors) {
   if (select != "meteor" && select != "referential")
     throw std::invalid_argument("selection rule \"" + select + "\": expected \"meteor\" or \"referential\"");
+  const bool any_clears =
+      std::any_of(records.begin(), records.end(), [&](const EpochRecord& r) { return floors.cleared_by(r); });
   const EpochRecord* best = nullptr;
   for (const auto& r : records) {
+    if (any_clears && !floors.cleared_by(r)) continue;
     const bool better = !best || (select == "referential" ? r.val_referential > best->val_referential ||
                                                                 (r.val_referential == best->val_referential &&
                                                                  r.val_meteor > best->val_meteor)

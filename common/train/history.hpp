@@ -28,10 +28,20 @@ struct EpochRecord {
 nlohmann::json to_json(const EpochRecord& r);
 EpochRecord epoch_record_from_json(const nlohmann::json& j);  // throws naming the missing key
 
+// Validation floors of a selection: an epoch below one of them is chosen only when no epoch
+// clears them all (a model that picks out its target but no longer words it like the references).
+struct SelectionFloors {
+  double meteor = 0;
+  double bleu4 = 0;
+  bool cleared_by(const EpochRecord& r) const { return r.val_meteor >= meteor && r.val_bleu4 >= bleu4; }
+};
+
 // The epoch `best.ckpt` keeps under selection rule `select`: "meteor" = the first epoch with the
 // highest val_meteor; "referential" = the highest val_referential, ties by val_meteor, then the
-// earliest. 0 for no records. Throws std::invalid_argument on another rule.
-int best_epoch(const std::vector<EpochRecord>& records, const std::string& select);
+// earliest; among the epochs that clear `floors` when there are any. 0 for no records. Throws
+// std::invalid_argument on another rule. Adding a record moves the choice only to that record.
+int best_epoch(const std::vector<EpochRecord>& records, const std::string& select,
+               const SelectionFloors& floors = {});
 // The first epoch with a self-critical reward (train_reward > 0), 0 when there is none.
 int first_self_critical_epoch(const std::vector<EpochRecord>& records);
 

@@ -98,7 +98,9 @@ nlohmann::json options_to_json(const TrainOptions& o) {
                       {"self_critical_samples", o.self_critical_samples},
                       {"self_critical_weight", o.self_critical_weight},
                       {"self_critical_reward", o.self_critical_reward},
-                      {"self_critical_cider", o.self_critical_cider}};
+                      {"self_critical_cider", o.self_critical_cider},
+                      {"select_min_meteor", o.select_min_meteor},
+                      {"select_min_bleu4", o.select_min_bleu4}};
   visit_stored_options(o, [&](const char* key, const auto& value, const auto&...) { j[key] = value; });
   return j;
 }
@@ -268,6 +270,8 @@ Trainer::Trainer(const data::Dataset& ds, const FeatureTable& features, TrainOpt
   if (options_.self_critical_reward.empty()) options_.self_critical_reward = "check";
   (void)parse_reward(options_.self_critical_reward);  // validates the name
   if (options_.self_critical_cider < 0) options_.self_critical_cider = 0.0;
+  if (options_.select_min_meteor < 0) options_.select_min_meteor = 0.0;
+  if (options_.select_min_bleu4 < 0) options_.select_min_bleu4 = 0.0;
   if (options_.self_critical_epochs > max_epoch_)
     throw std::invalid_argument("training: " + std::to_string(options_.self_critical_epochs) +
                                 " self-critical epochs of a " + std::to_string(max_epoch_) + "-epoch run");
@@ -348,6 +352,10 @@ void Trainer::restore_options(const nlohmann::json& o, const std::string& where)
     options_.self_critical_reward = get_key<std::string>(o, "self_critical_reward", where);
   if (options_.self_critical_cider < 0 && o.contains("self_critical_cider"))
     options_.self_critical_cider = get_key<double>(o, "self_critical_cider", where);
+  if (options_.select_min_meteor < 0 && o.contains("select_min_meteor"))
+    options_.select_min_meteor = get_key<double>(o, "select_min_meteor", where);
+  if (options_.select_min_bleu4 < 0 && o.contains("select_min_bleu4"))
+    options_.select_min_bleu4 = get_key<double>(o, "select_min_bleu4", where);
   if (requested_epochs > 0) options_.epochs = requested_epochs;
   if (requested_lr > 0) options_.lr = requested_lr;
   max_epoch_ = options_.epochs;
@@ -393,13 +401,12 @@ nlohmann::json Trainer::checkpoint_extra() const {
   nlohmann::json extra = model_record(codec()).to_json();
   nlohmann::json hist = nlohmann::json::array();
   for (const auto& r : history_) hist.push_back(to_json(r));
-  extra["trainer"] = {
-      {"options", options_to_json(options_)},
-      {"epoch", epoch_},
-      {"step", step_},
-      {"adam_steps", adam_->steps()},
-      {"best_epoch", best_epoch(history_, options_.select)},  // for readers; resume derives it
-      {"history", hist}};
+  extra["trainer"] = {{"options", options_to_json(options_)},
+                      {"epoch", epoch_},
+                      {"step", step_},
+                      {"adam_steps", adam_->steps()},
+                      {"best_epoch", best_epoch()},  // for readers; resume derives it
+                      {"history", hist}};
   return extra;
 }
 
@@ -524,7 +531,7 @@ void Trainer::write_epoch_outputs() {
   save_checkpoints(history_.back());
   write_csv(options_.out_dir / "train_log.csv", history_);
   LossPlotOptions plot;
-  plot.marked_epoch = best_epoch(history_, options_.select);
+  plot.marked_epoch = best_epoch();
   plot.marked_label = "best.ckpt (" + options_.select + ")";
   plot.self_critical_from =
       options_.self_critical_epochs > 0 ? max_epoch_ - options_.self_critical_epochs + 1 : 0;
@@ -580,8 +587,13 @@ EpochRecord Trainer::run_epoch() {
   return rec;
 }
 
+int Trainer::best_epoch() const {
+  return train::best_epoch(history_, options_.select,
+                           {options_.select_min_meteor, options_.select_min_bleu4});
+}
+
 void Trainer::save_checkpoints(const EpochRecord& r) {
-  const bool best = best_epoch(history_, options_.select) == r.epoch;
+  const bool best = best_epoch() == r.epoch;
   const nlohmann::json extra = checkpoint_extra();
   const auto& vocab = codec().vocab().tokens();
   if (best)
@@ -597,7 +609,7 @@ TrainSummary Trainer::run() {
     ++s.epochs_run;
   }
   s.last_epoch = epoch_;
-  s.best_epoch = best_epoch(history_, options_.select);
+  s.best_epoch = best_epoch();
   if (s.best_epoch > 0) {
     const EpochRecord& b =
         history_[static_cast<std::size_t>(s.best_epoch - 1)];  // epochs are 1-based, in order

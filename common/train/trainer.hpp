@@ -77,6 +77,8 @@ struct TrainOptions {
   // share of validation instructions passing the referential check, ties by METEOR);
   // "": the preset's (cpu "referential", paper and tiny "meteor").
   std::string select;
+  // Validation floors of that choice (SelectionFloors, history.hpp). -1: the resumed run's, else 0.
+  double select_min_meteor = -1, select_min_bleu4 = -1;
   bool progress = true;  // progress bars on stderr
   // Model overrides on top of the preset (0 / negative: keep the preset's value).
   nn::Index hidden = 0, embed = 0, gen_hidden = 0, vab_channels = 0, lstm_layers = 0, context = 0;
@@ -171,6 +173,7 @@ class Trainer {
   void validate(EpochRecord& rec) const;
   void write_epoch_outputs();
   void save_checkpoints(const EpochRecord& r);
+  int best_epoch() const;  // of history_, under options_.select and its floors
 
   const data::Dataset& ds_;
   const FeatureTable& features_;

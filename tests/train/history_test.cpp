@@ -169,3 +169,25 @@ TEST(TrainHistory, BestEpochFollowsTheSelectionRule) {
   EXPECT_EQ(aben::train::first_self_critical_epoch(h), 3);
   EXPECT_EQ(aben::train::first_self_critical_epoch({h[0], h[1]}), 0);
 }
+
+TEST(TrainHistory, BestEpochKeepsToTheFloorsWhileAnEpochClearsThem) {
+  auto rec = [](int epoch, double meteor, double bleu4, double referential) {
+    EpochRecord r;
+    r.epoch = epoch;
+    r.val_meteor = meteor;
+    r.val_bleu4 = bleu4;
+    r.val_referential = referential;
+    return r;
+  };
+  const aben::train::SelectionFloors floors{0.35, 0.45};
+  std::vector<EpochRecord> h = {rec(1, 0.34, 0.60, 0.50)};
+  EXPECT_EQ(aben::train::best_epoch(h, "referential", floors), 1) << "none clears the floors: the rule alone";
+  h.push_back(rec(2, 0.40, 0.62, 0.55));
+  EXPECT_EQ(aben::train::best_epoch(h, "referential", floors), 2);
+  h.push_back(rec(3, 0.33, 0.43, 0.82));  // picks out more targets, but words them unlike the references
+  h.push_back(rec(4, 0.36, 0.44, 0.81));  // METEOR clears, BLEU-4 does not
+  h.push_back(rec(5, 0.36, 0.46, 0.80));
+  EXPECT_EQ(aben::train::best_epoch(h, "referential", floors), 5);
+  EXPECT_EQ(aben::train::best_epoch(h, "referential"), 3) << "no floors";
+  EXPECT_EQ(aben::train::best_epoch(h, "meteor", floors), 2);
+}

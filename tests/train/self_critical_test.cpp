@@ -259,13 +259,14 @@ TEST(Trainer, SelectByReferentialKeepsTheEpochWithTheBestCheckShareTiesByMeteor)
   EXPECT_THROW(Trainer(w.ds, w.features, bad), std::invalid_argument);
 }
 
-TEST(Trainer, AStyledSelfCriticalRunKeepsItsCiderWeightOnResume) {
+TEST(Trainer, AStyledSelfCriticalRunKeepsItsCiderWeightAndFloorsOnResume) {
   TinyWorld w("sc_styled", 8);
   auto o = w.options("styled");
   o.epochs = 2;
   o.self_critical_epochs = 1;
   o.self_critical_samples = 3;
   o.self_critical_cider = 0.5;
+  o.select_min_meteor = 0.3;
   {
     Trainer t(w.ds, w.features, o);
     t.run_epoch();
@@ -275,6 +276,8 @@ TEST(Trainer, AStyledSelfCriticalRunKeepsItsCiderWeightOnResume) {
   resumed.resume = resumed.out_dir / "last.ckpt";
   Trainer t2(w.ds, w.features, resumed);
   EXPECT_EQ(t2.options().self_critical_cider, 0.5);
+  EXPECT_EQ(t2.options().select_min_meteor, 0.3);
+  EXPECT_EQ(t2.options().select_min_bleu4, 0.0);
   t2.run();
   ASSERT_EQ(t2.history().size(), 2u);
   EXPECT_EQ(t2.checkpoint_extra().at("trainer").at("options").at("self_critical_cider").get<double>(), 0.5);

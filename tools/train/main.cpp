@@ -100,6 +100,14 @@ void add_validation_options(CLI::App& app, tr::TrainOptions& t) {
                  "best.ckpt by validation meteor (the paper) or referential (check share, ties by METEOR); "
                  "default: the preset's (cpu referential)")
       ->check(CLI::IsMember({"meteor", "referential"}));
+  app.add_option(
+         "--select-min-meteor", t.select_min_meteor,
+         "--select: epochs below this validation METEOR are chosen only when no epoch clears the floors "
+         "(default 0)")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--select-min-bleu4", t.select_min_bleu4,
+                 "--select: the same floor for validation BLEU-4 (default 0)")
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--val-beam", t.val_beam_width, "beam width of the per-epoch validation decode")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

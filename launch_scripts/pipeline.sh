@@ -83,6 +83,8 @@ fi
 echo
 # The metric table first, then the example instructions aben-metrics printed before it.
 sed -n '/^== aben-metrics/,$p' "$OUT/metrics.out"
+model_bytes="$(stat -c %s "$MODEL")"
+awk -v b="$model_bytes" -v m="$MODEL" 'BEGIN { printf "model file: %s, %.1f MB (%d bytes)\n", m, b / 1e6, b }'
 echo
 sed -n '/^== aben-metrics/q;p' "$OUT/metrics.out"
 cleanup

@@ -4,7 +4,8 @@
     python3 launch_scripts/shipped_recipe_table.py [results/shipped_recipe]
 
 Prints, per training seed and decoding (beam 3; beam 8 reranked by the listener), referential
-success on each fresh seed's targets, their pooled share (the mean over all targets), the default
+success on the training data set's validation split (what picks the shipped seed), on each fresh
+seed's targets, their pooled share (the mean over all targets), the default
 test split, METEOR and BLEU-4 over the fresh targets, and the failure classes; then the mean and
 the sample standard deviation over the training seeds.
 """
@@ -25,7 +26,7 @@ def main():
     if not seeds:
         sys.exit(f"shipped_recipe_table.py: no seed folders in {root}")
     fresh = sorted({p.name.split("-")[0][5:] for p in seeds[0].glob("fresh*-beam3.scores.json")})
-    header = ["training seed", "decoding"] + [f"seed {s}" for s in fresh] + [
+    header = ["training seed", "decoding", "validation"] + [f"seed {s}" for s in fresh] + [
         "fresh (all targets)", "default test", "METEOR (fresh)", "BLEU-4 (fresh)",
         "ambiguous / nothing / another / unparsed (fresh)"]
     print("| " + " | ".join(header) + " |")
@@ -50,7 +51,9 @@ def main():
             pooled = passed / checked
             summary.setdefault(decoding, []).append((pooled, meteor, bleu4, test["referential"]["share"]))
             label = "beam 3" if decoding == "beam3" else "beam 8, --rerank listener"
-            cells = [seed_dir.name[4:], label] + [f"{100 * r['referential']['share']:.1f}%" for r in runs] + [
+            val_path = seed_dir / f"val-{decoding}.scores.json"
+            val = f"{100 * load(val_path)['referential']['share']:.1f}%" if val_path.exists() else "-"
+            cells = [seed_dir.name[4:], label, val] + [f"{100 * r['referential']['share']:.1f}%" for r in runs] + [
                 f"**{100 * pooled:.1f}%**", f"{100 * test['referential']['share']:.1f}%", f"{meteor:.3f}",
                 f"{bleu4:.3f}",
                 " / ".join(str(classes.get(k, 0)) for k in

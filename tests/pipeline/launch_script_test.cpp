@@ -68,6 +68,9 @@ TEST_F(PipelineTest, PipelineScriptPrintsExamplesTableAndPictures) {
   EXPECT_NE(out.find("ref: "), std::string::npos);
   EXPECT_NE(out.find("CIDEr"), std::string::npos);
   EXPECT_NE(out.find("(6 of 6 queries"), std::string::npos) << out;
+  EXPECT_NE(out.find("model file: " + model_.string() + ", "), std::string::npos) << out;
+  EXPECT_NE(out.find("(" + std::to_string(std::filesystem::file_size(model_)) + " bytes)"), std::string::npos)
+      << out;
   EXPECT_NE(out.find("attention pictures:"), std::string::npos) << out << script.err();
   EXPECT_NE(out.find(".png"), std::string::npos);
 }

@@ -60,6 +60,13 @@ std::vector<std::vector<std::vector<std::string>>> tokenized_references(
   return out;
 }
 
+// The referential reward of a draw times its style factor (SelfCriticalOptions::style).
+double styled(double referential, std::size_t sample, const std::string& sentence,
+              const SelfCriticalOptions& options) {
+  if (referential == 0.0 || !options.style || options.style_weight <= 0) return referential;
+  return referential * (1.0 + options.style_weight * options.style->score(sample, sentence));
+}
+
 }  // namespace
 
 ReferenceStyle::ReferenceStyle(const data::Dataset& ds, std::span<const std::size_t> samples)
@@ -75,6 +82,11 @@ double ReferenceStyle::score(std::size_t sample, const std::string& sentence) co
         (sample < ds_->samples().size() ? ds_->samples()[sample].id : std::to_string(sample)) +
         " is not among the " + std::to_string(cider_.size()) + " samples whose references it scores against");
   return cider_.score(it->second, metrics::tokenize(sentence));
+}
+
+double draw_reward(const data::Dataset& ds, std::size_t sample, const std::string& sentence,
+                   const SelfCriticalOptions& options) {
+  return styled(referential_reward(ds, sample, sentence, options.reward), sample, sentence, options);
 }
 
 SelfCriticalBatch self_critical_batch(const model::Aben<float>& model, const BatchMaker& batches,
@@ -97,15 +109,14 @@ SelfCriticalBatch self_critical_batch(const model::Aben<float>& model, const Bat
   draw.seed = seed;
   const std::vector<model::Generation> gens = model.generate(batches.samples(repeated), draw);
 
-  const bool styled = options.style && options.style_weight > 0;
   std::vector<double> reward(gens.size(), 0.0);
   std::size_t passed = 0;
   for (std::size_t i = 0; i < gens.size(); ++i) {
     if (!gens[i].ended) continue;  // a cut sentence earns nothing
     const std::string sentence = codec.decode(gens[i].ids);
-    reward[i] = referential_reward(ds, repeated[i], sentence, options.reward);
-    passed += reward[i] == 1.0 ? 1 : 0;
-    if (styled) reward[i] += options.style_weight * options.style->score(repeated[i], sentence);
+    const double referential = referential_reward(ds, repeated[i], sentence, options.reward);
+    passed += referential == 1.0 ? 1 : 0;
+    reward[i] = styled(referential, repeated[i], sentence, options);
   }
   SelfCriticalBatch out = weigh_draws(batches, repeated, gens, reward, k, options.weight);
   out.passed = passed;

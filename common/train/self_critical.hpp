@@ -36,7 +36,8 @@ const char* reward_name(Reward r);
 // The style term of the reward: CIDEr-D of a drawn sentence against its target's references, with
 // the document frequencies of a fixed set of samples' references (the training split's). The
 // check alone pays any wording that picks the target out, and the policy drifts to phrasings the
-// references rarely use ("pick up the white mug from the table"); this term pays for their wording.
+// references rarely use ("pick up the white mug from the table"); this term pays for their wording
+// among the sentences that pick the target out.
 class ReferenceStyle {
  public:
   // The references of ds.samples()[i] for each i of `samples` make the corpus.
@@ -56,7 +57,9 @@ struct SelfCriticalOptions {
                              // reward of the target's other draws (needs >= 2)
   double weight = 1.0;       // scale of the policy-gradient term against the cross-entropy
   double temperature = 1.0;  // sampling temperature
-  // reward += style_weight * style->score(...): 0 (or no style) leaves the check's reward alone.
+  // reward *= 1 + style_weight * style->score(...) for draws with a reward: the style ranks the
+  // sentences that pick the target out and never pays one that does not (an added term let
+  // well-worded failures outrank odd passes and the policy collapsed). 0 (or no style): off.
   double style_weight = 0.0;
   const ReferenceStyle* style = nullptr;
 };
@@ -80,6 +83,11 @@ std::vector<double> leave_one_out_advantages(const std::vector<double>& rewards,
 // Throws std::invalid_argument naming the sample when it has no scene graph (not simulated data).
 double referential_reward(const data::Dataset& ds, std::size_t sample, const std::string& sentence,
                           Reward reward = Reward::kCheck);
+
+// What one drawn sentence earns under `options`: referential_reward(), times the style factor
+// when options.style is set and the reward is not 0.
+double draw_reward(const data::Dataset& ds, std::size_t sample, const std::string& sentence,
+                   const SelfCriticalOptions& options);
 
 // The batch to train on from sentences already drawn and rewarded: draws[i] was drawn for sample
 // sample_of[i], `group` consecutive draws per target. Keeps the draws whose advantage is not 0 and

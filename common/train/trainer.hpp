@@ -97,8 +97,9 @@ struct TrainOptions {
       -1;  // policy-gradient term against the cross-entropy (default: the preset's, cpu 20, else 1)
   std::string
       self_critical_reward;  // "check" | "listener" (self_critical.hpp); "": resumed run's, else "check"
-  // Adds this times CIDEr-D of each draw against its target's references (ReferenceStyle) to the
-  // reward, so that the policy keeps the references' wording. -1: the resumed run's, else 0 (off).
+  // Scales the reward of each draw that earns one by 1 + this times its CIDEr-D against its
+  // target's references (ReferenceStyle), so that the policy keeps the references' wording.
+  // -1: the resumed run's, else 0 (off).
   double self_critical_cider = -1;
 };
 

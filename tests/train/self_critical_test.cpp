@@ -165,14 +165,21 @@ TEST(SelfCriticalBatch, DrawsScoresAndWeighsTheModelsOwnSentences) {
     const auto l = model::Aben<float>(t.config(), store).loss(sc.batch, inference, rng);
     EXPECT_TRUE(std::isfinite(l.total()));
   }
-  // The style term adds to the rewards; the draws and the check's passes stay.
+  // The style scales the rewards of passing draws; the draws and the check's passes stay.
   const ReferenceStyle style(w.ds, samples);
   o.style = &style;
   o.style_weight = 0.1;
   const auto styled = self_critical_batch(t.model(), batches, t.codec(), w.ds, samples, o, 17);
   EXPECT_EQ(styled.passed, sc.passed);
-  EXPECT_GT(styled.reward_sum, sc.reward_sum);
-  EXPECT_GE(styled.batch.size(), sc.batch.size()) << "draws that tie on the check differ in style";
+  EXPECT_EQ(styled.drawn, sc.drawn);
+  EXPECT_GE(styled.reward_sum, sc.reward_sum);
+  for (std::size_t s : samples) {
+    const std::string& ref = w.ds.samples()[s].references.front();  // passes the check
+    EXPECT_DOUBLE_EQ(draw_reward(w.ds, s, ref, o), 1.0 + 0.1 * style.score(s, ref)) << ref;
+    EXPECT_GT(draw_reward(w.ds, s, ref, o), 1.0);
+    EXPECT_EQ(draw_reward(w.ds, s, "bring me the thing", o), 0.0)
+        << "a failure earns nothing, however worded";
+  }
   o.style = nullptr;
   o.samples = 1;
   EXPECT_THROW(self_critical_batch(t.model(), batches, t.codec(), w.ds, samples, o, 17),

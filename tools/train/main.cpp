@@ -130,9 +130,9 @@ void add_self_critical_options(CLI::App& app, tr::TrainOptions& t) {
       ->check(CLI::IsMember({"check", "listener"}));
   app.add_option(
          "--self-critical-cider", t.self_critical_cider,
-         "self-critical training: add this times CIDEr-D of each draw against its target's references "
-         "(training split's document frequencies) to the reward, to keep the references' wording "
-         "(default 0: the check alone)")
+         "self-critical training: a draw that earns a reward gets it times 1 + this times its CIDEr-D "
+         "against its target's references (training split's document frequencies), to keep the "
+         "references' wording (default 0: the check alone)")
       ->check(CLI::NonNegativeNumber);
 }
 

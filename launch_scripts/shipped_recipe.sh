@@ -1,22 +1,28 @@
 #!/usr/bin/env bash
 # The shipped model's recipe (issue #15), one command per training seed, and its honest evaluation
 # on simulator seeds no step of the recipe saw:
-#   1. the training set: aben-sim --seed 4242 --images 1540 (5x the paper's 308 scenes);
-#   2. the decoder: aben-train with the cpu preset, unchanged, --seed K;
-#   3. the listener: aben-listener-train on the decoder's beam-8 candidates over 9 other simulator
-#      seeds (5001-5003, 5005-5010), validated on seed 5004;
-#   4. the evaluation: aben-train --evaluate --split all on fresh seeds 1001, 1002, 1003 and on the
-#      default data set's test split, at beam 3 (the plain decoder) and beam 8 --rerank listener;
-#      scores into RESULTS/seedK/ (committed), predictions beside the run in WORK/runK/.
+#   1. the training set: aben-sim --seed 4242 --images 3080 (10x the paper's 308 scenes);
+#   2. the decoder: aben-train with the cpu preset, --seed K, and TRAIN_OPTIONS: 20 epochs, the
+#      last 5 self-critical, the reward scaled by the references' style (--self-critical-cider),
+#      best.ckpt by validation referential share among the epochs with METEOR >= 0.35 and
+#      BLEU-4 >= 0.45;
+#   3. the evaluation: aben-train --evaluate at beam 3 on the training set's validation split
+#      (what picks the shipped seed), --split all on fresh seeds 1001, 1002, 1003, and the
+#      default data set's test split; scores into RESULTS/seedK/ (committed), predictions beside
+#      the run in WORK/runK/;
+#   4. with WITH_LISTENER=1, also a listener (aben-listener-train on the decoder's beam-8
+#      candidates over 9 other simulator seeds, 5001-5003 and 5005-5010, validated on 5004) and
+#      the same evaluation at beam 8 --rerank listener.
 #   SEEDS="1 2 3" bash launch_scripts/shipped_recipe.sh
 # Then launch_scripts/shipped_recipe_table.py RESULTS prints the table of docs/results.md.
-# Resumable: a step whose output exists is skipped (delete it to redo it).
+# Resumable: a step whose output exists is skipped (delete it to redo it); an interrupted training
+# continues from its last.ckpt.
 # Environment (all optional):
 #   SEEDS="1 2 3"  WORK=runs/shipped_recipe (data sets, runs)  RESULTS=results/shipped_recipe
 #   BACKBONE=models/backbone.ckpt  DATA=data/sim (the default data set, made when missing)
-#   TRAIN_IMAGES=1540  TRAIN_SEED=4242  FRESH_SEEDS="1001 1002 1003"
-#   LISTENER_TRAIN_SEEDS="5001 5002 5003 5005 5006 5007 5008 5009 5010"  LISTENER_VAL_SEED=5004
-#   LISTENER_BEAM=8  ABEN_SKIP_BUILD=1: use the programs as built
+#   TRAIN_IMAGES=3080  TRAIN_SEED=4242  TRAIN_OPTIONS (see below)  FRESH_SEEDS="1001 1002 1003"
+#   WITH_LISTENER=0  LISTENER_TRAIN_SEEDS="5001 5002 5003 5005 5006 5007 5008 5009 5010"
+#   LISTENER_VAL_SEED=5004  LISTENER_BEAM=8  ABEN_SKIP_BUILD=1: use the programs as built
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 if [ "${ABEN_SKIP_BUILD:-0}" != "1" ]; then
@@ -28,8 +34,10 @@ WORK="${WORK:-$ABEN_WORK/runs/shipped_recipe}"
 RESULTS="${RESULTS:-$ABEN_WORK/results/shipped_recipe}"
 BACKBONE="${BACKBONE:-$ABEN_ROOT/models/backbone.ckpt}"
 DATA="${DATA:-$ABEN_WORK/data/sim}"
-TRAIN_IMAGES="${TRAIN_IMAGES:-1540}"
+TRAIN_IMAGES="${TRAIN_IMAGES:-3080}"
 TRAIN_SEED="${TRAIN_SEED:-4242}"
+TRAIN_OPTIONS="${TRAIN_OPTIONS:---epochs 20 --self-critical-epochs 5 --self-critical-cider 0.05 --select-min-meteor 0.35 --select-min-bleu4 0.45}"
+WITH_LISTENER="${WITH_LISTENER:-0}"
 FRESH_SEEDS="${FRESH_SEEDS:-1001 1002 1003}"
 LISTENER_TRAIN_SEEDS="${LISTENER_TRAIN_SEEDS:-5001 5002 5003 5005 5006 5007 5008 5009 5010}"
 LISTENER_VAL_SEED="${LISTENER_VAL_SEED:-5004}"
@@ -45,7 +53,10 @@ simulate() {  # simulate SEED DIR [aben-sim options]
 }
 [ -f "$DATA/annotations.json" ] || "$ABEN_BIN/aben-sim" --out "$DATA"
 simulate "$TRAIN_SEED" "$WORK/data/s$TRAIN_SEED" --images "$TRAIN_IMAGES"
-for s in $FRESH_SEEDS $LISTENER_TRAIN_SEEDS $LISTENER_VAL_SEED; do simulate "$s" "$WORK/data/s$s"; done
+for s in $FRESH_SEEDS; do simulate "$s" "$WORK/data/s$s"; done
+if [ "$WITH_LISTENER" = "1" ]; then
+  for s in $LISTENER_TRAIN_SEEDS $LISTENER_VAL_SEED; do simulate "$s" "$WORK/data/s$s"; done
+fi
 
 evaluate() {  # evaluate MODEL DATA SPLIT NAME [options]: scores to $res, predictions to $run
   local model="$1" data="$2" split="$3" name="$4"
@@ -63,11 +74,19 @@ for k in $SEEDS; do
   if [ ! -f "$run/done.json" ]; then  # written once the whole training has finished
     resume=()
     [ -f "$run/last.ckpt" ] && resume=(--resume "$run/last.ckpt")
-    echo "shipped_recipe.sh: training the decoder, seed $k -> $run (about 30-40 minutes on 2 cores)"
+    echo "shipped_recipe.sh: training the decoder, seed $k -> $run (about 45 minutes on 2 cores)"
+    # shellcheck disable=SC2086  # TRAIN_OPTIONS is a list of options
     "$ABEN_BIN/aben-train" --data "$WORK/data/s$TRAIN_SEED" --out "$run" --backbone "$BACKBONE" --seed "$k" \
-      --no-progress "${resume[@]}" >"$run.log" 2>&1
+      $TRAIN_OPTIONS --no-progress ${resume[@]+"${resume[@]}"} >>"$run.log" 2>&1
     echo '{"done": true}' >"$run/done.json"
   fi
+  evaluate "$run/best.ckpt" "$WORK/data/s$TRAIN_SEED" val "val-beam3"
+  for s in $FRESH_SEEDS; do
+    echo "shipped_recipe.sh: seed $k on fresh seed $s"
+    evaluate "$run/best.ckpt" "$WORK/data/s$s" all "fresh$s-beam3"
+  done
+  evaluate "$run/best.ckpt" "$DATA" test "default-test-beam3"
+  [ "$WITH_LISTENER" = "1" ] || continue
   if [ ! -f "$run/listener.ckpt" ]; then
     train_dirs=()
     for s in $LISTENER_TRAIN_SEEDS; do train_dirs+=("$WORK/data/s$s"); done
@@ -77,14 +96,9 @@ for k in $SEEDS; do
       --out "$run/listener.ckpt" --no-progress >"$run/listener.log" 2>&1
   fi
   cp "$run/listener.ckpt.json" "$res/listener_report.json"
-  for s in $FRESH_SEEDS; do
-    echo "shipped_recipe.sh: seed $k on fresh seed $s"
-    evaluate "$run/best.ckpt" "$WORK/data/s$s" all "fresh$s-beam3"
-    evaluate "$run/best.ckpt" "$WORK/data/s$s" all "fresh$s-listener" --beam "$LISTENER_BEAM" \
-      --rerank listener --listener "$run/listener.ckpt"
-  done
-  evaluate "$run/best.ckpt" "$DATA" test "default-test-beam3"
-  evaluate "$run/best.ckpt" "$DATA" test "default-test-listener" --beam "$LISTENER_BEAM" \
-    --rerank listener --listener "$run/listener.ckpt"
+  listener=(--beam "$LISTENER_BEAM" --rerank listener --listener "$run/listener.ckpt")
+  evaluate "$run/best.ckpt" "$WORK/data/s$TRAIN_SEED" val "val-listener" "${listener[@]}"
+  for s in $FRESH_SEEDS; do evaluate "$run/best.ckpt" "$WORK/data/s$s" all "fresh$s-listener" "${listener[@]}"; done
+  evaluate "$run/best.ckpt" "$DATA" test "default-test-listener" "${listener[@]}"
 done
 echo "shipped_recipe.sh: results in $RESULTS"

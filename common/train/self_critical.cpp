@@ -25,6 +25,29 @@ std::vector<double> leave_one_out_advantages(const std::vector<double>& rewards,
   return out;
 }
 
+std::vector<double> style_bonus_advantages(const std::vector<double>& rewards,
+                                           const std::vector<double>& styles, std::size_t group,
+                                           double weight) {
+  if (styles.size() != rewards.size())
+    throw std::invalid_argument("style_bonus_advantages: " + std::to_string(rewards.size()) + " rewards, " +
+                                std::to_string(styles.size()) + " style scores");
+  std::vector<double> out = leave_one_out_advantages(rewards, group);
+  for (std::size_t first = 0; first < rewards.size(); first += group) {
+    double sum = 0;
+    int passing = 0;
+    for (std::size_t d = first; d < first + group; ++d)
+      if (rewards[d] == 1.0) {
+        sum += styles[d];
+        ++passing;
+      }
+    if (passing < 2) continue;  // one passing draw has nothing to be compared with
+    const double mean = sum / passing;
+    for (std::size_t d = first; d < first + group; ++d)
+      if (rewards[d] == 1.0) out[d] += weight * std::max(0.0, styles[d] - mean);
+  }
+  return out;
+}
+
 Reward parse_reward(const std::string& name) {
   if (name == "check") return Reward::kCheck;
   if (name == "listener") return Reward::kListener;
@@ -65,6 +88,35 @@ double styled(double referential, std::size_t sample, const std::string& sentenc
               const SelfCriticalOptions& options) {
   if (referential == 0.0 || !options.style || options.style_weight <= 0) return referential;
   return referential * (1.0 + options.style_weight * options.style->score(sample, sentence));
+}
+
+// The batch of the draws whose advantage is not 0 and that ended with EOS, weighted by
+// weight * advantage.
+SelfCriticalBatch weigh_with_advantages(const BatchMaker& batches, std::span<const std::size_t> sample_of,
+                                        const std::vector<model::Generation>& draws,
+                                        const std::vector<double>& rewards,
+                                        const std::vector<double>& advantage, double weight) {
+  if (sample_of.size() != draws.size() || rewards.size() != draws.size() || advantage.size() != draws.size())
+    throw std::invalid_argument("weigh_draws: " + std::to_string(draws.size()) + " draws, " +
+                                std::to_string(sample_of.size()) + " sample indices, " +
+                                std::to_string(rewards.size()) + " rewards, " +
+                                std::to_string(advantage.size()) + " advantages");
+  SelfCriticalBatch out;
+  out.drawn = draws.size();
+  std::vector<std::size_t> kept_samples;
+  std::vector<float> weights;
+  for (std::size_t i = 0; i < draws.size(); ++i) {
+    out.reward_sum += rewards[i];
+    if (advantage[i] == 0.0 || !draws[i].ended) continue;  // a cut sentence has no EOS to train on
+    kept_samples.push_back(sample_of[i]);
+    out.batch.tokens.push_back(draws[i].ids);
+    weights.push_back(static_cast<float>(weight * advantage[i]));
+  }
+  auto tokens = std::move(out.batch.tokens);
+  out.batch = batches.samples(kept_samples);
+  out.batch.tokens = std::move(tokens);
+  out.batch.weights = std::move(weights);
+  return out;
 }
 
 }  // namespace
@@ -110,15 +162,26 @@ SelfCriticalBatch self_critical_batch(const model::Aben<float>& model, const Bat
   const std::vector<model::Generation> gens = model.generate(batches.samples(repeated), draw);
 
   std::vector<double> reward(gens.size(), 0.0);
+  std::vector<double> style(gens.size(), 0.0);  // style_bonus: the passing draws' style scores
+  const bool bonus = options.style_bonus && options.style && options.style_weight > 0;
   std::size_t passed = 0;
   for (std::size_t i = 0; i < gens.size(); ++i) {
     if (!gens[i].ended) continue;  // a cut sentence earns nothing
     const std::string sentence = codec.decode(gens[i].ids);
     const double referential = referential_reward(ds, repeated[i], sentence, options.reward);
     passed += referential == 1.0 ? 1 : 0;
-    reward[i] = styled(referential, repeated[i], sentence, options);
+    if (bonus) {
+      reward[i] = referential;
+      if (referential == 1.0) style[i] = options.style->score(repeated[i], sentence);
+    } else {
+      reward[i] = styled(referential, repeated[i], sentence, options);
+    }
   }
-  SelfCriticalBatch out = weigh_draws(batches, repeated, gens, reward, k, options.weight);
+  SelfCriticalBatch out =
+      bonus ? weigh_with_advantages(batches, repeated, gens, reward,
+                                    style_bonus_advantages(reward, style, k, options.style_weight),
+                                    options.weight)
+            : weigh_draws(batches, repeated, gens, reward, k, options.weight);
   out.passed = passed;
   return out;
 }
@@ -126,27 +189,11 @@ SelfCriticalBatch self_critical_batch(const model::Aben<float>& model, const Bat
 SelfCriticalBatch weigh_draws(const BatchMaker& batches, std::span<const std::size_t> sample_of,
                               const std::vector<model::Generation>& draws, const std::vector<double>& rewards,
                               std::size_t group, double weight) {
-  if (sample_of.size() != draws.size() || rewards.size() != draws.size())
+  if (rewards.size() != draws.size())
     throw std::invalid_argument("weigh_draws: " + std::to_string(draws.size()) + " draws, " +
-                                std::to_string(sample_of.size()) + " sample indices, " +
                                 std::to_string(rewards.size()) + " rewards");
-  const std::vector<double> advantage = leave_one_out_advantages(rewards, group);
-  SelfCriticalBatch out;
-  out.drawn = draws.size();
-  std::vector<std::size_t> kept_samples;
-  std::vector<float> weights;
-  for (std::size_t i = 0; i < draws.size(); ++i) {
-    out.reward_sum += rewards[i];
-    if (advantage[i] == 0.0 || !draws[i].ended) continue;  // a cut sentence has no EOS to train on
-    kept_samples.push_back(sample_of[i]);
-    out.batch.tokens.push_back(draws[i].ids);
-    weights.push_back(static_cast<float>(weight * advantage[i]));
-  }
-  auto tokens = std::move(out.batch.tokens);
-  out.batch = batches.samples(kept_samples);
-  out.batch.tokens = std::move(tokens);
-  out.batch.weights = std::move(weights);
-  return out;
+  return weigh_with_advantages(batches, sample_of, draws, rewards, leave_one_out_advantages(rewards, group),
+                               weight);
 }
 
 }  // namespace aben::train

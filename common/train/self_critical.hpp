@@ -62,6 +62,10 @@ struct SelfCriticalOptions {
   // well-worded failures outrank odd passes and the policy collapsed). 0 (or no style): off.
   double style_weight = 0.0;
   const ReferenceStyle* style = nullptr;
+  // true: the style does not scale the reward but adds to the advantage of a passing draw
+  // style_weight x (its score - the mean score of its target's passing draws) when that is
+  // positive: the references' wording lifts a passing sentence and never pushes one down.
+  bool style_bonus = false;
 };
 
 struct SelfCriticalBatch {
@@ -83,6 +87,13 @@ std::vector<double> leave_one_out_advantages(const std::vector<double>& rewards,
 // Throws std::invalid_argument naming the sample when it has no scene graph (not simulated data).
 double referential_reward(const data::Dataset& ds, std::size_t sample, const std::string& sentence,
                           Reward reward = Reward::kCheck);
+
+// Leave-one-out advantages of `rewards` (groups of `group` draws), plus for each draw whose
+// reward is 1 weight x max(0, styles[i] - the mean of styles over its group's draws rewarded 1).
+// Throws std::invalid_argument as leave_one_out_advantages, or when the sizes differ.
+std::vector<double> style_bonus_advantages(const std::vector<double>& rewards,
+                                           const std::vector<double>& styles, std::size_t group,
+                                           double weight);
 
 // What one drawn sentence earns under `options`: referential_reward(), times the style factor
 // when options.style is set and the reward is not 0.

@@ -99,6 +99,7 @@ nlohmann::json options_to_json(const TrainOptions& o) {
                       {"self_critical_weight", o.self_critical_weight},
                       {"self_critical_reward", o.self_critical_reward},
                       {"self_critical_cider", o.self_critical_cider},
+                      {"self_critical_style", o.self_critical_style},
                       {"select_min_meteor", o.select_min_meteor},
                       {"select_min_bleu4", o.select_min_bleu4}};
   visit_stored_options(o, [&](const char* key, const auto& value, const auto&...) { j[key] = value; });
@@ -270,6 +271,10 @@ Trainer::Trainer(const data::Dataset& ds, const FeatureTable& features, TrainOpt
   if (options_.self_critical_reward.empty()) options_.self_critical_reward = "check";
   (void)parse_reward(options_.self_critical_reward);  // validates the name
   if (options_.self_critical_cider < 0) options_.self_critical_cider = 0.0;
+  if (options_.self_critical_style.empty()) options_.self_critical_style = "scale";
+  if (options_.self_critical_style != "scale" && options_.self_critical_style != "bonus")
+    throw std::invalid_argument("training: self-critical style \"" + options_.self_critical_style +
+                                "\": expected \"scale\" or \"bonus\"");
   if (options_.select_min_meteor < 0) options_.select_min_meteor = 0.0;
   if (options_.select_min_bleu4 < 0) options_.select_min_bleu4 = 0.0;
   if (options_.self_critical_epochs > max_epoch_)
@@ -350,6 +355,8 @@ void Trainer::restore_options(const nlohmann::json& o, const std::string& where)
     options_.self_critical_weight = get_key<double>(o, "self_critical_weight", where);
   if (options_.self_critical_reward.empty() && o.contains("self_critical_reward"))
     options_.self_critical_reward = get_key<std::string>(o, "self_critical_reward", where);
+  if (options_.self_critical_style.empty() && o.contains("self_critical_style"))
+    options_.self_critical_style = get_key<std::string>(o, "self_critical_style", where);
   if (options_.self_critical_cider < 0 && o.contains("self_critical_cider"))
     options_.self_critical_cider = get_key<double>(o, "self_critical_cider", where);
   if (options_.select_min_meteor < 0 && o.contains("select_min_meteor"))
@@ -562,6 +569,7 @@ EpochRecord Trainer::run_epoch() {
       if (!style_) style_ = std::make_unique<ReferenceStyle>(ds_, split_samples(ds_, data::Split::kTrain));
       sco.style = style_.get();
       sco.style_weight = options_.self_critical_cider;
+      sco.style_bonus = options_.self_critical_style == "bonus";
     }
     pass.self_critical = sco;
   }

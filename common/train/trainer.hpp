@@ -101,6 +101,9 @@ struct TrainOptions {
   // target's references (ReferenceStyle), so that the policy keeps the references' wording.
   // -1: the resumed run's, else 0 (off).
   double self_critical_cider = -1;
+  // How the style enters: "scale" (the reward) | "bonus" (SelfCriticalOptions::style_bonus).
+  // "": the resumed run's, else "scale".
+  std::string self_critical_style;
 };
 
 // Defaults of a preset: {epochs, lr}. "paper": 100 epochs, 1e-4.

@@ -33,6 +33,23 @@ TEST(LeaveOneOutAdvantages, RewardMinusTheOtherDrawsMeanSummingToZeroPerTarget) 
   EXPECT_THROW(leave_one_out_advantages({1.0}, 1), std::invalid_argument);
 }
 
+TEST(StyleBonusAdvantages, LiftPassingDrawsAboveTheirTargetsMeanAndPushNoneDown) {
+  // Target 1: three passes with styles 1, 2, 6 (mean 3) and a failure; target 2: one pass only.
+  const std::vector<double> rewards = {1, 1, 1, 0, /* target 2: */ 1, 0, 0, 0};
+  const std::vector<double> styles = {1, 2, 6, 9, /* target 2: */ 5, 0, 0, 0};
+  const auto loo = leave_one_out_advantages(rewards, 4);
+  const auto a = style_bonus_advantages(rewards, styles, 4, 0.1);
+  ASSERT_EQ(a.size(), rewards.size());
+  EXPECT_DOUBLE_EQ(a[0], loo[0]) << "below the mean: no bonus, and no penalty";
+  EXPECT_DOUBLE_EQ(a[1], loo[1]);
+  EXPECT_NEAR(a[2], loo[2] + 0.1 * (6 - 3), 1e-12);
+  EXPECT_DOUBLE_EQ(a[3], loo[3]) << "a failure's style counts for nothing";
+  for (std::size_t i = 4; i < 8; ++i)
+    EXPECT_DOUBLE_EQ(a[i], loo[i]) << "one passing draw: nothing to compare";
+  for (std::size_t i = 0; i < 8; ++i) EXPECT_GE(a[i] - loo[i], 0.0);
+  EXPECT_THROW(style_bonus_advantages(rewards, {1.0}, 4, 0.1), std::invalid_argument);
+}
+
 TEST(ReferentialReward, EveryReferencePassesAVagueSentenceDoesNot) {
   TinyWorld w("sc_reward", 6);
   int checked = 0;
@@ -274,6 +291,7 @@ TEST(Trainer, AStyledSelfCriticalRunKeepsItsCiderWeightAndFloorsOnResume) {
   o.self_critical_samples = 3;
   o.self_critical_cider = 0.5;
   o.select_min_meteor = 0.3;
+  o.self_critical_style = "bonus";
   {
     Trainer t(w.ds, w.features, o);
     t.run_epoch();
@@ -285,6 +303,7 @@ TEST(Trainer, AStyledSelfCriticalRunKeepsItsCiderWeightAndFloorsOnResume) {
   EXPECT_EQ(t2.options().self_critical_cider, 0.5);
   EXPECT_EQ(t2.options().select_min_meteor, 0.3);
   EXPECT_EQ(t2.options().select_min_bleu4, 0.0);
+  EXPECT_EQ(t2.options().self_critical_style, "bonus");
   t2.run();
   ASSERT_EQ(t2.history().size(), 2u);
   EXPECT_EQ(t2.checkpoint_extra().at("trainer").at("options").at("self_critical_cider").get<double>(), 0.5);
@@ -293,6 +312,9 @@ TEST(Trainer, AStyledSelfCriticalRunKeepsItsCiderWeightAndFloorsOnResume) {
   unstyled.resume = resumed.resume;
   unstyled.self_critical_cider = 0.0;  // the command line overrides the checkpoint's
   EXPECT_EQ(Trainer(w.ds, w.features, unstyled).options().self_critical_cider, 0.0);
+  auto bad = w.options("bad_style");
+  bad.self_critical_style = "louder";
+  EXPECT_THROW(Trainer(w.ds, w.features, bad), std::invalid_argument);
 }
 
 }  // namespace

@@ -134,6 +134,11 @@ void add_self_critical_options(CLI::App& app, tr::TrainOptions& t) {
          "against its target's references (training split's document frequencies), to keep the "
          "references' wording (default 0: the check alone)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--self-critical-style", t.self_critical_style,
+                 "self-critical training: how --self-critical-cider enters: scale (the reward of a passing "
+                 "draw) | bonus (added to a passing draw's advantage when its CIDEr-D is above its target's "
+                 "passing draws' mean; never negative); default scale")
+      ->check(CLI::IsMember({"scale", "bonus"}));
 }
 
 void add_plot_and_evaluate_options(CLI::App& app, tr::TrainToolCommand& c) {

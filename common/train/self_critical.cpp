@@ -83,10 +83,12 @@ std::vector<std::vector<std::vector<std::string>>> tokenized_references(
   return out;
 }
 
-// The referential reward of a draw times its style factor (SelfCriticalOptions::style).
+// The referential reward of a draw times its style factor (SelfCriticalOptions::style); the
+// referential reward itself when the style is off or a bonus to the advantage instead.
 double styled(double referential, std::size_t sample, const std::string& sentence,
               const SelfCriticalOptions& options) {
-  if (referential == 0.0 || !options.style || options.style_weight <= 0) return referential;
+  if (referential == 0.0 || !options.style || options.style_weight <= 0 || options.style_bonus)
+    return referential;
   return referential * (1.0 + options.style_weight * options.style->score(sample, sentence));
 }
 
@@ -170,12 +172,8 @@ SelfCriticalBatch self_critical_batch(const model::Aben<float>& model, const Bat
     const std::string sentence = codec.decode(gens[i].ids);
     const double referential = referential_reward(ds, repeated[i], sentence, options.reward);
     passed += referential == 1.0 ? 1 : 0;
-    if (bonus) {
-      reward[i] = referential;
-      if (referential == 1.0) style[i] = options.style->score(repeated[i], sentence);
-    } else {
-      reward[i] = styled(referential, repeated[i], sentence, options);
-    }
+    reward[i] = styled(referential, repeated[i], sentence, options);
+    if (bonus && referential == 1.0) style[i] = options.style->score(repeated[i], sentence);
   }
   SelfCriticalBatch out =
       bonus ? weigh_with_advantages(batches, repeated, gens, reward,
@@ -189,9 +187,6 @@ SelfCriticalBatch self_critical_batch(const model::Aben<float>& model, const Bat
 SelfCriticalBatch weigh_draws(const BatchMaker& batches, std::span<const std::size_t> sample_of,
                               const std::vector<model::Generation>& draws, const std::vector<double>& rewards,
                               std::size_t group, double weight) {
-  if (rewards.size() != draws.size())
-    throw std::invalid_argument("weigh_draws: " + std::to_string(draws.size()) + " draws, " +
-                                std::to_string(rewards.size()) + " rewards");
   return weigh_with_advantages(batches, sample_of, draws, rewards, leave_one_out_advantages(rewards, group),
                                weight);
 }

@@ -96,7 +96,7 @@ std::vector<double> style_bonus_advantages(const std::vector<double>& rewards,
                                            double weight);
 
 // What one drawn sentence earns under `options`: referential_reward(), times the style factor
-// when options.style is set and the reward is not 0.
+// when options.style is set (and not a bonus) and the reward is not 0.
 double draw_reward(const data::Dataset& ds, std::size_t sample, const std::string& sentence,
                    const SelfCriticalOptions& options);
 

@@ -197,6 +197,9 @@ TEST(SelfCriticalBatch, DrawsScoresAndWeighsTheModelsOwnSentences) {
     EXPECT_EQ(draw_reward(w.ds, s, "bring me the thing", o), 0.0)
         << "a failure earns nothing, however worded";
   }
+  o.style_bonus = true;  // the style goes to the advantages, not the reward
+  EXPECT_EQ(draw_reward(w.ds, samples.front(), w.ds.samples()[samples.front()].references.front(), o), 1.0);
+  o.style_bonus = false;
   o.style = nullptr;
   o.samples = 1;
   EXPECT_THROW(self_critical_batch(t.model(), batches, t.codec(), w.ds, samples, o, 17),

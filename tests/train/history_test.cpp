@@ -151,14 +151,24 @@ TEST(TrainLossPlot, WritesAValidPngWithBothCurves) {
   fs::remove_all(dir);
 }
 
+namespace {
+
+// An epoch's record with the validation scores the selection rules read.
+EpochRecord scored_epoch(int epoch, double meteor, double referential, double bleu4 = 0, double reward = 0) {
+  EpochRecord r;
+  r.epoch = epoch;
+  r.val_meteor = meteor;
+  r.val_referential = referential;
+  r.val_bleu4 = bleu4;
+  r.train_reward = reward;
+  return r;
+}
+
+}  // namespace
+
 TEST(TrainHistory, BestEpochFollowsTheSelectionRule) {
   auto rec = [](int epoch, double meteor, double referential, double reward) {
-    EpochRecord r;
-    r.epoch = epoch;
-    r.val_meteor = meteor;
-    r.val_referential = referential;
-    r.train_reward = reward;
-    return r;
+    return scored_epoch(epoch, meteor, referential, 0, reward);
   };
   const std::vector<EpochRecord> h = {rec(1, 0.30, 0.40, 0), rec(2, 0.41, 0.45, 0), rec(3, 0.39, 0.60, 0.7),
                                       rec(4, 0.40, 0.60, 0.8), rec(5, 0.41, 0.55, 0.8)};
@@ -172,12 +182,7 @@ TEST(TrainHistory, BestEpochFollowsTheSelectionRule) {
 
 TEST(TrainHistory, BestEpochKeepsToTheFloorsWhileAnEpochClearsThem) {
   auto rec = [](int epoch, double meteor, double bleu4, double referential) {
-    EpochRecord r;
-    r.epoch = epoch;
-    r.val_meteor = meteor;
-    r.val_bleu4 = bleu4;
-    r.val_referential = referential;
-    return r;
+    return scored_epoch(epoch, meteor, referential, bleu4);
   };
   const aben::train::SelectionFloors floors{0.35, 0.45};
   std::vector<EpochRecord> h = {rec(1, 0.34, 0.60, 0.50)};
